@@ -1,0 +1,171 @@
+"""The describing function N_tau(A) and the amplitude inversion A(A_tau).
+
+Paper Sec. III (eq. df) and Sec. IV-B (eq. nr).
+"""
+
+import numpy as np
+
+# Trapezoidal nodes per half period the numerical DF starts from, and the
+# agreement it requires between successive doublings of that count.
+DF_POINTS = 128
+DF_RTOL = 1e-13
+_DF_MAX_POINTS = 2**16
+# Entries of the sampled (theta, tau) table that seeds the Newton iteration.
+TABLE_POINTS = 64
+_MAX_ITER = 200
+_TINY = np.finfo(float).smallest_subnormal
+
+
+def describing_function_maclaurin(nsee, A, xp=np):
+    """Closed-form N_tau(A) [N m/rad] of the Maclaurin law. Implements eq. (df).
+
+    Eq. (df) reads n k_s beta {1 + (2 alpha/A^2)(1/sqrt(1 + A^2/alpha) - 1)},
+    which cancels catastrophically as A -> 0. With u = A^2/alpha and
+    s = sqrt(1 + u) it equals n k_s beta u (s + 2) / (s (s + 1)^2), a form
+    with no subtraction: accurate for any A >= 0, N(0) = 0.
+
+    Parameters
+    ----------
+    nsee : pipeline.nsee.NSEE
+    A : array_like
+        Deflection amplitude [rad], A >= 0.
+
+    Returns
+    -------
+    N : ndarray
+        Describing-function stiffness [N m/rad], same shape as A.
+    """
+    u = A**2 / nsee.alpha
+    s = xp.sqrt(1 + u)
+    return nsee.torque_scale * u * (s + 2) / (s * (s + 1) ** 2)
+
+
+def describing_function_numeric(torque, A, n_points=DF_POINTS, rtol=DF_RTOL):
+    """First-harmonic describing function of any odd static law [N m/rad].
+
+    N(A) = b_1 / A with b_1 = (1/pi) int_{-pi}^{pi} tau(A sin phi) sin phi dphi
+    (eqs. fe2, b1; a_1 = 0 for a memoryless law). For odd tau the integrand
+    f(phi) has period pi and f(pi - phi) = f(phi), so the trapezoidal rule on
+    [0, pi), spectrally accurate for a periodic analytic f, needs f only on
+    [0, pi/2]. The node count doubles until the rule agrees with the one on
+    half its nodes to ``rtol``, so laws with a singularity close to the real
+    axis (R close to r) are handled as accurately as Table I's.
+
+    Parameters
+    ----------
+    torque : callable
+        Odd, vectorised law theta [rad] -> tau [N m].
+    A : array_like
+        Deflection amplitude [rad], A > 0.
+    n_points : int
+        Initial trapezoidal nodes over the half period, a multiple of 4.
+    rtol : float
+        Relative agreement required between successive node counts.
+
+    Returns
+    -------
+    N : ndarray
+        Same shape as A.
+    """
+    A = np.asarray(A, dtype=float)
+    if np.any(~(A > 0)):
+        raise ValueError(f"describing function needs A > 0, got min A = {A.min()!r}")
+
+    def trapezoid(m):
+        # (2 / (pi A)) int_0^pi f dphi ~ (2 / (m A)) sum_j f(pi j / m), folded
+        # onto j = 1 .. m/2 (f(0) = 0, f(pi/2) counted once).
+        j = np.arange(1, m // 2 + 1)
+        weight = np.where(j == m // 2, 1.0, 2.0)
+        sin_phi = np.sin(np.pi * j / m)
+        f = torque(A[..., None] * sin_phi) * (weight * sin_phi)
+        return 2.0 * f.sum(axis=-1) / (m * A)
+
+    m = n_points
+    N_coarse = trapezoid(m // 2)
+    while True:
+        N = trapezoid(m)
+        if np.all(np.abs(N - N_coarse) <= rtol * np.abs(N)):
+            return N
+        if m >= _DF_MAX_POINTS:
+            raise RuntimeError(f"numerical describing function did not converge with {m} nodes")
+        m, N_coarse = 2 * m, N
+
+
+def describing_function(nsee, A, law):
+    """N_tau(A) [N m/rad] for the named law of ``nsee``.
+
+    ``"maclaurin"`` uses the closed form of eq. (df); ``"exact"`` the
+    numerical DF of eq. (tns), which the paper does not derive.
+    """
+    if law == "maclaurin":
+        return describing_function_maclaurin(nsee, np.asarray(A, dtype=float))
+    return describing_function_numeric(nsee.law(law).torque, A)
+
+
+def secant_stiffness(law, A):
+    """Secant stiffness tau(A)/A [N m/rad] of a law at deflection A > 0."""
+    A = np.asarray(A, dtype=float)
+    return law.torque(A) / A
+
+
+def amplitude_from_torque(law, A_tau, table_points=TABLE_POINTS):
+    """Deflection amplitude A [rad] whose static torque is A_tau. Eq. (nr).
+
+    As in the paper, a table of (theta_i, tau(theta_i)) is sampled in
+    advance and the Newton-Raphson step of eq. (nr),
+    A = theta_i - (tau(theta_i) - A_tau) / tau'(theta_i), starts from the
+    entry nearest A_tau. Unlike the paper's single step, it iterates to
+    machine precision, and a step that leaves the bracket of table entries
+    around the root (or meets tau' = 0, as at theta = 0) is replaced by
+    bisection (geometric while the bracket is wide), so it never diverges or leaves [0, law.theta_max].
+
+    Parameters
+    ----------
+    law : pipeline.nsee.TorqueLaw
+    A_tau : array_like
+        Torque amplitudes [N m], 0 <= A_tau <= law.torque(law.theta_max).
+    table_points : int
+        Entries of the sampled table.
+
+    Returns
+    -------
+    A : ndarray
+        Same shape as A_tau.
+    """
+    A_tau = np.asarray(A_tau, dtype=float)
+    theta_tab = np.linspace(0.0, law.theta_max, table_points)
+    tau_tab = law.torque(theta_tab)
+    bad = ~((A_tau >= 0) & (A_tau <= tau_tab[-1]))
+    if np.any(bad):
+        raise ValueError(
+            f"torque amplitude {A_tau[bad].flat[0]!r} N m is outside [0, {tau_tab[-1]!r}] N m,"
+            f" the static range of the {law.name} law"
+        )
+    hi_idx = np.clip(np.searchsorted(tau_tab, A_tau), 1, table_points - 1)
+    lo, hi = theta_tab[hi_idx - 1], theta_tab[hi_idx]
+    nearer_lo = (A_tau - tau_tab[hi_idx - 1]) <= (tau_tab[hi_idx] - A_tau)
+    theta = np.where(nearer_lo, lo, hi)  # theta_i: the nearest table entry
+
+    done = np.zeros(A_tau.shape, dtype=bool)
+    dx = dx_old = hi - lo  # last two step sizes, as in Numerical Recipes' rtsafe
+    for _ in range(_MAX_ITER):
+        f = law.torque(theta) - A_tau
+        done |= f == 0
+        lo = np.where(f < 0, theta, lo)
+        hi = np.where(f > 0, theta, hi)
+        with np.errstate(divide="ignore", invalid="ignore"):
+            newton = theta - f / law.stiffness(theta)  # eq. (nr)
+        # Newton is kept while it stays in the bracket and at least halves
+        # the step before last; otherwise bisect, geometrically while the
+        # bracket spans more than a factor 2 (a root near 0 under a law like
+        # theta^3, where Newton from above only shrinks by 2/3 a step).
+        keep = (newton >= lo) & (newton <= hi) & (2 * np.abs(newton - theta) <= dx_old)
+        wide = hi > 2 * lo
+        midpoint = np.where(wide, np.sqrt(np.maximum(lo, _TINY)) * np.sqrt(hi), 0.5 * (lo + hi))
+        step = np.where(done, theta, np.where(keep, newton, midpoint))
+        dx_old, dx = dx, np.abs(step - theta)
+        done |= dx <= 4 * np.finfo(float).eps * np.abs(step)
+        theta = step
+        if done.all():
+            return theta
+    raise RuntimeError(f"amplitude inversion did not converge in {_MAX_ITER} iterations")

@@ -1,0 +1,64 @@
+"""Linear SEA relations of paper Sec. II-A, and their use on the NSEE.
+
+The paper writes J_sea in eqs. (wsat) and (kdes); in the model of
+Fig. sea and eq. (seatf) the only inertia is J_act, so J_sea is J_act here.
+"""
+
+import numpy as np
+
+from pipeline.describing import amplitude_from_torque
+
+
+def transfer_function(s, J_act, D_act, k):
+    """tau_hb(s)/tau_act(s) = k / (J s^2 + D s + k). Implements eq. (seatf).
+
+    Parameters
+    ----------
+    s : array_like
+        Laplace variable [rad/s], complex (s = i omega on the jw axis).
+    J_act : float
+        Inertia [kg m^2].
+    D_act : float
+        Damping [N m s/rad].
+    k : array_like
+        Stiffness [N m/rad]; N_tau(A) here gives eq. (lpv).
+    """
+    return k / (J_act * s**2 + D_act * s + k)
+
+
+def saturation_frequency(k, J_act):
+    """Saturation frequency omega_sat = sqrt(k/J) [rad/s]. Implements eq. (wsat).
+
+    This is the undamped natural frequency of eq. (seatf).
+    """
+    return np.sqrt(np.asarray(k, dtype=float) / J_act)
+
+
+def design_stiffness(tau_max, theta_max):
+    """Linear spring rate k_sea = tau_max / theta_max [N m/rad]. Eq. (kdes)."""
+    return tau_max / theta_max
+
+
+def design_stiffness_for_bandwidth(omega_sat, J_act):
+    """Linear spring rate k_sea = omega_sat^2 J [N m/rad]. Eq. (kdes)."""
+    return omega_sat**2 * J_act
+
+
+def secant_saturation_frequency(law, J_act, A_tau):
+    """Saturation frequency [rad/s] of the linear spring equivalent at A_tau.
+
+    The paper sizes the NSEE (Sec. IV-A) for "more than 15 Hz at +-15 Nm"
+    from eqs. (wsat), (kdes) and (tns): the linear spring that reaches the
+    same torque A_tau at the same deflection, k = A_tau / theta(A_tau).
+
+    Parameters
+    ----------
+    law : pipeline.nsee.TorqueLaw
+    J_act : float
+        Inertia [kg m^2].
+    A_tau : array_like
+        Torque amplitudes [N m], > 0.
+    """
+    A_tau = np.asarray(A_tau, dtype=float)
+    theta = amplitude_from_torque(law, A_tau)
+    return saturation_frequency(design_stiffness(A_tau, theta), J_act)

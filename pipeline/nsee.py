@@ -1,0 +1,177 @@
+"""The nonlinear series elastic element (NSEE): geometry and torque laws.
+
+Paper Sec. II-B and the start of Sec. III. Two bars of lengths R and r turn
+about a common axis O and are coupled by n tension springs of rate k_s that
+rest at length R - r, so the element has zero stiffness at zero deflection
+and stiffens as it deflects.
+
+Every closed form here takes a namespace ``xp`` (numpy by default). Passing
+``sympy`` evaluates the very same code symbolically, which is how the tests
+prove that these formulas equal the ones derived in ``derivations/``.
+"""
+
+from dataclasses import dataclass
+from functools import cached_property
+from typing import Callable
+
+import numpy as np
+from scipy.optimize import brentq
+
+# Samples of k_ns over (0, pi] used to bracket the first stiffness zero.
+_PEAK_SEARCH_POINTS = 2048
+
+
+@dataclass(frozen=True)
+class TorqueLaw:
+    """A static, odd torque law tau(theta) with its tangent stiffness.
+
+    Attributes
+    ----------
+    name : str
+        ``"exact"`` (eq. tns) or ``"maclaurin"`` (eq. mac).
+    torque : callable
+        theta [rad] -> tau [N m], vectorised.
+    stiffness : callable
+        theta [rad] -> d tau / d theta [N m/rad], vectorised, closed form.
+    theta_max : float
+        Upper end [rad] of the range on which the law is strictly
+        increasing and physically meaningful; inversions stay inside it.
+    """
+
+    name: str
+    torque: Callable
+    stiffness: Callable
+    theta_max: float
+
+
+@dataclass(frozen=True)
+class NSEE:
+    """Geometry and spring data of the NSEE, in SI units.
+
+    Attributes
+    ----------
+    n_springs : int
+        Number of tension springs n.
+    k_s : float
+        Rate of each spring [N/m].
+    R, r : float
+        Bar lengths [m], R > r > 0.
+    """
+
+    n_springs: int
+    k_s: float
+    R: float
+    r: float
+
+    @property
+    def alpha(self):
+        """alpha = 2 (R - r)^2 / (R r) [rad^2], defined above eq. (mac)."""
+        return 2 * (self.R - self.r) ** 2 / (self.R * self.r)
+
+    @property
+    def beta(self):
+        """beta = R r [m^2], defined above eq. (mac)."""
+        return self.R * self.r
+
+    @property
+    def torque_scale(self):
+        """n k_s beta [N m]: the large-deflection limit of N_tau(A)."""
+        return self.n_springs * self.k_s * self.beta
+
+    def spring_length(self, theta, xp=np):
+        """Spring length l_s(theta) [m]. Implements eq. (ls).
+
+        Written as l_s^2 = (R - r)^2 + 4 R r sin^2(theta/2), which equals
+        R^2 + r^2 - 2 R r cos(theta) and keeps l_s - (R - r) accurate for
+        small theta.
+        """
+        R, r = self.R, self.r
+        return xp.sqrt((R - r) ** 2 + 4 * R * r * xp.sin(theta / 2) ** 2)
+
+    def _stretch(self, theta, xp=np):
+        # l_s - (R - r) = (l_s^2 - (R - r)^2) / (l_s + R - r): no cancellation
+        # at small theta, where both terms tend to R - r.
+        R, r = self.R, self.r
+        return 4 * R * r * xp.sin(theta / 2) ** 2 / (self.spring_length(theta, xp) + R - r)
+
+    def spring_force(self, theta, xp=np):
+        """Tension F_s(theta) [N] of each spring. Implements eq. (Fs)."""
+        return self.k_s * self._stretch(theta, xp)
+
+    def torque(self, theta, xp=np):
+        """Exact output torque tau_ns(theta) [N m]. Implements eq. (tns).
+
+        n springs, each pulling with F_s on the moment arm R r sin(theta)/l_s.
+        """
+        moment_arm = self.R * self.r * xp.sin(theta) / self.spring_length(theta, xp)
+        return self.n_springs * self.spring_force(theta, xp) * moment_arm
+
+    def stiffness(self, theta, xp=np):
+        """Exact tangent stiffness k_ns(theta) [N m/rad]. Implements eq. (kns).
+
+        With tau = n k_s R r sin(theta) (1 - d/l_s), d = R - r and
+        dl_s/dtheta = R r sin(theta)/l_s:
+        k_ns = n k_s R r [cos(theta) (l_s - d)/l_s + d R r sin^2(theta)/l_s^3].
+        """
+        R, r = self.R, self.r
+        l_s = self.spring_length(theta, xp)
+        return self.torque_scale * (
+            xp.cos(theta) * self._stretch(theta, xp) / l_s
+            + (R - r) * R * r * xp.sin(theta) ** 2 / l_s**3
+        )
+
+    def torque_maclaurin(self, theta, xp=np):
+        """Approximate torque n k_s beta theta^3/(alpha + theta^2) [N m].
+
+        Implements eq. (mac).
+        """
+        return self.torque_scale * theta**3 / (self.alpha + theta**2)
+
+    def stiffness_maclaurin(self, theta, xp=np):
+        """Tangent stiffness of eq. (mac) [N m/rad], as used in eq. (nr).
+
+        d/dtheta [theta^3/(alpha + theta^2)] = theta^2 (3 alpha + theta^2)
+        / (alpha + theta^2)^2.
+        """
+        a = self.alpha
+        return self.torque_scale * theta**2 * (3 * a + theta**2) / (a + theta**2) ** 2
+
+    @cached_property
+    def peak_deflection(self):
+        """Deflection [rad] at which the exact torque peaks (k_ns = 0).
+
+        Beyond it the element softens and a static torque has no unique
+        deflection; it bounds the physical range of every inversion.
+
+        Returns
+        -------
+        float
+            The first zero of k_ns in (0, pi].
+        """
+        theta = np.linspace(0, np.pi, _PEAK_SEARCH_POINTS + 1)[1:]
+        k = self.stiffness(theta)
+        j = int(np.argmax(k <= 0))  # k_ns(pi) < 0 always, so a sign change exists
+        if j == 0:
+            return float(theta[0])
+        return float(brentq(self.stiffness, theta[j - 1], theta[j], xtol=1e-15, rtol=1e-15))
+
+    @property
+    def max_static_torque(self):
+        """Largest static torque [N m] the element can hold (at the peak)."""
+        return float(self.torque(self.peak_deflection))
+
+    def law(self, name):
+        """The torque law ``"exact"`` (eq. tns) or ``"maclaurin"`` (eq. mac).
+
+        Both share the exact law's physical range [0, peak_deflection]:
+        the Maclaurin law only approximates the exact one, and deflections
+        past the exact torque peak are not reachable statically.
+        """
+        laws = {
+            "exact": (self.torque, self.stiffness),
+            "maclaurin": (self.torque_maclaurin, self.stiffness_maclaurin),
+        }
+        if name not in laws:
+            raise ValueError(f"unknown torque law {name!r}; expected one of {sorted(laws)}")
+        torque, stiffness = laws[name]
+        return TorqueLaw(name, torque, stiffness, self.peak_deflection)

@@ -1,0 +1,295 @@
+"""Load and validate a params file; convert Table I's units to SI once.
+
+The file's keys carry Table I's units (mm, N/mm); everything returned here
+is SI (m, N/m). Any problem raises ParamsError whose message is one line
+naming the file, the key and the offending value.
+
+``python -m pipeline.params FILE`` checks a file and prints it in SI.
+"""
+
+import math
+import sys
+import tomllib
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from pipeline.nsee import NSEE
+
+MM = 1e-3  # m per mm
+N_PER_MM = 1e3  # (N/m) per (N/mm)
+
+
+class ParamsError(ValueError):
+    """A params file that cannot describe an actuator; one-line message."""
+
+
+@dataclass(frozen=True)
+class Actuator:
+    """Equivalent actuator dynamics of Fig. sea / eq. (seadyn), SI.
+
+    Attributes
+    ----------
+    J_act : float
+        Inertia [kg m^2].
+    D_act : float
+        Viscous damping [N m s/rad].
+    """
+
+    J_act: float
+    D_act: float
+
+
+@dataclass(frozen=True)
+class Experiment:
+    """Settings of the paper's Sec. IV experiments.
+
+    Attributes
+    ----------
+    torque_amplitudes_Nm : tuple of float
+        Input torque amplitudes A_tau [N m], increasing.
+    sweep_freq_min_Hz, sweep_freq_max_Hz : float
+        Inclusive ends of every frequency sweep [Hz].
+    sweep_freq_steps_Hz : tuple of float
+        One sweep grid per step [Hz].
+    trace_cases_Nm_Hz : tuple of (float, float)
+        (amplitude [N m], frequency [Hz]) of each time-trace case.
+    """
+
+    torque_amplitudes_Nm: tuple
+    sweep_freq_min_Hz: float
+    sweep_freq_max_Hz: float
+    sweep_freq_steps_Hz: tuple
+    trace_cases_Nm_Hz: tuple
+
+
+@dataclass(frozen=True)
+class Params:
+    """A validated params file, in SI units."""
+
+    source: str
+    actuator: Actuator
+    nsee: NSEE
+    experiment: Experiment
+
+
+def _is_number(v):
+    return isinstance(v, (int, float)) and not isinstance(v, bool)
+
+
+def _positive(v):
+    return _is_number(v) and math.isfinite(v) and v > 0
+
+
+def _check_positive(key, v):
+    if not _is_number(v):
+        raise ParamsError(f"{key} = {v!r} must be a number")
+    if not _positive(v):
+        raise ParamsError(f"{key} = {v!r} must be finite and > 0")
+    return float(v)
+
+
+def _check_count(key, v):
+    if not isinstance(v, int) or isinstance(v, bool) or v < 1:
+        raise ParamsError(f"{key} = {v!r} must be a positive integer")
+    return v
+
+
+def _check_positive_list(key, v):
+    if not isinstance(v, list) or not v:
+        raise ParamsError(f"{key} = {v!r} must be a non-empty list of numbers")
+    values = tuple(_check_positive(f"{key}[{i}]", x) for i, x in enumerate(v))
+    dupes = sorted({x for x in values if values.count(x) > 1})
+    if dupes:
+        raise ParamsError(f"{key} = {v!r} repeats the value {dupes[0]!r}")
+    return values
+
+
+def _check_cases(key, v):
+    if not isinstance(v, list) or not v:
+        raise ParamsError(f"{key} = {v!r} must be a non-empty list of [amplitude_Nm, freq_Hz]")
+    cases = []
+    for i, case in enumerate(v):
+        if not isinstance(case, list) or len(case) != 2:
+            raise ParamsError(f"{key}[{i}] = {case!r} must be a pair [amplitude_Nm, freq_Hz]")
+        cases.append((_check_positive(f"{key}[{i}][0]", case[0]), _check_positive(f"{key}[{i}][1]", case[1])))
+    return tuple(cases)
+
+
+# Every key a params file must have, and how it is checked.
+SCHEMA = {
+    "actuator": {
+        "J_act_kgm2": _check_positive,
+        "D_act_Nm_s_per_rad": _check_positive,
+    },
+    "nsee": {
+        "n_springs": _check_count,
+        "k_s_N_per_mm": _check_positive,
+        "R_mm": _check_positive,
+        "r_mm": _check_positive,
+    },
+    "experiment": {
+        "torque_amplitudes_Nm": _check_positive_list,
+        "sweep_freq_min_Hz": _check_positive,
+        "sweep_freq_max_Hz": _check_positive,
+        "sweep_freq_steps_Hz": _check_positive_list,
+        "trace_cases_Nm_Hz": _check_cases,
+    },
+}
+
+
+def _check_tables(raw):
+    """Check the key set against SCHEMA; return the checked values."""
+    for table in raw:
+        if table not in SCHEMA:
+            raise ParamsError(f"unknown table [{table}]; expected {', '.join(f'[{t}]' for t in SCHEMA)}")
+    values = {}
+    for table, keys in SCHEMA.items():
+        if table not in raw:
+            raise ParamsError(f"missing table [{table}]")
+        if not isinstance(raw[table], dict):
+            raise ParamsError(f"{table} = {raw[table]!r} must be a table [{table}]")
+        for key in raw[table]:
+            if key not in keys:
+                raise ParamsError(f"unknown key {table}.{key} = {raw[table][key]!r}")
+        for key, check in keys.items():
+            if key not in raw[table]:
+                raise ParamsError(f"missing key {table}.{key}")
+            values[f"{table}.{key}"] = check(f"{table}.{key}", raw[table][key])
+    return values
+
+
+def sweep_frequencies_hz(experiment, step_hz):
+    """The sweep grid [Hz] from min to max inclusive at ``step_hz``.
+
+    Grid points are min + k step, computed from the integer k so that every
+    grid is exact to rounding and identical from run to run.
+    """
+    count = round((experiment.sweep_freq_max_Hz - experiment.sweep_freq_min_Hz) / step_hz)
+    return experiment.sweep_freq_min_Hz + step_hz * np.arange(count + 1)
+
+
+def _check_physics(v):
+    R, r = v["nsee.R_mm"], v["nsee.r_mm"]
+    if not r < R:
+        raise ParamsError(f"nsee.r_mm = {r!r} must be smaller than nsee.R_mm = {R!r}")
+    f_min, f_max = v["experiment.sweep_freq_min_Hz"], v["experiment.sweep_freq_max_Hz"]
+    if not f_min < f_max:
+        raise ParamsError(
+            f"experiment.sweep_freq_max_Hz = {f_max!r} must exceed experiment.sweep_freq_min_Hz = {f_min!r}"
+        )
+    for i, step in enumerate(v["experiment.sweep_freq_steps_Hz"]):
+        count = (f_max - f_min) / step
+        if abs(count - round(count)) > 1e-9 * max(1.0, count):
+            raise ParamsError(
+                f"experiment.sweep_freq_steps_Hz[{i}] = {step!r} does not divide"
+                f" the sweep range {f_min!r}..{f_max!r} Hz"
+            )
+
+
+def parse(text, source="<params>"):
+    """Validate the TOML text of a params file and return it in SI.
+
+    Parameters
+    ----------
+    text : str
+        TOML source.
+    source : str
+        Name used in error messages.
+
+    Returns
+    -------
+    Params
+
+    Raises
+    ------
+    ParamsError
+        With a one-line message naming ``source``, the key and the value.
+    """
+    try:
+        raw = tomllib.loads(text)
+        v = _check_tables(raw)
+        _check_physics(v)
+    except tomllib.TOMLDecodeError as err:
+        raise ParamsError(f"{source}: not valid TOML: {err}") from None
+    except ParamsError as err:
+        raise ParamsError(f"{source}: {err}") from None
+
+    nsee = NSEE(
+        n_springs=v["nsee.n_springs"],
+        k_s=v["nsee.k_s_N_per_mm"] * N_PER_MM,
+        R=v["nsee.R_mm"] * MM,
+        r=v["nsee.r_mm"] * MM,
+    )
+    amplitudes = tuple(sorted(v["experiment.torque_amplitudes_Nm"]))
+    tau_peak = nsee.max_static_torque
+    for key, values in (
+        ("experiment.torque_amplitudes_Nm", amplitudes),
+        ("experiment.trace_cases_Nm_Hz", [a for a, _ in v["experiment.trace_cases_Nm_Hz"]]),
+    ):
+        too_big = [a for a in values if a >= tau_peak]
+        if too_big:
+            raise ParamsError(
+                f"{source}: {key} has {too_big[0]!r} N m, at or above the NSEE's largest"
+                f" static torque {tau_peak:.6g} N m (at {nsee.peak_deflection:.4g} rad)"
+            )
+    return Params(
+        source=source,
+        actuator=Actuator(J_act=v["actuator.J_act_kgm2"], D_act=v["actuator.D_act_Nm_s_per_rad"]),
+        nsee=nsee,
+        experiment=Experiment(
+            torque_amplitudes_Nm=amplitudes,
+            sweep_freq_min_Hz=v["experiment.sweep_freq_min_Hz"],
+            sweep_freq_max_Hz=v["experiment.sweep_freq_max_Hz"],
+            sweep_freq_steps_Hz=v["experiment.sweep_freq_steps_Hz"],
+            trace_cases_Nm_Hz=v["experiment.trace_cases_Nm_Hz"],
+        ),
+    )
+
+
+def load(path):
+    """Read, validate and convert the params file at ``path``.
+
+    Returns
+    -------
+    Params
+
+    Raises
+    ------
+    ParamsError
+        If the file is missing, unreadable or invalid.
+    """
+    try:
+        text = Path(path).read_text(encoding="utf-8")
+    except (OSError, UnicodeDecodeError) as err:
+        raise ParamsError(f"{path}: cannot read params file: {err.__class__.__name__}: {err}") from None
+    return parse(text, source=str(path))
+
+
+def load_or_exit(path):
+    """``load(path)``, or exit with status 2 and the error on one stderr line."""
+    try:
+        return load(path)
+    except ParamsError as err:
+        print(f"error: {err}", file=sys.stderr)
+        sys.exit(2)
+
+
+def main(argv=None):
+    argv = sys.argv[1:] if argv is None else argv
+    if len(argv) != 1:
+        print("usage: python -m pipeline.params FILE", file=sys.stderr)
+        return 2
+    p = load_or_exit(argv[0])
+    n = p.nsee
+    print(f"{p.source}: valid")
+    print(f"  J_act = {p.actuator.J_act!r} kg m^2, D_act = {p.actuator.D_act!r} N m s/rad")
+    print(f"  n = {n.n_springs}, k_s = {n.k_s!r} N/m, R = {n.R!r} m, r = {n.r!r} m")
+    print(f"  alpha = {n.alpha!r} rad^2, beta = {n.beta!r} m^2, n k_s beta = {n.torque_scale!r} N m")
+    print(f"  torque peak {n.max_static_torque!r} N m at {n.peak_deflection!r} rad")
+    return 0
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,73 @@
+"""What every pipeline stage shares: its command line, output and report.
+
+A stage module defines ``build(params) -> {filename: text}`` and ends with
+``stage.main(build)``. It is run as ``python -m pipeline.NAME PARAMS OUTDIR``
+and writes each file into OUTDIR atomically: bad params exit with status 2
+and one line on stderr before anything is written; an interrupted stage
+leaves no file half-written.
+"""
+
+import os
+import sys
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from pipeline import STARTED
+from pipeline.params import load_or_exit
+
+
+def write_atomic(path, text):
+    """Write ``text`` to ``path`` through a temporary file and a rename.
+
+    The rename is atomic on POSIX, so readers and an interrupted build see
+    either the old file or the complete new one, never a part.
+    """
+    path = Path(path)
+    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    try:
+        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
+            f.write(text)
+        os.replace(tmp, path)
+    except BaseException:
+        os.unlink(tmp)
+        raise
+
+
+def format_float(x):
+    """Shortest repr that round-trips a float: deterministic CSV cells."""
+    return repr(float(x))
+
+
+def csv_text(columns):
+    """A CSV document from ``{header: 1-D array or list}``, in given order.
+
+    Floats are written with ``format_float``; strings and ints as they are.
+    """
+    names = list(columns)
+    cols = [np.asarray(columns[n]) for n in names]
+    lengths = {len(c) for c in cols}
+    if len(lengths) != 1:
+        raise ValueError(f"columns of unequal length: { {n: len(c) for n, c in zip(names, cols)} }")
+    cells = [[format_float(x) if c.dtype.kind == "f" else str(x) for x in c] for c in cols]
+    lines = [",".join(names)] + [",".join(row) for row in zip(*cells)]
+    return "\n".join(lines) + "\n"
+
+
+def main(build, argv=None):
+    """Run a stage: load params, build, write atomically, report one line."""
+    argv = sys.argv[1:] if argv is None else argv
+    prog = Path(sys.argv[0]).stem
+    if len(argv) != 2:
+        print(f"usage: python -m pipeline.{prog} PARAMS OUTDIR", file=sys.stderr)
+        sys.exit(2)
+    params_path, outdir = argv
+    params = load_or_exit(params_path)
+    outputs = build(params)
+    outdir = Path(outdir)
+    for name, text in outputs.items():
+        write_atomic(outdir / name, text)
+    written = ", ".join(str(outdir / name) for name in outputs)
+    print(f"wrote {written} in {time.perf_counter() - STARTED:.2f} s")

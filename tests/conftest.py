@@ -1,0 +1,27 @@
+"""Shared fixtures: the repository, the paper's params, a params editor."""
+
+import re
+from pathlib import Path
+
+import pytest
+
+from pipeline import params as params_mod
+
+REPO = Path(__file__).resolve().parent.parent
+PAPER_TOML = REPO / "params" / "paper.toml"
+
+
+@pytest.fixture(scope="session")
+def paper():
+    """The paper's Table I actuator, validated and in SI."""
+    return params_mod.load(PAPER_TOML)
+
+
+def edit_toml(text, key, value):
+    """Replace ``key = ...`` (first occurrence) with ``key = value``.
+
+    ``value`` is TOML source; ``None`` deletes the line.
+    """
+    pattern = re.compile(rf"^{re.escape(key)}\s*=.*$", re.M)
+    assert pattern.search(text), key
+    return pattern.sub("" if value is None else f"{key} = {value}", text, count=1)

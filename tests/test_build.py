@@ -1,0 +1,207 @@
+"""End to end: the Makefile as a build graph of real files (issue 2).
+
+Each test builds into its own OUT folder, so the repository's results/ is
+never touched and the tests can run in any order.
+"""
+
+import ast
+import os
+import re
+import shutil
+import signal
+import subprocess
+import time
+from pathlib import Path
+
+import pytest
+
+from conftest import PAPER_TOML, REPO, edit_toml
+
+RESULTS = ["operating_points.csv", "nseechara.csv"]
+
+
+def make(*args, check=True):
+    proc = subprocess.run(["make", "--no-print-directory", "-C", str(REPO), *args], capture_output=True, text=True)
+    if check and proc.returncode != 0:
+        raise AssertionError(f"make {' '.join(args)} failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}")
+    return proc
+
+
+def tree(out):
+    """{relative path: bytes} of every file under out (temporary files too)."""
+    return {str(p.relative_to(out)): p.read_bytes() for p in sorted(Path(out).rglob("*")) if p.is_file()}
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    """One uninterrupted, serial `make all` of the paper into a fresh OUT."""
+    out = tmp_path_factory.mktemp("reference")
+    make("all", f"OUT={out}")
+    return out
+
+
+def test_all_builds_every_result(reference):
+    for name in RESULTS:
+        path = reference / "results" / name
+        assert path.stat().st_size > 0, name
+    assert not list((reference / "results").glob(".*.tmp"))
+
+
+def test_second_make_does_nothing(reference):
+    assert make("-q", "all", f"OUT={reference}", check=False).returncode == 0
+
+
+def test_each_stage_prints_one_line(tmp_path):
+    proc = make("all", f"OUT={tmp_path}")
+    stage_lines = [line for line in proc.stdout.splitlines() if line.startswith("wrote ")]
+    assert len(stage_lines) == len(RESULTS)
+    assert all(re.fullmatch(r"wrote \S+ in \d+\.\d\d s", line) for line in stage_lines)
+
+
+def test_parallel_build_is_byte_identical(reference, tmp_path):
+    make("-j2", "all", f"OUT={tmp_path}")
+    assert tree(tmp_path) == tree(reference)
+
+
+def test_touching_params_rebuilds_exactly_its_dependents(tmp_path):
+    params = tmp_path / "p.toml"
+    shutil.copy(PAPER_TOML, params)
+    make("all", f"PARAMS={params}", f"OUT={tmp_path}")
+    assert make("-q", "all", f"PARAMS={params}", f"OUT={tmp_path}", check=False).returncode == 0
+    future = time.time() + 5
+    os.utime(params, (future, future))
+    rebuilt = make("-n", "all", f"PARAMS={params}", f"OUT={tmp_path}").stdout
+    assert sorted(re.findall(r"-m pipeline\.(\w+)", rebuilt)) == sorted(Path(n).stem for n in RESULTS)
+
+
+def test_other_params_go_to_other_out(tmp_path, reference):
+    params = tmp_path / "stiff.toml"
+    params.write_text(edit_toml(PAPER_TOML.read_text(), "k_s_N_per_mm", "64"))
+    out = tmp_path / "stiff"
+    make("all", f"PARAMS={params}", f"OUT={out}")
+    for name in RESULTS:
+        assert (out / "results" / name).read_bytes() != (reference / "results" / name).read_bytes()
+
+
+def test_bad_params_exit_2_and_write_nothing(tmp_path):
+    params = tmp_path / "bad.toml"
+    params.write_text(edit_toml(PAPER_TOML.read_text(), "n_springs", "2.5"))
+    out = tmp_path / "out"
+    proc = make("all", f"PARAMS={params}", f"OUT={out}", check=False)
+    assert proc.returncode == 2
+    assert "error: " in proc.stderr and "nsee.n_springs = 2.5" in proc.stderr
+    assert [p for p in out.rglob("*") if p.is_file()] == []
+
+
+def _stage_processes(pgid):
+    """PIDs of pipeline stages running in process group ``pgid``."""
+    found = []
+    for proc in Path("/proc").iterdir():
+        if not proc.name.isdigit():
+            continue
+        try:
+            stat = (proc / "stat").read_text()
+            cmdline = (proc / "cmdline").read_bytes().split(b"\0")
+        except OSError:
+            continue
+        fields = stat.rsplit(")", 1)[1].split()
+        if int(fields[2]) == pgid and b"-m" in cmdline and any(a.startswith(b"pipeline.") for a in cmdline):
+            found.append(int(proc.name))
+    return found
+
+
+def test_sigint_mid_stage_leaves_no_partial_output(reference, tmp_path):
+    proc = subprocess.Popen(
+        ["make", "--no-print-directory", "-C", str(REPO), "all", f"OUT={tmp_path}"],
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+    )
+    deadline = time.monotonic() + 60
+    while not _stage_processes(proc.pid):
+        assert proc.poll() is None and time.monotonic() < deadline, "no stage started"
+        time.sleep(0.005)
+    os.killpg(proc.pid, signal.SIGINT)  # what Ctrl-C in a terminal does
+    assert proc.wait(timeout=60) != 0, "make finished before the interrupt"
+    partial = tree(tmp_path)
+    assert len([p for p in partial if p.startswith("results/")]) < len(RESULTS)
+    for path, content in partial.items():
+        assert content == (reference / path).read_bytes(), f"{path} differs from an uninterrupted build"
+    make("all", f"OUT={tmp_path}")
+    assert tree(tmp_path) == tree(reference)
+
+
+def test_clean_removes_outputs(tmp_path):
+    make("all", f"OUT={tmp_path}")
+    make("clean", f"OUT={tmp_path}")
+    assert [p for p in tmp_path.rglob("*") if p.is_file()] == []
+
+
+def test_help_lists_the_verbs():
+    text = make("help").stdout
+    for verb in ["all", "test", "bench", "clean", "help"]:
+        assert re.search(rf"^{verb} : ", text, re.M), verb
+
+
+# -- the build graph matches the code -------------------------------------
+
+
+def _pipeline_imports(module_path, seen=None):
+    """Repository modules imported by ``module_path``, transitively."""
+    seen = set() if seen is None else seen
+    for node in ast.walk(ast.parse(module_path.read_text())):
+        names = []
+        if isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.module:
+            names = [node.module] + [f"{node.module}.{a.name}" for a in node.names]
+        for name in names:
+            parts = name.split(".")
+            # importing a.b.c runs a/__init__.py, a/b/__init__.py, then a/b/c.py
+            candidates = [REPO.joinpath(*parts[:i], "__init__.py") for i in range(1, len(parts) + 1)]
+            candidates.append(REPO.joinpath(*parts[:-1], parts[-1] + ".py"))
+            for path in candidates:
+                if path.is_file() and path not in seen:
+                    seen.add(path)
+                    _pipeline_imports(path, seen)
+    return seen
+
+
+def _make_rules(out):
+    """{target: (normal prerequisites, order-only prerequisites)} from make's database."""
+    db = make("-pqR", f"OUT={out}", "all", check=False).stdout
+    rules = {}
+    for line in db.splitlines():
+        m = re.match(r"^(\S[^:=#]*):(?!=)(.*)$", line)
+        if m and not line.startswith(("#", ".", "\t")):
+            normal, _, order = m.group(2).partition("|")
+            rules[m.group(1).strip()] = (normal.split(), order.split())
+    return rules
+
+
+def _stage_modules():
+    """Modules whose ``__main__`` block runs ``stage.main(build)``."""
+    return [p for p in sorted((REPO / "pipeline").glob("*.py")) if re.search(r"^    stage\.main\(build\)$", p.read_text(), re.M)]
+
+
+def test_every_stage_has_a_rule_listing_its_imports():
+    out = "OUTDIR"
+    rules = _make_rules(out)
+    stage_rules = {}
+    for target, (normal, _) in rules.items():
+        if normal and normal[0].startswith("pipeline/"):
+            stage_rules[normal[0]] = (target, normal)
+    for module in _stage_modules():
+        rel = str(module.relative_to(REPO))
+        assert rel in stage_rules, f"no Make rule runs {rel}"
+        target, prereqs = stage_rules[rel]
+        missing = {str(p.relative_to(REPO)) for p in _pipeline_imports(module)} - set(prereqs)
+        assert not missing, f"{target} does not depend on {sorted(missing)}"
+        assert "params/paper.toml" in prereqs, f"{target} does not depend on the params file"
+
+
+def test_all_builds_every_stage_target():
+    rules = _make_rules("OUTDIR")
+    stage_targets = {t for t, (normal, _) in rules.items() if normal and normal[0].startswith("pipeline/")}
+    assert stage_targets == {f"OUTDIR/results/{name}" for name in RESULTS}
+    assert stage_targets <= set(rules["all"][0])

@@ -1,0 +1,157 @@
+"""Sec. III and IV-B: the describing function (eq. df) and the inversion (eq. nr).
+
+Oracles: scipy's adaptive quadrature of the Fourier integral (eq. b1) and
+python-control's own describing_function, both independent of our code.
+"""
+
+import control as ct
+import mpmath as mp
+import numpy as np
+import pytest
+import sympy as sp
+from hypothesis import given, settings
+from hypothesis import strategies as st
+from scipy.integrate import quad
+
+from pipeline.describing import (
+    amplitude_from_torque,
+    describing_function,
+    describing_function_maclaurin,
+    describing_function_numeric,
+    secant_stiffness,
+)
+from pipeline.nsee import NSEE
+from test_nsee import geometries, printed_tns
+
+AMPLITUDES = np.logspace(-6, 0, 25)
+
+
+def quad_df(torque, A):
+    # b_1 / A, eq. (b1): (1/(pi A)) int_{-pi}^{pi} tau(A sin phi) sin phi dphi
+    f = lambda phi: float(torque(A * np.sin(phi))) * np.sin(phi)  # noqa: E731
+    return quad(f, -np.pi, np.pi, epsabs=0, epsrel=1e-13, limit=200)[0] / (np.pi * A)
+
+
+def test_closed_form_against_quadrature(paper):
+    N = describing_function_maclaurin(paper.nsee, AMPLITUDES)
+    expected = [quad_df(paper.nsee.torque_maclaurin, A) for A in AMPLITUDES]
+    np.testing.assert_allclose(N, expected, rtol=1e-9, atol=0)
+
+
+def test_closed_form_against_python_control(paper):
+    law = lambda x: float(paper.nsee.torque_maclaurin(x))  # noqa: E731  plain callable: python-control integrates it
+    expected = ct.describing_function(law, AMPLITUDES, num_points=200)
+    assert np.max(np.abs(expected.imag)) < 1e-12 * np.max(np.abs(expected.real))
+    np.testing.assert_allclose(describing_function_maclaurin(paper.nsee, AMPLITUDES), expected.real, rtol=1e-9, atol=0)
+
+
+def test_printed_form_of_eq_df_equals_stable_form():
+    # eq. (df): n k_s beta {1 + (2 alpha / A^2)(1/sqrt(1 + A^2/alpha) - 1)}
+    A, alpha, c = sp.symbols("A alpha c", positive=True)
+    printed = c * (1 + 2 * alpha / A**2 * (1 / sp.sqrt(1 + A**2 / alpha) - 1))
+    nsee = type("Sym", (), {"alpha": alpha, "torque_scale": c})()
+    ours = describing_function_maclaurin(nsee, A, xp=sp)
+    s = sp.symbols("s", positive=True)  # s = sqrt(1 + A^2/alpha): both become rational in s
+    to_s = {A: sp.sqrt(alpha * (s**2 - 1))}
+    assert sp.cancel((printed - ours).subs(to_s)) == 0
+
+
+def test_small_amplitude_is_stable(paper):
+    # Series of eq. (df) about A = 0: N = c (3 u/4 - 5 u^2/8 + ...), u = A^2/alpha.
+    nsee = paper.nsee
+    for A in [1e-8, 1e-6, 1e-4]:
+        u = A**2 / nsee.alpha
+        series = nsee.torque_scale * (3 * u / 4 - 5 * u**2 / 8 + 35 * u**3 / 64)
+        assert describing_function_maclaurin(nsee, A) == pytest.approx(series, rel=1e-14)
+    # The printed form loses every digit there; the stable form does not.
+    A = 1e-8
+    u = A**2 / nsee.alpha
+    printed = nsee.torque_scale * (1 + 2 / u * (1 / np.sqrt(1 + u) - 1))
+    assert abs(printed / describing_function_maclaurin(nsee, A) - 1) > 1e-3
+
+
+def test_small_amplitude_series_coefficients():
+    # The coefficients used above are the Maclaurin series of eq. (df) in u.
+    u = sp.symbols("u", positive=True)
+    printed = 1 + 2 / u * (1 / sp.sqrt(1 + u) - 1)
+    expected = sp.Rational(3, 4) * u - sp.Rational(5, 8) * u**2 + sp.Rational(35, 64) * u**3
+    assert sp.expand(sp.series(printed, u, 0, 4).removeO() - expected) == 0
+
+
+def test_numeric_df_reproduces_closed_form(paper):
+    A = np.concatenate([AMPLITUDES, np.linspace(1, np.pi, 9)])
+    N = describing_function_numeric(paper.nsee.torque_maclaurin, A)
+    np.testing.assert_allclose(N, describing_function_maclaurin(paper.nsee, A), rtol=1e-12, atol=0)
+
+
+def test_numeric_df_of_exact_law_against_quadrature(paper):
+    A = np.concatenate([AMPLITUDES, np.linspace(1, np.pi, 5)])
+    N = describing_function(paper.nsee, A, "exact")
+    expected = [quad_df(paper.nsee.torque, a) for a in A]
+    np.testing.assert_allclose(N, expected, rtol=1e-9, atol=0)
+
+
+def test_numeric_df_near_singular_geometry():
+    # R close to r puts the law's complex singularity near the real axis;
+    # the doubling must still converge. Oracle: 30-digit mpmath quadrature.
+    nsee = NSEE(4, 32e3, 0.070, 0.0699)
+    A = [1e-4, 1e-2, 0.5, 2.0]
+    with mp.workdps(30):
+        expected = [
+            mp.quad(lambda p: printed_tns(nsee, a * mp.sin(p)) * mp.sin(p), mp.linspace(-mp.pi, mp.pi, 9)) / (mp.pi * a)
+            for a in A
+        ]
+    np.testing.assert_allclose(describing_function_numeric(nsee.torque, np.array(A)), np.array(expected, dtype=float), rtol=1e-10)
+
+
+def test_numeric_df_rejects_non_positive_amplitude(paper):
+    with pytest.raises(ValueError, match="A > 0"):
+        describing_function_numeric(paper.nsee.torque, [0.1, 0.0])
+
+
+def test_secant_stiffness(paper):
+    law = paper.nsee.law("exact")
+    assert secant_stiffness(law, 0.3) == pytest.approx(paper.nsee.torque(0.3) / 0.3, rel=1e-15)
+
+
+@settings(max_examples=60, deadline=None)
+@given(nsee=geometries, a=st.floats(1e-6, 1e3), ratio=st.floats(1 + 1e-6, 10))
+def test_df_increases_with_amplitude(nsee, a, ratio):
+    A = a * np.sqrt(nsee.alpha)
+    assert describing_function_maclaurin(nsee, A) < describing_function_maclaurin(nsee, A * ratio)
+
+
+@settings(max_examples=40, deadline=None)
+@given(nsee=geometries)
+def test_df_limits(nsee):
+    c, root_alpha = nsee.torque_scale, np.sqrt(nsee.alpha)
+    assert describing_function_maclaurin(nsee, 0.0) == 0
+    # N -> 0 like (3/4) c A^2 / alpha, N -> c like c (1 - 2 sqrt(alpha) / A)
+    assert describing_function_maclaurin(nsee, 1e-9 * root_alpha) <= c * 1e-18
+    assert describing_function_maclaurin(nsee, 1e9 * root_alpha) == pytest.approx(c, rel=3e-9)
+
+
+@settings(max_examples=60, deadline=None)
+@given(nsee=geometries, law_name=st.sampled_from(["exact", "maclaurin"]), frac=st.floats(0, 1))
+def test_inversion_round_trip(nsee, law_name, frac):
+    law = nsee.law(law_name)
+    A_tau = frac * float(law.torque(law.theta_max))
+    A = amplitude_from_torque(law, A_tau)
+    assert 0 <= A <= law.theta_max
+    assert law.torque(A) == pytest.approx(A_tau, rel=1e-12, abs=1e-300)
+
+
+def test_inversion_vectorised_and_tiny(paper):
+    law = paper.nsee.law("maclaurin")
+    A_tau = np.array([[0.0, 1e-20, 1e-9], [1.0, 15.0, 100.0]])
+    A = amplitude_from_torque(law, A_tau)
+    assert A.shape == A_tau.shape
+    np.testing.assert_allclose(law.torque(A), A_tau, rtol=1e-13, atol=0)
+
+
+def test_inversion_rejects_unreachable_torque(paper):
+    law = paper.nsee.law("exact")
+    with pytest.raises(ValueError, match="outside"):
+        amplitude_from_torque(law, [1.0, 1e4])
+    with pytest.raises(ValueError, match="outside"):
+        amplitude_from_torque(law, -1.0)

@@ -1,0 +1,131 @@
+"""Sec. II-B: the NSEE's geometry, torque and stiffness (eqs. ls, Fs, tns, kns, mac).
+
+The numeric laws are checked against the paper's printed formulas evaluated
+independently in 50-digit mpmath, so the cancellation-free forms used in
+pipeline/nsee.py are shown to be the same functions.
+"""
+
+import math
+
+import mpmath as mp
+import numpy as np
+import pytest
+import sympy as sp
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from pipeline.nsee import NSEE
+
+mp.mp.dps = 50
+THETAS = [1e-8, 1e-5, 1e-3, 0.05, 0.2, 0.35, 1.0, 1.7, 2.5, 3.1]
+
+
+def printed_tns(nsee, theta):
+    """Eq. (tns) as printed, in mpmath."""
+    R, r = mp.mpf(nsee.R), mp.mpf(nsee.r)
+    l_s = mp.sqrt(R**2 + r**2 - 2 * R * r * mp.cos(theta))  # eq. (ls)
+    return nsee.n_springs * mp.mpf(nsee.k_s) * R * r * (1 - (R - r) / l_s) * mp.sin(theta)
+
+
+def printed_mac(nsee, theta):
+    """Eq. (mac) as printed, in mpmath."""
+    R, r = mp.mpf(nsee.R), mp.mpf(nsee.r)
+    alpha, beta = 2 * (R - r) ** 2 / (R * r), R * r
+    return nsee.n_springs * mp.mpf(nsee.k_s) * beta * theta**3 / (alpha + theta**2)
+
+
+geometries = st.builds(
+    lambda n, k, R, frac: NSEE(n, k, R, R * frac),
+    st.integers(1, 12),
+    st.floats(1e2, 1e6),
+    st.floats(0.005, 0.5),
+    st.floats(0.05, 0.95),
+)
+
+
+def test_alpha_beta_table_one(paper):
+    # alpha = 2 (R - r)^2 / (R r), beta = R r, above eq. (mac)
+    assert paper.nsee.alpha == pytest.approx(2 * 0.03**2 / (0.07 * 0.04), rel=1e-14)
+    assert paper.nsee.beta == pytest.approx(0.07 * 0.04, rel=1e-14)
+
+
+@pytest.mark.parametrize("theta", THETAS)
+def test_spring_length_eq_ls(paper, theta):
+    # eq. (ls): l_s = sqrt(R^2 + r^2 - 2 R r cos theta)
+    R, r = mp.mpf(paper.nsee.R), mp.mpf(paper.nsee.r)
+    expected = mp.sqrt(R**2 + r**2 - 2 * R * r * mp.cos(theta))
+    assert paper.nsee.spring_length(theta) == pytest.approx(float(expected), rel=1e-15)
+
+
+@pytest.mark.parametrize("theta", THETAS)
+def test_spring_force_eq_Fs(paper, theta):
+    # eq. (Fs): F_s = k_s (l_s - (R - r)), accurate even where l_s ~ R - r
+    R, r = mp.mpf(paper.nsee.R), mp.mpf(paper.nsee.r)
+    l_s = mp.sqrt(R**2 + r**2 - 2 * R * r * mp.cos(theta))
+    expected = mp.mpf(paper.nsee.k_s) * (l_s - (R - r))
+    assert paper.nsee.spring_force(theta) == pytest.approx(float(expected), rel=1e-14)
+
+
+@pytest.mark.parametrize("theta", THETAS)
+def test_torque_eq_tns(paper, theta):
+    # eq. (tns): tau_ns = n k_s R r (1 - (R - r)/l_s) sin theta
+    assert paper.nsee.torque(theta) == pytest.approx(float(printed_tns(paper.nsee, theta)), rel=1e-14)
+
+
+@pytest.mark.parametrize("theta", THETAS)
+def test_stiffness_eq_kns(paper, theta):
+    # eq. (kns): k_ns = d tau_ns / d theta, against mpmath's high-order derivative
+    expected = mp.diff(lambda x: printed_tns(paper.nsee, x), mp.mpf(theta))
+    assert paper.nsee.stiffness(theta) == pytest.approx(float(expected), rel=1e-13, abs=1e-300)
+
+
+@pytest.mark.parametrize("theta", THETAS)
+def test_maclaurin_torque_and_stiffness(paper, theta):
+    # eq. (mac) and its derivative, the tau' of eq. (nr)
+    assert paper.nsee.torque_maclaurin(theta) == pytest.approx(float(printed_mac(paper.nsee, theta)), rel=1e-14)
+    expected = mp.diff(lambda x: printed_mac(paper.nsee, x), mp.mpf(theta))
+    assert paper.nsee.stiffness_maclaurin(theta) == pytest.approx(float(expected), rel=1e-13)
+
+
+def test_maclaurin_stiffness_is_printed_nr_denominator():
+    # eq. (nr): tau_ns' = n k_s beta (3 alpha + theta^2) theta^2 / (alpha + theta^2)^2
+    theta = sp.symbols("theta", real=True)
+    n, k_s, R, r = sp.symbols("n k_s R r", positive=True)
+    sym = NSEE(n, k_s, R, r)
+    a, b = sym.alpha, sym.beta
+    printed = n * k_s * b * (3 * a + theta**2) * theta**2 / (a + theta**2) ** 2
+    assert sp.cancel(sym.stiffness_maclaurin(theta, xp=sp) - printed) == 0
+    assert sp.cancel(sp.diff(sym.torque_maclaurin(theta, xp=sp), theta) - printed) == 0
+
+
+def test_small_deflection_limit_is_the_maclaurin_cubic(paper):
+    # As theta -> 0 both laws are n k_s beta theta^3 / alpha to leading order.
+    theta = 1e-6
+    cubic = paper.nsee.torque_scale * theta**3 / paper.nsee.alpha
+    assert paper.nsee.torque(theta) / cubic == pytest.approx(1, abs=1e-10)
+    assert paper.nsee.torque_maclaurin(theta) / cubic == pytest.approx(1, abs=1e-10)
+
+
+def test_peak_deflection_is_the_torque_maximum(paper):
+    nsee = paper.nsee
+    peak = nsee.peak_deflection
+    assert abs(nsee.stiffness(peak)) <= 1e-10 * nsee.torque_scale
+    assert nsee.max_static_torque > nsee.torque(peak - 1e-3)
+    assert nsee.max_static_torque > nsee.torque(peak + 1e-3)
+    theta = np.linspace(1e-6, peak, 2000)[:-1]
+    assert np.all(nsee.stiffness(theta) > 0)
+
+
+@settings(max_examples=60, deadline=None)
+@given(nsee=geometries, theta=st.floats(-math.pi, math.pi))
+def test_torque_is_odd(nsee, theta):
+    assert nsee.torque(-theta) == pytest.approx(-nsee.torque(theta), rel=1e-15, abs=0)
+    assert nsee.torque_maclaurin(-theta) == pytest.approx(-nsee.torque_maclaurin(theta), rel=1e-15, abs=0)
+
+
+@settings(max_examples=40, deadline=None)
+@given(nsee=geometries)
+def test_stiffness_positive_below_peak(nsee):
+    theta = np.linspace(0, nsee.peak_deflection, 500)[1:-1]
+    assert np.all(nsee.stiffness(theta) > 0)
+    assert np.all(np.diff(nsee.torque(theta)) > 0)

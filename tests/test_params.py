@@ -1,0 +1,113 @@
+"""The params file: Table I in its own units, validated, converted once.
+
+Every rejection is one line naming the key and the value (issue 2).
+"""
+
+import subprocess
+import sys
+
+import pytest
+
+from conftest import PAPER_TOML, REPO, edit_toml
+from pipeline.params import ParamsError, load, parse, sweep_frequencies_hz
+
+TEXT = PAPER_TOML.read_text()
+
+
+def test_table_one_converts_to_si(paper):
+    # Table I: mm -> m and N/mm -> N/m, nothing else changes.
+    assert paper.actuator.J_act == 0.005
+    assert paper.actuator.D_act == 0.1
+    assert paper.nsee.n_springs == 4
+    assert paper.nsee.k_s == pytest.approx(32e3, rel=1e-15)
+    assert paper.nsee.R == pytest.approx(0.070, rel=1e-15)
+    assert paper.nsee.r == pytest.approx(0.040, rel=1e-15)
+    assert paper.experiment.torque_amplitudes_Nm == (1, 3, 5, 7, 9, 11, 13, 15)
+
+
+def test_sweep_grids_are_exact(paper):
+    coarse = sweep_frequencies_hz(paper.experiment, 1.0)
+    fine = sweep_frequencies_hz(paper.experiment, 0.1)
+    assert len(coarse) == 40 and coarse[0] == 1 and coarse[-1] == 40
+    assert len(fine) == 391 and fine[-1] == pytest.approx(40, abs=1e-12)
+    assert fine[10] == pytest.approx(2.0, abs=1e-15)
+
+
+BAD = [
+    # (key edited, TOML value or None to delete, text the message must hold)
+    ("r_mm", "80", "nsee.r_mm = 80"),
+    ("r_mm", "70", "nsee.r_mm = 70"),
+    ("R_mm", "-70", "nsee.R_mm = -70"),
+    ("R_mm", "0", "nsee.R_mm = 0"),
+    ("k_s_N_per_mm", "nan", "nsee.k_s_N_per_mm = nan"),
+    ("k_s_N_per_mm", "inf", "nsee.k_s_N_per_mm = inf"),
+    ("k_s_N_per_mm", '"32"', "nsee.k_s_N_per_mm = '32'"),
+    ("J_act_kgm2", "true", "actuator.J_act_kgm2 = True"),
+    ("D_act_Nm_s_per_rad", "0", "actuator.D_act_Nm_s_per_rad = 0"),
+    ("n_springs", "4.5", "nsee.n_springs = 4.5"),
+    ("n_springs", "4.0", "nsee.n_springs = 4.0"),
+    ("n_springs", "0", "nsee.n_springs = 0"),
+    ("n_springs", None, "missing key nsee.n_springs"),
+    ("J_act_kgm2", None, "missing key actuator.J_act_kgm2"),
+    ("torque_amplitudes_Nm", "[]", "experiment.torque_amplitudes_Nm = []"),
+    ("torque_amplitudes_Nm", "[1, -3]", "experiment.torque_amplitudes_Nm[1] = -3"),
+    ("torque_amplitudes_Nm", "[1, 3, 3]", "repeats the value 3.0"),
+    ("torque_amplitudes_Nm", "5", "experiment.torque_amplitudes_Nm = 5"),
+    ("torque_amplitudes_Nm", "[1, 500]", "experiment.torque_amplitudes_Nm has 500.0 N m"),
+    ("sweep_freq_max_Hz", "0.5", "experiment.sweep_freq_max_Hz = 0.5"),
+    ("sweep_freq_steps_Hz", "[0.7]", "experiment.sweep_freq_steps_Hz[0] = 0.7"),
+    ("trace_cases_Nm_Hz", "[[15, 2], [1]]", "experiment.trace_cases_Nm_Hz[1] = [1]"),
+    ("trace_cases_Nm_Hz", "[[15, 0]]", "experiment.trace_cases_Nm_Hz[0][1] = 0"),
+]
+
+
+@pytest.mark.parametrize("key, value, message", BAD, ids=[f"{k}={v}" for k, v, _ in BAD])
+def test_bad_value_is_named(key, value, message):
+    with pytest.raises(ParamsError) as err:
+        parse(edit_toml(TEXT, key, value), source="bad.toml")
+    text = str(err.value)
+    assert message in text
+    assert text.startswith("bad.toml: ")
+    assert "\n" not in text
+
+
+def test_unknown_key_is_named():
+    with pytest.raises(ParamsError, match=r"unknown key nsee\.L_mm = 12"):
+        parse(TEXT.replace("[nsee]\n", "[nsee]\nL_mm = 12\n"))
+
+
+def test_unknown_table_is_named():
+    with pytest.raises(ParamsError, match=r"unknown table \[motor\]"):
+        parse(TEXT + "\n[motor]\nKt = 1\n")
+
+
+def test_missing_table_is_named():
+    head, rest = TEXT.split("[actuator]")
+    _, tail = rest.split("[nsee]")
+    with pytest.raises(ParamsError, match=r"missing table \[actuator\]"):
+        parse(head + "[nsee]" + tail)
+
+
+def test_malformed_toml_is_one_line():
+    with pytest.raises(ParamsError, match=r"^x\.toml: not valid TOML: [^\n]*$"):
+        parse("[nsee\nn_springs = 4\n", source="x.toml")
+
+
+def test_missing_file_is_one_line(tmp_path):
+    with pytest.raises(ParamsError, match=r"no_such\.toml: cannot read params file"):
+        load(tmp_path / "no_such.toml")
+
+
+@pytest.mark.parametrize("module", ["pipeline.operating_points", "pipeline.nseechara", "pipeline.params"])
+def test_cli_exits_2_and_writes_nothing(tmp_path, module):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(edit_toml(TEXT, "r_mm", "75"))
+    out = tmp_path / "out"
+    out.mkdir()
+    args = [str(bad)] if module == "pipeline.params" else [str(bad), str(out)]
+    proc = subprocess.run([sys.executable, "-m", module, *args], cwd=REPO, capture_output=True, text=True)
+    assert proc.returncode == 2
+    assert proc.stdout == ""
+    assert proc.stderr.count("\n") == 1
+    assert "nsee.r_mm = 75" in proc.stderr
+    assert list(out.iterdir()) == []
