@@ -26,8 +26,9 @@ VENV_STAMP := $(VENV)/installed.stamp
 CORE := pipeline/__init__.py pipeline/stage.py pipeline/params.py pipeline/nsee.py
 DESCRIBING := $(CORE) pipeline/describing.py
 LINEAR_SEA := $(DESCRIBING) pipeline/linear_sea.py
+DERIVATIONS := $(sort $(wildcard derivations/*.py))
 
-RESULTS := $(RES)/operating_points.csv $(RES)/nseechara.csv
+RESULTS := $(RES)/operating_points.csv $(RES)/nseechara.csv $(RES)/derivations.md $(RES)/derivations.tex
 
 .PHONY: all test bench clean help
 
@@ -60,7 +61,7 @@ $(VENV_STAMP): pyproject.toml
 	touch $@
 
 $(RES):
-	mkdir -p $@
+	@mkdir -p $@
 
 ## results/operating_points.csv : A, N_tau(A) and saturation frequencies per amplitude
 $(RES)/operating_points.csv: pipeline/operating_points.py $(LINEAR_SEA) $(PARAMS) | $(VENV_STAMP) $(RES)
@@ -69,3 +70,7 @@ $(RES)/operating_points.csv: pipeline/operating_points.py $(LINEAR_SEA) $(PARAMS
 ## results/nseechara.csv : torque and stiffness over the design range (Fig. nseechara)
 $(RES)/nseechara.csv: pipeline/nseechara.py $(DESCRIBING) $(PARAMS) | $(VENV_STAMP) $(RES)
 	@$(PY) -m pipeline.nseechara $(PARAMS) $(RES)
+
+## results/derivations.md, .tex : SymPy's verification of every equation, errata first
+$(RES)/derivations.md $(RES)/derivations.tex &: derivations/report.py $(filter-out derivations/report.py,$(DERIVATIONS)) $(CORE) data/paper.toml $(PARAMS) | $(VENV_STAMP) $(RES)
+	@$(PY) -m derivations.report $(PARAMS) $(RES)

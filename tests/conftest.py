@@ -12,6 +12,15 @@ PAPER_TOML = REPO / "params" / "paper.toml"
 
 
 @pytest.fixture(scope="session")
+def findings():
+    """{label: Finding} of every paper equation, derived once per session."""
+    from derivations import report
+    from derivations.symbols import paper_symbols
+
+    return {f.label: f for f in report.all_findings(paper_symbols())}
+
+
+@pytest.fixture(scope="session")
 def paper():
     """The paper's Table I actuator, validated and in SI."""
     return params_mod.load(PAPER_TOML)

@@ -17,7 +17,14 @@ import pytest
 
 from conftest import PAPER_TOML, REPO, edit_toml
 
-RESULTS = ["operating_points.csv", "nseechara.csv"]
+# Every file `make all` writes into OUT/results, and the module that writes it.
+RESULTS = {
+    "operating_points.csv": "pipeline.operating_points",
+    "nseechara.csv": "pipeline.nseechara",
+    "derivations.md": "derivations.report",
+    "derivations.tex": "derivations.report",
+}
+STAGES = sorted(set(RESULTS.values()))
 
 
 def make(*args, check=True):
@@ -33,11 +40,15 @@ def tree(out):
 
 
 @pytest.fixture(scope="module")
-def reference(tmp_path_factory):
+def reference_run(tmp_path_factory):
     """One uninterrupted, serial `make all` of the paper into a fresh OUT."""
     out = tmp_path_factory.mktemp("reference")
-    make("all", f"OUT={out}")
-    return out
+    return out, make("all", f"OUT={out}").stdout
+
+
+@pytest.fixture(scope="module")
+def reference(reference_run):
+    return reference_run[0]
 
 
 def test_all_builds_every_result(reference):
@@ -51,11 +62,10 @@ def test_second_make_does_nothing(reference):
     assert make("-q", "all", f"OUT={reference}", check=False).returncode == 0
 
 
-def test_each_stage_prints_one_line(tmp_path):
-    proc = make("all", f"OUT={tmp_path}")
-    stage_lines = [line for line in proc.stdout.splitlines() if line.startswith("wrote ")]
-    assert len(stage_lines) == len(RESULTS)
-    assert all(re.fullmatch(r"wrote \S+ in \d+\.\d\d s", line) for line in stage_lines)
+def test_each_stage_prints_one_line(reference_run):
+    lines = reference_run[1].splitlines()
+    assert len(lines) == len(STAGES), lines
+    assert all(re.fullmatch(r"wrote \S+(, \S+)* in \d+\.\d\d s", line) for line in lines), lines
 
 
 def test_parallel_build_is_byte_identical(reference, tmp_path):
@@ -63,22 +73,26 @@ def test_parallel_build_is_byte_identical(reference, tmp_path):
     assert tree(tmp_path) == tree(reference)
 
 
-def test_touching_params_rebuilds_exactly_its_dependents(tmp_path):
+def test_touching_params_rebuilds_exactly_its_dependents(reference, tmp_path):
+    # A copy of a finished build, with its params file older than every output.
+    out = tmp_path / "out"
+    shutil.copytree(reference, out)  # keeps modification times
     params = tmp_path / "p.toml"
     shutil.copy(PAPER_TOML, params)
-    make("all", f"PARAMS={params}", f"OUT={tmp_path}")
-    assert make("-q", "all", f"PARAMS={params}", f"OUT={tmp_path}", check=False).returncode == 0
+    past = min(p.stat().st_mtime for p in (out / "results").iterdir()) - 5
+    os.utime(params, (past, past))
+    assert make("-q", "all", f"PARAMS={params}", f"OUT={out}", check=False).returncode == 0
     future = time.time() + 5
     os.utime(params, (future, future))
-    rebuilt = make("-n", "all", f"PARAMS={params}", f"OUT={tmp_path}").stdout
-    assert sorted(re.findall(r"-m pipeline\.(\w+)", rebuilt)) == sorted(Path(n).stem for n in RESULTS)
+    rebuilt = make("-n", "all", f"PARAMS={params}", f"OUT={out}").stdout
+    assert sorted(re.findall(r"-m (\w+\.\w+)", rebuilt)) == STAGES
 
 
 def test_other_params_go_to_other_out(tmp_path, reference):
     params = tmp_path / "stiff.toml"
     params.write_text(edit_toml(PAPER_TOML.read_text(), "k_s_N_per_mm", "64"))
     out = tmp_path / "stiff"
-    make("all", f"PARAMS={params}", f"OUT={out}")
+    make("-j2", "all", f"PARAMS={params}", f"OUT={out}")
     for name in RESULTS:
         assert (out / "results" / name).read_bytes() != (reference / "results" / name).read_bytes()
 
@@ -131,10 +145,12 @@ def test_sigint_mid_stage_leaves_no_partial_output(reference, tmp_path):
     assert tree(tmp_path) == tree(reference)
 
 
-def test_clean_removes_outputs(tmp_path):
-    make("all", f"OUT={tmp_path}")
-    make("clean", f"OUT={tmp_path}")
-    assert [p for p in tmp_path.rglob("*") if p.is_file()] == []
+def test_clean_removes_outputs(reference, tmp_path):
+    out = tmp_path / "out"
+    shutil.copytree(reference, out)
+    (out / "results" / ".operating_points.csv.x.tmp").write_text("left by a killed stage")
+    make("clean", f"OUT={out}")
+    assert [p for p in out.rglob("*") if p.is_file()] == []
 
 
 def test_help_lists_the_verbs():
@@ -181,7 +197,8 @@ def _make_rules(out):
 
 def _stage_modules():
     """Modules whose ``__main__`` block runs ``stage.main(build)``."""
-    return [p for p in sorted((REPO / "pipeline").glob("*.py")) if re.search(r"^    stage\.main\(build\)$", p.read_text(), re.M)]
+    modules = sorted((REPO / "pipeline").glob("*.py")) + sorted((REPO / "derivations").glob("*.py"))
+    return [p for p in modules if re.search(r"^    stage\.main\(build\)$", p.read_text(), re.M)]
 
 
 def test_every_stage_has_a_rule_listing_its_imports():
@@ -189,7 +206,7 @@ def test_every_stage_has_a_rule_listing_its_imports():
     rules = _make_rules(out)
     stage_rules = {}
     for target, (normal, _) in rules.items():
-        if normal and normal[0].startswith("pipeline/"):
+        if normal and normal[0].startswith(("pipeline/", "derivations/")):
             stage_rules[normal[0]] = (target, normal)
     for module in _stage_modules():
         rel = str(module.relative_to(REPO))
@@ -202,6 +219,6 @@ def test_every_stage_has_a_rule_listing_its_imports():
 
 def test_all_builds_every_stage_target():
     rules = _make_rules("OUTDIR")
-    stage_targets = {t for t, (normal, _) in rules.items() if normal and normal[0].startswith("pipeline/")}
+    stage_targets = {t for t, (normal, _) in rules.items() if normal and normal[0].startswith(("pipeline/", "derivations/"))}
     assert stage_targets == {f"OUTDIR/results/{name}" for name in RESULTS}
     assert stage_targets <= set(rules["all"][0])

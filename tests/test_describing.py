@@ -45,17 +45,6 @@ def test_closed_form_against_python_control(paper):
     np.testing.assert_allclose(describing_function_maclaurin(paper.nsee, AMPLITUDES), expected.real, rtol=1e-9, atol=0)
 
 
-def test_printed_form_of_eq_df_equals_stable_form():
-    # eq. (df): n k_s beta {1 + (2 alpha / A^2)(1/sqrt(1 + A^2/alpha) - 1)}
-    A, alpha, c = sp.symbols("A alpha c", positive=True)
-    printed = c * (1 + 2 * alpha / A**2 * (1 / sp.sqrt(1 + A**2 / alpha) - 1))
-    nsee = type("Sym", (), {"alpha": alpha, "torque_scale": c})()
-    ours = describing_function_maclaurin(nsee, A, xp=sp)
-    s = sp.symbols("s", positive=True)  # s = sqrt(1 + A^2/alpha): both become rational in s
-    to_s = {A: sp.sqrt(alpha * (s**2 - 1))}
-    assert sp.cancel((printed - ours).subs(to_s)) == 0
-
-
 def test_small_amplitude_is_stable(paper):
     # Series of eq. (df) about A = 0: N = c (3 u/4 - 5 u^2/8 + ...), u = A^2/alpha.
     nsee = paper.nsee

@@ -16,22 +16,24 @@ from hypothesis import strategies as st
 
 from pipeline.nsee import NSEE
 
-mp.mp.dps = 50
+DIGITS = 50  # mpmath working precision of the oracles below
 THETAS = [1e-8, 1e-5, 1e-3, 0.05, 0.2, 0.35, 1.0, 1.7, 2.5, 3.1]
 
 
 def printed_tns(nsee, theta):
     """Eq. (tns) as printed, in mpmath."""
-    R, r = mp.mpf(nsee.R), mp.mpf(nsee.r)
-    l_s = mp.sqrt(R**2 + r**2 - 2 * R * r * mp.cos(theta))  # eq. (ls)
-    return nsee.n_springs * mp.mpf(nsee.k_s) * R * r * (1 - (R - r) / l_s) * mp.sin(theta)
+    with mp.workdps(max(DIGITS, mp.mp.dps)):  # never below what a caller (mp.diff) asks
+        R, r = mp.mpf(nsee.R), mp.mpf(nsee.r)
+        l_s = mp.sqrt(R**2 + r**2 - 2 * R * r * mp.cos(theta))  # eq. (ls)
+        return nsee.n_springs * mp.mpf(nsee.k_s) * R * r * (1 - (R - r) / l_s) * mp.sin(theta)
 
 
 def printed_mac(nsee, theta):
     """Eq. (mac) as printed, in mpmath."""
-    R, r = mp.mpf(nsee.R), mp.mpf(nsee.r)
-    alpha, beta = 2 * (R - r) ** 2 / (R * r), R * r
-    return nsee.n_springs * mp.mpf(nsee.k_s) * beta * theta**3 / (alpha + theta**2)
+    with mp.workdps(max(DIGITS, mp.mp.dps)):  # never below what a caller (mp.diff) asks
+        R, r = mp.mpf(nsee.R), mp.mpf(nsee.r)
+        alpha, beta = 2 * (R - r) ** 2 / (R * r), R * r
+        return nsee.n_springs * mp.mpf(nsee.k_s) * beta * theta**3 / (alpha + theta**2)
 
 
 geometries = st.builds(
@@ -52,17 +54,19 @@ def test_alpha_beta_table_one(paper):
 @pytest.mark.parametrize("theta", THETAS)
 def test_spring_length_eq_ls(paper, theta):
     # eq. (ls): l_s = sqrt(R^2 + r^2 - 2 R r cos theta)
-    R, r = mp.mpf(paper.nsee.R), mp.mpf(paper.nsee.r)
-    expected = mp.sqrt(R**2 + r**2 - 2 * R * r * mp.cos(theta))
+    with mp.workdps(DIGITS):
+        R, r = mp.mpf(paper.nsee.R), mp.mpf(paper.nsee.r)
+        expected = mp.sqrt(R**2 + r**2 - 2 * R * r * mp.cos(theta))
     assert paper.nsee.spring_length(theta) == pytest.approx(float(expected), rel=1e-15)
 
 
 @pytest.mark.parametrize("theta", THETAS)
 def test_spring_force_eq_Fs(paper, theta):
     # eq. (Fs): F_s = k_s (l_s - (R - r)), accurate even where l_s ~ R - r
-    R, r = mp.mpf(paper.nsee.R), mp.mpf(paper.nsee.r)
-    l_s = mp.sqrt(R**2 + r**2 - 2 * R * r * mp.cos(theta))
-    expected = mp.mpf(paper.nsee.k_s) * (l_s - (R - r))
+    with mp.workdps(DIGITS):
+        R, r = mp.mpf(paper.nsee.R), mp.mpf(paper.nsee.r)
+        l_s = mp.sqrt(R**2 + r**2 - 2 * R * r * mp.cos(theta))
+        expected = mp.mpf(paper.nsee.k_s) * (l_s - (R - r))
     assert paper.nsee.spring_force(theta) == pytest.approx(float(expected), rel=1e-14)
 
 
@@ -75,7 +79,8 @@ def test_torque_eq_tns(paper, theta):
 @pytest.mark.parametrize("theta", THETAS)
 def test_stiffness_eq_kns(paper, theta):
     # eq. (kns): k_ns = d tau_ns / d theta, against mpmath's high-order derivative
-    expected = mp.diff(lambda x: printed_tns(paper.nsee, x), mp.mpf(theta))
+    with mp.workdps(DIGITS):
+        expected = mp.diff(lambda x: printed_tns(paper.nsee, x), mp.mpf(theta))
     assert paper.nsee.stiffness(theta) == pytest.approx(float(expected), rel=1e-13, abs=1e-300)
 
 
@@ -83,7 +88,8 @@ def test_stiffness_eq_kns(paper, theta):
 def test_maclaurin_torque_and_stiffness(paper, theta):
     # eq. (mac) and its derivative, the tau' of eq. (nr)
     assert paper.nsee.torque_maclaurin(theta) == pytest.approx(float(printed_mac(paper.nsee, theta)), rel=1e-14)
-    expected = mp.diff(lambda x: printed_mac(paper.nsee, x), mp.mpf(theta))
+    with mp.workdps(DIGITS):
+        expected = mp.diff(lambda x: printed_mac(paper.nsee, x), mp.mpf(theta))
     assert paper.nsee.stiffness_maclaurin(theta) == pytest.approx(float(expected), rel=1e-13)
 
 
