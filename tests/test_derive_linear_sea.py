@@ -54,3 +54,19 @@ def test_pipeline_saturation_frequency_is_eq_wsat():
     w = sp.Symbol("w", positive=True)
     assert is_zero(numeric.design_stiffness_for_bandwidth(w, J) - w**2 * J)
     assert is_zero(numeric.design_stiffness(S.k_sea, 1) - S.k_sea)
+
+
+def test_ksea_linear_spring_is_its_own_describing_function():
+    # eq. (ksea): for tau = k theta the first harmonic of k A sin(phi) is k A, so N(A) = k
+    phi, A = S.phi, S.A
+    b1 = sp.integrate(k * A * sp.sin(phi) * sp.sin(phi), (phi, -sp.pi, sp.pi)) / sp.pi
+    assert is_zero(b1 / A - k)
+
+
+def test_kdes_forces_the_maximum_deflection():
+    # eq. (kdes): omega_sat^2 J = tau_max / theta_max fixes theta_max = tau_max / (J omega_sat^2)
+    tau_max, theta_max, w = sp.symbols("tau_max theta_max omega_sat", positive=True)
+    omega_n, _, _ = linear_sea.characteristic_frequencies(S, k)
+    k_bandwidth = sp.solve(sp.Eq(w, omega_n), k)[0]
+    assert is_zero(k_bandwidth - w**2 * J)
+    assert sp.solve(sp.Eq(k_bandwidth, tau_max / theta_max), theta_max) == [tau_max / (J * w**2)]
