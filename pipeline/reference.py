@@ -1,0 +1,66 @@
+"""One case at a time with scipy's solve_ivp: the oracle for the batched integrator.
+
+Used by tests/test_simulate.py and by ``make bench``; the pipeline's results
+never come from here.
+"""
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+
+def solve_case(nsee, actuator, amplitude_Nm, omega, stiffness, periods, rtol=1e-10, atol=1e-12, samples_per_period=None):
+    """Integrate one case over ``periods`` input periods with DOP853.
+
+    Parameters
+    ----------
+    nsee : pipeline.nsee.NSEE
+    actuator : pipeline.params.Actuator
+    amplitude_Nm, omega : float
+        A_tau [N m] and omega [rad/s].
+    stiffness : float
+        N [N m/rad] of a DF model case, NaN for the physical model.
+    periods : int
+        Input periods to integrate, from rest.
+    rtol, atol : float
+        solve_ivp tolerances.
+    samples_per_period : int, optional
+        Also return the trace at this many samples per period.
+
+    Returns
+    -------
+    dict
+        ``boundary``: (periods + 1, 3) array of (theta, v, q) at t = k T,
+        q = int tau_hb^2 dt; ``trace``: dict of t_s, tau_act_Nm, tau_hb_Nm,
+        theta_rad, omega_rad_per_s (with samples_per_period).
+    """
+    J, D = actuator.J_act, actuator.D_act
+    law = nsee.torque if np.isnan(stiffness) else (lambda th: stiffness * th)
+    T = 2 * np.pi / omega
+
+    def rhs(t, y):
+        tau = law(y[0])
+        return [y[1], (amplitude_Nm * np.sin(omega * t) - D * y[1] - tau) / J, tau * tau]
+
+    sol = solve_ivp(rhs, (0.0, periods * T), [0.0, 0.0, 0.0], method="DOP853", rtol=rtol, atol=atol, dense_output=True)
+    out = {"boundary": sol.sol(T * np.arange(periods + 1)).T}
+    if samples_per_period:
+        t = T * np.arange(periods * samples_per_period + 1) / samples_per_period
+        theta, v, _ = sol.sol(t)
+        out["trace"] = {
+            "t_s": t,
+            "tau_act_Nm": amplitude_Nm * np.sin(omega * t),
+            "tau_hb_Nm": law(theta),
+            "theta_rad": theta,
+            "omega_rad_per_s": v,
+        }
+    return out
+
+
+def gains(boundary, amplitude_Nm, omega, steady_periods):
+    """Eq. (gain) over [T, 2T] and over the last ``steady_periods`` periods."""
+    T = 2 * np.pi / omega
+    q = boundary[:, 2]
+    window = np.sqrt(2 * (q[2] - q[1]) / T) / amplitude_Nm
+    P = max(int(steady_periods), 1)
+    steady = np.sqrt(2 * (q[-1] - q[-1 - P]) / (P * T)) / amplitude_Nm
+    return window, steady

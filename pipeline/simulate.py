@@ -1,0 +1,239 @@
+"""The batched time-domain integrator for the physical and DF models.
+
+Sec. IV: J_act theta'' + D_act theta' + tau_hb(theta) = A_tau sin(omega t),
+from rest, with tau_hb = tau_ns(theta) (eq. tns, Fig. phs) for the physical
+model, or tau_hb = N theta (eq. df, Fig. fbs) for a describing-function
+model of stiffness N.
+
+Every case (amplitude x frequency x model) advances together as one set of
+numpy arrays with classical RK4. Each case has its own step h = T/M, M
+steps per input period T, so that every period ends exactly on a step and
+the forcing phase is exact; M is set so that omega_ref h <= RAD_PER_STEP,
+omega_ref the larger of the forcing frequency and the fastest natural
+frequency of the case (sqrt(k_max/J) with k_max the largest tangent
+stiffness of the law). The energy integral q = int tau_hb^2 dt rides along
+as a third state, so the RMS of eq. (gain) over any period is exact to the
+integrator's order.
+
+A case stops when its state at the end of a period differs from that P
+periods earlier (P = 1 .. MAX_SUBHARMONIC, smallest first) by less than
+``settle_rtol`` of the state's range over those periods: a fixed point of
+the P-period map, so the transient has decayed. P > 1 happens: the
+hardening spring can settle on a period-doubled response. The steady-state
+gain is then taken over those P periods. A case that has not settled by
+``max_time_s`` stops unsettled and is flagged (the slowest transient is the
+mean offset of a small, fast oscillation, restored only by the spring's
+cubic stiffness, which decays algebraically rather than exponentially).
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+RAD_PER_STEP = 0.05  # omega_ref * h; accuracy against solve_ivp in tests/test_simulate.py
+MIN_PERIODS = 3  # the window [T, 2T] of eq. (gain) and one period to compare with
+MAX_SUBHARMONIC = 4  # steady states repeating after up to this many input periods
+SUBHARMONIC_MIN_CHANGE = 1e-3  # a P > 1 state differs after one period by this much of its range
+_COMPACT_BELOW = 0.8  # drop finished cases once fewer than this share are running
+
+
+@dataclass(frozen=True)
+class Result:
+    """Per-case outcome of ``simulate``; arrays of shape (n,).
+
+    Attributes
+    ----------
+    gain_window : ndarray
+        Eq. (gain) literally: RMS(tau_hb)/RMS(tau_act) over [T, 2T] from rest.
+    gain_steady : ndarray
+        The same ratio over the settled steady state: the last P periods,
+        P its period in input periods (over the last period if unsettled).
+    settled : ndarray of bool
+        Whether the settling criterion was met before ``max_time_s``.
+    steady_periods : ndarray of int
+        P: 1 for a steady state at the input period, 2 for a period-doubled
+        one (a subharmonic at half the input frequency), ...; 0 if unsettled.
+    periods : ndarray of int
+        Input periods simulated.
+    steps_per_period : ndarray of int
+        M of each case.
+    traces : list of dict or None
+        With ``samples_per_period``: per case, arrays t_s, tau_act_Nm,
+        tau_hb_Nm, theta_rad, omega_rad_per_s from rest to the end.
+    """
+
+    gain_window: np.ndarray
+    gain_steady: np.ndarray
+    settled: np.ndarray
+    steady_periods: np.ndarray
+    periods: np.ndarray
+    steps_per_period: np.ndarray
+    traces: list = None
+
+
+def fastest_natural_frequency(nsee, J_act):
+    """sqrt(k_max / J) [rad/s], k_max the largest tangent stiffness on [0, peak]."""
+    theta = np.linspace(0.0, nsee.peak_deflection, 4097)
+    return float(np.sqrt(np.max(nsee.stiffness(theta)) / J_act))
+
+
+def steps_per_period(omega, omega_natural, multiple_of=1):
+    """M = steps per period so that max(omega, omega_natural) h <= RAD_PER_STEP."""
+    omega_ref = np.maximum(omega, omega_natural)
+    M = np.ceil(omega_ref * (2 * np.pi / omega) / RAD_PER_STEP / multiple_of).astype(int) * multiple_of
+    return np.maximum(M, 4 * multiple_of)
+
+
+def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_time_s, samples_per_period=None):
+    """Integrate every case from rest until it settles. Implements Sec. IV-A/B.
+
+    Parameters
+    ----------
+    nsee : pipeline.nsee.NSEE
+    actuator : pipeline.params.Actuator
+    amplitude_Nm : array_like, shape (n,)
+        Input torque amplitude A_tau [N m].
+    omega : array_like, shape (n,)
+        Input frequency [rad/s].
+    stiffness : array_like, shape (n,)
+        N [N m/rad] of a DF model case; NaN for a physical-model case.
+    settle_rtol : float
+        Settling tolerance of the period map, relative.
+    max_time_s : float
+        Simulated time after which an unsettled case stops.
+    samples_per_period : int, optional
+        Record traces at this many samples per period (small batches only).
+
+    Returns
+    -------
+    Result
+    """
+    A = np.asarray(amplitude_Nm, dtype=float)
+    omega = np.asarray(omega, dtype=float)
+    N = np.asarray(stiffness, dtype=float)
+    n = A.size
+    J, D = actuator.J_act, actuator.D_act
+    physical = np.isnan(N)
+    omega_nat = np.where(physical, fastest_natural_frequency(nsee, J), np.sqrt(np.where(physical, 0.0, N) / J))
+    M = steps_per_period(omega, omega_nat, samples_per_period or 1)
+    T = 2 * np.pi / omega
+
+    # Physical cases first, so each stage evaluates the exact law on one slice.
+    order = np.argsort(~physical, kind="stable")
+    idx = order.copy()  # original index of each running case
+    a_, N_, M_, h = A[order], N[order], M[order], T[order] / M[order]
+    n_phys = int(physical.sum())
+    dphi = 2 * np.pi / M_
+    theta, v, q = np.zeros(n), np.zeros(n), np.zeros(n)
+    theta_range, v_range = np.zeros(n), np.zeros(n)  # max |theta|, |v| in the current period
+    h_theta, h_v, h_q = (np.full((n, MAX_SUBHARMONIC + 1), np.nan) for _ in range(3))
+    r_theta, r_v = (np.full((n, MAX_SUBHARMONIC), np.nan) for _ in range(2))
+    h_theta[:, 0] = h_v[:, 0] = h_q[:, 0] = 0.0  # at rest
+    count = np.zeros(n, dtype=int)  # steps into the current period
+    period = np.zeros(n, dtype=int)  # completed periods
+    live = np.ones(n, dtype=bool)  # finished cases ride along until the next compaction
+
+    gain_window, gain_steady = np.full(n, np.nan), np.full(n, np.nan)
+    settled, periods_done = np.zeros(n, dtype=bool), np.zeros(n, dtype=int)
+    steady_periods = np.zeros(n, dtype=int)
+    record = samples_per_period is not None
+    if record:
+        every = M_ // samples_per_period
+        samples = [[(0.0, 0.0, 0.0, 0.0, 0.0)] for _ in range(n)]  # at rest, t = 0
+
+    def torque(th, p):
+        tau = np.empty_like(th)
+        tau[:p] = nsee.torque(th[:p])
+        tau[p:] = N_[p:] * th[p:]
+        return tau
+
+    while idx.size:
+        p = n_phys
+        phase = dphi * count
+        f0, fh, f1 = a_ * np.sin(phase), a_ * np.sin(phase + 0.5 * dphi), a_ * np.sin(phase + dphi)
+        h2, h6 = 0.5 * h, h / 6.0
+        # classical RK4 on (theta, v, q), q' = tau_hb^2
+        t1 = torque(theta, p)
+        acc1 = (f0 - D * v - t1) / J
+        th2, v2 = theta + h2 * v, v + h2 * acc1
+        t2 = torque(th2, p)
+        acc2 = (fh - D * v2 - t2) / J
+        th3, v3 = theta + h2 * v2, v + h2 * acc2
+        t3 = torque(th3, p)
+        acc3 = (fh - D * v3 - t3) / J
+        th4, v4 = theta + h * v3, v + h * acc3
+        t4 = torque(th4, p)
+        acc4 = (f1 - D * v4 - t4) / J
+        theta = theta + h6 * (v + 2 * v2 + 2 * v3 + v4)
+        v = v + h6 * (acc1 + 2 * acc2 + 2 * acc3 + acc4)
+        q = q + h6 * (t1 * t1 + 2 * t2 * t2 + 2 * t3 * t3 + t4 * t4)
+        count += 1
+        np.maximum(theta_range, np.abs(theta), out=theta_range)
+        np.maximum(v_range, np.abs(v), out=v_range)
+        if record:
+            tau_now = torque(theta, p)
+            for j in np.flatnonzero(live & (count % every == 0)):
+                t = (period[j] * M_[j] + count[j]) * h[j]
+                f_now = a_[j] * np.sin(dphi[j] * count[j])
+                samples[idx[j]].append((t, f_now, tau_now[j], theta[j], v[j]))
+
+        ends = np.flatnonzero(live & (count == M_))
+        if ends.size == 0:
+            continue
+        period[ends] += 1
+        count[ends] = 0
+        # the period map's history: column 0 is now, column k is k periods ago
+        for hist, now in ((h_theta, theta), (h_v, v), (h_q, q)):
+            hist[ends, 1:] = hist[ends, :-1]
+            hist[ends, 0] = now[ends]
+        for hist, now in ((r_theta, theta_range), (r_v, v_range)):
+            hist[ends, 1:] = hist[ends, :-1]
+            hist[ends, 0] = now[ends]
+        Tj = M_[ends] * h[ends]
+        first_window = period[ends] == 2
+        window = np.sqrt(2 * (h_q[ends, 0] - h_q[ends, 1]) / Tj) / a_[ends]  # RMS(tau_hb) / (A/sqrt 2)
+        gain_window[idx[ends[first_window]]] = window[first_window]
+        # settled with period P: the state repeats after P input periods
+        P_found = np.zeros(ends.size, dtype=int)
+        changes = []
+        for P in range(1, MAX_SUBHARMONIC + 1):
+            with np.errstate(invalid="ignore", divide="ignore"):
+                changes.append(
+                    np.maximum(
+                        np.abs(h_theta[ends, 0] - h_theta[ends, P]) / r_theta[ends, :P].max(axis=1),
+                        np.abs(h_v[ends, 0] - h_v[ends, P]) / r_v[ends, :P].max(axis=1),
+                    )
+                )
+        for P in range(MAX_SUBHARMONIC, 0, -1):
+            # P > 1 only for a response that genuinely differs after one period,
+            # not for a last trace of transient ringing near omega/P
+            ok = (period[ends] >= MIN_PERIODS + P - 1) & (changes[P - 1] <= settle_rtol)
+            if P > 1:
+                ok &= changes[0] > SUBHARMONIC_MIN_CHANGE
+            P_found = np.where(ok, P, P_found)  # the smallest P that repeats wins
+        timed_out = period[ends] * Tj >= max_time_s
+        stop = (P_found > 0) | timed_out
+        finished = ends[stop]
+        P_stop = np.maximum(P_found[stop], 1)
+        energy = h_q[finished, 0] - h_q[finished, P_stop]
+        gain_steady[idx[finished]] = np.sqrt(2 * energy / (P_stop * Tj[stop])) / a_[finished]
+        settled[idx[finished]] = P_found[stop] > 0
+        steady_periods[idx[finished]] = P_found[stop]
+        periods_done[idx[finished]] = period[finished]
+        theta_range[ends], v_range[ends] = 0.0, 0.0
+        live[finished] = False
+        if np.count_nonzero(live) < _COMPACT_BELOW * idx.size:
+            keep = np.flatnonzero(live)
+            n_phys = int(np.count_nonzero(keep < n_phys))
+            idx, a_, N_, M_, h, dphi = idx[keep], a_[keep], N_[keep], M_[keep], h[keep], dphi[keep]
+            theta, v, q = theta[keep], v[keep], q[keep]
+            theta_range, v_range = theta_range[keep], v_range[keep]
+            h_theta, h_v, h_q, r_theta, r_v = h_theta[keep], h_v[keep], h_q[keep], r_theta[keep], r_v[keep]
+            count, period, live = count[keep], period[keep], live[keep]
+            if record:
+                every = every[keep]
+    traces = None
+    if record:
+        names = ("t_s", "tau_act_Nm", "tau_hb_Nm", "theta_rad", "omega_rad_per_s")
+        traces = [dict(zip(names, np.array(rows).T)) for rows in samples]
+    return Result(gain_window, gain_steady, settled, steady_periods, periods_done, M, traces)

@@ -1,0 +1,100 @@
+"""Sec. IV: the batched integrator against independent solutions.
+
+Oracles: scipy's solve_ivp (DOP853, rtol 1e-10, atol 1e-12) one case at a
+time, and, for the linear DF model, the exact solution of the linear ODE.
+Tolerances from the issue: gains within 0.01 dB, traces within 1e-6 of
+their peak.
+"""
+
+import numpy as np
+import pytest
+from scipy.integrate import quad
+
+from pipeline import reference
+from pipeline.describing import amplitude_from_torque, describing_function
+from pipeline.simulate import simulate
+
+SETTLE_RTOL, MAX_TIME_S = 1e-6, 10.0
+# (amplitude_Nm, freq_Hz): the paper's four trace cases and a spread of the sweep
+CASES = [(15, 2), (1, 2), (15, 12), (1, 12), (9, 17.3), (5, 33.0), (13, 7.5), (3, 1.0), (15, 30.0)]
+
+
+def db(x):
+    return 20 * np.log10(x)
+
+
+@pytest.fixture(scope="module")
+def physical(paper):
+    A = np.array([a for a, _ in CASES], dtype=float)
+    omega = 2 * np.pi * np.array([f for _, f in CASES])
+    result = simulate(paper.nsee, paper.actuator, A, omega, np.full(A.size, np.nan), SETTLE_RTOL, MAX_TIME_S, samples_per_period=50)
+    return A, omega, result
+
+
+def test_physical_gains_match_solve_ivp(paper, physical):
+    A, omega, res = physical
+    assert res.settled.all()
+    for i in range(A.size):
+        ref = reference.solve_case(paper.nsee, paper.actuator, A[i], omega[i], np.nan, res.periods[i])
+        window, steady = reference.gains(ref["boundary"], A[i], omega[i], res.steady_periods[i])
+        assert db(res.gain_window[i]) == pytest.approx(db(window), abs=0.01)
+        assert db(res.gain_steady[i]) == pytest.approx(db(steady), abs=0.01)
+
+
+def test_physical_traces_match_solve_ivp(paper, physical):
+    A, omega, res = physical
+    for i in range(A.size):
+        ref = reference.solve_case(paper.nsee, paper.actuator, A[i], omega[i], np.nan, res.periods[i], samples_per_period=50)
+        ours, theirs = res.traces[i], ref["trace"]
+        assert ours["t_s"] == pytest.approx(theirs["t_s"], rel=1e-12, abs=1e-12)
+        for key in ("tau_act_Nm", "tau_hb_Nm", "theta_rad", "omega_rad_per_s"):
+            peak = np.max(np.abs(theirs[key]))
+            assert np.max(np.abs(ours[key] - theirs[key])) <= 1e-6 * peak, key
+
+
+def test_settled_state_repeats_after_its_period(paper, physical):
+    # The steady state is a fixed point of the P-period map, and not of a shorter one.
+    A, omega, res = physical
+    for i in range(A.size):
+        P = res.steady_periods[i]
+        ref = reference.solve_case(paper.nsee, paper.actuator, A[i], omega[i], np.nan, res.periods[i])
+        theta = ref["boundary"][:, 0]
+        scale = np.max(np.abs(res.traces[i]["theta_rad"][-50 * P :]))
+        assert abs(theta[-1] - theta[-1 - P]) <= 1e-5 * scale
+        if P > 1:
+            assert abs(theta[-1] - theta[-2]) > 1e-3 * scale
+
+
+def test_a_subharmonic_steady_state_exists(physical):
+    # Table I at +-15 Nm, 30 Hz settles on a response that repeats every
+    # three input periods (the 1/3 subharmonic of a cubic-like spring).
+    A, omega, res = physical
+    i = CASES.index((15, 30.0))
+    assert res.steady_periods[i] == 3
+
+
+def linear_response(J, D, N, A, omega, t):
+    """Exact theta(t) of J theta'' + D theta' + N theta = A sin(omega t) from rest."""
+    H = 1 / (N - J * omega**2 + 1j * D * omega)
+    particular = A * np.imag(H * np.exp(1j * omega * t))
+    # homogeneous part fixed by theta(0) = theta'(0) = 0
+    roots = np.roots([J, D, N])
+    p0, v0 = -A * np.imag(H), -A * np.real(H) * omega
+    c = np.linalg.solve(np.array([[1, 1], [roots[0], roots[1]]]), np.array([p0, v0]))
+    return particular + np.real(c[0] * np.exp(roots[0] * t) + c[1] * np.exp(roots[1] * t))
+
+
+def test_df_model_matches_linear_theory(paper):
+    nsee, act = paper.nsee, paper.actuator
+    A = np.array([1.0, 15.0, 7.0, 3.0])
+    f = np.array([2.0, 12.0, 21.4, 40.0])
+    N = describing_function(nsee, amplitude_from_torque(nsee.law("maclaurin"), A), "maclaurin")
+    res = simulate(nsee, act, A, 2 * np.pi * f, N, SETTLE_RTOL, MAX_TIME_S)
+    assert res.settled.all() and (res.steady_periods == 1).all()
+    for i in range(A.size):
+        omega, T = 2 * np.pi * f[i], 1 / f[i]
+        steady = abs(N[i] / (N[i] - act.J_act * omega**2 + 1j * act.D_act * omega))  # |G(i omega, A)|, eq. (lpv)
+        energy = quad(lambda t: (N[i] * linear_response(act.J_act, act.D_act, N[i], A[i], omega, t)) ** 2, T, 2 * T, epsabs=0, epsrel=1e-12, limit=200)[0]
+        window = np.sqrt(2 * energy / T) / A[i]
+        assert db(res.gain_steady[i]) == pytest.approx(db(steady), abs=1e-4)
+        assert db(res.gain_window[i]) == pytest.approx(db(window), abs=1e-6)
