@@ -26,9 +26,12 @@ VENV_STAMP := $(VENV)/installed.stamp
 CORE := pipeline/__init__.py pipeline/stage.py pipeline/params.py pipeline/nsee.py
 DESCRIBING := $(CORE) pipeline/describing.py
 LINEAR_SEA := $(DESCRIBING) pipeline/linear_sea.py
+SIMULATION := $(DESCRIBING) pipeline/simulate.py
 DERIVATIONS := $(sort $(wildcard derivations/*.py))
 
-RESULTS := $(RES)/operating_points.csv $(RES)/nseechara.csv $(RES)/derivations.md $(RES)/derivations.tex
+RESULTS := $(RES)/operating_points.csv $(RES)/nseechara.csv $(RES)/derivations.md $(RES)/derivations.tex \
+	$(RES)/fa_phs.csv $(RES)/fa_dfs.csv $(RES)/phsresult.csv $(RES)/dfsresult.csv \
+	$(RES)/table2.csv $(RES)/table2_interpretations.csv $(RES)/table2.md
 
 .PHONY: all test bench clean help
 
@@ -39,7 +42,7 @@ all: $(RESULTS)
 test: | $(VENV_STAMP)
 	$(PY) -m pytest
 
-## bench : measured speed of the vectorised model against scalar loops
+## bench : measured speed of the batched pipeline against per-case scipy loops
 bench: | $(VENV_STAMP)
 	$(PY) -m pipeline.bench $(PARAMS)
 
@@ -74,3 +77,15 @@ $(RES)/nseechara.csv: pipeline/nseechara.py $(DESCRIBING) $(PARAMS) | $(VENV_STA
 ## results/derivations.md, .tex : SymPy's verification of every equation, errata first
 $(RES)/derivations.md $(RES)/derivations.tex &: derivations/report.py $(filter-out derivations/report.py,$(DERIVATIONS)) $(CORE) data/paper.toml $(PARAMS) | $(VENV_STAMP) $(RES)
 	@$(PY) -m derivations.report $(PARAMS) $(RES)
+
+## results/fa_phs.csv, fa_dfs.csv : frequency responses, both models, both gain definitions
+$(RES)/fa_phs.csv $(RES)/fa_dfs.csv &: pipeline/sweep.py $(SIMULATION) $(PARAMS) | $(VENV_STAMP) $(RES)
+	@$(PY) -m pipeline.sweep $(PARAMS) $(RES)
+
+## results/phsresult.csv, dfsresult.csv : time traces of the paper's cases, both models
+$(RES)/phsresult.csv $(RES)/dfsresult.csv &: pipeline/traces.py $(SIMULATION) $(PARAMS) | $(VENV_STAMP) $(RES)
+	@$(PY) -m pipeline.traces $(PARAMS) $(RES)
+
+## results/table2.csv, table2_interpretations.csv, table2.md : Table II and what it means
+$(RES)/table2.csv $(RES)/table2_interpretations.csv $(RES)/table2.md &: pipeline/table2.py $(DESCRIBING) data/paper.toml $(RES)/fa_phs.csv $(RES)/fa_dfs.csv $(PARAMS) | $(VENV_STAMP) $(RES)
+	@$(PY) -m pipeline.table2 $(PARAMS) $(RES)

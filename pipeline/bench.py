@@ -1,10 +1,14 @@
-"""Benchmark: the vectorised model core against per-case scalar loops.
+"""Benchmark: the vectorised pipeline against per-case scalar loops.
 
-``make bench`` runs this. It times, over the same cases, the batched
-amplitude inversion (eq. nr) against scipy's brentq called once per case,
-and the batched numerical describing function against scipy's quad called
-once per case, and prints the measured ratios and the largest differences.
-It asserts nothing about speed: it measures.
+``make bench`` runs this. It times, over the same cases:
+- the batched amplitude inversion (eq. nr) against scipy's brentq per case;
+- the batched numerical describing function against scipy's quad per case;
+- the full frequency sweep (physical and the paper's DF model, every params
+  amplitude, the finest sweep grid, both gain definitions from one run)
+  with the batched integrator, against solve_ivp (DOP853, rtol 1e-9) per
+  case on a random sample of SWEEP_SAMPLE of those cases;
+and prints the measured ratios and the largest differences. It asserts
+nothing about speed: it measures.
 """
 
 import sys
@@ -14,11 +18,14 @@ import numpy as np
 from scipy.integrate import quad
 from scipy.optimize import brentq
 
-from pipeline.describing import amplitude_from_torque, describing_function_numeric
-from pipeline.params import load_or_exit
+from pipeline import reference
+from pipeline.describing import PAPER_DF, amplitude_from_torque, describing_function_numeric, df_stiffness
+from pipeline.params import load_or_exit, sweep_frequencies_hz
+from pipeline.simulate import simulate
 
 BATCH = 20000  # cases in the batched call
 LOOP = 400  # cases in the scalar reference loop (a subset of the batch)
+SWEEP_SAMPLE = 40  # sweep cases re-solved one at a time with solve_ivp
 
 
 def _time(fn):
@@ -57,7 +64,39 @@ def main(argv=None):
 
     ref, loop_s = _time(lambda: np.array([quad_df(a) for a in theta[:LOOP]]))
     _report("numerical DF of eq. (tns)", batch_s, loop_s, np.max(np.abs(N[:LOOP] / ref - 1)), "relative")
+    bench_sweep(params, rng)
     return 0
+
+
+def bench_sweep(params, rng):
+    """The full sweep batched, against solve_ivp one case at a time."""
+    exp = params.experiment
+    amps = np.array(exp.torque_amplitudes_Nm)
+    freqs = sweep_frequencies_hz(exp, min(exp.sweep_freq_steps_Hz))
+    A = np.tile(np.repeat(amps, freqs.size), 2)
+    omega = 2 * np.pi * np.tile(np.tile(freqs, amps.size), 2)
+    N_df = np.repeat(df_stiffness(params.nsee, amps, *PAPER_DF), freqs.size)
+    N = np.concatenate([np.full(N_df.size, np.nan), N_df])
+    res, batch_s = _time(lambda: simulate(params.nsee, params.actuator, A, omega, N, exp.settle_rtol, exp.settle_max_time_s))
+    sample = rng.choice(A.size, size=SWEEP_SAMPLE, replace=False)
+
+    def reference_gains():
+        out = []
+        for i in sample:
+            sol = reference.solve_case(params.nsee, params.actuator, A[i], omega[i], N[i], res.periods[i], rtol=1e-9, atol=1e-12)
+            out.append(reference.gains(sol["boundary"], A[i], omega[i], res.steady_periods[i]))
+        return np.array(out)
+
+    ref, loop_s = _time(reference_gains)
+    ours = np.column_stack([res.gain_window[sample], res.gain_steady[sample]])
+    diff = np.max(np.abs(20 * np.log10(ours) - 20 * np.log10(ref)))
+    per_batch, per_loop = batch_s / A.size, loop_s / SWEEP_SAMPLE
+    print(
+        f"frequency sweep: {A.size} cases ({amps.size} amplitudes x {freqs.size} frequencies x 2 models) batched in "
+        f"{batch_s:.2f} s; solve_ivp DOP853 rtol 1e-9 on {SWEEP_SAMPLE} of them {per_loop:.3f} s/case; "
+        f"speed-up per case {per_loop / per_batch:.0f}x; largest gain difference {diff:.2e} dB "
+        f"({int(np.sum(~res.settled))} cases unsettled at {exp.settle_max_time_s:g} s)"
+    )
 
 
 if __name__ == "__main__":

@@ -169,3 +169,35 @@ def amplitude_from_torque(law, A_tau, table_points=TABLE_POINTS):
         if done.all():
             return theta
     raise RuntimeError(f"amplitude inversion did not converge in {_MAX_ITER} iterations")
+
+
+# The DF model's stiffness, two choices: which N (eq. df of the Maclaurin
+# law, the numerical DF of the exact law, or the static secant tau(A)/A),
+# and which law eq. (nr) inverts for A. The paper's is the first pair.
+DF_STIFFNESS = ("df_maclaurin", "df_exact", "secant")
+INVERSIONS = ("maclaurin", "exact")
+PAPER_DF = ("df_maclaurin", "maclaurin")
+
+
+def df_stiffness(nsee, A_tau, stiffness, inversion):
+    """N [N m/rad] of the DF model at torque amplitude A_tau [N m].
+
+    Parameters
+    ----------
+    nsee : pipeline.nsee.NSEE
+    A_tau : array_like
+        Torque amplitudes [N m].
+    stiffness : str
+        One of DF_STIFFNESS.
+    inversion : str
+        One of INVERSIONS: the law whose static torque equals A_tau at A.
+    """
+    A_tau = np.asarray(A_tau, dtype=float)
+    A = amplitude_from_torque(nsee.law(inversion), A_tau)
+    if stiffness == "df_maclaurin":
+        return describing_function_maclaurin(nsee, A)
+    if stiffness == "df_exact":
+        return describing_function_numeric(nsee.torque, A)
+    if stiffness == "secant":
+        return A_tau / A
+    raise ValueError(f"unknown DF stiffness {stiffness!r}; expected one of {DF_STIFFNESS}")

@@ -101,10 +101,15 @@ class NSEE:
     def torque(self, theta, xp=np):
         """Exact output torque tau_ns(theta) [N m]. Implements eq. (tns).
 
-        n springs, each pulling with F_s on the moment arm R r sin(theta)/l_s.
+        n springs, each pulling with F_s on the moment arm R r sin(theta)/l_s:
+        tau = n k_s (R r)^2 4 sin^2(theta/2) sin(theta) / (l_s (l_s + R - r)),
+        with l_s - (R - r) in the cancellation-free form of spring_force;
+        fused so that the integrator's inner loop evaluates l_s once.
         """
-        moment_arm = self.R * self.r * xp.sin(theta) / self.spring_length(theta, xp)
-        return self.n_springs * self.spring_force(theta, xp) * moment_arm
+        R, r = self.R, self.r
+        s2 = xp.sin(theta / 2) ** 2
+        l_s = xp.sqrt((R - r) ** 2 + 4 * R * r * s2)
+        return (4 * self.n_springs * self.k_s * (R * r) ** 2) * s2 * xp.sin(theta) / (l_s * (l_s + (R - r)))
 
     def stiffness(self, theta, xp=np):
         """Exact tangent stiffness k_ns(theta) [N m/rad]. Implements eq. (kns).

@@ -53,6 +53,10 @@ class Experiment:
         Inclusive ends of every frequency sweep [Hz].
     sweep_freq_steps_Hz : tuple of float
         One sweep grid per step [Hz].
+    settle_rtol : float
+        Relative tolerance of the steady-state (settling) test.
+    settle_max_time_s : float
+        Simulated time after which an unsettled case is stopped [s].
     trace_cases_Nm_Hz : tuple of (float, float)
         (amplitude [N m], frequency [Hz]) of each time-trace case.
     """
@@ -61,6 +65,8 @@ class Experiment:
     sweep_freq_min_Hz: float
     sweep_freq_max_Hz: float
     sweep_freq_steps_Hz: tuple
+    settle_rtol: float
+    settle_max_time_s: float
     trace_cases_Nm_Hz: tuple
 
 
@@ -134,6 +140,8 @@ SCHEMA = {
         "sweep_freq_min_Hz": _check_positive,
         "sweep_freq_max_Hz": _check_positive,
         "sweep_freq_steps_Hz": _check_positive_list,
+        "settle_rtol": _check_positive,
+        "settle_max_time_s": _check_positive,
         "trace_cases_Nm_Hz": _check_cases,
     },
 }
@@ -243,6 +251,8 @@ def parse(text, source="<params>"):
             sweep_freq_min_Hz=v["experiment.sweep_freq_min_Hz"],
             sweep_freq_max_Hz=v["experiment.sweep_freq_max_Hz"],
             sweep_freq_steps_Hz=v["experiment.sweep_freq_steps_Hz"],
+            settle_rtol=v["experiment.settle_rtol"],
+            settle_max_time_s=v["experiment.settle_max_time_s"],
             trace_cases_Nm_Hz=v["experiment.trace_cases_Nm_Hz"],
         ),
     )

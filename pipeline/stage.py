@@ -1,12 +1,16 @@
 """What every pipeline stage shares: its command line, output and report.
 
-A stage module defines ``build(params) -> {filename: text}`` and ends with
+A stage module defines ``build(params) -> {filename: text}`` (or
+``build(params, results)`` when it reads upstream files in the results
+folder ``results``) and ends with
 ``stage.main(build)``. It is run as ``python -m pipeline.NAME PARAMS OUTDIR``
 and writes each file into OUTDIR atomically: bad params exit with status 2
 and one line on stderr before anything is written; an interrupted stage
 leaves no file half-written.
 """
 
+import csv
+import inspect
 import os
 import sys
 import tempfile
@@ -56,6 +60,13 @@ def csv_text(columns):
     return "\n".join(lines) + "\n"
 
 
+def read_csv(path):
+    """{header: list of str} of a CSV written by ``csv_text``."""
+    with open(path, newline="", encoding="utf-8") as f:
+        rows = list(csv.reader(f))
+    return {name: [row[i] for row in rows[1:]] for i, name in enumerate(rows[0])}
+
+
 def main(build, argv=None):
     """Run a stage: load params, build, write atomically, report one line."""
     argv = sys.argv[1:] if argv is None else argv
@@ -65,8 +76,10 @@ def main(build, argv=None):
         sys.exit(2)
     params_path, outdir = argv
     params = load_or_exit(params_path)
-    outputs = build(params)
     outdir = Path(outdir)
+    # a stage that reads upstream results takes the folder they are in
+    takes_results = len(inspect.signature(build).parameters) == 2
+    outputs = build(params, outdir) if takes_results else build(params)
     for name, text in outputs.items():
         write_atomic(outdir / name, text)
     written = ", ".join(str(outdir / name) for name in outputs)

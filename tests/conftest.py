@@ -34,3 +34,16 @@ def edit_toml(text, key, value):
     pattern = re.compile(rf"^{re.escape(key)}\s*=.*$", re.M)
     assert pattern.search(text), key
     return pattern.sub("" if value is None else f"{key} = {value}", text, count=1)
+
+
+def small_toml():
+    """The paper's actuator with a small experiment: fast end-to-end builds."""
+    text = PAPER_TOML.read_text()
+    for key, value in (
+        ("torque_amplitudes_Nm", "[2, 6]"),
+        ("sweep_freq_max_Hz", "30"),
+        ("sweep_freq_steps_Hz", "[1]"),
+        ("trace_cases_Nm_Hz", "[[6, 4]]"),
+    ):
+        text = edit_toml(text, key, value)
+    return text

@@ -5,6 +5,7 @@ never touched and the tests can run in any order.
 """
 
 import ast
+import csv
 import os
 import re
 import shutil
@@ -15,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import PAPER_TOML, REPO, edit_toml
+from conftest import PAPER_TOML, REPO, edit_toml, small_toml
 
 # Every file `make all` writes into OUT/results, and the module that writes it.
 RESULTS = {
@@ -23,6 +24,13 @@ RESULTS = {
     "nseechara.csv": "pipeline.nseechara",
     "derivations.md": "derivations.report",
     "derivations.tex": "derivations.report",
+    "fa_phs.csv": "pipeline.sweep",
+    "fa_dfs.csv": "pipeline.sweep",
+    "phsresult.csv": "pipeline.traces",
+    "dfsresult.csv": "pipeline.traces",
+    "table2.csv": "pipeline.table2",
+    "table2_interpretations.csv": "pipeline.table2",
+    "table2.md": "pipeline.table2",
 }
 STAGES = sorted(set(RESULTS.values()))
 
@@ -49,6 +57,16 @@ def reference_run(tmp_path_factory):
 @pytest.fixture(scope="module")
 def reference(reference_run):
     return reference_run[0]
+
+
+@pytest.fixture(scope="module")
+def small(tmp_path_factory):
+    """(params, OUT) of a serial build of a small experiment on the paper's actuator."""
+    root = tmp_path_factory.mktemp("small")
+    params = root / "small.toml"
+    params.write_text(small_toml())
+    make("all", f"PARAMS={params}", f"OUT={root / 'out'}")
+    return params, root / "out"
 
 
 def test_all_builds_every_result(reference):
@@ -88,13 +106,11 @@ def test_touching_params_rebuilds_exactly_its_dependents(reference, tmp_path):
     assert sorted(re.findall(r"-m (\w+\.\w+)", rebuilt)) == STAGES
 
 
-def test_other_params_go_to_other_out(tmp_path, reference):
-    params = tmp_path / "stiff.toml"
-    params.write_text(edit_toml(PAPER_TOML.read_text(), "k_s_N_per_mm", "64"))
-    out = tmp_path / "stiff"
-    make("-j2", "all", f"PARAMS={params}", f"OUT={out}")
+def test_other_params_go_to_other_out(small, reference):
+    # A different experiment on the same actuator writes every result anew.
+    _, out = small
     for name in RESULTS:
-        assert (out / "results" / name).read_bytes() != (reference / "results" / name).read_bytes()
+        assert (out / "results" / name).read_bytes() != (reference / "results" / name).read_bytes(), name
 
 
 def test_bad_params_exit_2_and_write_nothing(tmp_path):
@@ -124,9 +140,10 @@ def _stage_processes(pgid):
     return found
 
 
-def test_sigint_mid_stage_leaves_no_partial_output(reference, tmp_path):
+def test_sigint_mid_stage_leaves_no_partial_output(small, tmp_path):
+    params, done = small
     proc = subprocess.Popen(
-        ["make", "--no-print-directory", "-C", str(REPO), "all", f"OUT={tmp_path}"],
+        ["make", "--no-print-directory", "-C", str(REPO), "all", f"PARAMS={params}", f"OUT={tmp_path}"],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
         start_new_session=True,
@@ -140,9 +157,9 @@ def test_sigint_mid_stage_leaves_no_partial_output(reference, tmp_path):
     partial = tree(tmp_path)
     assert len([p for p in partial if p.startswith("results/")]) < len(RESULTS)
     for path, content in partial.items():
-        assert content == (reference / path).read_bytes(), f"{path} differs from an uninterrupted build"
-    make("all", f"OUT={tmp_path}")
-    assert tree(tmp_path) == tree(reference)
+        assert content == (done / path).read_bytes(), f"{path} differs from an uninterrupted build"
+    make("all", f"PARAMS={params}", f"OUT={tmp_path}")
+    assert tree(tmp_path) == tree(done)
 
 
 def test_clean_removes_outputs(reference, tmp_path):
@@ -222,3 +239,18 @@ def test_all_builds_every_stage_target():
     stage_targets = {t for t, (normal, _) in rules.items() if normal and normal[0].startswith(("pipeline/", "derivations/"))}
     assert stage_targets == {f"OUTDIR/results/{name}" for name in RESULTS}
     assert stage_targets <= set(rules["all"][0])
+
+
+def test_table2_compares_with_the_papers_values(reference):
+    import tomllib
+
+    paper = tomllib.loads((REPO / "data" / "paper.toml").read_text())["table2"]
+    rows = list(csv.DictReader((reference / "results" / "table2.csv").open()))
+    assert [r["model"] for r in rows[:2]] == ["physical", "describing_function"]
+    for model, key in (("physical", "physical_Hz"), ("describing_function", "describing_function_Hz")):
+        mine = [r for r in rows if r["model"] == model]
+        assert [float(r["amplitude_Nm"]) for r in mine] == paper["amplitude_Nm"]
+        assert [float(r["paper_Hz"]) for r in mine] == paper[key]
+        for r in mine:
+            assert float(r["difference_Hz"]) == pytest.approx(float(r["reproduced_Hz"]) - float(r["paper_Hz"]), abs=1e-12)
+            assert "gain=" in r["definition"] and "rule=" in r["definition"]

@@ -56,6 +56,8 @@ BAD = [
     ("torque_amplitudes_Nm", "[1, 500]", "experiment.torque_amplitudes_Nm has 500.0 N m"),
     ("sweep_freq_max_Hz", "0.5", "experiment.sweep_freq_max_Hz = 0.5"),
     ("sweep_freq_steps_Hz", "[0.7]", "experiment.sweep_freq_steps_Hz[0] = 0.7"),
+    ("settle_rtol", "0", "experiment.settle_rtol = 0"),
+    ("settle_max_time_s", "-1", "experiment.settle_max_time_s = -1"),
     ("trace_cases_Nm_Hz", "[[15, 2], [1]]", "experiment.trace_cases_Nm_Hz[1] = [1]"),
     ("trace_cases_Nm_Hz", "[[15, 0]]", "experiment.trace_cases_Nm_Hz[0][1] = 0"),
 ]

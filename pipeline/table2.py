@@ -1,0 +1,344 @@
+"""Stage: Table II (zero-crossing frequencies) and the study of what it means.
+
+The paper's Table II gives, per torque amplitude, the frequency at which
+the gain crosses 0 dB for the physical model and the DF model, without
+saying which gain (eq. gain is defined over [T, 2T] from rest), which grid
+or which crossing rule. This stage computes the crossing for every
+combination, compares each with the paper, and reports as Table II the
+combination closest to the paper for each model, naming it.
+
+Crossing rules, all defined for a gain that is not monotone in frequency
+(a hardening spring's response jumps down past resonance):
+- ``first_below_after_peak``: the first grid frequency above the gain's
+  maximum whose gain is below 0 dB;
+- ``last_at_or_above``: the highest grid frequency whose gain is >= 0 dB;
+- ``interpolated``: the 0 dB point by linear interpolation in dB between
+  that last frequency and the next grid frequency.
+A rule with no answer on the grid gives NaN.
+
+Reads ``fa_phs.csv``, ``fa_dfs.csv`` and data/paper.toml; writes
+``table2.csv``, ``table2_interpretations.csv`` and ``table2.md``.
+"""
+
+import math
+import tomllib
+from pathlib import Path
+
+import numpy as np
+
+from pipeline import stage
+from pipeline.describing import PAPER_DF
+
+PAPER_VALUES = Path(__file__).resolve().parent.parent / "data" / "paper.toml"
+RULES = ("first_below_after_peak", "last_at_or_above", "interpolated")
+GAINS = {"eq_gain_window": "gain_eq_dB", "steady_state": "gain_steady_dB"}
+
+
+def zero_crossing_frequency(freq_hz, gain_db, rule):
+    """The 0 dB crossing [Hz] of a sampled gain under ``rule`` (see module doc).
+
+    Parameters
+    ----------
+    freq_hz : array_like
+        Increasing grid frequencies [Hz].
+    gain_db : array_like
+        Gain at each [dB].
+    rule : str
+        One of RULES.
+
+    Returns
+    -------
+    float
+        NaN when the rule has no answer on the grid.
+    """
+    f, g = np.asarray(freq_hz, dtype=float), np.asarray(gain_db, dtype=float)
+    if rule == "first_below_after_peak":
+        below = np.flatnonzero((np.arange(g.size) > np.argmax(g)) & (g < 0))
+        return float(f[below[0]]) if below.size else math.nan
+    above = np.flatnonzero(g >= 0)
+    if rule == "last_at_or_above":
+        return float(f[above[-1]]) if above.size else math.nan
+    if rule == "interpolated":
+        if not above.size or above[-1] == g.size - 1:
+            return math.nan
+        j = above[-1]
+        return float(f[j] + (f[j + 1] - f[j]) * g[j] / (g[j] - g[j + 1]))
+    raise ValueError(f"unknown crossing rule {rule!r}; expected one of {RULES}")
+
+
+def _columns(table):
+    return {k: np.array(v) for k, v in table.items()}
+
+
+def interpretations(phs, dfs, amplitudes):
+    """Every variant's crossing per amplitude.
+
+    Returns
+    -------
+    list of dict
+        One per variant: model, stiffness, inversion, gain_definition,
+        grid_step_Hz, crossing_rule, and ``freqs`` (one per amplitude).
+    """
+    out = []
+    sources = [("physical", "exact_law", "none", phs)]
+    pairs = sorted(set(zip(dfs["stiffness"], dfs["inversion"])))
+    sources += [("describing_function", s, i, dfs) for s, i in pairs]
+    for model, stiffness, inversion, table in sources:
+        base = np.ones(table["freq_Hz"].size, dtype=bool)
+        if model == "describing_function":
+            base = (table["stiffness"] == stiffness) & (table["inversion"] == inversion)
+        for grid in sorted(set(table["grid_step_Hz"].astype(float)), reverse=True):
+            on_grid = base & (table["grid_step_Hz"].astype(float) == grid)
+            for gain_name, column in GAINS.items():
+                for rule in RULES:
+                    freqs = []
+                    for a in amplitudes:
+                        sel = on_grid & (table["amplitude_Nm"].astype(float) == a)
+                        order = np.argsort(table["freq_Hz"][sel].astype(float))
+                        f = table["freq_Hz"][sel].astype(float)[order]
+                        g = table[column][sel].astype(float)[order]
+                        freqs.append(zero_crossing_frequency(f, g, rule))
+                    out.append(
+                        dict(
+                            model=model,
+                            stiffness=stiffness,
+                            inversion=inversion,
+                            gain_definition=gain_name,
+                            grid_step_Hz=grid,
+                            crossing_rule=rule,
+                            freqs=np.array(freqs),
+                        )
+                    )
+    return out
+
+
+def deviations(freqs, paper):
+    """(max |difference|, RMS difference) [Hz] from the paper; NaN counts as inf."""
+    d = np.asarray(freqs) - np.asarray(paper)
+    if np.any(np.isnan(d)):
+        return math.inf, math.inf
+    return float(np.max(np.abs(d))), float(np.sqrt(np.mean(d**2)))
+
+
+def _preference(v):
+    # Among equally close variants prefer the paper's own choices.
+    paper_df = (v["stiffness"], v["inversion"]) == PAPER_DF or v["model"] == "physical"
+    return (not paper_df, v["gain_definition"] != "eq_gain_window", v["grid_step_Hz"] != 1.0, RULES.index(v["crossing_rule"]))
+
+
+def best_variant(variants, model, paper):
+    """The variant of ``model`` closest to the paper: least RMS, then max, deviation."""
+    candidates = [v for v in variants if v["model"] == model]
+    return min(candidates, key=lambda v: (*deviations(v["freqs"], paper), _preference(v)))
+
+
+def describe(v):
+    """The variant as the ``definition`` string of table2.csv."""
+    parts = [f"gain={v['gain_definition']}", f"grid={v['grid_step_Hz']:g}Hz", f"rule={v['crossing_rule']}"]
+    if v["model"] == "describing_function":
+        parts[1:1] = [f"stiffness={v['stiffness']}", f"inversion={v['inversion']}"]
+    else:
+        parts.insert(1, "stiffness=exact_law")
+    return "; ".join(parts)
+
+
+def build(params, results):
+    phs = _columns(stage.read_csv(results / "fa_phs.csv"))
+    dfs = _columns(stage.read_csv(results / "fa_dfs.csv"))
+    paper = tomllib.loads(PAPER_VALUES.read_text())["table2"]
+    amps = np.array(params.experiment.torque_amplitudes_Nm)
+    variants = interpretations(phs, dfs, amps)
+    paper_of = {"physical": paper["physical_Hz"], "describing_function": paper["describing_function_Hz"]}
+    paper_amps = np.array(paper["amplitude_Nm"], dtype=float)
+    # The paper's column applies where its amplitudes are the params' ones.
+    same_amps = paper_amps.size == amps.size and np.allclose(paper_amps, amps)
+    cmp = {m: np.array(p, dtype=float) if same_amps else np.full(amps.size, np.nan) for m, p in paper_of.items()}
+
+    inter = {k: [] for k in ("model", "stiffness", "inversion", "gain_definition", "grid_step_Hz", "crossing_rule", "amplitude_Nm", "paper_Hz", "reproduced_Hz", "difference_Hz", "variant_max_abs_dev_Hz", "variant_rms_dev_Hz")}
+    for v in variants:
+        worst, rms = deviations(v["freqs"], cmp[v["model"]])
+        for i, a in enumerate(amps):
+            for key in ("model", "stiffness", "inversion", "gain_definition", "crossing_rule"):
+                inter[key].append(v[key])
+            inter["grid_step_Hz"].append(v["grid_step_Hz"])
+            inter["amplitude_Nm"].append(a)
+            inter["paper_Hz"].append(cmp[v["model"]][i])
+            inter["reproduced_Hz"].append(v["freqs"][i])
+            inter["difference_Hz"].append(v["freqs"][i] - cmp[v["model"]][i])
+            inter["variant_max_abs_dev_Hz"].append(worst)
+            inter["variant_rms_dev_Hz"].append(rms)
+
+    table = {k: [] for k in ("amplitude_Nm", "model", "paper_Hz", "reproduced_Hz", "difference_Hz", "definition")}
+    chosen = {}
+    for model in ("physical", "describing_function"):
+        if same_amps:
+            v = best_variant(variants, model, cmp[model])
+        else:  # no paper to match: the paper's own definitions
+            v = next(x for x in variants if x["model"] == model and _preference(x) == (False, False, False, 0))
+        chosen[model] = v
+        for i, a in enumerate(amps):
+            table["amplitude_Nm"].append(a)
+            table["model"].append(model)
+            table["paper_Hz"].append(cmp[model][i])
+            table["reproduced_Hz"].append(v["freqs"][i])
+            table["difference_Hz"].append(v["freqs"][i] - cmp[model][i])
+            table["definition"].append(describe(v))
+    order = np.lexsort((np.array(table["model"]) != "physical", np.array(table["amplitude_Nm"])))
+    table = {k: np.array(col)[order] for k, col in table.items()}
+    md = report(params, phs, variants, chosen, cmp, amps, same_amps)
+    return {
+        "table2.csv": stage.csv_text(table),
+        "table2_interpretations.csv": stage.csv_text({k: np.array(v) for k, v in inter.items()}),
+        "table2.md": md,
+    }
+
+
+def _fmt(x, digits=1):
+    return "n/a" if not np.isfinite(x) else f"{x:.{digits}f}"
+
+
+def _row(values, digits=1):
+    return " | ".join(_fmt(x, digits) for x in values)
+
+
+def _list(values, digits=1):
+    return ", ".join(_fmt(x, digits) for x in values)
+
+
+def report(params, phs, variants, chosen, cmp, amps, same_amps):
+    """table2.md: which definition the paper used, and why the others differ."""
+    amp_head = " | ".join(f"+-{a:g}" for a in amps)
+    lines = [
+        "# Table II: zero-crossing frequencies, and what they mean",
+        "",
+        f"Written by `make` from `fa_phs.csv` and `fa_dfs.csv` (params: `{params.source}`); every number below "
+        "is computed from those files. Table II of the paper gives one 0 dB crossing per amplitude and model "
+        "but not the gain definition, frequency grid or crossing rule behind it; "
+        f"{len(variants)} combinations were computed (`table2_interpretations.csv`).",
+        "",
+        "## Table II",
+        "",
+        f"| model | {amp_head} |",
+        "|---|" + "---|" * len(amps),
+    ]
+    for model, label in (("physical", "physical model"), ("describing_function", "describing function")):
+        lines.append(f"| {label}, paper | {_row(cmp[model], 0)} |")
+        lines.append(f"| {label}, reproduced | {_row(chosen[model]['freqs'])} |")
+    lines += [""]
+    for model in ("physical", "describing_function"):
+        v = chosen[model]
+        worst, rms = deviations(v["freqs"], cmp[model])
+        lines.append(f"- **{model}**: closest definition `{describe(v)}`: max deviation {_fmt(worst, 2)} Hz, RMS {_fmt(rms, 2)} Hz.")
+    if same_amps:
+        lines += ["", _verdict(variants, cmp)]
+    if not same_amps:
+        lines += ["", "The params amplitudes differ from the paper's, so no variant is matched to the paper: "
+                  "each row uses the paper's own definitions (eq. gain window, 1 Hz grid, first frequency below 0 dB)."]
+    lines += ["", "## How much the definition matters", "",
+              "Max / RMS deviation from the paper [Hz] of each gain definition and crossing rule, on each grid "
+              "(DF model: the paper's stiffness, eq. (df), with A from eq. (nr)):", "",
+              "| model | gain | grid [Hz] | rule | max | RMS | reproduced |", "|---|---|---|---|---|---|---|"]
+    for v in variants:
+        if v["model"] == "describing_function" and (v["stiffness"], v["inversion"]) != PAPER_DF:
+            continue
+        worst, rms = deviations(v["freqs"], cmp[v["model"]])
+        lines.append(f"| {v['model']} | {v['gain_definition']} | {v['grid_step_Hz']:g} | {v['crossing_rule']} | {_fmt(worst, 2)} | {_fmt(rms, 2)} | {_list(v['freqs'])} |")
+    lines += ["", "DF stiffness and inversion (eq. gain window, 1 Hz grid, first frequency below 0 dB after the peak):", "",
+              "| stiffness | inversion | max | RMS | reproduced |", "|---|---|---|---|---|"]
+    for v in variants:
+        if v["model"] == "describing_function" and v["gain_definition"] == "eq_gain_window" and v["grid_step_Hz"] == 1.0 and v["crossing_rule"] == "first_below_after_peak":
+            worst, rms = deviations(v["freqs"], cmp["describing_function"])
+            lines.append(f"| {v['stiffness']} | {v['inversion']} | {_fmt(worst, 2)} | {_fmt(rms, 2)} | {_list(v['freqs'])} |")
+    lines += ["", "## What explains the differences", ""] + _physics(phs, amps)
+    return "\n".join(lines) + "\n"
+
+
+def _summary(variants, cmp, model, **match):
+    """(max, RMS) deviation ranges over the variants of ``model`` matching ``match``."""
+    devs = [deviations(v["freqs"], cmp[model]) for v in variants if v["model"] == model and all(v[k] == x for k, x in match.items())]
+    finite = [d for d in devs if np.isfinite(d[0])]
+    return (min(d[0] for d in finite), max(d[0] for d in finite)) if finite else (math.nan, math.nan)
+
+
+def _verdict(variants, cmp):
+    """The measured answer to "which definition did the paper use", in words."""
+    lo_w, hi_w = _summary(variants, cmp, "physical", gain_definition="eq_gain_window")
+    lo_s, hi_s = _summary(variants, cmp, "physical", gain_definition="steady_state")
+    paper_df = [v for v in variants if v["model"] == "describing_function" and (v["stiffness"], v["inversion"]) == PAPER_DF]
+    lo_pw, hi_pw = _summary(paper_df, cmp, "describing_function", gain_definition="eq_gain_window")
+    lo_ps, hi_ps = _summary(paper_df, cmp, "describing_function", gain_definition="steady_state")
+    def closer(lo_a, lo_b, a, b):
+        return a if lo_a < lo_b else b if lo_b < lo_a else "neither"
+
+    def crossing(rows, gain):
+        v = next(x for x in rows if x["gain_definition"] == gain and x["grid_step_Hz"] == max(y["grid_step_Hz"] for y in rows) and x["crossing_rule"] == "interpolated")
+        return v["freqs"]
+
+    phys_better = closer(lo_w, lo_s, "the eq. (gain) window", "the steady state")
+    df_better = closer(lo_pw, lo_ps, "the eq. (gain) window", "the steady state")
+    window_above = bool(np.all(crossing(paper_df, "eq_gain_window") > crossing(paper_df, "steady_state")))
+    return (
+        f"For the physical model, eq. (gain) taken literally (the window [T, 2T] from rest) misses the paper's row by "
+        f"{_fmt(lo_w, 1)}-{_fmt(hi_w, 1)} Hz at worst over the grids and rules, the steady-state gain by "
+        f"{_fmt(lo_s, 1)}-{_fmt(hi_s, 1)} Hz: closer is {phys_better}. For the DF model with the paper's stiffness "
+        f"(eq. df at A from eq. nr) the window misses by {_fmt(lo_pw, 1)}-{_fmt(hi_pw, 1)} Hz and the steady state "
+        f"(the linear |G(i omega, A)| of eq. lpv) by {_fmt(lo_ps, 1)}-{_fmt(hi_ps, 1)} Hz: closer is {df_better}. "
+        + (
+            "For the DF model the window's crossing lies above the steady state's at every amplitude: the start-up "
+            "transient inside [T, 2T] adds to the gain just past resonance."
+            if window_above
+            else "The DF model's window and steady-state crossings are not ordered the same way at every amplitude."
+        )
+    )
+
+
+def _physics(phs, amps):
+    """Measured effects in the physical model's sweep on the finest grid."""
+    grid = min(set(phs["grid_step_Hz"].astype(float)))
+    on = phs["grid_step_Hz"].astype(float) == grid
+    lines = [
+        f"On the {grid:g} Hz grid, physical model, per amplitude: the largest drop of the steady-state gain between "
+        "neighbouring frequencies (the jump down of a hardening spring past its resonance), the largest gap between "
+        "the eq. (gain) window [T, 2T] from rest and the steady state near the crossing (the transient still inside "
+        "the window), and the steady states that are not at the input period.",
+        "",
+        "| amplitude [N m] | largest steady drop [dB] | at [Hz] | max window - steady within 3 Hz of the crossing [dB] | subharmonic cases | unsettled cases |",
+        "|---|---|---|---|---|---|",
+    ]
+    jump_at_crossing = 0
+    for a in amps:
+        sel = on & (phs["amplitude_Nm"].astype(float) == a)
+        order = np.argsort(phs["freq_Hz"][sel].astype(float))
+        f = phs["freq_Hz"][sel].astype(float)[order]
+        gs = phs["gain_steady_dB"][sel].astype(float)[order]
+        gw = phs["gain_eq_dB"][sel].astype(float)[order]
+        P = phs["steady_periods"][sel].astype(int)[order]
+        settled = phs["settled"][sel][order] == "true"
+        drops = np.diff(gs)
+        j = int(np.argmin(drops))
+        fc = zero_crossing_frequency(f, gs, "interpolated")
+        near = np.abs(f - fc) <= 3 if np.isfinite(fc) else np.zeros(f.size, dtype=bool)
+        gap = float(np.max(np.abs(gw - gs)[near])) if near.any() else math.nan
+        lines.append(f"| {a:g} | {-drops[j]:.1f} | {f[j]:.1f}-{f[j + 1]:.1f} | {_fmt(gap, 2)} | {int(np.sum(P > 1))} | {int(np.sum(~settled))} |")
+        jump_at_crossing += bool(np.isfinite(fc) and f[j] <= fc <= f[j + 1])
+    lines += [
+        "",
+        "A subharmonic case settles on a response repeating every 2-4 input periods; an unsettled one had not "
+        "repeated by `settle_max_time_s` (it is stopped and flagged in `fa_phs.csv`).",
+        "",
+        f"At {jump_at_crossing} of {len(amps)} amplitudes the steady-state 0 dB crossing lies inside the largest "
+        "drop between neighbouring frequencies"
+        + (
+            ": the physical gain does not roll off through 0 dB, it jumps from above to far below it, as the "
+            "paper's remark that the gains 'immediately dropped below 0 dB after the natural frequencies' says. "
+            "Where the crossing is a jump, its frequency depends on which steady state the response from rest "
+            "reaches, and no finer grid can move it."
+            if jump_at_crossing == len(amps)
+            else "; elsewhere the gain passes 0 dB without a jump."
+        ),
+    ]
+    return lines
+
+
+if __name__ == "__main__":
+    stage.main(build)

@@ -1,0 +1,52 @@
+"""Stage: time traces of the paper's cases, both models (Figs. phsresult, dfsresult).
+
+Each trace case of the params file (amplitude, frequency), from rest until
+its steady state (pipeline.simulate's settling test), at SAMPLES_PER_PERIOD
+samples per input period: t, tau_act, tau_hb, theta, theta-dot. The DF
+model is the paper's: eq. (df) at A from eq. (nr) on the Maclaurin law.
+
+Writes ``phsresult.csv`` (physical model) and ``dfsresult.csv`` (DF model).
+"""
+
+import numpy as np
+
+from pipeline import stage
+from pipeline.describing import PAPER_DF, df_stiffness
+from pipeline.simulate import simulate
+
+SAMPLES_PER_PERIOD = 100
+FIELDS = ("t_s", "tau_act_Nm", "tau_hb_Nm", "theta_rad", "omega_rad_per_s")
+
+
+def build(params):
+    exp = params.experiment
+    A = np.array([a for a, _ in exp.trace_cases_Nm_Hz])
+    f = np.array([fr for _, fr in exp.trace_cases_Nm_Hz])
+    N = df_stiffness(params.nsee, A, *PAPER_DF)
+    res = simulate(
+        params.nsee,
+        params.actuator,
+        np.concatenate([A, A]),
+        2 * np.pi * np.concatenate([f, f]),
+        np.concatenate([np.full(A.size, np.nan), N]),
+        exp.settle_rtol,
+        exp.settle_max_time_s,
+        samples_per_period=SAMPLES_PER_PERIOD,
+    )
+    out = {}
+    for name, offset in (("phsresult.csv", 0), ("dfsresult.csv", A.size)):
+        cols = {"case": [], "amplitude_Nm": [], "freq_Hz": [], **{k: [] for k in FIELDS}}
+        for i in range(A.size):
+            trace = res.traces[offset + i]
+            size = trace["t_s"].size
+            cols["case"].append(np.full(size, i))
+            cols["amplitude_Nm"].append(np.full(size, A[i]))
+            cols["freq_Hz"].append(np.full(size, f[i]))
+            for k in FIELDS:
+                cols[k].append(trace[k])
+        out[name] = stage.csv_text({k: np.concatenate(v) for k, v in cols.items()})
+    return out
+
+
+if __name__ == "__main__":
+    stage.main(build)

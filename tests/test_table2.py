@@ -1,0 +1,99 @@
+"""Sec. IV-B, Table II: zero-crossing rules and the interpretation study."""
+
+import math
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from conftest import small_toml
+from pipeline import stage, sweep, table2
+from pipeline.params import parse
+
+F = np.arange(1.0, 11.0)
+
+
+def test_rules_on_a_monotone_gain():
+    g = np.array([6, 5, 4, 3, 2, 1, 0.5, -1, -2, -3], dtype=float)
+    assert table2.zero_crossing_frequency(F, g, "first_below_after_peak") == 8
+    assert table2.zero_crossing_frequency(F, g, "last_at_or_above") == 7
+    assert table2.zero_crossing_frequency(F, g, "interpolated") == pytest.approx(7 + 0.5 / 1.5)
+
+
+def test_rules_on_a_jump_and_a_later_bump():
+    # a resonance peak, the jump down past it, then a small bump back above 0 dB
+    g = np.array([1, 2, 4, 8, -20, -15, 0.5, -10, -12, -14], dtype=float)
+    assert table2.zero_crossing_frequency(F, g, "first_below_after_peak") == 5
+    assert table2.zero_crossing_frequency(F, g, "last_at_or_above") == 7
+    assert table2.zero_crossing_frequency(F, g, "interpolated") == pytest.approx(7 + 0.5 / 10.5)
+
+
+def test_rules_without_a_crossing_are_nan():
+    assert math.isnan(table2.zero_crossing_frequency(F, np.ones(10), "first_below_after_peak"))
+    assert math.isnan(table2.zero_crossing_frequency(F, np.ones(10), "interpolated"))
+    assert math.isnan(table2.zero_crossing_frequency(F, -np.ones(10), "last_at_or_above"))
+    with pytest.raises(ValueError, match="rule"):
+        table2.zero_crossing_frequency(F, np.ones(10), "middle")
+
+
+@settings(max_examples=100, deadline=None)
+@given(st.lists(st.floats(-40, 40), min_size=2, max_size=30))
+def test_interpolated_lies_after_the_last_point_at_or_above(gains):
+    g = np.array(gains)
+    f = np.arange(g.size, dtype=float)
+    last = table2.zero_crossing_frequency(f, g, "last_at_or_above")
+    x = table2.zero_crossing_frequency(f, g, "interpolated")
+    if not math.isnan(x):
+        assert last <= x <= last + 1
+    first = table2.zero_crossing_frequency(f, g, "first_below_after_peak")
+    if not math.isnan(first):
+        assert g[int(first)] < 0 and first > np.argmax(g)
+
+
+def test_deviations():
+    assert table2.deviations([8, 13], [9, 13]) == (1.0, pytest.approx(math.sqrt(0.5)))
+    assert table2.deviations([math.nan, 13], [9, 13]) == (math.inf, math.inf)
+
+
+@pytest.fixture(scope="module")
+def small_results(tmp_path_factory):
+    params = parse(small_toml(), "small.toml")
+    out = tmp_path_factory.mktemp("results")
+    for name, text in sweep.build(params).items():
+        (out / name).write_text(text)
+    return params, out, table2.build(params, out)
+
+
+def test_sweep_has_every_case_of_every_grid(small_results):
+    params, out, _ = small_results
+    phs, dfs = stage.read_csv(out / "fa_phs.csv"), stage.read_csv(out / "fa_dfs.csv")
+    n = len(params.experiment.torque_amplitudes_Nm) * 30
+    assert len(phs["freq_Hz"]) == n
+    assert len(dfs["freq_Hz"]) == n * len(sweep.variants()[1:])
+    assert set(zip(dfs["stiffness"], dfs["inversion"])) == {(s, i) for _, s, i in sweep.variants()[1:]}
+    assert set(phs["settled"]) <= {"true", "false"}
+
+
+def test_interpretations_cover_every_combination(small_results):
+    params, _, built = small_results
+    text = built["table2_interpretations.csv"]
+    rows = text.strip().splitlines()[1:]
+    variants = len(sweep.variants()) * 1 * len(table2.GAINS) * len(table2.RULES)  # one grid
+    assert len(rows) == variants * len(params.experiment.torque_amplitudes_Nm)
+
+
+def test_without_the_papers_amplitudes_no_fit_is_made(small_results):
+    # The paper's column is NaN and each model uses the paper's own definitions.
+    _, _, built = small_results
+    rows = built["table2.csv"].strip().splitlines()[1:]
+    assert all(",nan," in row for row in rows)
+    assert all("gain=eq_gain_window" in row and "rule=first_below_after_peak" in row for row in rows)
+    assert "no variant is matched to the paper" in built["table2.md"]
+
+
+def test_frequency_grids_share_frequencies():
+    params = parse(small_toml().replace("sweep_freq_steps_Hz = [1]", "sweep_freq_steps_Hz = [1, 0.5]"), "x")
+    freqs, members = sweep.frequency_grids(params.experiment)
+    assert freqs.size == 59  # 1..30 by 0.5
+    assert np.array_equal(freqs[members[1.0]], np.arange(1.0, 31.0))
