@@ -230,7 +230,16 @@ def report(params, phs, variants, chosen, cmp, amps, same_amps):
         worst, rms = deviations(v["freqs"], cmp[model])
         lines.append(f"- **{model}**: closest definition `{describe(v)}`: max deviation {_fmt(worst, 2)} Hz, RMS {_fmt(rms, 2)} Hz.")
     if same_amps:
-        lines += ["", _verdict(variants, cmp)]
+        df_all = [v for v in variants if v["model"] == "describing_function"]
+        close = sum(deviations(v["freqs"], cmp["describing_function"])[0] <= 1.0 for v in df_all)
+        lines += [
+            "",
+            _verdict(variants, cmp),
+            "",
+            f"A caution on the fit: {close} of the {len(df_all)} DF combinations stay within 1 Hz of every entry of "
+            "the paper's DF row, which is printed to 1 Hz; the closest one is the best of many, not proof of what "
+            "the paper ran. The paper's own stated DF (eq. df at A from eq. nr) is in the first table below.",
+        ]
     if not same_amps:
         lines += ["", "The params amplitudes differ from the paper's, so no variant is matched to the paper: "
                   "each row uses the paper's own definitions (eq. gain window, 1 Hz grid, first frequency below 0 dB)."]
