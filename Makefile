@@ -14,6 +14,7 @@ MAKEFLAGS += --no-builtin-rules
 PARAMS ?= params/paper.toml
 OUT ?= .
 RES := $(OUT)/results
+FIGS := $(OUT)/paper_figs
 
 PYTHON3 ?= python3
 VENV := .venv
@@ -28,15 +29,25 @@ DESCRIBING := $(CORE) pipeline/describing.py
 LINEAR_SEA := $(DESCRIBING) pipeline/linear_sea.py
 SIMULATION := $(DESCRIBING) pipeline/simulate.py
 DERIVATIONS := $(sort $(wildcard derivations/*.py))
+FIGURE_CORE := pipeline/figures/__init__.py pipeline/figures/style.py $(CORE)
 
 RESULTS := $(RES)/operating_points.csv $(RES)/nseechara.csv $(RES)/derivations.md $(RES)/derivations.tex \
 	$(RES)/fa_phs.csv $(RES)/fa_dfs.csv $(RES)/phsresult.csv $(RES)/dfsresult.csv \
 	$(RES)/table2.csv $(RES)/table2_interpretations.csv $(RES)/table2.md
 
+# Figure stems computed from the modules: one module per paper figure.
+FIGURE_STEMS := sea nsee fbs phs nseechara phsresult fa_phs dfsresult fa_dfs
+# Figures drawn once per gain definition too (<stem>_<definition>).
+BY_GAIN = $(foreach g,eq_gain_window steady_state,$(FIGS)/$(1)_$(g).pdf $(FIGS)/$(1)_$(g).png)
+FIGURES := $(foreach s,$(FIGURE_STEMS),$(FIGS)/$(s).pdf $(FIGS)/$(s).png) \
+	$(foreach s,phsresult fa_phs dfsresult fa_dfs,$(call BY_GAIN,$(s)))
+PAPER_FIGS := $(FIGURES) $(foreach s,phypara zcf,$(FIGS)/$(s).csv $(FIGS)/$(s).md $(FIGS)/$(s).tex) \
+	$(FIGS)/manifest.json $(FIGS)/REPORT.md
+
 .PHONY: all test bench clean help
 
-## all : every result for PARAMS, into OUT (default: the paper, into .)
-all: $(RESULTS)
+## all : every result, figure and table for PARAMS, into OUT (default: the paper, into .)
+all: $(RESULTS) $(PAPER_FIGS)
 
 ## test : the whole test suite (symbolic, numeric, end-to-end)
 test: | $(VENV_STAMP)
@@ -48,7 +59,7 @@ bench: | $(VENV_STAMP)
 
 ## clean : remove what `make all` wrote into OUT (keeps .venv)
 clean:
-	rm -f $(RESULTS) $(RES)/.*.tmp
+	rm -f $(RESULTS) $(RES)/.*.tmp $(PAPER_FIGS) $(FIGS)/.*.tmp
 
 ## help : this list
 help:
@@ -63,7 +74,7 @@ $(VENV_STAMP): pyproject.toml
 	$(PY) -m pip install --quiet --disable-pip-version-check -e '.[test]'
 	touch $@
 
-$(RES):
+$(RES) $(FIGS):
 	@mkdir -p $@
 
 ## results/operating_points.csv : A, N_tau(A) and saturation frequencies per amplitude
@@ -89,3 +100,50 @@ $(RES)/phsresult.csv $(RES)/dfsresult.csv &: pipeline/traces.py $(SIMULATION) $(
 ## results/table2.csv, table2_interpretations.csv, table2.md : Table II and what it means
 $(RES)/table2.csv $(RES)/table2_interpretations.csv $(RES)/table2.md &: pipeline/table2.py $(DESCRIBING) data/paper.toml $(RES)/fa_phs.csv $(RES)/fa_dfs.csv $(PARAMS) | $(VENV_STAMP) $(RES)
 	@$(PY) -m pipeline.table2 $(PARAMS) $(RES)
+
+# Figures: each reads results/ only.
+## paper_figs/sea.pdf, .png : Fig. sea, the simplified SEA
+$(FIGS)/sea.pdf $(FIGS)/sea.png &: pipeline/figures/sea.py pipeline/figures/diagrams.py $(FIGURE_CORE) $(RES)/operating_points.csv $(PARAMS) | $(VENV_STAMP) $(FIGS)
+	@$(PY) -m pipeline.figures.sea $(PARAMS) $(RES) $(FIGS)
+
+## paper_figs/nsee.pdf, .png : Fig. nsee, the NSEE to scale
+$(FIGS)/nsee.pdf $(FIGS)/nsee.png &: pipeline/figures/nsee.py pipeline/figures/diagrams.py $(FIGURE_CORE) $(RES)/operating_points.csv $(PARAMS) | $(VENV_STAMP) $(FIGS)
+	@$(PY) -m pipeline.figures.nsee $(PARAMS) $(RES) $(FIGS)
+
+## paper_figs/fbs.pdf, .png : Fig. fbs, the feedback system with N_tau(A)
+$(FIGS)/fbs.pdf $(FIGS)/fbs.png &: pipeline/figures/fbs.py pipeline/figures/diagrams.py $(FIGURE_CORE) $(PARAMS) | $(VENV_STAMP) $(FIGS)
+	@$(PY) -m pipeline.figures.fbs $(PARAMS) $(RES) $(FIGS)
+
+## paper_figs/phs.pdf, .png : Fig. phs, the physical model
+$(FIGS)/phs.pdf $(FIGS)/phs.png &: pipeline/figures/phs.py pipeline/figures/diagrams.py $(FIGURE_CORE) $(PARAMS) | $(VENV_STAMP) $(FIGS)
+	@$(PY) -m pipeline.figures.phs $(PARAMS) $(RES) $(FIGS)
+
+## paper_figs/nseechara.pdf, .png : Fig. nseechara, stiffness and torque
+$(FIGS)/nseechara.pdf $(FIGS)/nseechara.png &: pipeline/figures/nseechara.py $(FIGURE_CORE) $(RES)/nseechara.csv $(PARAMS) | $(VENV_STAMP) $(FIGS)
+	@$(PY) -m pipeline.figures.nseechara $(PARAMS) $(RES) $(FIGS)
+
+TRACE_FIGURE := pipeline/figures/time_traces.py pipeline/figures/frequency_response.py $(FIGURE_CORE) pipeline/describing.py $(RES)/phsresult.csv $(RES)/dfsresult.csv $(RES)/table2.csv $(PARAMS)
+## paper_figs/phsresult.pdf, .png : Fig. phsresult (a)-(d), physical model traces
+$(FIGS)/phsresult.pdf $(FIGS)/phsresult.png $(call BY_GAIN,phsresult) &: pipeline/figures/phsresult.py $(TRACE_FIGURE) | $(VENV_STAMP) $(FIGS)
+	@$(PY) -m pipeline.figures.phsresult $(PARAMS) $(RES) $(FIGS)
+
+## paper_figs/dfsresult.pdf, .png : Fig. dfsresult (a)-(d), DF over physical
+$(FIGS)/dfsresult.pdf $(FIGS)/dfsresult.png $(call BY_GAIN,dfsresult) &: pipeline/figures/dfsresult.py $(TRACE_FIGURE) | $(VENV_STAMP) $(FIGS)
+	@$(PY) -m pipeline.figures.dfsresult $(PARAMS) $(RES) $(FIGS)
+
+GAIN_FIGURE := pipeline/figures/frequency_response.py $(FIGURE_CORE) pipeline/describing.py $(RES)/table2.csv $(PARAMS)
+## paper_figs/fa_phs.pdf, .png : Fig. fa_phs, physical gains
+$(FIGS)/fa_phs.pdf $(FIGS)/fa_phs.png $(call BY_GAIN,fa_phs) &: pipeline/figures/fa_phs.py $(GAIN_FIGURE) $(RES)/fa_phs.csv | $(VENV_STAMP) $(FIGS)
+	@$(PY) -m pipeline.figures.fa_phs $(PARAMS) $(RES) $(FIGS)
+
+## paper_figs/fa_dfs.pdf, .png : Fig. fa_dfs, DF gains
+$(FIGS)/fa_dfs.pdf $(FIGS)/fa_dfs.png $(call BY_GAIN,fa_dfs) &: pipeline/figures/fa_dfs.py $(GAIN_FIGURE) $(RES)/fa_dfs.csv | $(VENV_STAMP) $(FIGS)
+	@$(PY) -m pipeline.figures.fa_dfs $(PARAMS) $(RES) $(FIGS)
+
+## paper_figs/phypara.*, zcf.* : Tables I and II as CSV, Markdown, LaTeX
+$(foreach s,phypara zcf,$(FIGS)/$(s).csv $(FIGS)/$(s).md $(FIGS)/$(s).tex) &: pipeline/figures/tables.py $(FIGURE_CORE) $(RES)/table2.csv $(PARAMS) | $(VENV_STAMP) $(FIGS)
+	@$(PY) -m pipeline.figures.tables $(PARAMS) $(RES) $(FIGS)
+
+## paper_figs/manifest.json, REPORT.md : every label's files, and the paper's claims checked
+$(FIGS)/manifest.json $(FIGS)/REPORT.md &: pipeline/figures/report.py pipeline/figures/frequency_response.py pipeline/table2.py $(FIGURE_CORE) pipeline/describing.py data/paper.toml $(RESULTS) $(PARAMS) | $(VENV_STAMP) $(FIGS)
+	@$(PY) -m pipeline.figures.report $(PARAMS) $(RES) $(FIGS)

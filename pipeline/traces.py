@@ -2,7 +2,8 @@
 
 Each trace case of the params file (amplitude, frequency), from rest until
 its steady state (pipeline.simulate's settling test), at SAMPLES_PER_PERIOD
-samples per input period: t, tau_act, tau_hb, theta, theta-dot. The DF
+samples per input period: t, tau_act, tau_hb, theta, theta-dot, and the
+steady state's period in input periods (0 if it did not settle). The DF
 model is the paper's: eq. (df) at A from eq. (nr) on the Maclaurin law.
 
 Writes ``phsresult.csv`` (physical model) and ``dfsresult.csv`` (DF model).
@@ -35,13 +36,14 @@ def build(params):
     )
     out = {}
     for name, offset in (("phsresult.csv", 0), ("dfsresult.csv", A.size)):
-        cols = {"case": [], "amplitude_Nm": [], "freq_Hz": [], **{k: [] for k in FIELDS}}
+        cols = {"case": [], "amplitude_Nm": [], "freq_Hz": [], "steady_periods": [], **{k: [] for k in FIELDS}}
         for i in range(A.size):
             trace = res.traces[offset + i]
             size = trace["t_s"].size
             cols["case"].append(np.full(size, i))
             cols["amplitude_Nm"].append(np.full(size, A[i]))
             cols["freq_Hz"].append(np.full(size, f[i]))
+            cols["steady_periods"].append(np.full(size, res.steady_periods[offset + i]))
             for k in FIELDS:
                 cols[k].append(trace[k])
         out[name] = stage.csv_text({k: np.concatenate(v) for k, v in cols.items()})

@@ -1,6 +1,7 @@
 """Shared fixtures: the repository, the paper's params, a params editor."""
 
 import re
+import subprocess
 from pathlib import Path
 
 import pytest
@@ -47,3 +48,23 @@ def small_toml():
     ):
         text = edit_toml(text, key, value)
     return text
+
+
+def make(*args, check=True):
+    """Run make in the repository; fail with its output unless ``check`` is off."""
+    proc = subprocess.run(["make", "--no-print-directory", "-C", str(REPO), *args], capture_output=True, text=True)
+    if check and proc.returncode != 0:
+        raise AssertionError(f"make {' '.join(args)} failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}")
+    return proc
+
+
+@pytest.fixture(scope="session")
+def reference_run(tmp_path_factory):
+    """One uninterrupted, serial `make all` of the paper into a fresh OUT: (OUT, stdout)."""
+    out = tmp_path_factory.mktemp("reference")
+    return out, make("all", f"OUT={out}").stdout
+
+
+@pytest.fixture(scope="session")
+def reference(reference_run):
+    return reference_run[0]

@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import PAPER_TOML, REPO, edit_toml, small_toml
+from conftest import PAPER_TOML, REPO, edit_toml, make, small_toml
 
 # Every file `make all` writes into OUT/results, and the module that writes it.
 RESULTS = {
@@ -33,13 +33,8 @@ RESULTS = {
     "table2.md": "pipeline.table2",
 }
 STAGES = sorted(set(RESULTS.values()))
-
-
-def make(*args, check=True):
-    proc = subprocess.run(["make", "--no-print-directory", "-C", str(REPO), *args], capture_output=True, text=True)
-    if check and proc.returncode != 0:
-        raise AssertionError(f"make {' '.join(args)} failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}")
-    return proc
+# pipeline/figures modules that are not stages
+FIGURE_HELPERS = {"__init__.py", "style.py", "diagrams.py", "frequency_response.py", "time_traces.py"}
 
 
 def tree(out):
@@ -48,24 +43,12 @@ def tree(out):
 
 
 @pytest.fixture(scope="module")
-def reference_run(tmp_path_factory):
-    """One uninterrupted, serial `make all` of the paper into a fresh OUT."""
-    out = tmp_path_factory.mktemp("reference")
-    return out, make("all", f"OUT={out}").stdout
-
-
-@pytest.fixture(scope="module")
-def reference(reference_run):
-    return reference_run[0]
-
-
-@pytest.fixture(scope="module")
 def small(tmp_path_factory):
-    """(params, OUT) of a serial build of a small experiment on the paper's actuator."""
+    """(params, OUT) of a build of a small experiment on the paper's actuator."""
     root = tmp_path_factory.mktemp("small")
     params = root / "small.toml"
     params.write_text(small_toml())
-    make("all", f"PARAMS={params}", f"OUT={root / 'out'}")
+    make("-j2", "all", f"PARAMS={params}", f"OUT={root / 'out'}")
     return params, root / "out"
 
 
@@ -73,7 +56,7 @@ def test_all_builds_every_result(reference):
     for name in RESULTS:
         path = reference / "results" / name
         assert path.stat().st_size > 0, name
-    assert not list((reference / "results").glob(".*.tmp"))
+    assert not list(reference.rglob(".*.tmp"))
 
 
 def test_second_make_does_nothing(reference):
@@ -82,7 +65,8 @@ def test_second_make_does_nothing(reference):
 
 def test_each_stage_prints_one_line(reference_run):
     lines = reference_run[1].splitlines()
-    assert len(lines) == len(STAGES), lines
+    figure_stages = len(list((REPO / "pipeline" / "figures").glob("*.py"))) - len(FIGURE_HELPERS)
+    assert len(lines) == len(STAGES) + figure_stages, lines
     assert all(re.fullmatch(r"wrote \S+(, \S+)* in \d+\.\d\d s", line) for line in lines), lines
 
 
@@ -103,7 +87,10 @@ def test_touching_params_rebuilds_exactly_its_dependents(reference, tmp_path):
     future = time.time() + 5
     os.utime(params, (future, future))
     rebuilt = make("-n", "all", f"PARAMS={params}", f"OUT={out}").stdout
-    assert sorted(re.findall(r"-m (\w+\.\w+)", rebuilt)) == STAGES
+    ran = sorted(re.findall(r"-m ([\w.]+)", rebuilt))
+    assert [m for m in ran if not m.startswith("pipeline.figures.")] == STAGES
+    # every figure stage depends on the params file too
+    assert len([m for m in ran if m.startswith("pipeline.figures.")]) == len(list((REPO / "pipeline" / "figures").glob("*.py"))) - len(FIGURE_HELPERS)
 
 
 def test_other_params_go_to_other_out(small, reference):
@@ -111,6 +98,7 @@ def test_other_params_go_to_other_out(small, reference):
     _, out = small
     for name in RESULTS:
         assert (out / "results" / name).read_bytes() != (reference / "results" / name).read_bytes(), name
+    assert (out / "paper_figs" / "REPORT.md").read_bytes() != (reference / "paper_figs" / "REPORT.md").read_bytes()
 
 
 def test_bad_params_exit_2_and_write_nothing(tmp_path):
@@ -158,7 +146,7 @@ def test_sigint_mid_stage_leaves_no_partial_output(small, tmp_path):
     assert len([p for p in partial if p.startswith("results/")]) < len(RESULTS)
     for path, content in partial.items():
         assert content == (done / path).read_bytes(), f"{path} differs from an uninterrupted build"
-    make("all", f"PARAMS={params}", f"OUT={tmp_path}")
+    make("-j2", "all", f"PARAMS={params}", f"OUT={tmp_path}")
     assert tree(tmp_path) == tree(done)
 
 
@@ -214,8 +202,8 @@ def _make_rules(out):
 
 def _stage_modules():
     """Modules whose ``__main__`` block runs ``stage.main(build)``."""
-    modules = sorted((REPO / "pipeline").glob("*.py")) + sorted((REPO / "derivations").glob("*.py"))
-    return [p for p in modules if re.search(r"^    stage\.main\(build\)$", p.read_text(), re.M)]
+    modules = sorted((REPO / "pipeline").rglob("*.py")) + sorted((REPO / "derivations").glob("*.py"))
+    return [p for p in modules if re.search(r"^    (stage|style)\.main(_text)?\((build|draw)\)$", p.read_text(), re.M)]
 
 
 def test_every_stage_has_a_rule_listing_its_imports():
@@ -237,7 +225,7 @@ def test_every_stage_has_a_rule_listing_its_imports():
 def test_all_builds_every_stage_target():
     rules = _make_rules("OUTDIR")
     stage_targets = {t for t, (normal, _) in rules.items() if normal and normal[0].startswith(("pipeline/", "derivations/"))}
-    assert stage_targets == {f"OUTDIR/results/{name}" for name in RESULTS}
+    assert {t for t in stage_targets if t.startswith("OUTDIR/results/")} == {f"OUTDIR/results/{name}" for name in RESULTS}
     assert stage_targets <= set(rules["all"][0])
 
 

@@ -1,0 +1,1 @@
+"""Figure stages: one module per paper figure, drawing from results/ only."""

@@ -1,0 +1,52 @@
+"""Fig. nsee: the NSEE geometry drawn to scale from the params file.
+
+Two coaxial bars about O: the long one (radius R) fixed in the drawing, the
+short one (radius r) deflected by theta, here the exact deflection at the
+largest torque amplitude (results/operating_points.csv). The n springs
+join their tips, arms equally spaced around O. Each spring is drawn at
+its length l_s (eq. ls) and labelled with its tension F_s (eq. Fs).
+"""
+
+import numpy as np
+
+from pipeline.figures import diagrams, style
+
+
+def draw(params, results):
+    nsee = params.nsee
+    op = style.columns(results / "operating_points.csv")
+    theta = op["A_exact_rad"][-1]
+    R, r, n = nsee.R * 1e3, nsee.r * 1e3, nsee.n_springs  # drawn in mm
+    fig = style.figure(3.2)
+    ax = fig.subplots()
+    lim = 1.25 * R
+    diagrams.blank(ax, (-lim, lim), (-lim, lim))
+    ax.set_axis_on()
+    ax.set_xlabel("x [mm]")
+    ax.set_ylabel("y [mm]")
+    ax.grid(False)
+    for k in range(n):
+        phi = 2 * np.pi * k / n
+        P = R * np.array([np.cos(phi), np.sin(phi)])
+        Q = r * np.array([np.cos(phi + theta), np.sin(phi + theta)])
+        ax.plot([0, P[0]], [0, P[1]], color="C0", linewidth=2.5, solid_capstyle="round", label=f"bar $R$ ({R:g} mm)" if k == 0 else None)
+        ax.plot([0, Q[0]], [0, Q[1]], color="C1", linewidth=2.5, solid_capstyle="round", label=f"bar $r$ ({r:g} mm)" if k == 0 else None)
+        diagrams.zigzag(ax, Q, P, turns=5, width=0.04 * R, color="0.3", linewidth=0.8)
+    ax.plot([0], [0], "ko", markersize=3)
+    ax.text(0.04 * R, -0.1 * R, "O", fontsize=8)
+    arc = np.linspace(0.0, theta, 30)
+    ax.plot(0.6 * r * np.cos(arc), 0.6 * r * np.sin(arc), color="k", linewidth=0.8)
+    ax.text(0.7 * r * np.cos(theta / 2), 0.7 * r * np.sin(theta / 2), r"$\theta$", fontsize=8, va="center")
+    l_s = float(nsee.spring_length(theta)) * 1e3
+    F = float(nsee.spring_force(theta))
+    ax.set_title(
+        f"$R$ = {R:g} mm, $r$ = {r:g} mm, $n$ = {n} springs\n"
+        f"at $\\theta$ = {theta:.3f} rad: $l_s$ = {l_s:.1f} mm, $F_s$ = {F:.0f} N each",
+        fontsize=7,
+    )
+    ax.legend(loc="lower right", fontsize=6)
+    return {"nsee": fig}
+
+
+if __name__ == "__main__":
+    style.main(draw)

@@ -1,0 +1,85 @@
+"""The paper's figures and tables in paper_figs/ (issue: every label, drawn from results/)."""
+
+import ast
+import json
+import re
+import struct
+
+import pytest
+
+from conftest import REPO
+
+PAPER_TEX = REPO.parent / "shared" / "paper" / "nsea_describing_function.tex"
+PNG_DPI_MIN = 200
+COLUMN_IN = 3.5
+
+
+@pytest.fixture(scope="module")
+def manifest(reference):
+    return json.loads((reference / "paper_figs" / "manifest.json").read_text())
+
+
+@pytest.mark.skipif(not PAPER_TEX.exists(), reason="the paper's source is not beside this clone")
+def test_manifest_covers_every_label_of_the_paper(manifest):
+    labels = set(re.findall(r"\\label\{((?:fig|tab):[^}]+)\}", PAPER_TEX.read_text()))
+    assert labels and labels <= set(manifest), sorted(labels - set(manifest))
+
+
+def test_every_manifest_file_is_a_valid_figure_or_table(reference, manifest):
+    for label, entry in manifest.items():
+        assert entry["files"], label
+        for name in entry["files"]:
+            data = (reference / "paper_figs" / name).read_bytes()
+            assert data, name
+            if name.endswith(".pdf"):
+                assert data.startswith(b"%PDF-") and data.rstrip().endswith(b"%%EOF"), name
+            elif name.endswith(".png"):
+                assert data[:8] == b"\x89PNG\r\n\x1a\n", name
+                width = struct.unpack(">I", data[16:20])[0]
+                assert width >= COLUMN_IN * PNG_DPI_MIN, (name, width)
+                assert abs(width - round(width / COLUMN_IN / 10) * 10 * COLUMN_IN) < 2, (name, width)  # a 3.5 in column
+        for result in entry["results"]:
+            assert (reference / "results" / result).exists(), (label, result)
+
+
+def test_every_figure_has_both_formats_and_both_gain_definitions(manifest):
+    for label in ("fig:phsresult", "fig:fa_phs", "fig:dfsresult", "fig:fa_dfs"):
+        files = manifest[label]["files"]
+        stem = files[0][:-4]
+        assert {f"{stem}_eq_gain_window.pdf", f"{stem}_steady_state.png"} <= set(files)
+
+
+def test_tables_in_three_formats(reference):
+    zcf = (reference / "paper_figs" / "zcf.tex").read_text()
+    assert r"\toprule" in zcf and r"\bottomrule" in zcf and r"Input Torque Amplitude [Nm]" in zcf
+    assert "| Actuator Inertia $J_{act}$ | kgm^2 | 0.005 |" in (reference / "paper_figs" / "phypara.md").read_text()
+
+
+def test_report_checks_each_claim_and_lists_the_errata(reference):
+    report = (reference / "paper_figs" / "REPORT.md").read_text()
+    positions = [report.index(f"## {label}:") for label in ("fig:sea", "fig:nsee", "fig:fbs", "fig:phs", "tab:phypara", "fig:nseechara", "fig:phsresult", "fig:fa_phs", "fig:dfsresult", "fig:fa_dfs", "tab:zcf")]
+    assert positions == sorted(positions)
+    assert report.count("- Paper:") >= 9
+    assert report.count("  - Shown:") + report.count("  - NOT shown:") == report.count("- Paper:")
+    assert "## Errata of the paper's mathematics" in report and "eq. (f1)" in report
+
+
+def _imports(path, seen=None):
+    seen = set() if seen is None else seen
+    for node in ast.walk(ast.parse(path.read_text())):
+        names = [a.name for a in node.names] if isinstance(node, ast.Import) else []
+        if isinstance(node, ast.ImportFrom) and node.module:
+            names = [node.module] + [f"{node.module}.{a.name}" for a in node.names]
+        for name in names:
+            target = REPO / (name.replace(".", "/") + ".py")
+            if target.is_file() and target not in seen:
+                seen.add(target)
+                _imports(target, seen)
+    return {str(p.relative_to(REPO)) for p in seen}
+
+
+@pytest.mark.parametrize("module", sorted(p.name for p in (REPO / "pipeline" / "figures").glob("*.py")))
+def test_figures_never_simulate(module):
+    # plotting reads results/ only: no figure module reaches the integrator or a sweep
+    imported = _imports(REPO / "pipeline" / "figures" / module)
+    assert not imported & {"pipeline/simulate.py", "pipeline/sweep.py", "pipeline/traces.py", "pipeline/reference.py"}
