@@ -33,7 +33,7 @@ FIGURE_CORE := pipeline/figures/__init__.py pipeline/figures/style.py $(CORE)
 
 RESULTS := $(RES)/operating_points.csv $(RES)/nseechara.csv $(RES)/derivations.md $(RES)/derivations.tex \
 	$(RES)/fa_phs.csv $(RES)/fa_dfs.csv $(RES)/phsresult.csv $(RES)/dfsresult.csv \
-	$(RES)/table2.csv $(RES)/table2_interpretations.csv $(RES)/table2.md
+	$(RES)/table2.csv $(RES)/table2_interpretations.csv $(RES)/table2.md $(RES)/traces.rrd
 
 # Figure stems computed from the modules: one module per paper figure.
 FIGURE_STEMS := sea nsee fbs phs nseechara phsresult fa_phs dfsresult fa_dfs
@@ -44,7 +44,7 @@ FIGURES := $(foreach s,$(FIGURE_STEMS),$(FIGS)/$(s).pdf $(FIGS)/$(s).png) \
 PAPER_FIGS := $(FIGURES) $(foreach s,phypara zcf,$(FIGS)/$(s).csv $(FIGS)/$(s).md $(FIGS)/$(s).tex) \
 	$(FIGS)/manifest.json $(FIGS)/REPORT.md
 
-.PHONY: all test bench clean help
+.PHONY: all test bench clean help view
 
 ## all : every result, figure and table for PARAMS, into OUT (default: the paper, into .)
 all: $(RESULTS) $(PAPER_FIGS)
@@ -56,6 +56,10 @@ test: | $(VENV_STAMP)
 ## bench : measured speed of the batched pipeline against per-case scipy loops
 bench: | $(VENV_STAMP)
 	$(PY) -m pipeline.bench $(PARAMS)
+
+## view : open results/traces.rrd in the rerun viewer (building it first if stale)
+view: $(RES)/traces.rrd | $(VENV_STAMP)
+	$(VENV)/bin/rerun $<
 
 ## clean : remove what `make all` wrote into OUT (keeps .venv)
 clean:
@@ -145,5 +149,9 @@ $(foreach s,phypara zcf,$(FIGS)/$(s).csv $(FIGS)/$(s).md $(FIGS)/$(s).tex) &: pi
 	@$(PY) -m pipeline.figures.tables $(PARAMS) $(RES) $(FIGS)
 
 ## paper_figs/manifest.json, REPORT.md : every label's files, and the paper's claims checked
-$(FIGS)/manifest.json $(FIGS)/REPORT.md &: pipeline/figures/report.py pipeline/figures/frequency_response.py pipeline/table2.py $(FIGURE_CORE) pipeline/describing.py data/paper.toml $(RESULTS) $(PARAMS) | $(VENV_STAMP) $(FIGS)
+$(FIGS)/manifest.json $(FIGS)/REPORT.md &: pipeline/figures/report.py pipeline/figures/frequency_response.py pipeline/table2.py $(FIGURE_CORE) pipeline/describing.py data/paper.toml $(filter-out $(RES)/traces.rrd,$(RESULTS)) $(PARAMS) | $(VENV_STAMP) $(FIGS)
 	@$(PY) -m pipeline.figures.report $(PARAMS) $(RES) $(FIGS)
+
+## results/traces.rrd : every time trace, both models, the NSEE in motion, a ready layout
+$(RES)/traces.rrd: pipeline/recording.py pipeline/traces.py $(SIMULATION) $(RES)/phsresult.csv $(RES)/dfsresult.csv $(RES)/operating_points.csv $(RES)/table2.md $(PARAMS) | $(VENV_STAMP) $(RES)
+	@$(PY) -m pipeline.recording $(PARAMS) $(RES)

@@ -34,10 +34,22 @@ def write_atomic(path, text):
     try:
         with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
             f.write(text)
-        os.replace(tmp, path)
+        publish(tmp, path)
     except BaseException:
         os.unlink(tmp)
         raise
+
+
+def publish(tmp, path):
+    """Rename a finished temporary file onto ``path`` with the usual permissions.
+
+    mkstemp creates files readable by their owner only; an output should be
+    as readable as any file the user creates (0666 less the umask).
+    """
+    umask = os.umask(0)
+    os.umask(umask)
+    os.chmod(tmp, 0o666 & ~umask)
+    os.replace(tmp, path)
 
 
 def format_float(x):

@@ -19,21 +19,32 @@ SAMPLES_PER_PERIOD = 100
 FIELDS = ("t_s", "tau_act_Nm", "tau_hb_Nm", "theta_rad", "omega_rad_per_s")
 
 
-def build(params):
+def run_both_models(params, amplitude_Nm, freq_hz, samples_per_period):
+    """Traces of the physical and the paper's DF model for every (A_tau, f) pair.
+
+    Returns
+    -------
+    pipeline.simulate.Result
+        Physical cases first, then DF ones, each in the order given.
+    """
+    A, f = np.asarray(amplitude_Nm, dtype=float), np.asarray(freq_hz, dtype=float)
     exp = params.experiment
-    A = np.array([a for a, _ in exp.trace_cases_Nm_Hz])
-    f = np.array([fr for _, fr in exp.trace_cases_Nm_Hz])
-    N = df_stiffness(params.nsee, A, *PAPER_DF)
-    res = simulate(
+    return simulate(
         params.nsee,
         params.actuator,
         np.concatenate([A, A]),
         2 * np.pi * np.concatenate([f, f]),
-        np.concatenate([np.full(A.size, np.nan), N]),
+        np.concatenate([np.full(A.size, np.nan), df_stiffness(params.nsee, A, *PAPER_DF)]),
         exp.settle_rtol,
         exp.settle_max_time_s,
-        samples_per_period=SAMPLES_PER_PERIOD,
+        samples_per_period=samples_per_period,
     )
+
+
+def build(params):
+    A = np.array([a for a, _ in params.experiment.trace_cases_Nm_Hz])
+    f = np.array([fr for _, fr in params.experiment.trace_cases_Nm_Hz])
+    res = run_both_models(params, A, f, SAMPLES_PER_PERIOD)
     out = {}
     for name, offset in (("phsresult.csv", 0), ("dfsresult.csv", A.size)):
         cols = {"case": [], "amplitude_Nm": [], "freq_Hz": [], "steady_periods": [], **{k: [] for k in FIELDS}}

@@ -60,11 +60,21 @@ def make(*args, check=True):
 
 @pytest.fixture(scope="session")
 def reference_run(tmp_path_factory):
-    """One uninterrupted, serial `make all` of the paper into a fresh OUT: (OUT, stdout)."""
+    """One `make -j2 all` of the paper into a fresh OUT: (OUT, stdout)."""
     out = tmp_path_factory.mktemp("reference")
-    return out, make("all", f"OUT={out}").stdout
+    return out, make("-j2", "all", f"OUT={out}").stdout
 
 
 @pytest.fixture(scope="session")
 def reference(reference_run):
     return reference_run[0]
+
+
+@pytest.fixture(scope="session")
+def small(tmp_path_factory):
+    """(params, OUT) of one uninterrupted, serial build of a small experiment."""
+    root = tmp_path_factory.mktemp("small")
+    params = root / "small.toml"
+    params.write_text(small_toml())
+    make("all", f"PARAMS={params}", f"OUT={root / 'out'}")
+    return params, root / "out"

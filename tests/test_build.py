@@ -16,7 +16,7 @@ from pathlib import Path
 
 import pytest
 
-from conftest import PAPER_TOML, REPO, edit_toml, make, small_toml
+from conftest import PAPER_TOML, REPO, edit_toml, make
 
 # Every file `make all` writes into OUT/results, and the module that writes it.
 RESULTS = {
@@ -31,6 +31,7 @@ RESULTS = {
     "table2.csv": "pipeline.table2",
     "table2_interpretations.csv": "pipeline.table2",
     "table2.md": "pipeline.table2",
+    "traces.rrd": "pipeline.recording",
 }
 STAGES = sorted(set(RESULTS.values()))
 # pipeline/figures modules that are not stages
@@ -38,18 +39,26 @@ FIGURE_HELPERS = {"__init__.py", "style.py", "diagrams.py", "frequency_response.
 
 
 def tree(out):
-    """{relative path: bytes} of every file under out (temporary files too)."""
-    return {str(p.relative_to(out)): p.read_bytes() for p in sorted(Path(out).rglob("*")) if p.is_file()}
+    """{relative path: bytes} of every file under out (temporary files too).
+
+    A rerun recording carries random chunk ids: it stands in by its name,
+    and same_recordings() compares its content.
+    """
+    return {
+        str(p.relative_to(out)): b"rrd" if p.suffix == ".rrd" else p.read_bytes()
+        for p in sorted(Path(out).rglob("*"))
+        if p.is_file()
+    }
 
 
-@pytest.fixture(scope="module")
-def small(tmp_path_factory):
-    """(params, OUT) of a build of a small experiment on the paper's actuator."""
-    root = tmp_path_factory.mktemp("small")
-    params = root / "small.toml"
-    params.write_text(small_toml())
-    make("-j2", "all", f"PARAMS={params}", f"OUT={root / 'out'}")
-    return params, root / "out"
+def same_recordings(a, b):
+    """Whether every .rrd under a has the same content under b (rerun rrd compare)."""
+    for p in sorted(Path(a).rglob("*.rrd")):
+        other = Path(b) / p.relative_to(a)
+        proc = subprocess.run([str(REPO / ".venv" / "bin" / "rerun"), "rrd", "compare", "--unordered", str(p), str(other)], capture_output=True, text=True)
+        if proc.returncode != 0:
+            return False
+    return True
 
 
 def test_all_builds_every_result(reference):
@@ -64,15 +73,17 @@ def test_second_make_does_nothing(reference):
 
 
 def test_each_stage_prints_one_line(reference_run):
-    lines = reference_run[1].splitlines()
+    lines = reference_run[1].splitlines()  # -j2: lines may come in any order
     figure_stages = len(list((REPO / "pipeline" / "figures").glob("*.py"))) - len(FIGURE_HELPERS)
     assert len(lines) == len(STAGES) + figure_stages, lines
     assert all(re.fullmatch(r"wrote \S+(, \S+)* in \d+\.\d\d s", line) for line in lines), lines
 
 
-def test_parallel_build_is_byte_identical(reference, tmp_path):
-    make("-j2", "all", f"OUT={tmp_path}")
-    assert tree(tmp_path) == tree(reference)
+def test_parallel_build_is_byte_identical(small, tmp_path):
+    params, serial = small
+    make("-j2", "all", f"PARAMS={params}", f"OUT={tmp_path}")
+    assert tree(tmp_path) == tree(serial)
+    assert same_recordings(tmp_path, serial)
 
 
 def test_touching_params_rebuilds_exactly_its_dependents(reference, tmp_path):
@@ -145,9 +156,10 @@ def test_sigint_mid_stage_leaves_no_partial_output(small, tmp_path):
     partial = tree(tmp_path)
     assert len([p for p in partial if p.startswith("results/")]) < len(RESULTS)
     for path, content in partial.items():
-        assert content == (done / path).read_bytes(), f"{path} differs from an uninterrupted build"
+        assert content == tree(done)[path], f"{path} differs from an uninterrupted build"
     make("-j2", "all", f"PARAMS={params}", f"OUT={tmp_path}")
     assert tree(tmp_path) == tree(done)
+    assert same_recordings(tmp_path, done)
 
 
 def test_clean_removes_outputs(reference, tmp_path):
@@ -203,7 +215,8 @@ def _make_rules(out):
 def _stage_modules():
     """Modules whose ``__main__`` block runs ``stage.main(build)``."""
     modules = sorted((REPO / "pipeline").rglob("*.py")) + sorted((REPO / "derivations").glob("*.py"))
-    return [p for p in modules if re.search(r"^    (stage|style)\.main(_text)?\((build|draw)\)$", p.read_text(), re.M)]
+    stages = [p for p in modules if re.search(r"^    (stage|style)\.main(_text)?\((build|draw)\)$", p.read_text(), re.M)]
+    return stages + [REPO / "pipeline" / "recording.py"]  # a stage with a binary output of its own
 
 
 def test_every_stage_has_a_rule_listing_its_imports():

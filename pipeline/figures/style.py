@@ -22,7 +22,7 @@ import numpy as np  # noqa: E402
 
 from pipeline import STARTED  # noqa: E402
 from pipeline.params import load_or_exit  # noqa: E402
-from pipeline.stage import read_csv, write_atomic  # noqa: E402
+from pipeline.stage import publish, read_csv, write_atomic  # noqa: E402
 
 COLUMN_IN = 3.5  # IEEE column width
 PNG_DPI = 300
@@ -70,7 +70,7 @@ def _save(fig, path, **kwargs):
     os.close(fd)
     try:
         fig.savefig(tmp, format=path.suffix[1:], **kwargs)
-        os.replace(tmp, path)
+        publish(tmp, path)
     except BaseException:
         os.unlink(tmp)
         raise

@@ -1,0 +1,85 @@
+"""results/traces.rrd, read back with rerun's own reader."""
+
+import subprocess
+
+import numpy as np
+import pytest
+from rerun.chunk import RrdReader
+
+from conftest import REPO
+from pipeline.params import sweep_frequencies_hz
+from pipeline.recording import SIGNALS, SWEEP_SAMPLES_PER_PERIOD, case_path
+from pipeline.stage import read_csv
+
+RERUN = REPO / ".venv" / "bin" / "rerun"
+
+
+@pytest.fixture(scope="module")
+def recording(reference):
+    reader = RrdReader(reference / "results" / "traces.rrd")
+    chunks = {}
+    for chunk in reader.store().stream().to_chunks():
+        chunks.setdefault(chunk.entity_path, []).append(chunk.to_record_batch())
+    return reader, chunks
+
+
+def _column(batches, name):
+    out = []
+    for b in batches:
+        cols = [n for n in b.schema.names if n == name or n.endswith(name)]
+        if cols:
+            col = b.column(b.schema.names.index(cols[0]))
+            out += (col.cast("int64") if name == "sim_time" else col).to_pylist()  # durations in ns
+    return out
+
+
+def test_every_case_is_recorded(paper, recording):
+    _, chunks = recording
+    exp = paper.experiment
+    cases = [(a, f) for a in exp.torque_amplitudes_Nm for f in sweep_frequencies_hz(exp, max(exp.sweep_freq_steps_Hz))]
+    cases += list(exp.trace_cases_Nm_Hz)
+    for model in ("physical", "describing_function"):
+        for a, f in cases:
+            for signal in SIGNALS:
+                assert f"{case_path(model, a, f)}/{signal}" in chunks, (model, a, f, signal)
+    for a, f in exp.trace_cases_Nm_Hz:
+        for part in ("bar_R", "bar_r", "springs"):
+            assert f"/mechanism{case_path('', a, f)[1:]}/{part}" in chunks
+    assert "/params" in chunks and "/table2" in chunks
+
+
+def test_a_trace_equals_the_results_csv(reference, recording):
+    _, chunks = recording
+    table = read_csv(reference / "results" / "phsresult.csv")
+    sel = [i for i, (a, f) in enumerate(zip(table["amplitude_Nm"], table["freq_Hz"])) if float(a) == 15 and float(f) == 2]
+    expected = np.array(table["tau_hb_Nm"], dtype=float)[sel]
+    t_expected = np.array(table["t_s"], dtype=float)[sel]
+    batches = chunks[f"{case_path('physical', 15, 2)}/tau_hb"]
+    values = np.array([v[0] for v in _column(batches, "scalars")])
+    t = np.array(_column(batches, "sim_time"), dtype=float)
+    order = np.argsort(t)
+    np.testing.assert_allclose(t[order] * 1e-9, t_expected, atol=1e-9)
+    np.testing.assert_allclose(values[order], expected, rtol=2**-23, atol=2**-23 * np.max(np.abs(expected)))
+
+
+def test_sweep_runs_have_at_least_50_samples_per_period(recording):
+    _, chunks = recording
+    for a, f in ((3, 7), (9, 33), (1, 40)):
+        t = np.array(_column(chunks[f"{case_path('describing_function', a, f)}/theta"], "sim_time"), dtype=float) * 1e-9
+        assert t.size - 1 >= SWEEP_SAMPLES_PER_PERIOD * round(t.max() * f) * 0.999
+
+
+def test_blueprint_is_sent(recording):
+    reader, _ = recording
+    assert reader.blueprints(), "no blueprint in the recording"
+
+
+def test_recording_is_deterministic_in_content(small, tmp_path):
+    params, out = small
+    results = tmp_path / "results"
+    results.mkdir()
+    for name in ("phsresult.csv", "dfsresult.csv", "operating_points.csv", "table2.md"):
+        (results / name).write_bytes((out / "results" / name).read_bytes())
+    subprocess.run([str(REPO / ".venv" / "bin" / "python"), "-m", "pipeline.recording", str(params), str(results)], cwd=REPO, check=True, capture_output=True)
+    proc = subprocess.run([str(RERUN), "rrd", "compare", "--unordered", str(results / "traces.rrd"), str(out / "results" / "traces.rrd")], capture_output=True, text=True)
+    assert proc.returncode == 0, proc.stderr[-2000:]
