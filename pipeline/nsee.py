@@ -15,7 +15,6 @@ from functools import cached_property
 from typing import Callable
 
 import numpy as np
-from scipy.optimize import brentq
 
 # Samples of k_ns over (0, pi] used to bracket the first stiffness zero.
 _PEAK_SEARCH_POINTS = 2048
@@ -158,7 +157,16 @@ class NSEE:
         j = int(np.argmax(k <= 0))  # k_ns(pi) < 0 always, so a sign change exists
         if j == 0:
             return float(theta[0])
-        return float(brentq(self.stiffness, theta[j - 1], theta[j], xtol=1e-15, rtol=1e-15))
+        # bisection to the last bit (numpy only: no solver import in every stage)
+        lo, hi = float(theta[j - 1]), float(theta[j])
+        while True:
+            mid = 0.5 * (lo + hi)
+            if mid in (lo, hi):
+                return mid
+            if self.stiffness(mid) > 0:
+                lo = mid
+            else:
+                hi = mid
 
     @property
     def max_static_torque(self):
