@@ -240,8 +240,8 @@ def report(params, results):
         lines.append("")
     lines += ["## Table II, side by side", "", (results / "table2.md").read_text().split("## Table II\n", 1)[1].split("## How much")[0].strip(), ""]
     deriv = (results / "derivations.md").read_text()
-    errata = deriv.split("## Errata", 1)[1].split("## Summary")[0]
-    lines += ["## Errata of the paper's mathematics (from results/derivations.md)", "", "### " + errata.strip().replace("\n   ", "\n"), ""]
+    count, errata = deriv.split("## Errata ", 1)[1].split("## Summary")[0].split("\n", 1)
+    lines += [f"## Errata of the paper's mathematics {count}, from results/derivations.md", "", errata.strip(), ""]
     return "\n".join(lines) + "\n"
 
 
