@@ -15,7 +15,7 @@ import mpmath as mp
 import sympy as sp
 
 from derivations import crosscheck, describing, fourier, geometry, linear_sea, maclaurin, residues
-from derivations.finding import APPROXIMATION, DISCREPANCY, EXACT
+from derivations.finding import DISCREPANCY
 from derivations.symbols import paper_symbols
 from pipeline import stage
 

@@ -1,6 +1,5 @@
 """Sec. III-IV, symbolically: eqs. df, nr, lpv, and the pipeline's forms of them."""
 
-import pytest
 import sympy as sp
 
 from derivations import describing

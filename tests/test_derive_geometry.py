@@ -1,6 +1,5 @@
 """Sec. II-B, symbolically: eqs. ls, Fs, tns, kns, and the pipeline's forms of them."""
 
-import pytest
 import sympy as sp
 
 from derivations import geometry

@@ -1,6 +1,5 @@
 """Sec. II-A, symbolically: eqs. ksea, seadyn, seatf, wsat, kdes."""
 
-import pytest
 import sympy as sp
 
 from derivations import linear_sea

@@ -126,7 +126,7 @@ def claims(params, results):
             return k / P * c["freq_Hz"][0], h[k] / h[P]
         (fa, ra), (fb, rb) = ringing(a_case), ringing(b_case)
         out["fig:phsresult"].append(
-            (f"Comparing (a) and (b), higher frequency oscillation occurred with larger torque amplitude.", fa > fb,
+            ("Comparing (a) and (b), higher frequency oscillation occurred with larger torque amplitude.", fa > fb,
              f"strongest steady-state component of tau_hb above the fundamental: {fa:.1f} Hz ({100 * ra:.0f} % of the fundamental) at +-{hi_amp:g} N m, "
              f"{fb:.1f} Hz ({100 * rb:.0f} %) at +-{lo_amp:g} N m, both at {low_f:g} Hz.")
         )
@@ -135,7 +135,7 @@ def claims(params, results):
         pc = np.max(np.abs(_steady(c_case)["tau_hb_Nm"])) / hi_amp
         pd = np.max(np.abs(_steady(d_case)["tau_hb_Nm"])) / lo_amp
         out["fig:phsresult"].append(
-            (f"In (c), the output torque has a delay at the beginning of the period but still catches up at the peak of input torque.", pc >= 1.0,
+            ("In (c), the output torque has a delay at the beginning of the period but still catches up at the peak of input torque.", pc >= 1.0,
              f"steady-state peak of tau_hb is {pc:.2f} x the input peak at +-{hi_amp:g} N m, {high_f:g} Hz.")
         )
         out["fig:phsresult"].append(
