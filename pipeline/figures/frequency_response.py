@@ -16,21 +16,27 @@ COLUMN = {"eq_gain_window": "gain_eq_dB", "steady_state": "gain_steady_dB"}
 
 def gain_figure(c, amplitudes, gain, title):
     """One gain plot from the sweep columns ``c`` on their finest grid."""
-    fig = style.figure(2.8)
+    fig = style.figure(3.3)
     ax = fig.subplots()
     fine = c["grid_step_Hz"] == np.min(c["grid_step_Hz"])
     colours = matplotlib_colours(len(amplitudes))
     for a, colour in zip(amplitudes, colours):
         sel = fine & (c["amplitude_Nm"] == a)
         order = np.argsort(c["freq_Hz"][sel])
-        ax.plot(c["freq_Hz"][sel][order], c[COLUMN[gain]][sel][order], color=colour, label=f"$\\pm${a:g} N m")
+        f, g = c["freq_Hz"][sel][order], c[COLUMN[gain]][sel][order]
+        ax.plot(f, g, color=colour, label=f"$\\pm${a:g} N m")
+        if gain == "steady_state":
+            unsettled = c["settled"][sel][order] != "true"
+            ax.plot(f[unsettled], g[unsettled], "x", color=colour, markersize=2.5, markeredgewidth=0.6)
+    if gain == "steady_state" and np.any(c["settled"] != "true"):
+        ax.plot([], [], "x", color="0.3", markersize=3, label="not settled (last period)")
     ax.axhline(0.0, color="k", linewidth=0.6)
     ax.set_xlabel("input frequency [Hz]")
     ax.set_ylabel(r"gain $\tau_{hb}/\tau_{act}$ [dB]")
     ax.set_title(f"{title}: {LABELS[gain]}", fontsize=8)
     ax.set_xlim(np.min(c["freq_Hz"]), np.max(c["freq_Hz"]))
     ax.set_ylim(max(ax.get_ylim()[0], -60), ax.get_ylim()[1])
-    ax.legend(ncol=2, loc="best")
+    fig.legend(loc="outside lower center", ncol=3, fontsize=6)
     return fig
 
 
