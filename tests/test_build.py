@@ -75,8 +75,10 @@ def test_second_make_does_nothing(reference):
 def test_each_stage_prints_one_line(reference_run):
     lines = reference_run[1].splitlines()  # -j2: lines may come in any order
     figure_stages = len(list((REPO / "pipeline" / "figures").glob("*.py"))) - len(FIGURE_HELPERS)
-    assert len(lines) == len(STAGES) + figure_stages, lines
     assert all(re.fullmatch(r"wrote \S+(, \S+)* in \d+\.\d\d s", line) for line in lines), lines
+    assert len(lines) == len(STAGES) + figure_stages, lines
+    for name in RESULTS:
+        assert sum(bool(re.search(rf"/results/{re.escape(name)}(,| in )", line)) for line in lines) == 1, (name, lines)
 
 
 def test_parallel_build_is_byte_identical(small, tmp_path):
@@ -139,10 +141,10 @@ def _stage_processes(pgid):
     return found
 
 
-def test_sigint_mid_stage_leaves_no_partial_output(small, tmp_path):
-    params, done = small
+def _interrupt_build(params, out):
+    """Start `make all`, send SIGINT to it once a stage is running; return make's status."""
     proc = subprocess.Popen(
-        ["make", "--no-print-directory", "-C", str(REPO), "all", f"PARAMS={params}", f"OUT={tmp_path}"],
+        ["make", "--no-print-directory", "-C", str(REPO), "all", f"PARAMS={params}", f"OUT={out}"],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
         start_new_session=True,
@@ -152,14 +154,28 @@ def test_sigint_mid_stage_leaves_no_partial_output(small, tmp_path):
         assert proc.poll() is None and time.monotonic() < deadline, "no stage started"
         time.sleep(0.005)
     os.killpg(proc.pid, signal.SIGINT)  # what Ctrl-C in a terminal does
-    assert proc.wait(timeout=60) != 0, "make finished before the interrupt"
-    partial = tree(tmp_path)
-    assert len([p for p in partial if p.startswith("results/")]) < len(RESULTS)
-    for path, content in partial.items():
-        assert content == tree(done)[path], f"{path} differs from an uninterrupted build"
-    make("-j2", "all", f"PARAMS={params}", f"OUT={tmp_path}")
-    assert tree(tmp_path) == tree(done)
-    assert same_recordings(tmp_path, done)
+    return proc.wait(timeout=120)
+
+
+def test_sigint_mid_stage_leaves_no_partial_output(small, tmp_path):
+    params, done = small
+    reference = tree(done)
+    interrupted = 0
+    for attempt in range(3):  # a stage can, rarely, finish between detection and signal
+        out = tmp_path / f"attempt{attempt}"
+        if _interrupt_build(params, out) == 0:
+            assert tree(out) == reference
+            continue
+        interrupted += 1
+        partial = tree(out)
+        assert len([p for p in partial if p.startswith("results/")]) < len(RESULTS)
+        for path, content in partial.items():
+            assert content == reference[path], f"{path} differs from an uninterrupted build"
+        make("-j2", "all", f"PARAMS={params}", f"OUT={out}")
+        assert tree(out) == reference
+        assert same_recordings(out, done)
+        break
+    assert interrupted, "no attempt was interrupted mid-stage"
 
 
 def test_clean_removes_outputs(reference, tmp_path):
