@@ -25,7 +25,7 @@ VENV_STAMP := $(VENV)/installed.stamp
 # module first, then one of these; tests/test_build.py checks that every
 # module a stage imports (transitively) is among its prerequisites.
 CORE := pipeline/__init__.py pipeline/stage.py pipeline/params.py pipeline/nsee.py
-DESCRIBING := $(CORE) pipeline/describing.py
+DESCRIBING := $(CORE) pipeline/roots.py pipeline/describing.py
 LINEAR_SEA := $(DESCRIBING) pipeline/linear_sea.py
 SIMULATION := $(DESCRIBING) pipeline/simulate.py
 DERIVATIONS := $(sort $(wildcard derivations/*.py))

@@ -5,6 +5,8 @@ Paper Sec. III (eq. df) and Sec. IV-B (eq. nr).
 
 import numpy as np
 
+from pipeline.roots import increasing_root
+
 # Trapezoidal nodes per half period the numerical DF starts from, and the
 # agreement it requires between successive doublings of that count.
 DF_POINTS = 128
@@ -12,8 +14,6 @@ DF_RTOL = 1e-13
 _DF_MAX_POINTS = 2**16
 # Entries of the sampled (theta, tau) table that seeds the Newton iteration.
 TABLE_POINTS = 64
-_MAX_ITER = 200
-_TINY = np.finfo(float).smallest_subnormal
 
 
 def describing_function_maclaurin(nsee, A, xp=np):
@@ -117,7 +117,8 @@ def amplitude_from_torque(law, A_tau, table_points=TABLE_POINTS):
     entry nearest A_tau. Unlike the paper's single step, it iterates to
     machine precision, and a step that leaves the bracket of table entries
     around the root (or meets tau' = 0, as at theta = 0) is replaced by
-    bisection (geometric while the bracket is wide), so it never diverges or leaves [0, law.theta_max].
+    bisection (pipeline.roots), so it never diverges or leaves
+    [0, law.theta_max].
 
     Parameters
     ----------
@@ -145,30 +146,7 @@ def amplitude_from_torque(law, A_tau, table_points=TABLE_POINTS):
     lo, hi = theta_tab[hi_idx - 1], theta_tab[hi_idx]
     nearer_lo = (A_tau - tau_tab[hi_idx - 1]) <= (tau_tab[hi_idx] - A_tau)
     theta = np.where(nearer_lo, lo, hi)  # theta_i: the nearest table entry
-
-    done = np.zeros(A_tau.shape, dtype=bool)
-    dx = dx_old = hi - lo  # last two step sizes, as in Numerical Recipes' rtsafe
-    for _ in range(_MAX_ITER):
-        f = law.torque(theta) - A_tau
-        done |= f == 0
-        lo = np.where(f < 0, theta, lo)
-        hi = np.where(f > 0, theta, hi)
-        with np.errstate(divide="ignore", invalid="ignore"):
-            newton = theta - f / law.stiffness(theta)  # eq. (nr)
-        # Newton is kept while it stays in the bracket and at least halves
-        # the step before last; otherwise bisect, geometrically while the
-        # bracket spans more than a factor 2 (a root near 0 under a law like
-        # theta^3, where Newton from above only shrinks by 2/3 a step).
-        keep = (newton >= lo) & (newton <= hi) & (2 * np.abs(newton - theta) <= dx_old)
-        wide = hi > 2 * lo
-        midpoint = np.where(wide, np.sqrt(np.maximum(lo, _TINY)) * np.sqrt(hi), 0.5 * (lo + hi))
-        step = np.where(done, theta, np.where(keep, newton, midpoint))
-        dx_old, dx = dx, np.abs(step - theta)
-        done |= dx <= 4 * np.finfo(float).eps * np.abs(step)
-        theta = step
-        if done.all():
-            return theta
-    raise RuntimeError(f"amplitude inversion did not converge in {_MAX_ITER} iterations")
+    return increasing_root(lambda x, i: law.torque(x) - A_tau.ravel()[i], lambda x, i: law.stiffness(x), lo, hi, theta)
 
 
 # The DF model's stiffness, two choices: which N (eq. df of the Maclaurin

@@ -59,6 +59,11 @@ class Experiment:
         Simulated time after which an unsettled case is stopped [s].
     trace_cases_Nm_Hz : tuple of (float, float)
         (amplitude [N m], frequency [Hz]) of each time-trace case.
+    stepped_sweep_step_Hz, stepped_sweep_refine_Hz : float
+        Frequency step of the stepped up/down sweeps [Hz], and the finer
+        step a jump found between two steps is swept again at [Hz].
+    stepped_sweep_dwell_max_s : float
+        Longest dwell at one frequency of a stepped sweep [s].
     """
 
     torque_amplitudes_Nm: tuple
@@ -68,6 +73,9 @@ class Experiment:
     settle_rtol: float
     settle_max_time_s: float
     trace_cases_Nm_Hz: tuple
+    stepped_sweep_step_Hz: float
+    stepped_sweep_refine_Hz: float
+    stepped_sweep_dwell_max_s: float
 
 
 @dataclass(frozen=True)
@@ -143,6 +151,9 @@ SCHEMA = {
         "settle_rtol": _check_positive,
         "settle_max_time_s": _check_positive,
         "trace_cases_Nm_Hz": _check_cases,
+        "stepped_sweep_step_Hz": _check_positive,
+        "stepped_sweep_refine_Hz": _check_positive,
+        "stepped_sweep_dwell_max_s": _check_positive,
     },
 }
 
@@ -187,13 +198,22 @@ def _check_physics(v):
         raise ParamsError(
             f"experiment.sweep_freq_max_Hz = {f_max!r} must exceed experiment.sweep_freq_min_Hz = {f_min!r}"
         )
-    for i, step in enumerate(v["experiment.sweep_freq_steps_Hz"]):
-        count = (f_max - f_min) / step
-        if abs(count - round(count)) > 1e-9 * max(1.0, count):
-            raise ParamsError(
-                f"experiment.sweep_freq_steps_Hz[{i}] = {step!r} does not divide"
-                f" the sweep range {f_min!r}..{f_max!r} Hz"
-            )
+    steps = [(f"experiment.sweep_freq_steps_Hz[{i}]", step) for i, step in enumerate(v["experiment.sweep_freq_steps_Hz"])]
+    steps.append(("experiment.stepped_sweep_step_Hz", v["experiment.stepped_sweep_step_Hz"]))
+    for key, step in steps:
+        if not _divides(step, f_max - f_min):
+            raise ParamsError(f"{key} = {step!r} does not divide the sweep range {f_min!r}..{f_max!r} Hz")
+    refine, step = v["experiment.stepped_sweep_refine_Hz"], v["experiment.stepped_sweep_step_Hz"]
+    if not (refine < step and _divides(refine, step)):
+        raise ParamsError(
+            f"experiment.stepped_sweep_refine_Hz = {refine!r} must be smaller than and divide"
+            f" experiment.stepped_sweep_step_Hz = {step!r}"
+        )
+
+
+def _divides(step, length):
+    count = length / step
+    return abs(count - round(count)) <= 1e-9 * max(1.0, count)
 
 
 def parse(text, source="<params>"):
@@ -254,6 +274,9 @@ def parse(text, source="<params>"):
             settle_rtol=v["experiment.settle_rtol"],
             settle_max_time_s=v["experiment.settle_max_time_s"],
             trace_cases_Nm_Hz=v["experiment.trace_cases_Nm_Hz"],
+            stepped_sweep_step_Hz=v["experiment.stepped_sweep_step_Hz"],
+            stepped_sweep_refine_Hz=v["experiment.stepped_sweep_refine_Hz"],
+            stepped_sweep_dwell_max_s=v["experiment.stepped_sweep_dwell_max_s"],
         ),
     )
 

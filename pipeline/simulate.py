@@ -59,7 +59,10 @@ class Result:
         M of each case.
     traces : list of dict or None
         With ``samples_per_period``: per case, arrays t_s, tau_act_Nm,
-        tau_hb_Nm, theta_rad, omega_rad_per_s from rest to the end.
+        tau_hb_Nm, theta_rad, omega_rad_per_s from the start to the end.
+    theta_end, v_end : ndarray
+        The state [rad, rad/s] at the end of the last period simulated
+        (forcing phase 0): where a stepped sweep starts its next frequency.
     """
 
     gain_window: np.ndarray
@@ -69,6 +72,8 @@ class Result:
     periods: np.ndarray
     steps_per_period: np.ndarray
     traces: list = None
+    theta_end: np.ndarray = None
+    v_end: np.ndarray = None
 
 
 def fastest_natural_frequency(nsee, J_act):
@@ -84,8 +89,8 @@ def steps_per_period(omega, omega_natural, multiple_of=1):
     return np.maximum(M, 4 * multiple_of)
 
 
-def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_time_s, samples_per_period=None):
-    """Integrate every case from rest until it settles. Implements Sec. IV-A/B.
+def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_time_s, samples_per_period=None, initial_state=None, next_run=None):
+    """Integrate every case until it settles. Implements Sec. IV-A/B.
 
     Parameters
     ----------
@@ -99,10 +104,22 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
         N [N m/rad] of a DF model case; NaN for a physical-model case.
     settle_rtol : float
         Settling tolerance of the period map, relative.
-    max_time_s : float
-        Simulated time after which an unsettled case stops.
+    max_time_s : float or array_like, shape (n,)
+        Simulated time [s] after which an unsettled case stops.
     samples_per_period : int, optional
         Record traces at this many samples per period (small batches only).
+    initial_state : (array_like, array_like), optional
+        (theta [rad], theta' [rad/s]) of each case at t = 0; at rest if
+        omitted (the paper's experiments). eq. (gain)'s window [T, 2T] is
+        then counted from this start.
+    next_run : callable, optional
+        Called as next_run(i, outcome) whenever case i stops, outcome a
+        dict of its gain_steady, settled, steady_periods, periods, theta,
+        v. It may return None (the case ends) or (omega, max_time_s,
+        theta, v, keep): run case i again at omega [rad/s] from the state
+        (theta, v) with the same amplitude, at once, while the other cases
+        run on; ``keep`` False drops the stopped run's trace samples (a
+        trial undone). The Result then describes each case's last run.
 
     Returns
     -------
@@ -115,20 +132,28 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
     J, D = actuator.J_act, actuator.D_act
     physical = np.isnan(N)
     omega_nat = np.where(physical, fastest_natural_frequency(nsee, J), np.sqrt(np.where(physical, 0.0, N) / J))
-    M = steps_per_period(omega, omega_nat, samples_per_period or 1)
+    spp = samples_per_period or 1
+    M = steps_per_period(omega, omega_nat, spp)
     T = 2 * np.pi / omega
 
     # Physical cases first, so each stage evaluates the exact law on one slice.
     order = np.argsort(~physical, kind="stable")
     idx = order.copy()  # original index of each running case
     a_, N_, M_, h = A[order], N[order], M[order], T[order] / M[order]
+    t_max = np.broadcast_to(np.asarray(max_time_s, dtype=float), (n,))[order].copy()
+    wn_ = omega_nat[order]
+    t_start = np.zeros(n)  # simulated time at which each case's current run began
     n_phys = int(physical.sum())
     dphi = 2 * np.pi / M_
     theta, v, q = np.zeros(n), np.zeros(n), np.zeros(n)
+    if initial_state is not None:
+        theta = np.broadcast_to(np.asarray(initial_state[0], dtype=float), (n,))[order].copy()
+        v = np.broadcast_to(np.asarray(initial_state[1], dtype=float), (n,))[order].copy()
+    theta_end, v_end = np.full(n, np.nan), np.full(n, np.nan)
     theta_range, v_range = np.zeros(n), np.zeros(n)  # max |theta|, |v| in the current period
     h_theta, h_v, h_q = (np.full((n, MAX_SUBHARMONIC + 1), np.nan) for _ in range(3))
     r_theta, r_v = (np.full((n, MAX_SUBHARMONIC), np.nan) for _ in range(2))
-    h_theta[:, 0] = h_v[:, 0] = h_q[:, 0] = 0.0  # at rest
+    h_theta[:, 0], h_v[:, 0], h_q[:, 0] = theta, v, 0.0  # the start
     count = np.zeros(n, dtype=int)  # steps into the current period
     period = np.zeros(n, dtype=int)  # completed periods
     live = np.ones(n, dtype=bool)  # finished cases ride along until the next compaction
@@ -136,16 +161,20 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
     gain_window, gain_steady = np.full(n, np.nan), np.full(n, np.nan)
     settled, periods_done = np.zeros(n, dtype=bool), np.zeros(n, dtype=int)
     steady_periods = np.zeros(n, dtype=int)
-    record = samples_per_period is not None
-    if record:
-        every = M_ // samples_per_period
-        samples = [[(0.0, 0.0, 0.0, 0.0, 0.0)] for _ in range(n)]  # at rest, t = 0
-
     def torque(th, p):
         tau = np.empty_like(th)
         tau[:p] = nsee.torque(th[:p])
         tau[p:] = N_[p:] * th[p:]
         return tau
+
+    record = samples_per_period is not None
+    if record:
+        every = M_ // samples_per_period
+        tau0 = torque(theta, n_phys)
+        samples = [None] * n
+        for j in range(n):
+            samples[idx[j]] = [(0.0, 0.0, tau0[j], theta[j], v[j])]  # t = 0
+        run_from = [1] * n  # where each case's current run starts in its samples
 
     while idx.size:
         p = n_phys
@@ -173,7 +202,7 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
         if record:
             tau_now = torque(theta, p)
             for j in np.flatnonzero(live & (count % every == 0)):
-                t = (period[j] * M_[j] + count[j]) * h[j]
+                t = t_start[j] + (period[j] * M_[j] + count[j]) * h[j]
                 f_now = a_[j] * np.sin(dphi[j] * count[j])
                 samples[idx[j]].append((t, f_now, tau_now[j], theta[j], v[j]))
 
@@ -211,7 +240,7 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
             if P > 1:
                 ok &= changes[0] > SUBHARMONIC_MIN_CHANGE
             P_found = np.where(ok, P, P_found)  # the smallest P that repeats wins
-        timed_out = period[ends] * Tj >= max_time_s
+        timed_out = period[ends] * Tj >= t_max[ends]
         stop = (P_found > 0) | timed_out
         finished = ends[stop]
         P_stop = np.maximum(P_found[stop], 1)
@@ -220,12 +249,37 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
         settled[idx[finished]] = P_found[stop] > 0
         steady_periods[idx[finished]] = P_found[stop]
         periods_done[idx[finished]] = period[finished]
+        theta_end[idx[finished]], v_end[idx[finished]] = theta[finished], v[finished]
         theta_range[ends], v_range[ends] = 0.0, 0.0
         live[finished] = False
+        if next_run is not None:
+            for j in finished:
+                i = idx[j]
+                outcome = dict(gain_steady=gain_steady[i], settled=settled[i], steady_periods=steady_periods[i], periods=periods_done[i], theta=theta[j], v=v[j])
+                again = next_run(i, outcome)
+                if again is None:
+                    continue
+                w, t_max[j], theta[j], v[j], keep = again
+                if keep:
+                    t_start[j] += period[j] * M_[j] * h[j]
+                    if record:
+                        run_from[i] = len(samples[i])
+                elif record:
+                    del samples[i][run_from[i] :]
+                M_[j] = steps_per_period(w, wn_[j], spp)
+                h[j], dphi[j] = 2 * np.pi / w / M_[j], 2 * np.pi / M_[j]
+                count[j] = period[j] = 0
+                q[j] = 0.0
+                h_theta[j], h_v[j], h_q[j], r_theta[j], r_v[j] = np.nan, np.nan, np.nan, np.nan, np.nan
+                h_theta[j, 0], h_v[j, 0], h_q[j, 0] = theta[j], v[j], 0.0
+                live[j] = True
+                if record:
+                    every[j] = M_[j] // samples_per_period
         if np.count_nonzero(live) < _COMPACT_BELOW * idx.size:
             keep = np.flatnonzero(live)
             n_phys = int(np.count_nonzero(keep < n_phys))
-            idx, a_, N_, M_, h, dphi = idx[keep], a_[keep], N_[keep], M_[keep], h[keep], dphi[keep]
+            idx, a_, N_, M_, h, dphi, t_max = idx[keep], a_[keep], N_[keep], M_[keep], h[keep], dphi[keep], t_max[keep]
+            wn_, t_start = wn_[keep], t_start[keep]
             theta, v, q = theta[keep], v[keep], q[keep]
             theta_range, v_range = theta_range[keep], v_range[keep]
             h_theta, h_v, h_q, r_theta, r_v = h_theta[keep], h_v[keep], h_q[keep], r_theta[keep], r_v[keep]
@@ -236,4 +290,4 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
     if record:
         names = ("t_s", "tau_act_Nm", "tau_hb_Nm", "theta_rad", "omega_rad_per_s")
         traces = [dict(zip(names, np.array(rows).T)) for rows in samples]
-    return Result(gain_window, gain_steady, settled, steady_periods, periods_done, M, traces)
+    return Result(gain_window, gain_steady, settled, steady_periods, periods_done, M, traces, theta_end, v_end)

@@ -60,6 +60,10 @@ BAD = [
     ("settle_max_time_s", "-1", "experiment.settle_max_time_s = -1"),
     ("trace_cases_Nm_Hz", "[[15, 2], [1]]", "experiment.trace_cases_Nm_Hz[1] = [1]"),
     ("trace_cases_Nm_Hz", "[[15, 0]]", "experiment.trace_cases_Nm_Hz[0][1] = 0"),
+    ("stepped_sweep_step_Hz", "0.7", "experiment.stepped_sweep_step_Hz = 0.7 does not divide"),
+    ("stepped_sweep_refine_Hz", "0.3", "experiment.stepped_sweep_refine_Hz = 0.3 must be smaller than and divide"),
+    ("stepped_sweep_refine_Hz", "1", "experiment.stepped_sweep_refine_Hz = 1.0 must be smaller"),
+    ("stepped_sweep_dwell_max_s", "0", "experiment.stepped_sweep_dwell_max_s = 0"),
 ]
 
 

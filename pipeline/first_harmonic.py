@@ -1,0 +1,216 @@
+"""First-harmonic balance: the DF's own steady-state frequency response.
+
+Beyond the paper. The paper fixes the DF amplitude A from the static torque
+(eq. nr); here A is whatever the steady state makes it. With
+theta = A sin(omega t - phi) in J theta'' + D theta' + tau(theta) =
+A_tau sin(omega t) and tau replaced by its describing function N(A) theta
+(eq. df), the first harmonic balances when
+
+    A (N(A) - J omega^2) = A_tau cos(phi),    A D omega = A_tau sin(phi),
+
+that is A |N(A) - J omega^2 + i D omega| = A_tau. Over a band of omega this
+has three roots A for a hardening spring: the response is multi-valued.
+
+The phase lag phi in (0, pi) parametrises the whole curve, folds included:
+eliminating omega = A_tau sin(phi) / (D A) leaves
+
+    h(A) = T(A) - A_tau cos(phi) - J A_tau^2 sin^2(phi) / (D^2 A) = 0,
+
+T(A) = N(A) A the first-harmonic torque amplitude. If T increases with A,
+h increases too (the last term rises from -inf), so each phi has exactly one
+root: no turning point in phi, where omega and A both turn. Folds are the
+zeros of d omega/d phi. The curve runs from omega -> 0 (phi -> 0, the static
+deflection) to omega -> inf (phi -> pi, A -> 0).
+
+Stability is that of the averaged (slow-flow) equations of
+theta = u cos(omega t) + v sin(omega t): their Jacobian has trace -2 D/J < 0
+everywhere, so a branch point is stable iff its determinant
+(J omega)^-2 [P^2 + P A N'(A) + (D omega)^2], P = N(A) - J omega^2, is > 0;
+it vanishes exactly at the folds (saddle-nodes).
+"""
+
+from dataclasses import dataclass
+from typing import Callable
+
+import numpy as np
+from scipy.optimize import brentq
+
+from pipeline.describing import describing_function_maclaurin, describing_function_numeric
+from pipeline.roots import increasing_root
+
+PHASE_POINTS = 1201  # samples of phi in (0, pi) that bracket the folds
+FOLD_XTOL = 1e-15  # brentq's absolute tolerance on phi at a fold [rad]
+
+
+@dataclass(frozen=True)
+class DFLaw:
+    """A describing function N(A) with the slope of its first harmonic.
+
+    Attributes
+    ----------
+    name : str
+    N : callable
+        A [rad] -> N(A) [N m/rad].
+    slope : callable
+        A [rad] -> dT/dA [N m/rad], T(A) = N(A) A.
+    A_max : float
+        Largest amplitude [rad] the balance may use: the static range of
+        the NSEE (its torque peak), beyond which T need not increase.
+    """
+
+    name: str
+    N: Callable
+    slope: Callable
+    A_max: float
+
+
+def df_law(nsee, law):
+    """The DF of the ``"maclaurin"`` (closed form, eq. df) or ``"exact"`` law.
+
+    dT/dA = (1/pi) int k(A sin p) sin^2 p dp, the DF of the odd law
+    k(theta) theta divided by nothing: it is evaluated by the same
+    spectrally accurate trapezoid rule as the numerical DF.
+    """
+    torque_law = nsee.law(law)
+
+    def slope(A):
+        return describing_function_numeric(lambda th: torque_law.stiffness(th) * th, A)
+
+    if law == "maclaurin":
+        return DFLaw("df_maclaurin", lambda A: describing_function_maclaurin(nsee, np.asarray(A, dtype=float)), slope, torque_law.theta_max)
+    return DFLaw("df_exact", lambda A: describing_function_numeric(torque_law.torque, A), slope, torque_law.theta_max)
+
+
+def linear_law(k, A_max=np.inf):
+    """N(A) = k: a linear spring, whose balance is eq. (seatf) exactly."""
+    return DFLaw("linear", lambda A: np.full(np.shape(A), float(k)), lambda A: np.full(np.shape(A), float(k)), A_max)
+
+
+def amplitude_at_phase(law, J, D, A_tau, phi):
+    """Deflection amplitude A [rad] of the balance at phase lag phi.
+
+    Parameters
+    ----------
+    law : DFLaw
+    J, D : float
+        Inertia [kg m^2] and damping [N m s/rad].
+    A_tau : float
+        Input torque amplitude [N m].
+    phi : array_like
+        Phase lag of theta behind the input [rad], in (0, pi).
+
+    Returns
+    -------
+    A : ndarray
+        NaN where the root lies above law.A_max.
+    """
+    phi = np.asarray(phi, dtype=float)
+    c = A_tau * np.cos(phi)
+    d = J * (A_tau * np.sin(phi) / D) ** 2
+
+    def h(A, c, d):
+        return law.N(A) * A - c - d / A
+
+    if np.isfinite(law.A_max):
+        hi = np.full(phi.shape, law.A_max)
+    else:  # double until the root is bracketed
+        hi = np.ones(phi.shape)
+        while np.any(short := h(hi, c, d) < 0):
+            hi = np.where(short, 2 * hi, hi)
+    inside = h(hi, c, d) >= 0  # otherwise the root is past the static range
+    c, d, hi = c[inside], d[inside], hi[inside]
+    # T <= T(hi) below hi, so h < 0 below d / (T(hi) - c): a lower bracket
+    lo = d / (law.N(hi) * hi - c)
+    A = np.full(phi.shape, np.nan)
+    A[inside] = increasing_root(lambda x, i: h(x, c[i], d[i]), lambda x, i: law.slope(x) + d[i] / x**2, lo, hi, np.sqrt(lo * hi))
+    return A
+
+
+def frequency(J, D, A_tau, A, phi):
+    """omega [rad/s] = A_tau sin(phi) / (D A): the balance's quadrature part."""
+    return A_tau * np.sin(phi) / (D * A)
+
+
+def gain(law, A_tau, A):
+    """First-harmonic gain N(A) A / A_tau of the transmitted torque."""
+    return law.N(A) * A / A_tau
+
+
+def residual(law, J, D, A_tau, A, omega):
+    """Relative residual A |N(A) - J omega^2 + i D omega| / A_tau - 1."""
+    return A * np.abs(law.N(A) - J * omega**2 + 1j * D * omega) / A_tau - 1
+
+
+def stability_determinant(law, J, D, A, omega):
+    """Slow-flow Jacobian determinant times (J omega)^2 [(N m/rad)^2].
+
+    P^2 + P A N'(A) + (D omega)^2 with P = N - J omega^2 and
+    A N'(A) = T'(A) - N(A); > 0 stable (the trace is -2 D/J), < 0 a saddle.
+    """
+    N = law.N(A)
+    P = N - J * omega**2
+    return P**2 + P * (law.slope(A) - N) + (D * omega) ** 2
+
+
+def _domega_dphi(law, J, D, A_tau, phi):
+    """d omega / d phi along the curve, by implicit differentiation of h."""
+    A = amplitude_at_phase(law, J, D, A_tau, phi)
+    s, c = np.sin(phi), np.cos(phi)
+    k = J * A_tau**2 / D**2
+    h_A = law.slope(A) + k * s**2 / A**2
+    h_phi = A_tau * s - 2 * k * s * c / A
+    A_phi = -h_phi / h_A
+    return (A_tau / D) * (c / A - s * A_phi / A**2)
+
+
+@dataclass(frozen=True)
+class Fold:
+    """A saddle-node of the balance: where d omega / d A = 0.
+
+    ``kind`` is "jump_down" at a local maximum of omega along the curve (the
+    resonant branch ends: an up-sweep falls off it) and "jump_up" at a local
+    minimum (the non-resonant branch ends: a down-sweep jumps up).
+    """
+
+    kind: str
+    phi: float
+    A: float
+    omega: float
+    gain: float
+
+
+def response_curve(law, J, D, A_tau, phi=None):
+    """The balance over phi, with its stability and folds.
+
+    Returns
+    -------
+    curve : dict of ndarray
+        phi [rad], A [rad], omega [rad/s], gain (first harmonic, linear),
+        stable (bool), residual (relative), ordered by phi and cut where A
+        leaves the static range.
+    folds : list of Fold
+        Ordered by phi; empty for a single-valued response.
+    """
+    if phi is None:
+        phi = np.linspace(0.0, np.pi, PHASE_POINTS + 2)[1:-1]
+    A = amplitude_at_phase(law, J, D, A_tau, phi)
+    ok = np.isfinite(A)
+    phi, A = phi[ok], A[ok]
+    omega = frequency(J, D, A_tau, A, phi)
+    curve = dict(
+        phi=phi,
+        A=A,
+        omega=omega,
+        gain=gain(law, A_tau, A),
+        stable=stability_determinant(law, J, D, A, omega) > 0,
+        residual=residual(law, J, D, A_tau, A, omega),
+    )
+    slope = _domega_dphi(law, J, D, A_tau, phi)
+    folds = []
+    for i in np.flatnonzero(np.sign(slope[:-1]) * np.sign(slope[1:]) < 0):
+        p = brentq(lambda x: float(_domega_dphi(law, J, D, A_tau, np.array([x]))[0]), phi[i], phi[i + 1], xtol=FOLD_XTOL)
+        a = float(amplitude_at_phase(law, J, D, A_tau, np.array([p]))[0])
+        w = float(frequency(J, D, A_tau, a, p))
+        kind = "jump_down" if slope[i] > 0 else "jump_up"
+        folds.append(Fold(kind, p, a, w, float(gain(law, A_tau, np.array([a]))[0])))
+    return curve, folds

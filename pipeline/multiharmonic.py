@@ -1,0 +1,414 @@
+"""Multi-harmonic balance of the exact physical model, with Floquet stability.
+
+Beyond the paper: the reference the one-harmonic DF balance
+(pipeline.first_harmonic) is judged against. The T-periodic steady state of
+
+    J theta'' + D theta' + tau_ns(theta) = A_tau sin(omega t)
+
+(eq. tns, Fig. phs) is sought as theta = sum_k a_k cos(k omega t) +
+b_k sin(k omega t) over the odd harmonics k = 1, 3, ..., 2H - 1: an odd law
+and an odd forcing keep the primary response half-wave symmetric,
+theta(t + T/2) = -theta(t), which kills the even harmonics and the mean.
+Alternating frequency-time (AFT): theta is sampled at SAMPLES_PER_ORDER
+samples per harmonic order, tau_ns is evaluated in time and projected back.
+The balance residual per harmonic is
+
+    cos: -J k^2 omega^2 a_k + D k omega b_k + F_k^c,
+    sin: -J k^2 omega^2 b_k - D k omega a_k + F_k^s - A_tau [k = 1],
+
+with F the Fourier coefficients of tau_ns(theta(t)) and an exact Jacobian
+(the projection of k_ns(theta(t)), eq. kns). H is raised until the largest
+omitted odd harmonic of tau_ns(theta(t)) is below HB_RTOL A_tau at every
+point of the branch: the truncated series then satisfies the full equation
+to that residual.
+
+The branch is continued in omega by pseudo-arclength (tangent predictor,
+Newton corrector on the residual plus the arclength condition, on scaled
+variables), which passes the folds; a fold is located where the tangent's
+omega component changes sign, refined by Brent's method along the arc.
+
+Stability: the Floquet multipliers of the periodic orbit, from the
+monodromy matrix of the variational (Hill) equation
+J d'' + D d' + k_ns(theta(t)) d = 0 over one period, integrated by RK4 on
+the same step rule as pipeline.simulate. Their product is exp(-D T / J)
+(Liouville); the orbit is stable when both lie inside the unit circle.
+"""
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+from scipy.optimize import brentq
+
+from pipeline.describing import amplitude_from_torque
+from pipeline.simulate import fastest_natural_frequency, steps_per_period
+
+HB_RTOL = 1e-6  # omitted harmonics of tau_hb, relative to A_tau
+MIN_HARMONICS = 3  # H: odd harmonics 1, 3, 5 at least
+MAX_HARMONICS = 64
+SAMPLES_PER_ORDER = 8  # AFT time samples per harmonic order (2H of them per odd harmonic)
+CHECK_OVERSAMPLING = 4  # samples for the omitted-harmonic check, relative to the AFT's
+NEWTON_TOL = 1e-12  # corrector: scaled residual norm
+NEWTON_MAX_ITER = 12
+STEP_INITIAL, STEP_MIN, STEP_MAX = 1e-3, 1e-7, 2e-2  # arclength steps, scaled units
+FOLD_STOP = 1e-15  # Brent tolerance on the arclength step to a fold
+
+
+@dataclass(frozen=True)
+class Problem:
+    """One forced response: the model, the amplitude and the truncation.
+
+    ``x_ref`` [rad] and ``omega_ref`` [rad/s] scale the unknowns for the
+    arclength: the static deflection at A_tau and the top of the range.
+    """
+
+    nsee: object
+    J: float
+    D: float
+    A_tau: float
+    harmonics: int
+    x_ref: float
+    omega_ref: float
+
+    @property
+    def orders(self):
+        return np.arange(1, 2 * self.harmonics, 2)
+
+    def basis(self, samples):
+        """E (samples x 2H): [cos k tau_n, sin k tau_n] on tau_n = 2 pi n / samples."""
+        tau = 2 * np.pi * np.arange(samples) / samples
+        kt = tau[:, None] * self.orders[None, :]
+        E = np.empty((samples, 2 * self.harmonics))
+        E[:, 0::2], E[:, 1::2] = np.cos(kt), np.sin(kt)
+        return E
+
+    @property
+    def samples(self):
+        return SAMPLES_PER_ORDER * 2 * self.harmonics
+
+
+def _linear_part(problem, omega):
+    """Diagonal blocks of the linear dynamics, and their omega-derivative."""
+    k = problem.orders.astype(float)
+    n = 2 * problem.harmonics
+    L, dL = np.zeros((n, n)), np.zeros((n, n))
+    c = np.arange(0, n, 2)
+    L[c, c] = L[c + 1, c + 1] = -problem.J * k**2 * omega**2
+    L[c, c + 1] = problem.D * k * omega
+    L[c + 1, c] = -problem.D * k * omega
+    dL[c, c] = dL[c + 1, c + 1] = -2 * problem.J * k**2 * omega
+    dL[c, c + 1] = problem.D * k
+    dL[c + 1, c] = -problem.D * k
+    return L, dL
+
+
+def residual(problem, x, omega, E=None):
+    """Balance residual [N m] (2H,) and its Jacobians in x and omega."""
+    E = problem.basis(problem.samples) if E is None else E
+    theta = E @ x
+    scale = 2.0 / E.shape[0]
+    L, dL = _linear_part(problem, omega)
+    R = L @ x + scale * (E.T @ problem.nsee.torque(theta))
+    R[1] -= problem.A_tau
+    R_x = L + scale * (E.T * problem.nsee.stiffness(theta)) @ E
+    return R, R_x, dL @ x
+
+
+def omitted_harmonic(problem, x):
+    """Largest odd harmonic of tau_ns(theta(t)) above order 2H - 1, over A_tau."""
+    samples = CHECK_OVERSAMPLING * problem.samples
+    theta = time_samples(problem, x[None, :], samples)[0]
+    F = np.abs(np.fft.rfft(problem.nsee.torque(theta))) * 2 / samples
+    omitted = F[2 * problem.harmonics + 1 :: 2]
+    return float(omitted.max() / problem.A_tau)
+
+
+def solve_fixed_frequency(problem, x, omega):
+    """Newton at fixed omega from x; returns the solution or raises."""
+    E = problem.basis(problem.samples)
+    for _ in range(NEWTON_MAX_ITER * 4):
+        R, R_x, _ = residual(problem, x, omega, E)
+        if np.linalg.norm(R) <= NEWTON_TOL * problem.A_tau:
+            return x
+        x = x - np.linalg.solve(R_x, R)
+    raise RuntimeError(f"harmonic balance did not converge at omega = {omega!r} rad/s")
+
+
+class _Arc:
+    """Pseudo-arclength machinery on scaled y = (x / x_ref, omega / omega_ref)."""
+
+    def __init__(self, problem):
+        self.p = problem
+        self.E = problem.basis(problem.samples)
+        self.scale = np.concatenate([np.full(2 * problem.harmonics, problem.x_ref), [problem.omega_ref]])
+
+    def jacobian(self, y):
+        x, omega = y[:-1] * self.p.x_ref, y[-1] * self.p.omega_ref
+        R, R_x, R_w = residual(self.p, x, omega, self.E)
+        # residual in units of A_tau, derivatives by the scaled unknowns
+        G = np.hstack([R_x * self.p.x_ref, R_w[:, None] * self.p.omega_ref]) / self.p.A_tau
+        return R / self.p.A_tau, G
+
+    def tangent(self, y, previous):
+        _, G = self.jacobian(y)
+        t = np.linalg.solve(np.vstack([G, previous]), np.concatenate([np.zeros(G.shape[0]), [1.0]]))
+        return t / np.linalg.norm(t)
+
+    def correct(self, y_pred, t):
+        """Newton on R(y) = 0, t . (y - y_pred) = 0; (y, iterations) or (None, n)."""
+        y = y_pred.copy()
+        for it in range(1, NEWTON_MAX_ITER + 1):
+            R, G = self.jacobian(y)
+            F = np.concatenate([R, [t @ (y - y_pred)]])
+            if not np.all(np.isfinite(F)):
+                return None, it
+            if np.linalg.norm(F) <= NEWTON_TOL:
+                return y, it
+            y = y - np.linalg.solve(np.vstack([G, t]), F)
+        return None, NEWTON_MAX_ITER
+
+
+@dataclass(frozen=True)
+class Branch:
+    """A continued branch of the multi-harmonic balance.
+
+    Attributes
+    ----------
+    problem : Problem
+        With the largest H used on the branch.
+    omega : ndarray (n,)
+        Frequency [rad/s] of each point, in arclength order.
+    coefficients : ndarray (n, 2H)
+        (a_1, b_1, a_3, b_3, ...) [rad] of theta, zero above a point's own H.
+    harmonics : ndarray of int (n,)
+        H of each point.
+    omitted : ndarray (n,)
+        Largest omitted harmonic of tau_hb over A_tau at each point.
+    tangent_omega : ndarray (n,)
+        omega component of the unit tangent (scaled): its sign changes at folds.
+    folds : list of dict
+        kind ("jump_down" at a local maximum of omega, "jump_up" at a local
+        minimum), omega [rad/s], coefficients, harmonics, tangent_omega,
+        index (of the stored point before it).
+    """
+
+    problem: Problem
+    omega: np.ndarray
+    coefficients: np.ndarray
+    harmonics: np.ndarray
+    omitted: np.ndarray
+    tangent_omega: np.ndarray
+    folds: list
+
+
+def _resize(v, harmonics):
+    """A scaled (x, omega) vector with its coefficients cut or zero-padded to 2H."""
+    out = np.zeros(2 * harmonics + 1)
+    n = min(v.size - 1, 2 * harmonics)
+    out[:n], out[-1] = v[:n], v[-1]
+    return out
+
+
+class _Continuation:
+    """Pseudo-arclength continuation whose harmonic count follows the branch.
+
+    After each accepted point, H rises (by H/4, at least 1) while the
+    omitted harmonics exceed HB_RTOL, and falls by one while they stay below
+    HB_RTOL / 100 (the margin keeps H from flickering).
+    """
+
+    def __init__(self, base):
+        self.base = base
+        self.arcs = {}
+
+    def arc(self, harmonics):
+        if harmonics not in self.arcs:
+            self.arcs[harmonics] = _Arc(replace(self.base, harmonics=harmonics))
+        return self.arcs[harmonics]
+
+    def omitted(self, y, harmonics):
+        return omitted_harmonic(self.arc(harmonics).p, y[:-1] * self.base.x_ref)
+
+    def adapt(self, y, t, harmonics):
+        """(y, t, H, omitted) at the same arclength station with H adapted."""
+        om = self.omitted(y, harmonics)
+        while om > HB_RTOL and harmonics < MAX_HARMONICS:
+            H = min(harmonics + max(1, harmonics // 4), MAX_HARMONICS)
+            y_H, t_H = self._move(y, t, H)
+            if y_H is None:
+                break
+            y, t, harmonics = y_H, t_H, H
+            om = self.omitted(y, harmonics)
+        while om < HB_RTOL / 100 and harmonics > MIN_HARMONICS:
+            y_H, t_H = self._move(y, t, harmonics - 1)
+            if y_H is None:
+                break
+            om_H = self.omitted(y_H, harmonics - 1)
+            if om_H > HB_RTOL / 100:
+                break
+            y, t, harmonics, om = y_H, t_H, harmonics - 1, om_H
+        return y, t, harmonics, om
+
+    def _move(self, y, t, harmonics):
+        arc = self.arc(harmonics)
+        t_H = _resize(t, harmonics)
+        t_H /= np.linalg.norm(t_H)
+        y_H, _ = arc.correct(_resize(y, harmonics), t_H)
+        if y_H is None:
+            return None, None
+        return y_H, arc.tangent(y_H, t_H)
+
+
+def _start(cont, omega_start):
+    """The first point: Newton at omega_start, H doubled from MIN_HARMONICS."""
+    base = cont.base
+    H = MIN_HARMONICS
+    x = np.zeros(2 * H)
+    x[1] = base.x_ref  # quasi-static: in phase with the input
+    while True:
+        problem = cont.arc(H).p
+        x = solve_fixed_frequency(problem, x, omega_start)
+        if omitted_harmonic(problem, x) <= HB_RTOL or H >= MAX_HARMONICS:
+            break
+        H = min(2 * H, MAX_HARMONICS)
+        x = np.concatenate([x, np.zeros(2 * H - x.size)])
+    y = np.concatenate([x / base.x_ref, [omega_start / base.omega_ref]])
+    forward = np.zeros(y.size)
+    forward[-1] = 1.0  # towards increasing omega
+    return y, cont.arc(H).tangent(y, forward), H
+
+
+def _refine_fold(arc, y, t):
+    """The point after y (tangent t) where t_omega = 0, by Brent on the step."""
+
+    def t_omega(s):
+        if s == 0.0:
+            return t[-1]
+        y_s, _ = arc.correct(y + s * t, t)
+        return arc.tangent(y_s, t)[-1]
+
+    s_hi = STEP_MIN
+    while np.sign(t_omega(s_hi)) == np.sign(t[-1]):
+        s_hi *= 2
+    s = brentq(t_omega, 0.0, s_hi, xtol=FOLD_STOP)
+    y_s, _ = arc.correct(y + s * t, t)
+    return y_s, arc.tangent(y_s, t)
+
+
+def branch(nsee, J, D, A_tau, omega_start, omega_end):
+    """Continue the primary branch from omega_start to past omega_end.
+
+    Parameters
+    ----------
+    nsee : pipeline.nsee.NSEE
+    J, D : float
+        Inertia [kg m^2], damping [N m s/rad].
+    A_tau : float
+        Input torque amplitude [N m].
+    omega_start, omega_end : float
+        Frequency range [rad/s]; omega_start must lie below any fold.
+
+    Returns
+    -------
+    Branch
+    """
+    x_ref = float(amplitude_from_torque(nsee.law("exact"), A_tau))
+    cont = _Continuation(Problem(nsee, J, D, A_tau, MIN_HARMONICS, x_ref, omega_end))
+    omega_ref = cont.base.omega_ref
+    y, t, H = _start(cont, omega_start)
+    y, t, H, om = cont.adapt(y, t, H)
+    points = [(y, t, H, om)]
+    folds = []
+    step = STEP_INITIAL
+    while y[-1] * omega_ref < omega_end:
+        arc = cont.arc(H)
+        y_new, its = arc.correct(y + step * t, t)
+        t_new = None if y_new is None else arc.tangent(y_new, t)
+        if y_new is None or (t_new @ t < 0.9 and step > STEP_MIN):
+            step /= 2  # failed, or turned too sharply to trust
+            if step < STEP_MIN:
+                raise RuntimeError(f"arclength continuation stalled at omega = {y[-1] * omega_ref!r} rad/s")
+            continue
+        if np.sign(t_new[-1]) != np.sign(t[-1]):
+            y_f, t_f = _refine_fold(arc, y, t)
+            kind = "jump_down" if t[-1] > 0 else "jump_up"
+            folds.append(dict(kind=kind, omega=y_f[-1] * omega_ref, coefficients=y_f[:-1] * x_ref, harmonics=H, tangent_omega=t_f[-1], index=len(points) - 1))
+        y, t, H, om = cont.adapt(y_new, t_new, H)
+        points.append((y, t, H, om))
+        step = min(step * (1.5 if its <= 3 else 1.0), STEP_MAX)
+        if y[-1] * omega_ref < 0.5 * omega_start:
+            raise RuntimeError("arclength continuation turned back below its start")
+    H_max = max(p[2] for p in points)
+    pad = np.zeros(2 * H_max)
+    X = np.array([_resize(p[0], H_max)[:-1] for p in points]) * x_ref
+    for f in folds:
+        f["coefficients"] = np.concatenate([f["coefficients"], pad[f["coefficients"].size :]])
+    return Branch(
+        replace(cont.base, harmonics=H_max),
+        np.array([p[0][-1] for p in points]) * omega_ref,
+        X,
+        np.array([p[2] for p in points]),
+        np.array([p[3] for p in points]),
+        np.array([p[1][-1] for p in points]),
+        folds,
+    )
+
+
+def time_samples(problem, X, samples):
+    """theta(t) [rad], (n, samples), at t = T n / samples for each row of X."""
+    E = problem.basis(samples)
+    return X @ E.T
+
+
+def initial_state(problem, X, omega):
+    """(theta(0), theta'(0)) of each periodic orbit: where a simulation starts."""
+    k = problem.orders
+    return X[:, 0::2].sum(axis=1), (X[:, 1::2] * k).sum(axis=1) * omega
+
+
+def gain_rms(problem, X):
+    """RMS(tau_ns(theta)) / RMS(A_tau sin): the steady-state gain of Sec. IV."""
+    tau = problem.nsee.torque(time_samples(problem, X, CHECK_OVERSAMPLING * problem.samples))
+    return np.sqrt(np.mean(tau**2, axis=1)) / (problem.A_tau / np.sqrt(2))
+
+
+def deflection_amplitude(problem, X):
+    """max |theta(t)| [rad] over the period."""
+    return np.abs(time_samples(problem, X, CHECK_OVERSAMPLING * problem.samples)).max(axis=1)
+
+
+def floquet_multipliers(problem, X, omega):
+    """Floquet multipliers (n, 2) of each periodic orbit, by RK4 on Hill's equation.
+
+    J d'' + D d' + k_ns(theta(t)) d = 0 from the two unit initial states
+    over one period: the columns of the monodromy matrix. The step count
+    follows pipeline.simulate's rule, rounded up to a power of two so that
+    orbits share a phase grid.
+    """
+    omega = np.asarray(omega, dtype=float)
+    J, D = problem.J, problem.D
+    M = steps_per_period(omega, fastest_natural_frequency(problem.nsee, J))
+    M = 2 ** np.ceil(np.log2(M)).astype(int)
+    mu = np.empty((omega.size, 2), dtype=complex)
+    for m in np.unique(M):
+        sel = np.flatnonzero(M == m)
+        k = problem.nsee.stiffness(time_samples(problem, X[sel], 2 * m))  # at every half step
+        k = np.concatenate([k, k[:, :1]], axis=1)
+        h = (2 * np.pi / omega[sel])[:, None] / m
+        y = np.zeros((sel.size, 4))
+        y[:, 0] = y[:, 3] = 1.0  # (d, d') columns: (1, 0) and (0, 1)
+
+        def f(y, kk):
+            acc_1 = -(D * y[:, 1] + kk * y[:, 0]) / J
+            acc_2 = -(D * y[:, 3] + kk * y[:, 2]) / J
+            return np.stack([y[:, 1], acc_1, y[:, 3], acc_2], axis=1)
+
+        for n in range(m):
+            k0, kh, k1 = k[:, 2 * n : 2 * n + 1], k[:, 2 * n + 1 : 2 * n + 2], k[:, 2 * n + 2 : 2 * n + 3]
+            s1 = f(y, k0[:, 0])
+            s2 = f(y + 0.5 * h * s1, kh[:, 0])
+            s3 = f(y + 0.5 * h * s2, kh[:, 0])
+            s4 = f(y + h * s3, k1[:, 0])
+            y = y + h / 6 * (s1 + 2 * s2 + 2 * s3 + s4)
+        monodromy = np.stack([y[:, [0, 1]], y[:, [2, 3]]], axis=2)  # columns
+        mu[sel] = np.linalg.eigvals(monodromy)
+    return mu

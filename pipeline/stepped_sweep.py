@@ -1,0 +1,193 @@
+"""Stepped up- and down-sweeps of the physical model: hysteresis in time.
+
+Beyond the paper. At each torque amplitude, one sweep goes up the sweep
+range and one comes down it, at ``stepped_sweep_step_Hz``; each frequency
+starts from the state the previous one ended in (at forcing phase 0), and
+dwells until its steady state has settled (``settle_rtol``, as in
+pipeline.simulate) or for ``stepped_sweep_dwell_max_s``
+(``settle_max_time_s`` right after a jump, whose transient is large).
+
+The first frequency starts on the first-harmonic balance of the exact law's
+DF there (pipeline.first_harmonic; on the branch a slow sweep from beyond
+the range would be on), not from rest: from rest, a small fast oscillation
+carries a mean offset that the NSEE, stiffness-free at theta = 0, restores
+only algebraically slowly, and the sweep would begin with a drift.
+
+When one step jumps (is_jump), the step is undone and
+tried again at half the distance, until the jump happens within one
+``stepped_sweep_refine_Hz`` step: every accepted step still starts from the
+steady state before it, and the jump's frequency is known to the fine step.
+
+Every lane (amplitude x direction) is one case of a single batch of
+pipeline.simulate, which restarts a lane at its next frequency as soon as
+its dwell ends (``next_run``), so lanes never wait for each other.
+"""
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from scipy.optimize import brentq
+
+from pipeline import first_harmonic
+from pipeline.params import sweep_frequencies_hz
+from pipeline.simulate import simulate
+
+# A jump: in one step the gain changes by a factor of more than JUMP_RATIO
+# and RMS(tau_hb) by more than JUMP_GAIN RMS(tau_act). The second keeps out
+# the -60 dB responses that a slow drift moves by several dB. A coarse step
+# that jumps is located; a located jump happens within one fine step, which
+# no continuous branch climbs by a factor 2.
+JUMP_RATIO = 2.0
+JUMP_GAIN = 0.5
+# Dwell [s] while locating a jump and right after one: a step just past a
+# fold leaves the old branch slowly (the saddle-node's ghost).
+LOCATE_DWELL_S = 2.0
+DIRECTIONS = ("up", "down")
+
+
+@dataclass
+class _Lane:
+    amplitude_Nm: float
+    direction: str
+    j: int  # last accepted frequency, in fine steps above sweep_freq_min_Hz
+    j_end: int
+    sign: int
+    theta: float
+    v: float
+    gain_dB: float = np.nan
+    rejected: int = None  # while locating a jump: the nearest frequency that jumped
+    after_jump: bool = False
+
+    def target(self, ratio):
+        """The next frequency to try, in fine steps."""
+        if np.isnan(self.gain_dB):
+            return self.j
+        if self.rejected is None:  # the next coarse grid point
+            nxt = (self.j // ratio + 1) * ratio if self.sign > 0 else ((self.j - 1) // ratio) * ratio
+            return min(nxt, self.j_end) if self.sign > 0 else max(nxt, self.j_end)
+        return self.j + self.sign * max(1, abs(self.rejected - self.j) // 2)
+
+
+def is_jump(gain_dB, next_gain_dB):
+    """Whether a step from gain_dB to next_gain_dB [dB] is a jump."""
+    g0, g1 = 10 ** (gain_dB / 20), 10 ** (next_gain_dB / 20)
+    return max(g0, g1) > JUMP_RATIO * min(g0, g1) and abs(g1 - g0) > JUMP_GAIN
+
+
+def start_state(params, amplitude_Nm, freq_hz, direction):
+    """(theta, theta') at t = 0 on the DF balance at freq_hz: a sweep's start.
+
+    Where the balance is multi-valued, an up-sweep starts on the branch
+    connected to omega -> 0 (smallest phase lag), a down-sweep on the one
+    connected to omega -> inf (largest).
+    """
+    J, D = params.actuator.J_act, params.actuator.D_act
+    law = first_harmonic.df_law(params.nsee, "exact")
+    curve, _ = first_harmonic.response_curve(law, J, D, amplitude_Nm)
+    omega = 2 * np.pi * freq_hz
+    above = curve["omega"] > omega
+    crossings = np.flatnonzero(above[:-1] != above[1:])
+    i = crossings[0] if direction == "up" else crossings[-1]
+
+    def gap(phi):
+        A = first_harmonic.amplitude_at_phase(law, J, D, amplitude_Nm, np.array([phi]))
+        return float(first_harmonic.frequency(J, D, amplitude_Nm, A, phi)[0]) - omega
+
+    phi = brentq(gap, curve["phi"][i], curve["phi"][i + 1])
+    A = float(first_harmonic.amplitude_at_phase(law, J, D, amplitude_Nm, np.array([phi]))[0])
+    # theta = A sin(omega t - phi)
+    return -A * np.sin(phi), A * omega * np.cos(phi)
+
+
+def stepped_sweeps(params, samples_per_period=None):
+    """Run every up- and down-sweep of the params file.
+
+    Parameters
+    ----------
+    params : pipeline.params.Params
+    samples_per_period : int, optional
+        Also record each lane's trace through the whole sweep.
+
+    Returns
+    -------
+    points : dict of ndarray
+        One entry per accepted step: amplitude_Nm, direction, freq_Hz,
+        gain_dB (steady state, over its settled P periods or the last one),
+        settled, steady_periods, dwell_s, locating (taken while locating a
+        jump).
+    jumps : dict of ndarray
+        amplitude_Nm, direction, from_Hz, to_Hz, from_dB, to_dB of every
+        jump (is_jump over one fine step).
+    traces : dict or None
+        (amplitude_Nm, direction) -> arrays t_s, freq_Hz, tau_act_Nm,
+        tau_hb_Nm, theta_rad, omega_rad_per_s.
+    """
+    exp = params.experiment
+    fine = exp.stepped_sweep_refine_Hz
+    ratio = round(exp.stepped_sweep_step_Hz / fine)
+    j_max = round((exp.sweep_freq_max_Hz - exp.sweep_freq_min_Hz) / fine)
+    # frequencies from integer fine-step counts: every grid point exact and shared by both directions
+    freq = sweep_frequencies_hz(exp, fine)
+    lanes = []
+    for a in exp.torque_amplitudes_Nm:
+        lanes.append(_Lane(a, "up", 0, j_max, +1, *start_state(params, a, freq[0], "up")))
+        lanes.append(_Lane(a, "down", j_max, 0, -1, *start_state(params, a, freq[-1], "down")))
+    points = {k: [] for k in ("amplitude_Nm", "direction", "freq_Hz", "gain_dB", "settled", "steady_periods", "dwell_s", "locating")}
+    jumps = {k: [] for k in ("amplitude_Nm", "direction", "from_Hz", "to_Hz", "from_dB", "to_dB")}
+    trying = [lane.j for lane in lanes]  # the frequency each lane is running, in fine steps
+
+    def dwell_limit(lane):
+        return LOCATE_DWELL_S if (lane.after_jump or lane.rejected is not None) else exp.stepped_sweep_dwell_max_s
+
+    def next_run(i, outcome):
+        lane, target = lanes[i], trying[i]
+        g = 20 * np.log10(outcome["gain_steady"])
+        first = np.isnan(lane.gain_dB)
+        jumped = not first and is_jump(lane.gain_dB, g)
+        if jumped and abs(target - lane.j) > 1:
+            # undo: halve the step towards where it jumped (bisection in fine steps)
+            lane.rejected = target
+            trying[i] = lane.target(ratio)
+            return 2 * np.pi * freq[trying[i]], dwell_limit(lane), lane.theta, lane.v, False
+        if jumped:
+            for key, value in zip(jumps, (lane.amplitude_Nm, lane.direction, freq[lane.j], freq[target], lane.gain_dB, g)):
+                jumps[key].append(value)
+        dwell = outcome["periods"] / freq[target]
+        row = (lane.amplitude_Nm, lane.direction, freq[target], g, bool(outcome["settled"]), int(outcome["steady_periods"]), dwell, lane.rejected is not None)
+        for key, value in zip(points, row):
+            points[key].append(value)
+        lane.j, lane.gain_dB = target, g
+        lane.theta, lane.v = outcome["theta"], outcome["v"]
+        lane.after_jump = jumped
+        if lane.rejected is not None and (jumped or lane.j == lane.rejected):
+            lane.rejected = None
+        if lane.j == lane.j_end:
+            return None
+        trying[i] = lane.target(ratio)
+        return 2 * np.pi * freq[trying[i]], dwell_limit(lane), lane.theta, lane.v, True
+
+    res = simulate(
+        params.nsee,
+        params.actuator,
+        np.array([lane.amplitude_Nm for lane in lanes]),
+        2 * np.pi * freq[np.array(trying)],
+        np.full(len(lanes), np.nan),
+        exp.settle_rtol,
+        np.array([dwell_limit(lane) for lane in lanes]),
+        samples_per_period=samples_per_period,
+        initial_state=(np.array([lane.theta for lane in lanes]), np.array([lane.v for lane in lanes])),
+        next_run=next_run,
+    )
+    traces = None
+    if samples_per_period is not None:
+        traces = {}
+        for lane, trace in zip(lanes, res.traces):
+            # each sample's input frequency, from the accepted steps' dwell times
+            mine = [k for k in range(len(points["freq_Hz"])) if points["amplitude_Nm"][k] == lane.amplitude_Nm and points["direction"][k] == lane.direction]
+            ends = np.cumsum([points["dwell_s"][k] for k in mine])
+            step = np.minimum(np.searchsorted(ends, trace["t_s"], side="left"), len(mine) - 1)
+            traces[(lane.amplitude_Nm, lane.direction)] = dict(trace, freq_Hz=np.array([points["freq_Hz"][k] for k in mine])[step])
+    points = {k: np.array(v) for k, v in points.items()}
+    jumps = {k: np.array(v) for k, v in jumps.items()}
+    return points, jumps, traces
