@@ -16,6 +16,11 @@ OUT ?= .
 RES := $(OUT)/results
 FIGS := $(OUT)/paper_figs
 
+# One BLAS thread per stage: stages run in parallel under -j, and the
+# small matrices of the harmonic balance gain nothing from more.
+export OPENBLAS_NUM_THREADS := 1
+export OMP_NUM_THREADS := 1
+
 PYTHON3 ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
@@ -28,15 +33,18 @@ CORE := pipeline/__init__.py pipeline/stage.py pipeline/params.py pipeline/nsee.
 DESCRIBING := $(CORE) pipeline/roots.py pipeline/describing.py
 LINEAR_SEA := $(DESCRIBING) pipeline/linear_sea.py
 SIMULATION := $(DESCRIBING) pipeline/simulate.py
+STEADY_STATE := $(SIMULATION) pipeline/first_harmonic.py pipeline/multiharmonic.py
 DERIVATIONS := $(sort $(wildcard derivations/*.py))
 FIGURE_CORE := pipeline/figures/__init__.py pipeline/figures/style.py $(CORE)
 
+STEPPED := $(RES)/stepped_sweeps.csv $(RES)/stepped_jumps.csv $(RES)/stepped_sweep_traces.npy
 RESULTS := $(RES)/operating_points.csv $(RES)/nseechara.csv $(RES)/derivations.md $(RES)/derivations.tex \
 	$(RES)/fa_phs.csv $(RES)/fa_dfs.csv $(RES)/phsresult.csv $(RES)/dfsresult.csv \
-	$(RES)/table2.csv $(RES)/table2_interpretations.csv $(RES)/table2.md $(RES)/traces.rrd
+	$(RES)/table2.csv $(RES)/table2_interpretations.csv $(RES)/table2.md \
+	$(RES)/dfaccuracy.csv $(RES)/nfr_branches.csv $(STEPPED) $(RES)/folds.csv $(RES)/nfr.md $(RES)/traces.rrd
 
 # Figure stems computed from the modules: one module per paper figure.
-FIGURE_STEMS := sea nsee fbs phs nseechara phsresult fa_phs dfsresult fa_dfs
+FIGURE_STEMS := sea nsee fbs phs nseechara phsresult fa_phs dfsresult fa_dfs nfr dfaccuracy
 # Figures drawn once per gain definition too (<stem>_<definition>).
 BY_GAIN = $(foreach g,eq_gain_window steady_state,$(FIGS)/$(1)_$(g).pdf $(FIGS)/$(1)_$(g).png)
 FIGURES := $(foreach s,$(FIGURE_STEMS),$(FIGS)/$(s).pdf $(FIGS)/$(s).png) \
@@ -105,6 +113,22 @@ $(RES)/phsresult.csv $(RES)/dfsresult.csv &: pipeline/traces.py $(SIMULATION) $(
 $(RES)/table2.csv $(RES)/table2_interpretations.csv $(RES)/table2.md &: pipeline/table2.py $(DESCRIBING) data/paper.toml $(RES)/fa_phs.csv $(RES)/fa_dfs.csv $(PARAMS) | $(VENV_STAMP) $(RES)
 	@$(PY) -m pipeline.table2 $(PARAMS) $(RES)
 
+## results/dfaccuracy.csv : eq. (mac) and eq. (df) against the exact law and its DF (beyond the paper)
+$(RES)/dfaccuracy.csv: pipeline/dfaccuracy.py $(DESCRIBING) $(PARAMS) | $(VENV_STAMP) $(RES)
+	@$(PY) -m pipeline.dfaccuracy $(PARAMS) $(RES)
+
+## results/nfr_branches.csv : steady-state branches: DF balances and the exact model's harmonic balance
+$(RES)/nfr_branches.csv: pipeline/nfr_branches.py pipeline/stage.py $(STEADY_STATE) $(PARAMS) | $(VENV_STAMP) $(RES)
+	@$(PY) -m pipeline.nfr_branches $(PARAMS) $(RES)
+
+## results/stepped_sweeps.csv, stepped_jumps.csv, stepped_sweep_traces.npy : stepped up/down sweeps in time
+$(STEPPED) &: pipeline/stepped_sweep.py pipeline/first_harmonic.py $(SIMULATION) $(PARAMS) | $(VENV_STAMP) $(RES)
+	@$(PY) -m pipeline.stepped_sweep $(PARAMS) $(RES)
+
+## results/folds.csv, nfr.md : jump frequencies of every method, and the steady-state bandwidth
+$(RES)/folds.csv $(RES)/nfr.md &: pipeline/nfr.py pipeline/nfr_branches.py pipeline/stepped_sweep.py pipeline/table2.py $(STEADY_STATE) $(RES)/nfr_branches.csv $(RES)/stepped_sweeps.csv $(RES)/stepped_jumps.csv $(RES)/fa_phs.csv $(RES)/fa_dfs.csv $(RES)/table2.csv $(PARAMS) | $(VENV_STAMP) $(RES)
+	@$(PY) -m pipeline.nfr $(PARAMS) $(RES)
+
 # Figures: each reads results/ only.
 ## paper_figs/sea.pdf, .png : Fig. sea, the simplified SEA
 $(FIGS)/sea.pdf $(FIGS)/sea.png &: pipeline/figures/sea.py pipeline/figures/diagrams.py $(FIGURE_CORE) $(RES)/operating_points.csv $(PARAMS) | $(VENV_STAMP) $(FIGS)
@@ -126,7 +150,7 @@ $(FIGS)/phs.pdf $(FIGS)/phs.png &: pipeline/figures/phs.py pipeline/figures/diag
 $(FIGS)/nseechara.pdf $(FIGS)/nseechara.png &: pipeline/figures/nseechara.py $(FIGURE_CORE) $(RES)/nseechara.csv $(PARAMS) | $(VENV_STAMP) $(FIGS)
 	@$(PY) -m pipeline.figures.nseechara $(PARAMS) $(RES) $(FIGS)
 
-TRACE_FIGURE := pipeline/figures/time_traces.py pipeline/figures/frequency_response.py $(FIGURE_CORE) pipeline/describing.py $(RES)/phsresult.csv $(RES)/dfsresult.csv $(RES)/table2.csv $(PARAMS)
+TRACE_FIGURE := pipeline/figures/time_traces.py pipeline/figures/frequency_response.py $(FIGURE_CORE) $(DESCRIBING) $(RES)/phsresult.csv $(RES)/dfsresult.csv $(RES)/table2.csv $(PARAMS)
 ## paper_figs/phsresult.pdf, .png : Fig. phsresult (a)-(d), physical model traces
 $(FIGS)/phsresult.pdf $(FIGS)/phsresult.png $(call BY_GAIN,phsresult) &: pipeline/figures/phsresult.py $(TRACE_FIGURE) | $(VENV_STAMP) $(FIGS)
 	@$(PY) -m pipeline.figures.phsresult $(PARAMS) $(RES) $(FIGS)
@@ -135,7 +159,7 @@ $(FIGS)/phsresult.pdf $(FIGS)/phsresult.png $(call BY_GAIN,phsresult) &: pipelin
 $(FIGS)/dfsresult.pdf $(FIGS)/dfsresult.png $(call BY_GAIN,dfsresult) &: pipeline/figures/dfsresult.py $(TRACE_FIGURE) | $(VENV_STAMP) $(FIGS)
 	@$(PY) -m pipeline.figures.dfsresult $(PARAMS) $(RES) $(FIGS)
 
-GAIN_FIGURE := pipeline/figures/frequency_response.py $(FIGURE_CORE) pipeline/describing.py $(RES)/table2.csv $(PARAMS)
+GAIN_FIGURE := pipeline/figures/frequency_response.py $(FIGURE_CORE) $(DESCRIBING) $(RES)/table2.csv $(PARAMS)
 ## paper_figs/fa_phs.pdf, .png : Fig. fa_phs, physical gains
 $(FIGS)/fa_phs.pdf $(FIGS)/fa_phs.png $(call BY_GAIN,fa_phs) &: pipeline/figures/fa_phs.py $(GAIN_FIGURE) $(RES)/fa_phs.csv | $(VENV_STAMP) $(FIGS)
 	@$(PY) -m pipeline.figures.fa_phs $(PARAMS) $(RES) $(FIGS)
@@ -144,14 +168,22 @@ $(FIGS)/fa_phs.pdf $(FIGS)/fa_phs.png $(call BY_GAIN,fa_phs) &: pipeline/figures
 $(FIGS)/fa_dfs.pdf $(FIGS)/fa_dfs.png $(call BY_GAIN,fa_dfs) &: pipeline/figures/fa_dfs.py $(GAIN_FIGURE) $(RES)/fa_dfs.csv | $(VENV_STAMP) $(FIGS)
 	@$(PY) -m pipeline.figures.fa_dfs $(PARAMS) $(RES) $(FIGS)
 
+## paper_figs/nfr.pdf, .png : beyond:nfr, steady-state branches, folds and stepped sweeps per amplitude
+$(FIGS)/nfr.pdf $(FIGS)/nfr.png &: pipeline/figures/nfr.py $(FIGURE_CORE) $(DESCRIBING) $(RES)/nfr_branches.csv $(RES)/stepped_sweeps.csv $(RES)/fa_phs.csv $(RES)/fa_dfs.csv $(PARAMS) | $(VENV_STAMP) $(FIGS)
+	@$(PY) -m pipeline.figures.nfr $(PARAMS) $(RES) $(FIGS)
+
+## paper_figs/dfaccuracy.pdf, .png : beyond:dfaccuracy, eq. (mac) and eq. (df) against the exact law
+$(FIGS)/dfaccuracy.pdf $(FIGS)/dfaccuracy.png &: pipeline/figures/dfaccuracy.py $(FIGURE_CORE) $(RES)/dfaccuracy.csv $(RES)/nfr_branches.csv $(PARAMS) | $(VENV_STAMP) $(FIGS)
+	@$(PY) -m pipeline.figures.dfaccuracy $(PARAMS) $(RES) $(FIGS)
+
 ## paper_figs/phypara.*, zcf.* : Tables I and II as CSV, Markdown, LaTeX
 $(foreach s,phypara zcf,$(FIGS)/$(s).csv $(FIGS)/$(s).md $(FIGS)/$(s).tex) &: pipeline/figures/tables.py $(FIGURE_CORE) $(RES)/table2.csv $(PARAMS) | $(VENV_STAMP) $(FIGS)
 	@$(PY) -m pipeline.figures.tables $(PARAMS) $(RES) $(FIGS)
 
 ## paper_figs/manifest.json, REPORT.md : every label's files, and the paper's claims checked
-$(FIGS)/manifest.json $(FIGS)/REPORT.md &: pipeline/figures/report.py pipeline/figures/frequency_response.py pipeline/table2.py $(FIGURE_CORE) pipeline/describing.py data/paper.toml $(filter-out $(RES)/traces.rrd,$(RESULTS)) $(PARAMS) | $(VENV_STAMP) $(FIGS)
+$(FIGS)/manifest.json $(FIGS)/REPORT.md &: pipeline/figures/report.py pipeline/figures/frequency_response.py pipeline/table2.py $(FIGURE_CORE) $(DESCRIBING) data/paper.toml $(filter-out $(RES)/traces.rrd,$(RESULTS)) $(PARAMS) | $(VENV_STAMP) $(FIGS)
 	@$(PY) -m pipeline.figures.report $(PARAMS) $(RES) $(FIGS)
 
 ## results/traces.rrd : every time trace, both models, the NSEE in motion, a ready layout
-$(RES)/traces.rrd: pipeline/recording.py pipeline/traces.py $(SIMULATION) $(RES)/phsresult.csv $(RES)/dfsresult.csv $(RES)/operating_points.csv $(RES)/table2.md $(PARAMS) | $(VENV_STAMP) $(RES)
+$(RES)/traces.rrd: pipeline/recording.py pipeline/traces.py pipeline/stepped_sweep.py pipeline/first_harmonic.py $(SIMULATION) $(RES)/phsresult.csv $(RES)/dfsresult.csv $(RES)/operating_points.csv $(RES)/table2.md $(STEPPED) $(RES)/nfr.md $(PARAMS) | $(VENV_STAMP) $(RES)
 	@$(PY) -m pipeline.recording $(PARAMS) $(RES)

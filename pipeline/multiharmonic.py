@@ -35,6 +35,7 @@ the same step rule as pipeline.simulate. Their product is exp(-D T / J)
 """
 
 from dataclasses import dataclass, replace
+from functools import lru_cache
 
 import numpy as np
 from scipy.optimize import brentq
@@ -75,15 +76,21 @@ class Problem:
 
     def basis(self, samples):
         """E (samples x 2H): [cos k tau_n, sin k tau_n] on tau_n = 2 pi n / samples."""
-        tau = 2 * np.pi * np.arange(samples) / samples
-        kt = tau[:, None] * self.orders[None, :]
-        E = np.empty((samples, 2 * self.harmonics))
-        E[:, 0::2], E[:, 1::2] = np.cos(kt), np.sin(kt)
-        return E
+        return _basis(self.harmonics, samples)
 
     @property
     def samples(self):
         return SAMPLES_PER_ORDER * 2 * self.harmonics
+
+
+@lru_cache(maxsize=256)
+def _basis(harmonics, samples):
+    tau = 2 * np.pi * np.arange(samples) / samples
+    kt = tau[:, None] * np.arange(1, 2 * harmonics, 2)[None, :]
+    E = np.empty((samples, 2 * harmonics))
+    E[:, 0::2], E[:, 1::2] = np.cos(kt), np.sin(kt)
+    E.setflags(write=False)
+    return E
 
 
 def _linear_part(problem, omega):
@@ -393,22 +400,22 @@ def floquet_multipliers(problem, X, omega):
         sel = np.flatnonzero(M == m)
         k = problem.nsee.stiffness(time_samples(problem, X[sel], 2 * m))  # at every half step
         k = np.concatenate([k, k[:, :1]], axis=1)
-        h = (2 * np.pi / omega[sel])[:, None] / m
-        y = np.zeros((sel.size, 4))
-        y[:, 0] = y[:, 3] = 1.0  # (d, d') columns: (1, 0) and (0, 1)
-
-        def f(y, kk):
-            acc_1 = -(D * y[:, 1] + kk * y[:, 0]) / J
-            acc_2 = -(D * y[:, 3] + kk * y[:, 2]) / J
-            return np.stack([y[:, 1], acc_1, y[:, 3], acc_2], axis=1)
-
+        h = 2 * np.pi / omega[sel] / m
+        h2, h6 = 0.5 * h, h / 6.0
+        # both columns of the monodromy at once: d has shape (2, n), columns (1, 0) and (0, 1)
+        d = np.array([np.ones(sel.size), np.zeros(sel.size)])
+        v = np.array([np.zeros(sel.size), np.ones(sel.size)])
         for n in range(m):
-            k0, kh, k1 = k[:, 2 * n : 2 * n + 1], k[:, 2 * n + 1 : 2 * n + 2], k[:, 2 * n + 2 : 2 * n + 3]
-            s1 = f(y, k0[:, 0])
-            s2 = f(y + 0.5 * h * s1, kh[:, 0])
-            s3 = f(y + 0.5 * h * s2, kh[:, 0])
-            s4 = f(y + h * s3, k1[:, 0])
-            y = y + h / 6 * (s1 + 2 * s2 + 2 * s3 + s4)
-        monodromy = np.stack([y[:, [0, 1]], y[:, [2, 3]]], axis=2)  # columns
+            k0, kh, k1 = k[:, 2 * n], k[:, 2 * n + 1], k[:, 2 * n + 2]
+            a1 = -(D * v + k0 * d) / J
+            d2, v2 = d + h2 * v, v + h2 * a1
+            a2 = -(D * v2 + kh * d2) / J
+            d3, v3 = d + h2 * v2, v + h2 * a2
+            a3 = -(D * v3 + kh * d3) / J
+            d4, v4 = d + h * v3, v + h * a3
+            a4 = -(D * v4 + k1 * d4) / J
+            d = d + h6 * (v + 2 * v2 + 2 * v3 + v4)
+            v = v + h6 * (a1 + 2 * a2 + 2 * a3 + a4)
+        monodromy = np.stack([np.stack([d[0], d[1]], axis=-1), np.stack([v[0], v[1]], axis=-1)], axis=1)  # rows (d, v), columns per start
         mu[sel] = np.linalg.eigvals(monodromy)
     return mu

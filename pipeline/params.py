@@ -62,6 +62,8 @@ class Experiment:
     stepped_sweep_step_Hz, stepped_sweep_refine_Hz : float
         Frequency step of the stepped up/down sweeps [Hz], and the finer
         step a jump found between two steps is swept again at [Hz].
+    stepped_sweep_settle_rtol : float
+        Relative tolerance of a stepped sweep's settled gain.
     stepped_sweep_dwell_max_s : float
         Longest dwell at one frequency of a stepped sweep [s].
     """
@@ -75,6 +77,7 @@ class Experiment:
     trace_cases_Nm_Hz: tuple
     stepped_sweep_step_Hz: float
     stepped_sweep_refine_Hz: float
+    stepped_sweep_settle_rtol: float
     stepped_sweep_dwell_max_s: float
 
 
@@ -153,6 +156,7 @@ SCHEMA = {
         "trace_cases_Nm_Hz": _check_cases,
         "stepped_sweep_step_Hz": _check_positive,
         "stepped_sweep_refine_Hz": _check_positive,
+        "stepped_sweep_settle_rtol": _check_positive,
         "stepped_sweep_dwell_max_s": _check_positive,
     },
 }
@@ -276,6 +280,7 @@ def parse(text, source="<params>"):
             trace_cases_Nm_Hz=v["experiment.trace_cases_Nm_Hz"],
             stepped_sweep_step_Hz=v["experiment.stepped_sweep_step_Hz"],
             stepped_sweep_refine_Hz=v["experiment.stepped_sweep_refine_Hz"],
+            stepped_sweep_settle_rtol=v["experiment.stepped_sweep_settle_rtol"],
             stepped_sweep_dwell_max_s=v["experiment.stepped_sweep_dwell_max_s"],
         ),
     )

@@ -10,8 +10,12 @@ SWEEP_SAMPLES_PER_PERIOD samples per input period (its traces are too large
 for results/ as text). /mechanism/<case>/ draws the NSEE of each trace case
 in motion: bar R, bar r turned by theta(t), and the n springs coloured by
 their tension. Static text documents hold the params, alpha, beta,
-N_tau(A) per amplitude and Table II. The blueprint opens on the trace
-cases, both models overlaid, beside the mechanism.
+N_tau(A) per amplitude, Table II and the steady-state report (nfr.md).
+/stepped_sweep/A<amplitude>Nm/{up,down}/ holds each stepped sweep of the
+physical model through all its frequencies (results/stepped_sweep_traces.npy),
+with the input frequency as a signal of its own. The blueprint opens on the
+trace cases, both models overlaid, beside the mechanism; a second tab shows
+the stepped sweeps.
 
 Writes ``traces.rrd``. Its bytes carry random chunk ids, so it is
 deterministic in content (``rerun rrd compare``), not byte for byte.
@@ -31,6 +35,7 @@ import rerun.blueprint as rrb
 from pipeline import STARTED
 from pipeline.params import load_or_exit, sweep_frequencies_hz
 from pipeline.stage import publish, read_csv
+from pipeline.stepped_sweep import DIRECTIONS, TRACE_COLUMNS
 from pipeline.traces import run_both_models
 
 SWEEP_SAMPLES_PER_PERIOD = 50
@@ -92,6 +97,27 @@ def _series_styles(rec, path, model):
     rec.log(f"{path}/theta_dot", rr.SeriesLines(names=f"theta_dot {label} [rad/s]", colors=COLOURS[model]), static=True)
 
 
+def _send_stepped(rec, params, results):
+    """Every stepped sweep, up and down, as one run per lane."""
+    rows = np.load(results / "stepped_sweep_traces.npy").astype(float)
+    col = {name: 1 + k for k, name in enumerate(TRACE_COLUMNS)}
+    for i, a in enumerate(params.experiment.torque_amplitudes_Nm):
+        for d, direction in enumerate(DIRECTIONS):
+            lane = rows[rows[:, 0] == 2 * i + d]
+            path = stepped_path(a, direction)
+            trace = {name: lane[:, col[name]] for name in TRACE_COLUMNS}
+            _series_styles(rec, path, "physical")
+            _send_run(rec, path, trace)
+            rec.log(f"{path}/freq_Hz", rr.SeriesLines(names="input frequency [Hz]", colors=COLOURS["tau_act"]), static=True)
+            t = rr.TimeColumn("sim_time", duration=trace["t_s"])
+            rec.send_columns(f"{path}/freq_Hz", indexes=[t], columns=rr.Scalars.columns(scalars=trace["freq_Hz"]))
+
+
+def stepped_path(amplitude_Nm, direction):
+    """Entity path of one stepped sweep, e.g. /stepped_sweep/A15Nm/up."""
+    return f"/stepped_sweep/A{_name(amplitude_Nm)}Nm/{direction}"
+
+
 def _tension_colours(force, f_max):
     """RGBA (uint32) from blue (slack) to red (f_max) for each tension."""
     x = np.clip(force / f_max, 0.0, 1.0)
@@ -137,7 +163,7 @@ def _documents(params, results):
     return "\n".join(lines) + "\n", table2
 
 
-def blueprint(trace_cases):
+def blueprint(trace_cases, amplitudes):
     """Opens on the trace cases: torques of both models overlaid, and the mechanism."""
     plots = []
     for a, f in trace_cases:
@@ -150,10 +176,14 @@ def blueprint(trace_cases):
             )
         )
     mechanisms = [rrb.Spatial2DView(name=f"NSEE +-{a:g} N m, {f:g} Hz", origin=f"/mechanism{case_path('', a, f)[1:]}") for a, f in trace_cases]
-    return rrb.Blueprint(
-        rrb.Horizontal(rrb.Grid(*plots), rrb.Vertical(rrb.Tabs(*mechanisms), rrb.TextDocumentView(origin="/table2", name="Table II")), column_shares=[3, 2]),
-        collapse_panels=False,
-    )
+    paper = rrb.Horizontal(rrb.Grid(*plots), rrb.Vertical(rrb.Tabs(*mechanisms), rrb.TextDocumentView(origin="/table2", name="Table II")), column_shares=[3, 2], name="paper's traces")
+    sweeps = [
+        rrb.TimeSeriesView(name=f"+-{a:g} N m, sweep {d}", origin=stepped_path(a, d), contents=[f"{stepped_path(a, d)}/tau_act", f"{stepped_path(a, d)}/tau_hb"])
+        for a in amplitudes
+        for d in DIRECTIONS
+    ]
+    stepped = rrb.Horizontal(rrb.Grid(*sweeps, grid_columns=2), rrb.TextDocumentView(origin="/nfr", name="nfr.md"), column_shares=[3, 2], name="stepped sweeps")
+    return rrb.Blueprint(rrb.Tabs(paper, stepped), collapse_panels=False)
 
 
 def write(params, results, path):
@@ -168,10 +198,12 @@ def write(params, results, path):
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     os.close(fd)
     try:
-        rec.save(tmp, default_blueprint=blueprint(exp.trace_cases_Nm_Hz))
+        rec.save(tmp, default_blueprint=blueprint(exp.trace_cases_Nm_Hz, exp.torque_amplitudes_Nm))
         params_doc, table2_doc = _documents(params, results)
         rec.log("/params", rr.TextDocument(params_doc, media_type=rr.MediaType.MARKDOWN), static=True)
         rec.log("/table2", rr.TextDocument(table2_doc, media_type=rr.MediaType.MARKDOWN), static=True)
+        rec.log("/nfr", rr.TextDocument((results / "nfr.md").read_text(), media_type=rr.MediaType.MARKDOWN), static=True)
+        _send_stepped(rec, params, results)
         logged = set()
         for model, traces in (("physical", phys), ("describing_function", dfs)):
             for (a, f), trace in traces.items():

@@ -89,7 +89,7 @@ def steps_per_period(omega, omega_natural, multiple_of=1):
     return np.maximum(M, 4 * multiple_of)
 
 
-def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_time_s, samples_per_period=None, initial_state=None, next_run=None):
+def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_time_s, samples_per_period=None, initial_state=None, next_run=None, settle_on="state"):
     """Integrate every case until it settles. Implements Sec. IV-A/B.
 
     Parameters
@@ -120,6 +120,12 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
         (theta, v) with the same amplitude, at once, while the other cases
         run on; ``keep`` False drops the stopped run's trace samples (a
         trial undone). The Result then describes each case's last run.
+    settle_on : {"state", "gain"}
+        What must repeat for a case to have settled: the state after P
+        periods (the default), or the energy of tau_hb over three successive
+        windows of P periods, to ``settle_rtol``. The second ignores a slow
+        drift that leaves the gain unchanged, and still waits for a state
+        that is leaving a branch.
 
     Returns
     -------
@@ -151,7 +157,8 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
         v = np.broadcast_to(np.asarray(initial_state[1], dtype=float), (n,))[order].copy()
     theta_end, v_end = np.full(n, np.nan), np.full(n, np.nan)
     theta_range, v_range = np.zeros(n), np.zeros(n)  # max |theta|, |v| in the current period
-    h_theta, h_v, h_q = (np.full((n, MAX_SUBHARMONIC + 1), np.nan) for _ in range(3))
+    h_theta, h_v = (np.full((n, MAX_SUBHARMONIC + 1), np.nan) for _ in range(2))
+    h_q = np.full((n, 3 * MAX_SUBHARMONIC + 1), np.nan)  # three windows of P periods, for settle_on="gain"
     r_theta, r_v = (np.full((n, MAX_SUBHARMONIC), np.nan) for _ in range(2))
     h_theta[:, 0], h_v[:, 0], h_q[:, 0] = theta, v, 0.0  # the start
     count = np.zeros(n, dtype=int)  # steps into the current period
@@ -176,6 +183,8 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
             samples[idx[j]] = [(0.0, 0.0, tau0[j], theta[j], v[j])]  # t = 0
         run_from = [1] * n  # where each case's current run starts in its samples
 
+    steps_left = int(M_.min())  # steps to the nearest period end: no end check before it
+    sample_left = int(every.min()) if record else 0  # likewise, to the next trace sample
     while idx.size:
         p = n_phys
         phase = dphi * count
@@ -200,14 +209,21 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
         np.maximum(theta_range, np.abs(theta), out=theta_range)
         np.maximum(v_range, np.abs(v), out=v_range)
         if record:
+            sample_left -= 1
+        if record and sample_left == 0:
             tau_now = torque(theta, p)
+            sample_left = int(np.min(np.where(live, every - count % every, np.iinfo(int).max)))
             for j in np.flatnonzero(live & (count % every == 0)):
                 t = t_start[j] + (period[j] * M_[j] + count[j]) * h[j]
                 f_now = a_[j] * np.sin(dphi[j] * count[j])
                 samples[idx[j]].append((t, f_now, tau_now[j], theta[j], v[j]))
 
+        steps_left -= 1
+        if steps_left > 0:
+            continue
         ends = np.flatnonzero(live & (count == M_))
         if ends.size == 0:
+            steps_left = int(np.min(np.where(live, M_ - count, np.iinfo(int).max)))
             continue
         period[ends] += 1
         count[ends] = 0
@@ -233,12 +249,24 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
                         np.abs(h_v[ends, 0] - h_v[ends, P]) / r_v[ends, :P].max(axis=1),
                     )
                 )
+        one_period = changes[0]  # how much the state changes over one period
+        if settle_on == "gain":
+            # energy of tau_hb over the last three windows of P periods
+            # relative to itself, or to the input's energy where it is smaller
+            # (a -60 dB response need not be known better than the input)
+            for P in range(1, MAX_SUBHARMONIC + 1):
+                e = [h_q[ends, k * P] - h_q[ends, (k + 1) * P] for k in range(3)]
+                e_in = 0.5 * a_[ends] ** 2 * P * Tj
+                with np.errstate(invalid="ignore", divide="ignore"):
+                    changes[P - 1] = np.maximum(np.abs(e[0] - e[1]), np.abs(e[1] - e[2])) / np.maximum(e[0], e_in)
         for P in range(MAX_SUBHARMONIC, 0, -1):
             # P > 1 only for a response that genuinely differs after one period,
             # not for a last trace of transient ringing near omega/P
-            ok = (period[ends] >= MIN_PERIODS + P - 1) & (changes[P - 1] <= settle_rtol)
+            # three windows of P periods for the gain; for the state, eq. (gain)'s window and P more
+            least = 3 * P if settle_on == "gain" else MIN_PERIODS + P - 1
+            ok = (period[ends] >= least) & (changes[P - 1] <= settle_rtol)
             if P > 1:
-                ok &= changes[0] > SUBHARMONIC_MIN_CHANGE
+                ok &= one_period > SUBHARMONIC_MIN_CHANGE
             P_found = np.where(ok, P, P_found)  # the smallest P that repeats wins
         timed_out = period[ends] * Tj >= t_max[ends]
         stop = (P_found > 0) | timed_out
@@ -286,6 +314,10 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
             count, period, live = count[keep], period[keep], live[keep]
             if record:
                 every = every[keep]
+        if live.any():
+            steps_left = int(np.min((M_ - count)[live]))
+            if record:
+                sample_left = int(np.min((every - count % every)[live]))
     traces = None
     if record:
         names = ("t_s", "tau_act_Nm", "tau_hb_Nm", "theta_rad", "omega_rad_per_s")

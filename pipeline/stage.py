@@ -1,6 +1,6 @@
 """What every pipeline stage shares: its command line, output and report.
 
-A stage module defines ``build(params) -> {filename: text}`` (or
+A stage module defines ``build(params) -> {filename: text or bytes}`` (or
 ``build(params, results)`` when it reads upstream files in the results
 folder ``results``) and ends with
 ``stage.main(build)``. It is run as ``python -m pipeline.NAME PARAMS OUTDIR``
@@ -24,7 +24,7 @@ from pipeline.params import load_or_exit
 
 
 def write_atomic(path, text):
-    """Write ``text`` to ``path`` through a temporary file and a rename.
+    """Write str or bytes ``text`` to ``path`` via a temporary file and a rename.
 
     The rename is atomic on POSIX, so readers and an interrupted build see
     either the old file or the complete new one, never a part.
@@ -32,8 +32,12 @@ def write_atomic(path, text):
     path = Path(path)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     try:
-        with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
-            f.write(text)
+        if isinstance(text, bytes):
+            with os.fdopen(fd, "wb") as f:
+                f.write(text)
+        else:
+            with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
+                f.write(text)
         publish(tmp, path)
     except BaseException:
         os.unlink(tmp)

@@ -3,9 +3,13 @@
 Beyond the paper. At each torque amplitude, one sweep goes up the sweep
 range and one comes down it, at ``stepped_sweep_step_Hz``; each frequency
 starts from the state the previous one ended in (at forcing phase 0), and
-dwells until its steady state has settled (``settle_rtol``, as in
-pipeline.simulate) or for ``stepped_sweep_dwell_max_s``
-(``settle_max_time_s`` right after a jump, whose transient is large).
+dwells until its gain has settled: the energy of tau_hb over three
+successive windows of P input periods agrees to ``stepped_sweep_settle_rtol``
+(pipeline.simulate's settle_on="gain"), or for at most
+``stepped_sweep_dwell_max_s``. The gain, not the state: a small fast
+oscillation of the NSEE carries a mean offset that decays only
+algebraically and hardly moves the gain, while a state just past a fold
+leaves the old branch slowly (the saddle-node's ghost) and moves it a lot.
 
 The first frequency starts on the first-harmonic balance of the exact law's
 DF there (pipeline.first_harmonic; on the branch a slow sweep from beyond
@@ -18,18 +22,24 @@ tried again at half the distance, until the jump happens within one
 ``stepped_sweep_refine_Hz`` step: every accepted step still starts from the
 steady state before it, and the jump's frequency is known to the fine step.
 
+As a stage, writes ``stepped_sweeps.csv`` (every accepted step),
+``stepped_jumps.csv`` (every jump) and ``stepped_sweep_traces.npy``: float32
+rows (lane, t_s, freq_Hz, tau_act_Nm, tau_hb_Nm, theta_rad,
+omega_rad_per_s) at TRACE_SAMPLES_PER_PERIOD per input period, lane = 2 i +
+(0 up, 1 down) for the i-th torque amplitude, for the rerun recording.
+
 Every lane (amplitude x direction) is one case of a single batch of
 pipeline.simulate, which restarts a lane at its next frequency as soon as
 its dwell ends (``next_run``), so lanes never wait for each other.
 """
 
+import io
 from dataclasses import dataclass
 
 import numpy as np
-
 from scipy.optimize import brentq
 
-from pipeline import first_harmonic
+from pipeline import first_harmonic, stage
 from pipeline.params import sweep_frequencies_hz
 from pipeline.simulate import simulate
 
@@ -40,10 +50,9 @@ from pipeline.simulate import simulate
 # no continuous branch climbs by a factor 2.
 JUMP_RATIO = 2.0
 JUMP_GAIN = 0.5
-# Dwell [s] while locating a jump and right after one: a step just past a
-# fold leaves the old branch slowly (the saddle-node's ghost).
-LOCATE_DWELL_S = 2.0
 DIRECTIONS = ("up", "down")
+TRACE_SAMPLES_PER_PERIOD = 16
+TRACE_COLUMNS = ("t_s", "freq_Hz", "tau_act_Nm", "tau_hb_Nm", "theta_rad", "omega_rad_per_s")
 
 
 @dataclass
@@ -57,7 +66,7 @@ class _Lane:
     v: float
     gain_dB: float = np.nan
     rejected: int = None  # while locating a jump: the nearest frequency that jumped
-    after_jump: bool = False
+    steps: int = 0  # accepted so far
 
     def target(self, ratio):
         """The next frequency to try, in fine steps."""
@@ -112,7 +121,8 @@ def stepped_sweeps(params, samples_per_period=None):
     Returns
     -------
     points : dict of ndarray
-        One entry per accepted step: amplitude_Nm, direction, freq_Hz,
+        One entry per accepted step, in sweep order: amplitude_Nm,
+        direction, step (1, 2, ... within its sweep), freq_Hz,
         gain_dB (steady state, over its settled P periods or the last one),
         settled, steady_periods, dwell_s, locating (taken while locating a
         jump).
@@ -133,12 +143,9 @@ def stepped_sweeps(params, samples_per_period=None):
     for a in exp.torque_amplitudes_Nm:
         lanes.append(_Lane(a, "up", 0, j_max, +1, *start_state(params, a, freq[0], "up")))
         lanes.append(_Lane(a, "down", j_max, 0, -1, *start_state(params, a, freq[-1], "down")))
-    points = {k: [] for k in ("amplitude_Nm", "direction", "freq_Hz", "gain_dB", "settled", "steady_periods", "dwell_s", "locating")}
+    points = {k: [] for k in ("amplitude_Nm", "direction", "step", "freq_Hz", "gain_dB", "settled", "steady_periods", "dwell_s", "locating")}
     jumps = {k: [] for k in ("amplitude_Nm", "direction", "from_Hz", "to_Hz", "from_dB", "to_dB")}
     trying = [lane.j for lane in lanes]  # the frequency each lane is running, in fine steps
-
-    def dwell_limit(lane):
-        return LOCATE_DWELL_S if (lane.after_jump or lane.rejected is not None) else exp.stepped_sweep_dwell_max_s
 
     def next_run(i, outcome):
         lane, target = lanes[i], trying[i]
@@ -149,23 +156,23 @@ def stepped_sweeps(params, samples_per_period=None):
             # undo: halve the step towards where it jumped (bisection in fine steps)
             lane.rejected = target
             trying[i] = lane.target(ratio)
-            return 2 * np.pi * freq[trying[i]], dwell_limit(lane), lane.theta, lane.v, False
+            return 2 * np.pi * freq[trying[i]], exp.stepped_sweep_dwell_max_s, lane.theta, lane.v, False
         if jumped:
             for key, value in zip(jumps, (lane.amplitude_Nm, lane.direction, freq[lane.j], freq[target], lane.gain_dB, g)):
                 jumps[key].append(value)
         dwell = outcome["periods"] / freq[target]
-        row = (lane.amplitude_Nm, lane.direction, freq[target], g, bool(outcome["settled"]), int(outcome["steady_periods"]), dwell, lane.rejected is not None)
+        lane.steps += 1
+        row = (lane.amplitude_Nm, lane.direction, lane.steps, freq[target], g, bool(outcome["settled"]), int(outcome["steady_periods"]), dwell, lane.rejected is not None)
         for key, value in zip(points, row):
             points[key].append(value)
         lane.j, lane.gain_dB = target, g
         lane.theta, lane.v = outcome["theta"], outcome["v"]
-        lane.after_jump = jumped
         if lane.rejected is not None and (jumped or lane.j == lane.rejected):
             lane.rejected = None
         if lane.j == lane.j_end:
             return None
         trying[i] = lane.target(ratio)
-        return 2 * np.pi * freq[trying[i]], dwell_limit(lane), lane.theta, lane.v, True
+        return 2 * np.pi * freq[trying[i]], exp.stepped_sweep_dwell_max_s, lane.theta, lane.v, True
 
     res = simulate(
         params.nsee,
@@ -173,11 +180,12 @@ def stepped_sweeps(params, samples_per_period=None):
         np.array([lane.amplitude_Nm for lane in lanes]),
         2 * np.pi * freq[np.array(trying)],
         np.full(len(lanes), np.nan),
-        exp.settle_rtol,
-        np.array([dwell_limit(lane) for lane in lanes]),
+        exp.stepped_sweep_settle_rtol,
+        exp.stepped_sweep_dwell_max_s,
         samples_per_period=samples_per_period,
         initial_state=(np.array([lane.theta for lane in lanes]), np.array([lane.v for lane in lanes])),
         next_run=next_run,
+        settle_on="gain",
     )
     traces = None
     if samples_per_period is not None:
@@ -188,6 +196,35 @@ def stepped_sweeps(params, samples_per_period=None):
             ends = np.cumsum([points["dwell_s"][k] for k in mine])
             step = np.minimum(np.searchsorted(ends, trace["t_s"], side="left"), len(mine) - 1)
             traces[(lane.amplitude_Nm, lane.direction)] = dict(trace, freq_Hz=np.array([points["freq_Hz"][k] for k in mine])[step])
-    points = {k: np.array(v) for k, v in points.items()}
+    # in sweep order: by amplitude, up before down, step
+    rank = np.lexsort((points["step"], [DIRECTIONS.index(d) for d in points["direction"]], points["amplitude_Nm"]))
+    points = {k: np.array(v)[rank] for k, v in points.items()}
     jumps = {k: np.array(v) for k, v in jumps.items()}
     return points, jumps, traces
+
+
+def traces_array(params, traces):
+    """The traces as one float32 array, rows (lane, t_s, freq_Hz, ...)."""
+    blocks = []
+    for i, a in enumerate(params.experiment.torque_amplitudes_Nm):
+        for d, direction in enumerate(DIRECTIONS):
+            tr = traces[(a, direction)]
+            blocks.append(np.column_stack([np.full(tr["t_s"].size, 2 * i + d)] + [tr[k] for k in TRACE_COLUMNS]))
+    return np.concatenate(blocks).astype(np.float32)
+
+
+def build(params):
+    points, jumps, traces = stepped_sweeps(params, TRACE_SAMPLES_PER_PERIOD)
+    points["settled"] = np.where(points["settled"], "true", "false")
+    points["locating"] = np.where(points["locating"], "true", "false")
+    buffer = io.BytesIO()
+    np.save(buffer, traces_array(params, traces), allow_pickle=False)
+    return {
+        "stepped_sweeps.csv": stage.csv_text(points),
+        "stepped_jumps.csv": stage.csv_text(jumps),
+        "stepped_sweep_traces.npy": buffer.getvalue(),
+    }
+
+
+if __name__ == "__main__":
+    stage.main(build)

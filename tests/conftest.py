@@ -45,6 +45,7 @@ def small_toml():
         ("sweep_freq_max_Hz", "30"),
         ("sweep_freq_steps_Hz", "[1]"),
         ("trace_cases_Nm_Hz", "[[6, 4]]"),
+        ("stepped_sweep_settle_rtol", "1e-3"),
     ):
         text = edit_toml(text, key, value)
     return text

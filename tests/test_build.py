@@ -32,6 +32,13 @@ RESULTS = {
     "table2_interpretations.csv": "pipeline.table2",
     "table2.md": "pipeline.table2",
     "traces.rrd": "pipeline.recording",
+    "dfaccuracy.csv": "pipeline.dfaccuracy",
+    "nfr_branches.csv": "pipeline.nfr_branches",
+    "stepped_sweeps.csv": "pipeline.stepped_sweep",
+    "stepped_jumps.csv": "pipeline.stepped_sweep",
+    "stepped_sweep_traces.npy": "pipeline.stepped_sweep",
+    "folds.csv": "pipeline.nfr",
+    "nfr.md": "pipeline.nfr",
 }
 STAGES = sorted(set(RESULTS.values()))
 # pipeline/figures modules that are not stages

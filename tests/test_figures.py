@@ -12,6 +12,7 @@ from conftest import REPO
 PAPER_TEX = REPO.parent / "shared" / "paper" / "nsea_describing_function.tex"
 PNG_DPI_MIN = 200
 COLUMN_IN = 3.5
+PAGE_IN = 7.16  # the multi-panel figures beyond the paper
 
 
 @pytest.fixture(scope="module")
@@ -37,7 +38,7 @@ def test_every_manifest_file_is_a_valid_figure_or_table(reference, manifest):
                 assert data[:8] == b"\x89PNG\r\n\x1a\n", name
                 width = struct.unpack(">I", data[16:20])[0]
                 assert width >= COLUMN_IN * PNG_DPI_MIN, (name, width)
-                assert abs(width - round(width / COLUMN_IN / 10) * 10 * COLUMN_IN) < 2, (name, width)  # a 3.5 in column
+                assert any(abs(width - round(width / w / 10) * 10 * w) < 2 for w in (COLUMN_IN, PAGE_IN)), (name, width)  # a column or the page
         for result in entry["results"]:
             assert (reference / "results" / result).exists(), (label, result)
 

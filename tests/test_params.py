@@ -64,6 +64,7 @@ BAD = [
     ("stepped_sweep_refine_Hz", "0.3", "experiment.stepped_sweep_refine_Hz = 0.3 must be smaller than and divide"),
     ("stepped_sweep_refine_Hz", "1", "experiment.stepped_sweep_refine_Hz = 1.0 must be smaller"),
     ("stepped_sweep_dwell_max_s", "0", "experiment.stepped_sweep_dwell_max_s = 0"),
+    ("stepped_sweep_settle_rtol", "-1e-4", "experiment.stepped_sweep_settle_rtol = -0.0001"),
 ]
 
 

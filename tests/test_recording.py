@@ -8,7 +8,8 @@ from rerun.chunk import RrdReader
 
 from conftest import REPO
 from pipeline.params import sweep_frequencies_hz
-from pipeline.recording import SIGNALS, SWEEP_SAMPLES_PER_PERIOD, case_path
+from pipeline.recording import SIGNALS, SWEEP_SAMPLES_PER_PERIOD, case_path, stepped_path
+from pipeline.stepped_sweep import DIRECTIONS, TRACE_COLUMNS
 from pipeline.stage import read_csv
 
 RERUN = REPO / ".venv" / "bin" / "rerun"
@@ -69,6 +70,21 @@ def test_sweep_runs_have_at_least_50_samples_per_period(recording):
         assert t.size - 1 >= SWEEP_SAMPLES_PER_PERIOD * round(t.max() * f) * 0.999
 
 
+def test_stepped_sweeps_are_recorded_as_in_results(paper, reference, recording):
+    _, chunks = recording
+    rows = np.load(reference / "results" / "stepped_sweep_traces.npy")
+    for i, a in enumerate(paper.experiment.torque_amplitudes_Nm):
+        for d, direction in enumerate(DIRECTIONS):
+            lane = rows[rows[:, 0] == 2 * i + d]
+            for signal, column in (("tau_hb", "tau_hb_Nm"), ("freq_Hz", "freq_Hz")):
+                batches = chunks[f"{stepped_path(a, direction)}/{signal}"]
+                values = np.array([v[0] for v in _column(batches, "scalars")])
+                t = np.array(_column(batches, "sim_time"), dtype=float)
+                expected = lane[:, 1 + TRACE_COLUMNS.index(column)]
+                np.testing.assert_allclose(values[np.argsort(t, kind="stable")], expected, rtol=1e-6)
+    assert "/nfr" in chunks
+
+
 def test_blueprint_is_sent(recording):
     reader, _ = recording
     assert reader.blueprints(), "no blueprint in the recording"
@@ -78,7 +94,7 @@ def test_recording_is_deterministic_in_content(small, tmp_path):
     params, out = small
     results = tmp_path / "results"
     results.mkdir()
-    for name in ("phsresult.csv", "dfsresult.csv", "operating_points.csv", "table2.md"):
+    for name in ("phsresult.csv", "dfsresult.csv", "operating_points.csv", "table2.md", "nfr.md", "stepped_sweeps.csv", "stepped_jumps.csv", "stepped_sweep_traces.npy"):
         (results / name).write_bytes((out / "results" / name).read_bytes())
     subprocess.run([str(REPO / ".venv" / "bin" / "python"), "-m", "pipeline.recording", str(params), str(results)], cwd=REPO, check=True, capture_output=True)
     proc = subprocess.run([str(RERUN), "rrd", "compare", "--unordered", str(results / "traces.rrd"), str(out / "results" / "traces.rrd")], capture_output=True, text=True)

@@ -98,3 +98,39 @@ def test_df_model_matches_linear_theory(paper):
         window = np.sqrt(2 * energy / T) / A[i]
         assert db(res.gain_steady[i]) == pytest.approx(db(steady), abs=1e-4)
         assert db(res.gain_window[i]) == pytest.approx(db(window), abs=1e-6)
+
+
+def test_a_start_on_the_steady_state_is_already_settled(paper):
+    # DF model (linear) started on its exact steady state: settled after the
+    # fewest periods, with the gain of eq. (lpv)
+    J, D, N, A = paper.actuator.J_act, paper.actuator.D_act, 40.0, 3.0
+    w = 2 * np.pi * np.array([3.0, 9.0, 20.0])
+    G = N / (N - J * w**2 + 1j * D * w)
+    X = A * G / N  # theta = Im(X e^{iwt}) for the input A sin(wt)
+    theta0, v0 = X.imag, (1j * w * X).imag
+    res = simulate(paper.nsee, paper.actuator, np.full(3, A), w, np.full(3, N), 1e-6, 5.0, initial_state=(theta0, v0))
+    assert res.settled.all()
+    assert np.all(res.periods == 3)
+    np.testing.assert_allclose(res.gain_steady, np.abs(G), rtol=1e-6)
+
+
+@pytest.mark.parametrize("settle_on", ["state", "gain"])
+def test_next_run_equals_a_fresh_start(paper, settle_on):
+    # restarting a case at a new frequency inside one batch gives what a new
+    # simulation from the same state gives, bit for bit
+    A, f1, f2 = np.array([5.0, 15.0]), np.array([12.0, 18.0]), np.array([13.0, 19.0])
+    nan = np.full(2, np.nan)
+    first = simulate(paper.nsee, paper.actuator, A, 2 * np.pi * f1, nan, 1e-6, 5.0, settle_on=settle_on)
+    fresh = simulate(paper.nsee, paper.actuator, A, 2 * np.pi * f2, nan, 1e-6, 5.0, initial_state=(first.theta_end, first.v_end), settle_on=settle_on)
+    seen = []
+
+    def next_run(i, outcome):
+        seen.append(i)
+        if seen.count(i) > 1:
+            return None
+        return 2 * np.pi * f2[i], 5.0, outcome["theta"], outcome["v"], True
+
+    chained = simulate(paper.nsee, paper.actuator, A, 2 * np.pi * f1, nan, 1e-6, 5.0, next_run=next_run, settle_on=settle_on)
+    np.testing.assert_array_equal(chained.gain_steady, fresh.gain_steady)
+    np.testing.assert_array_equal(chained.theta_end, fresh.theta_end)
+    np.testing.assert_array_equal(chained.periods, fresh.periods)

@@ -35,6 +35,19 @@ ITEMS = {
     "fig:fa_dfs": ("fa_dfs", ["fa_dfs.csv", "table2.csv"], "figure"),
     "tab:zcf": ("zcf", ["table2.csv"], "table"),
 }
+# Beyond the paper: label -> (figure stem, results it is drawn from, caption)
+BEYOND = {
+    "beyond:nfr": (
+        "nfr",
+        ["nfr_branches.csv", "stepped_sweeps.csv", "fa_phs.csv", "fa_dfs.csv"],
+        "Steady-state frequency response: harmonic balance of the exact model and the DF balances with their stable and unstable branches and folds, stepped up/down sweeps, the from-rest steady state and the paper's static-A DF.",
+    ),
+    "beyond:dfaccuracy": (
+        "dfaccuracy",
+        ["dfaccuracy.csv", "nfr_branches.csv"],
+        "The Maclaurin law (eq. mac) and its DF (eq. df) against the exact law and its numerical DF, with their relative errors.",
+    ),
+}
 MODEL = {"fig:phsresult": "physical", "fig:fa_phs": "physical", "fig:dfsresult": "describing_function", "fig:fa_dfs": "describing_function"}
 
 
@@ -58,6 +71,8 @@ def manifest(results):
             suffix = "phs" if label == "fig:phsresult" else "dfs"
             for panel, sub in zip("abcd", PANEL_LABELS):
                 out[f"fig:{sub}_{suffix}"] = {"files": out[label]["files"], "results": inputs, "panel": panel}
+    for label, (stem, inputs, _) in BEYOND.items():
+        out[label] = {"files": [f"{stem}.pdf", f"{stem}.png"], "results": inputs}
     return out
 
 
@@ -242,6 +257,13 @@ def report(params, results):
     deriv = (results / "derivations.md").read_text()
     count, errata = deriv.split("## Errata ", 1)[1].split("## Summary")[0].split("\n", 1)
     lines += [f"## Errata of the paper's mathematics {count}, from results/derivations.md", "", errata.strip(), ""]
+    nfr = (results / "nfr.md").read_text()
+    lines += ["# Beyond the paper", ""]
+    for label, (stem, inputs, caption) in BEYOND.items():
+        lines += [f"## {label}: {caption}", "", f"![{label}]({stem}.png)", "", "Drawn from: " + ", ".join(f"`results/{i}`" for i in inputs) + "."]
+        if label == "beyond:nfr":
+            lines += ["", "From `results/nfr.md` (details, folds of every method and the harmonic content there):", "", nfr.split("## The bandwidth at each amplitude\n", 1)[1].split("## Folds and jumps", 1)[0].strip()]
+        lines.append("")
     return "\n".join(lines) + "\n"
 
 

@@ -25,6 +25,7 @@ from pipeline.params import load_or_exit  # noqa: E402
 from pipeline.stage import publish, read_csv, write_atomic  # noqa: E402
 
 COLUMN_IN = 3.5  # IEEE column width
+PAGE_IN = 7.16  # IEEE two-column (page) width, for the multi-panel figures beyond the paper
 PNG_DPI = 300
 RC = {
     "font.size": 8,

@@ -1,0 +1,252 @@
+"""Beyond the paper: the steady-state frequency response (issue 7).
+
+The first-harmonic DF balance, the multi-harmonic balance of the exact
+model with its Floquet stability, and the stepped sweeps, each checked
+against an independent computation: the linear SEA, a finite-difference
+slow flow, long time-domain simulations, and each other.
+"""
+
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from pipeline import first_harmonic as fh
+from pipeline import multiharmonic as mh
+from pipeline.linear_sea import transfer_function
+from pipeline.nsee import TorqueLaw
+from pipeline.simulate import simulate
+from pipeline.stage import read_csv
+
+
+@pytest.fixture(scope="module")
+def jd(paper):
+    return paper.actuator.J_act, paper.actuator.D_act
+
+
+@pytest.fixture(scope="module")
+def hb15(paper, jd):
+    # the multi-harmonic branch at +-15 N m over 1..30 Hz, with its Floquet multipliers
+    b = mh.branch(paper.nsee, *jd, 15.0, 2 * np.pi * 1.0, 2 * np.pi * 30.0)
+    return b, mh.floquet_multipliers(b.problem, b.coefficients, b.omega)
+
+
+# -- first-harmonic balance --------------------------------------------------
+
+
+@pytest.mark.parametrize("law", ["maclaurin", "exact"])
+@pytest.mark.parametrize("amplitude", [1.0, 15.0])
+def test_df_branch_solves_the_balance(paper, jd, law, amplitude):
+    # A |N(A) - J w^2 + i D w| = A_tau at every point, to rounding
+    curve, folds = fh.response_curve(fh.df_law(paper.nsee, law), *jd, amplitude)
+    assert np.max(np.abs(curve["residual"])) < 1e-13
+    assert [f.kind for f in folds] == ["jump_down", "jump_up"]
+
+
+@pytest.mark.parametrize("law", ["maclaurin", "exact"])
+def test_df_folds_are_where_omega_turns(paper, jd, law):
+    # d omega / d A = 0 at a fold: central differences along the curve, in phase
+    L = fh.df_law(paper.nsee, law)
+    _, folds = fh.response_curve(L, *jd, 15.0)
+    for f in folds:
+        phi = np.array([f.phi - 1e-5, f.phi + 1e-5])
+        A = fh.amplitude_at_phase(L, *jd, 15.0, phi)
+        w = fh.frequency(*jd, 15.0, A, phi)
+        assert abs((w[1] - w[0]) / (A[1] - A[0])) * f.A / f.omega < 1e-6, f
+        # and omega is extremal there: a maximum at jump-down, a minimum at jump-up
+        side = fh.frequency(*jd, 15.0, fh.amplitude_at_phase(L, *jd, 15.0, np.array([f.phi - 1e-2, f.phi + 1e-2])), np.array([f.phi - 1e-2, f.phi + 1e-2]))
+        assert np.all(side < f.omega) if f.kind == "jump_down" else np.all(side > f.omega)
+
+
+def test_df_balance_of_a_linear_spring_is_the_sea_transfer_function(jd):
+    # the linear limit: N(A) = k gives |G(i w)| of eq. (seatf), one branch, all stable
+    k = 40.0
+    curve, folds = fh.response_curve(fh.linear_law(k), *jd, 3.0)
+    expected = np.abs(transfer_function(1j * curve["omega"], *jd, k))
+    np.testing.assert_allclose(curve["gain"], expected, rtol=1e-12)
+    assert folds == [] and curve["stable"].all()
+
+
+def test_weak_hardening_tends_to_the_linear_sea(jd):
+    # N(A) = k + (3/4) eps A^2 (a Duffing spring): the gain error vanishes like eps
+    k, errors = 40.0, []
+    for eps in (1e-2, 1e-3, 1e-4):
+        law = fh.DFLaw("duffing", lambda A, e=eps: k + 0.75 * e * A**2, lambda A, e=eps: k + 2.25 * e * A**2, np.inf)
+        curve, _ = fh.response_curve(law, *jd, 3.0)
+        errors.append(np.max(np.abs(curve["gain"] / np.abs(transfer_function(1j * curve["omega"], *jd, k)) - 1)))
+    assert errors[0] > errors[1] > errors[2]
+    assert errors[1] / errors[2] == pytest.approx(10, rel=0.05)
+
+
+def test_slow_flow_stability_matches_a_finite_difference_jacobian(paper, jd):
+    # stability of the DF balance: the closed-form determinant against the
+    # Jacobian of the averaged equations built by quadrature of the exact law
+    J, D = jd
+    L = fh.df_law(paper.nsee, "exact")
+    curve, _ = fh.response_curve(L, J, D, 15.0)
+    p = np.linspace(0, 2 * np.pi, 4096, endpoint=False)
+
+    def slow_flow(u, v, w):
+        # theta = u cos(wt) + v sin(wt) with u' cos + v' sin = 0, averaged over a period:
+        # u' = -(A_tau - s + J w^2 v + D w u) / (2 J w), v' = (-c + J w^2 u - D w v) / (2 J w)
+        theta = u * np.cos(p) + v * np.sin(p)
+        tau = paper.nsee.torque(theta)
+        c, s = 2 * np.mean(tau * np.cos(p)), 2 * np.mean(tau * np.sin(p))
+        return np.array([-(15.0 - s + J * w**2 * v + D * w * u), -c + J * w**2 * u - D * w * v]) / (2 * J * w)
+
+    rng = np.random.default_rng(7)
+    for i in rng.choice(curve["phi"].size, 40, replace=False):
+        A, w, phi = curve["A"][i], curve["omega"][i], curve["phi"][i]
+        u, v = -A * np.sin(phi), A * np.cos(phi)  # A sin(w t - phi)
+        assert np.allclose(slow_flow(u, v, w), 0, atol=1e-10 * 15.0 / (J * w))  # an equilibrium
+        h = 1e-6 * A
+        jac = np.column_stack([(slow_flow(u + h, v, w) - slow_flow(u - h, v, w)) / (2 * h), (slow_flow(u, v + h, w) - slow_flow(u, v - h, w)) / (2 * h)])
+        stable = np.max(np.linalg.eigvals(jac).real) < 0
+        det = fh.stability_determinant(L, J, D, np.array([A]), np.array([w]))[0]
+        if abs(det) > 1e-6 * (J * w**2) ** 2:
+            assert stable == (det > 0), (w / 2 / np.pi, A)
+
+
+# -- multi-harmonic balance --------------------------------------------------
+
+
+def test_harmonic_balance_residuals_and_truncation(hb15):
+    b, _ = hb15
+    for x, w, H in zip(b.coefficients, b.omega, b.harmonics):
+        p = replace(b.problem, harmonics=int(H))
+        R = mh.residual(p, x[: 2 * H], w)[0]
+        assert np.linalg.norm(R) <= 10 * mh.NEWTON_TOL * b.problem.A_tau
+    assert b.omitted.max() <= mh.HB_RTOL
+
+
+def test_harmonic_balance_folds_are_where_omega_turns(hb15):
+    # a fold: the tangent has no omega component (d omega / d A_1 = 0), the
+    # balance's Jacobian in the coefficients is singular (a saddle-node), and
+    # omega is extreme against the stored neighbours
+    b, _ = hb15
+    kinds = [f["kind"] for f in b.folds]
+    assert kinds.count("jump_down") == kinds.count("jump_up") >= 1
+    for f in b.folds:
+        assert abs(f["tangent_omega"]) < 1e-10
+        p = replace(b.problem, harmonics=f["harmonics"])
+        R, R_x, _ = mh.residual(p, f["coefficients"][: 2 * f["harmonics"]], f["omega"])
+        assert np.linalg.norm(R) <= 10 * mh.NEWTON_TOL * p.A_tau
+        sv = np.linalg.svd(R_x, compute_uv=False)
+        assert sv[-1] / sv[0] < 1e-8, f["omega"]
+        w = b.omega[f["index"] : f["index"] + 2]
+        assert f["omega"] >= w.max() if f["kind"] == "jump_down" else f["omega"] <= w.min()
+
+
+def test_harmonic_balance_of_a_linear_spring_is_exact(jd):
+    # a linear "NSEE": no harmonics beyond the first, gain |G(i w)|, Floquet = exp(eig T)
+    k = 40.0
+
+    class Linear:
+        peak_deflection = 1.0
+
+        def torque(self, theta):
+            return k * theta
+
+        def stiffness(self, theta):
+            return np.full(np.shape(theta), k)
+
+        def law(self, name):
+            return TorqueLaw(name, self.torque, self.stiffness, 1e3)
+
+    J, D = jd
+    b = mh.branch(Linear(), J, D, 2.0, 2 * np.pi * 1.0, 2 * np.pi * 20.0)
+    assert b.folds == [] and b.harmonics.max() == mh.MIN_HARMONICS
+    np.testing.assert_allclose(mh.gain_rms(b.problem, b.coefficients), np.abs(transfer_function(1j * b.omega, J, D, k)), rtol=1e-10)
+    mu = mh.floquet_multipliers(b.problem, b.coefficients, b.omega)
+    lam = np.linalg.eigvals(np.array([[0.0, 1.0], [-k / J, -D / J]]))
+    for m, w in zip(mu[::25], b.omega[::25]):
+        np.testing.assert_allclose(np.sort_complex(m), np.sort_complex(np.exp(lam * 2 * np.pi / w)), atol=1e-6)
+
+
+def test_floquet_multipliers_obey_liouville(hb15, jd):
+    b, mu = hb15
+    J, D = jd
+    np.testing.assert_allclose(np.prod(mu, axis=1).real, np.exp(-D / J * 2 * np.pi / b.omega), rtol=1e-5)
+
+
+def _pick(b, mu, f_hz, stable, lower=None):
+    """Index of the branch point nearest f_hz with the given stability (and branch)."""
+    ok = (np.abs(mu).max(axis=1) < 1) == stable
+    gain = mh.gain_rms(b.problem, b.coefficients)
+    if lower is not None:
+        ok &= (gain < 1) if lower else (gain > 1)
+    cand = np.flatnonzero(ok)
+    return int(cand[np.argmin(np.abs(b.omega[cand] / (2 * np.pi) - f_hz))])
+
+
+def test_stable_orbits_match_long_simulations(paper, hb15):
+    # a few frequencies on each stable branch: the time simulation started on
+    # the orbit (plus a nudge) stays on it; steady amplitude within 0.5 %
+    b, mu = hb15
+    picks = [_pick(b, mu, 4.0, True), _pick(b, mu, 12.0, True), _pick(b, mu, 22.0, True, lower=False), _pick(b, mu, 22.0, True, lower=True), _pick(b, mu, 28.0, True)]
+    X, w = b.coefficients[picks], b.omega[picks]
+    th0, v0 = mh.initial_state(b.problem, X, w)
+    res = simulate(paper.nsee, paper.actuator, np.full(len(picks), 15.0), w, np.full(len(picks), np.nan), 1e-9, 30.0, samples_per_period=200, initial_state=(th0 * 1.001, v0))
+    amp_hb = mh.deflection_amplitude(b.problem, X)
+    for j, trace in enumerate(res.traces):
+        last = np.abs(trace["theta_rad"][-201:-1]).max()
+        assert last == pytest.approx(amp_hb[j], rel=5e-3)
+        assert res.gain_steady[j] == pytest.approx(mh.gain_rms(b.problem, X[j : j + 1])[0], rel=5e-3)
+
+
+def test_unstable_orbits_are_left_by_the_simulation(paper, hb15):
+    # Floquet says unstable: the middle branch in the hysteresis band, and the
+    # symmetric orbit of the symmetry-breaking window below the resonance
+    b, mu = hb15
+    middle = _pick(b, mu, 22.0, False)
+    broken = int(np.flatnonzero((np.abs(mu).max(axis=1) > 1.5) & (b.omega < 2 * np.pi * 12))[0])
+    picks = [middle, broken]
+    X, w = b.coefficients[picks], b.omega[picks]
+    th0, v0 = mh.initial_state(b.problem, X, w)
+    res = simulate(paper.nsee, paper.actuator, np.full(2, 15.0), w, np.full(2, np.nan), 1e-9, 30.0, samples_per_period=200, initial_state=(th0 * (1 + 1e-4), v0))
+    gains = mh.gain_rms(b.problem, X)
+    # off the middle branch, onto the resonant or the non-resonant one
+    assert abs(20 * np.log10(res.gain_steady[0] / gains[0])) > 1.0
+    # the symmetric orbit gives way to one with a mean offset
+    theta = res.traces[1]["theta_rad"][-201:-1]
+    assert abs(theta.mean()) > 1e-2 * np.abs(theta).max()
+
+
+# -- stepped sweeps and the stage outputs -----------------------------------
+
+
+def test_stepped_sweeps_jump_at_the_folds(reference):
+    rows = read_csv(reference / "results" / "folds.csv")
+    assert list(rows) == ["amplitude_Nm", "method", "jump_down_Hz", "jump_up_Hz"]
+    table = {(float(a), m): (float(d), float(u)) for a, m, d, u in zip(*rows.values())}
+    methods = {m for _, m in table}
+    assert methods == {"df_maclaurin", "df_exact", "multiharmonic", "sweep_up", "sweep_down", "from_rest"}
+    for a in sorted({a for a, _ in table}):
+        down, up = table[a, "multiharmonic"]
+        assert up < down
+        assert table[a, "sweep_up"][0] == pytest.approx(down, abs=0.05)
+        assert table[a, "sweep_down"][1] == pytest.approx(up, abs=0.05)
+        assert table[a, "df_exact"][0] == pytest.approx(down, abs=0.1)
+        assert up <= table[a, "from_rest"][0] <= down  # from rest it falls off inside the band
+
+
+def test_nfr_md_gives_a_bandwidth_per_amplitude(reference, paper):
+    text = (reference / "results" / "nfr.md").read_text()
+    table = text.split("## The bandwidth at each amplitude", 1)[1].split("\n\n## ", 1)[0]
+    rows = [line for line in table.splitlines() if line.startswith("| ") and line[2].isdigit()]
+    assert [float(r.split("|")[1]) for r in rows] == list(paper.experiment.torque_amplitudes_Nm)
+    for r in rows:
+        guaranteed = float(r.split("|")[5].strip().strip("*"))
+        best = float(r.split("|")[6])
+        assert paper.experiment.sweep_freq_min_Hz < guaranteed < best
+
+
+def test_branch_file_is_consistent(reference):
+    c = read_csv(reference / "results" / "nfr_branches.csv")
+    method = np.array(c["method"])
+    residual = np.array(c["residual"], dtype=float)
+    assert np.max(residual[method != "multiharmonic"]) < 1e-12
+    assert np.max(residual[method == "multiharmonic"]) < 1e-10
+    mu = np.array(c["critical_multiplier"], dtype=float)[method == "multiharmonic"]
+    stable = np.array(c["stable"])[method == "multiharmonic"] == "true"
+    assert np.array_equal(stable, np.abs(mu) < 1)
