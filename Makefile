@@ -41,10 +41,11 @@ STEPPED := $(RES)/stepped_sweeps.csv $(RES)/stepped_jumps.csv $(RES)/stepped_swe
 RESULTS := $(RES)/operating_points.csv $(RES)/nseechara.csv $(RES)/derivations.md $(RES)/derivations.tex \
 	$(RES)/fa_phs.csv $(RES)/fa_dfs.csv $(RES)/phsresult.csv $(RES)/dfsresult.csv \
 	$(RES)/table2.csv $(RES)/table2_interpretations.csv $(RES)/table2.md \
-	$(RES)/dfaccuracy.csv $(RES)/nfr_branches.csv $(STEPPED) $(RES)/folds.csv $(RES)/nfr.md $(RES)/traces.rrd
+	$(RES)/dfaccuracy.csv $(RES)/nfr_branches.csv $(STEPPED) $(RES)/folds.csv $(RES)/bandwidth.csv $(RES)/nfr.md \
+	$(RES)/lpv.json $(RES)/lpv_bode.csv $(RES)/design_chart.csv $(RES)/traces.rrd
 
 # Figure stems computed from the modules: one module per paper figure.
-FIGURE_STEMS := sea nsee fbs phs nseechara phsresult fa_phs dfsresult fa_dfs nfr dfaccuracy
+FIGURE_STEMS := sea nsee fbs phs nseechara phsresult fa_phs dfsresult fa_dfs nfr dfaccuracy lpvbode design
 # Figures drawn once per gain definition too (<stem>_<definition>).
 BY_GAIN = $(foreach g,eq_gain_window steady_state,$(FIGS)/$(1)_$(g).pdf $(FIGS)/$(1)_$(g).png)
 FIGURES := $(foreach s,$(FIGURE_STEMS),$(FIGS)/$(s).pdf $(FIGS)/$(s).png) \
@@ -125,9 +126,17 @@ $(RES)/nfr_branches.csv: pipeline/nfr_branches.py pipeline/stage.py $(STEADY_STA
 $(STEPPED) &: pipeline/stepped_sweep.py pipeline/first_harmonic.py $(SIMULATION) $(PARAMS) | $(VENV_STAMP) $(RES)
 	@$(PY) -m pipeline.stepped_sweep $(PARAMS) $(RES)
 
-## results/folds.csv, nfr.md : jump frequencies of every method, and the steady-state bandwidth
-$(RES)/folds.csv $(RES)/nfr.md &: pipeline/nfr.py pipeline/nfr_branches.py pipeline/stepped_sweep.py pipeline/table2.py $(STEADY_STATE) $(RES)/nfr_branches.csv $(RES)/stepped_sweeps.csv $(RES)/stepped_jumps.csv $(RES)/fa_phs.csv $(RES)/fa_dfs.csv $(RES)/table2.csv $(PARAMS) | $(VENV_STAMP) $(RES)
+## results/folds.csv, bandwidth.csv, nfr.md : jump frequencies of every method, and the steady-state bandwidth
+$(RES)/folds.csv $(RES)/bandwidth.csv $(RES)/nfr.md &: pipeline/nfr.py pipeline/nfr_branches.py pipeline/stepped_sweep.py pipeline/table2.py $(STEADY_STATE) $(RES)/nfr_branches.csv $(RES)/stepped_sweeps.csv $(RES)/stepped_jumps.csv $(RES)/fa_phs.csv $(RES)/fa_dfs.csv $(RES)/table2.csv $(PARAMS) | $(VENV_STAMP) $(RES)
 	@$(PY) -m pipeline.nfr $(PARAMS) $(RES)
+
+## results/lpv.json, lpv_bode.csv : eq. (lpv) as state-space models on a grid of A, and their Bode family
+$(RES)/lpv.json $(RES)/lpv_bode.csv &: pipeline/lpv.py $(DESCRIBING) $(PARAMS) | $(VENV_STAMP) $(RES)
+	@$(PY) -m pipeline.lpv $(PARAMS) $(RES)
+
+## results/design_chart.csv : saturation frequency against torque amplitude, DF, secant and linear spring
+$(RES)/design_chart.csv: pipeline/design_chart.py $(LINEAR_SEA) $(PARAMS) | $(VENV_STAMP) $(RES)
+	@$(PY) -m pipeline.design_chart $(PARAMS) $(RES)
 
 # Figures: each reads results/ only.
 ## paper_figs/sea.pdf, .png : Fig. sea, the simplified SEA
@@ -175,6 +184,14 @@ $(FIGS)/nfr.pdf $(FIGS)/nfr.png &: pipeline/figures/nfr.py $(FIGURE_CORE) $(DESC
 ## paper_figs/dfaccuracy.pdf, .png : beyond:dfaccuracy, eq. (mac) and eq. (df) against the exact law
 $(FIGS)/dfaccuracy.pdf $(FIGS)/dfaccuracy.png &: pipeline/figures/dfaccuracy.py $(FIGURE_CORE) $(RES)/dfaccuracy.csv $(RES)/nfr_branches.csv $(PARAMS) | $(VENV_STAMP) $(FIGS)
 	@$(PY) -m pipeline.figures.dfaccuracy $(PARAMS) $(RES) $(FIGS)
+
+## paper_figs/lpvbode.pdf, .png : beyond:lpvbode, the Bode family of eq. (lpv) over A
+$(FIGS)/lpvbode.pdf $(FIGS)/lpvbode.png &: pipeline/figures/lpvbode.py $(FIGURE_CORE) $(RES)/lpv_bode.csv $(RES)/lpv.json $(PARAMS) | $(VENV_STAMP) $(FIGS)
+	@$(PY) -m pipeline.figures.lpvbode $(PARAMS) $(RES) $(FIGS)
+
+## paper_figs/design.pdf, .png : beyond:design, saturation frequency and bandwidth against torque amplitude
+$(FIGS)/design.pdf $(FIGS)/design.png &: pipeline/figures/design.py $(FIGURE_CORE) $(RES)/design_chart.csv $(RES)/bandwidth.csv $(RES)/table2.csv $(PARAMS) | $(VENV_STAMP) $(FIGS)
+	@$(PY) -m pipeline.figures.design $(PARAMS) $(RES) $(FIGS)
 
 ## paper_figs/phypara.*, zcf.* : Tables I and II as CSV, Markdown, LaTeX
 $(foreach s,phypara zcf,$(FIGS)/$(s).csv $(FIGS)/$(s).md $(FIGS)/$(s).tex) &: pipeline/figures/tables.py $(FIGURE_CORE) $(RES)/table2.csv $(PARAMS) | $(VENV_STAMP) $(FIGS)

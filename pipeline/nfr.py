@@ -11,6 +11,8 @@ writes
   For a stepped sweep, the middle of the fine step in which it jumped
   (the first jump in its direction). For the from-rest response, the middle
   of the finest grid step across which its steady state jumps down.
+- ``bandwidth.csv``: per amplitude and balance, the guaranteed and the
+  best-case 0 dB bandwidth (below).
 - ``nfr.md``: which frequency to call the bandwidth at each amplitude, and
   how far the paper's static-A DF is from the steady state.
 
@@ -162,7 +164,12 @@ def build(params, results):
         paper = {m: float(t2["paper_Hz"][t2["model"] == m][0]) for m in ("physical", "describing_function")}
         rows.append(dict(a=a, static=static, bw=bw, paper=paper))
     text = report(params, amps, found, rows, branches, points)
-    return {"folds.csv": folds_csv, "nfr.md": text}
+    bw = {"amplitude_Nm": [], "method": [], "guaranteed_Hz": [], "best_case_Hz": []}
+    for r in rows:
+        for m in METHODS:
+            for k, v in zip(bw, (r["a"], m) + r["bw"][m]):
+                bw[k].append(v)
+    return {"folds.csv": folds_csv, "bandwidth.csv": stage.csv_text({k: np.array(v) for k, v in bw.items()}), "nfr.md": text}
 
 
 def report(params, amps, found, rows, branches, points):

@@ -39,6 +39,10 @@ RESULTS = {
     "stepped_sweep_traces.npy": "pipeline.stepped_sweep",
     "folds.csv": "pipeline.nfr",
     "nfr.md": "pipeline.nfr",
+    "bandwidth.csv": "pipeline.nfr",
+    "lpv.json": "pipeline.lpv",
+    "lpv_bode.csv": "pipeline.lpv",
+    "design_chart.csv": "pipeline.design_chart",
 }
 STAGES = sorted(set(RESULTS.values()))
 # pipeline/figures modules that are not stages

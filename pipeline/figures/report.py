@@ -47,6 +47,16 @@ BEYOND = {
         ["dfaccuracy.csv", "nfr_branches.csv"],
         "The Maclaurin law (eq. mac) and its DF (eq. df) against the exact law and its numerical DF, with their relative errors.",
     ),
+    "beyond:design": (
+        "design",
+        ["design_chart.csv", "bandwidth.csv", "table2.csv"],
+        "Saturation frequency against torque amplitude: DF model, exact law's DF, secant of eq. (tns) and the equivalent linear spring, beside the physical model's bandwidths.",
+    ),
+    "beyond:lpvbode": (
+        "lpvbode",
+        ["lpv_bode.csv", "lpv.json"],
+        "Bode family of the LPV model of eq. (lpv) over the DF amplitude A (exported as state-space models in results/lpv.json).",
+    ),
 }
 MODEL = {"fig:phsresult": "physical", "fig:fa_phs": "physical", "fig:dfsresult": "describing_function", "fig:fa_dfs": "describing_function"}
 

@@ -1,0 +1,46 @@
+"""beyond:lpvbode: the Bode family of eq. (lpv) over the DF amplitude A.
+
+Magnitude and phase of G(i omega, A) at every grid point of results/lpv.json,
+coloured by A; the params amplitudes' own A drawn darker and labelled.
+
+Reads results/lpv_bode.csv and results/lpv.json.
+"""
+
+import json
+
+import matplotlib
+import numpy as np
+
+from pipeline.figures import style
+
+
+def draw(params, results):
+    c = style.columns(results / "lpv_bode.csv")
+    doc = json.loads((results / "lpv.json").read_text())
+    own = dict(zip(doc["schedule"]["params_A_rad"], doc["schedule"]["params_amplitudes_Nm"]))
+    grid = np.unique(c["A_rad"])
+    cmap = matplotlib.colormaps["viridis"]
+    norm = matplotlib.colors.Normalize(vmin=grid.min(), vmax=grid.max())
+    fig = style.figure(4.2)
+    ax_m, ax_p = fig.subplots(2, 1, sharex=True)
+    for a in grid:
+        sel = c["A_rad"] == a
+        labelled = any(np.isclose(a, x, rtol=1e-12) for x in own)
+        colour = cmap(norm(a))
+        kw = dict(color=colour, linewidth=1.0 if labelled else 0.4, alpha=1.0 if labelled else 0.6)
+        ax_m.semilogx(c["freq_Hz"][sel], c["magnitude_dB"][sel], **kw)
+        ax_p.semilogx(c["freq_Hz"][sel], c["phase_deg"][sel], **kw)
+    ax_m.axhline(0.0, color="k", linewidth=0.5)
+    ax_m.set_ylabel(r"$|G(i\omega, A)|$ [dB]")
+    ax_m.set_ylim(-60, 20)
+    ax_p.set_ylabel("phase [deg]")
+    ax_p.set_xlabel("frequency [Hz]")
+    ax_p.set_yticks([0, -45, -90, -135, -180])
+    ax_m.set_xlim(c["freq_Hz"].min(), c["freq_Hz"].max())
+    fig.colorbar(matplotlib.cm.ScalarMappable(norm=norm, cmap=cmap), ax=[ax_m, ax_p], label="DF amplitude A [rad]", shrink=0.8)
+    ax_m.set_title("eq. (lpv): thick lines at the params amplitudes' A (eq. nr)", fontsize=7)
+    return {"lpvbode": fig}
+
+
+if __name__ == "__main__":
+    style.main(draw)
