@@ -214,3 +214,50 @@ def response_curve(law, J, D, A_tau, phi=None):
         kind = "jump_down" if slope[i] > 0 else "jump_up"
         folds.append(Fold(kind, p, a, w, float(gain(law, A_tau, np.array([a]))[0])))
     return curve, folds
+
+
+def zero_db_point(law, J, D, A_tau):
+    """(phi_0, A_T, omega_0): where the balance's gain N(A) A / A_tau is 1.
+
+    The gain is 1 where T(A) = A_tau, i.e. A = A_T; putting T(A_T) = A_tau
+    into h(A_T) = 0 leaves (1 - cos phi) (1 - k (1 + cos phi)) = 0 with
+    k = J A_tau / (D^2 A_T): besides the static limit phi = 0, exactly one
+    point, cos phi_0 = 1/k - 1, omega_0 = A_tau sin(phi_0) / (D A_T), where
+    (N(A_T) - J omega^2)^2 + (D omega)^2 = N(A_T)^2. The gain is above 1 for
+    phi < phi_0 and below it beyond. None if k < 1/2 (no crossing: too
+    damped to rise above 0 dB and fall back, the gain falls from 1 at once).
+    """
+    hi = law.A_max if np.isfinite(law.A_max) else 1.0
+    while not np.isfinite(law.A_max) and law.N(np.array([hi]))[0] * hi < A_tau:
+        hi *= 2
+    A_T = float(increasing_root(lambda x, i: law.N(x) * x - A_tau, lambda x, i: law.slope(x), np.array([0.0]), np.array([hi]), np.array([0.5 * hi]))[0])
+    k = J * A_tau / (D**2 * A_T)
+    if k < 0.5:
+        return None
+    phi_0 = float(np.arccos(1 / k - 1))
+    return phi_0, A_T, float(frequency(J, D, A_tau, A_T, phi_0))
+
+
+def bandwidths(law, J, D, A_tau, phase_points=401):
+    """(guaranteed, best case) 0 dB bandwidth [rad/s] of the balance.
+
+    guaranteed: the lowest frequency of a stable steady state with gain
+    below 1 (below it every stable state transmits at least A_tau); best
+    case: the highest frequency of a stable state with gain of at least 1.
+    Gain < 1 is phi > phi_0 (zero_db_point), and along a stable run omega
+    increases with phi, so each bound sits at phi_0 itself or at a fold:
+    guaranteed is omega_0 if phi_0 is stable, else the first jump-up fold
+    beyond it; best case likewise with the last jump-down fold before it.
+    Exact up to the folds' Brent tolerance; NaN where there is none.
+    """
+    point = zero_db_point(law, J, D, A_tau)
+    if point is None:
+        return np.nan, np.nan
+    phi_0, A_T, omega_0 = point
+    stable_0 = stability_determinant(law, J, D, np.array([A_T]), np.array([omega_0]))[0] > 0
+    if stable_0:
+        return omega_0, omega_0
+    _, folds = response_curve(law, J, D, A_tau, np.linspace(0.0, np.pi, phase_points + 2)[1:-1])
+    up = [f.omega for f in folds if f.kind == "jump_up" and f.phi > phi_0]
+    down = [f.omega for f in folds if f.kind == "jump_down" and f.phi < phi_0]
+    return (min(up) if up else np.nan), (max(down) if down else np.nan)

@@ -1,15 +1,21 @@
-"""Beyond the paper: the LPV export and the design chart (issue 8, first part)."""
+"""Beyond the paper: design chart, inverse design and the LPV export (issue 8)."""
 
 import json
 import re
+import subprocess
+import sys
 
 import numpy as np
 import pytest
 
 from conftest import REPO
+from pipeline import design, first_harmonic
 from pipeline.describing import PAPER_DF, amplitude_from_torque, df_stiffness
 from pipeline.linear_sea import transfer_function
+from pipeline.params import load
+from pipeline.simulate import simulate
 from pipeline.stage import read_csv
+from pipeline.stepped_sweep import start_state
 
 control = pytest.importorskip("control")
 
@@ -67,3 +73,53 @@ def test_bandwidth_csv_matches_the_folds(reference):
         # hardening: the bandwidth band is the hysteresis band, to the 0.01 Hz grid
         assert float(b) == pytest.approx(float(folds["jump_down_Hz"][row]), abs=0.011)
         assert float(g) == pytest.approx(float(folds["jump_up_Hz"][row]), abs=0.011)
+
+
+# -- inverse design (pipeline.design) ----------------------------------------
+
+
+def test_design_cli_documents_itself():
+    out = subprocess.run([sys.executable, "-m", "pipeline.design", "--help"], cwd=REPO, capture_output=True, text=True, check=True).stdout
+    for flag in ("--torque", "--target", "--max-deflection-rad", "--n", "--k-s", "--R", "--r", "--catalogue", "--out"):
+        assert flag in out
+
+
+def test_bad_design_input_is_one_line_and_status_2(tmp_path):
+    proc = subprocess.run(
+        [sys.executable, "-m", "pipeline.design", str(REPO / "params" / "paper.toml"), "--torque", "15:1", "--target", "15:15", "--max-deflection-rad", "0.5", "--out", str(tmp_path / "d.toml")],
+        cwd=REPO, capture_output=True, text=True,
+    )
+    assert proc.returncode == 2
+    assert proc.stderr.count("\n") == 1 and "--torque = '15:1'" in proc.stderr
+    assert not (tmp_path / "d.toml").exists()
+
+
+def test_a_design_for_the_papers_target_holds_in_simulation(tmp_path):
+    # the paper's target, more than 15 Hz at +-15 N m, as a guaranteed steady-state
+    # bandwidth; the design comes back as a params file and is checked in time
+    out = tmp_path / "design.toml"
+    subprocess.run(
+        [sys.executable, "-m", "pipeline.design", str(REPO / "params" / "paper.toml"), "--torque", "1:15", "--target", "15:15",
+         "--max-deflection-rad", "1.0", "--n", "4:4", "--k-s", "5:60", "--R", "60:80", "--r", "30:50", "--grid", "2", "--starts", "1", "--out", str(out)],
+        cwd=REPO, capture_output=True, text=True, check=True,
+    )
+    p = load(out)  # a params file as it is
+    assert p.nsee.n_springs == 4 and 60e-3 <= p.nsee.R <= 80e-3 and 30e-3 <= p.nsee.r <= 50e-3
+    J, D = p.actuator.J_act, p.actuator.D_act
+    guaranteed, _ = first_harmonic.bandwidths(first_harmonic.df_law(p.nsee, "exact"), J, D, 15.0)
+    assert 15.0 <= guaranteed / (2 * np.pi) < 15.01  # the smallest K that meets it
+    # in time, from rest and from both branches' states: every steady state at
+    # 14.8 Hz transmits more than the input; at 15.2 Hz the non-resonant one does not
+    cases = [(f, how) for f in (14.8, 15.2) for how in ("rest", "up", "down")]
+    starts = [(0.0, 0.0) if how == "rest" else start_state(p, 15.0, f, how) for f, how in cases]
+    res = simulate(p.nsee, p.actuator, np.full(6, 15.0), 2 * np.pi * np.array([f for f, _ in cases]), np.full(6, np.nan), 1e-6, 10.0, initial_state=tuple(np.array(starts).T))
+    gains = dict(zip(cases, 20 * np.log10(res.gain_steady)))
+    assert res.settled.all()
+    assert all(gains[14.8, how] > 0 for how in ("rest", "up", "down"))
+    assert gains[15.2, "down"] < 0
+
+
+def test_catalogue_rates_are_used_as_they_are():
+    req = design.Requirements(1.0, 15.0, ((15.0, 12.0),), 0.5, (4, 4), (1e3, 1e5), (0.07, 0.07), (0.04, 0.04), catalogue=(8e3, 16e3, 32e3))
+    found = design.search(req, 0.005, 0.1, grid=2, keep=1)
+    assert found and all(d.k_s in req.catalogue for d in found)
