@@ -42,10 +42,10 @@ RESULTS := $(RES)/operating_points.csv $(RES)/nseechara.csv $(RES)/derivations.m
 	$(RES)/fa_phs.csv $(RES)/fa_dfs.csv $(RES)/phsresult.csv $(RES)/dfsresult.csv \
 	$(RES)/table2.csv $(RES)/table2_interpretations.csv $(RES)/table2.md \
 	$(RES)/dfaccuracy.csv $(RES)/nfr_branches.csv $(STEPPED) $(RES)/folds.csv $(RES)/bandwidth.csv $(RES)/nfr.md \
-	$(RES)/lpv.json $(RES)/lpv_bode.csv $(RES)/design_chart.csv $(RES)/traces.rrd
+	$(RES)/lpv.json $(RES)/lpv_bode.csv $(RES)/design_chart.csv $(RES)/controller.csv $(RES)/controller_response.csv $(RES)/traces.rrd
 
 # Figure stems computed from the modules: one module per paper figure.
-FIGURE_STEMS := sea nsee fbs phs nseechara phsresult fa_phs dfsresult fa_dfs nfr dfaccuracy lpvbode design
+FIGURE_STEMS := sea nsee fbs phs nseechara phsresult fa_phs dfsresult fa_dfs nfr dfaccuracy lpvbode design control
 # Figures drawn once per gain definition too (<stem>_<definition>).
 BY_GAIN = $(foreach g,eq_gain_window steady_state,$(FIGS)/$(1)_$(g).pdf $(FIGS)/$(1)_$(g).png)
 FIGURES := $(foreach s,$(FIGURE_STEMS),$(FIGS)/$(s).pdf $(FIGS)/$(s).png) \
@@ -138,6 +138,10 @@ $(RES)/lpv.json $(RES)/lpv_bode.csv &: pipeline/lpv.py $(DESCRIBING) $(PARAMS) |
 $(RES)/design_chart.csv: pipeline/design_chart.py $(LINEAR_SEA) $(PARAMS) | $(VENV_STAMP) $(RES)
 	@$(PY) -m pipeline.design_chart $(PARAMS) $(RES)
 
+## results/controller.csv, controller_response.csv : scheduled vs fixed-gain torque control on the exact model
+$(RES)/controller.csv $(RES)/controller_response.csv &: pipeline/controller.py pipeline/lpv.py $(SIMULATION) $(PARAMS) | $(VENV_STAMP) $(RES)
+	@$(PY) -m pipeline.controller $(PARAMS) $(RES)
+
 # Figures: each reads results/ only.
 ## paper_figs/sea.pdf, .png : Fig. sea, the simplified SEA
 $(FIGS)/sea.pdf $(FIGS)/sea.png &: pipeline/figures/sea.py pipeline/figures/diagrams.py $(FIGURE_CORE) $(RES)/operating_points.csv $(PARAMS) | $(VENV_STAMP) $(FIGS)
@@ -192,6 +196,10 @@ $(FIGS)/lpvbode.pdf $(FIGS)/lpvbode.png &: pipeline/figures/lpvbode.py $(FIGURE_
 ## paper_figs/design.pdf, .png : beyond:design, saturation frequency and bandwidth against torque amplitude
 $(FIGS)/design.pdf $(FIGS)/design.png &: pipeline/figures/design.py $(FIGURE_CORE) $(RES)/design_chart.csv $(RES)/bandwidth.csv $(RES)/table2.csv $(PARAMS) | $(VENV_STAMP) $(FIGS)
 	@$(PY) -m pipeline.figures.design $(PARAMS) $(RES) $(FIGS)
+
+## paper_figs/control.pdf, .png : beyond:control, closed-loop response, bandwidth and tracking error of both controllers
+$(FIGS)/control.pdf $(FIGS)/control.png &: pipeline/figures/control.py pipeline/figures/frequency_response.py $(FIGURE_CORE) $(DESCRIBING) $(RES)/controller.csv $(RES)/controller_response.csv $(PARAMS) | $(VENV_STAMP) $(FIGS)
+	@$(PY) -m pipeline.figures.control $(PARAMS) $(RES) $(FIGS)
 
 ## paper_figs/phypara.*, zcf.* : Tables I and II as CSV, Markdown, LaTeX
 $(foreach s,phypara zcf,$(FIGS)/$(s).csv $(FIGS)/$(s).md $(FIGS)/$(s).tex) &: pipeline/figures/tables.py $(FIGURE_CORE) $(RES)/table2.csv $(PARAMS) | $(VENV_STAMP) $(FIGS)

@@ -66,6 +66,14 @@ class Experiment:
         Relative tolerance of a stepped sweep's settled gain.
     stepped_sweep_dwell_max_s : float
         Longest dwell at one frequency of a stepped sweep [s].
+    control_bandwidth_Hz, control_damping : float
+        Closed-loop pole frequency [Hz] and damping ratio of the torque
+        controllers (pipeline.controller).
+    control_fixed_design_Nm : float
+        Torque amplitude [N m] at whose DF amplitude the fixed-gain
+        controller is designed.
+    control_tracking_freq_Hz : float
+        Frequency [Hz] of the tracking-error test.
     """
 
     torque_amplitudes_Nm: tuple
@@ -79,6 +87,10 @@ class Experiment:
     stepped_sweep_refine_Hz: float
     stepped_sweep_settle_rtol: float
     stepped_sweep_dwell_max_s: float
+    control_bandwidth_Hz: float
+    control_damping: float
+    control_fixed_design_Nm: float
+    control_tracking_freq_Hz: float
 
 
 @dataclass(frozen=True)
@@ -158,6 +170,10 @@ SCHEMA = {
         "stepped_sweep_refine_Hz": _check_positive,
         "stepped_sweep_settle_rtol": _check_positive,
         "stepped_sweep_dwell_max_s": _check_positive,
+        "control_bandwidth_Hz": _check_positive,
+        "control_damping": _check_positive,
+        "control_fixed_design_Nm": _check_positive,
+        "control_tracking_freq_Hz": _check_positive,
     },
 }
 
@@ -259,6 +275,7 @@ def parse(text, source="<params>"):
     for key, values in (
         ("experiment.torque_amplitudes_Nm", amplitudes),
         ("experiment.trace_cases_Nm_Hz", [a for a, _ in v["experiment.trace_cases_Nm_Hz"]]),
+        ("experiment.control_fixed_design_Nm", [v["experiment.control_fixed_design_Nm"]]),
     ):
         too_big = [a for a in values if a >= tau_peak]
         if too_big:
@@ -282,6 +299,10 @@ def parse(text, source="<params>"):
             stepped_sweep_refine_Hz=v["experiment.stepped_sweep_refine_Hz"],
             stepped_sweep_settle_rtol=v["experiment.stepped_sweep_settle_rtol"],
             stepped_sweep_dwell_max_s=v["experiment.stepped_sweep_dwell_max_s"],
+            control_bandwidth_Hz=v["experiment.control_bandwidth_Hz"],
+            control_damping=v["experiment.control_damping"],
+            control_fixed_design_Nm=v["experiment.control_fixed_design_Nm"],
+            control_tracking_freq_Hz=v["experiment.control_tracking_freq_Hz"],
         ),
     )
 

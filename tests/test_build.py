@@ -43,6 +43,8 @@ RESULTS = {
     "lpv.json": "pipeline.lpv",
     "lpv_bode.csv": "pipeline.lpv",
     "design_chart.csv": "pipeline.design_chart",
+    "controller.csv": "pipeline.controller",
+    "controller_response.csv": "pipeline.controller",
 }
 STAGES = sorted(set(RESULTS.values()))
 # pipeline/figures modules that are not stages

@@ -65,6 +65,8 @@ BAD = [
     ("stepped_sweep_refine_Hz", "1", "experiment.stepped_sweep_refine_Hz = 1.0 must be smaller"),
     ("stepped_sweep_dwell_max_s", "0", "experiment.stepped_sweep_dwell_max_s = 0"),
     ("stepped_sweep_settle_rtol", "-1e-4", "experiment.stepped_sweep_settle_rtol = -0.0001"),
+    ("control_damping", "0", "experiment.control_damping = 0"),
+    ("control_fixed_design_Nm", "500", "experiment.control_fixed_design_Nm has 500.0 N m"),
 ]
 
 

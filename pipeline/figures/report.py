@@ -52,6 +52,11 @@ BEYOND = {
         ["design_chart.csv", "bandwidth.csv", "table2.csv"],
         "Saturation frequency against torque amplitude: DF model, exact law's DF, secant of eq. (tns) and the equivalent linear spring, beside the physical model's bandwidths.",
     ),
+    "beyond:control": (
+        "control",
+        ["controller.csv", "controller_response.csv"],
+        "A PID torque controller scheduled on the DF amplitude against a fixed-gain one, both in closed loop on the exact nonlinear model: response, -3 dB bandwidth and tracking error.",
+    ),
     "beyond:lpvbode": (
         "lpvbode",
         ["lpv_bode.csv", "lpv.json"],

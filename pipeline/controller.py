@@ -1,0 +1,207 @@
+"""Stage: a DF-scheduled torque controller against a fixed-gain one.
+
+Beyond the paper. The plant at frozen DF amplitude A is eq. (lpv),
+P(s, A) = N / (J s^2 + D s + N), N = N_tau(A). A PID torque controller,
+u = tau_act = Kp e + Ki int e + Kd de/dt on e = tau_ref - tau_hb, is
+designed at each A by pole placement: the closed-loop characteristic
+polynomial J s^3 + (D + N Kd) s^2 + N (1 + Kp) s + N Ki is made
+J (s + w)(s^2 + 2 zeta w s + w^2), w = 2 pi control_bandwidth_Hz, so
+
+    Kd = (J (1 + 2 zeta) w - D) / N,  Kp = J (1 + 2 zeta) w^2 / N - 1,
+    Ki = J w^3 / N.
+
+Why pole placement: the plant is second order and known in closed form at
+every A, so the gains that put the closed loop at the same poles for every
+A follow exactly, and scheduling on A undoes the stiffness change of the
+NSEE (in the DF model) instead of trading margins for it, as a loop shape
+would. The scheduled controller interpolates the gains linearly over the A
+grid of results/lpv.json's construction (pipeline.lpv.grid), scheduled by
+the reference amplitude through eq. (nr); the fixed-gain one keeps the
+gains designed at control_fixed_design_Nm.
+
+Both are simulated in closed loop on the exact nonlinear physical model
+(eq. tns), not on the DF model: J theta'' + D theta' + tau_ns(theta) = u,
+with de/dt = dtau_ref/dt - k_ns(theta) theta' (eq. kns), from rest, for
+CONTROL_PERIODS periods of tau_ref = A_ref sin(omega t) (at least
+CONTROL_MIN_TIME_S), by batched RK4. Over the last period: the closed-loop
+gain and phase of the first harmonic of tau_hb, and the RMS tracking error
+relative to RMS(tau_ref). The -3 dB bandwidth is where the gain first falls
+below -3 dB (interpolated in log frequency); the stability margins are those
+of the loop C P at the frozen A of each amplitude.
+
+Writes ``controller.csv`` (per amplitude and controller) and
+``controller_response.csv`` (the closed-loop frequency responses).
+"""
+
+import numpy as np
+from scipy.optimize import brentq
+
+from pipeline import stage
+from pipeline.describing import PAPER_DF, amplitude_from_torque, describing_function_maclaurin
+from pipeline.lpv import grid
+from pipeline.simulate import RAD_PER_STEP, fastest_natural_frequency
+
+CONTROL_PERIODS = 2
+CONTROL_MIN_TIME_S = 0.3  # the designed poles decay by exp(-56) in this time
+RESPONSE_POINTS = 31  # log-spaced closed-loop frequencies, w/10 .. 3 w
+DEFLECTION_MARGIN = 1.5
+CONTROLLERS = ("scheduled", "fixed")
+
+
+def pid_gains(N, J, D, omega_c, zeta):
+    """(Kp, Ki, Kd) placing the closed loop at (s + w)(s^2 + 2 zeta w s + w^2)."""
+    N = np.asarray(N, dtype=float)
+    w = omega_c
+    return J * (1 + 2 * zeta) * w**2 / N - 1, J * w**3 / N, (J * (1 + 2 * zeta) * w - D) / N
+
+
+def loop(s, N, J, D, gains):
+    """L(s) = C(s) P(s, A) at frozen A."""
+    Kp, Ki, Kd = gains
+    return (Kd * s**2 + Kp * s + Ki) / s * N / (J * s**2 + D * s + N)
+
+
+def stability_margins(N, J, D, gains):
+    """(gain margin [dB], phase margin [deg]) of the frozen loop; inf if none.
+
+    Crossings of |L| = 1 and of the phase through -180 deg are bracketed on
+    a dense log grid and refined by Brent's method; over the crossings, the
+    smallest phase margin and the gain margin smallest in magnitude.
+    """
+    w = np.logspace(-3, 6, 20001)
+
+    def mag(x):
+        return np.log(np.abs(loop(1j * x, N, J, D, gains)))
+
+    ph = np.unwrap(np.angle(loop(1j * w, N, J, D, gains)))
+    lm = mag(w)
+    pms = []
+    for i in np.flatnonzero(np.sign(lm[:-1]) != np.sign(lm[1:])):
+        wc = brentq(mag, w[i], w[i + 1], xtol=1e-12)
+        p = np.interp(wc, w, ph)
+        pms.append(180 + np.degrees(p))
+    gms = []
+    turns = (ph + np.pi) / (2 * np.pi)
+    for i in np.flatnonzero(np.floor(turns[:-1]) != np.floor(turns[1:])):
+        k = np.floor(max(turns[i], turns[i + 1]))
+        target = (2 * k - 1) * np.pi  # -180 deg, modulo full turns
+        wp = brentq(lambda x: np.interp(x, w, ph) - target, w[i], w[i + 1], xtol=1e-12)
+        gms.append(-20 * np.log10(np.abs(loop(1j * wp, N, J, D, gains))))
+    # the crossing nearest instability: a negative gain margin (a conditionally
+    # stable loop) says by how much a gain *reduction* destabilises it
+    return (min(gms, key=abs) if gms else np.inf), (min(pms) if pms else np.inf)
+
+
+def closed_loop(nsee, J, D, amplitude, omega, gains):
+    """Simulate every case; (gain, phase [rad], rms error) over the last period.
+
+    Parameters
+    ----------
+    amplitude, omega : ndarray (n,)
+        Reference amplitude [N m] and frequency [rad/s].
+    gains : tuple of ndarray (n,)
+        Kp, Ki, Kd of each case.
+    """
+    Kp, Ki, Kd = (np.asarray(g, dtype=float) for g in gains)
+    n = amplitude.size
+    T = 2 * np.pi / omega
+    periods = np.maximum(CONTROL_PERIODS, np.ceil(CONTROL_MIN_TIME_S / T)).astype(int)
+    # the fastest closed-loop pole at the stiffest spring the case can reach
+    # (deflection up to DEFLECTION_MARGIN x the static one)
+    theta_s = amplitude_from_torque(nsee.law("exact"), amplitude)
+    omega_ref = np.maximum(omega, fastest_natural_frequency(nsee, J))
+    for i in range(n):
+        k = np.max(nsee.stiffness(np.linspace(0.0, min(DEFLECTION_MARGIN * theta_s[i], nsee.peak_deflection), 257)))
+        poles = np.roots([J, D + k * Kd[i], k * (1 + Kp[i]), k * Ki[i]])
+        omega_ref[i] = max(omega_ref[i], np.max(np.abs(poles)))
+    M = np.ceil(omega_ref * T / RAD_PER_STEP).astype(int)
+    h = T / M
+    theta, v, z = np.zeros(n), np.zeros(n), np.zeros(n)
+    c_acc, s_acc, e_acc, r_acc = (np.zeros(n) for _ in range(4))
+    steps = M * periods
+    last = steps - M
+
+    def rhs(th, vv, zz, tt):
+        # u = Kp e + Ki int e + Kd de/dt, de/dt = dtau_ref/dt - k_ns(theta) theta'
+        ref, dref = amplitude * np.sin(omega * tt), amplitude * omega * np.cos(omega * tt)
+        tau = nsee.torque(th)
+        e = ref - tau
+        u = Kp * e + Ki * zz + Kd * (dref - nsee.stiffness(th) * vv)
+        return vv, (u - D * vv - tau) / J, e
+
+    for k in range(int(steps.max())):
+        t = k * h
+        step = np.where(k < steps, h, 0.0)  # finished cases stand still
+        d1, a1, e1 = rhs(theta, v, z, t)
+        d2, a2, e2 = rhs(theta + 0.5 * step * d1, v + 0.5 * step * a1, z + 0.5 * step * e1, t + 0.5 * h)
+        d3, a3, e3 = rhs(theta + 0.5 * step * d2, v + 0.5 * step * a2, z + 0.5 * step * e2, t + 0.5 * h)
+        d4, a4, e4 = rhs(theta + step * d3, v + step * a3, z + step * e3, t + h)
+        theta = theta + step / 6 * (d1 + 2 * d2 + 2 * d3 + d4)
+        v = v + step / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
+        z = z + step / 6 * (e1 + 2 * e2 + 2 * e3 + e4)
+        # rectangle sums over the last period: exact for the periodic steady state's harmonics
+        w_ = ((k >= last) & (k < steps)).astype(float)
+        tk = t + h
+        tau_k, ref_k = nsee.torque(theta), amplitude * np.sin(omega * tk)
+        c_acc += w_ * tau_k * np.cos(omega * tk)
+        s_acc += w_ * tau_k * np.sin(omega * tk)
+        e_acc += w_ * (ref_k - tau_k) ** 2
+        r_acc += w_ * ref_k**2
+    a1, b1 = 2 * c_acc / M, 2 * s_acc / M  # tau_hb ~ b1 sin + a1 cos
+    return np.hypot(a1, b1) / amplitude, np.arctan2(a1, b1), np.sqrt(e_acc / r_acc)
+
+
+def bandwidth_3db(freq_hz, gain):
+    """First frequency [Hz] where the gain falls below -3 dB, log-interpolated."""
+    g = 20 * np.log10(gain)
+    below = np.flatnonzero(g < -3.0)
+    if not below.size or below[0] == 0:
+        return np.nan
+    i = below[0]
+    x = np.log(freq_hz[i - 1 : i + 1])
+    return float(np.exp(np.interp(-3.0, g[i - 1 : i + 1][::-1], x[::-1])))
+
+
+def build(params):
+    exp, nsee = params.experiment, params.nsee
+    J, D = params.actuator.J_act, params.actuator.D_act
+    w_c = 2 * np.pi * exp.control_bandwidth_Hz
+    zeta = exp.control_damping
+    A_grid, N_grid = grid(params)
+    K_grid = pid_gains(N_grid, J, D, w_c, zeta)
+    amps = np.array(exp.torque_amplitudes_Nm)
+    law = nsee.law(PAPER_DF[1])
+    A_amp = amplitude_from_torque(law, amps)
+    scheduled = [np.interp(A_amp, A_grid, k) for k in K_grid]
+    A_fix = amplitude_from_torque(law, np.array([exp.control_fixed_design_Nm]))
+    fixed = [np.full(amps.size, float(k[0])) for k in pid_gains(describing_function_maclaurin(nsee, A_fix), J, D, w_c, zeta)]
+    f = np.geomspace(0.1 * exp.control_bandwidth_Hz, 3 * exp.control_bandwidth_Hz, RESPONSE_POINTS)
+    f = np.unique(np.concatenate([f, [exp.control_tracking_freq_Hz]]))
+    cases_a = np.tile(np.repeat(amps, f.size), 2)
+    cases_f = np.tile(np.tile(f, amps.size), 2)
+    gains = [np.concatenate([np.repeat(s, f.size), np.repeat(x, f.size)]) for s, x in zip(scheduled, fixed)]
+    g, ph, err = closed_loop(nsee, J, D, cases_a, 2 * np.pi * cases_f, gains)
+    ctrl = np.repeat(np.array(CONTROLLERS), amps.size * f.size)
+    response = {
+        "amplitude_Nm": cases_a,
+        "controller": ctrl,
+        "freq_Hz": cases_f,
+        "gain_dB": 20 * np.log10(g),
+        "phase_deg": np.degrees(ph),
+        "rms_error_rel": err,
+    }
+    N_amp = describing_function_maclaurin(nsee, A_amp)
+    summary = {k: [] for k in ("amplitude_Nm", "controller", "A_rad", "Kp", "Ki_per_s", "Kd_s", "bandwidth_3dB_Hz", "rms_error_rel", "tracking_freq_Hz", "gain_margin_dB", "phase_margin_deg")}
+    for c, K in zip(CONTROLLERS, (scheduled, fixed)):
+        for i, a in enumerate(amps):
+            sel = (ctrl == c) & (cases_a == a)
+            at = sel & np.isclose(cases_f, exp.control_tracking_freq_Hz)
+            gm, pm = stability_margins(N_amp[i], J, D, tuple(k[i] for k in K))
+            row = (a, c, A_amp[i], K[0][i], K[1][i], K[2][i], bandwidth_3db(cases_f[sel], g[sel]), float(err[at][0]), exp.control_tracking_freq_Hz, gm, pm)
+            for key, value in zip(summary, row):
+                summary[key].append(value)
+    return {"controller.csv": stage.csv_text({k: np.array(v) for k, v in summary.items()}), "controller_response.csv": stage.csv_text(response)}
+
+
+if __name__ == "__main__":
+    stage.main(build)

@@ -1,0 +1,74 @@
+"""Beyond the paper: the DF-scheduled torque controller (issue 8)."""
+
+import numpy as np
+import pytest
+from scipy.integrate import solve_ivp
+
+from pipeline import controller
+from pipeline.stage import read_csv
+
+control = pytest.importorskip("control")
+
+
+def test_pole_placement_puts_every_frozen_loop_at_the_design_poles(paper):
+    J, D = paper.actuator.J_act, paper.actuator.D_act
+    w, zeta = 2 * np.pi * 30, 0.7
+    for N in (6.0, 36.6, 200.0):
+        Kp, Ki, Kd = controller.pid_gains(N, J, D, w, zeta)
+        C = control.tf([Kd, Kp, Ki], [1, 0])
+        P = control.tf([N], [J, D, N])
+        poles = control.feedback(C * P, 1).poles()
+        expected = np.roots(np.polymul([1, w], [1, 2 * zeta * w, w**2]))
+        np.testing.assert_allclose(np.sort_complex(poles), np.sort_complex(expected), rtol=1e-8)
+
+
+@pytest.mark.parametrize("N, gains", [(6.14897, (68.3395, 5445.91, 0.351595)), (36.6, (10.638, 914.08, 0.059014)), (6.14897, (10.638, 914.08, 0.059014))])
+def test_margins_match_python_control(paper, N, gains):
+    J, D = paper.actuator.J_act, paper.actuator.D_act
+    Kp, Ki, Kd = gains
+    gm, pm, *_ = control.stability_margins(control.tf([Kd, Kp, Ki], [1, 0]) * control.tf([N], [J, D, N]))
+    ours = controller.stability_margins(N, J, D, gains)
+    assert ours[1] == pytest.approx(pm, rel=1e-6)
+    assert ours[0] == (np.inf if not np.isfinite(gm) else pytest.approx(20 * np.log10(gm), abs=1e-6))
+
+
+def test_closed_loop_on_the_exact_model_matches_solve_ivp(paper):
+    # the batched RK4 against DOP853 at tight tolerance, same duration and window
+    nsee, J, D = paper.nsee, paper.actuator.J_act, paper.actuator.D_act
+    amp, f = np.array([15.0, 1.0]), np.array([10.0, 20.0])
+    gains = [np.array([10.6384, 68.3395]), np.array([914.08, 5445.91]), np.array([0.0590141, 0.351595])]
+    g, ph, err = controller.closed_loop(nsee, J, D, amp, 2 * np.pi * f, gains)
+    for i in range(2):
+        Kp, Ki, Kd = (k[i] for k in gains)
+        w, T = 2 * np.pi * f[i], 1 / f[i]
+        periods = max(controller.CONTROL_PERIODS, int(np.ceil(controller.CONTROL_MIN_TIME_S / T)))
+
+        def rhs(t, y):
+            th, v, z = y
+            ref, dref = amp[i] * np.sin(w * t), amp[i] * w * np.cos(w * t)
+            tau = nsee.torque(th)
+            u = Kp * (ref - tau) + Ki * z + Kd * (dref - nsee.stiffness(th) * v)
+            return [v, (u - D * v - tau) / J, ref - tau]
+
+        t = np.linspace((periods - 1) * T, periods * T, 4001)
+        sol = solve_ivp(rhs, (0, periods * T), [0.0, 0.0, 0.0], method="DOP853", rtol=1e-11, atol=1e-13, t_eval=t)
+        tau = nsee.torque(sol.y[0])[:-1]
+        tt = t[:-1]
+        a1, b1 = 2 * np.mean(tau * np.cos(w * tt)), 2 * np.mean(tau * np.sin(w * tt))
+        assert g[i] == pytest.approx(np.hypot(a1, b1) / amp[i], rel=1e-4)
+        e = amp[i] * np.sin(w * tt) - tau
+        assert err[i] == pytest.approx(np.sqrt(np.mean(e**2) / np.mean((amp[i] * np.sin(w * tt)) ** 2)), rel=1e-3)
+
+
+def test_controller_csv_compares_both_at_every_amplitude(reference, paper):
+    c = read_csv(reference / "results" / "controller.csv")
+    amps = list(paper.experiment.torque_amplitudes_Nm)
+    for ctrl in controller.CONTROLLERS:
+        rows = [i for i, x in enumerate(c["controller"]) if x == ctrl]
+        assert [float(c["amplitude_Nm"][i]) for i in rows] == amps
+        for i in rows:
+            assert np.isfinite(float(c["bandwidth_3dB_Hz"][i])) and float(c["phase_margin_deg"][i]) > 0
+    # at the fixed design's own amplitude both controllers are the same controller
+    design = paper.experiment.control_fixed_design_Nm
+    same = [i for i, a in enumerate(c["amplitude_Nm"]) if float(a) == design]
+    assert len(same) == 2 and c["bandwidth_3dB_Hz"][same[0]] == c["bandwidth_3dB_Hz"][same[1]]
