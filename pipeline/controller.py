@@ -43,7 +43,7 @@ from pipeline.simulate import RAD_PER_STEP, fastest_natural_frequency
 
 CONTROL_PERIODS = 2
 CONTROL_MIN_TIME_S = 0.3  # the designed poles decay by exp(-56) in this time
-RESPONSE_POINTS = 31  # log-spaced closed-loop frequencies, w/10 .. 3 w
+RESPONSE_POINTS = 21  # log-spaced closed-loop frequencies, w/5 .. 3 w
 DEFLECTION_MARGIN = 1.5
 CONTROLLERS = ("scheduled", "fixed")
 
@@ -175,7 +175,7 @@ def build(params):
     scheduled = [np.interp(A_amp, A_grid, k) for k in K_grid]
     A_fix = amplitude_from_torque(law, np.array([exp.control_fixed_design_Nm]))
     fixed = [np.full(amps.size, float(k[0])) for k in pid_gains(describing_function_maclaurin(nsee, A_fix), J, D, w_c, zeta)]
-    f = np.geomspace(0.1 * exp.control_bandwidth_Hz, 3 * exp.control_bandwidth_Hz, RESPONSE_POINTS)
+    f = np.geomspace(0.2 * exp.control_bandwidth_Hz, 3 * exp.control_bandwidth_Hz, RESPONSE_POINTS)
     f = np.unique(np.concatenate([f, [exp.control_tracking_freq_Hz]]))
     cases_a = np.tile(np.repeat(amps, f.size), 2)
     cases_f = np.tile(np.tile(f, amps.size), 2)

@@ -39,6 +39,7 @@ from pipeline.describing import describing_function_maclaurin, describing_functi
 from pipeline.roots import increasing_root
 
 PHASE_POINTS = 1201  # samples of phi in (0, pi) that bracket the folds
+END_POINTS = 24  # extra phases towards each end (phase_grid)
 FOLD_XTOL = 1e-15  # brentq's absolute tolerance on phi at a fold [rad]
 
 
@@ -179,6 +180,17 @@ class Fold:
     gain: float
 
 
+def phase_grid(points):
+    """Phases in (0, pi): ``points`` evenly, plus geometric runs to 1e-6 of each end.
+
+    omega -> 0 as phi -> 0 and omega -> inf as phi -> pi only in proportion
+    to phi and pi - phi, so the ends need finer phases than the middle.
+    """
+    even = np.linspace(0.0, np.pi, points + 2)[1:-1]
+    ends = np.geomspace(1e-6, even[0], END_POINTS, endpoint=False)
+    return np.concatenate([ends, even, np.pi - ends[::-1]])
+
+
 def response_curve(law, J, D, A_tau, phi=None):
     """The balance over phi, with its stability and folds.
 
@@ -192,7 +204,7 @@ def response_curve(law, J, D, A_tau, phi=None):
         Ordered by phi; empty for a single-valued response.
     """
     if phi is None:
-        phi = np.linspace(0.0, np.pi, PHASE_POINTS + 2)[1:-1]
+        phi = phase_grid(PHASE_POINTS)
     A = amplitude_at_phase(law, J, D, A_tau, phi)
     ok = np.isfinite(A)
     phi, A = phi[ok], A[ok]
@@ -257,7 +269,30 @@ def bandwidths(law, J, D, A_tau, phase_points=401):
     stable_0 = stability_determinant(law, J, D, np.array([A_T]), np.array([omega_0]))[0] > 0
     if stable_0:
         return omega_0, omega_0
-    _, folds = response_curve(law, J, D, A_tau, np.linspace(0.0, np.pi, phase_points + 2)[1:-1])
+    _, folds = response_curve(law, J, D, A_tau, phase_grid(phase_points))
     up = [f.omega for f in folds if f.kind == "jump_up" and f.phi > phi_0]
     down = [f.omega for f in folds if f.kind == "jump_down" and f.phi < phi_0]
     return (min(up) if up else np.nan), (max(down) if down else np.nan)
+
+
+def point_at_frequency(law, J, D, A_tau, omega, branch="low", phase_points=201):
+    """(A, phi) of the balance at omega on the branch a slow sweep would be on.
+
+    ``"low"``: the first crossing of omega along phi, on the branch
+    connected to omega -> 0 (where an up-sweep comes from); ``"high"``: the
+    last, connected to omega -> inf (a down-sweep's). The crossings are
+    bracketed on ``phase_points`` phases and refined by Brent's method.
+    """
+    curve, _ = response_curve(law, J, D, A_tau, phase_grid(phase_points))
+    above = curve["omega"] > omega
+    crossings = np.flatnonzero(above[:-1] != above[1:])
+    if not crossings.size:
+        raise ValueError(f"the balance at A_tau = {A_tau!r} N m does not reach omega = {omega!r} rad/s within A <= {law.A_max!r} rad")
+    i = crossings[0] if branch == "low" else crossings[-1]
+
+    def gap(phi):
+        A = amplitude_at_phase(law, J, D, A_tau, np.array([phi]))
+        return float(frequency(J, D, A_tau, A, phi)[0]) - omega
+
+    phi = brentq(gap, curve["phi"][i], curve["phi"][i + 1])
+    return float(amplitude_at_phase(law, J, D, A_tau, np.array([phi]))[0]), phi

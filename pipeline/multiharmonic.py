@@ -40,6 +40,7 @@ from functools import lru_cache
 import numpy as np
 from scipy.optimize import brentq
 
+from pipeline import first_harmonic
 from pipeline.describing import amplitude_from_torque
 from pipeline.simulate import fastest_natural_frequency, steps_per_period
 
@@ -130,13 +131,26 @@ def omitted_harmonic(problem, x):
 
 
 def solve_fixed_frequency(problem, x, omega):
-    """Newton at fixed omega from x; returns the solution or raises."""
+    """Damped Newton at fixed omega from x; returns the solution or raises.
+
+    The step is halved until the residual norm decreases (backtracking), so
+    a start far from the orbit does not throw the iteration away.
+    """
     E = problem.basis(problem.samples)
-    for _ in range(NEWTON_MAX_ITER * 4):
-        R, R_x, _ = residual(problem, x, omega, E)
-        if np.linalg.norm(R) <= NEWTON_TOL * problem.A_tau:
+    R, R_x, _ = residual(problem, x, omega, E)
+    for _ in range(NEWTON_MAX_ITER * 8):
+        norm = np.linalg.norm(R)
+        if norm <= NEWTON_TOL * problem.A_tau:
             return x
-        x = x - np.linalg.solve(R_x, R)
+        dx = np.linalg.solve(R_x, R)
+        lam = 1.0
+        while lam > 1e-4:
+            trial = x - lam * dx
+            R_t, R_x_t, _ = residual(problem, trial, omega, E)
+            if np.linalg.norm(R_t) < norm:
+                break
+            lam /= 2
+        x, R, R_x = trial, R_t, R_x_t
     raise RuntimeError(f"harmonic balance did not converge at omega = {omega!r} rad/s")
 
 
@@ -266,11 +280,17 @@ class _Continuation:
 
 
 def _start(cont, omega_start):
-    """The first point: Newton at omega_start, H doubled from MIN_HARMONICS."""
+    """The first point: Newton at omega_start, H doubled from MIN_HARMONICS.
+
+    It starts from the one-harmonic DF balance of the exact law on the
+    branch connected to omega -> 0 (pipeline.first_harmonic).
+    """
     base = cont.base
     H = MIN_HARMONICS
     x = np.zeros(2 * H)
-    x[1] = base.x_ref  # quasi-static: in phase with the input
+    law = first_harmonic.df_law(base.nsee, "exact")
+    A, phi = first_harmonic.point_at_frequency(law, base.J, base.D, base.A_tau, omega_start, "low")
+    x[0], x[1] = -A * np.sin(phi), A * np.cos(phi)  # A sin(omega t - phi)
     while True:
         problem = cont.arc(H).p
         x = solve_fixed_frequency(problem, x, omega_start)

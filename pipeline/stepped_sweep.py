@@ -37,8 +37,6 @@ import io
 from dataclasses import dataclass
 
 import numpy as np
-from scipy.optimize import brentq
-
 from pipeline import first_harmonic, stage
 from pipeline.params import sweep_frequencies_hz
 from pipeline.simulate import simulate
@@ -93,18 +91,8 @@ def start_state(params, amplitude_Nm, freq_hz, direction):
     """
     J, D = params.actuator.J_act, params.actuator.D_act
     law = first_harmonic.df_law(params.nsee, "exact")
-    curve, _ = first_harmonic.response_curve(law, J, D, amplitude_Nm)
     omega = 2 * np.pi * freq_hz
-    above = curve["omega"] > omega
-    crossings = np.flatnonzero(above[:-1] != above[1:])
-    i = crossings[0] if direction == "up" else crossings[-1]
-
-    def gap(phi):
-        A = first_harmonic.amplitude_at_phase(law, J, D, amplitude_Nm, np.array([phi]))
-        return float(first_harmonic.frequency(J, D, amplitude_Nm, A, phi)[0]) - omega
-
-    phi = brentq(gap, curve["phi"][i], curve["phi"][i + 1])
-    A = float(first_harmonic.amplitude_at_phase(law, J, D, amplitude_Nm, np.array([phi]))[0])
+    A, phi = first_harmonic.point_at_frequency(law, J, D, amplitude_Nm, omega, "low" if direction == "up" else "high")
     # theta = A sin(omega t - phi)
     return -A * np.sin(phi), A * omega * np.cos(phi)
 

@@ -46,6 +46,7 @@ def small_toml():
         ("sweep_freq_steps_Hz", "[1]"),
         ("trace_cases_Nm_Hz", "[[6, 4]]"),
         ("stepped_sweep_settle_rtol", "1e-3"),
+        ("stepped_sweep_refine_Hz", "0.05"),
     ):
         text = edit_toml(text, key, value)
     return text

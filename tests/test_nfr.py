@@ -250,3 +250,10 @@ def test_branch_file_is_consistent(reference):
     mu = np.array(c["critical_multiplier"], dtype=float)[method == "multiharmonic"]
     stable = np.array(c["stable"])[method == "multiharmonic"] == "true"
     assert np.array_equal(stable, np.abs(mu) < 1)
+
+
+def test_harmonic_balance_starts_inside_rich_dynamics(paper, jd):
+    # at +-6 N m, 4 Hz a pure sine in phase with the input is too far from the
+    # orbit for Newton; the start from the DF balance, damped, converges
+    b = mh.branch(paper.nsee, *jd, 6.0, 2 * np.pi * 4.0, 2 * np.pi * 6.0)
+    assert b.omega[0] == pytest.approx(2 * np.pi * 4.0) and b.omitted.max() <= mh.HB_RTOL
