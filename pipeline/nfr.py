@@ -188,7 +188,7 @@ def report(params, amps, found, rows, branches, points):
         "",
         f"Frequencies in Hz, read on a {BANDWIDTH_STEP_HZ:g} Hz grid. The paper's static-A DF column is the 0 dB crossing of the steady state of its DF model (eq. df at A from eq. nr, i.e. the linear eq. lpv), interpolated on the finest sweep grid.",
         "",
-        "| A_tau [N m] | Table II, physical | Table II, DF | paper's static-A DF | guaranteed | best case | hysteresis band (folds) | DF balance, exact law: guaranteed / best |",
+        "| A_tau [N m] | Table II (paper's actuator), physical | Table II, DF | paper's static-A DF | guaranteed | best case | hysteresis band (folds) | DF balance, exact law: guaranteed / best |",
         "|---|---|---|---|---|---|---|---|",
     ]
     for r, a in zip(rows, amps):
