@@ -29,10 +29,9 @@ VENV_STAMP := $(VENV)/installed.stamp
 # The modules each group of stages imports. A stage's rule lists its own
 # module first, then one of these; tests/test_build.py checks that every
 # module a stage imports (transitively) is among its prerequisites.
-CORE := pipeline/__init__.py pipeline/stage.py pipeline/params.py pipeline/nsee.py
-DESCRIBING := $(CORE) pipeline/roots.py pipeline/describing.py
-LINEAR_SEA := $(DESCRIBING) pipeline/linear_sea.py
-SIMULATION := $(DESCRIBING) pipeline/simulate.py
+CORE := pipeline/__init__.py pipeline/stage.py pipeline/params/__init__.py pipeline/budget.py pipeline/nsee.py pipeline/roots.py pipeline/describing.py
+LINEAR_SEA := $(CORE) pipeline/linear_sea.py
+SIMULATION := $(CORE) pipeline/simulate.py
 STEADY_STATE := $(SIMULATION) pipeline/first_harmonic.py pipeline/multiharmonic.py
 DERIVATIONS := $(sort $(wildcard derivations/*.py))
 FIGURE_CORE := pipeline/figures/__init__.py pipeline/figures/style.py $(CORE)
@@ -41,7 +40,7 @@ STEPPED := $(RES)/stepped_sweeps.csv $(RES)/stepped_jumps.csv $(RES)/stepped_swe
 RESULTS := $(RES)/operating_points.csv $(RES)/nseechara.csv $(RES)/derivations.md $(RES)/derivations.tex \
 	$(RES)/fa_phs.csv $(RES)/fa_dfs.csv $(RES)/phsresult.csv $(RES)/dfsresult.csv \
 	$(RES)/table2.csv $(RES)/table2_interpretations.csv $(RES)/table2.md \
-	$(RES)/dfaccuracy.csv $(RES)/nfr_branches.csv $(STEPPED) $(RES)/folds.csv $(RES)/bandwidth.csv $(RES)/nfr.md \
+	$(RES)/dfaccuracy.csv $(RES)/nfr_branches.csv $(RES)/nfr_pieces.csv $(STEPPED) $(RES)/folds.csv $(RES)/bandwidth.csv $(RES)/nfr.md \
 	$(RES)/lpv.json $(RES)/lpv_bode.csv $(RES)/design_chart.csv $(RES)/controller.csv $(RES)/controller_response.csv $(RES)/traces.rrd
 
 # Figure stems computed from the modules: one module per paper figure.
@@ -95,7 +94,7 @@ $(RES)/operating_points.csv: pipeline/operating_points.py $(LINEAR_SEA) $(PARAMS
 	@$(PY) -m pipeline.operating_points $(PARAMS) $(RES)
 
 ## results/nseechara.csv : torque and stiffness over the design range (Fig. nseechara)
-$(RES)/nseechara.csv: pipeline/nseechara.py $(DESCRIBING) $(PARAMS) | $(VENV_STAMP) $(RES)
+$(RES)/nseechara.csv: pipeline/nseechara.py $(CORE) $(PARAMS) | $(VENV_STAMP) $(RES)
 	@$(PY) -m pipeline.nseechara $(PARAMS) $(RES)
 
 ## results/derivations.md, .tex : SymPy's verification of every equation, errata first
@@ -111,15 +110,15 @@ $(RES)/phsresult.csv $(RES)/dfsresult.csv &: pipeline/traces.py $(SIMULATION) $(
 	@$(PY) -m pipeline.traces $(PARAMS) $(RES)
 
 ## results/table2.csv, table2_interpretations.csv, table2.md : Table II and what it means
-$(RES)/table2.csv $(RES)/table2_interpretations.csv $(RES)/table2.md &: pipeline/table2.py $(DESCRIBING) data/paper.toml $(RES)/fa_phs.csv $(RES)/fa_dfs.csv $(PARAMS) | $(VENV_STAMP) $(RES)
+$(RES)/table2.csv $(RES)/table2_interpretations.csv $(RES)/table2.md &: pipeline/table2.py pipeline/crossings.py $(CORE) data/paper.toml $(RES)/fa_phs.csv $(RES)/fa_dfs.csv $(PARAMS) | $(VENV_STAMP) $(RES)
 	@$(PY) -m pipeline.table2 $(PARAMS) $(RES)
 
 ## results/dfaccuracy.csv : eq. (mac) and eq. (df) against the exact law and its DF (beyond the paper)
-$(RES)/dfaccuracy.csv: pipeline/dfaccuracy.py $(DESCRIBING) $(PARAMS) | $(VENV_STAMP) $(RES)
+$(RES)/dfaccuracy.csv: pipeline/dfaccuracy.py $(CORE) $(PARAMS) | $(VENV_STAMP) $(RES)
 	@$(PY) -m pipeline.dfaccuracy $(PARAMS) $(RES)
 
-## results/nfr_branches.csv : steady-state branches: DF balances and the exact model's harmonic balance
-$(RES)/nfr_branches.csv: pipeline/nfr_branches.py pipeline/stage.py $(STEADY_STATE) $(PARAMS) | $(VENV_STAMP) $(RES)
+## results/nfr_branches.csv, nfr_pieces.csv : steady-state branches (DF balances, the exact model's harmonic balance) and where each piece ends
+$(RES)/nfr_branches.csv $(RES)/nfr_pieces.csv &: pipeline/nfr_branches.py pipeline/stage.py $(STEADY_STATE) $(PARAMS) | $(VENV_STAMP) $(RES)
 	@$(PY) -m pipeline.nfr_branches $(PARAMS) $(RES)
 
 ## results/stepped_sweeps.csv, stepped_jumps.csv, stepped_sweep_traces.npy : stepped up/down sweeps in time
@@ -127,11 +126,11 @@ $(STEPPED) &: pipeline/stepped_sweep.py pipeline/first_harmonic.py $(SIMULATION)
 	@$(PY) -m pipeline.stepped_sweep $(PARAMS) $(RES)
 
 ## results/folds.csv, bandwidth.csv, nfr.md : jump frequencies of every method, and the steady-state bandwidth
-$(RES)/folds.csv $(RES)/bandwidth.csv $(RES)/nfr.md &: pipeline/nfr.py pipeline/nfr_branches.py pipeline/stepped_sweep.py pipeline/table2.py $(STEADY_STATE) $(RES)/nfr_branches.csv $(RES)/stepped_sweeps.csv $(RES)/stepped_jumps.csv $(RES)/fa_phs.csv $(RES)/fa_dfs.csv $(RES)/table2.csv $(PARAMS) | $(VENV_STAMP) $(RES)
+$(RES)/folds.csv $(RES)/bandwidth.csv $(RES)/nfr.md &: pipeline/nfr.py pipeline/nfr_branches.py pipeline/stepped_sweep.py pipeline/crossings.py $(STEADY_STATE) $(RES)/nfr_branches.csv $(RES)/nfr_pieces.csv $(RES)/stepped_sweeps.csv $(RES)/stepped_jumps.csv $(RES)/fa_phs.csv $(RES)/fa_dfs.csv $(RES)/table2.csv $(PARAMS) | $(VENV_STAMP) $(RES)
 	@$(PY) -m pipeline.nfr $(PARAMS) $(RES)
 
 ## results/lpv.json, lpv_bode.csv : eq. (lpv) as state-space models on a grid of A, and their Bode family
-$(RES)/lpv.json $(RES)/lpv_bode.csv &: pipeline/lpv.py $(DESCRIBING) $(PARAMS) | $(VENV_STAMP) $(RES)
+$(RES)/lpv.json $(RES)/lpv_bode.csv &: pipeline/lpv.py $(CORE) $(PARAMS) | $(VENV_STAMP) $(RES)
 	@$(PY) -m pipeline.lpv $(PARAMS) $(RES)
 
 ## results/design_chart.csv : saturation frequency against torque amplitude, DF, secant and linear spring
@@ -163,7 +162,7 @@ $(FIGS)/phs.pdf $(FIGS)/phs.png &: pipeline/figures/phs.py pipeline/figures/diag
 $(FIGS)/nseechara.pdf $(FIGS)/nseechara.png &: pipeline/figures/nseechara.py $(FIGURE_CORE) $(RES)/nseechara.csv $(PARAMS) | $(VENV_STAMP) $(FIGS)
 	@$(PY) -m pipeline.figures.nseechara $(PARAMS) $(RES) $(FIGS)
 
-TRACE_FIGURE := pipeline/figures/time_traces.py pipeline/figures/frequency_response.py $(FIGURE_CORE) $(DESCRIBING) $(RES)/phsresult.csv $(RES)/dfsresult.csv $(RES)/table2.csv $(PARAMS)
+TRACE_FIGURE := pipeline/figures/time_traces.py pipeline/figures/frequency_response.py $(FIGURE_CORE) $(CORE) $(RES)/phsresult.csv $(RES)/dfsresult.csv $(RES)/table2.csv $(PARAMS)
 ## paper_figs/phsresult.pdf, .png : Fig. phsresult (a)-(d), physical model traces
 $(FIGS)/phsresult.pdf $(FIGS)/phsresult.png $(call BY_GAIN,phsresult) &: pipeline/figures/phsresult.py $(TRACE_FIGURE) | $(VENV_STAMP) $(FIGS)
 	@$(PY) -m pipeline.figures.phsresult $(PARAMS) $(RES) $(FIGS)
@@ -172,7 +171,7 @@ $(FIGS)/phsresult.pdf $(FIGS)/phsresult.png $(call BY_GAIN,phsresult) &: pipelin
 $(FIGS)/dfsresult.pdf $(FIGS)/dfsresult.png $(call BY_GAIN,dfsresult) &: pipeline/figures/dfsresult.py $(TRACE_FIGURE) | $(VENV_STAMP) $(FIGS)
 	@$(PY) -m pipeline.figures.dfsresult $(PARAMS) $(RES) $(FIGS)
 
-GAIN_FIGURE := pipeline/figures/frequency_response.py $(FIGURE_CORE) $(DESCRIBING) $(RES)/table2.csv $(PARAMS)
+GAIN_FIGURE := pipeline/figures/frequency_response.py $(FIGURE_CORE) $(CORE) $(RES)/table2.csv $(PARAMS)
 ## paper_figs/fa_phs.pdf, .png : Fig. fa_phs, physical gains
 $(FIGS)/fa_phs.pdf $(FIGS)/fa_phs.png $(call BY_GAIN,fa_phs) &: pipeline/figures/fa_phs.py $(GAIN_FIGURE) $(RES)/fa_phs.csv | $(VENV_STAMP) $(FIGS)
 	@$(PY) -m pipeline.figures.fa_phs $(PARAMS) $(RES) $(FIGS)
@@ -182,7 +181,7 @@ $(FIGS)/fa_dfs.pdf $(FIGS)/fa_dfs.png $(call BY_GAIN,fa_dfs) &: pipeline/figures
 	@$(PY) -m pipeline.figures.fa_dfs $(PARAMS) $(RES) $(FIGS)
 
 ## paper_figs/nfr.pdf, .png : beyond:nfr, steady-state branches, folds and stepped sweeps per amplitude
-$(FIGS)/nfr.pdf $(FIGS)/nfr.png &: pipeline/figures/nfr.py $(FIGURE_CORE) $(DESCRIBING) $(RES)/nfr_branches.csv $(RES)/stepped_sweeps.csv $(RES)/fa_phs.csv $(RES)/fa_dfs.csv $(PARAMS) | $(VENV_STAMP) $(FIGS)
+$(FIGS)/nfr.pdf $(FIGS)/nfr.png &: pipeline/figures/nfr.py $(FIGURE_CORE) $(CORE) $(RES)/nfr_branches.csv $(RES)/nfr_pieces.csv $(RES)/stepped_sweeps.csv $(RES)/fa_phs.csv $(RES)/fa_dfs.csv $(PARAMS) | $(VENV_STAMP) $(FIGS)
 	@$(PY) -m pipeline.figures.nfr $(PARAMS) $(RES) $(FIGS)
 
 ## paper_figs/dfaccuracy.pdf, .png : beyond:dfaccuracy, eq. (mac) and eq. (df) against the exact law
@@ -198,7 +197,7 @@ $(FIGS)/design.pdf $(FIGS)/design.png &: pipeline/figures/design.py $(FIGURE_COR
 	@$(PY) -m pipeline.figures.design $(PARAMS) $(RES) $(FIGS)
 
 ## paper_figs/control.pdf, .png : beyond:control, closed-loop response, bandwidth and tracking error of both controllers
-$(FIGS)/control.pdf $(FIGS)/control.png &: pipeline/figures/control.py pipeline/figures/frequency_response.py $(FIGURE_CORE) $(DESCRIBING) $(RES)/controller.csv $(RES)/controller_response.csv $(PARAMS) | $(VENV_STAMP) $(FIGS)
+$(FIGS)/control.pdf $(FIGS)/control.png &: pipeline/figures/control.py pipeline/figures/frequency_response.py $(FIGURE_CORE) $(CORE) $(RES)/controller.csv $(RES)/controller_response.csv $(PARAMS) | $(VENV_STAMP) $(FIGS)
 	@$(PY) -m pipeline.figures.control $(PARAMS) $(RES) $(FIGS)
 
 ## paper_figs/phypara.*, zcf.* : Tables I and II as CSV, Markdown, LaTeX
@@ -206,7 +205,7 @@ $(foreach s,phypara zcf,$(FIGS)/$(s).csv $(FIGS)/$(s).md $(FIGS)/$(s).tex) &: pi
 	@$(PY) -m pipeline.figures.tables $(PARAMS) $(RES) $(FIGS)
 
 ## paper_figs/manifest.json, REPORT.md : every label's files, and the paper's claims checked
-$(FIGS)/manifest.json $(FIGS)/REPORT.md &: pipeline/figures/report.py pipeline/figures/frequency_response.py pipeline/table2.py $(FIGURE_CORE) $(DESCRIBING) data/paper.toml $(filter-out $(RES)/traces.rrd,$(RESULTS)) $(PARAMS) | $(VENV_STAMP) $(FIGS)
+$(FIGS)/manifest.json $(FIGS)/REPORT.md &: pipeline/figures/report.py pipeline/figures/frequency_response.py pipeline/crossings.py $(FIGURE_CORE) $(CORE) data/paper.toml $(filter-out $(RES)/traces.rrd,$(RESULTS)) $(PARAMS) | $(VENV_STAMP) $(FIGS)
 	@$(PY) -m pipeline.figures.report $(PARAMS) $(RES) $(FIGS)
 
 ## results/traces.rrd : every time trace, both models, the NSEE in motion, a ready layout

@@ -116,10 +116,19 @@ def closed_loop(nsee, J, D, amplitude, omega, gains):
         omega_ref[i] = max(omega_ref[i], np.max(np.abs(poles)))
     M = np.ceil(omega_ref * T / RAD_PER_STEP).astype(int)
     h = T / M
+    steps = M * periods
+    # a closed loop that diverges overflows to inf/NaN: recorded by build(), not warned about
+    with np.errstate(over="ignore", invalid="ignore"):
+        return _integrate(nsee, J, D, amplitude, omega, M, h, steps, (Kp, Ki, Kd))
+
+
+def _integrate(nsee, J, D, amplitude, omega, M, h, steps, gains):
+    """The RK4 loop of closed_loop: (gain, phase, rms error) over each case's last period of its ``steps``."""
+    Kp, Ki, Kd = gains
+    n = amplitude.size
+    last = steps - M
     theta, v, z = np.zeros(n), np.zeros(n), np.zeros(n)
     c_acc, s_acc, e_acc, r_acc = (np.zeros(n) for _ in range(4))
-    steps = M * periods
-    last = steps - M
 
     def rhs(th, vv, zz, tt):
         # u = Kp e + Ki int e + Kd de/dt, de/dt = dtau_ref/dt - k_ns(theta) theta'
@@ -152,14 +161,22 @@ def closed_loop(nsee, J, D, amplitude, omega, gains):
 
 
 def bandwidth_3db(freq_hz, gain):
-    """First frequency [Hz] where the gain falls below -3 dB, log-interpolated."""
-    g = 20 * np.log10(gain)
-    below = np.flatnonzero(g < -3.0)
-    if not below.size or below[0] == 0:
-        return np.nan
+    """(frequency [Hz], status): where the gain first falls below -3 dB, log-interpolated.
+
+    Status "found"; "above_range" if the gain stays at or above -3 dB over
+    every simulated frequency; "below_range" if it is below -3 dB at the
+    lowest one (NaN for both).
+    """
+    with np.errstate(divide="ignore", invalid="ignore"):
+        g = 20 * np.log10(gain)
+    below = np.flatnonzero(~(g >= -3.0))  # a diverged case (NaN) counts as below
+    if not below.size:
+        return np.nan, "above_range"
+    if below[0] == 0:
+        return np.nan, "below_range"
     i = below[0]
     x = np.log(freq_hz[i - 1 : i + 1])
-    return float(np.exp(np.interp(-3.0, g[i - 1 : i + 1][::-1], x[::-1])))
+    return float(np.exp(np.interp(-3.0, g[i - 1 : i + 1][::-1], x[::-1]))), "found"
 
 
 def build(params):
@@ -191,13 +208,14 @@ def build(params):
         "rms_error_rel": err,
     }
     N_amp = describing_function_maclaurin(nsee, A_amp)
-    summary = {k: [] for k in ("amplitude_Nm", "controller", "A_rad", "Kp", "Ki_per_s", "Kd_s", "bandwidth_3dB_Hz", "rms_error_rel", "tracking_freq_Hz", "gain_margin_dB", "phase_margin_deg")}
+    summary = {k: [] for k in ("amplitude_Nm", "controller", "A_rad", "Kp", "Ki_per_s", "Kd_s", "bandwidth_3dB_Hz", "bandwidth_status", "rms_error_rel", "tracking_freq_Hz", "gain_margin_dB", "phase_margin_deg", "closed_loop")}
     for c, K in zip(CONTROLLERS, (scheduled, fixed)):
         for i, a in enumerate(amps):
             sel = (ctrl == c) & (cases_a == a)
             at = sel & np.isclose(cases_f, exp.control_tracking_freq_Hz)
             gm, pm = stability_margins(N_amp[i], J, D, tuple(k[i] for k in K))
-            row = (a, c, A_amp[i], K[0][i], K[1][i], K[2][i], bandwidth_3db(cases_f[sel], g[sel]), float(err[at][0]), exp.control_tracking_freq_Hz, gm, pm)
+            finite = bool(np.all(np.isfinite(g[sel]) & np.isfinite(err[sel])))
+            row = (a, c, A_amp[i], K[0][i], K[1][i], K[2][i], *bandwidth_3db(cases_f[sel], g[sel]), float(err[at][0]), exp.control_tracking_freq_Hz, gm, pm, "bounded" if finite else "diverged")
             for key, value in zip(summary, row):
                 summary[key].append(value)
     return {"controller.csv": stage.csv_text({k: np.array(v) for k, v in summary.items()}), "controller_response.csv": stage.csv_text(response)}

@@ -12,6 +12,11 @@ from pipeline.roots import increasing_root
 DF_POINTS = 128
 DF_RTOL = 1e-13
 _DF_MAX_POINTS = 2**16
+# Piecewise laws: Gauss-Legendre nodes per smooth piece to start from, and
+# the relative tolerance of the adaptive quadrature the others fall back to.
+_GL_POINTS = 16
+_GL_MAX_POINTS = 2**10
+DF_ADAPTIVE_RTOL = 1e-10
 # Entries of the sampled (theta, tau) table that seeds the Newton iteration.
 TABLE_POINTS = 64
 
@@ -40,16 +45,32 @@ def describing_function_maclaurin(nsee, A, xp=np):
     return nsee.torque_scale * u * (s + 2) / (s * (s + 1) ** 2)
 
 
-def describing_function_numeric(torque, A, n_points=DF_POINTS, rtol=DF_RTOL):
+def describing_function_numeric(torque, A, n_points=DF_POINTS, rtol=DF_RTOL, kinks=()):
     """First-harmonic describing function of any odd static law [N m/rad].
 
     N(A) = b_1 / A with b_1 = (1/pi) int_{-pi}^{pi} tau(A sin phi) sin phi dphi
-    (eqs. fe2, b1; a_1 = 0 for a memoryless law). For odd tau the integrand
-    f(phi) has period pi and f(pi - phi) = f(phi), so the trapezoidal rule on
-    [0, pi), spectrally accurate for a periodic analytic f, needs f only on
-    [0, pi/2]. The node count doubles until the rule agrees with the one on
-    half its nodes to ``rtol``, so laws with a singularity close to the real
-    axis (R close to r) are handled as accurately as Table I's.
+    (eqs. fe2, b1; a_1 = 0 for a memoryless law), that is
+    N(A) = (4 / (pi A)) int_0^{pi/2} f(phi) dphi, f = tau(A sin phi) sin phi.
+
+    Supported: odd, memoryless laws, bounded on [-A, A] and piecewise
+    smooth (finitely many kinks or jumps), such as the NSEE's laws, a
+    saturation, a dead zone, an end stop or a preloaded spring. Three rules:
+
+    - ``kinks`` given (the deflections > 0 where the law or a derivative
+      jumps): Gauss-Legendre on each smooth piece of [0, pi/2], split at
+      phi_k = arcsin(theta_k / A), nodes doubled to ``rtol``;
+    - otherwise the trapezoidal rule on [0, pi), spectrally accurate for a
+      periodic analytic f (f has period pi and f(pi - phi) = f(phi), so only
+      [0, pi/2] is evaluated); nodes double until the rule agrees with the
+      one on half its nodes to ``rtol``, so laws with a singularity close to
+      the real axis (R close to r) are handled as accurately as Table I's;
+    - where that has not converged with 65536 nodes (a kink the caller did
+      not declare defeats the trapezoid's spectral convergence), adaptive
+      Gauss-Kronrod quadrature (scipy.integrate.quad_vec) to
+      DF_ADAPTIVE_RTOL. Its error estimate trusts the Kronrod rule across
+      the kink, so expect about 1e-9 relative there (1.1e-9 for a
+      saturation at A = 3.75 times its limit, tests/test_describing.py);
+      declare the kinks for machine precision.
 
     Parameters
     ----------
@@ -61,34 +82,101 @@ def describing_function_numeric(torque, A, n_points=DF_POINTS, rtol=DF_RTOL):
         Initial trapezoidal nodes over the half period, a multiple of 4.
     rtol : float
         Relative agreement required between successive node counts.
+    kinks : sequence of float
+        Deflections [rad] > 0 at which the law is not smooth.
 
     Returns
     -------
     N : ndarray
         Same shape as A.
+
+    Raises
+    ------
+    ValueError
+        For A <= 0, or a law that is not finite on [-A, A].
+    RuntimeError
+        If no rule reaches its tolerance: the law is not piecewise smooth.
     """
     A = np.asarray(A, dtype=float)
     if np.any(~(A > 0)):
         raise ValueError(f"describing function needs A > 0, got min A = {A.min()!r}")
+    if len(kinks):
+        return _piecewise_df(torque, A, np.sort(np.asarray(kinks, dtype=float)), rtol)
 
-    def trapezoid(m):
+    def trapezoid(amp, m):
         # (2 / (pi A)) int_0^pi f dphi ~ (2 / (m A)) sum_j f(pi j / m), folded
         # onto j = 1 .. m/2 (f(0) = 0, f(pi/2) counted once).
         j = np.arange(1, m // 2 + 1)
         weight = np.where(j == m // 2, 1.0, 2.0)
         sin_phi = np.sin(np.pi * j / m)
-        f = torque(A[..., None] * sin_phi) * (weight * sin_phi)
-        return 2.0 * f.sum(axis=-1) / (m * A)
+        f = _finite(torque(amp[..., None] * sin_phi), amp) * (weight * sin_phi)
+        return 2.0 * f.sum(axis=-1) / (m * amp)
 
+    flat = A.ravel()
+    N = np.empty(flat.size)
+    active = np.arange(flat.size)  # elements not yet converged
     m = n_points
-    N_coarse = trapezoid(m // 2)
-    while True:
-        N = trapezoid(m)
+    N_coarse = trapezoid(flat, m // 2)
+    while active.size:
+        N_fine = trapezoid(flat[active], m)
+        done = np.abs(N_fine - N_coarse) <= rtol * np.abs(N_fine)
+        N[active[done]] = N_fine[done]
+        active, N_coarse = active[~done], N_fine[~done]
+        if active.size and m >= _DF_MAX_POINTS:
+            N[active] = _adaptive_df(torque, flat[active])
+            break
+        m *= 2
+    return N.reshape(A.shape)
+
+
+def _finite(tau, A):
+    """tau, or a ValueError naming the amplitude where the law is not finite."""
+    bad = ~np.isfinite(tau)
+    if np.any(bad):
+        where = float(np.broadcast_to(A[..., None], tau.shape)[bad].flat[0])
+        raise ValueError(f"the torque law is not finite on [-A, A] for A = {where!r} rad: the numerical describing function needs a bounded law")
+    return tau
+
+
+def _piecewise_df(torque, A, kinks, rtol):
+    """Eq. (b1) by Gauss-Legendre on the smooth pieces between declared kinks."""
+    flat = A.ravel()
+    # piece ends in phi: 0, arcsin(theta_k / A) for the kinks below A, pi/2
+    ends = np.arcsin(np.minimum(kinks[None, :] / flat[:, None], 1.0))
+    ends = np.concatenate([np.zeros((flat.size, 1)), ends, np.full((flat.size, 1), np.pi / 2)], axis=1)
+    lo, hi = ends[:, :-1], ends[:, 1:]
+
+    def gauss(m):
+        t, w = np.polynomial.legendre.leggauss(m)
+        phi = 0.5 * (hi - lo)[..., None] * t + 0.5 * (hi + lo)[..., None]  # (n, pieces, m)
+        f = _finite(torque(flat[:, None, None] * np.sin(phi)), flat[:, None]) * np.sin(phi)
+        return 4.0 / (np.pi * flat) * (0.5 * (hi - lo) * (f @ w)).sum(axis=1)
+
+    m = _GL_POINTS
+    N_coarse = gauss(m)
+    while m < _GL_MAX_POINTS:
+        m *= 2
+        N = gauss(m)
         if np.all(np.abs(N - N_coarse) <= rtol * np.abs(N)):
-            return N
-        if m >= _DF_MAX_POINTS:
-            raise RuntimeError(f"numerical describing function did not converge with {m} nodes")
-        m, N_coarse = 2 * m, N
+            return N.reshape(A.shape)
+        N_coarse = N
+    raise RuntimeError(f"numerical describing function did not converge with {m} Gauss-Legendre nodes per piece: the law is not smooth between the kinks given")
+
+
+def _adaptive_df(torque, A):
+    """Eq. (b1) by adaptive Gauss-Kronrod quadrature, for laws with undeclared kinks."""
+    from scipy.integrate import quad_vec  # only for such laws: keeps scipy out of the common path
+
+    def f(phi):
+        return _finite(torque(A * np.sin(phi)), A) * np.sin(phi)
+
+    integral, error = quad_vec(f, 0.0, np.pi / 2, epsabs=0.0, epsrel=DF_ADAPTIVE_RTOL, norm="max", limit=10000)
+    if not error <= 10 * DF_ADAPTIVE_RTOL * np.max(np.abs(integral)):
+        raise RuntimeError(
+            f"numerical describing function did not converge (adaptive quadrature error {error:.2g}): "
+            "the law is not piecewise smooth and bounded on [-A, A]"
+        )
+    return 4.0 / (np.pi * A) * integral
 
 
 def describing_function(nsee, A, law):

@@ -33,7 +33,7 @@ k_s = K / n (or the next catalogue rate up, which keeps feasibility).
 import argparse
 import re
 import sys
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np

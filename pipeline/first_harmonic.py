@@ -180,6 +180,23 @@ class Fold:
     gain: float
 
 
+@dataclass(frozen=True)
+class RangeLimit:
+    """Where the balance meets the end of the static range, A = A_max.
+
+    Past it the root A of h lies beyond the NSEE's torque peak, where T(A)
+    need not increase and the deflection would carry the bars over their
+    peak: the curve is cut there. ``kind`` is "leaves" where A rises through
+    A_max as phi increases, "returns" where it falls back.
+    """
+
+    kind: str
+    phi: float
+    A: float
+    omega: float
+    gain: float
+
+
 def phase_grid(points):
     """Phases in (0, pi): ``points`` evenly, plus geometric runs to 1e-6 of each end.
 
@@ -192,21 +209,29 @@ def phase_grid(points):
 
 
 def response_curve(law, J, D, A_tau, phi=None):
-    """The balance over phi, with its stability and folds.
+    """The balance over phi, with its stability, folds and range limits.
 
     Returns
     -------
     curve : dict of ndarray
         phi [rad], A [rad], omega [rad/s], gain (first harmonic, linear),
-        stable (bool), residual (relative), ordered by phi and cut where A
-        leaves the static range.
+        stable (bool), residual (relative), piece (int: which run of the
+        curve inside the static range), ordered by phi; points where A
+        leaves the static range are dropped.
     folds : list of Fold
-        Ordered by phi; empty for a single-valued response.
+        Ordered by phi, each inside one piece; empty for a single-valued
+        response.
+    limits : list of RangeLimit
+        Ordered by phi: where the curve leaves and returns to the static
+        range (A = law.A_max); empty when it stays inside.
     """
     if phi is None:
         phi = phase_grid(PHASE_POINTS)
     A = amplitude_at_phase(law, J, D, A_tau, phi)
     ok = np.isfinite(A)
+    limits = [_range_limit(law, J, D, A_tau, phi[i], phi[i + 1], "leaves" if ok[i] else "returns") for i in np.flatnonzero(ok[:-1] != ok[1:])]
+    piece = np.cumsum(np.concatenate([[0], ok[1:] & ~ok[:-1]]))[ok]
+    piece -= piece[0] if piece.size else 0
     phi, A = phi[ok], A[ok]
     omega = frequency(J, D, A_tau, A, phi)
     curve = dict(
@@ -216,16 +241,34 @@ def response_curve(law, J, D, A_tau, phi=None):
         gain=gain(law, A_tau, A),
         stable=stability_determinant(law, J, D, A, omega) > 0,
         residual=residual(law, J, D, A_tau, A, omega),
+        piece=piece,
     )
     slope = _domega_dphi(law, J, D, A_tau, phi)
     folds = []
-    for i in np.flatnonzero(np.sign(slope[:-1]) * np.sign(slope[1:]) < 0):
+    turns = (np.sign(slope[:-1]) * np.sign(slope[1:]) < 0) & (piece[:-1] == piece[1:])
+    for i in np.flatnonzero(turns):
         p = brentq(lambda x: float(_domega_dphi(law, J, D, A_tau, np.array([x]))[0]), phi[i], phi[i + 1], xtol=FOLD_XTOL)
         a = float(amplitude_at_phase(law, J, D, A_tau, np.array([p]))[0])
         w = float(frequency(J, D, A_tau, a, p))
         kind = "jump_down" if slope[i] > 0 else "jump_up"
         folds.append(Fold(kind, p, a, w, float(gain(law, A_tau, np.array([a]))[0])))
-    return curve, folds
+    return curve, folds, limits
+
+
+def _range_limit(law, J, D, A_tau, phi_a, phi_b, kind):
+    """The phase between phi_a and phi_b where the root of h is A_max.
+
+    h(A_max) >= 0 exactly where the root lies inside the range, so the
+    limit is the zero of phi -> h(A_max; phi), bracketed by the two phases.
+    """
+    T_max = float(law.N(np.array([law.A_max]))[0]) * law.A_max
+
+    def h_at_limit(p):
+        return T_max - A_tau * np.cos(p) - J * (A_tau * np.sin(p) / D) ** 2 / law.A_max
+
+    p = brentq(h_at_limit, phi_a, phi_b, xtol=FOLD_XTOL)
+    w = float(frequency(J, D, A_tau, law.A_max, p))
+    return RangeLimit(kind, p, law.A_max, w, T_max / A_tau)
 
 
 def zero_db_point(law, J, D, A_tau):
@@ -237,11 +280,14 @@ def zero_db_point(law, J, D, A_tau):
     point, cos phi_0 = 1/k - 1, omega_0 = A_tau sin(phi_0) / (D A_T), where
     (N(A_T) - J omega^2)^2 + (D omega)^2 = N(A_T)^2. The gain is above 1 for
     phi < phi_0 and below it beyond. None if k < 1/2 (no crossing: too
-    damped to rise above 0 dB and fall back, the gain falls from 1 at once).
+    damped to rise above 0 dB and fall back, the gain falls from 1 at once),
+    or if T(A_max) < A_tau (gain 1 needs a deflection past the static range).
     """
     hi = law.A_max if np.isfinite(law.A_max) else 1.0
     while not np.isfinite(law.A_max) and law.N(np.array([hi]))[0] * hi < A_tau:
         hi *= 2
+    if law.N(np.array([hi]))[0] * hi < A_tau:
+        return None
     A_T = float(increasing_root(lambda x, i: law.N(x) * x - A_tau, lambda x, i: law.slope(x), np.array([0.0]), np.array([hi]), np.array([0.5 * hi]))[0])
     k = J * A_tau / (D**2 * A_T)
     if k < 0.5:
@@ -269,7 +315,7 @@ def bandwidths(law, J, D, A_tau, phase_points=401):
     stable_0 = stability_determinant(law, J, D, np.array([A_T]), np.array([omega_0]))[0] > 0
     if stable_0:
         return omega_0, omega_0
-    _, folds = response_curve(law, J, D, A_tau, phase_grid(phase_points))
+    _, folds, _ = response_curve(law, J, D, A_tau, phase_grid(phase_points))
     up = [f.omega for f in folds if f.kind == "jump_up" and f.phi > phi_0]
     down = [f.omega for f in folds if f.kind == "jump_down" and f.phi < phi_0]
     return (min(up) if up else np.nan), (max(down) if down else np.nan)
@@ -282,17 +328,33 @@ def point_at_frequency(law, J, D, A_tau, omega, branch="low", phase_points=201):
     connected to omega -> 0 (where an up-sweep comes from); ``"high"``: the
     last, connected to omega -> inf (a down-sweep's). The crossings are
     bracketed on ``phase_points`` phases and refined by Brent's method.
+
+    Raises
+    ------
+    ValueError
+        If that branch does not reach omega inside the static range (it
+        leaves the range first, or starts outside it).
     """
-    curve, _ = response_curve(law, J, D, A_tau, phase_grid(phase_points))
-    above = curve["omega"] > omega
+    grid = phase_grid(phase_points)
+    curve, _, _ = response_curve(law, J, D, A_tau, grid)
+    # the piece that holds the end of the curve the branch is connected to
+    end = 0 if branch == "low" else -1
+    connected = curve["phi"].size and curve["phi"][end] == grid[end]
+    on = curve["piece"] == (curve["piece"][end] if connected else -1)
+    phis, above = curve["phi"][on], curve["omega"][on] > omega
     crossings = np.flatnonzero(above[:-1] != above[1:])
     if not crossings.size:
-        raise ValueError(f"the balance at A_tau = {A_tau!r} N m does not reach omega = {omega!r} rad/s within A <= {law.A_max!r} rad")
+        raise ValueError(f"the {branch}-frequency branch of the balance at A_tau = {A_tau!r} N m does not reach omega = {omega!r} rad/s within A <= {law.A_max!r} rad")
     i = crossings[0] if branch == "low" else crossings[-1]
+    phi = phase_at_frequency(law, J, D, A_tau, omega, phis[i], phis[i + 1])
+    return float(amplitude_at_phase(law, J, D, A_tau, np.array([phi]))[0]), phi
+
+
+def phase_at_frequency(law, J, D, A_tau, omega, phi_a, phi_b):
+    """The phase between phi_a and phi_b at which the balance is at omega (Brent)."""
 
     def gap(phi):
         A = amplitude_at_phase(law, J, D, A_tau, np.array([phi]))
         return float(frequency(J, D, A_tau, A, phi)[0]) - omega
 
-    phi = brentq(gap, curve["phi"][i], curve["phi"][i + 1])
-    return float(amplitude_at_phase(law, J, D, A_tau, np.array([phi]))[0]), phi
+    return brentq(gap, phi_a, phi_b, xtol=FOLD_XTOL)

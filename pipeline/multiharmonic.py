@@ -27,6 +27,14 @@ Newton corrector on the residual plus the arclength condition, on scaled
 variables), which passes the folds; a fold is located where the tangent's
 omega component changes sign, refined by Brent's method along the arc.
 
+The continuation starts at the bottom of the frequency range, on the
+branch connected to omega -> 0. Where that start does not converge, or the
+continuation stops short of the top (it stalls, turns back, or the orbit's
+deflection reaches the NSEE's torque peak, past which the static range
+ends), a second piece starts at the top, on the branch connected to
+omega -> inf, and runs down. Each piece records how it ended (``ends``), so
+a branch that is cut or not found is a recorded outcome, not an error.
+
 Stability: the Floquet multipliers of the periodic orbit, from the
 monodromy matrix of the variational (Hill) equation
 J d'' + D d' + k_ns(theta(t)) d = 0 over one period, integrated by RK4 on
@@ -117,8 +125,37 @@ def residual(problem, x, omega, E=None):
     L, dL = _linear_part(problem, omega)
     R = L @ x + scale * (E.T @ problem.nsee.torque(theta))
     R[1] -= problem.A_tau
-    R_x = L + scale * (E.T * problem.nsee.stiffness(theta)) @ E
+    R_x = L + stiffness_projection(problem.nsee.stiffness(theta), problem.harmonics)
     return R, R_x, dL @ x
+
+
+@lru_cache(maxsize=256)
+def _projection_indices(harmonics):
+    """|j - k| and j + k for the odd orders j (rows), k (columns), and the sign of j - k."""
+    k = np.arange(1, 2 * harmonics, 2)
+    diff = k[:, None] - k[None, :]
+    return np.abs(diff), k[:, None] + k[None, :], np.sign(diff)
+
+
+def stiffness_projection(k_samples, harmonics):
+    """(2/N) E^T diag(k) E, the Galerkin projection of a stiffness k(tau_n), from one FFT.
+
+    With C_m - i S_m = (1/N) sum_n k_n exp(-i m tau_n), products of cosines
+    and sines give, for odd orders j (rows) and k (columns):
+    cos-cos C_{j-k} + C_{j+k}, cos-sin S_{j+k} - S_{j-k}, sin-cos
+    S_{j+k} + S_{j-k}, sin-sin C_{j-k} - C_{j+k} (S_{-m} = -S_m). It
+    equals the matrix product to rounding (tests/test_nfr.py) at O(H^2)
+    cost instead of O(N H^2).
+    """
+    X = np.fft.rfft(k_samples) / k_samples.size
+    C, S = X.real, -X.imag
+    d, s, sign = _projection_indices(harmonics)
+    out = np.empty((2 * harmonics, 2 * harmonics))
+    out[0::2, 0::2] = C[d] + C[s]
+    out[0::2, 1::2] = S[s] - sign * S[d]
+    out[1::2, 0::2] = S[s] + sign * S[d]
+    out[1::2, 1::2] = C[d] - C[s]
+    return out
 
 
 def omitted_harmonic(problem, x):
@@ -184,8 +221,21 @@ class _Arc:
                 return None, it
             if np.linalg.norm(F) <= NEWTON_TOL:
                 return y, it
-            y = y - np.linalg.solve(np.vstack([G, t]), F)
+            try:
+                y = y - np.linalg.solve(np.vstack([G, t]), F)
+            except np.linalg.LinAlgError:
+                return None, it
         return None, NEWTON_MAX_ITER
+
+
+# How a piece of a branch ends (Branch.ends).
+END_STATUSES = {
+    "reached_end": "reached the other end of the frequency range",
+    "range_limit": "its deflection reached the torque-peak deflection, where the NSEE's static range ends",
+    "stalled": "the arclength step fell below its minimum",
+    "turned_back": "it turned back and left the frequency range where it started",
+    "joined": "it met the end of the other piece",
+}
 
 
 @dataclass(frozen=True)
@@ -197,7 +247,8 @@ class Branch:
     problem : Problem
         With the largest H used on the branch.
     omega : ndarray (n,)
-        Frequency [rad/s] of each point, in arclength order.
+        Frequency [rad/s] of each point, ordered along the curve from its
+        omega -> 0 end (piece by piece).
     coefficients : ndarray (n, 2H)
         (a_1, b_1, a_3, b_3, ...) [rad] of theta, zero above a point's own H.
     harmonics : ndarray of int (n,)
@@ -205,11 +256,20 @@ class Branch:
     omitted : ndarray (n,)
         Largest omitted harmonic of tau_hb over A_tau at each point.
     tangent_omega : ndarray (n,)
-        omega component of the unit tangent (scaled): its sign changes at folds.
+        omega component of the unit tangent (scaled, oriented from the
+        omega -> 0 end): its sign changes at folds.
     folds : list of dict
         kind ("jump_down" at a local maximum of omega, "jump_up" at a local
         minimum), omega [rad/s], coefficients, harmonics, tangent_omega,
         index (of the stored point before it).
+    piece : ndarray of int (n,)
+        Which piece each point belongs to, 0 first along the curve.
+    ends : list of dict
+        Per piece: piece, start ("low": from the bottom of the range up,
+        "high": from the top down), start_omega and end_omega [rad/s], and
+        status, a key of END_STATUSES.
+    failures : list of str
+        Starts that did not converge, in words.
     """
 
     problem: Problem
@@ -219,6 +279,9 @@ class Branch:
     omitted: np.ndarray
     tangent_omega: np.ndarray
     folds: list
+    piece: np.ndarray
+    ends: list
+    failures: list
 
 
 def _resize(v, harmonics):
@@ -279,29 +342,34 @@ class _Continuation:
         return y_H, arc.tangent(y_H, t_H)
 
 
-def _start(cont, omega_start):
-    """The first point: Newton at omega_start, H doubled from MIN_HARMONICS.
+def _start(cont, omega, side):
+    """A first point at omega: Newton from the DF balance, H doubled from MIN_HARMONICS.
 
     It starts from the one-harmonic DF balance of the exact law on the
-    branch connected to omega -> 0 (pipeline.first_harmonic).
+    branch connected to omega -> 0 (``side`` "low", an up-sweep's) or to
+    omega -> inf ("high", a down-sweep's) (pipeline.first_harmonic).
+    Raises ValueError or RuntimeError where there is no such start.
     """
     base = cont.base
     H = MIN_HARMONICS
     x = np.zeros(2 * H)
     law = first_harmonic.df_law(base.nsee, "exact")
-    A, phi = first_harmonic.point_at_frequency(law, base.J, base.D, base.A_tau, omega_start, "low")
+    A, phi = first_harmonic.point_at_frequency(law, base.J, base.D, base.A_tau, omega, side)
     x[0], x[1] = -A * np.sin(phi), A * np.cos(phi)  # A sin(omega t - phi)
     while True:
         problem = cont.arc(H).p
-        x = solve_fixed_frequency(problem, x, omega_start)
+        try:
+            x = solve_fixed_frequency(problem, x, omega)
+        except np.linalg.LinAlgError:
+            raise RuntimeError(f"harmonic balance met a singular Jacobian at omega = {omega!r} rad/s") from None
         if omitted_harmonic(problem, x) <= HB_RTOL or H >= MAX_HARMONICS:
             break
         H = min(2 * H, MAX_HARMONICS)
         x = np.concatenate([x, np.zeros(2 * H - x.size)])
-    y = np.concatenate([x / base.x_ref, [omega_start / base.omega_ref]])
-    forward = np.zeros(y.size)
-    forward[-1] = 1.0  # towards increasing omega
-    return y, cont.arc(H).tangent(y, forward), H
+    y = np.concatenate([x / base.x_ref, [omega / base.omega_ref]])
+    direction = np.zeros(y.size)
+    direction[-1] = 1.0 if side == "low" else -1.0  # into the range
+    return y, cont.arc(H).tangent(y, direction), H
 
 
 def _refine_fold(arc, y, t):
@@ -321,8 +389,99 @@ def _refine_fold(arc, y, t):
     return y_s, arc.tangent(y_s, t)
 
 
+def _deflection(arc, y):
+    """max |theta(t)| [rad] of the scaled point y."""
+    return float(deflection_amplitude(arc.p, y[None, :-1] * arc.p.x_ref)[0])
+
+
+def _refine_limit(arc, y, t, step, theta_limit):
+    """The point between y and y + step t (tangent t) whose deflection is theta_limit."""
+
+    def excess(s):
+        y_s, _ = arc.correct(y + s * t, t)
+        return np.inf if y_s is None else _deflection(arc, y_s) - theta_limit
+
+    s = brentq(excess, 0.0, step, xtol=FOLD_STOP)
+    y_s, _ = arc.correct(y + s * t, t)
+    return y_s, arc.tangent(y_s, t)
+
+
+def _refine_end(arc, y, t, step, omega_end):
+    """The point between y and y + step t (tangent t) at frequency omega_end: a piece ends on the range's end."""
+    omega_ref = arc.p.omega_ref
+
+    def gap(s):
+        y_s, _ = arc.correct(y + s * t, t)
+        return np.nan if y_s is None else y_s[-1] * omega_ref - omega_end
+
+    s = brentq(gap, 0.0, step, xtol=FOLD_STOP)
+    y_s, _ = arc.correct(y + s * t, t)
+    # polished at exactly omega_end, so that the piece ends on the range's end
+    try:
+        x = solve_fixed_frequency(arc.p, y_s[:-1] * arc.p.x_ref, omega_end)
+        y_s = np.concatenate([x / arc.p.x_ref, [omega_end / omega_ref]])
+    except (RuntimeError, np.linalg.LinAlgError):
+        pass  # the corrector's point, within FOLD_STOP of the end
+    return y_s, arc.tangent(y_s, t)
+
+
+def _piece(cont, start, omega_lo, omega_hi, theta_limit, avoid=None):
+    """Continue from ``start`` = (y, t, H) until the far end of [omega_lo, omega_hi].
+
+    Returns (points, folds, status): points as (y, t, H, omitted) in the
+    order traversed, folds with ``index`` into them, status a key of
+    END_STATUSES. ``avoid`` (a scaled point) ends the piece as "joined" when
+    it comes within JOIN_DISTANCE of it.
+    """
+    omega_ref = cont.base.omega_ref
+    y, t, H = start
+    up = t[-1] > 0
+    y, t, H, om = cont.adapt(y, t, H)
+    points, folds = [(y, t, H, om)], []
+    step = STEP_INITIAL
+    while (y[-1] * omega_ref < omega_hi) if up else (y[-1] * omega_ref > omega_lo):
+        arc = cont.arc(H)
+        y_new, its = arc.correct(y + step * t, t)
+        t_new = None if y_new is None else arc.tangent(y_new, t)
+        if y_new is None or (t_new @ t < 0.9 and step > STEP_MIN):
+            step /= 2  # failed, or turned too sharply to trust
+            if step < STEP_MIN:
+                return points, folds, "stalled"
+            continue
+        if _deflection(arc, y_new) > theta_limit:
+            y_l, t_l = _refine_limit(arc, y, t, step, theta_limit)
+            points.append((y_l, t_l, H, cont.omitted(y_l, H)))
+            return points, folds, "range_limit"
+        w_new = y_new[-1] * omega_ref
+        if (w_new >= omega_hi) if up else (w_new <= omega_lo):
+            y_e, t_e = _refine_end(arc, y, t, step, omega_hi if up else omega_lo)
+            points.append((y_e, t_e, H, cont.omitted(y_e, H)))
+            return points, folds, "reached_end"
+        if np.sign(t_new[-1]) != np.sign(t[-1]):
+            y_f, t_f = _refine_fold(arc, y, t)
+            kind = "jump_down" if t[-1] > 0 else "jump_up"  # a local maximum of omega, or a minimum
+            folds.append(dict(kind=kind, omega=y_f[-1] * omega_ref, coefficients=y_f[:-1] * cont.base.x_ref, harmonics=H, tangent_omega=t_f[-1], index=len(points) - 1))
+        y, t, H, om = cont.adapt(y_new, t_new, H)
+        points.append((y, t, H, om))
+        step = min(step * (1.5 if its <= 3 else 1.0), STEP_MAX)
+        w = y[-1] * omega_ref
+        if w < 0.5 * omega_lo or w > 2 * omega_hi:
+            return points, folds, "turned_back"
+        if avoid is not None and _distance(y, avoid) < JOIN_DISTANCE:
+            return points, folds, "joined"
+    return points, folds, "reached_end"
+
+
+JOIN_DISTANCE = 3 * STEP_MAX  # scaled: a piece this close to the other's end has met it
+
+
+def _distance(y, z):
+    n = max(y.size, z.size) - 1
+    return float(np.linalg.norm(_resize(y, n // 2) - _resize(z, n // 2)))
+
+
 def branch(nsee, J, D, A_tau, omega_start, omega_end):
-    """Continue the primary branch from omega_start to past omega_end.
+    """Continue the primary branch over omega_start .. omega_end, in pieces.
 
     Parameters
     ----------
@@ -332,51 +491,64 @@ def branch(nsee, J, D, A_tau, omega_start, omega_end):
     A_tau : float
         Input torque amplitude [N m].
     omega_start, omega_end : float
-        Frequency range [rad/s]; omega_start must lie below any fold.
+        Frequency range [rad/s].
 
     Returns
     -------
     Branch
+        Possibly with no points at all (both starts failed: see
+        ``failures``).
     """
     x_ref = float(amplitude_from_torque(nsee.law("exact"), A_tau))
     cont = _Continuation(Problem(nsee, J, D, A_tau, MIN_HARMONICS, x_ref, omega_end))
-    omega_ref = cont.base.omega_ref
-    y, t, H = _start(cont, omega_start)
-    y, t, H, om = cont.adapt(y, t, H)
-    points = [(y, t, H, om)]
-    folds = []
-    step = STEP_INITIAL
-    while y[-1] * omega_ref < omega_end:
-        arc = cont.arc(H)
-        y_new, its = arc.correct(y + step * t, t)
-        t_new = None if y_new is None else arc.tangent(y_new, t)
-        if y_new is None or (t_new @ t < 0.9 and step > STEP_MIN):
-            step /= 2  # failed, or turned too sharply to trust
-            if step < STEP_MIN:
-                raise RuntimeError(f"arclength continuation stalled at omega = {y[-1] * omega_ref!r} rad/s")
+    theta_limit = nsee.peak_deflection
+    traced, failures = [], []
+    for side, omega in (("low", omega_start), ("high", omega_end)):
+        if traced and traced[0][3] == "reached_end":
+            break
+        try:
+            start = _start(cont, omega, side)
+        except (ValueError, RuntimeError) as err:
+            failures.append(f"no start at {omega / (2 * np.pi):.6g} Hz ({side} end): {err}")
             continue
-        if np.sign(t_new[-1]) != np.sign(t[-1]):
-            y_f, t_f = _refine_fold(arc, y, t)
-            kind = "jump_down" if t[-1] > 0 else "jump_up"
-            folds.append(dict(kind=kind, omega=y_f[-1] * omega_ref, coefficients=y_f[:-1] * x_ref, harmonics=H, tangent_omega=t_f[-1], index=len(points) - 1))
-        y, t, H, om = cont.adapt(y_new, t_new, H)
-        points.append((y, t, H, om))
-        step = min(step * (1.5 if its <= 3 else 1.0), STEP_MAX)
-        if y[-1] * omega_ref < 0.5 * omega_start:
-            raise RuntimeError("arclength continuation turned back below its start")
-    H_max = max(p[2] for p in points)
+        if _deflection(cont.arc(start[2]), start[0]) > theta_limit:
+            failures.append(f"no start at {omega / (2 * np.pi):.6g} Hz ({side} end): the orbit there lies past the torque-peak deflection")
+            continue
+        avoid = traced[0][1][-1][0] if traced and traced[0][3] in ("stalled", "turned_back") else None
+        points, folds, status = _piece(cont, start, omega_start, omega_end, theta_limit, avoid)
+        traced.append((side, points, folds, status))
+    return _assemble(cont, traced, failures)
+
+
+def _assemble(cont, traced, failures):
+    """One Branch from the traced pieces, each ordered from the omega -> 0 end."""
+    base = cont.base
+    rows, folds, ends = [], [], []
+    for k, (side, points, piece_folds, status) in enumerate(traced):
+        n = len(points)
+        if side == "high":  # traversed downwards: reverse it, and its tangents
+            points = [(y, -t, H, om) for y, t, H, om in reversed(points)]
+            piece_folds = [dict(f, tangent_omega=-f["tangent_omega"], index=n - 2 - f["index"]) for f in reversed(piece_folds)]
+        for f in piece_folds:
+            folds.append(dict(f, index=f["index"] + len(rows)))
+        ends.append(dict(piece=k, start=side, start_omega=float(points[0 if side == "low" else -1][0][-1] * base.omega_ref), end_omega=float(points[-1 if side == "low" else 0][0][-1] * base.omega_ref), status=status))
+        rows += [(p, k) for p in points]
+    H_max = max([p[2] for p, _ in rows], default=MIN_HARMONICS)
     pad = np.zeros(2 * H_max)
-    X = np.array([_resize(p[0], H_max)[:-1] for p in points]) * x_ref
+    X = np.array([_resize(p[0], H_max)[:-1] for p, _ in rows]).reshape(len(rows), 2 * H_max) * base.x_ref
     for f in folds:
         f["coefficients"] = np.concatenate([f["coefficients"], pad[f["coefficients"].size :]])
     return Branch(
-        replace(cont.base, harmonics=H_max),
-        np.array([p[0][-1] for p in points]) * omega_ref,
+        replace(base, harmonics=H_max),
+        np.array([p[0][-1] for p, _ in rows]) * base.omega_ref,
         X,
-        np.array([p[2] for p in points]),
-        np.array([p[3] for p in points]),
-        np.array([p[1][-1] for p in points]),
+        np.array([p[2] for p, _ in rows], dtype=int),
+        np.array([p[3] for p, _ in rows]),
+        np.array([p[1][-1] for p, _ in rows]),
         folds,
+        np.array([k for _, k in rows], dtype=int),
+        ends,
+        failures,
     )
 
 
@@ -399,8 +571,27 @@ def gain_rms(problem, X):
 
 
 def deflection_amplitude(problem, X):
-    """max |theta(t)| [rad] over the period."""
-    return np.abs(time_samples(problem, X, CHECK_OVERSAMPLING * problem.samples)).max(axis=1)
+    """max |theta(t)| [rad] over the period, to rounding.
+
+    The largest sample, then Newton on theta'(tau) = 0 from it: the
+    maximum of the trigonometric polynomial itself, so it does not depend
+    on the sample count (nor on zero padding to a larger H).
+    """
+    X = np.atleast_2d(X)
+    n = X.shape[1] // 2
+    samples = CHECK_OVERSAMPLING * SAMPLES_PER_ORDER * 2 * n
+    theta = X @ _basis(n, samples).T
+    tau = 2 * np.pi * np.argmax(np.abs(theta), axis=1) / samples
+    k = np.arange(1, 2 * n, 2)
+    a, b = X[:, 0::2], X[:, 1::2]
+    for _ in range(4):
+        c, s = np.cos(k * tau[:, None]), np.sin(k * tau[:, None])
+        d1 = (k * (b * c - a * s)).sum(axis=1)
+        d2 = -(k**2 * (a * c + b * s)).sum(axis=1)
+        step = np.divide(d1, d2, out=np.zeros_like(d1), where=d2 != 0)
+        tau = tau - np.clip(step, -np.pi / samples, np.pi / samples)  # stay by the sampled maximum
+    peak = (a * np.cos(k * tau[:, None]) + b * np.sin(k * tau[:, None])).sum(axis=1)
+    return np.maximum(np.abs(peak), np.abs(theta).max(axis=1))
 
 
 def floquet_multipliers(problem, X, omega):

@@ -28,12 +28,24 @@ import numpy as np
 
 from pipeline import stage
 from pipeline.describing import PAPER_DF, describing_function
-from pipeline.nfr_branches import METHODS
+from pipeline.nfr_branches import METHODS, POINT_STATUSES
+from pipeline.simulate import CASE_STATUSES
 from pipeline.stepped_sweep import is_jump
-from pipeline.table2 import zero_crossing_frequency
+from pipeline.crossings import zero_crossing
 
 BANDWIDTH_STEP_HZ = 0.01
 FOLD_METHODS = METHODS + ("sweep_up", "sweep_down", "from_rest")
+# What a fold, jump or bandwidth cell of folds.csv / bandwidth.csv holds.
+STATUSES = {
+    "found": "inside the sweep range",
+    "none_in_range": "none inside the sweep range: the response is single-valued there (no hysteresis), or its fold lies outside the range",
+    "above_range": "above the sweep range",
+    "below_range": "below the sweep range",
+    "torque_peak": "the branch reaches the NSEE's torque-peak deflection first, where its static range ends",
+    "not_applicable": "this method does not measure it",
+    "not_found": "no branch was computed",
+    "no_stable_state": "the branch has no stable state inside the sweep range",
+}
 
 
 def _table(path):
@@ -54,62 +66,111 @@ def _select(table, **match):
     return {k: c[sel] for k, c in table.items()}
 
 
-def balance_folds(branch):
-    """(jump_down_Hz, jump_up_Hz) of one branch's main resonance."""
+def _limits(pieces):
+    """Frequencies [Hz] where a branch's pieces meet the torque-peak deflection."""
+    at = [pieces["to_Hz"][pieces["to_end"] == "torque_peak"], pieces["from_Hz"][pieces["from_end"] == "torque_peak"]]
+    return np.sort(np.concatenate(at))
+
+
+def _excursion(pieces, f_min, f_max):
+    """"above_range" / "below_range" if the branch leaves the sweep range there and comes back, else None."""
+    for k in range(pieces["piece"].size - 1):
+        if pieces["to_end"][k] == "range_end" and pieces["from_end"][k + 1] == "range_end":
+            top = pieces["to_Hz"][k] - f_min > f_max - pieces["to_Hz"][k]
+            return "above_range" if top else "below_range"
+    return None
+
+
+def balance_folds(branch, pieces, f_min, f_max):
+    """((jump_down_Hz, status), (jump_up_Hz, status)) of one branch's main resonance.
+
+    Jump-down is the fold of highest gain, jump-up the next fold along the
+    branch. Where the branch reaches the torque-peak deflection, the main
+    resonance's folds lie past the static range; where it leaves the sweep
+    range and comes back, its fold lies outside it.
+    """
+    if not branch["freq_Hz"].size:
+        return (math.nan, "not_found"), (math.nan, "not_found")
+    if _limits(pieces).size:
+        return (math.nan, "torque_peak"), (math.nan, "torque_peak")
     rows = np.flatnonzero(branch["fold"] != "")
     down = [i for i in rows if branch["fold"][i] == "jump_down"]
+    outside = _excursion(pieces, f_min, f_max)
     if not down:
-        return math.nan, math.nan
+        # the resonance folds outside the range; a jump-up fold may still lie inside
+        up = [i for i in rows if branch["fold"][i] == "jump_up"]
+        down_status = outside or "none_in_range"
+        if outside == "above_range" and up:
+            return (math.nan, down_status), (float(branch["freq_Hz"][up[0]]), "found")
+        return (math.nan, down_status), (math.nan, "none_in_range" if outside is None else down_status)
     top = max(down, key=lambda i: branch["gain_dB"][i])
     after = [i for i in rows if i > top]
-    up = branch["freq_Hz"][after[0]] if after and branch["fold"][after[0]] == "jump_up" else math.nan
-    return float(branch["freq_Hz"][top]), float(up)
+    if after and branch["fold"][after[0]] == "jump_up":
+        return (float(branch["freq_Hz"][top]), "found"), (float(branch["freq_Hz"][after[0]]), "found")
+    return (float(branch["freq_Hz"][top]), "found"), (math.nan, "below_range" if outside == "below_range" else "none_in_range")
 
 
 def sweep_jump(jumps, amplitude, direction):
-    """The first jump of a stepped sweep in its own direction [Hz], or NaN."""
+    """(Hz, status) of the first jump of a stepped sweep in its own direction."""
     j = _select(jumps, amplitude_Nm=amplitude, direction=direction)
+    if not j["from_Hz"].size:
+        return math.nan, "none_in_range"
     sign = -1 if direction == "up" else 1  # up-sweeps fall off, down-sweeps jump up
     hits = np.flatnonzero(sign * (j["to_dB"] - j["from_dB"]) > 0)
-    return float(0.5 * (j["from_Hz"][hits[0]] + j["to_Hz"][hits[0]])) if hits.size else math.nan
+    return (float(0.5 * (j["from_Hz"][hits[0]] + j["to_Hz"][hits[0]])), "found") if hits.size else (math.nan, "none_in_range")
 
 
 def from_rest_jump(phs, amplitude):
-    """Middle of the largest steady-state jump down of the from-rest sweep [Hz]."""
+    """(Hz, status): middle of the largest steady-state jump down of the from-rest sweep."""
     fine = phs["grid_step_Hz"] == phs["grid_step_Hz"].min()
     c = _select({k: v[fine] for k, v in phs.items()}, amplitude_Nm=amplitude)
     order = np.argsort(c["freq_Hz"])
     f, g = c["freq_Hz"][order], c["gain_steady_dB"][order]
     drops = [i for i in range(f.size - 1) if g[i + 1] < g[i] and is_jump(g[i], g[i + 1])]
     if not drops:
-        return math.nan
+        return math.nan, "none_in_range"
     i = max(drops, key=lambda i: g[i] - g[i + 1])
-    return float(0.5 * (f[i] + f[i + 1]))
+    return float(0.5 * (f[i] + f[i + 1])), "found"
 
 
 def stable_pieces(branch):
-    """Runs of consecutive stable points, split at folds: each monotone in f."""
-    pieces, start = [], None
+    """Runs of consecutive stable points, split at folds and between pieces: each monotone in f."""
+    runs = []
     n = branch["freq_Hz"].size
-    for i in range(n + 1):
-        ok = i < n and branch["stable"][i] == "true"
-        cut = i < n and branch["fold"][i] != ""
-        if ok and start is None:
-            start = i
-        if start is not None and (not ok or cut or i == n):
-            end = i + 1 if (ok and cut) else i
-            if end - start >= 2:
-                pieces.append((start, end))
-            start = i if (ok and cut) else None
-    return pieces
+    cuts = np.flatnonzero(np.diff(branch["piece"]) != 0) + 1
+    for lo, hi in zip(np.concatenate([[0], cuts]), np.concatenate([cuts, [n]])):
+        start = None
+        for i in range(lo, hi + 1):
+            ok = i < hi and branch["stable"][i] == "true"
+            cut = i < hi and branch["fold"][i] != ""
+            if ok and start is None:
+                start = i
+            if start is not None and (not ok or cut or i == hi):
+                end = i + 1 if (ok and cut) else i
+                if end - start >= 2:
+                    runs.append((start, end))
+                start = i if (ok and cut) else None
+    return runs
 
 
-def bandwidths(branch, f_min, f_max):
-    """(guaranteed, best case) 0 dB bandwidth [Hz] of one branch, NaN if none."""
+def bandwidths(branch, pieces, f_min, f_max):
+    """((guaranteed_Hz, status), (best_case_Hz, status)) of one branch.
+
+    Read on a BANDWIDTH_STEP_HZ grid over the stable pieces. Status
+    "above_range" / "below_range" where the bandwidth lies outside the sweep
+    range (value NaN); "torque_peak" where the branch reaches the
+    torque-peak deflection at or below the value (the value is that of the
+    states inside the static range).
+    """
+    if not branch["freq_Hz"].size:
+        return (math.nan, "not_found"), (math.nan, "not_found")
     grid = np.round(np.arange(f_min, f_max + 0.5 * BANDWIDTH_STEP_HZ, BANDWIDTH_STEP_HZ), 9)
     lowest = np.full(grid.size, np.inf)
     highest = np.full(grid.size, -np.inf)
-    for a, b in stable_pieces(branch):
+    runs = stable_pieces(branch)
+    if not runs:
+        return (math.nan, "no_stable_state"), (math.nan, "no_stable_state")
+    for a, b in runs:
         f, g = branch["freq_Hz"][a:b], branch["gain_dB"][a:b]
         order = np.argsort(f)
         f, g = f[order], g[order]
@@ -118,36 +179,71 @@ def bandwidths(branch, f_min, f_max):
         lowest[inside] = np.minimum(lowest[inside], gi)
         highest[inside] = np.maximum(highest[inside], gi)
     below = np.flatnonzero(lowest < 0)
-    guaranteed = float(grid[below[0] - 1]) if below.size and below[0] > 0 else math.nan
+    if not below.size:
+        guaranteed = (math.nan, "above_range")
+    elif below[0] == 0:
+        guaranteed = (math.nan, "below_range")
+    else:
+        guaranteed = (float(grid[below[0] - 1]), "found")
     above = np.flatnonzero(highest >= 0)
-    best = float(grid[above[-1]]) if above.size else math.nan
-    return guaranteed, best
+    if not above.size:
+        best = (math.nan, "below_range")
+    elif above[-1] == grid.size - 1:
+        best = (math.nan, "above_range")
+    else:
+        best = (float(grid[above[-1]]), "found")
+    limits = _limits(pieces)
+
+    def qualified(value):
+        x, status = value
+        reached = limits.size and (status == "above_range" or (status == "found" and limits[0] <= x + BANDWIDTH_STEP_HZ))
+        return (x, "torque_peak") if reached else value
+
+    return qualified(guaranteed), qualified(best)
 
 
 def _fmt(x, digits=2):
     return "-" if not np.isfinite(x) else f"{x:.{digits}f}"
 
 
+def _cell(value, exp, digits=2):
+    """A (value, status) pair as a table cell: the number, or where it lies."""
+    x, status = value
+    if status == "found":
+        return _fmt(x, digits)
+    if status == "torque_peak":
+        return f"{_fmt(x, digits)} (torque peak)" if np.isfinite(x) else "torque peak"
+    if status == "above_range":
+        return f"> {exp.sweep_freq_max_Hz:g}"
+    if status == "below_range":
+        return f"< {exp.sweep_freq_min_Hz:g}"
+    return {"none_in_range": "none", "not_applicable": "", "not_found": "not found", "no_stable_state": "no stable state"}[status]
+
+
 def build(params, results):
     exp = params.experiment
     amps = exp.torque_amplitudes_Nm
+    f_min, f_max = exp.sweep_freq_min_Hz, exp.sweep_freq_max_Hz
     branches = _table(results / "nfr_branches.csv")
+    pieces = _table(results / "nfr_pieces.csv")
     points = _table(results / "stepped_sweeps.csv")
     jumps = _table(results / "stepped_jumps.csv")
     phs = _table(results / "fa_phs.csv")
     dfs = _table(results / "fa_dfs.csv")
     table2 = _table(results / "table2.csv")
 
-    folds = {"amplitude_Nm": [], "method": [], "jump_down_Hz": [], "jump_up_Hz": []}
+    folds = {k: [] for k in ("amplitude_Nm", "method", "jump_down_Hz", "jump_down_status", "jump_up_Hz", "jump_up_status")}
     found = {}
     for a in amps:
         for m in METHODS:
-            found[a, m] = balance_folds(_select(branches, method=m, amplitude_Nm=a))
-        found[a, "sweep_up"] = (sweep_jump(jumps, a, "up"), math.nan)
-        found[a, "sweep_down"] = (math.nan, sweep_jump(jumps, a, "down"))
-        found[a, "from_rest"] = (from_rest_jump(phs, a), math.nan)
+            found[a, m] = balance_folds(_select(branches, method=m, amplitude_Nm=a), _select(pieces, method=m, amplitude_Nm=a), f_min, f_max)
+        na = (math.nan, "not_applicable")
+        found[a, "sweep_up"] = (sweep_jump(jumps, a, "up"), na)
+        found[a, "sweep_down"] = (na, sweep_jump(jumps, a, "down"))
+        found[a, "from_rest"] = (from_rest_jump(phs, a), na)
         for m in FOLD_METHODS:
-            for k, v in zip(folds, (a, m) + found[a, m]):
+            (down, down_s), (up, up_s) = found[a, m]
+            for k, v in zip(folds, (a, m, down, down_s, up, up_s)):
                 folds[k].append(v)
     folds_csv = stage.csv_text({k: np.array(v) for k, v in folds.items()})
 
@@ -158,26 +254,27 @@ def build(params, results):
     for a in amps:
         c = _select(paper_df, amplitude_Nm=a)
         order = np.argsort(c["freq_Hz"])
-        static = zero_crossing_frequency(c["freq_Hz"][order], c["gain_steady_dB"][order], "interpolated")
-        bw = {m: bandwidths(_select(branches, method=m, amplitude_Nm=a), exp.sweep_freq_min_Hz, exp.sweep_freq_max_Hz) for m in METHODS}
+        static = zero_crossing(c["freq_Hz"][order], c["gain_steady_dB"][order], "interpolated")
+        bw = {m: bandwidths(_select(branches, method=m, amplitude_Nm=a), _select(pieces, method=m, amplitude_Nm=a), f_min, f_max) for m in METHODS}
         t2 = _select(table2, amplitude_Nm=a)
         paper = {m: float(t2["paper_Hz"][t2["model"] == m][0]) for m in ("physical", "describing_function")}
         rows.append(dict(a=a, static=static, bw=bw, paper=paper))
-    text = report(params, amps, found, rows, branches, points)
-    bw = {"amplitude_Nm": [], "method": [], "guaranteed_Hz": [], "best_case_Hz": []}
+    text = report(params, amps, found, rows, branches, pieces, points)
+    bw = {k: [] for k in ("amplitude_Nm", "method", "guaranteed_Hz", "guaranteed_status", "best_case_Hz", "best_case_status")}
     for r in rows:
         for m in METHODS:
-            for k, v in zip(bw, (r["a"], m) + r["bw"][m]):
+            (g, g_s), (b, b_s) = r["bw"][m]
+            for k, v in zip(bw, (r["a"], m, g, g_s, b, b_s)):
                 bw[k].append(v)
     return {"folds.csv": folds_csv, "bandwidth.csv": stage.csv_text({k: np.array(v) for k, v in bw.items()}), "nfr.md": text}
 
 
-def report(params, amps, found, rows, branches, points):
+def report(params, amps, found, rows, branches, pieces, points):
     exp = params.experiment
     L = [
         "# The steady-state frequency response: jumps, hysteresis, bandwidth",
         "",
-        f"Written by `make` from `nfr_branches.csv`, `stepped_sweeps.csv`, `stepped_jumps.csv`, `fa_phs.csv`, `fa_dfs.csv` and `table2.csv` (params: `{params.source}`); every number below is computed from those files. Beyond the paper: its DF model fixes A from the static torque (eq. nr) and its gains come from short runs from rest; here the steady states themselves are computed, every branch of them, with their stability.",
+        f"Written by `make` from `nfr_branches.csv`, `nfr_pieces.csv`, `stepped_sweeps.csv`, `stepped_jumps.csv`, `fa_phs.csv`, `fa_dfs.csv` and `table2.csv` (params: `{params.source}`); every number below is computed from those files. Beyond the paper: its DF model fixes A from the static torque (eq. nr) and its gains come from short runs from rest; here the steady states themselves are computed, every branch of them, with their stability.",
         "",
         "## The bandwidth at each amplitude",
         "",
@@ -186,7 +283,7 @@ def report(params, amps, found, rows, branches, points):
         "- **guaranteed**: up to it, every stable steady state transmits at least the input torque amplitude (0 dB), whatever the history. This is the bandwidth to design a controller for.",
         "- **best case**: the highest frequency at which some stable steady state still does; reached only by approaching from below, undisturbed.",
         "",
-        f"Frequencies in Hz, read on a {BANDWIDTH_STEP_HZ:g} Hz grid. The paper's static-A DF column is the 0 dB crossing of the steady state of its DF model (eq. df at A from eq. nr, i.e. the linear eq. lpv), interpolated on the finest sweep grid.",
+        f"Frequencies in Hz, read on a {BANDWIDTH_STEP_HZ:g} Hz grid over the sweep range {exp.sweep_freq_min_Hz:g}-{exp.sweep_freq_max_Hz:g} Hz (`> {exp.sweep_freq_max_Hz:g}`: above it; `torque peak`: see below). The paper's static-A DF column is the 0 dB crossing of the steady state of its DF model (eq. df at A from eq. nr, i.e. the linear eq. lpv), interpolated on the finest sweep grid.",
         "",
         "| A_tau [N m] | Table II (paper's actuator), physical | Table II, DF | paper's static-A DF | guaranteed | best case | hysteresis band (folds) | DF balance, exact law: guaranteed / best |",
         "|---|---|---|---|---|---|---|---|",
@@ -194,22 +291,26 @@ def report(params, amps, found, rows, branches, points):
     for r, a in zip(rows, amps):
         g, b = r["bw"]["multiharmonic"]
         down, up = found[a, "multiharmonic"]
+        band = f"{_cell(up, exp)}-{_cell(down, exp)}" if down[1] == "found" or up[1] == "found" else _cell(down, exp)
         gx, bx = r["bw"]["df_exact"]
         L.append(
-            f"| {a:g} | {r['paper']['physical']:g} | {r['paper']['describing_function']:g} | {_fmt(r['static'])} | **{_fmt(g)}** | {_fmt(b)} | {_fmt(up)}-{_fmt(down)} | {_fmt(gx)} / {_fmt(bx)} |"
+            f"| {a:g} | {_fmt(r['paper']['physical'], 0)} | {_fmt(r['paper']['describing_function'], 0)} | {_cell(_crossing_cell(r['static']), exp)} | **{_cell(g, exp)}** | {_cell(b, exp)} | {band} | {_cell(gx, exp)} / {_cell(bx, exp)} |"
         )
-    g_all = np.array([r["bw"]["multiharmonic"][0] for r in rows])
-    b_all = np.array([r["bw"]["multiharmonic"][1] for r in rows])
-    static = np.array([r["static"] for r in rows])
+    g_all = np.array([r["bw"]["multiharmonic"][0][0] for r in rows])
+    b_all = np.array([r["bw"]["multiharmonic"][1][0] for r in rows])
+    static = np.array([r["static"][0] for r in rows])
     paper_df = np.array([r["paper"]["describing_function"] for r in rows])
     L += [
         "",
-        f"Against the guaranteed bandwidth, the paper's static-A DF is off by {_span(static - g_all)} Hz and Table II's DF row by {_span(paper_df - g_all)} Hz; against the best case, by {_span(static - b_all)} Hz and {_span(paper_df - b_all)} Hz. The hysteresis band is {_span(b_all - g_all)} Hz wide.",
+        f"Against the guaranteed bandwidth, the paper's static-A DF is off by {_span(static - g_all)} Hz and Table II's DF row by {_span(paper_df - g_all)} Hz; against the best case, by {_span(static - b_all)} Hz and {_span(paper_df - b_all)} Hz. The hysteresis band is {_span(b_all - g_all)} Hz wide (over the amplitudes where both bounds lie in the sweep range).",
         "",
+    ]
+    L += _outside(params, amps, found, rows, pieces)
+    L += [
         "## Folds and jumps, every method",
         "",
         "`folds.csv`: jump-down / jump-up [Hz]. Balances: the saddle-node folds of the main resonance. Stepped sweeps: the middle of the "
-        f"{exp.stepped_sweep_refine_Hz:g} Hz step in which the sweep jumped (steps of {exp.stepped_sweep_step_Hz:g} Hz, located by bisection). From rest: the middle of the finest grid step across which the from-rest steady state drops.",
+        f"{exp.stepped_sweep_refine_Hz:g} Hz step in which the sweep jumped (steps of {exp.stepped_sweep_step_Hz:g} Hz, located by bisection). From rest: the middle of the finest grid step across which the from-rest steady state drops. `none`: no fold or jump inside the sweep range.",
         "",
         "| A_tau [N m] | " + " | ".join(FOLD_METHODS) + " |",
         "|---|" + "---|" * len(FOLD_METHODS),
@@ -217,17 +318,16 @@ def report(params, amps, found, rows, branches, points):
     for a in amps:
         cells = []
         for m in FOLD_METHODS:
-            d, u = found[a, m]
-            cells.append(" / ".join(_fmt(x) for x in (d, u) if np.isfinite(x)) or "-")
+            cells.append(" / ".join(c for c in (_cell(v, exp) for v in found[a, m]) if c))
         L.append(f"| {a:g} | " + " | ".join(cells) + " |")
-    ref_d = np.array([found[a, "multiharmonic"][0] for a in amps])
-    ref_u = np.array([found[a, "multiharmonic"][1] for a in amps])
-    L += ["", "Deviation from the multi-harmonic balance's folds [Hz] (min to max over the amplitudes):", ""]
+    ref_d = np.array([found[a, "multiharmonic"][0][0] for a in amps])
+    ref_u = np.array([found[a, "multiharmonic"][1][0] for a in amps])
+    L += ["", "Deviation from the multi-harmonic balance's folds [Hz] (min to max over the amplitudes where both are found):", ""]
     for m, (d, u) in {
-        "df_maclaurin": ([found[a, "df_maclaurin"][0] for a in amps], [found[a, "df_maclaurin"][1] for a in amps]),
-        "df_exact": ([found[a, "df_exact"][0] for a in amps], [found[a, "df_exact"][1] for a in amps]),
-        "sweep_up / sweep_down": ([found[a, "sweep_up"][0] for a in amps], [found[a, "sweep_down"][1] for a in amps]),
-        "from_rest": ([found[a, "from_rest"][0] for a in amps], [math.nan] * len(amps)),
+        "df_maclaurin": ([found[a, "df_maclaurin"][0][0] for a in amps], [found[a, "df_maclaurin"][1][0] for a in amps]),
+        "df_exact": ([found[a, "df_exact"][0][0] for a in amps], [found[a, "df_exact"][1][0] for a in amps]),
+        "sweep_up / sweep_down": ([found[a, "sweep_up"][0][0] for a in amps], [found[a, "sweep_down"][1][0] for a in amps]),
+        "from_rest": ([found[a, "from_rest"][0][0] for a in amps], [math.nan] * len(amps)),
     }.items():
         L.append(f"- {m}: jump-down {_span(np.array(d) - ref_d)}, jump-up {_span(np.array(u) - ref_u)}")
     L += [
@@ -239,12 +339,16 @@ def report(params, amps, found, rows, branches, points):
     ]
     for a in amps:
         hb = _select(branches, method="multiharmonic", amplitude_Nm=a)
+        if not hb["freq_Hz"].size:
+            L.append(f"- +-{a:g} N m: no harmonic balance branch (see above).")
+            continue
         many = hb["freq_Hz"][hb["harmonics"] >= 8]
         unstable = _unfolded_instability(hb)
         line = f"- +-{a:g} N m: up to {int(hb['harmonics'].max())} odd harmonics (at {_fmt(float(hb['freq_Hz'][np.argmax(hb['harmonics'])]))} Hz); 8 or more below {_fmt(float(many.max()) if many.size else math.nan)} Hz"
-        extra = [f for f in found_all_folds(hb) if not np.isclose(f, found[a, "multiharmonic"][0]) and not np.isclose(f, found[a, "multiharmonic"][1])]
+        main = [v[0] for v in found[a, "multiharmonic"] if v[1] == "found"]
+        extra = [f for f in found_all_folds(hb) if not any(np.isclose(f, x) for x in main)]
         if extra:
-            line += f"; further folds at {', '.join(_fmt(f) for f in extra)} Hz: a small hysteresis loop of its own below the resonance, where the response's higher harmonics resonate"
+            line += f"; further folds at {', '.join(_fmt(f) for f in extra)} Hz: hysteresis loops of their own away from the main resonance, where the response's higher harmonics resonate"
         for lo, hi, mu in unstable:
             kind = "symmetry-breaking: the orbit with half-wave symmetry gives way to one with a mean offset and even harmonics" if mu > 0 else "period doubling"
             line += f"; unstable without a fold over {_fmt(lo)}-{_fmt(hi)} Hz (a Floquet multiplier up to {mu:+.2f}: {kind})"
@@ -258,28 +362,99 @@ def report(params, amps, found, rows, branches, points):
     ]
     for m in METHODS:
         c = _select(branches, method=m)
-        L.append(f"- {m}: {c['freq_Hz'].size} branch points, largest residual {np.nanmax(c['residual']):.2e} (relative to A_tau)" + (f", largest omitted harmonic {np.nanmax(c['omitted']):.2e} A_tau" if m == "multiharmonic" else ""))
+        counts = ", ".join(f"{int(np.sum(c['status'] == k))} {k}" for k in POINT_STATUSES if np.any(c["status"] == k))
+        worst = f", largest residual {np.nanmax(c['residual']):.2e} (relative to A_tau)" if c["residual"].size else ""
+        omitted = f", largest omitted harmonic {np.nanmax(c['omitted']):.2e} A_tau" if m == "multiharmonic" and c["omitted"].size else ""
+        L.append(f"- {m}: {c['freq_Hz'].size} branch points ({counts or 'none'}){worst}{omitted}.")
     settled = points["settled"] == "true"
-    L.append(f"- stepped sweeps: {points['freq_Hz'].size} steps, {int(settled.sum())} with a gain settled to stepped_sweep_settle_rtol = {exp.stepped_sweep_settle_rtol:g}, the others stopped at the dwell limit ({exp.stepped_sweep_dwell_max_s:g} s).")
+    states = ", ".join(f"{int(np.sum(points['status'] == k))} {k}" for k in CASE_STATUSES if np.any(points["status"] == k))
+    L.append(f"- stepped sweeps: {points['freq_Hz'].size} steps ({states}); {int(settled.sum())} with a gain settled to stepped_sweep_settle_rtol = {exp.stepped_sweep_settle_rtol:g}, the others stopped at the dwell limit ({exp.stepped_sweep_dwell_max_s:g} s).")
+    rest = int(np.sum(points["start"] == "rest"))
+    if rest:
+        L.append(f"- {rest} stepped sweeps started from rest: the DF balance's branch does not reach their first frequency inside the static range.")
     return "\n".join(L) + "\n"
+
+
+def _crossing_cell(value):
+    """A crossing (value, pipeline.crossings status) as a (value, STATUSES key) pair."""
+    x, status = value
+    return x, {"found": "found", "above_range": "above_range", "below_throughout": "below_range"}[status]
+
+
+def _outside(params, amps, found, rows, pieces):
+    """The section saying in words what lies outside the computed range, and what to change."""
+    exp = params.experiment
+    lines = []
+    peak = params.nsee.peak_deflection
+    for a in amps:
+        says = []
+        hb = _select(pieces, method="multiharmonic", amplitude_Nm=a)
+        limits = _limits(hb)
+        if limits.size:
+            says.append(
+                f"the harmonic balance's steady state reaches the torque-peak deflection {peak:.3g} rad at {', '.join(_fmt(x) for x in limits)} Hz: "
+                "past it the NSEE softens and the bars can snap through, so the resonance and its folds are not in the static range; "
+                "more damping, a stiffer NSEE or a smaller torque amplitude keep it inside"
+            )
+        missing = hb["note"][hb["note"] != ""]
+        if missing.size:
+            says.append(f"the harmonic balance did not start everywhere ({missing[0]})")
+        if np.any(hb["from_end"] == "not_found"):
+            says.append("no harmonic balance branch was found")
+        for label, k in (("guaranteed bandwidth", 0), ("best-case bandwidth", 1)):
+            x, status = rows[amps.index(a)]["bw"]["multiharmonic"][k]
+            if status == "above_range":
+                says.append(f"the {label} lies above {exp.sweep_freq_max_Hz:g} Hz: raise experiment.sweep_freq_max_Hz")
+            elif status == "below_range":
+                says.append(f"the {label} lies below {exp.sweep_freq_min_Hz:g} Hz: lower experiment.sweep_freq_min_Hz")
+        for label, (x, status) in zip(("jump-down fold", "jump-up fold"), found[a, "multiharmonic"]):
+            if status == "none_in_range":
+                df = found[a, "df_exact"][0 if label.startswith("jump-down") else 1]
+                hint = f" (the DF balance of the exact law puts it {STATUSES[df[1]]})" if df[1] in ("above_range", "below_range") else ""
+                says.append(f"the harmonic balance has no {label} inside the sweep range{hint}")
+        static = rows[amps.index(a)]["static"]
+        if static[1] != "found":
+            says.append(f"the paper's static-A DF has no 0 dB crossing in the sweep range ({static[1].replace('_', ' ')})")
+        if says:
+            lines.append(f"- +-{a:g} N m: " + "; ".join(says) + ".")
+    if not lines:
+        return []
+    return ["## Outside the computed range", "", "What the sweep range and the NSEE's static range leave out, per amplitude, and what to change (`python -m pipeline.params FILE` prints where the DF balance puts the folds and the 0 dB point):", ""] + lines + [""]
 
 
 def _comparison(params, amps, found, rows, branches):
     """What the fold table shows, in measured numbers."""
     ref = {a: found[a, "multiharmonic"] for a in amps}
-    exact = max(abs(found[a, "df_exact"][k] - ref[a][k]) for a in amps for k in (0, 1))
-    sweeps = max(abs(found[a, "sweep_up"][0] - ref[a][0]) for a in amps), max(abs(found[a, "sweep_down"][1] - ref[a][1]) for a in amps)
-    top = amps[-1]
-    mac = _select(branches, method="df_maclaurin", amplitude_Nm=top)
-    A_fold = float(mac["deflection_rad"][(mac["fold"] == "jump_down")][np.argmax(mac["gain_dB"][mac["fold"] == "jump_down"])])
-    ratio = float(describing_function(params.nsee, A_fold, "maclaurin") / describing_function(params.nsee, np.array([A_fold]), "exact")[0]) - 1
-    inside_rest = sum(ref[a][1] <= found[a, "from_rest"][0] <= ref[a][0] for a in amps)
-    inside_paper = sum(ref[a][1] <= r["paper"]["physical"] <= ref[a][0] for a, r in zip(amps, rows))
-    return (
-        f"The one-harmonic balance with the exact law's DF puts every fold within {exact:.2f} Hz of the multi-harmonic balance's. With the Maclaurin law's closed-form DF (eq. df) the jump-down fold is {found[top, 'df_maclaurin'][0] - ref[top][0]:+.2f} Hz off at +-{top:g} N m: its resonant branch reaches A = {A_fold:.3f} rad there, where N_tau of eq. (df) exceeds the exact law's DF by {100 * ratio:.1f} % (`paper_figs/dfaccuracy`). "
-        f"The stepped sweeps of the time-domain model jump within {sweeps[0]:.2f} Hz (up) and {sweeps[1]:.2f} Hz (down) of the folds, at {params.experiment.stepped_sweep_refine_Hz:g} Hz resolution: the hysteresis is measured, not only predicted. "
-        f"From rest, the steady state falls off the resonant branch inside the hysteresis band at {inside_rest} of {len(amps)} amplitudes; Table II's physical crossings lie inside it at {inside_paper} of {len(amps)}."
-    )
+
+    def gap(m, k):
+        d = np.array([found[a, m][k][0] - ref[a][k][0] for a in amps])
+        d = d[np.isfinite(d)]
+        return float(np.max(np.abs(d))) if d.size else math.nan
+
+    exact = np.nanmax([gap("df_exact", 0), gap("df_exact", 1), -1.0])
+    sweeps = gap("sweep_up", 0), gap("sweep_down", 1)
+    text = []
+    if exact >= 0:
+        text.append(f"The one-harmonic balance with the exact law's DF puts every fold found by both within {exact:.2f} Hz of the multi-harmonic balance's.")
+    with_fold = [a for a in amps if found[a, "df_maclaurin"][0][1] == "found" and ref[a][0][1] == "found"]
+    if with_fold:
+        top = with_fold[-1]
+        mac = _select(branches, method="df_maclaurin", amplitude_Nm=top)
+        at = mac["fold"] == "jump_down"
+        A_fold = float(mac["deflection_rad"][at][np.argmax(mac["gain_dB"][at])])
+        ratio = float(describing_function(params.nsee, A_fold, "maclaurin") / describing_function(params.nsee, np.array([A_fold]), "exact")[0]) - 1
+        text.append(f"With the Maclaurin law's closed-form DF (eq. df) the jump-down fold is {found[top, 'df_maclaurin'][0][0] - ref[top][0][0]:+.2f} Hz off at +-{top:g} N m: its resonant branch reaches A = {A_fold:.3f} rad there, where N_tau of eq. (df) differs from the exact law's DF by {100 * ratio:+.1f} % (`paper_figs/dfaccuracy`).")
+    if np.isfinite(sweeps[0]) or np.isfinite(sweeps[1]):
+        text.append(f"The stepped sweeps of the time-domain model jump within {_fmt(sweeps[0])} Hz (up) and {_fmt(sweeps[1])} Hz (down) of the folds, at {params.experiment.stepped_sweep_refine_Hz:g} Hz resolution: the hysteresis is measured, not only predicted.")
+    banded = [a for a in amps if ref[a][0][1] == ref[a][1][1] == "found"]
+    if banded:
+        inside_rest = sum(ref[a][1][0] <= found[a, "from_rest"][0][0] <= ref[a][0][0] for a in banded)
+        text.append(f"From rest, the steady state falls off the resonant branch inside the hysteresis band at {inside_rest} of the {len(banded)} amplitudes with both folds in range.")
+        paper = {a: r["paper"]["physical"] for a, r in zip(amps, rows)}
+        if all(np.isfinite(paper[a]) for a in banded):
+            inside_paper = sum(ref[a][1][0] <= paper[a] <= ref[a][0][0] for a in banded)
+            text.append(f"Table II's physical crossings lie inside it at {inside_paper} of {len(banded)}.")
+    return " ".join(text) if text else "No method found a fold inside the sweep range at any amplitude."
 
 
 def found_all_folds(branch):

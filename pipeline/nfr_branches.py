@@ -9,17 +9,27 @@ sweep range:
 - ``multiharmonic``: the AFT harmonic balance of the exact physical model
   (pipeline.multiharmonic), stability from Floquet multipliers.
 
-Each branch is written in order along the curve, its folds inserted where
-they lie. ``gain_dB`` is the first-harmonic gain N(A) A / A_tau for the DF
-balances and RMS(tau_hb)/RMS(tau_act) for the multi-harmonic one (the
-steady-state gain of Sec. IV); ``deflection_rad`` is A, or max |theta(t)|.
-``residual`` is the balance residual over A_tau (the multi-harmonic one at
-the point's own H), ``omitted`` the largest omitted harmonic over A_tau,
-``critical_multiplier`` the Floquet multiplier of largest modulus (real when
-it is outside the unit circle: +1 crossings away from a fold break the
-half-wave symmetry, -1 crossings double the period).
+Each branch is written in order along the curve (from its omega -> 0 end),
+its folds inserted where they lie. ``gain_dB`` is the first-harmonic gain
+N(A) A / A_tau for the DF balances and RMS(tau_hb)/RMS(tau_act) for the
+multi-harmonic one (the steady-state gain of Sec. IV); ``deflection_rad``
+is A, or max |theta(t)|. ``residual`` is the balance residual over A_tau
+(the multi-harmonic one at the point's own H), ``omitted`` the largest
+omitted harmonic over A_tau, ``critical_multiplier`` the Floquet multiplier
+of largest modulus (real when it is outside the unit circle: +1 crossings
+away from a fold break the half-wave symmetry, -1 crossings double the
+period). ``status`` says whether the point meets its tolerances
+(POINT_STATUSES).
 
-Writes ``nfr_branches.csv``.
+A branch need not cover the sweep range in one run: it can leave the
+NSEE's static range (a deflection past the torque peak), leave the sweep
+range and come back (a fold above the top frequency), or the continuation
+can stop short. ``piece`` numbers the runs of a branch inside the sweep
+range, and ``nfr_pieces.csv`` says for each run where it begins and ends
+and why (PIECE_ENDS), with a row of status "not_found" for a branch that
+no start reached.
+
+Writes ``nfr_branches.csv`` and ``nfr_pieces.csv``.
 """
 
 from dataclasses import replace
@@ -29,89 +39,195 @@ import numpy as np
 from pipeline import first_harmonic, multiharmonic, stage
 
 METHODS = ("df_maclaurin", "df_exact", "multiharmonic")
-COLUMNS = ("method", "amplitude_Nm", "freq_Hz", "gain_dB", "deflection_rad", "stable", "fold", "harmonics", "residual", "omitted", "critical_multiplier")
+COLUMNS = ("method", "amplitude_Nm", "piece", "freq_Hz", "gain_dB", "deflection_rad", "stable", "fold", "harmonics", "residual", "omitted", "critical_multiplier", "status")
+PIECE_COLUMNS = ("amplitude_Nm", "method", "piece", "points", "from_Hz", "from_end", "to_Hz", "to_end", "note")
+# A point meets its tolerances ("ok"), or says which it misses.
+RESIDUAL_TOL = 1e-9  # balance residual over A_tau
+POINT_STATUSES = {
+    "ok": "residual below 1e-9 A_tau and, for the harmonic balance, omitted harmonics below its tolerance",
+    "truncated": f"the omitted harmonics exceed {multiharmonic.HB_RTOL:g} A_tau at the largest harmonic count ({multiharmonic.MAX_HARMONICS})",
+    "residual": "the balance residual exceeds 1e-9 A_tau",
+}
+# Why a piece of a branch begins or ends where it does.
+PIECE_ENDS = {
+    "range_end": "the end of the sweep range",
+    "torque_peak": "the deflection reaches the NSEE's torque-peak deflection, where its static range ends",
+    "stalled": "the continuation stalled (its arclength step fell below the minimum)",
+    "turned_back": "the continuation turned back out of the sweep range",
+    "joined": "the continuation met the other piece",
+    "not_found": "no start of the continuation converged",
+}
+
+
+def point_status(residual, omitted):
+    """POINT_STATUSES key of each point (omitted NaN: a one-harmonic balance)."""
+    return np.where(residual > RESIDUAL_TOL, "residual", np.where(omitted > multiharmonic.HB_RTOL, "truncated", "ok"))
+
+
+def runs(freq_hz, segment, f_min, f_max):
+    """Runs of consecutive points inside [f_min, f_max] within one segment.
+
+    Returns (piece per point, -1 outside the range; list of (first, last)
+    index pairs).
+    """
+    # a point on an end of the range, to rounding, belongs to it
+    inside = (freq_hz >= f_min * (1 - 1e-12)) & (freq_hz <= f_max * (1 + 1e-12))
+    piece = np.full(freq_hz.size, -1)
+    bounds, k = [], -1
+    for i in np.flatnonzero(inside):
+        if not bounds or i != bounds[-1][1] + 1 or segment[i] != segment[i - 1]:
+            bounds.append([i, i])
+            k += 1
+        bounds[-1][1] = i
+        piece[i] = k
+    return piece, [tuple(b) for b in bounds]
+
+
+def pieces_table(amplitude_Nm, method, freq_hz, segment, segment_ends, f_min, f_max):
+    """Rows of nfr_pieces.csv for one branch, and each point's piece.
+
+    ``segment_ends[s]`` = (from_end, to_end) of segment s (a run of the
+    computed curve), the status where the curve itself stops.
+    """
+    piece, bounds = runs(freq_hz, segment, f_min, f_max)
+    rows = []
+    for k, (a, b) in enumerate(bounds):
+        s = segment[a]
+        # a run that the curve continues beyond stops at an end of the sweep range
+        start = segment_ends[s][0] if a == 0 or segment[a - 1] != s else "range_end"
+        stop = segment_ends[s][1] if b == freq_hz.size - 1 or segment[b + 1] != s else "range_end"
+        rows.append((amplitude_Nm, method, k, b - a + 1, freq_hz[a], start, freq_hz[b], stop, ""))
+    return piece, rows
 
 
 def first_harmonic_rows(params, law_name, amplitude_Nm):
-    """Columns of one DF balance branch, in phase order, folds inserted."""
+    """Columns of one DF balance branch, in phase order, folds and range limits inserted."""
     J, D = params.actuator.J_act, params.actuator.D_act
     exp = params.experiment
     law = first_harmonic.df_law(params.nsee, law_name)
-    curve, folds = first_harmonic.response_curve(law, J, D, amplitude_Nm)
-    phi = np.concatenate([curve["phi"], [f.phi for f in folds]])
-    A = np.concatenate([curve["A"], [f.A for f in folds]])
+    curve, folds, limits = first_harmonic.response_curve(law, J, D, amplitude_Nm)
+    # the range limits close the piece they end, or open the one they begin
+    limit_piece = [int(curve["piece"][np.searchsorted(curve["phi"], x.phi) - (x.kind == "leaves")]) for x in limits]
+    phi = np.concatenate([curve["phi"], [f.phi for f in folds], [x.phi for x in limits]])
+    A = np.concatenate([curve["A"], [f.A for f in folds], [x.A for x in limits]])
+    segment = np.concatenate([curve["piece"], curve["piece"][np.searchsorted(curve["phi"], [f.phi for f in folds])], limit_piece]).astype(int)
+    kind = np.array([""] * curve["phi"].size + [f.kind for f in folds] + [""] * len(limits), dtype=object)
+    order = np.lexsort((phi, segment))
+    phi, A, kind, segment = phi[order], A[order], kind[order], segment[order]
+    # the points where the curve crosses an end of the sweep range, so that its pieces end there
     omega = first_harmonic.frequency(J, D, amplitude_Nm, A, phi)
-    kind = np.array([""] * curve["phi"].size + [f.kind for f in folds], dtype=object)
-    order = np.argsort(phi, kind="stable")
-    phi, A, omega, kind = phi[order], A[order], omega[order], kind[order]
+    ends = [2 * np.pi * exp.sweep_freq_min_Hz, 2 * np.pi * exp.sweep_freq_max_Hz]
+    cross = [(i, w) for w in ends for i in np.flatnonzero((np.sign(omega[:-1] - w) != np.sign(omega[1:] - w)) & (segment[:-1] == segment[1:]))]
+    at = [first_harmonic.phase_at_frequency(law, J, D, amplitude_Nm, w, phi[i], phi[i + 1]) for i, w in cross]
+    if at:
+        phi = np.concatenate([phi, at])
+        A = np.concatenate([A, first_harmonic.amplitude_at_phase(law, J, D, amplitude_Nm, np.array(at))])
+        kind = np.concatenate([kind, np.array([""] * len(at), dtype=object)])
+        segment = np.concatenate([segment, [segment[i] for i, _ in cross]])
+        order = np.lexsort((phi, segment))
+        phi, A, kind, segment = phi[order], A[order], kind[order], segment[order]
+        omega = first_harmonic.frequency(J, D, amplitude_Nm, A, phi)
     f = omega / (2 * np.pi)
-    keep = (f >= exp.sweep_freq_min_Hz) & (f <= exp.sweep_freq_max_Hz)
-    A, omega, kind = A[keep], omega[keep], kind[keep]
+    # each segment of the curve ends where it meets the static range's end, or runs off to omega -> 0 or inf
+    n_seg = int(segment.max()) + 1 if segment.size else 0
+    ends = [["range_end", "range_end"] for _ in range(n_seg)]
+    for x, s in zip(limits, limit_piece):
+        ends[s][1 if x.kind == "leaves" else 0] = "torque_peak"
+    piece, rows = pieces_table(float(amplitude_Nm), law.name, f, segment, ends, exp.sweep_freq_min_Hz, exp.sweep_freq_max_Hz)
+    keep = piece >= 0
+    A, omega, kind, piece = A[keep], omega[keep], kind[keep], piece[keep]
     n = A.size
+    res = np.abs(first_harmonic.residual(law, J, D, amplitude_Nm, A, omega))
     return dict(
         method=np.full(n, law.name),
         amplitude_Nm=np.full(n, float(amplitude_Nm)),
+        piece=piece,
         freq_Hz=omega / (2 * np.pi),
         gain_dB=20 * np.log10(first_harmonic.gain(law, amplitude_Nm, A)),
         deflection_rad=A,
         stable=np.where(first_harmonic.stability_determinant(law, J, D, A, omega) > 0, "true", "false"),
         fold=kind.astype(str),
         harmonics=np.ones(n, dtype=int),
-        residual=np.abs(first_harmonic.residual(law, J, D, amplitude_Nm, A, omega)),
+        residual=res,
         omitted=np.full(n, np.nan),
         critical_multiplier=np.full(n, np.nan),
-    )
+        status=point_status(res, np.zeros(n)),
+    ), rows or [_not_found(amplitude_Nm, law.name, "no point of the balance lies inside the sweep range and the static range")]
+
+
+def _not_found(amplitude_Nm, method, note):
+    return (float(amplitude_Nm), method, 0, 0, np.nan, "not_found", np.nan, "not_found", note)
 
 
 def multiharmonic_rows(params, amplitude_Nm):
-    """Columns of the multi-harmonic branch, in arclength order, folds inserted."""
+    """Columns of the multi-harmonic branch, along the curve, folds inserted."""
     J, D = params.actuator.J_act, params.actuator.D_act
     exp = params.experiment
     b = multiharmonic.branch(params.nsee, J, D, amplitude_Nm, 2 * np.pi * exp.sweep_freq_min_Hz, 2 * np.pi * exp.sweep_freq_max_Hz)
+    note = "; ".join(b.failures)
     X, omega = list(b.coefficients), list(b.omega)
-    H, kind = list(b.harmonics), [""] * len(X)
+    H, kind, segment = list(b.harmonics), [""] * len(X), list(b.piece)
     for f in reversed(b.folds):  # insert from the end so that indices stay valid
         at = f["index"] + 1
         X.insert(at, f["coefficients"])
         omega.insert(at, f["omega"])
         H.insert(at, f["harmonics"])
         kind.insert(at, f["kind"])
-    X, omega = np.array(X), np.array(omega)
+        segment.insert(at, segment[at - 1])
+    X, omega, segment = np.array(X).reshape(len(X), b.coefficients.shape[1]), np.array(omega), np.array(segment, dtype=int)
     problem = b.problem
+    # how each traced piece ends: at a frequency end of the range, or where the continuation stopped
+    status_end = {"reached_end": "range_end", "range_limit": "torque_peak"}
+    ends = []
+    for e in b.ends:
+        stop = status_end.get(e["status"], e["status"])
+        ends.append(["range_end", stop] if e["start"] == "low" else [stop, "range_end"])
+    f = omega / (2 * np.pi)
+    # harmonic balance pieces may dip below f_min at superharmonic folds: keep those points
+    piece, rows = pieces_table(float(amplitude_Nm), "multiharmonic", f, segment, ends, -np.inf, exp.sweep_freq_max_Hz)
+    rows = [r[:-1] + (note,) for r in rows] or [_not_found(amplitude_Nm, "multiharmonic", note)]
+    keep = piece >= 0
+    X, omega, segment, piece = X[keep], omega[keep], segment[keep], piece[keep]
+    H, kind = np.array(H, dtype=int)[keep], np.array(kind, dtype=object)[keep]
     # each point at its own truncation: the solver's residual, and what it leaves out
-    own = [(replace(problem, harmonics=h), x[: 2 * h]) for h, x in zip(H, X)]
+    own = [(replace(problem, harmonics=int(h)), x[: 2 * h]) for h, x in zip(H, X)]
     residual = np.array([np.linalg.norm(multiharmonic.residual(p, x, w)[0]) for (p, x), w in zip(own, omega)]) / amplitude_Nm
     omitted = np.array([multiharmonic.omitted_harmonic(p, x) for p, x in own])
-    mu = multiharmonic.floquet_multipliers(problem, X, omega)
+    mu = multiharmonic.floquet_multipliers(problem, X, omega) if omega.size else np.zeros((0, 2))
     # the multiplier of largest modulus; real whenever it is outside the unit circle
     # (a complex pair has modulus sqrt(exp(-D T / J)) < 1)
     critical = mu[np.arange(mu.shape[0]), np.argmax(np.abs(mu), axis=1)].real
-    f = omega / (2 * np.pi)
-    keep = f <= exp.sweep_freq_max_Hz
-    n = int(keep.sum())
+    n = omega.size
     return dict(
         method=np.full(n, "multiharmonic"),
         amplitude_Nm=np.full(n, float(amplitude_Nm)),
-        freq_Hz=f[keep],
-        gain_dB=20 * np.log10(multiharmonic.gain_rms(problem, X[keep])),
-        deflection_rad=multiharmonic.deflection_amplitude(problem, X[keep]),
-        stable=np.where(np.abs(critical[keep]) < 1, "true", "false"),
-        fold=np.array(kind)[keep],
-        harmonics=np.array(H)[keep],
-        residual=residual[keep],
-        omitted=omitted[keep],
-        critical_multiplier=critical[keep],
-    )
+        piece=piece,
+        freq_Hz=omega / (2 * np.pi),
+        gain_dB=20 * np.log10(multiharmonic.gain_rms(problem, X)),
+        deflection_rad=multiharmonic.deflection_amplitude(problem, X),
+        stable=np.where(np.abs(critical) < 1, "true", "false"),
+        fold=kind.astype(str),
+        harmonics=H,
+        residual=residual,
+        omitted=omitted,
+        critical_multiplier=critical,
+        status=point_status(residual, omitted),
+    ), rows
 
 
 def build(params):
-    parts = []
+    parts, pieces = [], []
     for a in params.experiment.torque_amplitudes_Nm:
-        parts.append(first_harmonic_rows(params, "maclaurin", a))
-        parts.append(first_harmonic_rows(params, "exact", a))
-        parts.append(multiharmonic_rows(params, a))
+        for columns, rows in (first_harmonic_rows(params, "maclaurin", a), first_harmonic_rows(params, "exact", a), multiharmonic_rows(params, a)):
+            parts.append(columns)
+            pieces += rows
     columns = {k: np.concatenate([p[k] for p in parts]) for k in COLUMNS}
-    return {"nfr_branches.csv": stage.csv_text(columns)}
+    table = {k: np.array([r[i] for r in pieces], dtype=float if k in ("amplitude_Nm", "from_Hz", "to_Hz") else object) for i, k in enumerate(PIECE_COLUMNS)}
+    for k in ("piece", "points"):
+        table[k] = table[k].astype(int)
+    for k in ("method", "from_end", "to_end", "note"):
+        table[k] = table[k].astype(str)
+    return {"nfr_branches.csv": stage.csv_text(columns), "nfr_pieces.csv": stage.csv_text(table)}
 
 
 if __name__ == "__main__":

@@ -18,6 +18,8 @@ import numpy as np
 
 # Samples of k_ns over (0, pi] used to bracket the first stiffness zero.
 _PEAK_SEARCH_POINTS = 2048
+# Samples of k_ns over [0, peak] for its largest value (max_stiffness).
+_STIFFNESS_SAMPLES = 4097
 
 
 @dataclass(frozen=True)
@@ -118,9 +120,11 @@ class NSEE:
         k_ns = n k_s R r [cos(theta) (l_s - d)/l_s + d R r sin^2(theta)/l_s^3].
         """
         R, r = self.R, self.r
-        l_s = self.spring_length(theta, xp)
+        s2 = 4 * R * r * xp.sin(theta / 2) ** 2
+        l_s = xp.sqrt((R - r) ** 2 + s2)  # eq. (ls), once: the stretch below reuses it
+        stretch = s2 / (l_s + R - r)  # l_s - (R - r), as in _stretch
         return self.torque_scale * (
-            xp.cos(theta) * self._stretch(theta, xp) / l_s
+            xp.cos(theta) * stretch / l_s
             + (R - r) * R * r * xp.sin(theta) ** 2 / l_s**3
         )
 
@@ -167,6 +171,17 @@ class NSEE:
                 lo = mid
             else:
                 hi = mid
+
+    @cached_property
+    def max_stiffness(self):
+        """Largest tangent stiffness k_ns [N m/rad] on [0, peak_deflection].
+
+        Sampled on _STIFFNESS_SAMPLES points: it sets the fastest natural
+        frequency sqrt(k_max / J) that the integrators' step rule and the
+        build budget use.
+        """
+        theta = np.linspace(0.0, self.peak_deflection, _STIFFNESS_SAMPLES)
+        return float(np.max(self.stiffness(theta)))
 
     @property
     def max_static_torque(self):

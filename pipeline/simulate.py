@@ -21,7 +21,8 @@ periods earlier (P = 1 .. MAX_SUBHARMONIC, smallest first) by less than
 the P-period map, so the transient has decayed. P > 1 happens: the
 hardening spring can settle on a period-doubled response. The steady-state
 gain is then taken over those P periods. A case that has not settled by
-``max_time_s`` stops unsettled and is flagged (the slowest transient is the
+``max_time_s`` (or two periods, if longer: eq. (gain)'s window) stops
+unsettled and is flagged (the slowest transient is the
 mean offset of a small, fast oscillation, restored only by the spring's
 cubic stiffness, which decays algebraically rather than exponentially).
 """
@@ -63,6 +64,10 @@ class Result:
     theta_end, v_end : ndarray
         The state [rad, rad/s] at the end of the last period simulated
         (forcing phase 0): where a stepped sweep starts its next frequency.
+    deflection_max : ndarray
+        max |theta| [rad] over the steady state's P periods (the last
+        period if unsettled): compared with the NSEE's torque-peak
+        deflection by ``case_status``.
     """
 
     gain_window: np.ndarray
@@ -74,12 +79,31 @@ class Result:
     traces: list = None
     theta_end: np.ndarray = None
     v_end: np.ndarray = None
+    deflection_max: np.ndarray = None
+
+
+# What became of a time-domain case, most serious first (case_status).
+CASE_STATUSES = {
+    "beyond_torque_peak": "its steady deflection passes the NSEE's torque-peak deflection, where the static range ends",
+    "unsettled": "it had not settled by the time limit",
+    "subharmonic": "it settled on a response repeating after 2 or more input periods",
+    "settled": "it settled at the input period",
+}
+
+
+def case_status(settled, steady_periods, deflection_max, peak_deflection):
+    """CASE_STATUSES key of each case (arrays of equal shape)."""
+    settled = np.asarray(settled, dtype=bool)
+    return np.where(
+        np.asarray(deflection_max) > peak_deflection,
+        "beyond_torque_peak",
+        np.where(~settled, "unsettled", np.where(np.asarray(steady_periods) > 1, "subharmonic", "settled")),
+    )
 
 
 def fastest_natural_frequency(nsee, J_act):
     """sqrt(k_max / J) [rad/s], k_max the largest tangent stiffness on [0, peak]."""
-    theta = np.linspace(0.0, nsee.peak_deflection, 4097)
-    return float(np.sqrt(np.max(nsee.stiffness(theta)) / J_act))
+    return float(np.sqrt(nsee.max_stiffness / J_act))
 
 
 def steps_per_period(omega, omega_natural, multiple_of=1):
@@ -115,7 +139,7 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
     next_run : callable, optional
         Called as next_run(i, outcome) whenever case i stops, outcome a
         dict of its gain_steady, settled, steady_periods, periods, theta,
-        v. It may return None (the case ends) or (omega, max_time_s,
+        v, deflection_max. It may return None (the case ends) or (omega, max_time_s,
         theta, v, keep): run case i again at omega [rad/s] from the state
         (theta, v) with the same amplitude, at once, while the other cases
         run on; ``keep`` False drops the stopped run's trace samples (a
@@ -168,6 +192,8 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
     gain_window, gain_steady = np.full(n, np.nan), np.full(n, np.nan)
     settled, periods_done = np.zeros(n, dtype=bool), np.zeros(n, dtype=int)
     steady_periods = np.zeros(n, dtype=int)
+    deflection_max = np.full(n, np.nan)
+
     def torque(th, p):
         tau = np.empty_like(th)
         tau[:p] = nsee.torque(th[:p])
@@ -268,7 +294,8 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
             if P > 1:
                 ok &= one_period > SUBHARMONIC_MIN_CHANGE
             P_found = np.where(ok, P, P_found)  # the smallest P that repeats wins
-        timed_out = period[ends] * Tj >= t_max[ends]
+        # eq. (gain)'s window [T, 2T] belongs to every case: at least two periods, whatever the limit
+        timed_out = (period[ends] >= 2) & (period[ends] * Tj >= t_max[ends])
         stop = (P_found > 0) | timed_out
         finished = ends[stop]
         P_stop = np.maximum(P_found[stop], 1)
@@ -278,12 +305,14 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
         steady_periods[idx[finished]] = P_found[stop]
         periods_done[idx[finished]] = period[finished]
         theta_end[idx[finished]], v_end[idx[finished]] = theta[finished], v[finished]
+        last_P = np.arange(MAX_SUBHARMONIC)[None, :] < P_stop[:, None]  # the steady state's P periods
+        deflection_max[idx[finished]] = np.where(last_P, r_theta[finished], 0.0).max(axis=1)
         theta_range[ends], v_range[ends] = 0.0, 0.0
         live[finished] = False
         if next_run is not None:
             for j in finished:
                 i = idx[j]
-                outcome = dict(gain_steady=gain_steady[i], settled=settled[i], steady_periods=steady_periods[i], periods=periods_done[i], theta=theta[j], v=v[j])
+                outcome = dict(gain_steady=gain_steady[i], settled=settled[i], steady_periods=steady_periods[i], periods=periods_done[i], theta=theta[j], v=v[j], deflection_max=deflection_max[i])
                 again = next_run(i, outcome)
                 if again is None:
                     continue
@@ -322,4 +351,4 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
     if record:
         names = ("t_s", "tau_act_Nm", "tau_hb_Nm", "theta_rad", "omega_rad_per_s")
         traces = [dict(zip(names, np.array(rows).T)) for rows in samples]
-    return Result(gain_window, gain_steady, settled, steady_periods, periods_done, M, traces, theta_end, v_end)
+    return Result(gain_window, gain_steady, settled, steady_periods, periods_done, M, traces, theta_end, v_end, deflection_max)

@@ -15,7 +15,9 @@ The first frequency starts on the first-harmonic balance of the exact law's
 DF there (pipeline.first_harmonic; on the branch a slow sweep from beyond
 the range would be on), not from rest: from rest, a small fast oscillation
 carries a mean offset that the NSEE, stiffness-free at theta = 0, restores
-only algebraically slowly, and the sweep would begin with a drift.
+only algebraically slowly, and the sweep would begin with a drift. Where
+that branch does not reach the first frequency inside the NSEE's static
+range, the sweep starts from rest, and ``start`` says so.
 
 When one step jumps (is_jump), the step is undone and
 tried again at half the distance, until the jump happens within one
@@ -39,7 +41,7 @@ from dataclasses import dataclass
 import numpy as np
 from pipeline import first_harmonic, stage
 from pipeline.params import sweep_frequencies_hz
-from pipeline.simulate import simulate
+from pipeline.simulate import case_status, simulate
 
 # A jump: in one step the gain changes by a factor of more than JUMP_RATIO
 # and RMS(tau_hb) by more than JUMP_GAIN RMS(tau_act). The second keeps out
@@ -82,19 +84,27 @@ def is_jump(gain_dB, next_gain_dB):
     return max(g0, g1) > JUMP_RATIO * min(g0, g1) and abs(g1 - g0) > JUMP_GAIN
 
 
+START_STATES = {"df_balance": "the DF balance of the exact law at the first frequency", "rest": "rest: the DF balance's branch does not reach the first frequency inside the static range", "previous_step": "the previous step's final state"}
+
+
 def start_state(params, amplitude_Nm, freq_hz, direction):
-    """(theta, theta') at t = 0 on the DF balance at freq_hz: a sweep's start.
+    """(theta, theta', start) at t = 0 on the DF balance at freq_hz: a sweep's start.
 
     Where the balance is multi-valued, an up-sweep starts on the branch
     connected to omega -> 0 (smallest phase lag), a down-sweep on the one
-    connected to omega -> inf (largest).
+    connected to omega -> inf (largest). Where that branch does not reach
+    freq_hz inside the static range, at rest; ``start`` is the START_STATES
+    key.
     """
     J, D = params.actuator.J_act, params.actuator.D_act
     law = first_harmonic.df_law(params.nsee, "exact")
     omega = 2 * np.pi * freq_hz
-    A, phi = first_harmonic.point_at_frequency(law, J, D, amplitude_Nm, omega, "low" if direction == "up" else "high")
+    try:
+        A, phi = first_harmonic.point_at_frequency(law, J, D, amplitude_Nm, omega, "low" if direction == "up" else "high")
+    except ValueError:
+        return 0.0, 0.0, "rest"
     # theta = A sin(omega t - phi)
-    return -A * np.sin(phi), A * omega * np.cos(phi)
+    return -A * np.sin(phi), A * omega * np.cos(phi), "df_balance"
 
 
 def stepped_sweeps(params, samples_per_period=None):
@@ -113,7 +123,8 @@ def stepped_sweeps(params, samples_per_period=None):
         direction, step (1, 2, ... within its sweep), freq_Hz,
         gain_dB (steady state, over its settled P periods or the last one),
         settled, steady_periods, dwell_s, locating (taken while locating a
-        jump).
+        jump), start (START_STATES), deflection_max_rad, status
+        (pipeline.simulate.CASE_STATUSES).
     jumps : dict of ndarray
         amplitude_Nm, direction, from_Hz, to_Hz, from_dB, to_dB of every
         jump (is_jump over one fine step).
@@ -127,11 +138,13 @@ def stepped_sweeps(params, samples_per_period=None):
     j_max = round((exp.sweep_freq_max_Hz - exp.sweep_freq_min_Hz) / fine)
     # frequencies from integer fine-step counts: every grid point exact and shared by both directions
     freq = sweep_frequencies_hz(exp, fine)
-    lanes = []
+    lanes, starts = [], []
     for a in exp.torque_amplitudes_Nm:
-        lanes.append(_Lane(a, "up", 0, j_max, +1, *start_state(params, a, freq[0], "up")))
-        lanes.append(_Lane(a, "down", j_max, 0, -1, *start_state(params, a, freq[-1], "down")))
-    points = {k: [] for k in ("amplitude_Nm", "direction", "step", "freq_Hz", "gain_dB", "settled", "steady_periods", "dwell_s", "locating")}
+        for direction, j0, j1, sign, f0 in (("up", 0, j_max, +1, freq[0]), ("down", j_max, 0, -1, freq[-1])):
+            theta0, v0, start = start_state(params, a, f0, direction)
+            lanes.append(_Lane(a, direction, j0, j1, sign, theta0, v0))
+            starts.append(start)
+    points = {k: [] for k in ("amplitude_Nm", "direction", "step", "freq_Hz", "gain_dB", "settled", "steady_periods", "dwell_s", "locating", "start", "deflection_max_rad", "status")}
     jumps = {k: [] for k in ("amplitude_Nm", "direction", "from_Hz", "to_Hz", "from_dB", "to_dB")}
     trying = [lane.j for lane in lanes]  # the frequency each lane is running, in fine steps
 
@@ -150,7 +163,9 @@ def stepped_sweeps(params, samples_per_period=None):
                 jumps[key].append(value)
         dwell = outcome["periods"] / freq[target]
         lane.steps += 1
-        row = (lane.amplitude_Nm, lane.direction, lane.steps, freq[target], g, bool(outcome["settled"]), int(outcome["steady_periods"]), dwell, lane.rejected is not None)
+        status = str(case_status(outcome["settled"], outcome["steady_periods"], outcome["deflection_max"], params.nsee.peak_deflection))
+        start = starts[i] if lane.steps == 1 else "previous_step"
+        row = (lane.amplitude_Nm, lane.direction, lane.steps, freq[target], g, bool(outcome["settled"]), int(outcome["steady_periods"]), dwell, lane.rejected is not None, start, outcome["deflection_max"], status)
         for key, value in zip(points, row):
             points[key].append(value)
         lane.j, lane.gain_dB = target, g

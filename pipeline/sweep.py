@@ -4,7 +4,9 @@ Every torque amplitude of the params file, on every sweep grid (one per
 step of ``sweep_freq_steps_Hz``), from rest, with both gain definitions:
 eq. (gain) over [T, 2T] (``gain_eq_dB``) and over the settled steady state
 (``gain_steady_dB``, with ``settled`` and its period in input periods,
-``steady_periods``). The DF model is run for every DF stiffness and
+``steady_periods``), the largest steady deflection ``deflection_max_rad``
+and the case's ``status`` (pipeline.simulate.CASE_STATUSES: settled,
+subharmonic, unsettled, or beyond the NSEE's torque peak). The DF model is run for every DF stiffness and
 inversion of pipeline.describing (the paper's is df_maclaurin with the
 maclaurin inversion). All cases are one batch of pipeline.simulate;
 frequencies shared by several grids are simulated once.
@@ -16,18 +18,8 @@ import numpy as np
 
 from pipeline import stage
 from pipeline.describing import DF_STIFFNESS, INVERSIONS, df_stiffness
-from pipeline.params import sweep_frequencies_hz
-from pipeline.simulate import simulate
-
-
-def frequency_grids(experiment):
-    """Unique frequencies [Hz] of all grids, and each grid's indices into them."""
-    grids = {step: sweep_frequencies_hz(experiment, step) for step in experiment.sweep_freq_steps_Hz}
-    keys = {step: np.round(f, 9) for step, f in grids.items()}
-    unique, inverse = np.unique(np.concatenate(list(keys.values())), return_inverse=True)
-    bounds = np.cumsum([0] + [len(f) for f in grids.values()])
-    members = {step: inverse[bounds[i] : bounds[i + 1]] for i, step in enumerate(grids)}
-    return unique, members
+from pipeline.params import all_sweep_frequencies_hz
+from pipeline.simulate import case_status, simulate
 
 
 def variants():
@@ -39,7 +31,7 @@ def run_sweep(params):
     """Simulate every (variant, amplitude, frequency); return per-variant results."""
     exp, nsee = params.experiment, params.nsee
     amps = np.array(exp.torque_amplitudes_Nm)
-    freqs, members = frequency_grids(exp)
+    freqs, members = all_sweep_frequencies_hz(exp)
     A = np.repeat(amps, freqs.size)
     F = np.tile(freqs, amps.size)
     blocks, N_all = [], []
@@ -73,6 +65,8 @@ def run_sweep(params):
                 settled=res.settled[sl],
                 steady_periods=res.steady_periods[sl],
                 periods=res.periods[sl],
+                deflection_max=res.deflection_max[sl],
+                status=case_status(res.settled[sl], res.steady_periods[sl], res.deflection_max[sl], nsee.peak_deflection),
             )
         )
     return out, freqs, members
@@ -81,7 +75,7 @@ def run_sweep(params):
 def _rows(block, freqs, members):
     """Long-format columns for one variant: every grid, amplitude, frequency."""
     n_f = freqs.size
-    cols = {k: [] for k in ("grid_step_Hz", "amplitude_Nm", "freq_Hz", "gain_eq_dB", "gain_steady_dB", "settled", "steady_periods", "periods", "N")}
+    cols = {k: [] for k in ("grid_step_Hz", "amplitude_Nm", "freq_Hz", "gain_eq_dB", "gain_steady_dB", "settled", "steady_periods", "periods", "deflection_max_rad", "status", "N")}
     for step, idx in members.items():
         for a_i in range(block["amplitude_Nm"].size // n_f):
             rows = a_i * n_f + idx
@@ -93,6 +87,8 @@ def _rows(block, freqs, members):
             cols["settled"].append(np.where(block["settled"][rows], "true", "false"))
             cols["steady_periods"].append(block["steady_periods"][rows])
             cols["periods"].append(block["periods"][rows])
+            cols["deflection_max_rad"].append(block["deflection_max"][rows])
+            cols["status"].append(block["status"][rows])
             cols["N"].append(block["N"][rows])
     return {k: np.concatenate(v) for k, v in cols.items()}
 

@@ -3,18 +3,11 @@
 The paper's Table II gives, per torque amplitude, the frequency at which
 the gain crosses 0 dB for the physical model and the DF model, without
 saying which gain (eq. gain is defined over [T, 2T] from rest), which grid
-or which crossing rule. This stage computes the crossing for every
-combination, compares each with the paper, and reports as Table II the
-combination closest to the paper for each model, naming it.
-
-Crossing rules, all defined for a gain that is not monotone in frequency
-(a hardening spring's response jumps down past resonance):
-- ``first_below_after_peak``: the first grid frequency above the gain's
-  maximum whose gain is below 0 dB;
-- ``last_at_or_above``: the highest grid frequency whose gain is >= 0 dB;
-- ``interpolated``: the 0 dB point by linear interpolation in dB between
-  that last frequency and the next grid frequency.
-A rule with no answer on the grid gives NaN.
+or which crossing rule (pipeline.crossings). This stage computes the
+crossing for every combination, compares each with the paper, and reports
+as Table II the combination closest to the paper for each model, naming it.
+A crossing the sweep range does not hold is NaN with a ``status`` saying
+why (pipeline.crossings.CROSSING_STATUSES).
 
 Reads ``fa_phs.csv``, ``fa_dfs.csv`` and data/paper.toml; writes
 ``table2.csv``, ``table2_interpretations.csv`` and ``table2.md``.
@@ -27,43 +20,11 @@ from pathlib import Path
 import numpy as np
 
 from pipeline import stage
+from pipeline.crossings import RULES, zero_crossing, zero_crossing_frequency
 from pipeline.describing import PAPER_DF
 
 PAPER_VALUES = Path(__file__).resolve().parent.parent / "data" / "paper.toml"
-RULES = ("first_below_after_peak", "last_at_or_above", "interpolated")
 GAINS = {"eq_gain_window": "gain_eq_dB", "steady_state": "gain_steady_dB"}
-
-
-def zero_crossing_frequency(freq_hz, gain_db, rule):
-    """The 0 dB crossing [Hz] of a sampled gain under ``rule`` (see module doc).
-
-    Parameters
-    ----------
-    freq_hz : array_like
-        Increasing grid frequencies [Hz].
-    gain_db : array_like
-        Gain at each [dB].
-    rule : str
-        One of RULES.
-
-    Returns
-    -------
-    float
-        NaN when the rule has no answer on the grid.
-    """
-    f, g = np.asarray(freq_hz, dtype=float), np.asarray(gain_db, dtype=float)
-    if rule == "first_below_after_peak":
-        below = np.flatnonzero((np.arange(g.size) > np.argmax(g)) & (g < 0))
-        return float(f[below[0]]) if below.size else math.nan
-    above = np.flatnonzero(g >= 0)
-    if rule == "last_at_or_above":
-        return float(f[above[-1]]) if above.size else math.nan
-    if rule == "interpolated":
-        if not above.size or above[-1] == g.size - 1:
-            return math.nan
-        j = above[-1]
-        return float(f[j] + (f[j + 1] - f[j]) * g[j] / (g[j] - g[j + 1]))
-    raise ValueError(f"unknown crossing rule {rule!r}; expected one of {RULES}")
 
 
 def _columns(table):
@@ -77,7 +38,8 @@ def interpretations(phs, dfs, amplitudes):
     -------
     list of dict
         One per variant: model, stiffness, inversion, gain_definition,
-        grid_step_Hz, crossing_rule, and ``freqs`` (one per amplitude).
+        grid_step_Hz, crossing_rule, ``freqs`` and ``statuses`` (one per
+        amplitude).
     """
     out = []
     sources = [("physical", "exact_law", "none", phs)]
@@ -91,13 +53,15 @@ def interpretations(phs, dfs, amplitudes):
             on_grid = base & (table["grid_step_Hz"].astype(float) == grid)
             for gain_name, column in GAINS.items():
                 for rule in RULES:
-                    freqs = []
+                    freqs, statuses = [], []
                     for a in amplitudes:
                         sel = on_grid & (table["amplitude_Nm"].astype(float) == a)
                         order = np.argsort(table["freq_Hz"][sel].astype(float))
                         f = table["freq_Hz"][sel].astype(float)[order]
                         g = table[column][sel].astype(float)[order]
-                        freqs.append(zero_crossing_frequency(f, g, rule))
+                        x, status = zero_crossing(f, g, rule)
+                        freqs.append(x)
+                        statuses.append(status)
                     out.append(
                         dict(
                             model=model,
@@ -107,6 +71,7 @@ def interpretations(phs, dfs, amplitudes):
                             grid_step_Hz=grid,
                             crossing_rule=rule,
                             freqs=np.array(freqs),
+                            statuses=np.array(statuses),
                         )
                     )
     return out
@@ -154,7 +119,7 @@ def build(params, results):
     same_amps = paper_amps.size == amps.size and np.allclose(paper_amps, amps)
     cmp = {m: np.array(p, dtype=float) if same_amps else np.full(amps.size, np.nan) for m, p in paper_of.items()}
 
-    inter = {k: [] for k in ("model", "stiffness", "inversion", "gain_definition", "grid_step_Hz", "crossing_rule", "amplitude_Nm", "paper_Hz", "reproduced_Hz", "difference_Hz", "variant_max_abs_dev_Hz", "variant_rms_dev_Hz")}
+    inter = {k: [] for k in ("model", "stiffness", "inversion", "gain_definition", "grid_step_Hz", "crossing_rule", "amplitude_Nm", "paper_Hz", "reproduced_Hz", "status", "difference_Hz", "variant_max_abs_dev_Hz", "variant_rms_dev_Hz")}
     for v in variants:
         worst, rms = deviations(v["freqs"], cmp[v["model"]])
         for i, a in enumerate(amps):
@@ -164,11 +129,12 @@ def build(params, results):
             inter["amplitude_Nm"].append(a)
             inter["paper_Hz"].append(cmp[v["model"]][i])
             inter["reproduced_Hz"].append(v["freqs"][i])
+            inter["status"].append(v["statuses"][i])
             inter["difference_Hz"].append(v["freqs"][i] - cmp[v["model"]][i])
             inter["variant_max_abs_dev_Hz"].append(worst)
             inter["variant_rms_dev_Hz"].append(rms)
 
-    table = {k: [] for k in ("amplitude_Nm", "model", "paper_Hz", "reproduced_Hz", "difference_Hz", "definition")}
+    table = {k: [] for k in ("amplitude_Nm", "model", "paper_Hz", "reproduced_Hz", "status", "difference_Hz", "definition")}
     chosen = {}
     for model in ("physical", "describing_function"):
         if same_amps:
@@ -181,6 +147,7 @@ def build(params, results):
             table["model"].append(model)
             table["paper_Hz"].append(cmp[model][i])
             table["reproduced_Hz"].append(v["freqs"][i])
+            table["status"].append(v["statuses"][i])
             table["difference_Hz"].append(v["freqs"][i] - cmp[model][i])
             table["definition"].append(describe(v))
     order = np.lexsort((np.array(table["model"]) != "physical", np.array(table["amplitude_Nm"])))
@@ -229,6 +196,7 @@ def report(params, phs, variants, chosen, cmp, amps, same_amps):
         v = chosen[model]
         worst, rms = deviations(v["freqs"], cmp[model])
         lines.append(f"- **{model}**: closest definition `{describe(v)}`: max deviation {_fmt(worst, 2)} Hz, RMS {_fmt(rms, 2)} Hz.")
+    lines += _outside(params, chosen, amps)
     if same_amps:
         df_all = [v for v in variants if v["model"] == "describing_function"]
         close = sum(deviations(v["freqs"], cmp["describing_function"])[0] <= 1.0 for v in df_all)
@@ -260,6 +228,21 @@ def report(params, phs, variants, chosen, cmp, amps, same_amps):
             lines.append(f"| {v['stiffness']} | {v['inversion']} | {_fmt(worst, 2)} | {_fmt(rms, 2)} | {_list(v['freqs'])} |")
     lines += ["", "## What explains the differences", ""] + _physics(phs, amps)
     return "\n".join(lines) + "\n"
+
+
+def _outside(params, chosen, amps):
+    """Lines saying, in words, which crossings the sweep range does not hold."""
+    exp = params.experiment
+    words = {
+        "above_range": f"no 0 dB crossing up to {exp.sweep_freq_max_Hz:g} Hz, the top of the sweep range: raise experiment.sweep_freq_max_Hz",
+        "below_throughout": f"the gain is below 0 dB from the lowest swept frequency, {exp.sweep_freq_min_Hz:g} Hz, on: the crossing, if any, lies below it (lower experiment.sweep_freq_min_Hz)",
+    }
+    out = []
+    for model in ("physical", "describing_function"):
+        for a, status in zip(amps, chosen[model]["statuses"]):
+            if status != "found":
+                out.append(f"- {model}, +-{a:g} N m: {words[status]}.")
+    return ["", "Crossings outside the sweep range (`status` in `table2.csv`):", ""] + out if out else []
 
 
 def _summary(variants, cmp, model, **match):

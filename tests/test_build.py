@@ -34,6 +34,7 @@ RESULTS = {
     "traces.rrd": "pipeline.recording",
     "dfaccuracy.csv": "pipeline.dfaccuracy",
     "nfr_branches.csv": "pipeline.nfr_branches",
+    "nfr_pieces.csv": "pipeline.nfr_branches",
     "stepped_sweeps.csv": "pipeline.stepped_sweep",
     "stepped_jumps.csv": "pipeline.stepped_sweep",
     "stepped_sweep_traces.npy": "pipeline.stepped_sweep",

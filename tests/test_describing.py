@@ -144,3 +144,56 @@ def test_inversion_rejects_unreachable_torque(paper):
         amplitude_from_torque(law, [1.0, 1e4])
     with pytest.raises(ValueError, match="outside"):
         amplitude_from_torque(law, -1.0)
+
+
+# -- piecewise-smooth odd laws: end stops, preloads, saturations ------------
+
+
+def _saturation(k, d):
+    return lambda x: k * np.clip(x, -d, d)
+
+
+def _saturation_df(k, d, A):
+    # the classical DF of a saturation, A > d: (2k/pi)(asin(d/A) + (d/A) sqrt(1 - (d/A)^2))
+    r = np.minimum(d / A, 1.0)
+    return np.where(A <= d, k, 2 * k / np.pi * (np.arcsin(r) + r * np.sqrt(1 - r**2)))
+
+
+KINKED_A = np.array([0.1, 0.5, 0.9, 1.5, 4.0, 20.0])
+
+
+def test_saturation_against_python_control():
+    # python-control's saturation_nonlinearity has the closed form; declared kinks give it to rounding
+    k, d = 3.0, 0.4
+    sat = ct.saturation_nonlinearity(d)
+    expected = np.array([k * sat.describing_function(a) for a in KINKED_A])
+    np.testing.assert_allclose(describing_function_numeric(_saturation(k, d), KINKED_A, kinks=[d]), expected, rtol=1e-13)
+    np.testing.assert_allclose(expected, _saturation_df(k, d, KINKED_A), rtol=1e-14)
+
+
+def test_undeclared_kink_falls_back_to_adaptive_quadrature():
+    # no kinks given: the trapezoid cannot converge past the kink, the adaptive rule takes over (about 1e-9)
+    k, d = 3.0, 0.4
+    N = describing_function_numeric(_saturation(k, d), KINKED_A)
+    np.testing.assert_allclose(N, _saturation_df(k, d, KINKED_A), rtol=1e-8)
+
+
+def test_dead_zone_end_stop_and_preload():
+    k, d = 2.0, 0.3
+    dead_zone = lambda x: k * (x - np.clip(x, -d, d))  # noqa: E731
+    np.testing.assert_allclose(describing_function_numeric(dead_zone, KINKED_A, kinks=[d]), k - _saturation_df(k, d, KINKED_A), rtol=1e-12, atol=1e-15)
+    # an end stop: a stiffer spring k2 engages beyond theta_s
+    k1, k2, theta_s = 5.0, 40.0, 0.6
+    end_stop = lambda x: k1 * x + k2 * (x - np.clip(x, -theta_s, theta_s))  # noqa: E731
+    expected = k1 + k2 - _saturation_df(k2, theta_s, KINKED_A)
+    np.testing.assert_allclose(describing_function_numeric(end_stop, KINKED_A, kinks=[theta_s]), expected, rtol=1e-12)
+    np.testing.assert_allclose(describing_function_numeric(end_stop, KINKED_A), expected, rtol=1e-8)
+    # a preloaded spring, a jump at theta = 0: N = k + 4 F0 / (pi A)
+    F0 = 0.25
+    preload = lambda x: k * x + F0 * np.sign(x)  # noqa: E731
+    np.testing.assert_allclose(describing_function_numeric(preload, KINKED_A), k + 4 * F0 / (np.pi * KINKED_A), rtol=1e-8)
+
+
+def test_numeric_df_names_a_law_it_cannot_integrate():
+    with pytest.raises(ValueError, match="not finite on \\[-A, A\\] for A = 2.0 rad"):
+        describing_function_numeric(lambda x: np.where(np.abs(x) > 1.5, np.inf, x), np.array([1.0, 2.0]))

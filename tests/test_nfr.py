@@ -38,16 +38,17 @@ def hb15(paper, jd):
 @pytest.mark.parametrize("amplitude", [1.0, 15.0])
 def test_df_branch_solves_the_balance(paper, jd, law, amplitude):
     # A |N(A) - J w^2 + i D w| = A_tau at every point, to rounding
-    curve, folds = fh.response_curve(fh.df_law(paper.nsee, law), *jd, amplitude)
+    curve, folds, limits = fh.response_curve(fh.df_law(paper.nsee, law), *jd, amplitude)
     assert np.max(np.abs(curve["residual"])) < 1e-13
     assert [f.kind for f in folds] == ["jump_down", "jump_up"]
+    assert limits == [] and np.all(curve["piece"] == 0)
 
 
 @pytest.mark.parametrize("law", ["maclaurin", "exact"])
 def test_df_folds_are_where_omega_turns(paper, jd, law):
     # d omega / d A = 0 at a fold: central differences along the curve, in phase
     L = fh.df_law(paper.nsee, law)
-    _, folds = fh.response_curve(L, *jd, 15.0)
+    _, folds, _ = fh.response_curve(L, *jd, 15.0)
     for f in folds:
         phi = np.array([f.phi - 1e-5, f.phi + 1e-5])
         A = fh.amplitude_at_phase(L, *jd, 15.0, phi)
@@ -61,7 +62,7 @@ def test_df_folds_are_where_omega_turns(paper, jd, law):
 def test_df_balance_of_a_linear_spring_is_the_sea_transfer_function(jd):
     # the linear limit: N(A) = k gives |G(i w)| of eq. (seatf), one branch, all stable
     k = 40.0
-    curve, folds = fh.response_curve(fh.linear_law(k), *jd, 3.0)
+    curve, folds, _ = fh.response_curve(fh.linear_law(k), *jd, 3.0)
     expected = np.abs(transfer_function(1j * curve["omega"], *jd, k))
     np.testing.assert_allclose(curve["gain"], expected, rtol=1e-12)
     assert folds == [] and curve["stable"].all()
@@ -72,7 +73,7 @@ def test_weak_hardening_tends_to_the_linear_sea(jd):
     k, errors = 40.0, []
     for eps in (1e-2, 1e-3, 1e-4):
         law = fh.DFLaw("duffing", lambda A, e=eps: k + 0.75 * e * A**2, lambda A, e=eps: k + 2.25 * e * A**2, np.inf)
-        curve, _ = fh.response_curve(law, *jd, 3.0)
+        curve, _, _ = fh.response_curve(law, *jd, 3.0)
         errors.append(np.max(np.abs(curve["gain"] / np.abs(transfer_function(1j * curve["omega"], *jd, k)) - 1)))
     assert errors[0] > errors[1] > errors[2]
     assert errors[1] / errors[2] == pytest.approx(10, rel=0.05)
@@ -83,7 +84,7 @@ def test_slow_flow_stability_matches_a_finite_difference_jacobian(paper, jd):
     # Jacobian of the averaged equations built by quadrature of the exact law
     J, D = jd
     L = fh.df_law(paper.nsee, "exact")
-    curve, _ = fh.response_curve(L, J, D, 15.0)
+    curve, _, _ = fh.response_curve(L, J, D, 15.0)
     p = np.linspace(0, 2 * np.pi, 4096, endpoint=False)
 
     def slow_flow(u, v, w):
@@ -143,6 +144,7 @@ def test_harmonic_balance_of_a_linear_spring_is_exact(jd):
 
     class Linear:
         peak_deflection = 1.0
+        max_stiffness = k
 
         def torque(self, theta):
             return k * theta
@@ -217,8 +219,11 @@ def test_unstable_orbits_are_left_by_the_simulation(paper, hb15):
 
 def test_stepped_sweeps_jump_at_the_folds(reference):
     rows = read_csv(reference / "results" / "folds.csv")
-    assert list(rows) == ["amplitude_Nm", "method", "jump_down_Hz", "jump_up_Hz"]
-    table = {(float(a), m): (float(d), float(u)) for a, m, d, u in zip(*rows.values())}
+    assert list(rows) == ["amplitude_Nm", "method", "jump_down_Hz", "jump_down_status", "jump_up_Hz", "jump_up_status"]
+    table = {(float(a), m): (float(d), float(u)) for a, m, d, _, u, _ in zip(*rows.values())}
+    # the paper's actuator has both folds of every balance, and each sweep's jump, in the range
+    for a, m, d, ds, u, us in zip(*rows.values()):
+        assert (ds, us) == ("found", "found") if m in ("df_maclaurin", "df_exact", "multiharmonic") else "found" in (ds, us), (a, m)
     methods = {m for _, m in table}
     assert methods == {"df_maclaurin", "df_exact", "multiharmonic", "sweep_up", "sweep_down", "from_rest"}
     for a in sorted({a for a, _ in table}):

@@ -67,6 +67,13 @@ BAD = [
     ("stepped_sweep_settle_rtol", "-1e-4", "experiment.stepped_sweep_settle_rtol = -0.0001"),
     ("control_damping", "0", "experiment.control_damping = 0"),
     ("control_fixed_design_Nm", "500", "experiment.control_fixed_design_Nm has 500.0 N m"),
+    ("control_tracking_freq_Hz", "1e-4", "experiment.control_tracking_freq_Hz = 0.0001 must lie in the sweep range"),
+    ("control_bandwidth_Hz", "1e6", "experiment.control_bandwidth_Hz = 1000000.0 must lie in"),
+    # the build budget (pipeline.budget): a runaway file names the key to change
+    ("settle_max_time_s", "1e9", "experiment.settle_max_time_s = 1000000000.0: the frequency sweeps could simulate"),
+    ("sweep_freq_max_Hz", "4000", "experiment.sweep_freq_steps_Hz = [1.0, 0.1] over 1..4000 Hz gives 39991 frequencies"),
+    ("stepped_sweep_dwell_max_s", "1e5", "experiment.stepped_sweep_dwell_max_s = 100000.0: up to"),
+    ("trace_cases_Nm_Hz", "[[15, 39999]]", "experiment.trace_cases_Nm_Hz[0] = [15.0, 39999.0]: with settle_max_time_s = 5"),
 ]
 
 
@@ -120,3 +127,61 @@ def test_cli_exits_2_and_writes_nothing(tmp_path, module):
     assert proc.stderr.count("\n") == 1
     assert "nsee.r_mm = 75" in proc.stderr
     assert list(out.iterdir()) == []
+
+
+def test_a_slow_bottom_of_the_range_is_over_budget():
+    # 0.01 Hz under a 42 Hz natural frequency: 4e3 periods of the fastest motion per input period
+    text = edit_toml(edit_toml(TEXT, "sweep_freq_min_Hz", "0.01"), "sweep_freq_max_Hz", "40.01")
+    with pytest.raises(ParamsError, match=r"experiment\.sweep_freq_min_Hz = 0\.01: the fastest motion is 4e\+03 times faster"):
+        parse(text, source="slow.toml")
+
+
+def test_budget_prices_the_worst_case(paper):
+    # the sweep's cycles by hand: every case runs to the time limit at max(f, f_n) cycles per second
+    from pipeline import budget
+    from pipeline.params import all_sweep_frequencies_hz
+
+    exp = paper.experiment
+    f = all_sweep_frequencies_hz(exp)[0]
+    f_n = (paper.nsee.max_stiffness / paper.actuator.J_act) ** 0.5 / (2 * 3.141592653589793)
+    c = budget.costs(paper.nsee, paper.actuator.J_act, exp, f, sweep_frequencies_hz(exp, exp.stepped_sweep_step_Hz))
+    assert c["sweep_cases"] == 8 * 391 * 7
+    assert c["sweep_cycles"] == pytest.approx(8 * 7 * sum(exp.settle_max_time_s * max(x, f_n) for x in f), rel=1e-12)
+    assert c["trace_periods"] == 5 * 12
+    assert c["slowest_ratio"] == pytest.approx(max(f_n, 40.0), rel=1e-12)
+
+
+def test_readme_states_the_budget_as_the_code_has_it(paper):
+    # the README's budget table: each limit as in pipeline.budget, the paper's column as priced
+    import re
+
+    from pipeline import budget
+    from pipeline.params import all_sweep_frequencies_hz
+
+    exp = paper.experiment
+    costs = budget.costs(paper.nsee, paper.actuator.J_act, exp, all_sweep_frequencies_hz(exp)[0], sweep_frequencies_hz(exp, exp.stepped_sweep_step_Hz))
+    section = (REPO / "README.md").read_text().split("### Build budget", 1)[1]
+    rows = re.findall(r"^\| [^|]+ \| ([0-9.e+]+) \| ([0-9.e+]+) \| `(\w+)` \|$", section, re.M)
+    assert [float(r[0]) for r in rows] == [budget.BUDGETS[k] for k in budget.BUDGETS]
+    for (_, paper_cost, _), k in zip(rows, budget.BUDGETS):
+        assert float(paper_cost) == pytest.approx(costs[k], rel=0.05), k
+    example = re.search(r"^    (error: my_actuator\.toml: experiment\.settle_max_time_s = .*)$", section, re.M).group(1)
+    with pytest.raises(ParamsError) as err:
+        parse(edit_toml(TEXT, "settle_max_time_s", "1e9"), source="my_actuator.toml")
+    assert example == f"error: {err.value}"
+
+
+def test_cli_prints_the_frequencies_that_matter(tmp_path):
+    # Table I: both folds and the 0 dB point inside 1-40 Hz at +-1 and +-15 N m, no warning
+    proc = subprocess.run([sys.executable, "-m", "pipeline.params", str(PAPER_TOML)], cwd=REPO, capture_output=True, text=True)
+    assert proc.returncode == 0 and proc.stderr == ""
+    assert "+-1 N m: jump-down fold 8.494 Hz, jump-up fold 7.955 Hz, 0 dB point 8.041 Hz" in proc.stdout
+    assert "+-15 N m: jump-down fold 25.57 Hz" in proc.stdout
+    # a range that stops below the largest amplitude's resonance: warned, with the value to set, still exit 0
+    short = tmp_path / "short.toml"
+    short.write_text(edit_toml(edit_toml(TEXT, "sweep_freq_max_Hz", "20"), "control_tracking_freq_Hz", "5"))
+    proc = subprocess.run([sys.executable, "-m", "pipeline.params", str(short)], cwd=REPO, capture_output=True, text=True)
+    assert proc.returncode == 0
+    warned = proc.stderr.splitlines()
+    assert warned and all(w.startswith(f"warning: {short}: ") for w in warned)
+    assert any("+-15 N m the jump-down fold, 25.57 Hz, lies above the sweep range: raise experiment.sweep_freq_max_Hz to at least 29" in w for w in warned)

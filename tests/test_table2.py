@@ -8,33 +8,46 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from conftest import small_toml
-from pipeline import stage, sweep, table2
-from pipeline.params import parse
+from pipeline import crossings, stage, sweep, table2
+from pipeline.params import all_sweep_frequencies_hz, parse
 
 F = np.arange(1.0, 11.0)
 
 
 def test_rules_on_a_monotone_gain():
     g = np.array([6, 5, 4, 3, 2, 1, 0.5, -1, -2, -3], dtype=float)
-    assert table2.zero_crossing_frequency(F, g, "first_below_after_peak") == 8
-    assert table2.zero_crossing_frequency(F, g, "last_at_or_above") == 7
-    assert table2.zero_crossing_frequency(F, g, "interpolated") == pytest.approx(7 + 0.5 / 1.5)
+    assert crossings.zero_crossing_frequency(F, g, "first_below_after_peak") == 8
+    assert crossings.zero_crossing_frequency(F, g, "last_at_or_above") == 7
+    assert crossings.zero_crossing_frequency(F, g, "interpolated") == pytest.approx(7 + 0.5 / 1.5)
 
 
 def test_rules_on_a_jump_and_a_later_bump():
     # a resonance peak, the jump down past it, then a small bump back above 0 dB
     g = np.array([1, 2, 4, 8, -20, -15, 0.5, -10, -12, -14], dtype=float)
-    assert table2.zero_crossing_frequency(F, g, "first_below_after_peak") == 5
-    assert table2.zero_crossing_frequency(F, g, "last_at_or_above") == 7
-    assert table2.zero_crossing_frequency(F, g, "interpolated") == pytest.approx(7 + 0.5 / 10.5)
+    assert crossings.zero_crossing_frequency(F, g, "first_below_after_peak") == 5
+    assert crossings.zero_crossing_frequency(F, g, "last_at_or_above") == 7
+    assert crossings.zero_crossing_frequency(F, g, "interpolated") == pytest.approx(7 + 0.5 / 10.5)
+
+
+def test_rules_say_why_there_is_no_crossing():
+    # gain above 0 dB at the top of the range: every rule says so, none
+    # calls the last grid point a crossing
+    rising = np.linspace(-1.0, 9.0, 10) + np.where(F > 1, 2.0, 0.0)
+    for rule in crossings.RULES:
+        x, status = crossings.zero_crossing(F, rising, rule)
+        assert math.isnan(x) and status == "above_range", rule
+        x, status = crossings.zero_crossing(F, -np.ones(10), rule)
+        assert math.isnan(x) and status == "below_throughout", rule
+    x, status = crossings.zero_crossing(F, np.array([6, 5, 4, 3, 2, 1, 0.5, -1, -2, -3.0]), "interpolated")
+    assert status == "found" and 7 < x < 8
 
 
 def test_rules_without_a_crossing_are_nan():
-    assert math.isnan(table2.zero_crossing_frequency(F, np.ones(10), "first_below_after_peak"))
-    assert math.isnan(table2.zero_crossing_frequency(F, np.ones(10), "interpolated"))
-    assert math.isnan(table2.zero_crossing_frequency(F, -np.ones(10), "last_at_or_above"))
+    assert math.isnan(crossings.zero_crossing_frequency(F, np.ones(10), "first_below_after_peak"))
+    assert math.isnan(crossings.zero_crossing_frequency(F, np.ones(10), "interpolated"))
+    assert math.isnan(crossings.zero_crossing_frequency(F, -np.ones(10), "last_at_or_above"))
     with pytest.raises(ValueError, match="rule"):
-        table2.zero_crossing_frequency(F, np.ones(10), "middle")
+        crossings.zero_crossing_frequency(F, np.ones(10), "middle")
 
 
 @settings(max_examples=100, deadline=None)
@@ -42,11 +55,11 @@ def test_rules_without_a_crossing_are_nan():
 def test_interpolated_lies_after_the_last_point_at_or_above(gains):
     g = np.array(gains)
     f = np.arange(g.size, dtype=float)
-    last = table2.zero_crossing_frequency(f, g, "last_at_or_above")
-    x = table2.zero_crossing_frequency(f, g, "interpolated")
+    last = crossings.zero_crossing_frequency(f, g, "last_at_or_above")
+    x = crossings.zero_crossing_frequency(f, g, "interpolated")
     if not math.isnan(x):
         assert last <= x <= last + 1
-    first = table2.zero_crossing_frequency(f, g, "first_below_after_peak")
+    first = crossings.zero_crossing_frequency(f, g, "first_below_after_peak")
     if not math.isnan(first):
         assert g[int(first)] < 0 and first > np.argmax(g)
 
@@ -79,7 +92,7 @@ def test_interpretations_cover_every_combination(small_results):
     params, _, built = small_results
     text = built["table2_interpretations.csv"]
     rows = text.strip().splitlines()[1:]
-    variants = len(sweep.variants()) * 1 * len(table2.GAINS) * len(table2.RULES)  # one grid
+    variants = len(sweep.variants()) * 1 * len(table2.GAINS) * len(crossings.RULES)  # one grid
     assert len(rows) == variants * len(params.experiment.torque_amplitudes_Nm)
 
 
@@ -94,6 +107,6 @@ def test_without_the_papers_amplitudes_no_fit_is_made(small_results):
 
 def test_frequency_grids_share_frequencies():
     params = parse(small_toml().replace("sweep_freq_steps_Hz = [1]", "sweep_freq_steps_Hz = [1, 0.5]"), "x")
-    freqs, members = sweep.frequency_grids(params.experiment)
+    freqs, members = all_sweep_frequencies_hz(params.experiment)
     assert freqs.size == 59  # 1..30 by 0.5
     assert np.array_equal(freqs[members[1.0]], np.arange(1.0, 31.0))

@@ -10,7 +10,6 @@ and best-case bandwidth (harmonic balance), with the band between shaded.
 Reads results/design_chart.csv, results/bandwidth.csv, results/table2.csv.
 """
 
-import numpy as np
 
 from pipeline.figures import style
 

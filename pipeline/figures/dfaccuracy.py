@@ -17,7 +17,8 @@ from pipeline.figures import style
 def draw(params, results):
     c = style.columns(results / "dfaccuracy.csv")
     b = style.columns(results / "nfr_branches.csv")
-    A_res = float(np.max(b["deflection_rad"][b["method"] == "multiharmonic"]))
+    reached = b["deflection_rad"][b["method"] == "multiharmonic"]
+    A_res = float(np.max(reached)) if reached.size else None  # None: no harmonic balance branch
     x = c["x_rad"]
     theta_d = float(x[c["in_design_range"] == "true"].max())
     fig = style.figure(4.0)
@@ -35,9 +36,11 @@ def draw(params, results):
     ax_e.legend(loc="lower right", fontsize=6)
     for ax in (ax_t, ax_e):
         ax.axvspan(0.0, theta_d, color="0.85", zorder=0, linewidth=0)
-        ax.axvline(A_res, color="k", linestyle="--", linewidth=0.6)
+        if A_res is not None:
+            ax.axvline(A_res, color="k", linestyle="--", linewidth=0.6)
     ax_e.annotate("design range", (0.5 * theta_d, 0.93), xycoords=("data", "axes fraction"), ha="center", fontsize=6)
-    ax_e.annotate("largest resonant A", (A_res, 0.93), xycoords=("data", "axes fraction"), ha="left", fontsize=6, xytext=(2, 0), textcoords="offset points")
+    if A_res is not None:
+        ax_e.annotate("largest resonant A", (A_res, 0.93), xycoords=("data", "axes fraction"), ha="left", fontsize=6, xytext=(2, 0), textcoords="offset points")
     ax_e.set_xlim(0.0, x[-1])
     return {"dfaccuracy": fig}
 

@@ -16,7 +16,7 @@ import numpy as np
 from pipeline.describing import PAPER_DF
 from pipeline.figures import style
 from pipeline.figures.frequency_response import COLUMN, LABELS
-from pipeline.table2 import zero_crossing_frequency
+from pipeline.crossings import CROSSING_STATUSES, zero_crossing
 
 PAPER_VALUES = Path(__file__).resolve().parents[2] / "data" / "paper.toml"
 PANEL_LABELS = ["15Nm2Hz", "1Nm2Hz", "15Nm12Hz", "1Nm12Hz"]  # the paper's subfigure labels, panels (a)-(d)
@@ -39,7 +39,7 @@ ITEMS = {
 BEYOND = {
     "beyond:nfr": (
         "nfr",
-        ["nfr_branches.csv", "stepped_sweeps.csv", "fa_phs.csv", "fa_dfs.csv"],
+        ["nfr_branches.csv", "nfr_pieces.csv", "stepped_sweeps.csv", "fa_phs.csv", "fa_dfs.csv"],
         "Steady-state frequency response: harmonic balance of the exact model and the DF balances with their stable and unstable branches and folds, stepped up/down sweeps, the from-rest steady state and the paper's static-A DF.",
     ),
     "beyond:dfaccuracy": (
@@ -111,6 +111,18 @@ def _harmonics(x):
     return 2 * np.abs(np.fft.rfft(x)) / x.size
 
 
+def _largest_gap(a, b):
+    """max |a - b| over the entries where both are finite; NaN if there is none."""
+    d = np.abs(np.asarray(a) - np.asarray(b))
+    d = d[np.isfinite(d)]
+    return float(d.max()) if d.size else np.nan
+
+
+def _hz(x, digits=1):
+    """A number for the report's prose; "none" where there is none (see the sentence that follows)."""
+    return f"{x:.{digits}f}" if np.isfinite(x) else "none"
+
+
 def claims(params, results):
     """{label: [(claim quoted from the paper, shown?, measured)]}."""
     op = style.columns(results / "operating_points.csv")
@@ -178,29 +190,32 @@ def claims(params, results):
         sel = table["grid_step_Hz"] == np.min(table["grid_step_Hz"])
         if model == "describing_function":
             sel &= (table["stiffness"] == PAPER_DF[0]) & (table["inversion"] == PAPER_DF[1])
-        drops, crossings = [], []
+        drops, crossings, outside = [], [], []
         for a in params.experiment.torque_amplitudes_Nm:
             s = sel & (table["amplitude_Nm"] == a)
             order = np.argsort(table["freq_Hz"][s])
             f, g = table["freq_Hz"][s][order], table[COLUMN[gain]][s][order]
-            fc = zero_crossing_frequency(f, g, "interpolated")
+            fc, status = zero_crossing(f, g, "interpolated")
             crossings.append(fc)
+            if status != "found":
+                outside.append(f"+-{a:g} N m: {CROSSING_STATUSES[status]}")
             j = np.searchsorted(f, fc) if np.isfinite(fc) else None
             drops.append(float(g[j - 1] - g[j]) if j is not None and 0 < j < f.size else np.nan)
         crossings, drops = np.array(crossings), np.array(drops)
+        beyond = (" No crossing in the sweep range at " + "; ".join(outside) + ".") if outside else ""
         if model == "physical":
             out[label].append(
                 ("The saturation frequency varies through the torque amplitude.", bool(np.all(np.diff(crossings) > 0)),
-                 f"0 dB crossing ({LABELS[gain]}): " + ", ".join(f"{x:.1f}" for x in crossings) + f" Hz for +-{small:g} ... +-{big:g} N m.")
+                 f"0 dB crossing ({LABELS[gain]}): " + ", ".join(_hz(x) for x in crossings) + f" Hz for +-{small:g} ... +-{big:g} N m." + beyond)
             )
             out[label].append(
                 ("The gains are immediately dropped below 0 dB after the natural frequencies, unlike linear stiffness.", bool(np.all(drops > 10)),
-                 "drop across the 0 dB crossing within one grid step: " + ", ".join(f"{x:.1f}" for x in drops) + " dB (shown if all > 10 dB).")
+                 "drop across the 0 dB crossing within one grid step: " + ", ".join(_hz(x) for x in drops) + " dB (shown if all > 10 dB)." + beyond)
             )
         else:
             out[label].append(
                 ("Compared to Fig. fa_phs, the gain has no sudden drop after natural frequency because of approximation.", bool(np.all(drops < 1)),
-                 "drop across the 0 dB crossing within one grid step: " + ", ".join(f"{x:.2f}" for x in drops) + " dB (shown if all < 1 dB).")
+                 "drop across the 0 dB crossing within one grid step: " + ", ".join(_hz(x, 2) for x in drops) + " dB (shown if all < 1 dB)." + beyond)
             )
 
     errs = []
@@ -225,18 +240,20 @@ def claims(params, results):
 
     phys_row = t2["reproduced_Hz"][t2["model"] == "physical"]
     df_row = t2["reproduced_Hz"][t2["model"] == "describing_function"]
-    gap = float(np.max(np.abs(phys_row - df_row)))
-    # the same comparison under one definition for both models, the paper's DF
+    # the same comparison under one definition for both models, the paper's DF, on the coarsest grid
     it = style.columns(results / "table2_interpretations.csv")
-    common = (it["gain_definition"] == "eq_gain_window") & (it["grid_step_Hz"] == 1.0) & (it["crossing_rule"] == "first_below_after_peak")
+    grid = float(np.max(it["grid_step_Hz"]))
+    common = (it["gain_definition"] == "eq_gain_window") & (it["grid_step_Hz"] == grid) & (it["crossing_rule"] == "first_below_after_peak")
     p_row = it["reproduced_Hz"][common & (it["model"] == "physical")]
     d_row = it["reproduced_Hz"][common & (it["stiffness"] == PAPER_DF[0]) & (it["inversion"] == PAPER_DF[1])]
-    gap_common = float(np.max(np.abs(p_row - d_row)))
+    gap, gap_common = _largest_gap(phys_row, df_row), _largest_gap(p_row, d_row)
     out["tab:zcf"].append(
         ("Since the difference between these zero crossing frequencies is within +-1 Hz, the describing function derived in this paper is considered to capture the dynamic behaviors.",
-         gap <= 1.0,
-         f"largest |physical - DF| of the reproduced rows, each under its closest definition: {gap:.2f} Hz; under one "
-         f"definition for both (eq. gain window, 1 Hz grid, first frequency below 0 dB, the paper's DF): {gap_common:.2f} Hz.")
+         bool(gap <= 1.0),
+         f"largest |physical - DF| of the reproduced rows, each under its closest definition: {_hz(gap, 2)} Hz; under one "
+         f"definition for both (eq. gain window, {grid:g} Hz grid, first frequency below 0 dB, the paper's DF): {_hz(gap_common, 2)} Hz"
+         + ("" if np.all(np.isfinite(np.concatenate([phys_row, df_row]))) else " (over the amplitudes whose crossings both lie in the sweep range; see Table II)")
+         + ".")
     )
     return out
 

@@ -4,7 +4,11 @@ The file's keys carry Table I's units (mm, N/mm); everything returned here
 is SI (m, N/m). Any problem raises ParamsError whose message is one line
 naming the file, the key and the offending value.
 
-``python -m pipeline.params FILE`` checks a file and prints it in SI.
+A file is also priced before anything runs (pipeline.budget): one whose
+worst-case cost exceeds a budget is rejected the same way.
+
+``python -m pipeline.params FILE`` checks a file, prints it in SI and the
+frequencies that matter for it (pipeline/params/__main__.py).
 """
 
 import math
@@ -15,10 +19,12 @@ from pathlib import Path
 
 import numpy as np
 
+from pipeline import budget
 from pipeline.nsee import NSEE
 
 MM = 1e-3  # m per mm
 N_PER_MM = 1e3  # (N/m) per (N/mm)
+CONTROL_BANDWIDTH_SPAN = 10  # control_bandwidth_Hz at most this times sweep_freq_max_Hz
 
 
 class ParamsError(ValueError):
@@ -209,6 +215,22 @@ def sweep_frequencies_hz(experiment, step_hz):
     return experiment.sweep_freq_min_Hz + step_hz * np.arange(count + 1)
 
 
+def all_sweep_frequencies_hz(experiment):
+    """Every distinct frequency [Hz] of the sweep grids, increasing.
+
+    Returns
+    -------
+    unique : ndarray
+    members : dict
+        step [Hz] -> indices of that grid's frequencies into ``unique``.
+    """
+    grids = {step: sweep_frequencies_hz(experiment, step) for step in experiment.sweep_freq_steps_Hz}
+    keys = np.concatenate([np.round(f, 9) for f in grids.values()])
+    unique, inverse = np.unique(keys, return_inverse=True)
+    bounds = np.cumsum([0] + [len(f) for f in grids.values()])
+    return unique, {step: inverse[bounds[i] : bounds[i + 1]] for i, step in enumerate(grids)}
+
+
 def _check_physics(v):
     R, r = v["nsee.R_mm"], v["nsee.r_mm"]
     if not r < R:
@@ -223,6 +245,13 @@ def _check_physics(v):
     for key, step in steps:
         if not _divides(step, f_max - f_min):
             raise ParamsError(f"{key} = {step!r} does not divide the sweep range {f_min!r}..{f_max!r} Hz")
+    # the controller's closed loop is simulated around these: keep them near the analysed band (build budget)
+    track = v["experiment.control_tracking_freq_Hz"]
+    if not f_min <= track <= f_max:
+        raise ParamsError(f"experiment.control_tracking_freq_Hz = {track!r} must lie in the sweep range {f_min!r}..{f_max!r} Hz")
+    bw = v["experiment.control_bandwidth_Hz"]
+    if not f_min <= bw <= CONTROL_BANDWIDTH_SPAN * f_max:
+        raise ParamsError(f"experiment.control_bandwidth_Hz = {bw!r} must lie in {f_min!r}..{CONTROL_BANDWIDTH_SPAN * f_max:g} Hz (sweep_freq_min_Hz to {CONTROL_BANDWIDTH_SPAN:g} x sweep_freq_max_Hz)")
     refine, step = v["experiment.stepped_sweep_refine_Hz"], v["experiment.stepped_sweep_step_Hz"]
     if not (refine < step and _divides(refine, step)):
         raise ParamsError(
@@ -283,28 +312,29 @@ def parse(text, source="<params>"):
                 f"{source}: {key} has {too_big[0]!r} N m, at or above the NSEE's largest"
                 f" static torque {tau_peak:.6g} N m (at {nsee.peak_deflection:.4g} rad)"
             )
-    return Params(
-        source=source,
-        actuator=Actuator(J_act=v["actuator.J_act_kgm2"], D_act=v["actuator.D_act_Nm_s_per_rad"]),
-        nsee=nsee,
-        experiment=Experiment(
-            torque_amplitudes_Nm=amplitudes,
-            sweep_freq_min_Hz=v["experiment.sweep_freq_min_Hz"],
-            sweep_freq_max_Hz=v["experiment.sweep_freq_max_Hz"],
-            sweep_freq_steps_Hz=v["experiment.sweep_freq_steps_Hz"],
-            settle_rtol=v["experiment.settle_rtol"],
-            settle_max_time_s=v["experiment.settle_max_time_s"],
-            trace_cases_Nm_Hz=v["experiment.trace_cases_Nm_Hz"],
-            stepped_sweep_step_Hz=v["experiment.stepped_sweep_step_Hz"],
-            stepped_sweep_refine_Hz=v["experiment.stepped_sweep_refine_Hz"],
-            stepped_sweep_settle_rtol=v["experiment.stepped_sweep_settle_rtol"],
-            stepped_sweep_dwell_max_s=v["experiment.stepped_sweep_dwell_max_s"],
-            control_bandwidth_Hz=v["experiment.control_bandwidth_Hz"],
-            control_damping=v["experiment.control_damping"],
-            control_fixed_design_Nm=v["experiment.control_fixed_design_Nm"],
-            control_tracking_freq_Hz=v["experiment.control_tracking_freq_Hz"],
-        ),
+    experiment = Experiment(
+        torque_amplitudes_Nm=amplitudes,
+        sweep_freq_min_Hz=v["experiment.sweep_freq_min_Hz"],
+        sweep_freq_max_Hz=v["experiment.sweep_freq_max_Hz"],
+        sweep_freq_steps_Hz=v["experiment.sweep_freq_steps_Hz"],
+        settle_rtol=v["experiment.settle_rtol"],
+        settle_max_time_s=v["experiment.settle_max_time_s"],
+        trace_cases_Nm_Hz=v["experiment.trace_cases_Nm_Hz"],
+        stepped_sweep_step_Hz=v["experiment.stepped_sweep_step_Hz"],
+        stepped_sweep_refine_Hz=v["experiment.stepped_sweep_refine_Hz"],
+        stepped_sweep_settle_rtol=v["experiment.stepped_sweep_settle_rtol"],
+        stepped_sweep_dwell_max_s=v["experiment.stepped_sweep_dwell_max_s"],
+        control_bandwidth_Hz=v["experiment.control_bandwidth_Hz"],
+        control_damping=v["experiment.control_damping"],
+        control_fixed_design_Nm=v["experiment.control_fixed_design_Nm"],
+        control_tracking_freq_Hz=v["experiment.control_tracking_freq_Hz"],
     )
+    actuator = Actuator(J_act=v["actuator.J_act_kgm2"], D_act=v["actuator.D_act_Nm_s_per_rad"])
+    try:
+        budget.check(nsee, actuator.J_act, experiment, all_sweep_frequencies_hz(experiment)[0], sweep_frequencies_hz(experiment, experiment.stepped_sweep_step_Hz))
+    except budget.OverBudget as err:
+        raise ParamsError(f"{source}: {err}") from None
+    return Params(source=source, actuator=actuator, nsee=nsee, experiment=experiment)
 
 
 def load(path):
@@ -333,22 +363,3 @@ def load_or_exit(path):
     except ParamsError as err:
         print(f"error: {err}", file=sys.stderr)
         sys.exit(2)
-
-
-def main(argv=None):
-    argv = sys.argv[1:] if argv is None else argv
-    if len(argv) != 1:
-        print("usage: python -m pipeline.params FILE", file=sys.stderr)
-        return 2
-    p = load_or_exit(argv[0])
-    n = p.nsee
-    print(f"{p.source}: valid")
-    print(f"  J_act = {p.actuator.J_act!r} kg m^2, D_act = {p.actuator.D_act!r} N m s/rad")
-    print(f"  n = {n.n_springs}, k_s = {n.k_s!r} N/m, R = {n.R!r} m, r = {n.r!r} m")
-    print(f"  alpha = {n.alpha!r} rad^2, beta = {n.beta!r} m^2, n k_s beta = {n.torque_scale!r} N m")
-    print(f"  torque peak {n.max_static_torque!r} N m at {n.peak_deflection!r} rad")
-    return 0
-
-
-if __name__ == "__main__":
-    sys.exit(main())
