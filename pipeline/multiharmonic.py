@@ -230,11 +230,11 @@ class _Arc:
 
 # How a piece of a branch ends (Branch.ends).
 END_STATUSES = {
-    "reached_end": "reached the other end of the frequency range",
-    "range_limit": "its deflection reached the torque-peak deflection, where the NSEE's static range ends",
-    "stalled": "the arclength step fell below its minimum",
-    "turned_back": "it turned back and left the frequency range where it started",
-    "joined": "it met the end of the other piece",
+    "range_end": "the end of the sweep range",
+    "torque_peak": "the deflection reaches the NSEE's torque-peak deflection, where its static range ends",
+    "stalled": "the continuation stalled (its arclength step fell below the minimum)",
+    "turned_back": "the continuation turned back out of the sweep range",
+    "joined": "the continuation met the other piece",
 }
 
 
@@ -449,16 +449,16 @@ def _piece(cont, start, omega_lo, omega_hi, theta_limit, avoid=None):
                 return points, folds, "stalled"
             continue
         if _deflection(arc, y_new) > theta_limit:
-            y_l, t_l = _refine_limit(arc, y, t, step, theta_limit)
+            y_l, t_l = _refined(lambda: _refine_limit(arc, y, t, step, theta_limit), (y, t))
             points.append((y_l, t_l, H, cont.omitted(y_l, H)))
-            return points, folds, "range_limit"
+            return points, folds, "torque_peak"
         w_new = y_new[-1] * omega_ref
         if (w_new >= omega_hi) if up else (w_new <= omega_lo):
-            y_e, t_e = _refine_end(arc, y, t, step, omega_hi if up else omega_lo)
+            y_e, t_e = _refined(lambda: _refine_end(arc, y, t, step, omega_hi if up else omega_lo), (y_new, t_new))
             points.append((y_e, t_e, H, cont.omitted(y_e, H)))
-            return points, folds, "reached_end"
+            return points, folds, "range_end"
         if np.sign(t_new[-1]) != np.sign(t[-1]):
-            y_f, t_f = _refine_fold(arc, y, t)
+            y_f, t_f = _refined(lambda: _refine_fold(arc, y, t), (y_new, t_new))
             kind = "jump_down" if t[-1] > 0 else "jump_up"  # a local maximum of omega, or a minimum
             folds.append(dict(kind=kind, omega=y_f[-1] * omega_ref, coefficients=y_f[:-1] * cont.base.x_ref, harmonics=H, tangent_omega=t_f[-1], index=len(points) - 1))
         y, t, H, om = cont.adapt(y_new, t_new, H)
@@ -469,7 +469,20 @@ def _piece(cont, start, omega_lo, omega_hi, theta_limit, avoid=None):
             return points, folds, "turned_back"
         if avoid is not None and _distance(y, avoid) < JOIN_DISTANCE:
             return points, folds, "joined"
-    return points, folds, "reached_end"
+    return points, folds, "range_end"
+
+
+def _refined(refine, fallback):
+    """refine(), or ``fallback`` (the step's own point) where its Brent search fails.
+
+    A corrector that does not converge inside the step leaves the search
+    without a bracket; the step's point is then the fold, limit or end, to
+    the step's length (at most STEP_MAX), rather than an error.
+    """
+    try:
+        return refine()
+    except (ValueError, RuntimeError, TypeError, np.linalg.LinAlgError):
+        return fallback
 
 
 JOIN_DISTANCE = 3 * STEP_MAX  # scaled: a piece this close to the other's end has met it
@@ -504,7 +517,7 @@ def branch(nsee, J, D, A_tau, omega_start, omega_end):
     theta_limit = nsee.peak_deflection
     traced, failures = [], []
     for side, omega in (("low", omega_start), ("high", omega_end)):
-        if traced and traced[0][3] == "reached_end":
+        if traced and traced[0][3] == "range_end":
             break
         try:
             start = _start(cont, omega, side)

@@ -49,14 +49,7 @@ POINT_STATUSES = {
     "residual": "the balance residual exceeds 1e-9 A_tau",
 }
 # Why a piece of a branch begins or ends where it does.
-PIECE_ENDS = {
-    "range_end": "the end of the sweep range",
-    "torque_peak": "the deflection reaches the NSEE's torque-peak deflection, where its static range ends",
-    "stalled": "the continuation stalled (its arclength step fell below the minimum)",
-    "turned_back": "the continuation turned back out of the sweep range",
-    "joined": "the continuation met the other piece",
-    "not_found": "no start of the continuation converged",
-}
+PIECE_ENDS = dict(multiharmonic.END_STATUSES, not_found="no start of the continuation converged")
 
 
 def point_status(residual, omitted):
@@ -100,33 +93,38 @@ def pieces_table(amplitude_Nm, method, freq_hz, segment, segment_ends, f_min, f_
     return piece, rows
 
 
+def _along_curve(*parts):
+    """(phi, A, kind, segment) of several point sets, merged in order along the curve."""
+    phi, A, kind, segment = (np.concatenate(columns) for columns in zip(*parts))
+    order = np.lexsort((phi, segment))
+    return phi[order], A[order], kind[order], segment[order].astype(int)
+
+
+def _points(phi, A, kind, segment):
+    return np.asarray(phi, dtype=float), np.asarray(A, dtype=float), np.asarray(kind, dtype=object), np.asarray(segment, dtype=int)
+
+
 def first_harmonic_rows(params, law_name, amplitude_Nm):
     """Columns of one DF balance branch, in phase order, folds and range limits inserted."""
     J, D = params.actuator.J_act, params.actuator.D_act
     exp = params.experiment
     law = first_harmonic.df_law(params.nsee, law_name)
     curve, folds, limits = first_harmonic.response_curve(law, J, D, amplitude_Nm)
-    # the range limits close the piece they end, or open the one they begin
+    # a fold belongs to the piece of the point after it; a range limit closes the piece it ends, or opens the one it begins
+    fold_piece = curve["piece"][np.searchsorted(curve["phi"], [f.phi for f in folds])]
     limit_piece = [int(curve["piece"][np.searchsorted(curve["phi"], x.phi) - (x.kind == "leaves")]) for x in limits]
-    phi = np.concatenate([curve["phi"], [f.phi for f in folds], [x.phi for x in limits]])
-    A = np.concatenate([curve["A"], [f.A for f in folds], [x.A for x in limits]])
-    segment = np.concatenate([curve["piece"], curve["piece"][np.searchsorted(curve["phi"], [f.phi for f in folds])], limit_piece]).astype(int)
-    kind = np.array([""] * curve["phi"].size + [f.kind for f in folds] + [""] * len(limits), dtype=object)
-    order = np.lexsort((phi, segment))
-    phi, A, kind, segment = phi[order], A[order], kind[order], segment[order]
+    phi, A, kind, segment = _along_curve(
+        _points(curve["phi"], curve["A"], [""] * curve["phi"].size, curve["piece"]),
+        _points([f.phi for f in folds], [f.A for f in folds], [f.kind for f in folds], fold_piece),
+        _points([x.phi for x in limits], [x.A for x in limits], [""] * len(limits), limit_piece),
+    )
     # the points where the curve crosses an end of the sweep range, so that its pieces end there
     omega = first_harmonic.frequency(J, D, amplitude_Nm, A, phi)
-    ends = [2 * np.pi * exp.sweep_freq_min_Hz, 2 * np.pi * exp.sweep_freq_max_Hz]
-    cross = [(i, w) for w in ends for i in np.flatnonzero((np.sign(omega[:-1] - w) != np.sign(omega[1:] - w)) & (segment[:-1] == segment[1:]))]
+    cross = [(i, w) for w in (2 * np.pi * exp.sweep_freq_min_Hz, 2 * np.pi * exp.sweep_freq_max_Hz) for i in np.flatnonzero((np.sign(omega[:-1] - w) != np.sign(omega[1:] - w)) & (segment[:-1] == segment[1:]))]
     at = [first_harmonic.phase_at_frequency(law, J, D, amplitude_Nm, w, phi[i], phi[i + 1]) for i, w in cross]
-    if at:
-        phi = np.concatenate([phi, at])
-        A = np.concatenate([A, first_harmonic.amplitude_at_phase(law, J, D, amplitude_Nm, np.array(at))])
-        kind = np.concatenate([kind, np.array([""] * len(at), dtype=object)])
-        segment = np.concatenate([segment, [segment[i] for i, _ in cross]])
-        order = np.lexsort((phi, segment))
-        phi, A, kind, segment = phi[order], A[order], kind[order], segment[order]
-        omega = first_harmonic.frequency(J, D, amplitude_Nm, A, phi)
+    A_at = first_harmonic.amplitude_at_phase(law, J, D, amplitude_Nm, np.array(at))
+    phi, A, kind, segment = _along_curve((phi, A, kind, segment), _points(at, A_at, [""] * len(at), [segment[i] for i, _ in cross]))
+    omega = first_harmonic.frequency(J, D, amplitude_Nm, A, phi)
     f = omega / (2 * np.pi)
     # each segment of the curve ends where it meets the static range's end, or runs off to omega -> 0 or inf
     n_seg = int(segment.max()) + 1 if segment.size else 0
@@ -177,11 +175,7 @@ def multiharmonic_rows(params, amplitude_Nm):
     X, omega, segment = np.array(X).reshape(len(X), b.coefficients.shape[1]), np.array(omega), np.array(segment, dtype=int)
     problem = b.problem
     # how each traced piece ends: at a frequency end of the range, or where the continuation stopped
-    status_end = {"reached_end": "range_end", "range_limit": "torque_peak"}
-    ends = []
-    for e in b.ends:
-        stop = status_end.get(e["status"], e["status"])
-        ends.append(["range_end", stop] if e["start"] == "low" else [stop, "range_end"])
+    ends = [["range_end", e["status"]] if e["start"] == "low" else [e["status"], "range_end"] for e in b.ends]
     f = omega / (2 * np.pi)
     # harmonic balance pieces may dip below f_min at superharmonic folds: keep those points
     piece, rows = pieces_table(float(amplitude_Nm), "multiharmonic", f, segment, ends, -np.inf, exp.sweep_freq_max_Hz)

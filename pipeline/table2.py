@@ -195,7 +195,10 @@ def report(params, phs, variants, chosen, cmp, amps, same_amps):
     for model in ("physical", "describing_function"):
         v = chosen[model]
         worst, rms = deviations(v["freqs"], cmp[model])
-        lines.append(f"- **{model}**: closest definition `{describe(v)}`: max deviation {_fmt(worst, 2)} Hz, RMS {_fmt(rms, 2)} Hz.")
+        if same_amps:
+            lines.append(f"- **{model}**: closest definition `{describe(v)}`: max deviation {_fmt(worst, 2)} Hz, RMS {_fmt(rms, 2)} Hz.")
+        else:
+            lines.append(f"- **{model}**: definition `{describe(v)}` (the paper's own; its amplitudes differ, so there is nothing to match).")
     lines += _outside(params, chosen, amps)
     if same_amps:
         df_all = [v for v in variants if v["model"] == "describing_function"]
