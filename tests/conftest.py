@@ -74,9 +74,17 @@ def reference(reference_run):
 
 @pytest.fixture(scope="session")
 def small(tmp_path_factory):
-    """(params, OUT) of one uninterrupted, serial build of a small experiment."""
+    """(params, OUT) of one uninterrupted, serial build of a small experiment.
+
+    The actuator is a hard one of issue 12 (its resonance reaches the NSEE's
+    torque peak), so this make-built OUT is also one of the actuators
+    tests/test_actuator_space.py checks.
+    """
+    import actuator_space
+
     root = tmp_path_factory.mktemp("small")
     params = root / "small.toml"
-    params.write_text(small_toml())
+    _, actuator, extra = actuator_space.REGRESSION[actuator_space.SMALL_BUILD]
+    params.write_text(actuator_space.small_toml_text(actuator, **extra))
     make("all", f"PARAMS={params}", f"OUT={root / 'out'}")
     return params, root / "out"

@@ -95,13 +95,6 @@ def test_each_stage_prints_one_line(reference_run):
         assert sum(bool(re.search(rf"/results/{re.escape(name)}(,| in )", line)) for line in lines) == 1, (name, lines)
 
 
-def test_parallel_build_is_byte_identical(small, tmp_path):
-    params, serial = small
-    make("-j2", "all", f"PARAMS={params}", f"OUT={tmp_path}")
-    assert tree(tmp_path) == tree(serial)
-    assert same_recordings(tmp_path, serial)
-
-
 def test_touching_params_rebuilds_exactly_its_dependents(reference, tmp_path):
     # A copy of a finished build, with its params file older than every output.
     out = tmp_path / "out"
@@ -171,7 +164,10 @@ def _interrupt_build(params, out):
     return proc.wait(timeout=120)
 
 
-def test_sigint_mid_stage_leaves_no_partial_output(small, tmp_path):
+def test_sigint_mid_stage_leaves_no_partial_output_and_a_parallel_resume_is_byte_identical(small, tmp_path):
+    # interrupted at its first stage, the build is then finished by `make -j2`:
+    # nearly every output comes from the parallel run, and all must equal the
+    # serial build's, byte for byte (the recording: in content)
     params, done = small
     reference = tree(done)
     interrupted = 0
@@ -185,6 +181,7 @@ def test_sigint_mid_stage_leaves_no_partial_output(small, tmp_path):
         assert len([p for p in partial if p.startswith("results/")]) < len(RESULTS)
         for path, content in partial.items():
             assert content == reference[path], f"{path} differs from an uninterrupted build"
+        assert len(partial) <= len(reference) // 2, "the interrupted build had done most of the work"
         make("-j2", "all", f"PARAMS={params}", f"OUT={out}")
         assert tree(out) == reference
         assert same_recordings(out, done)

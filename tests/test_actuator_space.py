@@ -1,0 +1,326 @@
+"""Every actuator a user can describe builds (issue 12).
+
+Actuators drawn over the space of tests/actuator_space.py (the regression
+ones that broke the build before, and some of the seeded survey), each
+built through every stage with a small experiment; then the status columns
+must say what the numbers do not. One of them is conftest's `small`, built
+by make itself; the others run the commands `make -n all` prints in two
+worker processes, each stage run as `python -m` would run it (figures are
+drawn but not saved: saving is make's build's to test), and the
+derivations stage rendered from the session's findings (its symbolic part
+does not depend on the params, only its numbers do).
+"""
+
+import contextlib
+import io
+import multiprocessing
+import re
+import runpy
+import sys
+import warnings
+from concurrent.futures import ProcessPoolExecutor
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+import actuator_space
+from conftest import make
+from pipeline import params as params_mod
+from pipeline.crossings import CROSSING_STATUSES
+from pipeline.multiharmonic import HB_RTOL
+from pipeline.nfr import STATUSES
+from pipeline.nfr_branches import PIECE_ENDS, POINT_STATUSES, RESIDUAL_TOL
+from pipeline.simulate import CASE_STATUSES
+from pipeline.stage import read_csv
+from pipeline.stepped_sweep import START_STATES
+from test_build import RESULTS
+
+IN_PROCESS = [f"regression:{name}" for name in actuator_space.REGRESSION if name != actuator_space.SMALL_BUILD]
+IN_PROCESS += [f"survey:a{i:02d}" for i in actuator_space.DRAWN_IN_TESTS]
+CASES = [f"regression:{actuator_space.SMALL_BUILD} (make)"] + IN_PROCESS
+
+
+def _params_text(case):
+    kind, name = case.split(":")
+    if kind == "regression":
+        _, actuator, extra = actuator_space.REGRESSION[name]
+        return actuator_space.small_toml_text(actuator, **extra)
+    return actuator_space.small_toml_text(actuator_space.stored()[int(name[1:])])
+
+
+def _commands(params_path, out):
+    """(module, argv) of every stage `make all` would run, in its order."""
+    lines = make("-n", "all", f"PARAMS={params_path}", f"OUT={out}").stdout.splitlines()
+    found = [re.match(r"^\S+/python -m ((?:pipeline|derivations)\.\S+) (.*)$", line) for line in lines]
+    return [(m.group(1), m.group(2).split()) for m in found if m]
+
+
+def _run_stages(commands):
+    """Run (module, argv) commands in this interpreter, figures drawn without saving."""
+    from pipeline.figures import style
+
+    style._save = lambda fig, path, **kwargs: fig.canvas.draw()
+    for module, args in commands:
+        for d in args[1:]:
+            Path(d).mkdir(parents=True, exist_ok=True)
+        argv, sys.argv = sys.argv, [module] + args
+        try:
+            with contextlib.redirect_stdout(io.StringIO()), warnings.catch_warnings():
+                # the module runs afresh as __main__ beside its imported copy, as intended
+                warnings.filterwarnings("ignore", message=".*found in sys.modules after import of package", category=RuntimeWarning)
+                runpy.run_module(module, run_name="__main__", alter_sys=False)
+        except SystemExit as done:
+            if done.code not in (0, None):
+                raise
+        finally:
+            sys.argv = argv
+
+
+@pytest.fixture(scope="module")
+def in_process(tmp_path_factory, findings):
+    """{case: (params, results, figs)} of every in-process build."""
+    from derivations import report
+    from pipeline import stage
+
+    jobs, out = [], {}
+    for case in IN_PROCESS:
+        root = tmp_path_factory.mktemp(case.replace(":", "_"))
+        path = root / "params.toml"
+        path.write_text(_params_text(case))
+        commands = _commands(path, root / "out")
+        deriv = [c for c in commands if c[0] == "derivations.report"]
+        for _, args in deriv:
+            Path(args[1]).mkdir(parents=True, exist_ok=True)
+            with contextlib.redirect_stdout(io.StringIO()):
+                stage.main(lambda p: report.render(list(findings.values()), p), args)
+        jobs.append([c for c in commands if c[0] != "derivations.report"])
+        out[case] = (params_mod.load(path), root / "out" / "results", root / "out" / "paper_figs")
+    with ProcessPoolExecutor(max_workers=2, mp_context=multiprocessing.get_context("fork")) as pool:
+        list(pool.map(_run_stages, jobs))  # the hardest first: it sets the wall time
+    return out
+
+
+@pytest.fixture(scope="module", params=CASES)
+def built(request, small):
+    if request.param.endswith("(make)"):
+        path, out = small
+        return params_mod.load(path), out / "results", out / "paper_figs"
+    return request.getfixturevalue("in_process")[request.param]
+
+
+def test_the_stored_list_is_the_seeded_draw():
+    # the list the survey and these tests use is what the generator draws from SEED
+    assert actuator_space.stored() == actuator_space.survey()
+    assert len(actuator_space.stored()) == actuator_space.COUNT
+
+
+def test_every_result_is_written(built):
+    _, results, figs = built
+    for name in RESULTS:
+        assert (results / name).stat().st_size > 0, name
+    assert (figs / "REPORT.md").stat().st_size > 0 and (figs / "manifest.json").stat().st_size > 0
+
+
+def _columns(path):
+    c = read_csv(path)
+    return {k: np.array(v) for k, v in c.items()}
+
+
+def _floats(x):
+    return np.array(x, dtype=float)
+
+
+def test_branch_statuses_are_consistent(built):
+    params, results, _ = built
+    b, p = _columns(results / "nfr_branches.csv"), _columns(results / "nfr_pieces.csv")
+    assert set(b["status"]) <= set(POINT_STATUSES)
+    assert set(p["from_end"]) | set(p["to_end"]) <= set(PIECE_ENDS)
+    residual, omitted = _floats(b["residual"]), _floats(b["omitted"])
+    ok = b["status"] == "ok"
+    assert np.all(residual[ok] <= RESIDUAL_TOL)
+    assert np.all(~(omitted[ok] > HB_RTOL))  # NaN for the one-harmonic balances
+    for a in params.experiment.torque_amplitudes_Nm:
+        for m in ("df_maclaurin", "df_exact", "multiharmonic"):
+            mine = (p["method"] == m) & (_floats(p["amplitude_Nm"]) == a)
+            assert mine.any(), (a, m)  # every branch is accounted for, found or not
+            rows = (b["method"] == m) & (_floats(b["amplitude_Nm"]) == a)
+            assert _floats(p["points"][mine]).sum() == rows.sum()
+            pieces = p["piece"][mine].astype(int)
+            assert list(pieces) == list(range(pieces.size))
+            found = p["from_end"][mine] != "not_found"
+            # a piece's ends are where its points are
+            for k in np.flatnonzero(found):
+                f = _floats(b["freq_Hz"][rows][b["piece"][rows].astype(int) == pieces[k]])
+                assert f[0] == _floats(p["from_Hz"][mine])[k] and f[-1] == _floats(p["to_Hz"][mine])[k]
+            # a torque-peak end lies at the torque-peak deflection
+            ends = found & ((p["from_end"][mine] == "torque_peak") | (p["to_end"][mine] == "torque_peak"))
+            if ends.any():
+                deflection = _floats(b["deflection_rad"][rows])
+                assert np.max(deflection) == pytest.approx(params.nsee.peak_deflection, rel=1e-9)
+
+
+def test_folds_and_bandwidths_carry_a_status_for_every_gap(built):
+    params, results, _ = built
+    exp = params.experiment
+    folds, bw = _columns(results / "folds.csv"), _columns(results / "bandwidth.csv")
+    for table, pairs in ((folds, (("jump_down_Hz", "jump_down_status"), ("jump_up_Hz", "jump_up_status"))), (bw, (("guaranteed_Hz", "guaranteed_status"), ("best_case_Hz", "best_case_status")))):
+        for value, status in pairs:
+            x, s = _floats(table[value]), table[status]
+            assert set(s) <= set(STATUSES)
+            assert np.all(np.isfinite(x[s == "found"]))
+            assert np.all((x[s == "found"] >= exp.sweep_freq_min_Hz - 1) & (x[s == "found"] <= exp.sweep_freq_max_Hz))
+            assert np.all(np.isnan(x[~np.isin(s, ("found", "torque_peak"))]))
+    nfr = (results / "nfr.md").read_text()
+    if np.any(bw["guaranteed_status"][bw["method"] == "multiharmonic"] == "above_range"):
+        assert "raise experiment.sweep_freq_max_Hz" in nfr
+    if np.any(bw["best_case_status"] == "torque_peak"):
+        assert "torque-peak deflection" in nfr
+
+
+def test_table2_says_why_a_crossing_is_missing(built):
+    params, results, figs = built
+    t2 = _columns(results / "table2.csv")
+    assert set(t2["status"]) <= set(CROSSING_STATUSES)
+    x = _floats(t2["reproduced_Hz"])
+    assert np.array_equal(np.isfinite(x), t2["status"] == "found")
+    md = (results / "table2.md").read_text()
+    if np.any(t2["status"] == "above_range"):
+        assert f"no 0 dB crossing up to {params.experiment.sweep_freq_max_Hz:g} Hz" in md
+        assert "no 0 dB crossing up to" in (figs / "REPORT.md").read_text()
+
+
+def test_time_domain_statuses_match_their_columns(built):
+    params, results, _ = built
+    peak = params.nsee.peak_deflection
+    for name in ("fa_phs.csv", "fa_dfs.csv", "stepped_sweeps.csv"):
+        c = _columns(results / name)
+        assert set(c["status"]) <= set(CASE_STATUSES), name
+        beyond = _floats(c["deflection_max_rad"]) > peak
+        assert np.array_equal(c["status"] == "beyond_torque_peak", beyond), name
+        settled = c["settled"] == "true"
+        assert np.all(c["status"][~beyond & ~settled] == "unsettled"), name
+        periods = c["steady_periods"].astype(int)
+        assert np.all((c["status"] == "subharmonic") == (~beyond & settled & (periods > 1))), name
+    s = _columns(results / "stepped_sweeps.csv")
+    assert set(s["start"]) <= set(START_STATES)
+    assert np.all((s["start"] == "previous_step") == (s["step"].astype(int) > 1))
+
+
+def test_reports_have_no_bare_nan(built):
+    _, results, figs = built
+    for text in ((results / "nfr.md").read_text(), (results / "table2.md").read_text(), (figs / "REPORT.md").read_text()):
+        assert not re.search(r"\bnan\b", text, re.I)
+
+
+def test_no_csv_has_an_unexplained_nan(built):
+    # a NaN is either a column that does not apply to the row's method, or has a status beside it
+    _, results, _ = built
+    explained = {"omitted", "critical_multiplier", "paper_Hz", "difference_Hz", "variant_max_abs_dev_Hz", "variant_rms_dev_Hz"}
+    statuses = {"jump_down_Hz": "jump_down_status", "jump_up_Hz": "jump_up_status", "guaranteed_Hz": "guaranteed_status", "best_case_Hz": "best_case_status", "reproduced_Hz": "status", "from_Hz": "from_end", "to_Hz": "to_end", "bandwidth_3dB_Hz": "bandwidth_status"}
+    for path in sorted(results.glob("*.csv")):
+        c = _columns(path)
+        for name, col in c.items():
+            bad = np.array([v == "nan" for v in col])
+            if not bad.any() or name in explained:
+                continue
+            assert name in statuses, (path.name, name)
+            assert not np.any(np.isin(c[statuses[name]][bad], ("found", "ok"))), (path.name, name)
+
+
+def test_the_controller_records_what_it_could_not_measure(built):
+    _, results, _ = built
+    c = _columns(results / "controller.csv")
+    bw = _floats(c["bandwidth_3dB_Hz"])
+    assert set(c["bandwidth_status"]) <= {"found", "above_range", "below_range"}
+    assert np.array_equal(np.isfinite(bw), c["bandwidth_status"] == "found")
+    assert set(c["closed_loop"]) <= {"bounded", "diverged"}
+    assert np.all(np.isfinite(_floats(c["rms_error_rel"])[c["closed_loop"] == "bounded"]))
+
+
+# -- each solver over the same space (fast properties) -----------------------
+
+
+def _space():
+    """A hypothesis strategy over the actuator space of tests/actuator_space.py."""
+    from hypothesis import strategies as st
+
+    def build(J, D, n, k_s, R, share, top):
+        from pipeline.nsee import NSEE
+        from pipeline.params import Actuator
+
+        nsee = NSEE(n, k_s * 1e3, R * 1e-3, share * R * 1e-3)
+        return Actuator(J, D), nsee, min(top * nsee.max_static_torque, actuator_space.TOP_MAX_NM)
+
+    log = lambda lo, hi: st.floats(np.log(lo), np.log(hi)).map(np.exp)  # noqa: E731
+    return st.builds(build, log(1e-3, 2e-2), log(0.02, 0.3), st.integers(2, 8), st.floats(5, 60), st.floats(40, 120), st.floats(0.3, 0.85), st.floats(0.005, 0.4))
+
+
+def test_inversion_round_trips_over_the_space():
+    # eq. (nr) iterated: the static torque of A(A_tau) is A_tau, for both laws
+    from hypothesis import given, settings
+
+    from pipeline.describing import amplitude_from_torque
+
+    @settings(max_examples=60, deadline=None)
+    @given(_space())
+    def check(case):
+        _, nsee, top = case
+        A_tau = top * np.array([1e-3, 0.1, 0.5, 1.0])
+        for name in ("exact", "maclaurin"):
+            law = nsee.law(name)
+            if law.torque(law.theta_max) < A_tau[-1]:
+                continue  # the Maclaurin law peaks lower than the exact one
+            A = amplitude_from_torque(law, A_tau)
+            np.testing.assert_allclose(law.torque(A), A_tau, rtol=1e-12)
+
+    check()
+
+
+def test_df_balance_folds_and_limits_hold_over_the_space():
+    # a fold: d omega / d phi = 0 there, omega extremal; a range limit: A = A_max; every point solves the balance
+    from hypothesis import given, settings
+
+    from pipeline import first_harmonic as fh
+
+    @settings(max_examples=25, deadline=None)
+    @given(_space())
+    def check(case):
+        act, nsee, top = case
+        law = fh.df_law(nsee, "exact")
+        curve, folds, limits = fh.response_curve(law, act.J_act, act.D_act, top)
+        assert np.max(np.abs(curve["residual"])) < 1e-12
+        assert np.all(curve["A"] <= law.A_max)
+        for f in folds:
+            scale = f.omega / 1e-3
+            slope = fh._domega_dphi(law, act.J_act, act.D_act, top, np.array([f.phi - 1e-7, f.phi + 1e-7]))
+            assert abs(slope).max() < 1e-3 * scale  # d omega / d phi passes through 0
+            assert np.sign(slope[0]) != np.sign(slope[1])
+        for x in limits:
+            h = law.N(np.array([x.A]))[0] * x.A - top * np.cos(x.phi) - act.J_act * (top * np.sin(x.phi) / act.D_act) ** 2 / x.A
+            assert x.A == law.A_max and abs(h) <= 1e-9 * top
+
+    check()
+
+
+def test_harmonic_balance_converges_or_records_over_the_space():
+    # the continuation never raises: each piece ends with a recorded status, and every point it keeps solves the balance
+    from dataclasses import replace
+
+    from hypothesis import given, settings
+
+    from pipeline import multiharmonic as mh
+
+    @settings(max_examples=6, deadline=None)
+    @given(_space())
+    def check(case):
+        act, nsee, top = case
+        b = mh.branch(nsee, act.J_act, act.D_act, top, 2 * np.pi * 5.0, 2 * np.pi * 15.0)
+        assert b.ends or b.failures
+        assert {e["status"] for e in b.ends} <= set(mh.END_STATUSES)
+        for x, w, H in zip(b.coefficients, b.omega, b.harmonics):
+            R = mh.residual(replace(b.problem, harmonics=int(H)), x[: 2 * H], w)[0]
+            assert np.linalg.norm(R) <= 10 * mh.NEWTON_TOL * top
+        assert np.all(mh.deflection_amplitude(b.problem, b.coefficients) <= nsee.peak_deflection * (1 + 1e-9))
+
+    check()
