@@ -29,9 +29,11 @@ class Finding:
         UNPROVEN whenever any of ``checks`` failed, whatever was claimed.
     detail : str
         How it was proven; for an approximation its order and error term;
-        for a discrepancy its kind (typo, sign, notation, missing factor).
+        for a discrepancy its kind (typo, sign, notation, missing factor,
+        misnomer).
     kind : str
-        For a discrepancy: typo, sign, notation or missing factor.
+        For a discrepancy: typo, sign, notation, missing factor or misnomer
+        (an approximation presented as something it is not).
     corrected : str
         For a discrepancy, the corrected form in LaTeX.
     checks : tuple of (str, bool)

@@ -1,7 +1,8 @@
 """Sec. III: the approximate torque law of eq. (mac), and what it approximates.
 
-Eq. (mac) is not the Maclaurin series of eq. (tns) in theta (that series is
-a polynomial). It is what three replacements give, each of which agrees
+Eq. (mac) is not the Maclaurin series of eq. (tns) in theta, although the
+paper calls it one (an erratum: the theta^5 coefficients differ; that
+series is a polynomial). It is what three replacements give, each of which agrees
 with the exact expression to its first non-trivial order:
 
 1. sin(theta) -> theta and cos(theta) -> 1 - theta^2/2, so that
@@ -14,7 +15,7 @@ with the exact expression to its first non-trivial order:
 import sympy as sp
 
 from derivations import geometry
-from derivations.finding import APPROXIMATION, Finding, is_zero
+from derivations.finding import DISCREPANCY, Finding, is_zero
 
 ORDER = 7  # series in theta up to, not including, theta^7
 
@@ -74,6 +75,17 @@ def leading_error(S):
     return sp.factor(c_mac - c_exact) * S.theta**2
 
 
+def theta5_coefficients(S):
+    """(exact, eq. mac) theta^5 coefficients of the Maclaurin series in theta, in R and r.
+
+    Both series start n k_s R^2 r^2 / (2 (R - r)^2) theta^3; at theta^5 eq.
+    (tns) has -n k_s R^2 r^2 (R^2 + R r + r^2) / (8 (R - r)^4) and eq. (mac)
+    -n k_s R^3 r^3 / (4 (R - r)^4).
+    """
+    d = S.R - S.r
+    return (-S.n * S.k_s * S.R**2 * S.r**2 * (S.R**2 + S.R * S.r + S.r**2) / (8 * d**4), -S.n * S.k_s * S.R**3 * S.r**3 / (4 * d**4))
+
+
 def findings(S):
     route_ok = is_zero(replacement_route(S) - printed_mac(S))
     x = sp.Symbol("x", positive=True)
@@ -87,25 +99,39 @@ def findings(S):
     # (R^2 - R r + r^2) = (R - r/2)^2 + 3 r^2/4 > 0: the sign of the error
     numerator = sp.expand(sp.cancel(relative / S.theta**2 * 4 * S.d**2).subs(S.d, S.R - S.r))
     positive_ok = is_zero(numerator - ((S.R - S.r / 2) ** 2 + 3 * S.r**2 / 4))
+    # the theta^5 coefficients as stated (series taken with R = r + d)
+    t5_exact, t5_mac = (c.subs(S.R, S.r + S.d) for c in theta5_coefficients(S))
+    t3 = S.n * S.k_s * S.R**2 * S.r**2 / (2 * (S.R - S.r) ** 2)
+    coefficients_ok = is_zero(exact[5] - t5_exact) and is_zero(approx[5] - t5_mac) and is_zero(exact[3] - t3.subs(S.R, S.r + S.d))
     return [
         Finding(
             "mac",
             "approximate torque law",
             r"\tau_{ns} = n k_s \beta \frac{\theta^3}{\alpha + \theta^2},\quad \alpha = \frac{2(R-r)^2}{Rr},\ \beta = Rr",
             sp.latex(sp.factor(sp.cancel(replacement_route(S)))),
-            APPROXIMATION,
-            "Not the Maclaurin series of eq. (tns), which is n k_s beta theta^3/alpha "
-            f"(1 - {_over_d2(S, -c_exact)} theta^2 + O(theta^4)), while eq. (mac) is n k_s beta theta^3/alpha "
-            f"(1 - {_over_d2(S, -c_mac)} theta^2 + O(theta^4)). Eq. (mac) follows exactly from eq. (tns) by "
+            DISCREPANCY,
+            "The paper calls eq. (mac) a Maclaurin expansion of eq. (tns); it is not one. The Maclaurin series of eq. (tns) is "
+            "n k_s R^2 r^2/(2 (R - r)^2) theta^3 - n k_s R^2 r^2 (R^2 + R r + r^2)/(8 (R - r)^4) theta^5 + O(theta^7), "
+            "while eq. (mac)'s is n k_s R^2 r^2/(2 (R - r)^2) theta^3 - n k_s R^3 r^3/(4 (R - r)^4) theta^5 + O(theta^7): "
+            "the theta^3 terms agree, the theta^5 coefficients differ by the factor 2 R r/(R^2 + R r + r^2) < 1 (eq. mac has the smaller one). "
+            "In the bracket form n k_s beta theta^3/alpha "
+            f"(1 - {_over_d2(S, -c_exact)} theta^2 + O(theta^4)) for eq. (tns) against "
+            f"(1 - {_over_d2(S, -c_mac)} theta^2 + O(theta^4)) for eq. (mac). Eq. (mac) follows exactly from eq. (tns) by "
             "sin(theta) -> theta, cos(theta) -> 1 - theta^2/2 and d/l_s = (1 + 2x)^(-1/2) -> 1/(1 + x) "
-            "(x = theta^2/alpha, d = R - r), each exact to first order. So eq. (mac) is exact at "
-            f"O(theta^{first_disagreement - 2}) and first differs at theta^{first_disagreement}: the relative error "
+            "(x = theta^2/alpha, d = R - r), each exact to first order: a rational approximation, exact at "
+            f"O(theta^{first_disagreement - 2}) and first different at theta^{first_disagreement}, with relative error "
             f"(tau_mac - tau_ns)/tau_ns = {_over_d2(S, relative / S.theta**2)} theta^2 + O(theta^4), positive "
             "(eq. mac overestimates the torque).",
+            kind="misnomer",
+            corrected=(
+                r"\tau_{ns} \approx n k_s \beta \frac{\theta^3}{\alpha + \theta^2}\ \text{(an approximation; the Maclaurin series is)}\ "
+                r"\tau_{ns} = \frac{n k_s R^2 r^2}{2 (R-r)^2}\theta^3 - \frac{n k_s R^2 r^2 (R^2 + R r + r^2)}{8 (R-r)^4}\theta^5 + O(\theta^7)"
+            ),
             checks=(
                 ("replacements 1-2 applied to eq. (tns) give eq. (mac) exactly", route_ok),
                 ("(1 + 2x)^(-1/2) and 1/(1 + x) agree to O(x^2)", step2_order),
                 ("series agree through theta^4 and differ at theta^5", first_disagreement == 5),
+                ("the theta^3 and theta^5 coefficients are the stated ones", coefficients_ok),
                 ("4 (R - r)^2 x relative error / theta^2 = (R - r/2)^2 + 3 r^2/4 > 0", positive_ok),
             ),
         )

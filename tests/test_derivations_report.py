@@ -9,7 +9,7 @@ from derivations import report
 from derivations.finding import DISCREPANCY, UNPROVEN
 
 PAPER_TEX = REPO.parent / "shared" / "paper" / "nsea_describing_function.tex"
-ERRATA = {"wsat", "kdes", "fe", "f1", "f2", "lpv"}
+ERRATA = {"wsat", "kdes", "mac", "fe", "f1", "f2", "lpv"}
 
 
 @pytest.fixture(scope="module")
@@ -34,7 +34,7 @@ def test_order_is_the_papers(findings):
 
 def test_markdown_lists_errata_first_then_every_equation(built):
     md = built["derivations.md"]
-    assert md.index("## Errata (6)") < md.index("## Summary") < md.index("## Equations, in paper order")
+    assert md.index("## Errata (7)") < md.index("## Summary") < md.index("## Equations, in paper order")
     positions = [md.index(f"### eq. ({label}):") for label in report.PAPER_ORDER]
     assert positions == sorted(positions)
     assert "NOT proven" not in md

@@ -5,7 +5,7 @@ import pytest
 import sympy as sp
 
 from derivations import geometry, maclaurin
-from derivations.finding import APPROXIMATION, is_zero
+from derivations.finding import DISCREPANCY, is_zero
 from derivations.symbols import paper_symbols
 from pipeline.nsee import NSEE
 
@@ -40,8 +40,19 @@ def test_leading_relative_error():
     assert is_zero(maclaurin.leading_error(S).subs(S.d, d) - expected)
 
 
-def test_verdict(findings):
-    assert findings["mac"].verdict == APPROXIMATION
+def test_verdict_is_an_erratum_with_the_theta5_coefficients(findings):
+    # eq. (mac) is called a Maclaurin expansion: an erratum (misnomer), with both theta^5 coefficients
+    f = findings["mac"]
+    assert f.verdict == DISCREPANCY and f.kind == "misnomer"
+    assert "n k_s R^2 r^2 (R^2 + R r + r^2)/(8 (R - r)^4) theta^5" in f.detail
+    assert "n k_s R^3 r^3/(4 (R - r)^4) theta^5" in f.detail
+    # the coefficients the erratum states, against SymPy's series, with R = r + d
+    exact5, mac5 = (c.subs(S.R, S.r + S.d) for c in maclaurin.theta5_coefficients(S))
+    R_gt_r = {S.R: S.r + S.d}
+    assert is_zero(sp.series(geometry.printed_torque(S).subs(R_gt_r), S.theta, 0, 7).removeO().coeff(S.theta, 5) - exact5)
+    assert is_zero(sp.series(maclaurin.printed_mac(S).subs(R_gt_r), S.theta, 0, 7).removeO().coeff(S.theta, 5) - mac5)
+    # their ratio 2 R r / (R^2 + R r + r^2) < 1: R^2 - R r + r^2 > 0
+    assert is_zero(sp.cancel(mac5 / exact5) - (2 * S.R * S.r / (S.R**2 + S.R * S.r + S.r**2)).subs(R_gt_r))
 
 
 def test_design_range_error_matches_pipeline(paper):
