@@ -36,7 +36,7 @@ STEADY_STATE := $(SIMULATION) pipeline/first_harmonic.py pipeline/multiharmonic.
 DERIVATIONS := $(sort $(wildcard derivations/*.py))
 FIGURE_CORE := pipeline/figures/__init__.py pipeline/figures/style.py $(CORE)
 
-STEPPED := $(RES)/stepped_sweeps.csv $(RES)/stepped_jumps.csv $(RES)/stepped_sweep_traces.npy
+STEPPED := $(RES)/stepped_sweeps.csv $(RES)/stepped_jumps.csv $(RES)/stepped_drift.csv $(RES)/stepped_sweep_traces.npy
 RESULTS := $(RES)/operating_points.csv $(RES)/nseechara.csv $(RES)/derivations.md $(RES)/derivations.tex \
 	$(RES)/fa_phs.csv $(RES)/fa_dfs.csv $(RES)/phsresult.csv $(RES)/dfsresult.csv \
 	$(RES)/table2.csv $(RES)/table2_interpretations.csv $(RES)/table2.md \
@@ -121,12 +121,12 @@ $(RES)/dfaccuracy.csv: pipeline/dfaccuracy.py $(CORE) $(PARAMS) | $(VENV_STAMP) 
 $(RES)/nfr_branches.csv $(RES)/nfr_pieces.csv &: pipeline/nfr_branches.py pipeline/stage.py $(STEADY_STATE) $(PARAMS) | $(VENV_STAMP) $(RES)
 	@$(PY) -m pipeline.nfr_branches $(PARAMS) $(RES)
 
-## results/stepped_sweeps.csv, stepped_jumps.csv, stepped_sweep_traces.npy : stepped up/down sweeps in time
+## results/stepped_sweeps.csv, stepped_jumps.csv, stepped_drift.csv, stepped_sweep_traces.npy : stepped up/down sweeps in time, and where their drift goes
 $(STEPPED) &: pipeline/stepped_sweep.py pipeline/first_harmonic.py $(SIMULATION) $(PARAMS) | $(VENV_STAMP) $(RES)
 	@$(PY) -m pipeline.stepped_sweep $(PARAMS) $(RES)
 
 ## results/folds.csv, bandwidth.csv, nfr.md : jump frequencies of every method, and the steady-state bandwidth
-$(RES)/folds.csv $(RES)/bandwidth.csv $(RES)/nfr.md &: pipeline/nfr.py pipeline/nfr_branches.py pipeline/stepped_sweep.py pipeline/crossings.py $(STEADY_STATE) $(RES)/nfr_branches.csv $(RES)/nfr_pieces.csv $(RES)/stepped_sweeps.csv $(RES)/stepped_jumps.csv $(RES)/fa_phs.csv $(RES)/fa_dfs.csv $(RES)/table2.csv $(PARAMS) | $(VENV_STAMP) $(RES)
+$(RES)/folds.csv $(RES)/bandwidth.csv $(RES)/nfr.md &: pipeline/nfr.py pipeline/nfr_branches.py pipeline/stepped_sweep.py pipeline/crossings.py $(STEADY_STATE) $(RES)/nfr_branches.csv $(RES)/nfr_pieces.csv $(RES)/stepped_sweeps.csv $(RES)/stepped_jumps.csv $(RES)/stepped_drift.csv $(RES)/fa_phs.csv $(RES)/fa_dfs.csv $(RES)/table2.csv $(PARAMS) | $(VENV_STAMP) $(RES)
 	@$(PY) -m pipeline.nfr $(PARAMS) $(RES)
 
 ## results/lpv.json, lpv_bode.csv : eq. (lpv) as state-space models on a grid of A, and their Bode family

@@ -25,6 +25,9 @@ BUDGETS = {
 }
 # Dwells a stepped sweep may add while it locates its jumps (bisection to the fine step).
 LOCATED_JUMPS = 4
+# An up-sweep that ends drifting is continued at the top frequency for this many
+# maximal dwells (pipeline.stepped_sweep.drift_check); priced with the stepped sweep.
+DRIFT_CHECK_DWELLS = 2
 
 
 class OverBudget(ValueError):
@@ -60,7 +63,7 @@ def costs(nsee, J_act, experiment, sweep_freqs_hz, stepped_freqs_hz):
     refine_dwells = LOCATED_JUMPS * (np.log2(exp.stepped_sweep_step_Hz / exp.stepped_sweep_refine_Hz) + 1)
     dwell = exp.stepped_sweep_dwell_max_s
     # a located jump dwells near the top of the range, at the costliest frequency
-    stepped = cycles(dwell, stepped_freqs_hz).sum() + refine_dwells * cycles(dwell, stepped_freqs_hz[-1])
+    stepped = cycles(dwell, stepped_freqs_hz).sum() + (refine_dwells + DRIFT_CHECK_DWELLS) * cycles(dwell, stepped_freqs_hz[-1])
     stepped_periods = np.maximum(dwell * stepped_freqs_hz, 2).sum() + refine_dwells * max(dwell * stepped_freqs_hz[-1], 2)
     return {
         "sweep_cases": amps * sweep_freqs_hz.size * sweep_models(),

@@ -583,6 +583,17 @@ def gain_rms(problem, X):
     return np.sqrt(np.mean(tau**2, axis=1)) / (problem.A_tau / np.sqrt(2))
 
 
+def mean_stiffness(problem, X):
+    """k_ns(theta(t)) averaged over the period [N m/rad]: how the orbit restores a mean offset.
+
+    A small offset delta of the mean deflection obeys, averaged over the
+    period, J delta'' + D delta' + k_m delta = 0 with k_m this average; at
+    small amplitude k_m is tiny (the NSEE has no stiffness at theta = 0),
+    and delta decays with the slow rate ~ k_m / D.
+    """
+    return problem.nsee.stiffness(time_samples(problem, X, CHECK_OVERSAMPLING * problem.samples)).mean(axis=1)
+
+
 def deflection_amplitude(problem, X):
     """max |theta(t)| [rad] over the period, to rounding.
 

@@ -228,6 +228,7 @@ def build(params, results):
     pieces = _table(results / "nfr_pieces.csv")
     points = _table(results / "stepped_sweeps.csv")
     jumps = _table(results / "stepped_jumps.csv")
+    drift = _table(results / "stepped_drift.csv")
     phs = _table(results / "fa_phs.csv")
     dfs = _table(results / "fa_dfs.csv")
     table2 = _table(results / "table2.csv")
@@ -259,7 +260,7 @@ def build(params, results):
         t2 = _select(table2, amplitude_Nm=a)
         paper = {m: float(t2["paper_Hz"][t2["model"] == m][0]) for m in ("physical", "describing_function")}
         rows.append(dict(a=a, static=static, bw=bw, paper=paper))
-    text = report(params, amps, found, rows, branches, pieces, points)
+    text = report(params, amps, found, rows, branches, pieces, points, _agreement(params, branches, points, phs, drift))
     bw = {k: [] for k in ("amplitude_Nm", "method", "guaranteed_Hz", "guaranteed_status", "best_case_Hz", "best_case_status")}
     for r in rows:
         for m in METHODS:
@@ -269,7 +270,94 @@ def build(params, results):
     return {"folds.csv": folds_csv, "bandwidth.csv": stage.csv_text({k: np.array(v) for k, v in bw.items()}), "nfr.md": text}
 
 
-def report(params, amps, found, rows, branches, pieces, points):
+def stable_gain_at(branch, f, tol_hz=0.0):
+    """Gains [dB] of every stable piece of a branch at frequency f (interpolated).
+
+    A piece that ends within ``tol_hz`` of f gives its end's gain: a step
+    located to tol_hz of a fold may lie just past the branch's own fold.
+    """
+    out = []
+    for a, b in stable_pieces(branch):
+        fr, g = branch["freq_Hz"][a:b], branch["gain_dB"][a:b]
+        order = np.argsort(fr)
+        fr, g = fr[order], g[order]
+        at = min(max(f, fr[0]), fr[-1])
+        if abs(at - f) <= tol_hz:
+            out.append(float(np.interp(at, fr, g)))
+    return out
+
+
+def _agreement(params, branches, points, phs, drift):
+    """Lines: do the time-domain steady states agree with the harmonic balance, and why not where not."""
+    exp = params.experiment
+    L = [
+        "## The time domain against the harmonic balance",
+        "",
+        "Each stepped-sweep step that settled (its gain and its mean deflection repeat over three windows of its period, "
+        f"to stepped_sweep_settle_rtol = {exp.stepped_sweep_settle_rtol:g}) against the nearest stable branch of the harmonic balance at its "
+        f"frequency (or within the {exp.stepped_sweep_refine_Hz:g} Hz the sweep locates a fold to), and how many did not settle and why (`status` in `stepped_sweeps.csv` and `fa_phs.csv`: a `drifting` case's gain "
+        "repeats while its mean deflection still moves):",
+        "",
+        "| A_tau [N m] | settled steps | largest gap to a stable branch [dB] | settled where no symmetric orbit is stable | drifting | subharmonic | unsettled | past the torque peak | from rest: drifting / unsettled of the finest grid |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    fine = phs["grid_step_Hz"] == phs["grid_step_Hz"].min()
+    for a in exp.torque_amplitudes_Nm:
+        hb = _select(branches, method="multiharmonic", amplitude_Nm=a)
+        st = _select(points, amplitude_Nm=a)
+        gaps, orphans = [], []
+        for f, g, status, P in zip(st["freq_Hz"], st["gain_dB"], st["status"], st["steady_periods"]):
+            if status != "settled" or P != 1:
+                continue
+            near = stable_gain_at(hb, f, exp.stepped_sweep_refine_Hz)
+            if near:
+                gaps.append(min(abs(g - x) for x in near))
+            else:
+                orphans.append(f)  # an orbit the harmonic balance does not follow (asymmetric)
+        rest = _select({k: v[fine] for k, v in phs.items()}, amplitude_Nm=a)
+        counts = [int(np.sum(st["status"] == k)) for k in ("settled", "drifting", "subharmonic", "unsettled", "beyond_torque_peak")]
+        L.append(
+            f"| {a:g} | {counts[0]} | {_fmt(max(gaps)) if gaps else '-'} | {len(orphans)}{f' ({min(orphans):.2f}-{max(orphans):.2f} Hz)' if orphans else ''} | {counts[1]} | {counts[2]} | {counts[3]} | {counts[4]} | "
+            f"{int(np.sum(rest['status'] == 'drifting'))} / {int(np.sum(rest['status'] == 'unsettled'))} of {rest['status'].size} |"
+        )
+    L.append("")
+    # the orbits the harmonic balance does not follow, where the from-rest runs settle on them
+    other = []
+    for a in exp.torque_amplitudes_Nm:
+        rest = _select({k: v[fine] for k, v in phs.items()}, amplitude_Nm=a)
+        sub = rest["status"] == "subharmonic"
+        for P in sorted(set(rest["steady_periods"][sub].astype(int))):
+            f = np.sort(rest["freq_Hz"][sub & (rest["steady_periods"] == P)])
+            other.append(f"+-{a:g} N m: {f.size} frequencies within {f[0]:.1f}-{f[-1]:.1f} Hz repeat after {P} input periods")
+    if other:
+        L += ["Orbits the harmonic balance does not follow (it seeks symmetric period-1 orbits only), where the from-rest runs settle on them: " + "; ".join(other) + ". The guaranteed bandwidth above does not cover them.", ""]
+    if drift["t_s"].size:
+        a, f = float(drift["amplitude_Nm"][0]), float(drift["freq_Hz"][0])
+        t, m, g = drift["t_s"], np.abs(drift["mean_rad"]), drift["gain_dB"]
+        late = t >= t[-1] / 2
+        rate = -float(np.polyfit(t[late], np.log(m[late]), 1)[0])
+        hb = _select(branches, method="multiharmonic", amplitude_Nm=a)
+        at = int(np.argmin(np.abs(hb["freq_Hz"] - f))) if hb["freq_Hz"].size else None
+        sentence = (
+            f"Why the stepped sweeps drift: at +-{a:g} N m the up-sweep ends at {f:g} Hz drifting. Continued from its final state for "
+            f"{t[-1]:g} s with nothing changed (`stepped_drift.csv`), its mean deflection falls from {m[0]:.2e} to {m[-1]:.2e} rad and its gain "
+            f"from {g[0]:.1f} to {g[-1]:.1f} dB"
+        )
+        if at is not None:
+            k_m = float(hb["mean_stiffness_Nm_per_rad"][at])
+            predicted = k_m / params.actuator.D_act
+            sentence += (
+                f", towards the harmonic balance's {hb['gain_dB'][at]:.1f} dB there. Its offset decays at {rate:.3f} /s over the last half; the symmetric orbit "
+                f"restores a mean offset with the tangent stiffness averaged along it, k_m = {k_m:.3g} N m/rad, so at the rate k_m / D_act = {predicted:.3f} /s "
+                f"(a time constant of {1 / predicted:.3g} s) once the offset is small against the orbit. The NSEE has no stiffness at theta = 0: "
+                "every frequency step and every start from rest leaves an offset that the small orbit restores this slowly, and its mean torque dominates the RMS gain of a small response. "
+                "So the harmonic balance's orbit is the steady state, and a drifting gain is a transient's, not a second steady state."
+            )
+        L += [sentence + "", ""]
+    return L
+
+
+def report(params, amps, found, rows, branches, pieces, points, agreement):
     exp = params.experiment
     L = [
         "# The steady-state frequency response: jumps, hysteresis, bandwidth",
@@ -280,7 +368,7 @@ def report(params, amps, found, rows, branches, pieces, points):
         "",
         "The NSEE hardens, so around its resonance the steady state is multi-valued: a resonant branch that an up-sweep follows to its jump-down fold, and a non-resonant one that a down-sweep follows to its jump-up fold. Which the actuator is on depends on its history. Two frequencies therefore bound its 0 dB bandwidth, read off the stable branches of the multi-harmonic balance of the exact model (the reference):",
         "",
-        "- **guaranteed**: up to it, every stable steady state transmits at least the input torque amplitude (0 dB), whatever the history. This is the bandwidth to design a controller for.",
+        "- **guaranteed**: up to it, every stable symmetric period-1 steady state (the orbits the harmonic balance follows: half-wave symmetric, at the input period) transmits at least the input torque amplitude (0 dB), whatever the history among them. Asymmetric and subharmonic orbits are not searched (where the time domain meets them: below); this is the bandwidth to design a controller for, with that proviso.",
         "- **best case**: the highest frequency at which some stable steady state still does; reached only by approaching from below, undisturbed.",
         "",
         f"Frequencies in Hz, read on a {BANDWIDTH_STEP_HZ:g} Hz grid over the sweep range {exp.sweep_freq_min_Hz:g}-{exp.sweep_freq_max_Hz:g} Hz (`> {exp.sweep_freq_max_Hz:g}`: above it; `torque peak`: see below). The paper's static-A DF column is the 0 dB crossing of the steady state of its DF model (eq. df at A from eq. nr, i.e. the linear eq. lpv), interpolated on the finest sweep grid.",
@@ -306,6 +394,7 @@ def report(params, amps, found, rows, branches, pieces, points):
         "",
     ]
     L += _outside(params, amps, found, rows, pieces)
+    L += agreement
     L += [
         "## Folds and jumps, every method",
         "",

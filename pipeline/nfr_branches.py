@@ -18,8 +18,10 @@ is A, or max |theta(t)|. ``residual`` is the balance residual over A_tau
 omitted harmonic over A_tau, ``critical_multiplier`` the Floquet multiplier
 of largest modulus (real when it is outside the unit circle: +1 crossings
 away from a fold break the half-wave symmetry, -1 crossings double the
-period). ``status`` says whether the point meets its tolerances
-(POINT_STATUSES).
+period), ``mean_stiffness_Nm_per_rad`` the tangent stiffness averaged
+along the orbit (the restoring stiffness of a mean offset; NaN for the
+one-harmonic balances, like the last two). ``status`` says whether the point
+meets its tolerances (POINT_STATUSES).
 
 A branch need not cover the sweep range in one run: it can leave the
 NSEE's static range (a deflection past the torque peak), leave the sweep
@@ -39,7 +41,7 @@ import numpy as np
 from pipeline import first_harmonic, multiharmonic, stage
 
 METHODS = ("df_maclaurin", "df_exact", "multiharmonic")
-COLUMNS = ("method", "amplitude_Nm", "piece", "freq_Hz", "gain_dB", "deflection_rad", "stable", "fold", "harmonics", "residual", "omitted", "critical_multiplier", "status")
+COLUMNS = ("method", "amplitude_Nm", "piece", "freq_Hz", "gain_dB", "deflection_rad", "stable", "fold", "harmonics", "residual", "omitted", "critical_multiplier", "mean_stiffness_Nm_per_rad", "status")
 PIECE_COLUMNS = ("amplitude_Nm", "method", "piece", "points", "from_Hz", "from_end", "to_Hz", "to_end", "note")
 # A point meets its tolerances ("ok"), or says which it misses.
 RESIDUAL_TOL = 1e-9  # balance residual over A_tau
@@ -149,6 +151,7 @@ def first_harmonic_rows(params, law_name, amplitude_Nm):
         residual=res,
         omitted=np.full(n, np.nan),
         critical_multiplier=np.full(n, np.nan),
+        mean_stiffness_Nm_per_rad=np.full(n, np.nan),
         status=point_status(res, np.zeros(n)),
     ), rows or [_not_found(amplitude_Nm, law.name, "no point of the balance lies inside the sweep range and the static range")]
 
@@ -205,6 +208,7 @@ def multiharmonic_rows(params, amplitude_Nm):
         residual=residual,
         omitted=omitted,
         critical_multiplier=critical,
+        mean_stiffness_Nm_per_rad=multiharmonic.mean_stiffness(problem, X),
         status=point_status(residual, omitted),
     ), rows
 

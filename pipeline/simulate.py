@@ -68,6 +68,11 @@ class Result:
         max |theta| [rad] over the steady state's P periods (the last
         period if unsettled): compared with the NSEE's torque-peak
         deflection by ``case_status``.
+    drifting : ndarray of bool
+        Not settled, and the energy of tau_hb over one-period windows
+        repeats while the mean deflection still moves: a transient offset
+        that the NSEE, stiffness-free at theta = 0, restores only
+        algebraically. With settle_on="gain" such a case stops at once.
     """
 
     gain_window: np.ndarray
@@ -80,24 +85,27 @@ class Result:
     theta_end: np.ndarray = None
     v_end: np.ndarray = None
     deflection_max: np.ndarray = None
+    drifting: np.ndarray = None
 
 
 # What became of a time-domain case, most serious first (case_status).
 CASE_STATUSES = {
     "beyond_torque_peak": "its steady deflection passes the NSEE's torque-peak deflection, where the static range ends",
+    "drifting": "its gain repeats but its mean deflection still moves: a transient offset, restored only algebraically (no stiffness at theta = 0), so not a steady state",
     "unsettled": "it had not settled by the time limit",
     "subharmonic": "it settled on a response repeating after 2 or more input periods",
     "settled": "it settled at the input period",
 }
 
 
-def case_status(settled, steady_periods, deflection_max, peak_deflection):
+def case_status(settled, steady_periods, deflection_max, peak_deflection, drifting):
     """CASE_STATUSES key of each case (arrays of equal shape)."""
     settled = np.asarray(settled, dtype=bool)
+    unsettled = np.where(np.asarray(drifting, dtype=bool), "drifting", "unsettled")
     return np.where(
         np.asarray(deflection_max) > peak_deflection,
         "beyond_torque_peak",
-        np.where(~settled, "unsettled", np.where(np.asarray(steady_periods) > 1, "subharmonic", "settled")),
+        np.where(~settled, unsettled, np.where(np.asarray(steady_periods) > 1, "subharmonic", "settled")),
     )
 
 
@@ -175,7 +183,7 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
     t_start = np.zeros(n)  # simulated time at which each case's current run began
     n_phys = int(physical.sum())
     dphi = 2 * np.pi / M_
-    theta, v, q = np.zeros(n), np.zeros(n), np.zeros(n)
+    theta, v, q, qm = np.zeros(n), np.zeros(n), np.zeros(n), np.zeros(n)
     if initial_state is not None:
         theta = np.broadcast_to(np.asarray(initial_state[0], dtype=float), (n,))[order].copy()
         v = np.broadcast_to(np.asarray(initial_state[1], dtype=float), (n,))[order].copy()
@@ -183,14 +191,16 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
     theta_range, v_range = np.zeros(n), np.zeros(n)  # max |theta|, |v| in the current period
     h_theta, h_v = (np.full((n, MAX_SUBHARMONIC + 1), np.nan) for _ in range(2))
     h_q = np.full((n, 3 * MAX_SUBHARMONIC + 1), np.nan)  # three windows of P periods, for settle_on="gain"
+    h_m = np.full((n, 3 * MAX_SUBHARMONIC + 1), np.nan)  # the same for int theta dt: the mean deflection's drift
     r_theta, r_v = (np.full((n, MAX_SUBHARMONIC), np.nan) for _ in range(2))
-    h_theta[:, 0], h_v[:, 0], h_q[:, 0] = theta, v, 0.0  # the start
+    h_theta[:, 0], h_v[:, 0], h_q[:, 0], h_m[:, 0] = theta, v, 0.0, 0.0  # the start
     count = np.zeros(n, dtype=int)  # steps into the current period
     period = np.zeros(n, dtype=int)  # completed periods
     live = np.ones(n, dtype=bool)  # finished cases ride along until the next compaction
 
     gain_window, gain_steady = np.full(n, np.nan), np.full(n, np.nan)
     settled, periods_done = np.zeros(n, dtype=bool), np.zeros(n, dtype=int)
+    drifting = np.zeros(n, dtype=bool)
     steady_periods = np.zeros(n, dtype=int)
     deflection_max = np.full(n, np.nan)
 
@@ -228,9 +238,11 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
         th4, v4 = theta + h * v3, v + h * acc3
         t4 = torque(th4, p)
         acc4 = (f1 - D * v4 - t4) / J
+        theta_old = theta
         theta = theta + h6 * (v + 2 * v2 + 2 * v3 + v4)
         v = v + h6 * (acc1 + 2 * acc2 + 2 * acc3 + acc4)
         q = q + h6 * (t1 * t1 + 2 * t2 * t2 + 2 * t3 * t3 + t4 * t4)
+        qm = qm + h6 * (theta_old + 2 * th2 + 2 * th3 + th4)
         count += 1
         np.maximum(theta_range, np.abs(theta), out=theta_range)
         np.maximum(v_range, np.abs(v), out=v_range)
@@ -254,7 +266,7 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
         period[ends] += 1
         count[ends] = 0
         # the period map's history: column 0 is now, column k is k periods ago
-        for hist, now in ((h_theta, theta), (h_v, v), (h_q, q)):
+        for hist, now in ((h_theta, theta), (h_v, v), (h_q, q), (h_m, qm)):
             hist[ends, 1:] = hist[ends, :-1]
             hist[ends, 0] = now[ends]
         for hist, now in ((r_theta, theta_range), (r_v, v_range)):
@@ -276,15 +288,22 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
                     )
                 )
         one_period = changes[0]  # how much the state changes over one period
+        # energy of tau_hb over the last three windows of P periods relative to
+        # itself, or to the input's energy where it is smaller (a -60 dB response
+        # need not be known better than the input); and the mean deflection over
+        # the same windows, relative to the range of theta
+        energy_change, drift = [], []
+        for P in range(1, MAX_SUBHARMONIC + 1):
+            e = [h_q[ends, k * P] - h_q[ends, (k + 1) * P] for k in range(3)]
+            m = [(h_m[ends, k * P] - h_m[ends, (k + 1) * P]) / (P * Tj) for k in range(3)]
+            e_in = 0.5 * a_[ends] ** 2 * P * Tj
+            with np.errstate(invalid="ignore", divide="ignore"):
+                energy_change.append(np.maximum(np.abs(e[0] - e[1]), np.abs(e[1] - e[2])) / np.maximum(e[0], e_in))
+                drift.append(np.maximum(np.abs(m[0] - m[1]), np.abs(m[1] - m[2])) / r_theta[ends, :P].max(axis=1))
         if settle_on == "gain":
-            # energy of tau_hb over the last three windows of P periods
-            # relative to itself, or to the input's energy where it is smaller
-            # (a -60 dB response need not be known better than the input)
-            for P in range(1, MAX_SUBHARMONIC + 1):
-                e = [h_q[ends, k * P] - h_q[ends, (k + 1) * P] for k in range(3)]
-                e_in = 0.5 * a_[ends] ** 2 * P * Tj
-                with np.errstate(invalid="ignore", divide="ignore"):
-                    changes[P - 1] = np.maximum(np.abs(e[0] - e[1]), np.abs(e[1] - e[2])) / np.maximum(e[0], e_in)
+            # the gain must repeat, and the mean deflection with it: a slowly
+            # decaying offset (no stiffness at theta = 0) moves the mean, not the energy
+            changes = [np.maximum(ec, dr) for ec, dr in zip(energy_change, drift)]
         for P in range(MAX_SUBHARMONIC, 0, -1):
             # P > 1 only for a response that genuinely differs after one period,
             # not for a last trace of transient ringing near omega/P
@@ -294,14 +313,18 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
             if P > 1:
                 ok &= one_period > SUBHARMONIC_MIN_CHANGE
             P_found = np.where(ok, P, P_found)  # the smallest P that repeats wins
+        # drifting: the energy over one-period windows repeats while the mean deflection moves
+        drifts = (period[ends] >= 3) & (energy_change[0] <= settle_rtol) & (drift[0] > settle_rtol) & (P_found == 0)
         # eq. (gain)'s window [T, 2T] belongs to every case: at least two periods, whatever the limit
         timed_out = (period[ends] >= 2) & (period[ends] * Tj >= t_max[ends])
-        stop = (P_found > 0) | timed_out
+        # a drifting case stops at once when the gain is what decides; otherwise at its time limit
+        stop = (P_found > 0) | timed_out | (drifts if settle_on == "gain" else False)
         finished = ends[stop]
         P_stop = np.maximum(P_found[stop], 1)
         energy = h_q[finished, 0] - h_q[finished, P_stop]
         gain_steady[idx[finished]] = np.sqrt(2 * energy / (P_stop * Tj[stop])) / a_[finished]
         settled[idx[finished]] = P_found[stop] > 0
+        drifting[idx[finished]] = drifts[stop]
         steady_periods[idx[finished]] = P_found[stop]
         periods_done[idx[finished]] = period[finished]
         theta_end[idx[finished]], v_end[idx[finished]] = theta[finished], v[finished]
@@ -312,7 +335,7 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
         if next_run is not None:
             for j in finished:
                 i = idx[j]
-                outcome = dict(gain_steady=gain_steady[i], settled=settled[i], steady_periods=steady_periods[i], periods=periods_done[i], theta=theta[j], v=v[j], deflection_max=deflection_max[i])
+                outcome = dict(gain_steady=gain_steady[i], settled=settled[i], steady_periods=steady_periods[i], periods=periods_done[i], theta=theta[j], v=v[j], deflection_max=deflection_max[i], drifting=drifting[i])
                 again = next_run(i, outcome)
                 if again is None:
                     continue
@@ -326,9 +349,9 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
                 M_[j] = steps_per_period(w, wn_[j], spp)
                 h[j], dphi[j] = 2 * np.pi / w / M_[j], 2 * np.pi / M_[j]
                 count[j] = period[j] = 0
-                q[j] = 0.0
-                h_theta[j], h_v[j], h_q[j], r_theta[j], r_v[j] = np.nan, np.nan, np.nan, np.nan, np.nan
-                h_theta[j, 0], h_v[j, 0], h_q[j, 0] = theta[j], v[j], 0.0
+                q[j] = qm[j] = 0.0
+                h_theta[j], h_v[j], h_q[j], h_m[j], r_theta[j], r_v[j] = np.nan, np.nan, np.nan, np.nan, np.nan, np.nan
+                h_theta[j, 0], h_v[j, 0], h_q[j, 0], h_m[j, 0] = theta[j], v[j], 0.0, 0.0
                 live[j] = True
                 if record:
                     every[j] = M_[j] // samples_per_period
@@ -337,9 +360,9 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
             n_phys = int(np.count_nonzero(keep < n_phys))
             idx, a_, N_, M_, h, dphi, t_max = idx[keep], a_[keep], N_[keep], M_[keep], h[keep], dphi[keep], t_max[keep]
             wn_, t_start = wn_[keep], t_start[keep]
-            theta, v, q = theta[keep], v[keep], q[keep]
+            theta, v, q, qm = theta[keep], v[keep], q[keep], qm[keep]
             theta_range, v_range = theta_range[keep], v_range[keep]
-            h_theta, h_v, h_q, r_theta, r_v = h_theta[keep], h_v[keep], h_q[keep], r_theta[keep], r_v[keep]
+            h_theta, h_v, h_q, h_m, r_theta, r_v = h_theta[keep], h_v[keep], h_q[keep], h_m[keep], r_theta[keep], r_v[keep]
             count, period, live = count[keep], period[keep], live[keep]
             if record:
                 every = every[keep]
@@ -351,4 +374,4 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
     if record:
         names = ("t_s", "tau_act_Nm", "tau_hb_Nm", "theta_rad", "omega_rad_per_s")
         traces = [dict(zip(names, np.array(rows).T)) for rows in samples]
-    return Result(gain_window, gain_steady, settled, steady_periods, periods_done, M, traces, theta_end, v_end, deflection_max)
+    return Result(gain_window, gain_steady, settled, steady_periods, periods_done, M, traces, theta_end, v_end, deflection_max, drifting)

@@ -3,13 +3,15 @@
 Beyond the paper. At each torque amplitude, one sweep goes up the sweep
 range and one comes down it, at ``stepped_sweep_step_Hz``; each frequency
 starts from the state the previous one ended in (at forcing phase 0), and
-dwells until its gain has settled: the energy of tau_hb over three
-successive windows of P input periods agrees to ``stepped_sweep_settle_rtol``
-(pipeline.simulate's settle_on="gain"), or for at most
-``stepped_sweep_dwell_max_s``. The gain, not the state: a small fast
-oscillation of the NSEE carries a mean offset that decays only
-algebraically and hardly moves the gain, while a state just past a fold
-leaves the old branch slowly (the saddle-node's ghost) and moves it a lot.
+dwells until its gain has settled: the energy of tau_hb and the mean
+deflection over three successive windows of P input periods agree to
+``stepped_sweep_settle_rtol`` (pipeline.simulate's settle_on="gain"), or for
+at most ``stepped_sweep_dwell_max_s``. A step whose energy repeats while its
+mean still moves is stopped as ``drifting``: not a steady state (nfr.md
+shows it is a transient offset that the NSEE, stiffness-free at theta = 0,
+restores only slowly). The gain and the mean, not the whole state: a state
+just past a fold leaves the old branch slowly (the saddle-node's ghost) and
+moves the gain a lot, which the test waits for.
 
 The first frequency starts on the first-harmonic balance of the exact law's
 DF there (pipeline.first_harmonic; on the branch a slow sweep from beyond
@@ -25,7 +27,8 @@ tried again at half the distance, until the jump happens within one
 steady state before it, and the jump's frequency is known to the fine step.
 
 As a stage, writes ``stepped_sweeps.csv`` (every accepted step),
-``stepped_jumps.csv`` (every jump) and ``stepped_sweep_traces.npy``: float32
+``stepped_jumps.csv`` (every jump), ``stepped_drift.csv`` (drift_check) and
+``stepped_sweep_traces.npy``: float32
 rows (lane, t_s, freq_Hz, tau_act_Nm, tau_hb_Nm, theta_rad,
 omega_rad_per_s) at TRACE_SAMPLES_PER_PERIOD per input period, lane = 2 i +
 (0 up, 1 down) for the i-th torque amplitude, for the rerun recording.
@@ -40,6 +43,7 @@ from dataclasses import dataclass
 
 import numpy as np
 from pipeline import first_harmonic, stage
+from pipeline.budget import DRIFT_CHECK_DWELLS
 from pipeline.params import sweep_frequencies_hz
 from pipeline.simulate import case_status, simulate
 
@@ -53,6 +57,8 @@ JUMP_GAIN = 0.5
 DIRECTIONS = ("up", "down")
 TRACE_SAMPLES_PER_PERIOD = 16
 TRACE_COLUMNS = ("t_s", "freq_Hz", "tau_act_Nm", "tau_hb_Nm", "theta_rad", "omega_rad_per_s")
+# Samples per period of the drift check's trace (its length: budget.DRIFT_CHECK_DWELLS dwells).
+DRIFT_SAMPLES_PER_PERIOD = 16
 
 
 @dataclass
@@ -128,6 +134,9 @@ def stepped_sweeps(params, samples_per_period=None):
     jumps : dict of ndarray
         amplitude_Nm, direction, from_Hz, to_Hz, from_dB, to_dB of every
         jump (is_jump over one fine step).
+    ends : dict
+        (amplitude_Nm, direction) -> (theta, theta') of the lane's final
+        state (at forcing phase 0).
     traces : dict or None
         (amplitude_Nm, direction) -> arrays t_s, freq_Hz, tau_act_Nm,
         tau_hb_Nm, theta_rad, omega_rad_per_s.
@@ -163,7 +172,7 @@ def stepped_sweeps(params, samples_per_period=None):
                 jumps[key].append(value)
         dwell = outcome["periods"] / freq[target]
         lane.steps += 1
-        status = str(case_status(outcome["settled"], outcome["steady_periods"], outcome["deflection_max"], params.nsee.peak_deflection))
+        status = str(case_status(outcome["settled"], outcome["steady_periods"], outcome["deflection_max"], params.nsee.peak_deflection, outcome["drifting"]))
         start = starts[i] if lane.steps == 1 else "previous_step"
         row = (lane.amplitude_Nm, lane.direction, lane.steps, freq[target], g, bool(outcome["settled"]), int(outcome["steady_periods"]), dwell, lane.rejected is not None, start, outcome["deflection_max"], status)
         for key, value in zip(points, row):
@@ -203,7 +212,59 @@ def stepped_sweeps(params, samples_per_period=None):
     rank = np.lexsort((points["step"], [DIRECTIONS.index(d) for d in points["direction"]], points["amplitude_Nm"]))
     points = {k: np.array(v)[rank] for k, v in points.items()}
     jumps = {k: np.array(v) for k, v in jumps.items()}
-    return points, jumps, traces
+    ends = {(lane.amplitude_Nm, lane.direction): (lane.theta, lane.v) for lane in lanes}
+    return points, jumps, ends, traces
+
+
+def drift_check(params, points, ends):
+    """The smallest amplitude's up-sweep, if it ends drifting, continued at the top frequency.
+
+    A drifting step carries a mean offset that the NSEE, stiffness-free at
+    theta = 0, restores only weakly, and the mean torque it holds dominates
+    the RMS of a small response. Continued from the sweep's own final state
+    for budget.DRIFT_CHECK_DWELLS maximal dwells, nothing else changed, the
+    run shows what the state tends to: per input period, the mean
+    deflection and the gain (pipeline.nfr sets them against the harmonic
+    balance's orbit there).
+
+    Returns
+    -------
+    dict of ndarray
+        amplitude_Nm, freq_Hz, t_s (period ends after the sweep), mean_rad,
+        gain_dB; empty where no up-sweep ends drifting.
+    """
+    exp = params.experiment
+    last = {}
+    for a, d, st in zip(points["amplitude_Nm"], points["direction"], points["status"]):
+        if d == "up":
+            last[a] = st  # rows are in sweep order: the last one wins
+    drifting = sorted(a for a, st in last.items() if st == "drifting")
+    columns = {k: np.array([]) for k in ("amplitude_Nm", "freq_Hz", "t_s", "mean_rad", "gain_dB")}
+    if not drifting:
+        return columns
+    a, f = drifting[0], exp.sweep_freq_max_Hz
+    res = simulate(
+        params.nsee,
+        params.actuator,
+        np.array([a]),
+        np.array([2 * np.pi * f]),
+        np.array([np.nan]),
+        exp.settle_rtol,
+        DRIFT_CHECK_DWELLS * exp.stepped_sweep_dwell_max_s,
+        samples_per_period=DRIFT_SAMPLES_PER_PERIOD,
+        initial_state=(np.array([ends[a, "up"][0]]), np.array([ends[a, "up"][1]])),
+    )
+    trace = res.traces[0]
+    n = (trace["t_s"].size - 1) // DRIFT_SAMPLES_PER_PERIOD  # whole periods after the start sample
+    theta = trace["theta_rad"][1 : 1 + n * DRIFT_SAMPLES_PER_PERIOD].reshape(n, DRIFT_SAMPLES_PER_PERIOD)
+    tau = trace["tau_hb_Nm"][1 : 1 + n * DRIFT_SAMPLES_PER_PERIOD].reshape(n, DRIFT_SAMPLES_PER_PERIOD)
+    return dict(
+        amplitude_Nm=np.full(n, a),
+        freq_Hz=np.full(n, f),
+        t_s=np.arange(1, n + 1) / f,
+        mean_rad=theta.mean(axis=1),
+        gain_dB=20 * np.log10(np.sqrt(np.mean(tau**2, axis=1)) / (a / np.sqrt(2))),
+    )
 
 
 def traces_array(params, traces):
@@ -217,7 +278,8 @@ def traces_array(params, traces):
 
 
 def build(params):
-    points, jumps, traces = stepped_sweeps(params, TRACE_SAMPLES_PER_PERIOD)
+    points, jumps, ends, traces = stepped_sweeps(params, TRACE_SAMPLES_PER_PERIOD)
+    drift = drift_check(params, points, ends)
     points["settled"] = np.where(points["settled"], "true", "false")
     points["locating"] = np.where(points["locating"], "true", "false")
     buffer = io.BytesIO()
@@ -226,6 +288,7 @@ def build(params):
         "stepped_sweeps.csv": stage.csv_text(points),
         "stepped_jumps.csv": stage.csv_text(jumps),
         "stepped_sweep_traces.npy": buffer.getvalue(),
+        "stepped_drift.csv": stage.csv_text(drift),
     }
 
 

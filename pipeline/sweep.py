@@ -66,7 +66,7 @@ def run_sweep(params):
                 steady_periods=res.steady_periods[sl],
                 periods=res.periods[sl],
                 deflection_max=res.deflection_max[sl],
-                status=case_status(res.settled[sl], res.steady_periods[sl], res.deflection_max[sl], nsee.peak_deflection),
+                status=case_status(res.settled[sl], res.steady_periods[sl], res.deflection_max[sl], nsee.peak_deflection, res.drifting[sl]),
             )
         )
     return out, freqs, members

@@ -199,7 +199,7 @@ def test_time_domain_statuses_match_their_columns(built):
         beyond = _floats(c["deflection_max_rad"]) > peak
         assert np.array_equal(c["status"] == "beyond_torque_peak", beyond), name
         settled = c["settled"] == "true"
-        assert np.all(c["status"][~beyond & ~settled] == "unsettled"), name
+        assert np.all(np.isin(c["status"][~beyond & ~settled], ("unsettled", "drifting"))), name
         periods = c["steady_periods"].astype(int)
         assert np.all((c["status"] == "subharmonic") == (~beyond & settled & (periods > 1))), name
     s = _columns(results / "stepped_sweeps.csv")
@@ -216,7 +216,7 @@ def test_reports_have_no_bare_nan(built):
 def test_no_csv_has_an_unexplained_nan(built):
     # a NaN is either a column that does not apply to the row's method, or has a status beside it
     _, results, _ = built
-    explained = {"omitted", "critical_multiplier", "paper_Hz", "difference_Hz", "variant_max_abs_dev_Hz", "variant_rms_dev_Hz"}
+    explained = {"omitted", "critical_multiplier", "mean_stiffness_Nm_per_rad", "paper_Hz", "difference_Hz", "variant_max_abs_dev_Hz", "variant_rms_dev_Hz"}
     statuses = {"jump_down_Hz": "jump_down_status", "jump_up_Hz": "jump_up_status", "guaranteed_Hz": "guaranteed_status", "best_case_Hz": "best_case_status", "reproduced_Hz": "status", "from_Hz": "from_end", "to_Hz": "to_end", "bandwidth_3dB_Hz": "bandwidth_status"}
     for path in sorted(results.glob("*.csv")):
         c = _columns(path)

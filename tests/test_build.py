@@ -38,6 +38,7 @@ RESULTS = {
     "stepped_sweeps.csv": "pipeline.stepped_sweep",
     "stepped_jumps.csv": "pipeline.stepped_sweep",
     "stepped_sweep_traces.npy": "pipeline.stepped_sweep",
+    "stepped_drift.csv": "pipeline.stepped_sweep",
     "folds.csv": "pipeline.nfr",
     "nfr.md": "pipeline.nfr",
     "bandwidth.csv": "pipeline.nfr",

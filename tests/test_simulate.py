@@ -12,7 +12,7 @@ from scipy.integrate import quad
 
 from pipeline import reference
 from pipeline.describing import amplitude_from_torque, describing_function
-from pipeline.simulate import simulate
+from pipeline.simulate import case_status, simulate
 
 SETTLE_RTOL, MAX_TIME_S = 1e-6, 10.0
 # (amplitude_Nm, freq_Hz): the paper's four trace cases and a spread of the sweep
@@ -134,3 +134,22 @@ def test_next_run_equals_a_fresh_start(paper, settle_on):
     np.testing.assert_array_equal(chained.gain_steady, fresh.gain_steady)
     np.testing.assert_array_equal(chained.theta_end, fresh.theta_end)
     np.testing.assert_array_equal(chained.periods, fresh.periods)
+
+
+def test_an_offset_small_orbit_is_drifting_not_settled(paper):
+    # +-1 N m at 40 Hz, started 0.013 rad off centre: the energy of tau_hb repeats to 1e-4 of the
+    # input's within three periods while the mean deflection creeps back (no stiffness at theta = 0).
+    # The gain test alone called it settled; with the mean it is drifting, and the state test, at its
+    # time limit, says the same. Started on centre, the orbit settles.
+    from pipeline import multiharmonic as mh
+
+    w = np.full(2, 2 * np.pi * 40.0)
+    b = mh.branch(paper.nsee, paper.actuator.J_act, paper.actuator.D_act, 1.0, 2 * np.pi * 39.0, w[0])
+    theta0, v0 = mh.initial_state(b.problem, b.coefficients[-1:], b.omega[-1:])  # on the symmetric orbit
+    start = (np.array([0.013, theta0[0]]), np.array([0.0, v0[0]]))
+    gain = simulate(paper.nsee, paper.actuator, np.ones(2), w, np.full(2, np.nan), 1e-4, 5.0, initial_state=start, settle_on="gain")
+    assert list(gain.drifting) == [True, False] and list(gain.settled) == [False, True]
+    assert gain.periods[0] < 20  # stopped as soon as its gain repeated, not at 5 s (200 periods)
+    state = simulate(paper.nsee, paper.actuator, np.ones(1), w[:1], np.full(1, np.nan), 1e-6, 0.5, initial_state=(start[0][:1], start[1][:1]))
+    assert state.drifting[0] and not state.settled[0]
+    assert list(case_status(gain.settled, gain.steady_periods, gain.deflection_max, paper.nsee.peak_deflection, gain.drifting)) == ["drifting", "settled"]

@@ -85,7 +85,10 @@ def draw(params, results):
             _branch(ax, {k: v[sel] for k, v in branches.items()}, {k: v[mine] for k, v in pieces.items()}, method)
         for direction, marker, colour in (("up", "^", "tab:red"), ("down", "v", "tab:green")):
             sel = (sweeps["amplitude_Nm"] == a) & (sweeps["direction"] == direction)
-            ax.plot(sweeps["freq_Hz"][sel], sweeps["gain_dB"][sel], marker, color=colour, markersize=2.2, markeredgewidth=0.0, alpha=0.8)
+            steady = sel & (sweeps["status"] == "settled")
+            ax.plot(sweeps["freq_Hz"][steady], sweeps["gain_dB"][steady], marker, color=colour, markersize=2.2, markeredgewidth=0.0, alpha=0.8)
+            # not a steady state (drifting, unsettled, subharmonic, past the torque peak): hollow
+            ax.plot(sweeps["freq_Hz"][sel & ~steady], sweeps["gain_dB"][sel & ~steady], marker, color=colour, markersize=2.2, markerfacecolor="none", markeredgewidth=0.4, alpha=0.8)
         ax.axhline(0.0, color="k", linewidth=0.5)
         ax.set_title(f"$\\pm${a:g} N m", fontsize=7, pad=2)
         ax.set_xlim(exp.sweep_freq_min_Hz, exp.sweep_freq_max_Hz)
@@ -103,6 +106,7 @@ def draw(params, results):
         style.plt.Line2D([], [], color="0.3", marker="x", linestyle="", markersize=3, label="torque-peak deflection reached"),
         style.plt.Line2D([], [], color="tab:red", marker="^", linestyle="", markersize=3, label="stepped sweep up"),
         style.plt.Line2D([], [], color="tab:green", marker="v", linestyle="", markersize=3, label="stepped sweep down"),
+        style.plt.Line2D([], [], color="0.3", marker="^", linestyle="", markersize=3, markerfacecolor="none", label="step not settled (drifting, ...)"),
         style.plt.Line2D([], [], color="tab:purple", label="from rest, steady state (Fig. fa_phs)"),
         style.plt.Line2D([], [], color="0.45", linestyle="-.", label="paper's static-A DF (eq. lpv)"),
     ]
