@@ -37,11 +37,11 @@ DERIVATIONS := $(sort $(wildcard derivations/*.py))
 FIGURE_CORE := pipeline/figures/__init__.py pipeline/figures/style.py $(CORE)
 
 STEPPED := $(RES)/stepped_sweeps.csv $(RES)/stepped_jumps.csv $(RES)/stepped_drift.csv $(RES)/stepped_sweep_traces.npy
-RESULTS := $(RES)/operating_points.csv $(RES)/nseechara.csv $(RES)/derivations.md $(RES)/derivations.tex \
+RESULTS := $(RES)/operating_points.csv $(RES)/nseechara.csv $(RES)/derivations.md $(RES)/derivations.tex $(RES)/derivations.json \
 	$(RES)/fa_phs.csv $(RES)/fa_dfs.csv $(RES)/phsresult.csv $(RES)/dfsresult.csv \
 	$(RES)/table2.csv $(RES)/table2_interpretations.csv $(RES)/table2.md \
 	$(RES)/dfaccuracy.csv $(RES)/nfr_branches.csv $(RES)/nfr_pieces.csv $(STEPPED) $(RES)/folds.csv $(RES)/bandwidth.csv $(RES)/nfr.md \
-	$(RES)/lpv.json $(RES)/lpv_bode.csv $(RES)/design_chart.csv $(RES)/controller.csv $(RES)/controller_response.csv $(RES)/traces.rrd
+	$(RES)/lpv.json $(RES)/lpv_bode.csv $(RES)/design_chart.csv $(RES)/controller.csv $(RES)/controller_response.csv $(RES)/claims.json $(RES)/traces.rrd
 
 # Figure stems computed from the modules: one module per paper figure.
 FIGURE_STEMS := sea nsee fbs phs nseechara phsresult fa_phs dfsresult fa_dfs nfr dfaccuracy lpvbode design control
@@ -97,8 +97,8 @@ $(RES)/operating_points.csv: pipeline/operating_points.py $(LINEAR_SEA) $(PARAMS
 $(RES)/nseechara.csv: pipeline/nseechara.py $(CORE) $(PARAMS) | $(VENV_STAMP) $(RES)
 	@$(PY) -m pipeline.nseechara $(PARAMS) $(RES)
 
-## results/derivations.md, .tex : SymPy's verification of every equation, errata first
-$(RES)/derivations.md $(RES)/derivations.tex &: derivations/report.py $(filter-out derivations/report.py,$(DERIVATIONS)) $(CORE) data/paper.toml $(PARAMS) | $(VENV_STAMP) $(RES)
+## results/derivations.md, .tex, .json : SymPy's verification of every equation, errata first
+$(RES)/derivations.md $(RES)/derivations.tex $(RES)/derivations.json &: derivations/report.py $(filter-out derivations/report.py,$(DERIVATIONS)) $(CORE) data/paper.toml $(PARAMS) | $(VENV_STAMP) $(RES)
 	@$(PY) -m derivations.report $(PARAMS) $(RES)
 
 ## results/fa_phs.csv, fa_dfs.csv : frequency responses, both models, both gain definitions
@@ -128,6 +128,10 @@ $(STEPPED) &: pipeline/stepped_sweep.py pipeline/first_harmonic.py $(SIMULATION)
 ## results/folds.csv, bandwidth.csv, nfr.md : jump frequencies of every method, and the steady-state bandwidth
 $(RES)/folds.csv $(RES)/bandwidth.csv $(RES)/nfr.md &: pipeline/nfr.py pipeline/nfr_branches.py pipeline/stepped_sweep.py pipeline/crossings.py $(STEADY_STATE) $(RES)/nfr_branches.csv $(RES)/nfr_pieces.csv $(RES)/stepped_sweeps.csv $(RES)/stepped_jumps.csv $(RES)/stepped_drift.csv $(RES)/fa_phs.csv $(RES)/fa_dfs.csv $(RES)/table2.csv $(PARAMS) | $(VENV_STAMP) $(RES)
 	@$(PY) -m pipeline.nfr $(PARAMS) $(RES)
+
+## results/claims.json : every claim of the paper's text judged (verdict, evidence, condition), and the numbers beyond it
+$(RES)/claims.json: pipeline/claims.py pipeline/crossings.py $(CORE) data/paper.toml $(RES)/operating_points.csv $(RES)/nseechara.csv $(RES)/phsresult.csv $(RES)/dfsresult.csv $(RES)/table2.csv $(RES)/fa_phs.csv $(RES)/fa_dfs.csv $(RES)/bandwidth.csv $(RES)/folds.csv $(RES)/dfaccuracy.csv $(RES)/controller.csv $(RES)/derivations.json $(PARAMS) | $(VENV_STAMP) $(RES)
+	@$(PY) -m pipeline.claims $(PARAMS) $(RES)
 
 ## results/lpv.json, lpv_bode.csv : eq. (lpv) as state-space models on a grid of A, and their Bode family
 $(RES)/lpv.json $(RES)/lpv_bode.csv &: pipeline/lpv.py $(CORE) $(PARAMS) | $(VENV_STAMP) $(RES)
@@ -205,7 +209,7 @@ $(foreach s,phypara zcf,$(FIGS)/$(s).csv $(FIGS)/$(s).md $(FIGS)/$(s).tex) &: pi
 	@$(PY) -m pipeline.figures.tables $(PARAMS) $(RES) $(FIGS)
 
 ## paper_figs/manifest.json, REPORT.md : every label's files, and the paper's claims checked
-$(FIGS)/manifest.json $(FIGS)/REPORT.md &: pipeline/figures/report.py pipeline/figures/frequency_response.py pipeline/crossings.py $(FIGURE_CORE) $(CORE) data/paper.toml $(filter-out $(RES)/traces.rrd,$(RESULTS)) $(PARAMS) | $(VENV_STAMP) $(FIGS)
+$(FIGS)/manifest.json $(FIGS)/REPORT.md &: pipeline/figures/report.py pipeline/figures/frequency_response.py $(FIGURE_CORE) $(CORE) data/paper.toml $(filter-out $(RES)/traces.rrd,$(RESULTS)) $(PARAMS) | $(VENV_STAMP) $(FIGS)
 	@$(PY) -m pipeline.figures.report $(PARAMS) $(RES) $(FIGS)
 
 ## results/traces.rrd : every time trace, both models, the NSEE in motion, a ready layout

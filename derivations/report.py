@@ -1,13 +1,15 @@
 """Stage: the reviewer's verification of the paper, as Markdown and LaTeX.
 
-Runs every module's findings(), then writes ``derivations.md`` and its
-LaTeX twin ``derivations.tex``: the errata first, then each labelled
+Runs every module's findings(), then writes ``derivations.md``, its
+LaTeX twin ``derivations.tex`` and ``derivations.json`` (each equation's
+label, title, verdict and kind, for the claims stage): the errata first, then each labelled
 equation in paper order with the printed form, SymPy's result, the verdict
 and the identities it rests on, then the numbers that depend on the params
 file (the Maclaurin law's error over the design range, the design claim of
 Sec. IV-A) and the quadrature cross-checks.
 """
 
+import json
 import tomllib
 from pathlib import Path
 
@@ -211,6 +213,7 @@ def render(findings, params):
     return {
         "derivations.md": markdown(findings, numbers, params, claim),
         "derivations.tex": latex(findings, numbers, params, claim),
+        "derivations.json": json.dumps({"params": params.source, "findings": [{"label": f.label, "title": f.title, "verdict": f.verdict, "kind": f.kind} for f in findings]}, indent=1) + "\n",
     }
 
 

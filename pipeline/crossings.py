@@ -66,3 +66,34 @@ def zero_crossing(freq_hz, gain_db, rule):
 def zero_crossing_frequency(freq_hz, gain_db, rule):
     """The 0 dB crossing [Hz] under ``rule``, NaN if none (see zero_crossing)."""
     return zero_crossing(freq_hz, gain_db, rule)[0]
+
+
+# The paper's claim on Table II: the two models' crossings agree within this [Hz].
+CLAIMED_AGREEMENT_HZ = 1.0
+
+
+def stated_method(grid_step_hz):
+    """The paper's stated Table II method, in words, on a grid of grid_step_hz."""
+    return f"eq. (gain) over [T, 2T] from rest, {grid_step_hz:g} Hz grid, the first frequency below 0 dB after the peak, the DF of eq. (df) at A from eq. (nr)"
+
+
+def agreement_verdict(physical_hz, df_hz, amplitudes_nm, how):
+    """(verdict, sentence): do the two models' crossings agree within CLAIMED_AGREEMENT_HZ?
+
+    Judged like for like: both rows under one definition (``how``, in
+    words), over the amplitudes where both crossings lie in the range.
+    """
+    gap = np.abs(np.asarray(physical_hz, dtype=float) - np.asarray(df_hz, dtype=float))
+    ok = np.isfinite(gap)
+    tol = CLAIMED_AGREEMENT_HZ
+    if not ok.any():
+        return "not testable", f"Under the paper's stated method for both models ({how}) no amplitude has both crossings inside the sweep range, so the claim that they agree within +-{tol:g} Hz cannot be tested here."
+    within = int(np.sum(gap[ok] <= tol))
+    worst = int(np.argmax(np.where(ok, gap, -np.inf)))
+    verdict = "reproduced" if within == ok.sum() else ("partly" if within else "not reproduced")
+    return verdict, (
+        f"Under the paper's stated method, the same for both models ({how}), the DF model's 0 dB crossings differ from the physical model's by "
+        f"{gap[ok].min():.1f}-{gap[ok].max():.1f} Hz (largest at +-{amplitudes_nm[worst]:g} N m), within +-{tol:g} Hz at {within} of {int(ok.sum())} amplitudes"
+        + (f" (at {int((~ok).sum())} more, a crossing lies outside the sweep range)" if (~ok).any() else "")
+        + f": the paper's claim that they agree within +-{tol:g} Hz is {verdict}."
+    )

@@ -1,13 +1,17 @@
 """Stage: Table II (zero-crossing frequencies) and the study of what it means.
 
 The paper's Table II gives, per torque amplitude, the frequency at which
-the gain crosses 0 dB for the physical model and the DF model, without
-saying which gain (eq. gain is defined over [T, 2T] from rest), which grid
-or which crossing rule (pipeline.crossings). This stage computes the
-crossing for every combination, compares each with the paper, and reports
-as Table II the combination closest to the paper for each model, naming it.
-A crossing the sweep range does not hold is NaN with a ``status`` saying
-why (pipeline.crossings.CROSSING_STATUSES).
+the gain crosses 0 dB for the physical model and the DF model. Its stated
+method is eq. (gain), the RMS ratio over [T, 2T] from rest, with the DF of
+eq. (df) at the A of eq. (nr); it does not say which frequency grid or
+crossing rule (pipeline.crossings). Table II here is that stated method,
+the same for both models (HEADLINE: eq. gain, the coarsest sweep grid, the
+first frequency below 0 dB after the gain's peak), for every actuator. The
+crossing under every other combination is computed too
+(table2_interpretations.csv), and the combinations closest to the paper
+are reported as a sensitivity study, never as the reproduction. A crossing
+the sweep range does not hold is NaN with a ``status`` saying why
+(pipeline.crossings.CROSSING_STATUSES).
 
 Reads ``fa_phs.csv``, ``fa_dfs.csv`` and data/paper.toml; writes
 ``table2.csv``, ``table2_interpretations.csv`` and ``table2.md``.
@@ -20,11 +24,13 @@ from pathlib import Path
 import numpy as np
 
 from pipeline import stage
-from pipeline.crossings import RULES, zero_crossing, zero_crossing_frequency
+from pipeline.crossings import RULES, agreement_verdict, stated_method, zero_crossing, zero_crossing_frequency
 from pipeline.describing import PAPER_DF
 
 PAPER_VALUES = Path(__file__).resolve().parent.parent / "data" / "paper.toml"
 GAINS = {"eq_gain_window": "gain_eq_dB", "steady_state": "gain_steady_dB"}
+# The paper's stated method, for both models (the grid: the coarsest of the params).
+HEADLINE = dict(gain_definition="eq_gain_window", crossing_rule="first_below_after_peak")
 
 
 def _columns(table):
@@ -97,6 +103,19 @@ def best_variant(variants, model, paper):
     return min(candidates, key=lambda v: (*deviations(v["freqs"], paper), _preference(v)))
 
 
+def headline_variant(variants, model):
+    """The variant of ``model`` under the paper's stated method (HEADLINE, coarsest grid, paper's DF)."""
+    coarsest = max(v["grid_step_Hz"] for v in variants)
+    return next(
+        v
+        for v in variants
+        if v["model"] == model
+        and v["grid_step_Hz"] == coarsest
+        and all(v[k] == x for k, x in HEADLINE.items())
+        and (model == "physical" or (v["stiffness"], v["inversion"]) == PAPER_DF)
+    )
+
+
 def describe(v):
     """The variant as the ``definition`` string of table2.csv."""
     parts = [f"gain={v['gain_definition']}", f"grid={v['grid_step_Hz']:g}Hz", f"rule={v['crossing_rule']}"]
@@ -134,13 +153,10 @@ def build(params, results):
             inter["variant_max_abs_dev_Hz"].append(worst)
             inter["variant_rms_dev_Hz"].append(rms)
 
-    table = {k: [] for k in ("amplitude_Nm", "model", "paper_Hz", "reproduced_Hz", "status", "difference_Hz", "definition")}
+    table = {k: [] for k in ("amplitude_Nm", "model", "paper_Hz", "reproduced_Hz", "status", "difference_Hz", "stiffness", "inversion", "gain_definition", "grid_step_Hz", "crossing_rule")}
     chosen = {}
     for model in ("physical", "describing_function"):
-        if same_amps:
-            v = best_variant(variants, model, cmp[model])
-        else:  # no paper to match: the paper's own definitions
-            v = next(x for x in variants if x["model"] == model and _preference(x) == (False, False, False, 0))
+        v = headline_variant(variants, model)
         chosen[model] = v
         for i, a in enumerate(amps):
             table["amplitude_Nm"].append(a)
@@ -149,7 +165,8 @@ def build(params, results):
             table["reproduced_Hz"].append(v["freqs"][i])
             table["status"].append(v["statuses"][i])
             table["difference_Hz"].append(v["freqs"][i] - cmp[model][i])
-            table["definition"].append(describe(v))
+            for key in ("stiffness", "inversion", "gain_definition", "grid_step_Hz", "crossing_rule"):
+                table[key].append(v[key])
     order = np.lexsort((np.array(table["model"]) != "physical", np.array(table["amplitude_Nm"])))
     table = {k: np.array(col)[order] for k, col in table.items()}
     md = report(params, phs, variants, chosen, cmp, amps, same_amps)
@@ -172,16 +189,44 @@ def _list(values, digits=1):
     return ", ".join(_fmt(x, digits) for x in values)
 
 
+def like_for_like(variants, amps):
+    """max |physical - DF| [Hz] under each shared (gain, grid, rule), per DF variant.
+
+    Returns
+    -------
+    list of dict
+        gain_definition, grid_step_Hz, crossing_rule, stiffness, inversion,
+        gap (max over the amplitudes where both cross inside the range; NaN
+        if none), amplitude (where the gap is largest), found (amplitudes
+        with both crossings).
+    """
+    out = []
+    key = ("gain_definition", "grid_step_Hz", "crossing_rule")
+    physical = {tuple(v[k] for k in key): v for v in variants if v["model"] == "physical"}
+    for v in variants:
+        if v["model"] != "describing_function":
+            continue
+        p = physical[tuple(v[k] for k in key)]
+        d = np.abs(np.asarray(v["freqs"]) - np.asarray(p["freqs"]))
+        ok = np.isfinite(d)
+        out.append({**{k: v[k] for k in key}, "stiffness": v["stiffness"], "inversion": v["inversion"],
+                    "gap": float(d[ok].max()) if ok.any() else math.nan,
+                    "amplitude": float(np.asarray(amps)[ok][np.argmax(d[ok])]) if ok.any() else math.nan, "found": int(ok.sum())})
+    return out
+
+
 def report(params, phs, variants, chosen, cmp, amps, same_amps):
-    """table2.md: which definition the paper used, and why the others differ."""
+    """table2.md: Table II by the paper's stated method, its verdict, and the sensitivity to the definition."""
     amp_head = " | ".join(f"+-{a:g}" for a in amps)
+    verdict, sentence = agreement_verdict(chosen["physical"]["freqs"], chosen["describing_function"]["freqs"], amps, stated_method(chosen["physical"]["grid_step_Hz"]))
     lines = [
         "# Table II: zero-crossing frequencies, and what they mean",
         "",
         f"Written by `make` from `fa_phs.csv` and `fa_dfs.csv` (params: `{params.source}`); every number below "
-        "is computed from those files. Table II of the paper gives one 0 dB crossing per amplitude and model "
-        "but not the gain definition, frequency grid or crossing rule behind it; "
-        f"{len(variants)} combinations were computed (`table2_interpretations.csv`).",
+        "is computed from those files. Table II of the paper gives one 0 dB crossing per amplitude and model; "
+        "the paper states eq. (gain) and the DF of eq. (df) at A from eq. (nr), not the frequency grid or the crossing rule. "
+        f"The reproduction uses that stated method, the same for both models; {len(variants)} combinations of gain definition, "
+        "grid, rule and DF variant were computed for the sensitivity study below (`table2_interpretations.csv`).",
         "",
         "## Table II",
         "",
@@ -191,29 +236,42 @@ def report(params, phs, variants, chosen, cmp, amps, same_amps):
     for model, label in (("physical", "physical model"), ("describing_function", "describing function")):
         lines.append(f"| {label}, paper | {_row(cmp[model], 0)} |")
         lines.append(f"| {label}, reproduced | {_row(chosen[model]['freqs'])} |")
-    lines += [""]
-    for model in ("physical", "describing_function"):
-        v = chosen[model]
-        worst, rms = deviations(v["freqs"], cmp[model])
-        if same_amps:
-            lines.append(f"- **{model}**: closest definition `{describe(v)}`: max deviation {_fmt(worst, 2)} Hz, RMS {_fmt(rms, 2)} Hz.")
-        else:
-            lines.append(f"- **{model}**: definition `{describe(v)}` (the paper's own; its amplitudes differ, so there is nothing to match).")
+    lines += ["", f"**Verdict ({verdict}).** {sentence}", ""]
+    if same_amps:
+        for model in ("physical", "describing_function"):
+            worst, rms = deviations(chosen[model]["freqs"], cmp[model])
+            lines.append(f"- {model}: the reproduction by the stated method is {_fmt(worst, 2)} Hz from the paper's row at worst (RMS {_fmt(rms, 2)} Hz).")
+    else:
+        lines.append("- The params amplitudes differ from the paper's, so the paper's rows do not apply (n/a).")
     lines += _outside(params, chosen, amps)
+    pairs = like_for_like(variants, amps)
+    paper_df = [x for x in pairs if (x["stiffness"], x["inversion"]) == PAPER_DF and np.isfinite(x["gap"])]
+    best_df = [x for x in pairs if x["stiffness"] != "secant" and np.isfinite(x["gap"])]
+    secant = [x for x in pairs if x["stiffness"] == "secant" and np.isfinite(x["gap"])]
+    lines += ["", "## Sensitivity: other definitions, and fits to the paper", ""]
+    if paper_df:
+        best = min(best_df, key=lambda x: x["gap"])
+        lines.append(
+            f"Like for like, every gain definition, grid and rule applied to both models: the paper's DF misses the physical crossings by "
+            f"{min(x['gap'] for x in paper_df):.1f}-{max(x['gap'] for x in paper_df):.1f} Hz at worst over the amplitudes; the best describing-function variant "
+            f"(`{best['stiffness']}`, inversion `{best['inversion']}`, {best['gain_definition']}, {best['grid_step_Hz']:g} Hz grid, {best['crossing_rule']}) by {best['gap']:.1f} Hz"
+            + (f"; the secant stiffness tau(A)/A, which is not a describing function, by {min(x['gap'] for x in secant):.1f} Hz at best." if secant else ".")
+        )
     if same_amps:
         df_all = [v for v in variants if v["model"] == "describing_function"]
         close = sum(deviations(v["freqs"], cmp["describing_function"])[0] <= 1.0 for v in df_all)
+        lines += [""]
+        for model in ("physical", "describing_function"):
+            v = best_variant(variants, model, cmp[model])
+            worst, rms = deviations(v["freqs"], cmp[model])
+            lines.append(f"- Best fit to the paper's {model} row, over {sum(x['model'] == model for x in variants)} combinations: `{describe(v)}`, {_list(v['freqs'])} Hz, max deviation {_fmt(worst, 2)} Hz (RMS {_fmt(rms, 2)}): a fit, not a reproduction.")
         lines += [
             "",
             _verdict(variants, cmp),
             "",
-            f"A caution on the fit: {close} of the {len(df_all)} DF combinations stay within 1 Hz of every entry of "
-            "the paper's DF row, which is printed to 1 Hz; the closest one is the best of many, not proof of what "
-            "the paper ran. The paper's own stated DF (eq. df at A from eq. nr) is in the first table below.",
+            f"{close} of the {len(df_all)} DF combinations stay within 1 Hz of every entry of the paper's DF row, which is printed to 1 Hz; "
+            "the closest one is the best of many, not evidence of what the paper ran.",
         ]
-    if not same_amps:
-        lines += ["", "The params amplitudes differ from the paper's, so no variant is matched to the paper: "
-                  "each row uses the paper's own definitions (eq. gain window, 1 Hz grid, first frequency below 0 dB)."]
     lines += ["", "## How much the definition matters", "",
               "Max / RMS deviation from the paper [Hz] of each gain definition and crossing rule, on each grid "
               "(DF model: the paper's stiffness, eq. (df), with A from eq. (nr)):", "",
@@ -223,10 +281,11 @@ def report(params, phs, variants, chosen, cmp, amps, same_amps):
             continue
         worst, rms = deviations(v["freqs"], cmp[v["model"]])
         lines.append(f"| {v['model']} | {v['gain_definition']} | {v['grid_step_Hz']:g} | {v['crossing_rule']} | {_fmt(worst, 2)} | {_fmt(rms, 2)} | {_list(v['freqs'])} |")
-    lines += ["", "DF stiffness and inversion (eq. gain window, 1 Hz grid, first frequency below 0 dB after the peak):", "",
+    coarsest = max(v["grid_step_Hz"] for v in variants)
+    lines += ["", f"DF stiffness and inversion (eq. gain window, {coarsest:g} Hz grid, first frequency below 0 dB after the peak):", "",
               "| stiffness | inversion | max | RMS | reproduced |", "|---|---|---|---|---|"]
     for v in variants:
-        if v["model"] == "describing_function" and v["gain_definition"] == "eq_gain_window" and v["grid_step_Hz"] == 1.0 and v["crossing_rule"] == "first_below_after_peak":
+        if v["model"] == "describing_function" and v["gain_definition"] == "eq_gain_window" and v["grid_step_Hz"] == coarsest and v["crossing_rule"] == "first_below_after_peak":
             worst, rms = deviations(v["freqs"], cmp["describing_function"])
             lines.append(f"| {v['stiffness']} | {v['inversion']} | {_fmt(worst, 2)} | {_fmt(rms, 2)} | {_list(v['freqs'])} |")
     lines += ["", "## What explains the differences", ""] + _physics(phs, amps)

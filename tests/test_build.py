@@ -24,6 +24,7 @@ RESULTS = {
     "nseechara.csv": "pipeline.nseechara",
     "derivations.md": "derivations.report",
     "derivations.tex": "derivations.report",
+    "derivations.json": "derivations.report",
     "fa_phs.csv": "pipeline.sweep",
     "fa_dfs.csv": "pipeline.sweep",
     "phsresult.csv": "pipeline.traces",
@@ -47,6 +48,7 @@ RESULTS = {
     "design_chart.csv": "pipeline.design_chart",
     "controller.csv": "pipeline.controller",
     "controller_response.csv": "pipeline.controller",
+    "claims.json": "pipeline.claims",
 }
 STAGES = sorted(set(RESULTS.values()))
 # pipeline/figures modules that are not stages
@@ -282,4 +284,6 @@ def test_table2_compares_with_the_papers_values(reference):
         assert [float(r["paper_Hz"]) for r in mine] == paper[key]
         for r in mine:
             assert float(r["difference_Hz"]) == pytest.approx(float(r["reproduced_Hz"]) - float(r["paper_Hz"]), abs=1e-12)
-            assert "gain=" in r["definition"] and "rule=" in r["definition"]
+            # the paper's stated method, the same for both models
+            assert (r["gain_definition"], r["crossing_rule"], float(r["grid_step_Hz"])) == ("eq_gain_window", "first_below_after_peak", 1.0)
+            assert (r["stiffness"], r["inversion"]) == (("df_maclaurin", "maclaurin") if model == "describing_function" else ("exact_law", "none"))

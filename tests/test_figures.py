@@ -61,8 +61,25 @@ def test_report_checks_each_claim_and_lists_the_errata(reference):
     positions = [report.index(f"## {label}:") for label in ("fig:sea", "fig:nsee", "fig:fbs", "fig:phs", "tab:phypara", "fig:nseechara", "fig:phsresult", "fig:fa_phs", "fig:dfsresult", "fig:fa_dfs", "tab:zcf")]
     assert positions == sorted(positions)
     assert report.count("- Paper:") >= 9
-    assert report.count("  - Shown:") + report.count("  - NOT shown:") == report.count("- Paper:")
-    assert "## Errata of the paper's mathematics" in report and "eq. (f1)" in report
+    verdicts = re.findall(r"^  - \*\*(reproduced|partly|not reproduced|not testable)\*\*: ", report, re.M)
+    assert len(verdicts) == report.count("- Paper:")
+    assert "## Errata of the paper's mathematics" in report and "eq. (f1)" in report and "eq. (mac)" in report
+
+
+def test_report_opens_with_the_verdicts_and_the_like_for_like_table2_sentence(reference):
+    # the verdict table first, every row from claims.json, and Table II judged under one definition for both models
+    report = (reference / "paper_figs" / "REPORT.md").read_text()
+    doc = json.loads((reference / "results" / "claims.json").read_text())
+    head = report.split("## fig:sea", 1)[0]
+    assert head.index("## Verdicts") < head.index("**Table II, like for like") < head.index("| # | the paper says |")
+    assert doc["table2_sentence"] in head and "the same for both models" in doc["table2_sentence"]
+    rows = [line for line in head.splitlines() if re.match(r"^\| \d+ \|", line)]
+    assert len(rows) == len(doc["claims"]) >= 12
+    assert all(c["verdict"] in ("reproduced", "partly", "not reproduced", "not testable") for c in doc["claims"])
+    # the Table I actuator: the claim that the two models agree within 1 Hz does not hold like for like
+    assert doc["table2_verdict"] == "not reproduced"
+    beyond = report.split("# Beyond the paper", 1)[1]
+    assert "Steady-state 0 dB bandwidth of the exact model" in beyond and "closed-loop -3 dB bandwidth" in beyond
 
 
 def _imports(path, seen=None):

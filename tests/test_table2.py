@@ -97,12 +97,19 @@ def test_interpretations_cover_every_combination(small_results):
 
 
 def test_without_the_papers_amplitudes_no_fit_is_made(small_results):
-    # The paper's column is NaN and each model uses the paper's own definitions.
+    # The paper's column is NaN and each model uses the paper's stated method.
     _, _, built = small_results
     rows = built["table2.csv"].strip().splitlines()[1:]
     assert all(",nan," in row for row in rows)
-    assert all("gain=eq_gain_window" in row and "rule=first_below_after_peak" in row for row in rows)
-    assert "no variant is matched to the paper" in built["table2.md"]
+    assert all(",eq_gain_window,1.0,first_below_after_peak" in row for row in rows)
+    assert "the paper's rows do not apply" in built["table2.md"] and "Best fit" not in built["table2.md"]
+
+
+def test_the_headline_is_the_stated_method_and_the_verdict_follows_it():
+    # the verdict sentence is computed from the two headline rows, the same definition for both
+    verdict, sentence = crossings.agreement_verdict([9.0, 13.0, math.nan], [8.5, 15.0, 20.0], np.array([1.0, 3.0, 5.0]), crossings.stated_method(1.0))
+    assert verdict == "partly"
+    assert "by 0.5-2.0 Hz (largest at +-3 N m), within +-1 Hz at 1 of 2 amplitudes (at 1 more, a crossing lies outside the sweep range)" in sentence
 
 
 def test_frequency_grids_share_frequencies():

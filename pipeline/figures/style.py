@@ -60,10 +60,9 @@ def columns(path):
 
 
 def headline_gain(results, model):
-    """The gain definition table2.csv found closest to the paper for ``model``."""
+    """The gain definition of Table II's reproduction (results/table2.csv): the paper's stated one, both models."""
     t = columns(Path(results) / "table2.csv")
-    definition = t["definition"][t["model"] == model][0]
-    return dict(part.split("=") for part in definition.split("; "))["gain"]
+    return str(t["gain_definition"][t["model"] == model][0])
 
 
 def _save(fig, path, **kwargs):

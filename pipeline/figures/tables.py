@@ -48,7 +48,11 @@ def zcf(results):
         order = np.argsort(t["amplitude_Nm"][sel])
         rows.append((f"{label} (paper)", t["paper_Hz"][sel][order]))
         rows.append((f"{label} (reproduced)", t["reproduced_Hz"][sel][order]))
-    definitions = {m: t["definition"][t["model"] == m][0] for m in ("physical", "describing_function")}
+    first = {m: np.flatnonzero(t["model"] == m)[0] for m in ("physical", "describing_function")}
+    definitions = {
+        m: f"{t['gain_definition'][i]}, {t['grid_step_Hz'][i]:g} Hz grid, {t['crossing_rule'][i]}" + (f", DF {t['stiffness'][i]} at A from the {t['inversion'][i]} law" if m == "describing_function" else "")
+        for m, i in first.items()
+    }
 
     def cell(x, digits):
         return "n/a" if not np.isfinite(x) else f"{x:.{digits}f}"
