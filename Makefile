@@ -44,7 +44,7 @@ RESULTS := $(RES)/operating_points.csv $(RES)/nseechara.csv $(RES)/derivations.m
 	$(RES)/lpv.json $(RES)/lpv_bode.csv $(RES)/design_chart.csv $(RES)/controller.csv $(RES)/controller_response.csv $(RES)/claims.json $(RES)/traces.rrd
 
 # Figure stems computed from the modules: one module per paper figure.
-FIGURE_STEMS := sea nsee fbs phs nseechara phsresult fa_phs dfsresult fa_dfs nfr dfaccuracy lpvbode design control
+FIGURE_STEMS := sea nsee fbs phs nseechara phsresult fa_phs dfsresult fa_dfs zcf nfr dfaccuracy lpvbode design control
 # Figures drawn once per gain definition too (<stem>_<definition>).
 BY_GAIN = $(foreach g,eq_gain_window steady_state,$(FIGS)/$(1)_$(g).pdf $(FIGS)/$(1)_$(g).png)
 FIGURES := $(foreach s,$(FIGURE_STEMS),$(FIGS)/$(s).pdf $(FIGS)/$(s).png) \
@@ -184,8 +184,12 @@ $(FIGS)/fa_phs.pdf $(FIGS)/fa_phs.png $(call BY_GAIN,fa_phs) &: pipeline/figures
 $(FIGS)/fa_dfs.pdf $(FIGS)/fa_dfs.png $(call BY_GAIN,fa_dfs) &: pipeline/figures/fa_dfs.py $(GAIN_FIGURE) $(RES)/fa_dfs.csv | $(VENV_STAMP) $(FIGS)
 	@$(PY) -m pipeline.figures.fa_dfs $(PARAMS) $(RES) $(FIGS)
 
+## paper_figs/zcf.pdf, .png : Table II as a figure: the paper's rows, the reproduction, every interpretation's spread, the steady-state bandwidths
+$(FIGS)/zcf.pdf $(FIGS)/zcf.png &: pipeline/figures/zcf.py $(FIGURE_CORE) $(RES)/table2.csv $(RES)/table2_interpretations.csv $(RES)/bandwidth.csv $(PARAMS) | $(VENV_STAMP) $(FIGS)
+	@$(PY) -m pipeline.figures.zcf $(PARAMS) $(RES) $(FIGS)
+
 ## paper_figs/nfr.pdf, .png : beyond:nfr, steady-state branches, folds and stepped sweeps per amplitude
-$(FIGS)/nfr.pdf $(FIGS)/nfr.png &: pipeline/figures/nfr.py $(FIGURE_CORE) $(CORE) $(RES)/nfr_branches.csv $(RES)/nfr_pieces.csv $(RES)/stepped_sweeps.csv $(RES)/fa_phs.csv $(RES)/fa_dfs.csv $(PARAMS) | $(VENV_STAMP) $(FIGS)
+$(FIGS)/nfr.pdf $(FIGS)/nfr.png &: pipeline/figures/nfr.py $(FIGURE_CORE) $(CORE) $(RES)/nfr_branches.csv $(RES)/nfr_pieces.csv $(RES)/bandwidth.csv $(RES)/table2.csv $(RES)/stepped_sweeps.csv $(RES)/fa_phs.csv $(RES)/fa_dfs.csv $(PARAMS) | $(VENV_STAMP) $(FIGS)
 	@$(PY) -m pipeline.figures.nfr $(PARAMS) $(RES) $(FIGS)
 
 ## paper_figs/dfaccuracy.pdf, .png : beyond:dfaccuracy, eq. (mac) and eq. (df) against the exact law

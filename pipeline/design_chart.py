@@ -1,7 +1,12 @@
-"""Stage: the saturation frequency against the torque amplitude (design chart).
+"""Stage: the saturation frequency and the 0 dB crossing against the torque amplitude.
 
 Beyond the paper. Over torque amplitudes up to the largest of the params
-file, the saturation frequency sqrt(k / J_act) / (2 pi) of eq. (wsat) for
+file, for each stiffness k below, the saturation frequency
+sqrt(k / J_act) / (2 pi) of eq. (4) (``*_sat_freq_Hz``) and the 0 dB
+crossing of the linear response eq. (3) with that k (``*_zero_db_Hz``, with
+a ``*_zero_db_status``: "found", or "below_throughout" where the gain never
+rises to 0 dB); the second is what compares with a 0 dB crossing of the
+physical model (Table II, the steady-state bandwidths). The stiffnesses:
 
 - the paper's DF model: k = N_tau(A) of eq. (df), A from eq. (nr);
 - the exact law's DF: k = its numerical DF at the exact A;
@@ -21,27 +26,32 @@ import numpy as np
 
 from pipeline import stage
 from pipeline.describing import PAPER_DF, amplitude_from_torque, describing_function, df_stiffness
-from pipeline.linear_sea import design_stiffness, saturation_frequency
+from pipeline.linear_sea import design_stiffness, saturation_frequency, zero_db_frequency
 
 POINTS = 120
 
 
 def build(params):
-    nsee, J = params.nsee, params.actuator.J_act
+    nsee, J, D = params.nsee, params.actuator.J_act, params.actuator.D_act
     tau_max = max(params.experiment.torque_amplitudes_Nm)
     tau = np.linspace(0.0, tau_max, POINTS + 1)[1:]
     theta = amplitude_from_torque(nsee.law("exact"), tau)
     hz = 1 / (2 * np.pi)
     k_linear = design_stiffness(tau_max, theta[-1])
-    columns = {
-        "amplitude_Nm": tau,
-        "A_exact_rad": theta,
-        "df_paper_sat_freq_Hz": saturation_frequency(df_stiffness(nsee, tau, *PAPER_DF), J) * hz,
-        "df_exact_sat_freq_Hz": saturation_frequency(describing_function(nsee, theta, "exact"), J) * hz,
-        "secant_sat_freq_Hz": saturation_frequency(design_stiffness(tau, theta), J) * hz,
-        "linear_spring_sat_freq_Hz": np.full(tau.size, float(saturation_frequency(k_linear, J)) * hz),
-        "linear_spring_k_Nm_per_rad": np.full(tau.size, float(k_linear)),
+    k = {
+        "df_paper": df_stiffness(nsee, tau, *PAPER_DF),
+        "df_exact": describing_function(nsee, theta, "exact"),
+        "secant": design_stiffness(tau, theta),
+        "linear_spring": np.full(tau.size, float(k_linear)),
     }
+    columns = {"amplitude_Nm": tau, "A_exact_rad": theta}
+    for name, stiffness in k.items():
+        columns[f"{name}_sat_freq_Hz"] = saturation_frequency(stiffness, J) * hz
+    for name, stiffness in k.items():
+        f0 = zero_db_frequency(stiffness, J, D) * hz
+        columns[f"{name}_zero_db_Hz"] = f0
+        columns[f"{name}_zero_db_status"] = np.where(np.isfinite(f0), "found", "below_throughout")
+    columns["linear_spring_k_Nm_per_rad"] = k["linear_spring"]
     return {"design_chart.csv": stage.csv_text(columns)}
 
 

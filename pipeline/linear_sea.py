@@ -34,6 +34,19 @@ def saturation_frequency(k, J_act):
     return np.sqrt(np.asarray(k, dtype=float) / J_act)
 
 
+def zero_db_frequency(k, J_act, D_act):
+    """Where |tau_hb/tau_act| of eq. (3) crosses 0 dB [rad/s]; NaN where it never rises to it.
+
+    |k / (k - J w^2 + i D w)| = 1 gives (k - J w^2)^2 + (D w)^2 = k^2, so
+    w^2 = (2 k J - D^2) / J^2: sqrt(2) times the resonance peak's
+    w_n sqrt(1 - 2 zeta^2). For 2 k J <= D^2 the gain falls from 0 dB at once.
+    This, not eq. (4), is what a 0 dB crossing of Table II compares with.
+    """
+    k = np.asarray(k, dtype=float)
+    w2 = (2 * k * J_act - D_act**2) / J_act**2
+    return np.sqrt(np.where(w2 > 0, w2, np.nan))
+
+
 def design_stiffness(tau_max, theta_max):
     """Linear spring rate k_sea = tau_max / theta_max [N m/rad]. Eq. (kdes)."""
     return tau_max / theta_max

@@ -291,15 +291,22 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
         # energy of tau_hb over the last three windows of P periods relative to
         # itself, or to the input's energy where it is smaller (a -60 dB response
         # need not be known better than the input); and the mean deflection over
-        # the same windows, relative to the range of theta
+        # the same windows, relative to the range of theta. The state test needs
+        # them only for the one-period windows of the cases at their time limit.
+        timed_out = (period[ends] >= 2) & (period[ends] * Tj >= t_max[ends])
         energy_change, drift = [], []
-        for P in range(1, MAX_SUBHARMONIC + 1):
-            e = [h_q[ends, k * P] - h_q[ends, (k + 1) * P] for k in range(3)]
-            m = [(h_m[ends, k * P] - h_m[ends, (k + 1) * P]) / (P * Tj) for k in range(3)]
-            e_in = 0.5 * a_[ends] ** 2 * P * Tj
+        needed = np.ones(ends.size, dtype=bool) if settle_on == "gain" else timed_out
+        rows = ends[needed]
+        for P in range(1, MAX_SUBHARMONIC + 1 if settle_on == "gain" else 2):
+            e = [h_q[rows, k * P] - h_q[rows, (k + 1) * P] for k in range(3)]
+            m = [h_m[rows, k * P] - h_m[rows, (k + 1) * P] for k in range(3)]  # P T times the window's mean
+            e_in = 0.5 * a_[rows] ** 2 * P * M_[rows] * h[rows]
+            change, moved = np.zeros(ends.size), np.zeros(ends.size)
             with np.errstate(invalid="ignore", divide="ignore"):
-                energy_change.append(np.maximum(np.abs(e[0] - e[1]), np.abs(e[1] - e[2])) / np.maximum(e[0], e_in))
-                drift.append(np.maximum(np.abs(m[0] - m[1]), np.abs(m[1] - m[2])) / r_theta[ends, :P].max(axis=1))
+                change[needed] = np.maximum(np.abs(e[0] - e[1]), np.abs(e[1] - e[2])) / np.maximum(e[0], e_in)
+                moved[needed] = np.maximum(np.abs(m[0] - m[1]), np.abs(m[1] - m[2])) / (P * M_[rows] * h[rows] * r_theta[rows, :P].max(axis=1))
+            energy_change.append(change)
+            drift.append(moved)
         if settle_on == "gain":
             # the gain must repeat, and the mean deflection with it: a slowly
             # decaying offset (no stiffness at theta = 0) moves the mean, not the energy
@@ -315,8 +322,7 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
             P_found = np.where(ok, P, P_found)  # the smallest P that repeats wins
         # drifting: the energy over one-period windows repeats while the mean deflection moves
         drifts = (period[ends] >= 3) & (energy_change[0] <= settle_rtol) & (drift[0] > settle_rtol) & (P_found == 0)
-        # eq. (gain)'s window [T, 2T] belongs to every case: at least two periods, whatever the limit
-        timed_out = (period[ends] >= 2) & (period[ends] * Tj >= t_max[ends])
+        # eq. (gain)'s window [T, 2T] belongs to every case: at least two periods, whatever the limit (timed_out above)
         # a drifting case stops at once when the gain is what decides; otherwise at its time limit
         stop = (P_found > 0) | timed_out | (drifts if settle_on == "gain" else False)
         finished = ends[stop]

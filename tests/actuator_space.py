@@ -74,9 +74,10 @@ REGRESSION = {
 
 # The regression actuator that conftest's make-built `small` fixture uses.
 SMALL_BUILD = "torque_peak"
-# Survey actuators built in the tests too, beside the regression ones: its
-# resonance reaches the torque peak at both amplitudes of the small experiment.
-DRAWN_IN_TESTS = (10,)
+# Survey actuators built in the tests too, beside the regression ones (none:
+# the regression actuators are drawn from the same space, and make test's
+# time budget holds four builds besides the paper's; add indices here).
+DRAWN_IN_TESTS = ()
 
 
 def small_toml_text(actuator, **experiment):

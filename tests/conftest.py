@@ -74,7 +74,7 @@ def reference(reference_run):
 
 @pytest.fixture(scope="session")
 def small(tmp_path_factory):
-    """(params, OUT) of one uninterrupted, serial build of a small experiment.
+    """(params, OUT) of one uninterrupted build (make -j2) of a small experiment.
 
     The actuator is a hard one of issue 12 (its resonance reaches the NSEE's
     torque peak), so this make-built OUT is also one of the actuators
@@ -86,5 +86,5 @@ def small(tmp_path_factory):
     params = root / "small.toml"
     _, actuator, extra = actuator_space.REGRESSION[actuator_space.SMALL_BUILD]
     params.write_text(actuator_space.small_toml_text(actuator, **extra))
-    make("all", f"PARAMS={params}", f"OUT={root / 'out'}")
+    make("-j2", "all", f"PARAMS={params}", f"OUT={root / 'out'}")
     return params, root / "out"

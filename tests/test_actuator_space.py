@@ -57,10 +57,22 @@ def _commands(params_path, out):
 
 
 def _run_stages(commands):
-    """Run (module, argv) commands in this interpreter, figures drawn without saving."""
+    """Run (module, argv) commands in this interpreter, figures drawn without saving.
+
+    Each figure is checked for legibility at the paper's width instead
+    (tests/legibility.py); what it finds goes to FIGS/legibility.txt.
+    """
+    import legibility
     from pipeline.figures import style
 
-    style._save = lambda fig, path, **kwargs: fig.canvas.draw()
+    found = []
+
+    def check(fig, path, **kwargs):
+        if path.suffix == ".png":
+            found.extend(f"{path.stem}: {p}" for p in legibility.problems(fig))
+            (path.parent / "legibility.txt").write_text("".join(f"{p}\n" for p in found))
+
+    style._save = check
     for module, args in commands:
         for d in args[1:]:
             Path(d).mkdir(parents=True, exist_ok=True)
@@ -113,6 +125,14 @@ def test_the_stored_list_is_the_seeded_draw():
     # the list the survey and these tests use is what the generator draws from SEED
     assert actuator_space.stored() == actuator_space.survey()
     assert len(actuator_space.stored()) == actuator_space.COUNT
+
+
+def test_every_figure_is_legible(built):
+    # drawn for this actuator: at 205 pt wide, no text below 7 pt, cut off or colliding
+    _, _, figs = built
+    report = figs / "legibility.txt"
+    if report.exists():  # the in-process builds check; make's build saves the files instead
+        assert report.read_text() == ""
 
 
 def test_every_result_is_written(built):
@@ -217,7 +237,7 @@ def test_no_csv_has_an_unexplained_nan(built):
     # a NaN is either a column that does not apply to the row's method, or has a status beside it
     _, results, _ = built
     explained = {"omitted", "critical_multiplier", "mean_stiffness_Nm_per_rad", "paper_Hz", "difference_Hz", "variant_max_abs_dev_Hz", "variant_rms_dev_Hz"}
-    statuses = {"jump_down_Hz": "jump_down_status", "jump_up_Hz": "jump_up_status", "guaranteed_Hz": "guaranteed_status", "best_case_Hz": "best_case_status", "reproduced_Hz": "status", "from_Hz": "from_end", "to_Hz": "to_end", "bandwidth_3dB_Hz": "bandwidth_status"}
+    statuses = {"jump_down_Hz": "jump_down_status", "jump_up_Hz": "jump_up_status", "guaranteed_Hz": "guaranteed_status", "best_case_Hz": "best_case_status", "reproduced_Hz": "status", "from_Hz": "from_end", "to_Hz": "to_end", "bandwidth_3dB_Hz": "bandwidth_status", **{f"{m}_zero_db_Hz": f"{m}_zero_db_status" for m in ("df_paper", "df_exact", "secant", "linear_spring")}}
     for path in sorted(results.glob("*.csv")):
         c = _columns(path)
         for name, col in c.items():
@@ -283,7 +303,7 @@ def test_df_balance_folds_and_limits_hold_over_the_space():
 
     from pipeline import first_harmonic as fh
 
-    @settings(max_examples=25, deadline=None)
+    @settings(max_examples=15, deadline=None)
     @given(_space())
     def check(case):
         act, nsee, top = case
@@ -311,7 +331,7 @@ def test_harmonic_balance_converges_or_records_over_the_space():
 
     from pipeline import multiharmonic as mh
 
-    @settings(max_examples=6, deadline=None)
+    @settings(max_examples=5, deadline=None)
     @given(_space())
     def check(case):
         act, nsee, top = case

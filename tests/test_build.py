@@ -168,9 +168,9 @@ def _interrupt_build(params, out):
 
 
 def test_sigint_mid_stage_leaves_no_partial_output_and_a_parallel_resume_is_byte_identical(small, tmp_path):
-    # interrupted at its first stage, the build is then finished by `make -j2`:
-    # nearly every output comes from the parallel run, and all must equal the
-    # serial build's, byte for byte (the recording: in content)
+    # a serial build interrupted at its first stage, then finished by `make -j2`:
+    # nearly every output comes from the resumed run, and all must equal the
+    # uninterrupted build's, byte for byte (the recording: in content)
     params, done = small
     reference = tree(done)
     interrupted = 0

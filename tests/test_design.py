@@ -54,7 +54,7 @@ def test_lpv_grid_covers_the_params_amplitudes_and_schedules_by_eq_nr(reference,
 
 
 def test_design_chart_agrees_with_the_operating_points(reference):
-    c = {k: np.array(v, dtype=float) for k, v in read_csv(reference / "results" / "design_chart.csv").items()}
+    c = {k: np.array(v, dtype=float) for k, v in read_csv(reference / "results" / "design_chart.csv").items() if not k.endswith("_status")}
     op = {k: np.array(v, dtype=float) for k, v in read_csv(reference / "results" / "operating_points.csv").items()}
     # at the largest amplitude the secant is the linear spring of eq. (kdes), and
     # every model's frequency is the operating point's
@@ -123,3 +123,19 @@ def test_catalogue_rates_are_used_as_they_are():
     req = design.Requirements(1.0, 15.0, ((15.0, 12.0),), 0.5, (4, 4), (1e3, 1e5), (0.07, 0.07), (0.04, 0.04), catalogue=(8e3, 16e3, 32e3))
     found = design.search(req, 0.005, 0.1, grid=2, keep=1)
     assert found and all(d.k_s in req.catalogue for d in found)
+
+
+def test_design_chart_zero_db_is_the_static_df_models_crossing(reference):
+    # the 0 dB crossing of eq. (3) at N_tau(A) is where the paper's static-A DF model's
+    # steady-state gain (simulated, finest grid) crosses 0 dB, to the grid's interpolation
+    from pipeline.crossings import zero_crossing_frequency
+    from pipeline.describing import PAPER_DF
+
+    c = read_csv(reference / "results" / "design_chart.csv")
+    d = read_csv(reference / "results" / "fa_dfs.csv")
+    step = min(float(x) for x in d["grid_step_Hz"])
+    rows = [i for i in range(len(d["freq_Hz"])) if float(d["grid_step_Hz"][i]) == step and float(d["amplitude_Nm"][i]) == float(c["amplitude_Nm"][-1]) and (d["stiffness"][i], d["inversion"][i]) == PAPER_DF]
+    f = np.array([float(d["freq_Hz"][i]) for i in rows])
+    g = np.array([float(d["gain_steady_dB"][i]) for i in rows])
+    order = np.argsort(f)
+    assert zero_crossing_frequency(f[order], g[order], "interpolated") == pytest.approx(float(c["df_paper_zero_db_Hz"][-1]), abs=0.02)

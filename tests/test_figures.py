@@ -11,8 +11,7 @@ from conftest import REPO
 
 PAPER_TEX = REPO.parent / "shared" / "paper" / "nsea_describing_function.tex"
 PNG_DPI_MIN = 200
-COLUMN_IN = 3.5
-PAGE_IN = 7.16  # the multi-panel figures beyond the paper
+PAPER_WIDTH_IN = 205 / 72  # every figure is drawn at the width the paper includes it at
 
 
 @pytest.fixture(scope="module")
@@ -37,8 +36,8 @@ def test_every_manifest_file_is_a_valid_figure_or_table(reference, manifest):
             elif name.endswith(".png"):
                 assert data[:8] == b"\x89PNG\r\n\x1a\n", name
                 width = struct.unpack(">I", data[16:20])[0]
-                assert width >= COLUMN_IN * PNG_DPI_MIN, (name, width)
-                assert any(abs(width - round(width / w / 10) * 10 * w) < 2 for w in (COLUMN_IN, PAGE_IN)), (name, width)  # a column or the page
+                assert width >= PAPER_WIDTH_IN * PNG_DPI_MIN, (name, width)
+                assert abs(width - round(width / PAPER_WIDTH_IN / 10) * 10 * PAPER_WIDTH_IN) < 2, (name, width)  # 205 pt wide at a round dpi
         for result in entry["results"]:
             assert (reference / "results" / result).exists(), (label, result)
 
@@ -101,3 +100,32 @@ def test_figures_never_simulate(module):
     # plotting reads results/ only: no figure module reaches the integrator or a sweep
     imported = _imports(REPO / "pipeline" / "figures" / module)
     assert not imported & {"pipeline/simulate.py", "pipeline/sweep.py", "pipeline/traces.py", "pipeline/reference.py"}
+
+
+DRAWN = sorted(p.stem for p in (REPO / "pipeline" / "figures").glob("*.py") if "\ndef draw(" in p.read_text())
+
+
+@pytest.mark.parametrize("module", DRAWN)
+def test_figure_is_legible_at_the_papers_width(reference, paper, module):
+    # drawn from the reference results: at 205 pt wide every text is >= 7 pt, inside the figure, and no two collide
+    import importlib
+
+    import legibility
+    from pipeline.figures import style
+
+    figures = importlib.import_module(f"pipeline.figures.{module}").draw(paper, reference / "results")
+    for stem, fig in figures.items():
+        found = legibility.problems(fig)
+        style.plt.close(fig)
+        assert found == [], (stem, found)
+
+
+@pytest.mark.skipif(not PAPER_TEX.exists(), reason="the paper's source is not beside this clone")
+def test_the_numbering_is_the_papers():
+    # equations and figures are numbered in the order the source labels them
+    import tomllib
+
+    numbering = tomllib.loads((REPO / "data" / "paper.toml").read_text())["numbering"]
+    labels = re.findall(r"\\label\{(eq|fig):(\w+)\}", PAPER_TEX.read_text())
+    assert [name for kind, name in labels if kind == "eq"] == numbering["equations"]
+    assert [name for kind, name in labels if kind == "fig" and "Nm" not in name] == numbering["figures"]

@@ -10,6 +10,7 @@ from pipeline.linear_sea import (
     saturation_frequency,
     secant_saturation_frequency,
     transfer_function,
+    zero_db_frequency,
 )
 
 J, D, K = 0.005, 0.1, 45.0
@@ -39,3 +40,17 @@ def test_paper_design_claim_secant_15hz(paper):
     law = paper.nsee.law("exact")
     f_sat = secant_saturation_frequency(law, paper.actuator.J_act, 15.0) / (2 * np.pi)
     assert f_sat > 15.0
+
+
+def test_zero_db_frequency_of_eq_seatf():
+    # |G(i w0)| = 1 exactly at w0^2 = (2 k J - D^2)/J^2; none where 2 k J <= D^2
+    k = np.array([0.5, 1.0, 40.0, 400.0])
+    w0 = zero_db_frequency(k, J, D)
+    assert np.isnan(w0[0]) and np.isnan(w0[1])  # 2 k J = 0.005, 0.01 <= D^2 = 0.01
+    np.testing.assert_allclose(np.abs(transfer_function(1j * w0[2:], J, D, k[2:])), 1.0, rtol=1e-12)
+    # above it the gain is below 1, below it above 1 (the resonance lies below the crossing)
+    assert np.all(np.abs(transfer_function(1j * w0[2:] * 1.01, J, D, k[2:])) < 1)
+    assert np.all(np.abs(transfer_function(1j * w0[2:] * 0.99, J, D, k[2:])) > 1)
+    # and python-control's own magnitude agrees at the crossing
+    G = ct.tf([k[2]], [J, D, k[2]])
+    assert abs(G(1j * w0[2])) == pytest.approx(1.0, rel=1e-12)

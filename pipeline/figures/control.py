@@ -1,9 +1,12 @@
 """beyond:control: the DF-scheduled torque controller against a fixed-gain one.
 
 (a) Closed-loop gain tau_hb / tau_ref (first harmonic) against frequency on
-the exact nonlinear model, per amplitude, both controllers; (b) the -3 dB
-bandwidth and (c) the RMS tracking error at the tracking frequency, against
-torque amplitude, with the frozen-A phase margin.
+the exact nonlinear model at the smallest and the largest amplitude, both
+controllers, markers at the simulated frequencies joined only where the
+response does not jump; (b) the -3 dB bandwidth and (c) the RMS tracking
+error at the tracking frequency against torque amplitude; (d) the phase and
+(e) the gain margin of each loop at its frozen A (eq. (23); a loop with no
+phase crossover has an infinite gain margin, drawn at the top edge).
 
 Reads results/controller_response.csv and results/controller.csv.
 """
@@ -11,40 +14,66 @@ Reads results/controller_response.csv and results/controller.csv.
 import numpy as np
 
 from pipeline.figures import style
-from pipeline.figures.frequency_response import matplotlib_colours
 
-LINES = {"scheduled": "-", "fixed": "--"}
+BLUE, VERMILLION = "#0072B2", "#D55E00"
+CONTROLLERS = {"scheduled": dict(color=BLUE, linestyle="-", marker="o"), "fixed": dict(color=VERMILLION, linestyle="--", marker="s")}
+JUMP_DB = 6.0  # neighbouring frequencies further apart than this are not joined
+
+
+def _summary(ax, c, column, scale=1.0):
+    for ctrl, st in CONTROLLERS.items():
+        sel = c["controller"] == ctrl
+        y = c[column][sel] * scale
+        ax.plot(c["amplitude_Nm"][sel], np.where(np.isfinite(y), y, np.nan), color=st["color"], linestyle=st["linestyle"], marker=st["marker"], markersize=3, markerfacecolor="none", linewidth=0.9)
+    lo, hi = ax.get_ylim()
+    pad = 0.12 * (hi - lo if hi > lo else 1.0)
+    ax.set_ylim(lo - pad, hi + pad)  # no value on the plot's edge
 
 
 def draw(params, results):
     r = style.columns(results / "controller_response.csv")
     c = style.columns(results / "controller.csv")
-    amps = params.experiment.torque_amplitudes_Nm
-    fig = style.figure(5.6)
-    ax_g, ax_s = fig.subplots(2, 1, height_ratios=[3, 2])
-    for a, colour in zip(amps, matplotlib_colours(len(amps))):
-        for ctrl, ls in LINES.items():
+    exp = params.experiment
+    amps = exp.torque_amplitudes_Nm
+    fig = style.figure(6.0)
+    grid = fig.add_gridspec(3, 2, height_ratios=(1.5, 1, 1))
+    ax_g = fig.add_subplot(grid[0, :])
+    ax_b, ax_e = fig.add_subplot(grid[1, 0]), fig.add_subplot(grid[1, 1])
+    ax_p, ax_m = fig.add_subplot(grid[2, 0], sharex=ax_b), fig.add_subplot(grid[2, 1], sharex=ax_e)
+    shown = sorted({amps[0], amps[-1]})
+    for a, fill in zip(shown, ("none", None)):
+        for ctrl, st in CONTROLLERS.items():
             sel = (r["amplitude_Nm"] == a) & (r["controller"] == ctrl)
             order = np.argsort(r["freq_Hz"][sel])
-            ax_g.semilogx(r["freq_Hz"][sel][order], r["gain_dB"][sel][order], ls, color=colour, linewidth=0.8)
+            f, g = r["freq_Hz"][sel][order], r["gain_dB"][sel][order]
+            ax_g.plot(f, g, st["marker"], color=st["color"], markersize=3, markerfacecolor=fill if fill else st["color"], markeredgewidth=0.7)
+            breaks = np.flatnonzero(np.abs(np.diff(g)) > JUMP_DB) + 1
+            for part_f, part_g in zip(np.split(f, breaks), np.split(g, breaks)):
+                ax_g.plot(part_f, part_g, color=st["color"], linestyle=st["linestyle"], linewidth=0.8)
     ax_g.axhline(-3.0, color="k", linewidth=0.5)
+    style.log_frequency_axis(ax_g, float(np.min(r["freq_Hz"])), float(np.max(r["freq_Hz"])))
     ax_g.set_xlabel("reference frequency [Hz]")
-    ax_g.set_ylabel(r"closed loop $\tau_{hb}/\tau_{ref}$ [dB]")
-    ax_g.plot([], [], "-", color="0.3", label="scheduled on A")
-    ax_g.plot([], [], "--", color="0.3", label=f"fixed, designed at $\\pm${params.experiment.control_fixed_design_Nm:g} N m")
-    ax_g.legend(loc="lower left", fontsize=6)
-    ax_g.set_title("exact nonlinear model; colour: amplitude (dark = small)", fontsize=7)
-    for ctrl, ls in LINES.items():
-        sel = c["controller"] == ctrl
-        ax_s.plot(c["amplitude_Nm"][sel], c["bandwidth_3dB_Hz"][sel], ls, marker="o", markersize=3, color="tab:blue")
-    ax_s.set_xlabel(r"torque amplitude $A_\tau$ [N m]")
-    ax_s.set_ylabel("-3 dB bandwidth [Hz]", color="tab:blue")
-    ax_e = ax_s.twinx()
-    for ctrl, ls in LINES.items():
-        sel = c["controller"] == ctrl
-        ax_e.plot(c["amplitude_Nm"][sel], 100 * c["rms_error_rel"][sel], ls, marker="s", markersize=3, color="tab:red")
-    ax_e.set_ylabel(f"RMS error at {params.experiment.control_tracking_freq_Hz:g} Hz [%]", color="tab:red")
-    ax_e.grid(False)
+    ax_g.set_ylabel(r"$\tau_{hb}/\tau_{ref}$ [dB]")
+    handles = [style.plt.Line2D([], [], color=st["color"], linestyle=st["linestyle"], marker=st["marker"], markersize=3, label=label)
+               for (ctrl, st), label in zip(CONTROLLERS.items(), ("scheduled on A", f"fixed at $\\pm${exp.control_fixed_design_Nm:g} N m"))]
+    handles += [style.plt.Line2D([], [], color="0.3", marker="o", linestyle="", markersize=3, markerfacecolor=fill if fill else "0.3", label=f"$\\pm${a:g} N m") for a, fill in zip(shown, ("none", None))]
+    ax_g.legend(handles=handles, loc="lower left", ncol=2, handlelength=1.6, columnspacing=0.8)
+    _summary(ax_b, c, "bandwidth_3dB_Hz")
+    ax_b.set_ylabel("-3 dB BW [Hz]")
+    _summary(ax_e, c, "rms_error_rel", 100.0)
+    ax_e.set_ylabel(f"RMS error at {exp.control_tracking_freq_Hz:g} Hz [%]")
+    _summary(ax_p, c, "phase_margin_deg")
+    ax_p.set_ylabel("phase margin [deg]")
+    gm = c["gain_margin_dB"]
+    _summary(ax_m, c, "gain_margin_dB")
+    if not np.all(np.isfinite(gm)):
+        ax_m.text(0.5, 0.97, "none: infinite", transform=ax_m.transAxes, ha="center", va="top")
+    ax_m.set_ylabel("gain margin [dB]")
+    for ax in (ax_p, ax_m):
+        ax.set_xlabel(r"$A_\tau$ [N m]")
+    for ax in (ax_b, ax_e):
+        ax.tick_params(labelbottom=False)
+    style.panel_labels([ax_g, ax_b, ax_e, ax_p, ax_m], x=-0.02, y=1.02)
     return {"control": fig}
 
 

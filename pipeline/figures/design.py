@@ -1,42 +1,52 @@
-"""beyond:design: saturation frequency and bandwidth against torque amplitude.
+"""beyond:design: 0 dB crossing against torque amplitude, every model, with Table II.
 
-The saturation frequency of eq. (wsat) for the paper's DF model, the exact
-law's DF, the secant of the exact law (the paper's design rule) and the
-linear spring that reaches the same largest torque at the same largest
-deflection (eqs. ksea-kdes); beside them the physical model's 0 dB
-crossing from rest (Table II, reproduced) and its steady-state guaranteed
-and best-case bandwidth (harmonic balance), with the band between shaded.
+Like against like: the 0 dB crossing of the linear response eq. (3) with
+each stiffness model (the paper's DF, eq. (20) at the A of eq. (22), i.e.
+eq. (23); the exact law's DF; the secant of eq. (8), the paper's sizing;
+the linear spring of eq. (5) reaching the same largest torque at the same
+deflection), beside the physical model's steady-state guaranteed and
+best-case 0 dB bandwidths (the band between shaded: the hysteresis), the
+reproduction of Table II by the paper's stated method (both models), and
+the paper's own Table II where the amplitudes are Table I's.
 
 Reads results/design_chart.csv, results/bandwidth.csv, results/table2.csv.
 """
 
+import numpy as np
 
 from pipeline.figures import style
+
+BLUE, ORANGE, SKY, GREEN, VERMILLION, PURPLE = "#0072B2", "#E69F00", "#56B4E9", "#009E73", "#D55E00", "#CC79A7"
 
 
 def draw(params, results):
     c = style.columns(results / "design_chart.csv")
     bw = style.columns(results / "bandwidth.csv")
     t2 = style.columns(results / "table2.csv")
-    fig = style.figure(3.4)
+    fig = style.figure(3.9)
     ax = fig.subplots()
     tau = c["amplitude_Nm"]
-    ax.plot(tau, c["df_paper_sat_freq_Hz"], color="tab:orange", label="DF model, eq. (df) at A of eq. (nr)")
-    ax.plot(tau, c["df_exact_sat_freq_Hz"], color="tab:orange", linestyle="--", label="DF of the exact law")
-    ax.plot(tau, c["secant_sat_freq_Hz"], color="tab:blue", label="secant of eq. (tns) (the paper's sizing)")
-    ax.plot(tau, c["linear_spring_sat_freq_Hz"], color="0.4", linestyle=":", label=f"linear spring, k = {c['linear_spring_k_Nm_per_rad'][0]:.1f} N m/rad (eq. kdes)")
+    ax.plot(tau, c["df_paper_zero_db_Hz"], color=VERMILLION, label=f"eq. {style.eq('lpv')}, paper's DF")
+    ax.plot(tau, c["df_exact_zero_db_Hz"], color=VERMILLION, linestyle="--", label="eq. (23), exact DF")
+    ax.plot(tau, c["secant_zero_db_Hz"], color=BLUE, linestyle="-.", label=f"secant, eq. {style.eq('tns')}")
+    ax.plot(tau, c["linear_spring_zero_db_Hz"], color="0.4", linestyle=":", label=f"linear, eq. {style.eq('kdes')}")
     hb = bw["method"] == "multiharmonic"
     a = bw["amplitude_Nm"][hb]
-    ax.fill_between(a, bw["guaranteed_Hz"][hb], bw["best_case_Hz"][hb], color="tab:green", alpha=0.15, linewidth=0)
-    ax.plot(a, bw["guaranteed_Hz"][hb], "o-", color="tab:green", markersize=3, label="physical, steady state: guaranteed")
-    ax.plot(a, bw["best_case_Hz"][hb], "s--", color="tab:green", markersize=3, markerfacecolor="none", label="physical, steady state: best case")
-    phys = t2["model"] == "physical"
-    ax.plot(t2["amplitude_Nm"][phys], t2["reproduced_Hz"][phys], "x", color="tab:purple", label="physical, from rest (Table II)")
+    g, b = bw["guaranteed_Hz"][hb], bw["best_case_Hz"][hb]
+    ok = np.isfinite(g) & np.isfinite(b)
+    ax.fill_between(a[ok], g[ok], b[ok], color=GREEN, alpha=0.18, linewidth=0)
+    ax.plot(a, g, "o-", color=GREEN, markersize=3, label="guaranteed BW")
+    ax.plot(a, b, "s--", color=GREEN, markersize=3, markerfacecolor="none", label="best-case BW")
+    for model, marker, colour, name in (("physical", "P", "k", "physical"), ("describing_function", "X", VERMILLION, "DF")):
+        sel = t2["model"] == model
+        ax.plot(t2["amplitude_Nm"][sel], t2["reproduced_Hz"][sel], marker, color=colour, markersize=4, markerfacecolor="none", markeredgewidth=0.8, label=f"II, {name}, ours")
+        if np.isfinite(t2["paper_Hz"][sel]).any():
+            ax.plot(t2["amplitude_Nm"][sel], t2["paper_Hz"][sel], marker, color=colour, markersize=4, label=f"II, {name}, paper")
     ax.set_xlabel(r"torque amplitude $A_\tau$ [N m]")
-    ax.set_ylabel("frequency [Hz]")
+    ax.set_ylabel("0 dB crossing [Hz]")
     ax.set_xlim(0.0, tau.max())
     ax.set_ylim(0.0, None)
-    fig.legend(loc="outside lower center", ncol=2, fontsize=5.5)
+    fig.legend(loc="outside lower center", ncol=2, handlelength=1.8, columnspacing=0.6)
     return {"design": fig}
 
 

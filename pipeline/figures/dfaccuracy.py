@@ -1,7 +1,7 @@
-"""beyond:dfaccuracy: eq. (mac) and its DF (eq. df) against the exact law.
+"""beyond:dfaccuracy: eq. (10) and its DF, eq. (20), against the exact law.
 
-(a) The torque of eq. (tns) and eq. (mac) over theta, and the first-harmonic
-torque N(A) A of the exact law's numerical DF and of eq. (df) over A;
+(a) The torque of eq. (8) and eq. (10) over theta, and the first-harmonic
+torque N(A) A of the exact law's numerical DF and of eq. (20) over A;
 (b) their relative errors. Shaded: the design range [0, theta_d] of Fig.
 nseechara; dashed: the largest steady-state amplitude the multi-harmonic
 balance reaches over the sweep range (the resonant branch).
@@ -23,25 +23,26 @@ def draw(params, results):
     theta_d = float(x[c["in_design_range"] == "true"].max())
     fig = style.figure(4.0)
     ax_t, ax_e = fig.subplots(2, 1, sharex=True)
-    ax_t.plot(x, c["tau_exact_Nm"], color="tab:blue", label=r"$\tau_{ns}(\theta)$, eq. (tns)")
-    ax_t.plot(x, c["tau_maclaurin_Nm"], "--", color="tab:blue", label=r"$\tau(\theta)$, eq. (mac)")
+    ax_t.plot(x, c["tau_exact_Nm"], color="tab:blue", label=rf"$\tau_{{ns}}(\theta)$, eq. {style.eq('tns')}")
+    ax_t.plot(x, c["tau_maclaurin_Nm"], "--", color="tab:blue", label=rf"$\tau(\theta)$, eq. {style.eq('mac')}")
     ax_t.plot(x, c["N_exact_Nm_per_rad"] * x, color="tab:orange", label=r"$N_\tau(A)A$, exact law")
-    ax_t.plot(x, c["N_maclaurin_Nm_per_rad"] * x, "--", color="tab:orange", label=r"$N_\tau(A)A$, eq. (df)")
+    ax_t.plot(x, c["N_maclaurin_Nm_per_rad"] * x, "--", color="tab:orange", label=rf"$N_\tau(A)A$, eq. {style.eq('df')}")
     ax_t.set_ylabel("torque [N m]")
-    ax_t.legend(loc="upper left", fontsize=6)
-    ax_e.plot(x, 100 * c["law_rel_error"], color="tab:blue", label=r"law: eq. (mac) / eq. (tns) $-$ 1 (over $\theta$)")
-    ax_e.plot(x, 100 * c["df_rel_error"], color="tab:orange", label=r"DF: eq. (df) / exact DF $-$ 1 (over $A$)")
+    ax_t.legend(loc="upper left")
+    ax_e.plot(x, 100 * c["law_rel_error"], color="tab:blue", label=rf"law: eq. {style.eq('mac')} / eq. {style.eq('tns')} $-$ 1, over $\theta$")
+    ax_e.plot(x, 100 * c["df_rel_error"], color="tab:orange", label=rf"DF: eq. {style.eq('df')} / exact DF $-$ 1, over $A$")
     ax_e.set_ylabel("relative error [%]")
     ax_e.set_xlabel(r"deflection $\theta$ or DF amplitude $A$ [rad]")
-    ax_e.legend(loc="lower right", fontsize=6)
+    ax_e.legend(loc="lower right")
     for ax in (ax_t, ax_e):
         ax.axvspan(0.0, theta_d, color="0.85", zorder=0, linewidth=0)
         if A_res is not None:
             ax.axvline(A_res, color="k", linestyle="--", linewidth=0.6)
-    ax_e.annotate("design range", (0.5 * theta_d, 0.93), xycoords=("data", "axes fraction"), ha="center", fontsize=6)
+    ax_e.annotate("design range", (0.5 * theta_d, 0.93), xycoords=("data", "axes fraction"), ha="center")
     if A_res is not None:
-        ax_e.annotate("largest resonant A", (A_res, 0.93), xycoords=("data", "axes fraction"), ha="left", fontsize=6, xytext=(2, 0), textcoords="offset points")
+        ax_e.annotate("largest resonant A", (A_res, 0.8), xycoords=("data", "axes fraction"), ha="left", xytext=(2, 0), textcoords="offset points")
     ax_e.set_xlim(0.0, x[-1])
+    style.panel_labels([ax_t, ax_e], x=-0.02, y=1.02)
     return {"dfaccuracy": fig}
 
 

@@ -1,7 +1,17 @@
-"""Drawing primitives for the schematic figures (sea, nsee, fbs, phs)."""
+"""Drawing primitives for the schematic figures (sea, nsee, fbs, phs).
+
+Mechanical conventions: a fixed wall is hatched on the side away from the
+system; a dashpot is a cylinder open towards its piston; forces and the
+coordinate theta are arrows along the degree of freedom (horizontal here);
+a signal take-off is a dot.
+"""
 
 import numpy as np
-from matplotlib.patches import FancyArrowPatch, Rectangle
+from matplotlib.patches import Circle, FancyArrowPatch, Rectangle
+
+from pipeline.figures.style import LABEL_PT
+
+LINE = dict(color="k", linewidth=1.0)
 
 
 def zigzag(ax, p0, p1, turns=6, width=0.08, **kw):
@@ -12,41 +22,53 @@ def zigzag(ax, p0, p1, turns=6, width=0.08, **kw):
     u, n = d / length, np.array([-d[1], d[0]]) / length
     s = np.linspace(0.15, 0.85, 2 * turns + 1)
     offsets = np.where(np.arange(s.size) % 2 == 0, 0.0, np.where(np.arange(s.size) % 4 == 1, 1.0, -1.0)) * width
-    pts = [p0] + [p0 + u * length * si + n * oi for si, oi in zip(s, offsets)] + [p1]
-    pts = np.array(pts)
-    ax.plot(pts[:, 0], pts[:, 1], **{"color": "k", "linewidth": 1.0, **kw})
+    pts = np.array([p0] + [p0 + u * length * si + n * oi for si, oi in zip(s, offsets)] + [p1])
+    ax.plot(pts[:, 0], pts[:, 1], **{**LINE, **kw})
 
 
-def damper(ax, p0, p1, width=0.1, **kw):
-    """A dashpot from p0 to p1 (horizontal)."""
-    (x0, y), (x1, _) = p0, p1
+def damper(ax, x0, x1, y, height=0.16):
+    """A dashpot along y from x0 (the cylinder's end) to x1 (the piston rod's end)."""
     xm = 0.5 * (x0 + x1)
-    style = {"color": "k", "linewidth": 1.0, **kw}
-    ax.plot([x0, xm - 0.05], [y, y], **style)
-    ax.plot([xm - 0.08, xm + 0.08, xm + 0.08, xm - 0.08], [y + width, y + width, y - width, y - width], **style)
-    ax.plot([xm - 0.05, xm - 0.05], [y - 0.7 * width, y + 0.7 * width], **style)
-    ax.plot([xm - 0.05, x1], [y, y], **style)
+    w = 0.35 * (x1 - x0)  # cylinder length
+    c0, c1 = xm - w / 2, xm + w / 2
+    ax.plot([x0, c0], [y, y], **LINE)  # rod to the cylinder's closed end
+    ax.plot([c1, c0, c0, c1], [y + height / 2, y + height / 2, y - height / 2, y - height / 2], **LINE)  # open towards x1
+    piston = c0 + 0.6 * w
+    ax.plot([piston, piston], [y - 0.38 * height, y + 0.38 * height], color="k", linewidth=1.6)
+    ax.plot([piston, x1], [y, y], **LINE)
 
 
-def box(ax, xy, w, h, text, **kw):
+def box(ax, xy, w, h, text, fontsize=LABEL_PT, **kw):
     """A labelled rectangle with lower-left corner ``xy``."""
     ax.add_patch(Rectangle(xy, w, h, fill=False, linewidth=1.0, **kw))
-    ax.text(xy[0] + w / 2, xy[1] + h / 2, text, ha="center", va="center", fontsize=8)
+    ax.text(xy[0] + w / 2, xy[1] + h / 2, text, ha="center", va="center", fontsize=fontsize)
 
 
-def arrow(ax, p0, p1, text=None, offset=(0, 0.06), **kw):
+def arrow(ax, p0, p1, text=None, offset=(0, 0.06), va="bottom", ha="center", **kw):
     """An arrow from p0 to p1, optionally labelled at its middle."""
-    ax.add_patch(FancyArrowPatch(p0, p1, arrowstyle="-|>", mutation_scale=8, linewidth=1.0, color="k", **kw))
+    ax.add_patch(FancyArrowPatch(p0, p1, arrowstyle="-|>", mutation_scale=8, linewidth=1.0, color="k", shrinkA=0, shrinkB=0, **kw))
     if text:
         m = 0.5 * (np.asarray(p0) + np.asarray(p1)) + np.asarray(offset)
-        ax.text(m[0], m[1], text, ha="center", va="bottom", fontsize=8)
+        ax.text(m[0], m[1], text, ha=ha, va=va, fontsize=LABEL_PT)
 
 
-def ground(ax, x, y0, y1, hatch=0.05):
-    """A fixed wall at x from y0 to y1, hatched on its left."""
+def line(ax, *points):
+    """A signal line through the points."""
+    pts = np.asarray(points, float)
+    ax.plot(pts[:, 0], pts[:, 1], **LINE)
+
+
+def dot(ax, p):
+    """A take-off point."""
+    ax.add_patch(Circle(p, 0.035, color="k"))
+
+
+def ground(ax, x, y0, y1, side="left", hatch=0.06):
+    """A fixed wall at x from y0 to y1, hatched on ``side`` (away from the system)."""
     ax.plot([x, x], [y0, y1], color="k", linewidth=1.5)
-    for y in np.arange(y0, y1, hatch * 1.5):
-        ax.plot([x - hatch, x], [y, y + hatch], color="k", linewidth=0.6)
+    sign = -1 if side == "left" else 1
+    for y in np.arange(y0, y1 - 0.5 * hatch, hatch * 1.4):
+        ax.plot([x, x + sign * hatch], [y + hatch, y], color="k", linewidth=0.6)
 
 
 def blank(ax, xlim, ylim):
@@ -54,3 +76,30 @@ def blank(ax, xlim, ylim):
     ax.set_ylim(*ylim)
     ax.set_aspect("equal")
     ax.axis("off")
+
+
+
+
+def actuator(ax, act, y, spring_label_above, spring_label_below, theta_y):
+    """Figs. 1 and 4's common drawing: housing, dashpot, inertia, spring, human body, theta.
+
+    One horizontal degree of freedom at height y: the wall on the left (the
+    motor's housing) with the dashpot D_act to the inertia J_act, the
+    spring from it to the human body's wall on the right, and the
+    coordinate theta along the degree of freedom at height theta_y.
+    """
+    ground(ax, 0.0, y - 0.4, y + 0.4, side="left")
+    damper(ax, 0.0, 1.3, y)
+    ax.text(0.62, y + 0.14, "$D_{act}$", ha="center", va="bottom")
+    ax.text(0.62, y - 0.14, f"{act.D_act:g} N m s/rad", ha="center", va="top")
+    box(ax, (1.3, y - 0.3), 0.6, 0.6, "$J_{act}$")
+    ax.text(1.6, y - 0.38, f"{act.J_act:g} kg m$^2$", ha="center", va="top")
+    zigzag(ax, (1.9, y), (3.2, y))
+    if spring_label_above:
+        ax.text(2.55, y + 0.14, spring_label_above, ha="center", va="bottom")
+    ax.text(2.55, y - 0.14, spring_label_below, ha="center", va="top")
+    ground(ax, 3.2, y - 0.4, y + 0.4, side="right")
+    ax.text(3.45, y - 0.45, "human\nbody", ha="center", va="top")
+    line(ax, (1.6, theta_y - 0.05), (1.6, theta_y + 0.05))
+    arrow(ax, (1.6, theta_y), (2.1, theta_y))
+    ax.text(2.15, theta_y, r"$\theta$", va="center", ha="left")

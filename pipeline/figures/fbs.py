@@ -1,9 +1,10 @@
-"""Fig. fbs: the NSEA as a feedback system with the describing-function block.
+"""Fig. 3 (fig:fbs): the NSEA as a feedback system with the describing-function block.
 
-tau_act minus tau_hb drives 1/(J_act s^2 + D_act s) to the deflection theta;
-the NSEE, replaced by its describing function N_tau(A) (eq. df) at the
-amplitude A from eq. (nr), returns tau_hb = N_tau(A) theta. Closed, this is
-eq. (lpv) with K = 1.
+tau_act minus tau_hb drives the actuator's linear dynamics 1/(J_act s^2 +
+D_act s) to the deflection theta; the NSEE, replaced by its describing
+function N_tau(A) (eq. (20)), gives the output tau_hb = N_tau(A) theta,
+which is also fed back. A, the block's scheduling input, comes from the
+torque amplitude by eq. (22). Closed, this is eq. (23) with K = 1.
 """
 
 from matplotlib.patches import Circle
@@ -12,24 +13,24 @@ from pipeline.figures import diagrams, style
 
 
 def draw(params, results):
-    fig = style.figure(1.5)
+    fig = style.figure(1.35)
     ax = fig.subplots()
-    diagrams.blank(ax, (-0.1, 4.3), (-0.75, 0.55))
-    diagrams.arrow(ax, (0.0, 0.2), (0.8, 0.2), r"$\tau_{act}$")
-    ax.add_patch(Circle((0.9, 0.2), 0.1, fill=False, linewidth=1.0))
-    ax.text(0.74, 0.26, "+", fontsize=7)
-    ax.text(0.93, 0.0, "$-$", fontsize=8)
-    diagrams.arrow(ax, (1.0, 0.2), (1.5, 0.2))
-    diagrams.box(ax, (1.5, 0.0), 1.2, 0.4, r"$\frac{1}{J_{act}s^2 + D_{act}s}$")
-    diagrams.arrow(ax, (2.7, 0.2), (3.6, 0.2), r"$\theta$")
-    ax.plot([3.3, 3.3], [0.2, -0.45], color="k", linewidth=1.0)
-    diagrams.arrow(ax, (3.3, -0.45), (2.65, -0.45))
-    diagrams.box(ax, (1.55, -0.65), 1.1, 0.4, r"$N_\tau(A)$")
-    ax.plot([1.55, 0.9], [-0.45, -0.45], color="k", linewidth=1.0)
-    diagrams.arrow(ax, (0.9, -0.45), (0.9, 0.1))
-    ax.text(1.2, -0.4, r"$\tau_{hb}$", fontsize=8)
-    ax.text(3.65, 0.2, r"$\tau_{hb} = N_\tau(A)\,\theta$", fontsize=7, va="center")
-    ax.text(2.1, -0.73, "A from eq. (nr) at the input amplitude", fontsize=6, ha="center", va="top")
+    diagrams.blank(ax, (-0.05, 4.25), (-0.72, 0.98))
+    y = 0.2
+    diagrams.arrow(ax, (0.0, y), (0.6, y), r"$\tau_{act}$")
+    ax.add_patch(Circle((0.7, y), 0.1, fill=False, linewidth=1.0))
+    ax.text(0.52, y + 0.06, "+", ha="center", va="bottom")
+    ax.text(0.62, y - 0.26, "$-$", ha="right", va="center")
+    diagrams.arrow(ax, (0.8, y), (1.05, y))
+    diagrams.box(ax, (1.05, y - 0.24), 1.2, 0.48, r"$\dfrac{1}{J_{act}s^2 + D_{act}s}$")
+    diagrams.arrow(ax, (2.25, y), (2.65, y), r"$\theta$")
+    diagrams.box(ax, (2.65, y - 0.22), 0.7, 0.44, r"$N_\tau(A)$")
+    diagrams.arrow(ax, (3.0, y + 0.62), (3.0, y + 0.22))
+    ax.text(3.05, y + 0.62, f"$A$, eq. {style.eq('nr')}", ha="left", va="center")
+    diagrams.arrow(ax, (3.35, y), (4.2, y), r"$\tau_{hb}$", offset=(0.22, 0.06))
+    diagrams.dot(ax, (3.7, y))
+    diagrams.line(ax, (3.7, y), (3.7, -0.55), (0.7, -0.55))
+    diagrams.arrow(ax, (0.7, -0.55), (0.7, y - 0.1))
     return {"fbs": fig}
 
 

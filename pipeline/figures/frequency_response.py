@@ -1,8 +1,13 @@
-"""Gain against frequency, one curve per amplitude: Figs. fa_phs and fa_dfs.
+"""Gain against frequency, one curve per amplitude: Figs. 7 and 9 (fa_phs, fa_dfs).
 
 Each figure is drawn once per gain definition (<stem>_eq_gain_window,
-<stem>_steady_state); <stem> itself is the headline, the definition that
-results/table2.csv found closest to the paper for the model.
+<stem>_steady_state); <stem> itself is the headline, the paper's stated
+definition (eq. (21) over [T, 2T] from rest), the same for both models
+(results/table2.csv). Both models share their axes: a log frequency axis,
+which spreads the low frequencies where the curves crowd, and one gain
+range. Each curve's 0 dB crossing by Table II's rule is marked; cases
+that are not a steady state (drifting, unsettled, subharmonic) are marked
+in the steady-state figures, those below the gain axis at its bottom edge.
 """
 
 import numpy as np
@@ -10,34 +15,12 @@ import numpy as np
 from pipeline.describing import PAPER_DF
 from pipeline.figures import style
 
-LABELS = {"eq_gain_window": "eq. (gain) over [T, 2T] from rest", "steady_state": "steady state"}
+LABELS = {"eq_gain_window": "eq. (21) over [T, 2T] from rest", "steady_state": "steady state"}
 COLUMN = {"eq_gain_window": "gain_eq_dB", "steady_state": "gain_steady_dB"}
-
-
-def gain_figure(c, amplitudes, gain, title):
-    """One gain plot from the sweep columns ``c`` on their finest grid."""
-    fig = style.figure(3.3)
-    ax = fig.subplots()
-    fine = c["grid_step_Hz"] == np.min(c["grid_step_Hz"])
-    colours = matplotlib_colours(len(amplitudes))
-    for a, colour in zip(amplitudes, colours):
-        sel = fine & (c["amplitude_Nm"] == a)
-        order = np.argsort(c["freq_Hz"][sel])
-        f, g = c["freq_Hz"][sel][order], c[COLUMN[gain]][sel][order]
-        ax.plot(f, g, color=colour, label=f"$\\pm${a:g} N m")
-        if gain == "steady_state":
-            unsettled = c["settled"][sel][order] != "true"
-            ax.plot(f[unsettled], g[unsettled], "x", color=colour, markersize=2.5, markeredgewidth=0.6)
-    if gain == "steady_state" and np.any(c["settled"] != "true"):
-        ax.plot([], [], "x", color="0.3", markersize=3, label="not settled (last period)")
-    ax.axhline(0.0, color="k", linewidth=0.6)
-    ax.set_xlabel("input frequency [Hz]")
-    ax.set_ylabel(r"gain $\tau_{hb}/\tau_{act}$ [dB]")
-    ax.set_title(f"{title}: {LABELS[gain]}", fontsize=8)
-    ax.set_xlim(np.min(c["freq_Hz"]), np.max(c["freq_Hz"]))
-    ax.set_ylim(max(ax.get_ylim()[0], -60), ax.get_ylim()[1])
-    fig.legend(loc="outside lower center", ncol=3, fontsize=6)
-    return fig
+FLOOR_DB = -60.0  # the gain axis' lower end: below it, marked at the edge
+# How the cases that are not at a settled period-1 steady state are marked.
+MARKS = {"drifting": ("o", "drifting offset"), "unsettled": ("x", "not settled"), "subharmonic": ("^", "subharmonic (repeats after 2-4 periods)"), "beyond_torque_peak": ("s", "past the torque peak")}
+MODELS = {"physical": ("fa_phs", "fa_phs.csv"), "describing_function": ("fa_dfs", "fa_dfs.csv")}
 
 
 def matplotlib_colours(n):
@@ -46,13 +29,73 @@ def matplotlib_colours(n):
     return [matplotlib.colormaps["viridis"](x) for x in np.linspace(0.0, 0.9, n)]
 
 
-def draw_model(params, results, model):
-    stem, csv_name, title = {"physical": ("fa_phs", "fa_phs.csv", "physical model"), "describing_function": ("fa_dfs", "fa_dfs.csv", "DF model")}[model]
-    c = style.columns(results / csv_name)
+def _model_columns(results, model):
+    c = style.columns(results / MODELS[model][1])
     if model == "describing_function":
         keep = (c["stiffness"] == PAPER_DF[0]) & (c["inversion"] == PAPER_DF[1])
         c = {k: v[keep] for k, v in c.items()}
+    fine = c["grid_step_Hz"] == np.min(c["grid_step_Hz"])
+    return {k: v[fine] for k, v in c.items()}
+
+
+def gain_limits(results):
+    """One gain range for both models and both definitions [dB]."""
+    top = max(float(np.max(_model_columns(results, m)[COLUMN[g]])) for m in MODELS for g in COLUMN)
+    return FLOOR_DB, 5 * np.ceil((top + 3) / 5)
+
+
+def crossings(results, model, gain):
+    """{amplitude: crossing [Hz]} by Table II's rule under ``gain`` (table2_interpretations.csv)."""
+    t = style.columns(results / "table2.csv")
+    it = style.columns(results / "table2_interpretations.csv")
+    sel = (it["model"] == model) & (it["gain_definition"] == gain) & (it["grid_step_Hz"] == t["grid_step_Hz"][0]) & (it["crossing_rule"] == t["crossing_rule"][0])
+    if model == "describing_function":
+        sel &= (it["stiffness"] == PAPER_DF[0]) & (it["inversion"] == PAPER_DF[1])
+    return {float(a): float(f) for a, f in zip(it["amplitude_Nm"][sel], it["reproduced_Hz"][sel]) if np.isfinite(f)}
+
+
+def gain_figure(c, amplitudes, gain, limits, cross):
+    """One gain plot from the sweep columns ``c`` (finest grid)."""
+    fig = style.figure(3.2)
+    ax = fig.subplots()
+    lo, hi = limits
+    shown = set()
+    for a, colour in zip(amplitudes, matplotlib_colours(len(amplitudes))):
+        sel = c["amplitude_Nm"] == a
+        order = np.argsort(c["freq_Hz"][sel])
+        f, g = c["freq_Hz"][sel][order], c[COLUMN[gain]][sel][order]
+        ax.plot(f, np.maximum(g, lo), color=colour, label=f"$\\pm${a:g}")
+        if a in cross:
+            ax.plot(cross[a], 0.0, "D", color=colour, markersize=3.5, markeredgecolor="k", markeredgewidth=0.4)
+        if gain == "steady_state":
+            status = c["status"][sel][order]
+            for key, (marker, _) in MARKS.items():
+                at = status == key
+                if at.any():
+                    shown.add(key)
+                    ax.plot(f[at], np.maximum(g[at], lo), marker, color=colour, markersize=2.5, markerfacecolor="none", markeredgewidth=0.6, clip_on=False)
+    ax.axhline(0.0, color="k", linewidth=0.6)
+    style.log_frequency_axis(ax, np.min(c["freq_Hz"]), np.max(c["freq_Hz"]))
+    ax.set_xlabel("input frequency [Hz]")
+    ax.set_ylabel(r"gain $\tau_{hb}/\tau_{act}$ [dB]" + (f", {LABELS[gain]}" if gain == "steady_state" else ""))
+    ax.set_ylim(lo, hi)
+    ax.legend(loc="lower left", ncol=2, title=r"$\pm A_\tau$ [N m]", title_fontsize=style.TEXT_PT, columnspacing=0.8, handlelength=1.2, borderaxespad=0.3)
+    handles = [style.plt.Line2D([], [], color="0.3", marker="D", linestyle="", markersize=3.5, markeredgecolor="k", markeredgewidth=0.4)]
+    labels = ["0 dB crossing, Table II's rule"]
+    for key in sorted(shown):
+        marker, text = MARKS[key]
+        handles.append(style.plt.Line2D([], [], color="0.3", marker=marker, linestyle="", markersize=3, markerfacecolor="none"))
+        labels.append(text)
+    fig.legend(handles, labels, loc="outside lower center", ncol=1, handlelength=1.2)
+    return fig
+
+
+def draw_model(params, results, model):
+    c = _model_columns(results, model)
     amps = params.experiment.torque_amplitudes_Nm
-    figures = {f"{stem}_{gain}": gain_figure(c, amps, gain, title) for gain in LABELS}
-    figures[stem] = gain_figure(c, amps, style.headline_gain(results, model), title)
+    limits = gain_limits(results)
+    stem = MODELS[model][0]
+    figures = {f"{stem}_{gain}": gain_figure(c, amps, gain, limits, crossings(results, model, gain)) for gain in LABELS}
+    headline = style.headline_gain(results, model)
+    figures[stem] = gain_figure(c, amps, headline, limits, crossings(results, model, headline))
     return figures

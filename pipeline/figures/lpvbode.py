@@ -1,7 +1,8 @@
-"""beyond:lpvbode: the Bode family of eq. (lpv) over the DF amplitude A.
+"""beyond:lpvbode: the Bode family of eq. (23) over the DF amplitude A.
 
-Magnitude and phase of G(i omega, A) at every grid point of results/lpv.json,
-coloured by A; the params amplitudes' own A drawn darker and labelled.
+(a) magnitude and (b) phase of G(i omega, A) at every grid point of
+results/lpv.json, coloured by A; the params amplitudes' own A (eq. (22))
+drawn thick, and named on the colour bar by their torque amplitude.
 
 Reads results/lpv_bode.csv and results/lpv.json.
 """
@@ -21,7 +22,7 @@ def draw(params, results):
     grid = np.unique(c["A_rad"])
     cmap = matplotlib.colormaps["viridis"]
     norm = matplotlib.colors.Normalize(vmin=grid.min(), vmax=grid.max())
-    fig = style.figure(4.2)
+    fig = style.figure(4.4)
     ax_m, ax_p = fig.subplots(2, 1, sharex=True)
     for a in grid:
         sel = c["A_rad"] == a
@@ -37,8 +38,14 @@ def draw(params, results):
     ax_p.set_xlabel("frequency [Hz]")
     ax_p.set_yticks([0, -45, -90, -135, -180])
     ax_m.set_xlim(c["freq_Hz"].min(), c["freq_Hz"].max())
-    fig.colorbar(matplotlib.cm.ScalarMappable(norm=norm, cmap=cmap), ax=[ax_m, ax_p], label="DF amplitude A [rad]", shrink=0.8)
-    ax_m.set_title("eq. (lpv): thick lines at the params amplitudes' A (eq. nr)", fontsize=7)
+    bar = fig.colorbar(matplotlib.cm.ScalarMappable(norm=norm, cmap=cmap), ax=[ax_m, ax_p], location="bottom", shrink=0.95, aspect=35, pad=0.02)
+    bar.set_label("DF amplitude A [rad]")
+    # the thick lines, by their torque amplitude: the colour bar's other side
+    twin = bar.ax.secondary_xaxis("top")
+    ticks = sorted(own)
+    twin.set_xticks(ticks, [f"{own[a]:g}" for a in ticks])
+    twin.set_xlabel(r"thick lines: $\pm A_\tau$ [N m]")
+    style.panel_labels([ax_m, ax_p], x=-0.02, y=1.02)
     return {"lpvbode": fig}
 
 

@@ -1,14 +1,18 @@
 """beyond:nfr: the steady-state frequency response, one panel per amplitude.
 
-Gain against frequency: the multi-harmonic balance of the exact model (the
-reference), the first-harmonic balances with the exact law's DF and with
-eq. (df), each solid where stable and dotted where not, their folds, the
-stepped up- and down-sweeps of the time-domain model, the from-rest steady
-state (Fig. fa_phs) and the paper's static-A DF model (eq. lpv, Fig. fa_dfs).
+Gain against frequency: the harmonic balance of the exact model (the
+reference), the first-harmonic balances with the exact law's DF (dashed,
+over it) and with eq. (20), each solid where stable and dotted where not,
+their folds, where a branch reaches the torque peak, the stepped up- and
+down-sweeps of the time-domain model (hollow where a step did not settle),
+the from-rest steady state (Fig. 7's) and the paper's static-A DF model
+(eq. (23), Fig. 9's). At 0 dB, the guaranteed and best-case bandwidth of
+results/bandwidth.csv and, for Table I's amplitudes, the paper's Table II.
+Colours are the Okabe-Ito colour-blind-safe set, told apart in grey by
+line style and marker shape too.
 
-Reads results/nfr_branches.csv, nfr_pieces.csv, stepped_sweeps.csv, fa_phs.csv,
-fa_dfs.csv. A branch cut into pieces (nfr_pieces.csv) is drawn piece by
-piece, an end at the torque-peak deflection marked with a cross.
+Reads results/nfr_branches.csv, nfr_pieces.csv, stepped_sweeps.csv,
+fa_phs.csv, fa_dfs.csv, bandwidth.csv and table2.csv.
 """
 
 import numpy as np
@@ -16,11 +20,15 @@ import numpy as np
 from pipeline.describing import PAPER_DF
 from pipeline.figures import style
 
+# Okabe & Ito's colour-blind-safe palette
+BLUE, ORANGE, SKY, GREEN, VERMILLION, PURPLE, GREY = "#0072B2", "#E69F00", "#56B4E9", "#009E73", "#D55E00", "#CC79A7", "0.45"
 STYLES = {
-    "multiharmonic": dict(color="k", linewidth=1.1, label="harmonic balance, exact model"),
-    "df_exact": dict(color="tab:blue", linewidth=0.8, label="DF balance, exact law"),
-    "df_maclaurin": dict(color="tab:orange", linewidth=0.8, label="DF balance, eq. (df)"),
+    "multiharmonic": dict(color="k", linewidth=1.3, dashes=None, label="harmonic bal., exact"),
+    "df_exact": dict(color=BLUE, linewidth=0.9, dashes=(4, 2), label="DF bal., exact law"),
+    "df_maclaurin": dict(color=VERMILLION, linewidth=0.9, dashes=(1.5, 1.5, 4, 1.5), label=f"DF bal., eq. {style.eq('df')}"),
 }
+DRAW_ORDER = ("df_maclaurin", "multiharmonic", "df_exact")  # the exact-law DF over the harmonic balance it nearly equals
+SWEEPS = {"up": ("^", ORANGE, "sweep up"), "down": ("v", SKY, "sweep down")}
 
 
 def runs(stable):
@@ -40,12 +48,15 @@ def _branch(ax, c, pieces, method):
         on = c["piece"] == p
         f, g, stable = c["freq_Hz"][on], c["gain_dB"][on], c["stable"][on] == "true"
         for a, b, ok in runs(stable):
-            ax.plot(f[a:b], g[a:b], color=st["color"], linewidth=st["linewidth"], linestyle="-" if ok else ":")
+            kw = dict(color=st["color"], linewidth=st["linewidth"])
+            line = ax.plot(f[a:b], g[a:b], linestyle="-" if ok else ":", **kw)[0]
+            if ok and st["dashes"]:
+                line.set_dashes(st["dashes"])
         for end, i in (("from_end", 0), ("to_end", -1)):
             if pieces[end][k] == "torque_peak" and f.size:
-                ax.plot(f[i], g[i], "x", color=st["color"], markersize=3, markeredgewidth=0.7)
+                ax.plot(f[i], g[i], "x", color=st["color"], markersize=3.5, markeredgewidth=0.8)
     folds = c["fold"] != ""
-    ax.plot(c["freq_Hz"][folds], c["gain_dB"][folds], "o", color=st["color"], markersize=2.5, markerfacecolor="none", markeredgewidth=0.6)
+    ax.plot(c["freq_Hz"][folds], c["gain_dB"][folds], "o", color=st["color"], markersize=2.8, markerfacecolor="none", markeredgewidth=0.7)
 
 
 def _sorted(c, **match):
@@ -62,6 +73,8 @@ def draw(params, results):
     branches = style.columns(results / "nfr_branches.csv")
     pieces = style.columns(results / "nfr_pieces.csv")
     sweeps = style.columns(results / "stepped_sweeps.csv")
+    bw = style.columns(results / "bandwidth.csv")
+    t2 = style.columns(results / "table2.csv")
     phs = style.columns(results / "fa_phs.csv")
     dfs = style.columns(results / "fa_dfs.csv")
     phs = {k: v[phs["grid_step_Hz"] == phs["grid_step_Hz"].min()] for k, v in phs.items()}
@@ -72,45 +85,59 @@ def draw(params, results):
     top = max(25.0, 5 * np.ceil((np.max(np.concatenate([branches["gain_dB"], sweeps["gain_dB"], [0.0]])) + 3) / 5))
     ncols = 2 if len(amps) > 1 else 1
     nrows = -(-len(amps) // ncols)
-    fig = style.plt.figure(figsize=(style.PAGE_IN, 1.55 * nrows + 0.9), layout="constrained")
+    fig = style.figure(1.12 * nrows + 1.55)
     axes = np.atleast_1d(fig.subplots(nrows, ncols, sharex=True, sharey=True, squeeze=False)).ravel()
-    for ax, a in zip(axes, amps):
+    for i, (ax, a) in enumerate(zip(axes, amps)):
         f, c = _sorted(phs, amplitude_Nm=a)
-        ax.plot(f, c["gain_steady_dB"], color="tab:purple", linewidth=0.6, alpha=0.7)
+        ax.plot(f, c["gain_steady_dB"], color=PURPLE, linewidth=0.6)
         f, c = _sorted(dfs, amplitude_Nm=a)
-        ax.plot(f, c["gain_steady_dB"], color="0.45", linewidth=0.7, linestyle="-.")
-        for method in ("df_maclaurin", "df_exact", "multiharmonic"):
+        ax.plot(f, c["gain_steady_dB"], color=GREY, linewidth=0.7, linestyle="-.")
+        for method in DRAW_ORDER:
             sel = (branches["method"] == method) & (branches["amplitude_Nm"] == a)
             mine = (pieces["method"] == method) & (pieces["amplitude_Nm"] == a) & (pieces["points"] > 0)
             _branch(ax, {k: v[sel] for k, v in branches.items()}, {k: v[mine] for k, v in pieces.items()}, method)
-        for direction, marker, colour in (("up", "^", "tab:red"), ("down", "v", "tab:green")):
+        for direction, (marker, colour, _) in SWEEPS.items():
             sel = (sweeps["amplitude_Nm"] == a) & (sweeps["direction"] == direction)
             steady = sel & (sweeps["status"] == "settled")
-            ax.plot(sweeps["freq_Hz"][steady], sweeps["gain_dB"][steady], marker, color=colour, markersize=2.2, markeredgewidth=0.0, alpha=0.8)
+            ax.plot(sweeps["freq_Hz"][steady], sweeps["gain_dB"][steady], marker, color=colour, markersize=2.6, markeredgewidth=0.0)
             # not a steady state (drifting, unsettled, subharmonic, past the torque peak): hollow
-            ax.plot(sweeps["freq_Hz"][sel & ~steady], sweeps["gain_dB"][sel & ~steady], marker, color=colour, markersize=2.2, markerfacecolor="none", markeredgewidth=0.4, alpha=0.8)
+            ax.plot(sweeps["freq_Hz"][sel & ~steady], sweeps["gain_dB"][sel & ~steady], marker, color=colour, markersize=2.6, markerfacecolor="none", markeredgewidth=0.5)
+        here = (bw["amplitude_Nm"] == a) & (bw["method"] == "multiharmonic")
+        for key, face in (("guaranteed", "k"), ("best_case", "none")):
+            x = bw[f"{key}_Hz"][here]
+            if x.size and np.isfinite(x[0]):
+                ax.plot(x[0], 0.0, "s", color="k", markerfacecolor=face, markersize=3.2, markeredgewidth=0.7, zorder=5)
+        paper = (t2["amplitude_Nm"] == a) & np.isfinite(t2["paper_Hz"])
+        for model, marker in (("physical", "P"), ("describing_function", "X")):
+            x = t2["paper_Hz"][paper & (t2["model"] == model)]
+            if x.size:
+                ax.plot(x[0], 0.0, marker, color=GREEN, markersize=3.6, markeredgewidth=0.0, zorder=6)
         ax.axhline(0.0, color="k", linewidth=0.5)
-        ax.set_title(f"$\\pm${a:g} N m", fontsize=7, pad=2)
+        ax.text(0.03, 0.95, f"({'abcdefghijklmnop'[i]}) $\\pm${a:g} N m", transform=ax.transAxes, ha="left", va="top")
         ax.set_xlim(exp.sweep_freq_min_Hz, exp.sweep_freq_max_Hz)
         ax.set_ylim(-45, top)
     for ax in axes[len(amps) :]:
         ax.set_visible(False)
-    for ax in axes[-ncols:]:
-        ax.set_xlabel("input frequency [Hz]")
-    for ax in axes[::ncols]:
-        ax.set_ylabel("gain [dB]")
-    handles = [style.plt.Line2D([], [], **{k: v for k, v in STYLES[m].items()}) for m in ("multiharmonic", "df_exact", "df_maclaurin")]
+    for ax in axes[len(amps) - ncols : len(amps)]:
+        ax.set_xlabel("frequency [Hz]")
+    fig.supylabel("steady-state gain [dB]", fontsize=style.LABEL_PT)
+    handles = [style.plt.Line2D([], [], **{k: v for k, v in STYLES[m].items() if k != "dashes"}, **({"dashes": STYLES[m]["dashes"]} if STYLES[m]["dashes"] else {})) for m in ("multiharmonic", "df_exact", "df_maclaurin")]
     handles += [
-        style.plt.Line2D([], [], color="0.3", linestyle=":", label="unstable branch"),
+        style.plt.Line2D([], [], color="0.3", linestyle=":", label="unstable"),
         style.plt.Line2D([], [], color="0.3", marker="o", linestyle="", markerfacecolor="none", markersize=3, label="fold"),
-        style.plt.Line2D([], [], color="0.3", marker="x", linestyle="", markersize=3, label="torque-peak deflection reached"),
-        style.plt.Line2D([], [], color="tab:red", marker="^", linestyle="", markersize=3, label="stepped sweep up"),
-        style.plt.Line2D([], [], color="tab:green", marker="v", linestyle="", markersize=3, label="stepped sweep down"),
-        style.plt.Line2D([], [], color="0.3", marker="^", linestyle="", markersize=3, markerfacecolor="none", label="step not settled (drifting, ...)"),
-        style.plt.Line2D([], [], color="tab:purple", label="from rest, steady state (Fig. fa_phs)"),
-        style.plt.Line2D([], [], color="0.45", linestyle="-.", label="paper's static-A DF (eq. lpv)"),
+        style.plt.Line2D([], [], color="0.3", marker="x", linestyle="", markersize=3, label="torque peak"),
     ]
-    fig.legend(handles=handles, loc="outside lower center", ncol=3, fontsize=6)
+    handles += [style.plt.Line2D([], [], color=colour, marker=marker, linestyle="", markersize=3, label=text) for marker, colour, text in SWEEPS.values()]
+    handles += [
+        style.plt.Line2D([], [], color="0.3", marker="^", linestyle="", markersize=3, markerfacecolor="none", label="not settled"),
+        style.plt.Line2D([], [], color=PURPLE, linewidth=0.6, label=f"from rest ({style.fig_number('fa_phs')})"),
+        style.plt.Line2D([], [], color=GREY, linestyle="-.", label=f"eq. {style.eq('lpv')}, static A"),
+        style.plt.Line2D([], [], color="k", marker="s", linestyle="", markersize=3, label="guaranteed BW"),
+        style.plt.Line2D([], [], color="k", marker="s", linestyle="", markersize=3, markerfacecolor="none", label="best-case BW"),
+    ]
+    if np.isfinite(t2["paper_Hz"]).any():
+        handles += [style.plt.Line2D([], [], color=GREEN, marker=m, linestyle="", markersize=3.5, label=f"Table II, {name}") for m, name in (("P", "physical"), ("X", "DF"))]
+    fig.legend(handles=handles, loc="outside lower center", ncol=2, handlelength=1.8, columnspacing=0.8)
     return {"nfr": fig}
 
 

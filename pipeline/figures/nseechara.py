@@ -1,6 +1,7 @@
-"""Fig. nseechara: stiffness and torque of the NSEE, exact law and eq. (mac).
+"""Fig. 5 (fig:nseechara): stiffness and torque of the NSEE, exact law and eq. (10).
 
-Reads results/nseechara.csv.
+(a) the tangent stiffness k_ns of eq. (9) and of eq. (10); (b) the torque
+of eq. (8) and of eq. (10), over the design range. Reads results/nseechara.csv.
 """
 
 from pipeline.figures import style
@@ -8,18 +9,19 @@ from pipeline.figures import style
 
 def draw(params, results):
     c = style.columns(results / "nseechara.csv")
-    fig = style.figure(3.6)
+    fig = style.figure(3.4)
     ax_k, ax_t = fig.subplots(2, 1, sharex=True)
-    ax_k.plot(c["theta_rad"], c["k_exact_Nm_per_rad"], label=r"exact, eq. (kns)")
-    ax_k.plot(c["theta_rad"], c["k_maclaurin_Nm_per_rad"], "--", label=r"Maclaurin law, eq. (mac)")
+    ax_k.plot(c["theta_rad"], c["k_exact_Nm_per_rad"], label=f"exact, eq. {style.eq('kns')}")
+    ax_k.plot(c["theta_rad"], c["k_maclaurin_Nm_per_rad"], "--", label=f"approximate law, eq. {style.eq('mac')}")
     ax_k.set_ylabel(r"stiffness $k_{ns}$ [N m/rad]")
     ax_k.legend(loc="upper left")
-    ax_t.plot(c["theta_rad"], c["tau_exact_Nm"], label=r"exact, eq. (tns)")
-    ax_t.plot(c["theta_rad"], c["tau_maclaurin_Nm"], "--", label=r"Maclaurin law, eq. (mac)")
+    ax_t.plot(c["theta_rad"], c["tau_exact_Nm"], label=f"exact, eq. {style.eq('tns')}")
+    ax_t.plot(c["theta_rad"], c["tau_maclaurin_Nm"], "--", label=f"approximate law, eq. {style.eq('mac')}")
     ax_t.set_xlabel(r"deflection $\theta$ [rad]")
     ax_t.set_ylabel(r"torque $\tau_{ns}$ [N m]")
     ax_t.legend(loc="upper left")
     ax_t.set_xlim(c["theta_rad"][0], c["theta_rad"][-1])
+    style.panel_labels([ax_k, ax_t], x=-0.02, y=1.02)
     return {"nseechara": fig}
 
 

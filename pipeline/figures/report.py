@@ -32,7 +32,7 @@ ITEMS = {
     "fig:fa_phs": ("fa_phs", ["fa_phs.csv", "table2.csv"], "figure"),
     "fig:dfsresult": ("dfsresult", ["phsresult.csv", "dfsresult.csv", "table2.csv"], "figure"),
     "fig:fa_dfs": ("fa_dfs", ["fa_dfs.csv", "table2.csv"], "figure"),
-    "tab:zcf": ("zcf", ["table2.csv"], "table"),
+    "tab:zcf": ("zcf", ["table2.csv", "table2_interpretations.csv", "bandwidth.csv"], "table"),
 }
 # Beyond the paper: label -> (figure stem, results it is drawn from, caption)
 BEYOND = {
@@ -44,12 +44,12 @@ BEYOND = {
     "beyond:dfaccuracy": (
         "dfaccuracy",
         ["dfaccuracy.csv", "nfr_branches.csv"],
-        "The Maclaurin law (eq. mac) and its DF (eq. df) against the exact law and its numerical DF, with their relative errors.",
+        f"The approximate law of eq. {style.eq('mac')} and its DF, eq. {style.eq('df')}, against the exact law and its numerical DF, with their relative errors.",
     ),
     "beyond:design": (
         "design",
         ["design_chart.csv", "bandwidth.csv", "table2.csv"],
-        "Saturation frequency against torque amplitude: DF model, exact law's DF, secant of eq. (tns) and the equivalent linear spring, beside the physical model's bandwidths.",
+        f"0 dB crossing against torque amplitude: of eq. {style.eq('seatf')} with the paper's DF (eq. {style.eq('lpv')}), the exact law's DF, the secant of eq. {style.eq('tns')} and the equivalent linear spring, beside the physical model's steady-state bandwidths and Table II.",
     ),
     "beyond:control": (
         "control",
@@ -59,9 +59,10 @@ BEYOND = {
     "beyond:lpvbode": (
         "lpvbode",
         ["lpv_bode.csv", "lpv.json"],
-        "Bode family of the LPV model of eq. (lpv) over the DF amplitude A (exported as state-space models in results/lpv.json).",
+        f"Bode family of the LPV model of eq. {style.eq('lpv')} over the DF amplitude A (exported as state-space models in results/lpv.json).",
     ),
 }
+TABLE_FIGURES = {"zcf"}  # tables that have a figure too
 MODEL = {"fig:phsresult": "physical", "fig:fa_phs": "physical", "fig:dfsresult": "describing_function", "fig:fa_dfs": "describing_function"}
 
 
@@ -69,7 +70,7 @@ def files_of(label, results):
     """Every file in paper_figs/ that ``label`` maps to (headline first)."""
     stem, _, kind = ITEMS[label]
     if kind == "table":
-        return [f"{stem}.csv", f"{stem}.md", f"{stem}.tex"]
+        return [f"{stem}.csv", f"{stem}.md", f"{stem}.tex"] + ([f"{stem}.pdf", f"{stem}.png"] if stem in TABLE_FIGURES else [])
     stems = [stem]
     if label in MODEL:
         headline = style.headline_gain(results, MODEL[label])
@@ -125,7 +126,7 @@ def beyond_numbers(label, b):
                 f"{n['amplitudes_found']} of {n['amplitudes']} amplitudes whose bandwidth lies in the sweep range.")
     if label == "beyond:dfaccuracy":
         a = b["dfaccuracy"]
-        return (f"Relative error over the design range: eq. (mac) against eq. (tns) up to {100 * a['law_error_design_range'][1]:.1f} %, eq. (df) against the exact law's DF up to "
+        return (f"Relative error over the design range: eq. {style.eq('mac')} against eq. {style.eq('tns')} up to {100 * a['law_error_design_range'][1]:.1f} %, eq. {style.eq('df')} against the exact law's DF up to "
                 f"{100 * a['df_error_design_range'][1]:.1f} %; up to the torque peak {100 * a['law_error_to_peak']:.0f} % and {100 * a['df_error_to_peak']:.0f} %.")
     if label == "beyond:control":
         parts = []
@@ -165,6 +166,8 @@ def report(params, results):
                           f"![{label}, other gain definition]({files[5]})"]
         else:
             lines.append(f"See [{stem}.md]({stem}.md) ([csv]({stem}.csv), [tex]({stem}.tex)).")
+            if stem in TABLE_FIGURES:
+                lines += ["", f"![{label} as a figure]({stem}.png)"]
         if inputs:
             lines += ["", "Drawn from: " + ", ".join(f"`results/{i}`" for i in inputs) + "."]
         for c in (c for c in claims if c["label"] == label):

@@ -1,32 +1,23 @@
-"""Fig. sea: the simplified SEA (paper Sec. II-A, eqs. ksea-seatf).
+"""Fig. 1 (fig:sea): the simplified SEA (paper Sec. II-A, eqs. (1)-(3)).
 
-Motor torque tau_act drives the equivalent inertia J_act with damping
-D_act; the elastic element k_sea couples it to the human body, the fixed
-reference. Values from the params file (the stiffness shown is the secant
-stiffness at the largest amplitude, results/operating_points.csv).
+One horizontal degree of freedom theta: the motor torque tau_act drives the
+equivalent inertia J_act, damped by D_act against the motor's housing (the
+fixed frame on the left); the elastic element k_sea couples it to the human
+body, the fixed reference on the right, and transmits tau_hb = k_sea theta.
+Values from the params file.
 """
 
 from pipeline.figures import diagrams, style
 
 
 def draw(params, results):
-    op = style.columns(results / "operating_points.csv")
-    k = op["secant_stiffness_Nm_per_rad"][-1]
-    fig = style.figure(1.6)
+    act = params.actuator
+    fig = style.figure(1.25)
     ax = fig.subplots()
-    diagrams.blank(ax, (-0.2, 3.3), (-0.2, 1.0))
-    diagrams.ground(ax, 0.0, 0.0, 0.8)
-    diagrams.damper(ax, (0.0, 0.2), (1.1, 0.2))
-    ax.text(0.55, 0.33, f"$D_{{act}}$ = {params.actuator.D_act:g} N m s/rad", ha="center", fontsize=6)
-    diagrams.box(ax, (1.1, 0.05), 0.7, 0.7, f"$J_{{act}}$\n{params.actuator.J_act:g}\nkg m$^2$")
-    diagrams.arrow(ax, (1.45, -0.1), (1.45, 0.05), None)
-    ax.text(1.55, -0.12, r"$\tau_{act}$, $\theta$", fontsize=8, va="center")
-    diagrams.zigzag(ax, (1.8, 0.55), (2.8, 0.55))
-    ax.text(2.28, 0.68, "$k_{sea}$", ha="center", fontsize=8)
-    ax.text(2.28, 0.9, f"secant {k:.3g} N m/rad at $\\pm${params.experiment.torque_amplitudes_Nm[-1]:g} N m", ha="center", fontsize=6)
-    diagrams.ground(ax, 2.8, 0.05, 0.8)
-    ax.text(2.95, 0.42, "human\nbody", fontsize=7, va="center")
-    ax.text(2.3, 0.35, r"$\tau_{hb} = k_{sea}\theta$", ha="center", fontsize=7)
+    diagrams.blank(ax, (-0.35, 3.75), (-0.62, 0.9))
+    y = 0.3  # the line of the degree of freedom
+    diagrams.actuator(ax, act, y, "$k_{sea}$", r"$\tau_{hb} = k_{sea}\theta$", theta_y=-0.47)
+    diagrams.arrow(ax, (1.35, y + 0.45), (1.85, y + 0.45), r"$\tau_{act}$", offset=(0, 0.04))
     return {"sea": fig}
 
 

@@ -12,6 +12,7 @@ import os
 import sys
 import tempfile
 import time
+import tomllib
 from pathlib import Path
 
 import matplotlib
@@ -24,15 +25,20 @@ from pipeline import STARTED  # noqa: E402
 from pipeline.params import load_or_exit  # noqa: E402
 from pipeline.stage import publish, read_csv, write_atomic  # noqa: E402
 
-COLUMN_IN = 3.5  # IEEE column width
-PAGE_IN = 7.16  # IEEE two-column (page) width, for the multi-panel figures beyond the paper
+# Every figure is drawn at the width the paper includes it at (width=205pt),
+# so that its text sizes are the printed ones: none below 7 pt
+# (tests/legibility.py).
+COLUMN_IN = 205 / 72
 PNG_DPI = 300
+TEXT_PT = 7  # the smallest text: ticks, legends, annotations
+LABEL_PT = 7.5  # axis labels
 RC = {
-    "font.size": 8,
-    "axes.labelsize": 8,
-    "legend.fontsize": 7,
-    "xtick.labelsize": 7,
-    "ytick.labelsize": 7,
+    "font.size": TEXT_PT,
+    "axes.labelsize": LABEL_PT,
+    "axes.titlesize": LABEL_PT,
+    "legend.fontsize": TEXT_PT,
+    "xtick.labelsize": TEXT_PT,
+    "ytick.labelsize": TEXT_PT,
     "lines.linewidth": 1.0,
     "axes.grid": True,
     "grid.linewidth": 0.4,
@@ -41,6 +47,45 @@ RC = {
     "savefig.bbox": "standard",
 }
 plt.rcParams.update(RC)
+
+
+_NUMBERING = tomllib.loads((Path(__file__).resolve().parents[2] / "data" / "paper.toml").read_text())["numbering"]
+
+
+def eq(label):
+    """The paper's printed number of equation ``label``: eq("tns") is "(8)"."""
+    return f"({_NUMBERING['equations'].index(label) + 1})"
+
+
+def fig_number(stem):
+    """The paper's printed figure name: fig_number("fa_phs") is "Fig. 7"."""
+    return f"Fig. {_NUMBERING['figures'].index(stem) + 1}"
+
+
+def table_number(stem):
+    """The paper's printed table name: table_number("zcf") is "Table II"."""
+    return "Table " + ("I", "II", "III", "IV", "V")[_NUMBERING["tables"].index(stem)]
+
+
+def log_frequency_axis(ax, f_min, f_max):
+    """A log frequency axis from f_min to f_max [Hz] with plain-number ticks (1, 2, 5, 10, ...)."""
+    from matplotlib.ticker import FixedLocator, NullFormatter, NullLocator
+
+    ax.set_xscale("log")
+    ax.set_xlim(f_min, f_max)
+    decades = np.arange(np.floor(np.log10(f_min)), np.ceil(np.log10(f_max)) + 1)
+    ticks = [m * 10**d for d in decades for m in (1, 2, 5) if f_min <= m * 10**d <= f_max]
+    ax.xaxis.set_major_locator(FixedLocator(ticks))
+    ax.xaxis.set_major_formatter(matplotlib.ticker.FuncFormatter(lambda x, _: f"{x:g}"))
+    ax.xaxis.set_minor_formatter(NullFormatter())
+    if len(ticks) > 8:
+        ax.xaxis.set_minor_locator(NullLocator())
+
+
+def panel_labels(axes, x=0.0, y=1.0, labels="abcdefghijklmnop"):
+    """(a), (b), ... at the top left of each axes, outside the plotting area."""
+    for ax, label in zip(axes, labels):
+        ax.text(x, y, f"({label})", transform=ax.transAxes, ha="left", va="bottom", fontsize=TEXT_PT, fontweight="bold")
 
 
 def figure(height_in, **kwargs):

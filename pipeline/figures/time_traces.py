@@ -1,10 +1,12 @@
-"""Input and output torque against time, panels (a)-(d): Figs. phsresult, dfsresult.
+"""Input and output torque against time, panels (a)-(d): Figs. 6 and 8 (phsresult, dfsresult).
 
-Each panel is one trace case from rest to its steady state, with the part
-of the run a gain definition reads shaded: the window [T, 2T] of eq. (gain)
-(<stem>_eq_gain_window) or the settled steady state, its last P periods
-(<stem>_steady_state); <stem> itself shades the model's headline definition
-(results/table2.csv).
+Each panel is one trace case: on the left its first START_PERIODS input
+periods from rest, on the right its steady state (the last P periods, time
+in input periods), where the shape within a period can be seen, on the
+same torque axis. The part of the run a gain definition reads is shaded:
+the window [T, 2T] of eq. (21) (<stem>_eq_gain_window, on the left) or the
+settled steady state (<stem>_steady_state, on the right); <stem> itself
+shades the headline definition (results/table2.csv).
 """
 
 import numpy as np
@@ -14,38 +16,62 @@ from pipeline.figures import style
 from pipeline.figures.frequency_response import LABELS
 
 PANELS = "abcdefgh"
+START_PERIODS = 4
+SHADE = dict(color="0.6", alpha=0.25, linewidth=0)
+SHORT = {"eq_gain_window": f"eq. {style.eq('gain')}, [T, 2T]", "steady_state": "steady state"}
 
 
 def trace_figure(phys, df, gain, overlay):
     """Panels of tau_act and tau_hb; ``overlay`` adds the physical tau_hb to DF panels."""
     main = df if overlay else phys
     cases = np.unique(main["case"]).astype(int)
-    fig = style.figure(1.45 * len(cases) + 0.3)
-    axes = np.atleast_1d(fig.subplots(len(cases), 1))
-    for ax, case, panel in zip(axes, cases, PANELS):
+    fig = style.figure(1.25 * len(cases) + 0.45)
+    grid = fig.add_gridspec(len(cases), 2, width_ratios=(2.6, 1.0))
+    rows = []
+    for row, case in enumerate(cases):
+        left = fig.add_subplot(grid[row, 0])
+        right = fig.add_subplot(grid[row, 1], sharey=left)
+        rows.append((left, right))
         c = {k: v[main["case"] == case] for k, v in main.items()}
+        p = {k: v[phys["case"] == case] for k, v in phys.items()}
         a, f = c["amplitude_Nm"][0], c["freq_Hz"][0]
         T = 1.0 / f
-        ax.plot(c["t_s"], c["tau_act_Nm"], color="0.55", linewidth=0.8, label=r"input $\tau_{act}$")
-        if overlay:
-            p = {k: v[phys["case"] == case] for k, v in phys.items()}
-            ax.plot(p["t_s"], p["tau_hb_Nm"], color="C0", linewidth=0.8, label=r"$\tau_{hb}$, physical")
-            ax.plot(c["t_s"], c["tau_hb_Nm"], color="C3", linewidth=1.0, linestyle="--", label=r"$\tau_{hb}$, DF")
-        else:
-            ax.plot(c["t_s"], c["tau_hb_Nm"], color="C0", linewidth=1.0, label=r"output $\tau_{hb}$")
-        end = c["t_s"][-1]
         P = max(int(c["steady_periods"][0]), 1)
-        start, stop = (T, 2 * T) if gain == "eq_gain_window" else (end - P * T, end)
-        ax.axvspan(start, stop, color="C2", alpha=0.15, linewidth=0)
-        ax.set_xlim(0, end)
-        ax.set_ylabel("torque [N m]")
-        ax.set_title(f"({panel}) $\\pm${a:g} N m, {f:g} Hz", fontsize=8, loc="left")
-        ax.grid(True)
-    axes[-1].set_xlabel("time [s]")
-    handles, labels = axes[0].get_legend_handles_labels()
-    handles.append(Patch(color="C2", alpha=0.15))
-    labels.append(f"gain read: {LABELS[gain]}")
-    fig.legend(handles, labels, loc="outside upper center", ncol=2, fontsize=6)
+        end = c["t_s"][-1]
+        series = [(c, "tau_act_Nm", dict(color="0.55", linewidth=0.8))]
+        if overlay:
+            series += [(p, "tau_hb_Nm", dict(color="C0", linewidth=0.8)), (c, "tau_hb_Nm", dict(color="C3", linewidth=1.0, linestyle="--"))]
+        else:
+            series += [(c, "tau_hb_Nm", dict(color="C0", linewidth=1.0))]
+        for d, key, kw in series:
+            start = d["t_s"] <= START_PERIODS * T
+            left.plot(d["t_s"][start], d[key][start], **kw)
+            last = d["t_s"] >= d["t_s"][-1] - P * T - 1e-12
+            right.plot((d["t_s"][last] - (d["t_s"][-1] - P * T)) / T, d[key][last], **kw)
+        if gain == "eq_gain_window":
+            left.axvspan(T, 2 * T, **SHADE)
+        else:
+            right.axvspan(0, P, **SHADE)
+        left.set_xlim(0, START_PERIODS * T)
+        right.set_xlim(0, P)
+        right.set_xticks(np.arange(P + 1))
+        right.tick_params(labelleft=False)
+        left.set_ylabel("torque [N m]")
+        left.text(0.0, 1.02, f"({PANELS[row]}) $\\pm${a:g} N m, {f:g} Hz", transform=left.transAxes, ha="left", va="bottom")
+        right.text(1.0, 1.02, f"steady, from {end - P * T:.2f} s", transform=right.transAxes, ha="right", va="bottom")
+    rows[-1][0].set_xlabel("time from rest [s]")
+    rows[-1][1].set_xlabel("periods")
+    handles = [style.plt.Line2D([], [], color="0.55", linewidth=0.8)]
+    labels = [r"input $\tau_{act}$"]
+    if overlay:
+        handles += [style.plt.Line2D([], [], color="C0", linewidth=0.8), style.plt.Line2D([], [], color="C3", linewidth=1.0, linestyle="--")]
+        labels += [r"$\tau_{hb}$, physical", r"$\tau_{hb}$, DF"]
+    else:
+        handles.append(style.plt.Line2D([], [], color="C0", linewidth=1.0))
+        labels.append(r"output $\tau_{hb}$")
+    handles.append(Patch(**SHADE))
+    labels.append(f"gain read: {SHORT[gain]}")
+    fig.legend(handles, labels, loc="outside upper center", ncol=2, handlelength=1.6, columnspacing=1.0)
     return fig
 
 
