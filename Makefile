@@ -29,7 +29,7 @@ VENV_STAMP := $(VENV)/installed.stamp
 # The modules each group of stages imports. A stage's rule lists its own
 # module first, then one of these; tests/test_build.py checks that every
 # module a stage imports (transitively) is among its prerequisites.
-CORE := pipeline/__init__.py pipeline/stage.py pipeline/params/__init__.py pipeline/budget.py pipeline/nsee.py pipeline/roots.py pipeline/describing.py
+CORE := pipeline/__init__.py pipeline/stage.py pipeline/numbering.py data/paper.toml pipeline/params/__init__.py pipeline/budget.py pipeline/nsee.py pipeline/roots.py pipeline/describing.py
 LINEAR_SEA := $(CORE) pipeline/linear_sea.py
 SIMULATION := $(CORE) pipeline/simulate.py
 STEADY_STATE := $(SIMULATION) pipeline/first_harmonic.py pipeline/multiharmonic.py

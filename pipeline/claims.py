@@ -21,6 +21,7 @@ from pathlib import Path
 import numpy as np
 
 from pipeline import stage
+from pipeline.numbering import eq, fig_number
 from pipeline.crossings import CLAIMED_AGREEMENT_HZ, CROSSING_STATUSES, agreement_verdict, stated_method, zero_crossing
 from pipeline.describing import PAPER_DF
 
@@ -83,7 +84,7 @@ def _hz(x, digits=1):
 
 def design_claim(op, paper, steady):
     c = paper["design_claim"]
-    quote = f"It was designed to achieve a saturation frequency of more than {c['saturation_freq_more_than_Hz']:g} Hz at torque amplitude of +-{c['torque_amplitude_Nm']:g} Nm from (wsat) and (kdes), (tns) and Table I."
+    quote = f"It was designed to achieve a saturation frequency of more than {c['saturation_freq_more_than_Hz']:g} Hz at torque amplitude of +-{c['torque_amplitude_Nm']:g} Nm from {eq('wsat')} and {eq('kdes')}, {eq('tns')} and Table I."
     at = op["amplitude_Nm"] == c["torque_amplitude_Nm"]
     if not at.any():
         return claim("tab:phypara", quote, "not testable", f"the params amplitudes do not include +-{c['torque_amplitude_Nm']:g} N m", "the claim is about Table I's actuator", "")
@@ -222,7 +223,7 @@ def sweep_claims(params, fa_p, fa_d):
                      "drop across the 0 dB crossing within one step of the finest grid, " + text("physical", 1, "dB"), _which(sudden),
                      f"a drop of more than {SUDDEN_DROP_DB:g} dB at every amplitude"))
     smooth = {g: bool(np.all(measured["describing_function", g][1] < NO_DROP_DB)) for g in GAINS}
-    out.append(claim("fig:fa_dfs", "Compared to Fig. fa_phs, the gain has no sudden drop after natural frequency because of approximation.", verdict_of(smooth),
+    out.append(claim("fig:fa_dfs", f"Compared to {fig_number('fa_phs')}, the gain has no sudden drop after natural frequency because of approximation.", verdict_of(smooth),
                      "drop across the 0 dB crossing within one step of the finest grid, the paper's DF, " + text("describing_function", 1, "dB", 2), _which(smooth),
                      f"a drop of less than {NO_DROP_DB:g} dB at every amplitude"))
     return out
@@ -255,14 +256,14 @@ def derivation_claims(deriv):
     errata = [f for f in deriv if f["verdict"] == "discrepancy"]
     mac = next((f for f in deriv if f["label"] == "mac"), None)
     out = [claim(
-        "sec:dfnsee", "From (fe2) - (f2), tau_ns could be represented by using describing function N_tau(A) as (df).",
+        "sec:dfnsee", f"From {eq('fe2')} - {eq('f2')}, tau_ns could be represented by using describing function N_tau(A) as {eq('df')}.",
         "reproduced" if next(f["verdict"] for f in deriv if f["label"] == "df") == "exact" else "not reproduced",
         f"SymPy re-derives every step of Secs. II-III: {verdicts.count('exact')} exact, {verdicts.count('approximation')} approximation(s), "
         f"{len(errata)} errata (" + ", ".join(f"eq. ({f['label']}): {f['kind']}" for f in errata) + "); eq. (df) itself is exact for the law of eq. (mac)",
         "for eq. (mac)'s law; results/derivations.md", "each step proven by SymPy identities")]
     if mac is not None:
         out.append(claim(
-            "sec:dfnsee", "(tns) can be expressed by using Maclaurin expansion under certain conditions as (mac).",
+            "sec:dfnsee", f"{eq('tns')} can be expressed by using Maclaurin expansion under certain conditions as {eq('mac')}.",
             "not reproduced" if mac["verdict"] == "discrepancy" else "reproduced",
             "eq. (mac) agrees with eq. (tns) at theta^3 and differs at theta^5: it is a rational approximation, not the Maclaurin series (erratum, results/derivations.md)",
             "as a series in theta", "eq. (mac) equals the Maclaurin series of eq. (tns) to its order"))
@@ -342,7 +343,7 @@ def build(params, results):
     table2 = table2_claim(t2, amps)
     claims.append(table2)
     claims.append(claim(
-        "sec:applicability", "The LPV nature of (lpv) facilitates real-time adaptation to the parameter A, ensuring optimal performance over its entire range.", "not testable",
+        "sec:applicability", f"The LPV nature of {eq('lpv')} facilitates real-time adaptation to the parameter A, ensuring optimal performance over its entire range.", "not testable",
         "the paper designs no controller; beyond it, a PID scheduled on A by pole placement is compared with a fixed-gain one on the exact model (results/controller.csv)",
         "no H-infinity design is given to test", ""))
     doc = {"params": params.source, "claims": claims, "table2_sentence": table2["evidence"], "table2_verdict": table2["verdict"], "beyond": beyond(params, results)}

@@ -19,7 +19,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pipeline import STARTED
+from pipeline import STARTED, numbering
 from pipeline.params import load_or_exit
 
 
@@ -42,6 +42,15 @@ def write_atomic(path, text):
     except BaseException:
         os.unlink(tmp)
         raise
+
+
+def write_output(path, text):
+    """Write a stage's output ``text`` to ``path`` atomically; a Markdown report cites the paper's printed numbers.
+
+    Reports are written with label references ("eq. (tns)", "fig:fa_phs"),
+    the names the code knows; the reader gets the numbers the paper prints.
+    """
+    write_atomic(path, numbering.render(text) if Path(path).suffix == ".md" else text)
 
 
 def publish(tmp, path):
@@ -97,6 +106,6 @@ def main(build, argv=None):
     takes_results = len(inspect.signature(build).parameters) == 2
     outputs = build(params, outdir) if takes_results else build(params)
     for name, text in outputs.items():
-        write_atomic(outdir / name, text)
+        write_output(outdir / name, text)
     written = ", ".join(str(outdir / name) for name in outputs)
     print(f"wrote {written} in {time.perf_counter() - STARTED:.2f} s")

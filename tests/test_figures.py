@@ -9,6 +9,8 @@ import pytest
 
 from conftest import REPO
 
+from pipeline import numbering
+
 PAPER_TEX = REPO.parent / "shared" / "paper" / "nsea_describing_function.tex"
 PNG_DPI_MIN = 200
 PAPER_WIDTH_IN = 205 / 72  # every figure is drawn at the width the paper includes it at
@@ -57,21 +59,21 @@ def test_tables_in_three_formats(reference):
 
 def test_report_checks_each_claim_and_lists_the_errata(reference):
     report = (reference / "paper_figs" / "REPORT.md").read_text()
-    positions = [report.index(f"## {label}:") for label in ("fig:sea", "fig:nsee", "fig:fbs", "fig:phs", "tab:phypara", "fig:nseechara", "fig:phsresult", "fig:fa_phs", "fig:dfsresult", "fig:fa_dfs", "tab:zcf")]
+    positions = [report.index(f"## {numbering.printed(label)}:") for label in ("fig:sea", "fig:nsee", "fig:fbs", "fig:phs", "tab:phypara", "fig:nseechara", "fig:phsresult", "fig:fa_phs", "fig:dfsresult", "fig:fa_dfs", "tab:zcf")]
     assert positions == sorted(positions)
     assert report.count("- Paper:") >= 9
     verdicts = re.findall(r"^  - \*\*(reproduced|partly|not reproduced|not testable)\*\*: ", report, re.M)
     assert len(verdicts) == report.count("- Paper:")
-    assert "## Errata of the paper's mathematics" in report and "eq. (f1)" in report and "eq. (mac)" in report
+    assert "## Errata of the paper's mathematics" in report and f"eq. {numbering.eq('f1')}" in report and f"eq. {numbering.eq('mac')}" in report
 
 
 def test_report_opens_with_the_verdicts_and_the_like_for_like_table2_sentence(reference):
     # the verdict table first, every row from claims.json, and Table II judged under one definition for both models
     report = (reference / "paper_figs" / "REPORT.md").read_text()
     doc = json.loads((reference / "results" / "claims.json").read_text())
-    head = report.split("## fig:sea", 1)[0]
+    head = report.split("## Fig. 1:", 1)[0]
     assert head.index("## Verdicts") < head.index("**Table II, like for like") < head.index("| # | the paper says |")
-    assert doc["table2_sentence"] in head and "the same for both models" in doc["table2_sentence"]
+    assert numbering.render(doc["table2_sentence"]) in head and "the same for both models" in doc["table2_sentence"]
     rows = [line for line in head.splitlines() if re.match(r"^\| \d+ \|", line)]
     assert len(rows) == len(doc["claims"]) >= 12
     assert all(c["verdict"] in ("reproduced", "partly", "not reproduced", "not testable") for c in doc["claims"])
@@ -123,9 +125,25 @@ def test_figure_is_legible_at_the_papers_width(reference, paper, module):
 @pytest.mark.skipif(not PAPER_TEX.exists(), reason="the paper's source is not beside this clone")
 def test_the_numbering_is_the_papers():
     # equations and figures are numbered in the order the source labels them
-    import tomllib
-
-    numbering = tomllib.loads((REPO / "data" / "paper.toml").read_text())["numbering"]
     labels = re.findall(r"\\label\{(eq|fig):(\w+)\}", PAPER_TEX.read_text())
-    assert [name for kind, name in labels if kind == "eq"] == numbering["equations"]
-    assert [name for kind, name in labels if kind == "fig" and "Nm" not in name] == numbering["figures"]
+    assert [name for kind, name in labels if kind == "eq"] == list(numbering.EQUATIONS)
+    assert [name for kind, name in labels if kind == "fig" and "Nm" not in name] == list(numbering.FIGURES)
+
+
+def test_reports_cite_the_printed_numbers():
+    # the forms the reports write, and words that are no label left alone
+    assert numbering.render("eq. (tns) and eq. gain, (eq. nr), eqs. (kdes), (tns); eqs. wsat and kdes; eq. (fe2)-(f2)") == (
+        "eq. (8) and eq. (21), (eq. (22)), eqs. (5), (8); eqs. (4) and (5); eq. (12)-(19)")
+    assert numbering.render("## fig:sea: see `fig:fa_phs`, Fig. nseechara and tab:zcf") == "## Fig. 1: see Fig. 7, Fig. 5 and Table II"
+    assert numbering.render("Figs. phsresult and dfsresult, Figs. phs, fbs") == "Figs. 6 and 8, Figs. 4, 3"
+    unchanged = "eq. of motion, eqs. (1)-(3), eq. dfx, Fig. 4, fa_phs_eq_gain_window.png, fig:unknown"
+    assert numbering.render(unchanged) == unchanged
+
+
+def test_no_report_prints_a_label_key(reference):
+    # every Markdown report of the build cites equations and figures by the paper's numbers
+    keys = "|".join(map(re.escape, numbering.EQUATIONS))
+    label_ref = re.compile(rf"\b[Ee]qs?\. \(?(?:{keys})\b|\bFigs?\. [a-z_]+\b|\b(?:fig|tab):[a-z_]+\b")
+    for path in sorted((reference / "results").glob("*.md")) + sorted((reference / "paper_figs").glob("*.md")):
+        found = label_ref.findall(path.read_text())
+        assert found == [], (path.name, found[:5])

@@ -23,7 +23,8 @@ import numpy as np  # noqa: E402
 
 from pipeline import STARTED  # noqa: E402
 from pipeline.params import load_or_exit  # noqa: E402
-from pipeline.stage import publish, read_csv, write_atomic  # noqa: E402
+from pipeline.numbering import eq, fig_number, table_number  # noqa: E402, F401  (the figures' names for them)
+from pipeline.stage import publish, read_csv, write_output  # noqa: E402
 
 # Every figure is drawn at the width the paper includes it at (width=205pt),
 # so that its text sizes are the printed ones: none below 7 pt
@@ -47,24 +48,6 @@ RC = {
     "savefig.bbox": "standard",
 }
 plt.rcParams.update(RC)
-
-
-_NUMBERING = tomllib.loads((Path(__file__).resolve().parents[2] / "data" / "paper.toml").read_text())["numbering"]
-
-
-def eq(label):
-    """The paper's printed number of equation ``label``: eq("tns") is "(8)"."""
-    return f"({_NUMBERING['equations'].index(label) + 1})"
-
-
-def fig_number(stem):
-    """The paper's printed figure name: fig_number("fa_phs") is "Fig. 7"."""
-    return f"Fig. {_NUMBERING['figures'].index(stem) + 1}"
-
-
-def table_number(stem):
-    """The paper's printed table name: table_number("zcf") is "Table II"."""
-    return "Table " + ("I", "II", "III", "IV", "V")[_NUMBERING["tables"].index(stem)]
 
 
 def log_frequency_axis(ax, f_min, f_max):
@@ -156,7 +139,7 @@ def main_text(build, argv=None):
     def write(params, results, figs):
         outputs = build(params, results)
         for name, text in outputs.items():
-            write_atomic(figs / name, text)
+            write_output(figs / name, text)
         return list(outputs)
 
     _run(argv, write)
