@@ -25,6 +25,7 @@ PYTHON3 ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 VENV_STAMP := $(VENV)/installed.stamp
+VIEWER_STAMP := $(VENV)/viewer.stamp
 
 # The modules each group of stages imports. A stage's rule lists its own
 # module first, then one of these; tests/test_build.py checks that every
@@ -52,7 +53,7 @@ FIGURES := $(foreach s,$(FIGURE_STEMS),$(FIGS)/$(s).pdf $(FIGS)/$(s).png) \
 PAPER_FIGS := $(FIGURES) $(foreach s,phypara zcf,$(FIGS)/$(s).csv $(FIGS)/$(s).md $(FIGS)/$(s).tex) \
 	$(FIGS)/manifest.json $(FIGS)/REPORT.md
 
-.PHONY: all test bench clean help view
+.PHONY: all test bench clean help view test-viewer
 
 ## all : every result, figure and table for PARAMS, into OUT (default: the paper, into .)
 all: $(RESULTS) $(PAPER_FIGS)
@@ -65,13 +66,27 @@ test: | $(VENV_STAMP)
 bench: | $(VENV_STAMP)
 	$(PY) -m pipeline.bench $(PARAMS)
 
-## view : open results/traces.rrd in the rerun viewer (building it first if stale)
+## view : browse OUT's traces.rrd: the native viewer on a display, else the web viewer on 127.0.0.1 (WEB=1: web anyway; BIND=ADDR, WEB_PORT=, GRPC_PORT=)
 view: $(RES)/traces.rrd | $(VENV_STAMP)
-	$(VENV)/bin/rerun $<
+	@$(PY) -m pipeline.view $< $(if $(filter-out 0,$(WEB)),--web) $(if $(BIND),--bind $(BIND)) $(if $(WEB_PORT),--web-port $(WEB_PORT)) $(if $(GRPC_PORT),--grpc-port $(GRPC_PORT))
+
+## test-viewer : OUT's traces.rrd in headless Chromium (installs chromium, tesseract, playwright); screenshots to OUT/paper_figs/viewer/
+test-viewer: $(RES)/traces.rrd $(VIEWER_STAMP) | $(FIGS)
+	VIEWER_RRD=$(RES)/traces.rrd VIEWER_SHOTS=$(FIGS)/viewer VIEWER_PARAMS=$(PARAMS) $(PY) -m pytest -m viewer -p no:cacheprovider tests/test_viewer.py
+
+# What the browser test needs beyond .venv: Debian's chromium and tesseract
+# (apt-get, as root), and the viewer extra (playwright, no browser download).
+$(VIEWER_STAMP): pyproject.toml | $(VENV_STAMP)
+	@command -v chromium > /dev/null && command -v tesseract > /dev/null || { \
+	  [ "$$(id -u)" = 0 ] || { echo "test-viewer: needs Debian's chromium and tesseract-ocr: run as root, or apt-get install chromium tesseract-ocr" >&2; exit 2; }; \
+	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium tesseract-ocr > /dev/null; }
+	$(PY) -m pip install --quiet --disable-pip-version-check -e '.[test,viewer]'
+	touch $@
 
 ## clean : remove what `make all` wrote into OUT (keeps .venv)
 clean:
 	rm -f $(RESULTS) $(RES)/.*.tmp $(PAPER_FIGS) $(FIGS)/.*.tmp
+	rm -rf $(FIGS)/viewer
 
 ## help : this list
 help:

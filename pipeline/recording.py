@@ -5,17 +5,23 @@ Entities read like the experiment: /<model>/A<amplitude>Nm/f<frequency>Hz/
 describing_function} (the paper's DF: eq. df at A from eq. nr), on one
 ``sim_time`` timeline (a duration, s), each run from rest to its steady
 state. The trace cases come from results/phsresult.csv and dfsresult.csv;
-every case of the coarsest sweep grid is simulated here at
-SWEEP_SAMPLES_PER_PERIOD samples per input period (its traces are too large
-for results/ as text). /mechanism/<case>/ draws the NSEE of each trace case
+every case of the coarsest sweep grid is simulated here, sampled
+SAMPLES_PER_FASTEST_CYCLE times per cycle of its fastest motion (the input
+or the model's fastest natural frequency, whichever is faster), so that the
+ringing of a low-frequency case shows as well as a fast input (its traces
+are too large for results/ as text). Each case entity carries its metadata
+(amplitude, frequency, model, period, both gains by their definitions,
+status) as properties the viewer's selection panel shows. /mechanism/<case>/ draws the NSEE of each trace case
 in motion: bar R, bar r turned by theta(t), and the n springs coloured by
 their tension. Static text documents hold the params, alpha, beta,
 N_tau(A) per amplitude, Table II and the steady-state report (nfr.md).
 /stepped_sweep/A<amplitude>Nm/{up,down}/ holds each stepped sweep of the
 physical model through all its frequencies (results/stepped_sweep_traces.npy),
 with the input frequency as a signal of its own. The blueprint opens on the
-trace cases, both models overlaid, beside the mechanism; a second tab shows
-the stepped sweeps.
+trace cases, titled as the paper's panels, both models overlaid over each
+case's whole run (whatever the time cursor), beside the mechanism, with the
+time panel paused at t = 0 and the paper's time span selected; a second tab
+shows the stepped sweeps, each over its whole run.
 
 Writes ``traces.rrd``. Its bytes carry random chunk ids, so it is
 deterministic in content (``rerun rrd compare``), not byte for byte.
@@ -33,12 +39,17 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from pipeline import STARTED
+from pipeline.describing import PAPER_DF, df_stiffness
+from pipeline.numbering import eq, fig_number
 from pipeline.params import load_or_exit, sweep_frequencies_hz
 from pipeline.stage import publish, read_csv
+from pipeline.simulate import case_status, fastest_natural_frequency
 from pipeline.stepped_sweep import DIRECTIONS, TRACE_COLUMNS
 from pipeline.traces import run_both_models
 
-SWEEP_SAMPLES_PER_PERIOD = 50
+SAMPLES_PER_FASTEST_CYCLE = 12
+TIMELINE = "sim_time"
+PANEL_LETTERS = "abcdefghijklmnopqrstuvwxyz"
 APPLICATION_ID = "nsea_describing_function"
 SIGNALS = {"tau_act": "tau_act_Nm", "tau_hb": "tau_hb_Nm", "theta": "theta_rad", "theta_dot": "omega_rad_per_s"}
 MODELS = ("physical", "describing_function")
@@ -68,23 +79,58 @@ def _cases(table):
     return out
 
 
+def samples_per_period(params, amplitude_Nm, freq_hz):
+    """Samples per input period of each case: SAMPLES_PER_FASTEST_CYCLE per cycle of its fastest motion.
+
+    The fastest motion is the input, or the model's fastest natural frequency
+    (the exact law's largest tangent stiffness; the DF's N_tau(A)) where that
+    is faster: a case at 1 Hz rings near it and needs it sampled.
+    """
+    J = params.actuator.J_act
+    physical = fastest_natural_frequency(params.nsee, J) / (2 * np.pi)
+    df = np.sqrt(df_stiffness(params.nsee, amplitude_Nm, *PAPER_DF) / J) / (2 * np.pi)
+    return {
+        "physical": np.ceil(SAMPLES_PER_FASTEST_CYCLE * np.maximum(freq_hz, physical) / freq_hz).astype(int),
+        "describing_function": np.ceil(SAMPLES_PER_FASTEST_CYCLE * np.maximum(freq_hz, df) / freq_hz).astype(int),
+    }
+
+
 def sweep_traces(params):
-    """Traces of every (model, amplitude, frequency) of the coarsest grid."""
+    """Traces and metadata of every (model, amplitude, frequency) of the coarsest grid and of the trace cases.
+
+    Returns ``({(model, A_tau, f): trace}, {(model, A_tau, f): metadata})``.
+    """
     exp = params.experiment
     amps = np.array(exp.torque_amplitudes_Nm)
     freqs = sweep_frequencies_hz(exp, max(exp.sweep_freq_steps_Hz))
-    A, F = np.repeat(amps, freqs.size), np.tile(freqs, amps.size)
-    res = run_both_models(params, A, F, SWEEP_SAMPLES_PER_PERIOD)
-    out = {}
+    A = np.concatenate([np.repeat(amps, freqs.size), [a for a, _ in exp.trace_cases_Nm_Hz]])
+    F = np.concatenate([np.tile(freqs, amps.size), [f for _, f in exp.trace_cases_Nm_Hz]])
+    spp = samples_per_period(params, A, F)
+    res = run_both_models(params, A, F, np.concatenate([spp[m] for m in MODELS]))
+    status = case_status(res.settled, res.steady_periods, res.deflection_max, params.nsee.peak_deflection, res.drifting)
+    traces, meta = {}, {}
     for i, trace in enumerate(res.traces):
-        model = MODELS[i // A.size]
-        j = i % A.size
-        out[(model, float(A[j]), float(F[j]))] = trace
-    return out
+        model, j = MODELS[i // A.size], i % A.size
+        key = (model, float(A[j]), float(F[j]))
+        traces[key] = trace
+        meta[key] = {
+            "model": f"physical (exact law, eq. {eq('tns')})" if model == "physical" else f"describing function (eq. {eq('df')} at A from eq. {eq('nr')})",
+            "torque_amplitude_Nm": float(A[j]),
+            "input_frequency_Hz": float(F[j]),
+            "input_period_s": 1.0 / float(F[j]),
+            "gain_window_dB": 20 * np.log10(res.gain_window[i]),
+            "gain_steady_state_dB": 20 * np.log10(res.gain_steady[i]),
+            "gain_definitions": f"window: eq. {eq('gain')}, RMS(tau_hb)/RMS(tau_act) over [T, 2T] from rest; steady state: the same ratio over the settled period",
+            "status": str(status[i]),
+            "steady_period_input_periods": int(res.steady_periods[i]),
+            "periods_simulated": int(res.periods[i]),
+            "samples_per_input_period": int(np.concatenate([spp[m] for m in MODELS])[i]),
+        }
+    return traces, meta
 
 
 def _send_run(rec, path, trace):
-    t = rr.TimeColumn("sim_time", duration=trace["t_s"])
+    t = rr.TimeColumn(TIMELINE, duration=trace["t_s"])
     for signal, column in SIGNALS.items():
         rec.send_columns(f"{path}/{signal}", indexes=[t], columns=rr.Scalars.columns(scalars=trace[column]))
 
@@ -97,9 +143,8 @@ def _series_styles(rec, path, model):
     rec.log(f"{path}/theta_dot", rr.SeriesLines(names=f"theta_dot {label} [rad/s]", colors=COLOURS[model]), static=True)
 
 
-def _send_stepped(rec, params, results):
-    """Every stepped sweep, up and down, as one run per lane."""
-    rows = np.load(results / "stepped_sweep_traces.npy").astype(float)
+def _send_stepped(rec, params, rows):
+    """Every stepped sweep, up and down, as one run per lane (rows of results/stepped_sweep_traces.npy)."""
     col = {name: 1 + k for k, name in enumerate(TRACE_COLUMNS)}
     for i, a in enumerate(params.experiment.torque_amplitudes_Nm):
         for d, direction in enumerate(DIRECTIONS):
@@ -109,7 +154,7 @@ def _send_stepped(rec, params, results):
             _series_styles(rec, path, "physical")
             _send_run(rec, path, trace)
             rec.log(f"{path}/freq_Hz", rr.SeriesLines(names="input frequency [Hz]", colors=COLOURS["tau_act"]), static=True)
-            t = rr.TimeColumn("sim_time", duration=trace["t_s"])
+            t = rr.TimeColumn(TIMELINE, duration=trace["t_s"])
             rec.send_columns(f"{path}/freq_Hz", indexes=[t], columns=rr.Scalars.columns(scalars=trace["freq_Hz"]))
 
 
@@ -136,7 +181,7 @@ def _send_mechanism(rec, path, nsee, trace):
     tips_R = np.stack([R * np.cos(arms), R * np.sin(arms)], axis=-1)  # (n, 2)
     ang = theta[:, None] + arms[None, :]
     tips_r = np.stack([r * np.cos(ang), r * np.sin(ang)], axis=-1)  # (rows, n, 2)
-    t = rr.TimeColumn("sim_time", duration=trace["t_s"])
+    t = rr.TimeColumn(TIMELINE, duration=trace["t_s"])
     bars = np.stack([np.zeros_like(tips_r), tips_r], axis=2).reshape(rows * n, 2, 2)
     rec.send_columns(f"{path}/bar_r", indexes=[t], columns=rr.LineStrips2D.columns(strips=bars, colors=np.full(rows * n, 0xFF7F0EFF, dtype=np.uint32)).partition([n] * rows))
     springs = np.stack([tips_r, np.broadcast_to(tips_R, tips_r.shape)], axis=2).reshape(rows * n, 2, 2)
@@ -163,27 +208,53 @@ def _documents(params, results):
     return "\n".join(lines) + "\n", table2
 
 
-def blueprint(trace_cases, amplitudes):
-    """Opens on the trace cases: torques of both models overlaid, and the mechanism."""
-    plots = []
-    for a, f in trace_cases:
+def panel_title(k, amplitude_Nm, freq_hz):
+    """The paper's panel of trace case k, e.g. "Figs. 6 and 8 (a): +-15 N m, 2 Hz"."""
+    figs = f"Figs. {fig_number('phsresult')[len('Fig. '):]} and {fig_number('dfsresult')[len('Fig. '):]}"
+    return f"{figs} ({PANEL_LETTERS[k]}): +-{amplitude_Nm:g} N m, {freq_hz:g} Hz"
+
+
+def _whole_run(end_s):
+    """A view's visible range: the whole run from rest, wherever the time cursor is."""
+    start = rrb.TimeRangeBoundary(0, kind="absolute")
+    return rrb.VisibleTimeRange(TIMELINE, start=start, end=rrb.TimeRangeBoundary(int(round(end_s * 1e9)), kind="absolute"))
+
+
+def blueprint(trace_cases, run_end_s, amplitudes, sweep_end_s, frame_mm):
+    """Opens on the trace cases: torques of both models overlaid over each whole run, and the mechanism.
+
+    ``run_end_s`` is the end [s] of each trace case's longer run (both models),
+    ``sweep_end_s`` that of the longest stepped sweep; ``frame_mm`` the
+    half-width of the mechanism views.
+    """
+    plots, mechanisms = [], []
+    for k, ((a, f), end) in enumerate(zip(trace_cases, run_end_s)):
         phys, df = case_path("physical", a, f), case_path("describing_function", a, f)
         plots.append(
             rrb.TimeSeriesView(
-                name=f"+-{a:g} N m, {f:g} Hz: torques",
+                name=panel_title(k, a, f),
                 origin="/",
                 contents=[f"{phys}/tau_act", f"{phys}/tau_hb", f"{df}/tau_hb"],
+                time_ranges=_whole_run(end),
             )
         )
-    mechanisms = [rrb.Spatial2DView(name=f"NSEE +-{a:g} N m, {f:g} Hz", origin=f"/mechanism{case_path('', a, f)[1:]}") for a, f in trace_cases]
+        mechanisms.append(
+            rrb.Spatial2DView(
+                name=f"NSEE ({PANEL_LETTERS[k]}): +-{a:g} N m, {f:g} Hz",
+                origin=f"/mechanism{case_path('', a, f)[1:]}",
+                visual_bounds=rrb.VisualBounds2D(x_range=[-frame_mm, frame_mm], y_range=[-frame_mm, frame_mm]),
+            )
+        )
     paper = rrb.Horizontal(rrb.Grid(*plots), rrb.Vertical(rrb.Tabs(*mechanisms), rrb.TextDocumentView(origin="/table2", name="Table II")), column_shares=[3, 2], name="paper's traces")
     sweeps = [
-        rrb.TimeSeriesView(name=f"+-{a:g} N m, sweep {d}", origin=stepped_path(a, d), contents=[f"{stepped_path(a, d)}/tau_act", f"{stepped_path(a, d)}/tau_hb"])
+        rrb.TimeSeriesView(name=f"+-{a:g} N m, sweep {d}", origin=stepped_path(a, d), contents=[f"{stepped_path(a, d)}/tau_act", f"{stepped_path(a, d)}/tau_hb"], time_ranges=_whole_run(sweep_end_s))
         for a in amplitudes
         for d in DIRECTIONS
     ]
     stepped = rrb.Horizontal(rrb.Grid(*sweeps, grid_columns=2), rrb.TextDocumentView(origin="/nfr", name="nfr.md"), column_shares=[3, 2], name="stepped sweeps")
-    return rrb.Blueprint(rrb.Tabs(paper, stepped), collapse_panels=False)
+    span_ns = int(round(max(run_end_s) * 1e9))
+    time_panel = rrb.TimePanel(timeline=TIMELINE, play_state="paused", time_selection=rrb.components.AbsoluteTimeRange(0, span_ns))
+    return rrb.Blueprint(rrb.Tabs(paper, stepped), time_panel, collapse_panels=False)
 
 
 def write(params, results, path):
@@ -191,30 +262,28 @@ def write(params, results, path):
     exp = params.experiment
     phys = _cases(_columns(results / "phsresult.csv"))
     dfs = _cases(_columns(results / "dfsresult.csv"))
-    sweep = sweep_traces(params)
+    sweep, meta = sweep_traces(params)
+    run_end_s = [max(phys[c]["t_s"][-1], dfs[c]["t_s"][-1]) for c in map(tuple, exp.trace_cases_Nm_Hz)]
+    frame_mm = 1.15 * max(params.nsee.R, params.nsee.r) * 1e3
     rec_id = uuid.uuid5(uuid.NAMESPACE_URL, f"{APPLICATION_ID}/{Path(params.source).read_text()}")
     # no time-driven batching: the chunks, like the content, do not depend on timing
     rec = rr.RecordingStream(APPLICATION_ID, recording_id=rec_id, send_properties=False, batcher_config=rr.ChunkBatcherConfig.NEVER())
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
     os.close(fd)
     try:
-        rec.save(tmp, default_blueprint=blueprint(exp.trace_cases_Nm_Hz, exp.torque_amplitudes_Nm))
+        stepped = np.load(results / "stepped_sweep_traces.npy").astype(float)
+        sweep_end_s = float(stepped[:, 1 + TRACE_COLUMNS.index("t_s")].max())
+        rec.save(tmp, default_blueprint=blueprint(exp.trace_cases_Nm_Hz, run_end_s, exp.torque_amplitudes_Nm, sweep_end_s, frame_mm))
         params_doc, table2_doc = _documents(params, results)
         rec.log("/params", rr.TextDocument(params_doc, media_type=rr.MediaType.MARKDOWN), static=True)
         rec.log("/table2", rr.TextDocument(table2_doc, media_type=rr.MediaType.MARKDOWN), static=True)
         rec.log("/nfr", rr.TextDocument((results / "nfr.md").read_text(), media_type=rr.MediaType.MARKDOWN), static=True)
-        _send_stepped(rec, params, results)
-        logged = set()
-        for model, traces in (("physical", phys), ("describing_function", dfs)):
-            for (a, f), trace in traces.items():
-                path_ = case_path(model, a, f)
-                _series_styles(rec, path_, model)
-                _send_run(rec, path_, trace)
-                logged.add((model, a, f))
-        for (model, a, f), trace in sweep.items():
-            if (model, a, f) in logged:  # a trace case, already logged at its finer sampling
-                continue
+        _send_stepped(rec, params, stepped)
+        traces = {(model, a, f): trace for model, cases in (("physical", phys), ("describing_function", dfs)) for (a, f), trace in cases.items()}
+        traces.update({key: trace for key, trace in sweep.items() if key not in traces})  # a trace case keeps its finer sampling
+        for (model, a, f), trace in traces.items():
             path_ = case_path(model, a, f)
+            rec.log(path_, rr.AnyValues(**meta[(model, a, f)]), static=True)
             _series_styles(rec, path_, model)
             _send_run(rec, path_, trace)
         for (a, f), trace in phys.items():

@@ -138,8 +138,9 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
         Settling tolerance of the period map, relative.
     max_time_s : float or array_like, shape (n,)
         Simulated time [s] after which an unsettled case stops.
-    samples_per_period : int, optional
-        Record traces at this many samples per period (small batches only).
+    samples_per_period : int or array_like of int, shape (n,), optional
+        Record traces at this many samples per period (small batches only),
+        one number for all cases or one per case.
     initial_state : (array_like, array_like), optional
         (theta [rad], theta' [rad/s]) of each case at t = 0; at rest if
         omitted (the paper's experiments). eq. (gain)'s window [T, 2T] is
@@ -170,7 +171,7 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
     J, D = actuator.J_act, actuator.D_act
     physical = np.isnan(N)
     omega_nat = np.where(physical, fastest_natural_frequency(nsee, J), np.sqrt(np.where(physical, 0.0, N) / J))
-    spp = samples_per_period or 1
+    spp = np.broadcast_to(np.asarray(1 if samples_per_period is None else samples_per_period, dtype=int), A.shape)
     M = steps_per_period(omega, omega_nat, spp)
     T = 2 * np.pi / omega
 
@@ -178,6 +179,7 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
     order = np.argsort(~physical, kind="stable")
     idx = order.copy()  # original index of each running case
     a_, N_, M_, h = A[order], N[order], M[order], T[order] / M[order]
+    spp_ = spp[order]
     t_max = np.broadcast_to(np.asarray(max_time_s, dtype=float), (n,))[order].copy()
     wn_ = omega_nat[order]
     t_start = np.zeros(n)  # simulated time at which each case's current run began
@@ -212,7 +214,7 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
 
     record = samples_per_period is not None
     if record:
-        every = M_ // samples_per_period
+        every = M_ // spp_
         tau0 = torque(theta, n_phys)
         samples = [None] * n
         for j in range(n):
@@ -352,7 +354,7 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
                         run_from[i] = len(samples[i])
                 elif record:
                     del samples[i][run_from[i] :]
-                M_[j] = steps_per_period(w, wn_[j], spp)
+                M_[j] = steps_per_period(w, wn_[j], spp_[j])
                 h[j], dphi[j] = 2 * np.pi / w / M_[j], 2 * np.pi / M_[j]
                 count[j] = period[j] = 0
                 q[j] = qm[j] = 0.0
@@ -360,12 +362,12 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
                 h_theta[j, 0], h_v[j, 0], h_q[j, 0], h_m[j, 0] = theta[j], v[j], 0.0, 0.0
                 live[j] = True
                 if record:
-                    every[j] = M_[j] // samples_per_period
+                    every[j] = M_[j] // spp_[j]
         if np.count_nonzero(live) < _COMPACT_BELOW * idx.size:
             keep = np.flatnonzero(live)
             n_phys = int(np.count_nonzero(keep < n_phys))
             idx, a_, N_, M_, h, dphi, t_max = idx[keep], a_[keep], N_[keep], M_[keep], h[keep], dphi[keep], t_max[keep]
-            wn_, t_start = wn_[keep], t_start[keep]
+            wn_, t_start, spp_ = wn_[keep], t_start[keep], spp_[keep]
             theta, v, q, qm = theta[keep], v[keep], q[keep], qm[keep]
             theta_range, v_range = theta_range[keep], v_range[keep]
             h_theta, h_v, h_q, h_m, r_theta, r_v = h_theta[keep], h_v[keep], h_q[keep], h_m[keep], r_theta[keep], r_v[keep]

@@ -8,7 +8,7 @@ from rerun.chunk import RrdReader
 
 from conftest import REPO
 from pipeline.params import sweep_frequencies_hz
-from pipeline.recording import SIGNALS, SWEEP_SAMPLES_PER_PERIOD, case_path, stepped_path
+from pipeline.recording import SAMPLES_PER_FASTEST_CYCLE, SIGNALS, case_path, stepped_path
 from pipeline.stepped_sweep import DIRECTIONS, TRACE_COLUMNS
 from pipeline.stage import read_csv
 
@@ -63,11 +63,39 @@ def test_a_trace_equals_the_results_csv(reference, recording):
     np.testing.assert_allclose(values[order], expected, rtol=2**-23, atol=2**-23 * np.max(np.abs(expected)))
 
 
-def test_sweep_runs_have_at_least_50_samples_per_period(recording):
+def test_sweep_runs_sample_the_fastest_motion(paper, recording):
+    # every run at least SAMPLES_PER_FASTEST_CYCLE samples per cycle of the input
+    # or of the largest small-signal natural frequency, whichever is faster:
+    # the physical model's from the exact law's largest tangent stiffness
+    # (found here on a fine grid), the DF model's from N_tau(A)
     _, chunks = recording
-    for a, f in ((3, 7), (9, 33), (1, 40)):
+    theta = np.linspace(0.0, paper.nsee.peak_deflection, 20001)
+    f_nat_physical = np.sqrt(np.max(np.gradient(paper.nsee.torque(theta), theta)) / paper.actuator.J_act) / (2 * np.pi)
+    for a, f in ((3, 7), (9, 33), (1, 40), (15, 1)):
+        t = np.array(_column(chunks[f"{case_path('physical', a, f)}/theta"], "sim_time"), dtype=float) * 1e-9
+        fastest = max(f, f_nat_physical)
+        assert t.size - 1 >= SAMPLES_PER_FASTEST_CYCLE * fastest * t.max() * 0.99, (a, f)
         t = np.array(_column(chunks[f"{case_path('describing_function', a, f)}/theta"], "sim_time"), dtype=float) * 1e-9
-        assert t.size - 1 >= SWEEP_SAMPLES_PER_PERIOD * round(t.max() * f) * 0.999
+        assert t.size - 1 >= SAMPLES_PER_FASTEST_CYCLE * f * t.max() * 0.99, (a, f)
+
+
+def test_each_case_carries_its_metadata(paper, reference, recording):
+    # amplitude, frequency, model, both gains and the status, as in the sweep stage's results
+    _, chunks = recording
+    table = read_csv(reference / "results" / "fa_phs.csv")
+    coarsest = max(paper.experiment.sweep_freq_steps_Hz)
+    rows = [i for i, g in enumerate(table["grid_step_Hz"]) if float(g) == coarsest]
+    for i in rows[:: max(1, len(rows) // 40)]:
+        a, f = float(table["amplitude_Nm"][i]), float(table["freq_Hz"][i])
+        meta = {}
+        for batch in chunks[case_path("physical", a, f)]:
+            for name in batch.schema.names:
+                column = batch.column(batch.schema.names.index(name)).to_pylist()
+                meta[name.rsplit(":", 1)[-1]] = column[0][0] if isinstance(column[0], list) else column[0]
+        assert meta["torque_amplitude_Nm"] == a and meta["input_frequency_Hz"] == f
+        assert meta["status"] == table["status"][i], (a, f)
+        assert abs(meta["gain_window_dB"] - float(table["gain_eq_dB"][i])) < 0.05, (a, f)
+        assert abs(meta["gain_steady_state_dB"] - float(table["gain_steady_dB"][i])) < 0.05, (a, f)
 
 
 def test_stepped_sweeps_are_recorded_as_in_results(paper, reference, recording):
