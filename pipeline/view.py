@@ -86,7 +86,12 @@ def serve_web(rerun, rrd, bind, web_port, grpc_port, stderr=None):
     cmd = [rerun, "--serve-web", str(rrd), "--bind", bind, "--web-viewer-port", str(web_port), "--port", str(grpc_port)]
     # a session of its own: the rerun entry point is a wrapper around the viewer binary, and stop() ends both
     proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=stderr if stderr is not None else subprocess.DEVNULL, start_new_session=True)
-    if not _wait_listening(proc, web_port, SERVE_START_S):
+    try:
+        listening = _wait_listening(proc, web_port, SERVE_START_S)
+    except BaseException:  # stopped while it starts: it goes with us
+        stop(proc)
+        raise
+    if not listening:
         stop(proc)
         return None, f"rerun's web viewer did not start on {bind}:{web_port}"
     return proc, None
@@ -108,12 +113,15 @@ def stop(proc, grace_s=5.0):
 
 def _native(rerun, rrd, bind):
     """Run the native viewer; None once it was up and closed, else why it could not start."""
-    proc = subprocess.Popen([rerun, str(rrd), "--bind", bind, "--port", "auto"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True)
+    proc = subprocess.Popen([rerun, str(rrd), "--bind", bind, "--port", "auto"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True)
     try:
         proc.wait(NATIVE_START_S)
     except subprocess.TimeoutExpired:
         proc.stderr.close()  # up: its later messages are not ours to read
-        proc.wait()
+        try:
+            proc.wait()
+        finally:
+            stop(proc)  # closed, or we were stopped (Ctrl-C, SIGTERM): the viewer goes with us
         return None
     if proc.returncode == 0:
         return None
@@ -129,6 +137,8 @@ def main(argv=None):
     parser.add_argument("--web-port", type=int, default=9090, help="HTTP port of the web viewer (default 9090)")
     parser.add_argument("--grpc-port", type=int, default=9876, help="port the web viewer streams the recording from (default 9876)")
     args = parser.parse_args(argv)
+    # a SIGTERM (a supervisor, a test) unwinds like Ctrl-C, so that no viewer outlives us
+    signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))
     if not args.recording.is_file():
         print(f"view: no recording at {args.recording} (make all builds it)", file=sys.stderr)
         return 2
@@ -137,7 +147,10 @@ def main(argv=None):
         print("view: the rerun executable is not installed (make all creates .venv with it)", file=sys.stderr)
         return 1
     if not args.web and has_display():
-        why = _native(rerun, args.recording, args.bind)
+        try:
+            why = _native(rerun, args.recording, args.bind)
+        except KeyboardInterrupt:
+            return 0
         if why is None:
             return 0
         print(f"view: the native viewer could not start ({why}); serving the web viewer instead", file=sys.stderr)
@@ -145,15 +158,13 @@ def main(argv=None):
     if proc is None:
         print(f"view: {why}", file=sys.stderr)
         return 1
-    print(f"Open {web_url(args.web_port, args.grpc_port)} in a browser (Ctrl-C stops the viewer).")
-    if args.bind == LOCALHOST:
-        print(f"From another machine, forward both ports first: {ssh_forward(args.web_port, args.grpc_port)}")
-    else:
-        print(f"Listening on {args.bind}: anyone who reaches this machine on ports {args.web_port} and {args.grpc_port} can see the recording.")
-    sys.stdout.flush()
-    # Ctrl-C, or a SIGTERM from a supervisor, stops the server with us: no viewer is left listening
-    signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))
     try:
+        print(f"Open {web_url(args.web_port, args.grpc_port)} in a browser (Ctrl-C stops the viewer).")
+        if args.bind == LOCALHOST:
+            print(f"From another machine, forward both ports first: {ssh_forward(args.web_port, args.grpc_port)}")
+        else:
+            print(f"Listening on {args.bind}: anyone who reaches this machine on ports {args.web_port} and {args.grpc_port} can see the recording.")
+        sys.stdout.flush()
         return proc.wait()
     except KeyboardInterrupt:
         return 0

@@ -81,12 +81,18 @@ def test_without_a_display_the_web_viewer_is_served_on_localhost_only(tiny_rrd):
     finally:
         proc.terminate()
         proc.wait(timeout=20)
-    deadline = time.monotonic() + 10
-    while (_listening(web) or _listening(grpc)) and time.monotonic() < deadline:
+    assert _gone(web, grpc), "the viewer outlived make view"
+
+
+def _gone(*ports, within_s=10):
+    """Whether nothing listens on ``ports`` any more (waiting up to ``within_s``)."""
+    deadline = time.monotonic() + within_s
+    while any(_listening(p) for p in ports) and time.monotonic() < deadline:
         time.sleep(0.2)
-    assert not _listening(web) and not _listening(grpc), "the viewer outlived make view"
+    return not any(_listening(p) for p in ports)
 
 
+@pytest.mark.skipif(sys.platform != "linux", reason="reads /proc/net/tcp")
 def test_a_display_that_cannot_open_falls_back_to_the_web_viewer(tiny_rrd):
     web, grpc = _free_port(), _free_port()
     proc = _start([str(tiny_rrd), "--web-port", str(web), "--grpc-port", str(grpc)], _headless_env(DISPLAY=":997"))
@@ -95,6 +101,7 @@ def test_a_display_that_cannot_open_falls_back_to_the_web_viewer(tiny_rrd):
     finally:
         proc.terminate()
         _, err = proc.communicate(timeout=20)
+    assert _gone(web, grpc), "the viewer outlived make view"
     lines = err.strip().splitlines()
     assert len(lines) == 1 and lines[0].startswith("view: the native viewer could not start (") and "serving the web viewer instead" in lines[0], err
 
