@@ -35,6 +35,11 @@ def table_number(stem):
     return f"Table {_ROMAN[TABLES.index(stem)]}"
 
 
+def panel(k):
+    """The paper's label of the k-th panel (from 0) of a figure: "(a)", "(b)", ...; "(27)" past "(z)"."""
+    return f"({chr(ord('a') + k)})" if 0 <= k < 26 else f"({k + 1})"
+
+
 def printed(label):
     """The printed name of a LaTeX label "fig:x" or "tab:x"; other labels unchanged."""
     kind, _, stem = label.partition(":")

@@ -40,7 +40,7 @@ import rerun.blueprint as rrb
 
 from pipeline import STARTED
 from pipeline.describing import PAPER_DF, df_stiffness
-from pipeline.numbering import eq, fig_number
+from pipeline.numbering import eq, fig_number, panel
 from pipeline.params import load_or_exit, sweep_frequencies_hz
 from pipeline.stage import publish, read_csv
 from pipeline.simulate import case_status, fastest_natural_frequency
@@ -49,7 +49,6 @@ from pipeline.traces import run_both_models
 
 SAMPLES_PER_FASTEST_CYCLE = 12
 TIMELINE = "sim_time"
-PANEL_LETTERS = "abcdefghijklmnopqrstuvwxyz"
 APPLICATION_ID = "nsea_describing_function"
 SIGNALS = {"tau_act": "tau_act_Nm", "tau_hb": "tau_hb_Nm", "theta": "theta_rad", "theta_dot": "omega_rad_per_s"}
 MODELS = ("physical", "describing_function")
@@ -211,7 +210,7 @@ def _documents(params, results):
 def panel_title(k, amplitude_Nm, freq_hz):
     """The paper's panel of trace case k, e.g. "Figs. 6 and 8 (a): +-15 N m, 2 Hz"."""
     figs = f"Figs. {fig_number('phsresult')[len('Fig. '):]} and {fig_number('dfsresult')[len('Fig. '):]}"
-    return f"{figs} ({PANEL_LETTERS[k]}): +-{amplitude_Nm:g} N m, {freq_hz:g} Hz"
+    return f"{figs} {panel(k)}: +-{amplitude_Nm:g} N m, {freq_hz:g} Hz"
 
 
 def _whole_run(end_s):
@@ -240,7 +239,7 @@ def blueprint(trace_cases, run_end_s, amplitudes, sweep_end_s, frame_mm):
         )
         mechanisms.append(
             rrb.Spatial2DView(
-                name=f"NSEE ({PANEL_LETTERS[k]}): +-{a:g} N m, {f:g} Hz",
+                name=f"NSEE {panel(k)}: +-{a:g} N m, {f:g} Hz",
                 origin=f"/mechanism{case_path('', a, f)[1:]}",
                 visual_bounds=rrb.VisualBounds2D(x_range=[-frame_mm, frame_mm], y_range=[-frame_mm, frame_mm]),
             )

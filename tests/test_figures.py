@@ -136,6 +136,7 @@ def test_reports_cite_the_printed_numbers():
         "eq. (8) and eq. (21), (eq. (22)), eqs. (5), (8); eqs. (4) and (5); eq. (12)-(19)")
     assert numbering.render("## fig:sea: see `fig:fa_phs`, Fig. nseechara and tab:zcf") == "## Fig. 1: see Fig. 7, Fig. 5 and Table II"
     assert numbering.render("Figs. phsresult and dfsresult, Figs. phs, fbs") == "Figs. 6 and 8, Figs. 4, 3"
+    assert [numbering.panel(k) for k in (0, 3, 25, 26)] == ["(a)", "(d)", "(z)", "(27)"]
     unchanged = "eq. of motion, eqs. (1)-(3), eq. dfx, Fig. 4, fa_phs_eq_gain_window.png, fig:unknown"
     assert numbering.render(unchanged) == unchanged
 

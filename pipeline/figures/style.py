@@ -23,7 +23,7 @@ import numpy as np  # noqa: E402
 
 from pipeline import STARTED  # noqa: E402
 from pipeline.params import load_or_exit  # noqa: E402
-from pipeline.numbering import eq, fig_number, table_number  # noqa: E402, F401  (the figures' names for them)
+from pipeline.numbering import eq, fig_number, panel, table_number  # noqa: E402, F401  (the figures' names for them)
 from pipeline.stage import publish, read_csv, write_output  # noqa: E402
 
 # Every figure is drawn at the width the paper includes it at (width=205pt),
@@ -65,10 +65,10 @@ def log_frequency_axis(ax, f_min, f_max):
         ax.xaxis.set_minor_locator(NullLocator())
 
 
-def panel_labels(axes, x=0.0, y=1.0, labels="abcdefghijklmnop"):
+def panel_labels(axes, x=0.0, y=1.0):
     """(a), (b), ... at the top left of each axes, outside the plotting area."""
-    for ax, label in zip(axes, labels):
-        ax.text(x, y, f"({label})", transform=ax.transAxes, ha="left", va="bottom", fontsize=TEXT_PT, fontweight="bold")
+    for k, ax in enumerate(axes):
+        ax.text(x, y, panel(k), transform=ax.transAxes, ha="left", va="bottom", fontsize=TEXT_PT, fontweight="bold")
 
 
 def figure(height_in, **kwargs):
