@@ -48,6 +48,9 @@ from pipeline.stepped_sweep import DIRECTIONS, TRACE_COLUMNS
 from pipeline.traces import run_both_models
 
 SAMPLES_PER_FASTEST_CYCLE = 12
+# Samples per signal the sweep runs may take at most (all running to the time
+# limit); the paper's actuator needs 1.1e6, and records about half of that.
+SAMPLE_BUDGET = 2_000_000
 TIMELINE = "sim_time"
 APPLICATION_ID = "nsea_describing_function"
 SIGNALS = {"tau_act": "tau_act_Nm", "tau_hb": "tau_hb_Nm", "theta": "theta_rad", "theta_dot": "omega_rad_per_s"}
@@ -83,15 +86,24 @@ def samples_per_period(params, amplitude_Nm, freq_hz):
 
     The fastest motion is the input, or the model's fastest natural frequency
     (the exact law's largest tangent stiffness; the DF's N_tau(A)) where that
-    is faster: a case at 1 Hz rings near it and needs it sampled.
+    is faster: a case at 1 Hz rings near it and needs it sampled. Where the
+    recording could then exceed SAMPLE_BUDGET samples per signal (every case
+    running to the time limit: a stiff, light actuator swept far below its
+    natural frequency), every rate is scaled down to fit, to no fewer than
+    SAMPLES_PER_FASTEST_CYCLE per input period.
+
+    Returns
+    -------
+    dict
+        {model: ndarray of int, shape (n,)} for the MODELS.
     """
     J = params.actuator.J_act
     physical = fastest_natural_frequency(params.nsee, J) / (2 * np.pi)
     df = np.sqrt(df_stiffness(params.nsee, amplitude_Nm, *PAPER_DF) / J) / (2 * np.pi)
-    return {
-        "physical": np.ceil(SAMPLES_PER_FASTEST_CYCLE * np.maximum(freq_hz, physical) / freq_hz).astype(int),
-        "describing_function": np.ceil(SAMPLES_PER_FASTEST_CYCLE * np.maximum(freq_hz, df) / freq_hz).astype(int),
-    }
+    rate = {"physical": np.maximum(freq_hz, physical), "describing_function": np.maximum(freq_hz, df)}  # fastest cycles per second
+    worst = sum(SAMPLES_PER_FASTEST_CYCLE * r.sum() for r in rate.values()) * params.experiment.settle_max_time_s
+    scale = min(1.0, SAMPLE_BUDGET / worst)
+    return {m: np.maximum(SAMPLES_PER_FASTEST_CYCLE, np.ceil(scale * SAMPLES_PER_FASTEST_CYCLE * r / freq_hz)).astype(int) for m, r in rate.items()}
 
 
 def sweep_traces(params):

@@ -127,3 +127,32 @@ def test_recording_is_deterministic_in_content(small, tmp_path):
     subprocess.run([str(REPO / ".venv" / "bin" / "python"), "-m", "pipeline.recording", str(params), str(results)], cwd=REPO, check=True, capture_output=True)
     proc = subprocess.run([str(RERUN), "rrd", "compare", "--unordered", str(results / "traces.rrd"), str(out / "results" / "traces.rrd")], capture_output=True, text=True)
     assert proc.returncode == 0, proc.stderr[-2000:]
+
+
+def test_a_stiff_light_actuator_keeps_the_recording_within_its_budget(paper):
+    # J_act / 400: natural frequencies 20 x higher, far above the sweep range;
+    # at 12 samples per fastest cycle every case would need 20 x more samples
+    import dataclasses
+
+    from pipeline.recording import SAMPLE_BUDGET, samples_per_period
+
+    exp = paper.experiment
+    freqs = sweep_frequencies_hz(exp, max(exp.sweep_freq_steps_Hz))
+    A, F = np.repeat(exp.torque_amplitudes_Nm, freqs.size), np.tile(freqs, len(exp.torque_amplitudes_Nm))
+
+    def worst(params):
+        spp = samples_per_period(params, A, F)
+        return sum((spp[m] * F).sum() for m in spp) * exp.settle_max_time_s, spp
+
+    paper_worst, paper_spp = worst(paper)
+    assert paper_worst <= SAMPLE_BUDGET  # the paper's actuator is sampled at the full rate
+    theta = np.linspace(0.0, paper.nsee.peak_deflection, 20001)
+    f_nat = np.sqrt(np.max(np.gradient(paper.nsee.torque(theta), theta)) / paper.actuator.J_act) / (2 * np.pi)
+    assert np.all(paper_spp["physical"] >= SAMPLES_PER_FASTEST_CYCLE * np.maximum(F, f_nat) / F)
+    light = dataclasses.replace(paper, actuator=dataclasses.replace(paper.actuator, J_act=paper.actuator.J_act / 400))
+    light_worst, light_spp = worst(light)
+    # within the budget, up to the floor of SAMPLES_PER_FASTEST_CYCLE per input period and rounding up
+    floor = 2 * (SAMPLES_PER_FASTEST_CYCLE + 1) * F.sum() * exp.settle_max_time_s
+    assert light_worst <= SAMPLE_BUDGET + floor
+    assert light_worst < 0.2 * 20 * paper_worst  # the full rate would need about 20 x the paper's
+    assert all(np.all(s >= SAMPLES_PER_FASTEST_CYCLE) for s in light_spp.values())
