@@ -30,7 +30,7 @@ VIEWER_STAMP := $(VENV)/viewer.stamp
 # The modules each group of stages imports. A stage's rule lists its own
 # module first, then one of these; tests/test_build.py checks that every
 # module a stage imports (transitively) is among its prerequisites.
-CORE := pipeline/__init__.py pipeline/stage.py pipeline/numbering.py data/paper.toml pipeline/params/__init__.py pipeline/budget.py pipeline/nsee.py pipeline/roots.py pipeline/describing.py
+CORE := pipeline/__init__.py pipeline/stage.py pipeline/numbering.py pipeline/vocabulary.py data/paper.toml pipeline/params/__init__.py pipeline/budget.py pipeline/nsee.py pipeline/roots.py pipeline/describing.py
 LINEAR_SEA := $(CORE) pipeline/linear_sea.py
 SIMULATION := $(CORE) pipeline/simulate.py
 STEADY_STATE := $(SIMULATION) pipeline/first_harmonic.py pipeline/multiharmonic.py
@@ -137,11 +137,11 @@ $(RES)/nfr_branches.csv $(RES)/nfr_pieces.csv &: pipeline/nfr_branches.py pipeli
 	@$(PY) -m pipeline.nfr_branches $(PARAMS) $(RES)
 
 ## results/stepped_sweeps.csv, stepped_jumps.csv, stepped_drift.csv, stepped_sweep_traces.npy : stepped up/down sweeps in time, and where their drift goes
-$(STEPPED) &: pipeline/stepped_sweep.py pipeline/first_harmonic.py $(SIMULATION) $(PARAMS) | $(VENV_STAMP) $(RES)
+$(STEPPED) &: pipeline/stepped_sweep.py pipeline/first_harmonic.py pipeline/crossings.py $(SIMULATION) $(PARAMS) | $(VENV_STAMP) $(RES)
 	@$(PY) -m pipeline.stepped_sweep $(PARAMS) $(RES)
 
 ## results/folds.csv, bandwidth.csv, nfr.md : jump frequencies of every method, and the steady-state bandwidth
-$(RES)/folds.csv $(RES)/bandwidth.csv $(RES)/nfr.md &: pipeline/nfr.py pipeline/nfr_branches.py pipeline/stepped_sweep.py pipeline/crossings.py $(STEADY_STATE) $(RES)/nfr_branches.csv $(RES)/nfr_pieces.csv $(RES)/stepped_sweeps.csv $(RES)/stepped_jumps.csv $(RES)/stepped_drift.csv $(RES)/fa_phs.csv $(RES)/fa_dfs.csv $(RES)/table2.csv $(PARAMS) | $(VENV_STAMP) $(RES)
+$(RES)/folds.csv $(RES)/bandwidth.csv $(RES)/nfr.md &: pipeline/nfr.py pipeline/crossings.py $(SIMULATION) $(RES)/nfr_branches.csv $(RES)/nfr_pieces.csv $(RES)/stepped_sweeps.csv $(RES)/stepped_jumps.csv $(RES)/stepped_drift.csv $(RES)/fa_phs.csv $(RES)/fa_dfs.csv $(RES)/table2.csv $(PARAMS) | $(VENV_STAMP) $(RES)
 	@$(PY) -m pipeline.nfr $(PARAMS) $(RES)
 
 ## results/claims.json : every claim of the paper's text judged (verdict, evidence, condition), and the numbers beyond it
@@ -157,7 +157,7 @@ $(RES)/design_chart.csv: pipeline/design_chart.py $(LINEAR_SEA) $(PARAMS) | $(VE
 	@$(PY) -m pipeline.design_chart $(PARAMS) $(RES)
 
 ## results/controller.csv, controller_response.csv : scheduled vs fixed-gain torque control on the exact model
-$(RES)/controller.csv $(RES)/controller_response.csv &: pipeline/controller.py pipeline/lpv.py $(SIMULATION) $(PARAMS) | $(VENV_STAMP) $(RES)
+$(RES)/controller.csv $(RES)/controller_response.csv &: pipeline/controller.py $(SIMULATION) $(PARAMS) | $(VENV_STAMP) $(RES)
 	@$(PY) -m pipeline.controller $(PARAMS) $(RES)
 
 # Figures: each reads results/ only.
@@ -232,5 +232,5 @@ $(FIGS)/manifest.json $(FIGS)/REPORT.md &: pipeline/figures/report.py pipeline/f
 	@$(PY) -m pipeline.figures.report $(PARAMS) $(RES) $(FIGS)
 
 ## results/traces.rrd : every time trace, both models, the NSEE in motion, a ready layout
-$(RES)/traces.rrd: pipeline/recording.py pipeline/traces.py pipeline/stepped_sweep.py pipeline/first_harmonic.py $(SIMULATION) $(RES)/phsresult.csv $(RES)/dfsresult.csv $(RES)/operating_points.csv $(RES)/table2.md $(STEPPED) $(RES)/nfr.md $(PARAMS) | $(VENV_STAMP) $(RES)
+$(RES)/traces.rrd: pipeline/recording.py $(SIMULATION) $(RES)/phsresult.csv $(RES)/dfsresult.csv $(RES)/operating_points.csv $(RES)/table2.md $(STEPPED) $(RES)/nfr.md $(PARAMS) | $(VENV_STAMP) $(RES)
 	@$(PY) -m pipeline.recording $(PARAMS) $(RES)

@@ -15,7 +15,7 @@ every A, so the gains that put the closed loop at the same poles for every
 A follow exactly, and scheduling on A undoes the stiffness change of the
 NSEE (in the DF model) instead of trading margins for it, as a loop shape
 would. The scheduled controller interpolates the gains linearly over the A
-grid of results/lpv.json's construction (pipeline.lpv.grid), scheduled by
+grid of results/lpv.json's construction (pipeline.describing.scheduling_grid), scheduled by
 the reference amplitude through eq. (nr); the fixed-gain one keeps the
 gains designed at control_fixed_design_Nm.
 
@@ -37,8 +37,7 @@ import numpy as np
 from scipy.optimize import brentq
 
 from pipeline import stage
-from pipeline.describing import PAPER_DF, amplitude_from_torque, describing_function_maclaurin
-from pipeline.lpv import grid
+from pipeline.describing import PAPER_DF, amplitude_from_torque, describing_function_maclaurin, scheduling_grid
 from pipeline.simulate import RAD_PER_STEP, fastest_natural_frequency
 
 CONTROL_PERIODS = 2
@@ -184,7 +183,7 @@ def build(params):
     J, D = params.actuator.J_act, params.actuator.D_act
     w_c = 2 * np.pi * exp.control_bandwidth_Hz
     zeta = exp.control_damping
-    A_grid, N_grid = grid(params)
+    A_grid, N_grid = scheduling_grid(params.nsee, params.experiment.torque_amplitudes_Nm)
     K_grid = pid_gains(N_grid, J, D, w_c, zeta)
     amps = np.array(exp.torque_amplitudes_Nm)
     law = nsee.law(PAPER_DF[1])

@@ -1,4 +1,4 @@
-"""0 dB crossings of a sampled gain, and why one may not exist.
+"""0 dB crossings of a sampled gain, and why one may not exist; jumps between sweep steps.
 
 Table II of the paper gives the frequency at which the gain crosses 0 dB
 but not the rule it was read with. Three rules, all defined for a gain that
@@ -97,3 +97,18 @@ def agreement_verdict(physical_hz, df_hz, amplitudes_nm, how):
         + (f" (at {int((~ok).sum())} more, a crossing lies outside the sweep range)" if (~ok).any() else "")
         + f": the paper's claim that they agree within +-{tol:g} Hz is {verdict}."
     )
+
+
+# A jump: in one step the gain changes by a factor of more than JUMP_RATIO
+# and RMS(tau_hb) by more than JUMP_GAIN RMS(tau_act). The second keeps out
+# the -60 dB responses that a slow drift moves by several dB. A coarse step
+# that jumps is located; a located jump happens within one fine step, which
+# no continuous branch climbs by a factor 2.
+JUMP_RATIO = 2.0
+JUMP_GAIN = 0.5
+
+
+def is_jump(gain_dB, next_gain_dB):
+    """Whether a step from gain_dB to next_gain_dB [dB] is a jump."""
+    g0, g1 = 10 ** (gain_dB / 20), 10 ** (next_gain_dB / 20)
+    return max(g0, g1) > JUMP_RATIO * min(g0, g1) and abs(g1 - g0) > JUMP_GAIN

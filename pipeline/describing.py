@@ -267,3 +267,25 @@ def df_stiffness(nsee, A_tau, stiffness, inversion):
     if stiffness == "secant":
         return A_tau / A
     raise ValueError(f"unknown DF stiffness {stiffness!r}; expected one of {DF_STIFFNESS}")
+
+
+SCHEDULING_GRID_POINTS = 25
+
+
+def scheduling_grid(nsee, torque_amplitudes_Nm):
+    """The DF amplitudes an LPV model of eq. (lpv) is scheduled over, and N_tau there.
+
+    SCHEDULING_GRID_POINTS amplitudes A evenly from A(A_tau) at the smallest
+    to A(A_tau) at the largest torque amplitude (eq. (nr)), plus each torque
+    amplitude's own A: results/lpv.json's grid, and the scheduled
+    controller's.
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        A [rad], increasing, and N_tau(A) [N m/rad] of eq. (df).
+    """
+    amps = np.asarray(torque_amplitudes_Nm, dtype=float)
+    own = amplitude_from_torque(nsee.law(PAPER_DF[1]), amps)
+    A = np.unique(np.concatenate([np.linspace(own[0], own[-1], SCHEDULING_GRID_POINTS), own]))
+    return A, describing_function_maclaurin(nsee, A)

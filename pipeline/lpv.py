@@ -8,8 +8,7 @@ x = (theta [rad], theta' [rad/s]), input tau_act [N m], output tau_hb [N m]:
     A = [[0, 1], [-N/J, -D/J]],  B = [[0], [1/J]],  C = [[N, 0]],  D = [[0]].
 
 The grid of A spans A(A_tau) from the smallest to the largest torque
-amplitude of the params file (GRID_POINTS evenly, plus each amplitude's own
-A). ``schedule`` is the map A_tau -> A of eq. (nr) on SCHEDULE_POINTS torque
+amplitude of the params file (pipeline.describing.scheduling_grid). ``schedule`` is the map A_tau -> A of eq. (nr) on SCHEDULE_POINTS torque
 amplitudes up to the largest, so a controller can be scheduled on the
 measured torque amplitude.
 
@@ -22,9 +21,8 @@ import json
 import numpy as np
 
 from pipeline import stage
-from pipeline.describing import PAPER_DF, amplitude_from_torque, df_stiffness, describing_function_maclaurin
+from pipeline.describing import PAPER_DF, amplitude_from_torque, df_stiffness, describing_function_maclaurin, scheduling_grid
 
-GRID_POINTS = 25
 SCHEDULE_POINTS = 61
 BODE_HZ = np.logspace(-1, 2, 301)  # 0.1 .. 100 Hz
 
@@ -34,20 +32,10 @@ def state_space(N, J, D):
     return [[0.0, 1.0], [-N / J, -D / J]], [[0.0], [1.0 / J]], [[N, 0.0]], [[0.0]]
 
 
-def grid(params):
-    """DF amplitudes A [rad] of the grid, increasing, and N_tau there."""
-    nsee = params.nsee
-    amps = np.array(params.experiment.torque_amplitudes_Nm)
-    law = nsee.law(PAPER_DF[1])
-    own = amplitude_from_torque(law, amps)
-    A = np.unique(np.concatenate([np.linspace(own[0], own[-1], GRID_POINTS), own]))
-    return A, describing_function_maclaurin(nsee, A)
-
-
 def build(params):
     J, D = params.actuator.J_act, params.actuator.D_act
     nsee = params.nsee
-    A, N = grid(params)
+    A, N = scheduling_grid(params.nsee, params.experiment.torque_amplitudes_Nm)
     amps = np.array(params.experiment.torque_amplitudes_Nm)
     tau = np.linspace(0.0, amps[-1], SCHEDULE_POINTS)[1:]
     law = nsee.law(PAPER_DF[1])

@@ -28,13 +28,12 @@ import numpy as np
 
 from pipeline import stage
 from pipeline.describing import PAPER_DF, describing_function
-from pipeline.nfr_branches import METHODS, POINT_STATUSES
 from pipeline.simulate import CASE_STATUSES
-from pipeline.stepped_sweep import is_jump
-from pipeline.crossings import zero_crossing
+from pipeline.crossings import is_jump, zero_crossing
+from pipeline.vocabulary import BRANCH_METHODS, POINT_STATUSES
 
 BANDWIDTH_STEP_HZ = 0.01
-FOLD_METHODS = METHODS + ("sweep_up", "sweep_down", "from_rest")
+FOLD_METHODS = BRANCH_METHODS + ("sweep_up", "sweep_down", "from_rest")
 # What a fold, jump or bandwidth cell of folds.csv / bandwidth.csv holds.
 STATUSES = {
     "found": "inside the sweep range",
@@ -236,7 +235,7 @@ def build(params, results):
     folds = {k: [] for k in ("amplitude_Nm", "method", "jump_down_Hz", "jump_down_status", "jump_up_Hz", "jump_up_status")}
     found = {}
     for a in amps:
-        for m in METHODS:
+        for m in BRANCH_METHODS:
             found[a, m] = balance_folds(_select(branches, method=m, amplitude_Nm=a), _select(pieces, method=m, amplitude_Nm=a), f_min, f_max)
         na = (math.nan, "not_applicable")
         found[a, "sweep_up"] = (sweep_jump(jumps, a, "up"), na)
@@ -256,14 +255,14 @@ def build(params, results):
         c = _select(paper_df, amplitude_Nm=a)
         order = np.argsort(c["freq_Hz"])
         static = zero_crossing(c["freq_Hz"][order], c["gain_steady_dB"][order], "interpolated")
-        bw = {m: bandwidths(_select(branches, method=m, amplitude_Nm=a), _select(pieces, method=m, amplitude_Nm=a), f_min, f_max) for m in METHODS}
+        bw = {m: bandwidths(_select(branches, method=m, amplitude_Nm=a), _select(pieces, method=m, amplitude_Nm=a), f_min, f_max) for m in BRANCH_METHODS}
         t2 = _select(table2, amplitude_Nm=a)
         paper = {m: float(t2["paper_Hz"][t2["model"] == m][0]) for m in ("physical", "describing_function")}
         rows.append(dict(a=a, static=static, bw=bw, paper=paper))
     text = report(params, amps, found, rows, branches, pieces, points, _agreement(params, branches, points, phs, drift))
     bw = {k: [] for k in ("amplitude_Nm", "method", "guaranteed_Hz", "guaranteed_status", "best_case_Hz", "best_case_status")}
     for r in rows:
-        for m in METHODS:
+        for m in BRANCH_METHODS:
             (g, g_s), (b, b_s) = r["bw"][m]
             for k, v in zip(bw, (r["a"], m, g, g_s, b, b_s)):
                 bw[k].append(v)
@@ -449,7 +448,7 @@ def report(params, amps, found, rows, branches, pieces, points, agreement):
         "## Checks",
         "",
     ]
-    for m in METHODS:
+    for m in BRANCH_METHODS:
         c = _select(branches, method=m)
         counts = ", ".join(f"{int(np.sum(c['status'] == k))} {k}" for k in POINT_STATUSES if np.any(c["status"] == k))
         worst = f", largest residual {np.nanmax(c['residual']):.2e} (relative to A_tau)" if c["residual"].size else ""

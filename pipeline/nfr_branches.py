@@ -40,16 +40,10 @@ import numpy as np
 
 from pipeline import first_harmonic, multiharmonic, stage
 
-METHODS = ("df_maclaurin", "df_exact", "multiharmonic")
 COLUMNS = ("method", "amplitude_Nm", "piece", "freq_Hz", "gain_dB", "deflection_rad", "stable", "fold", "harmonics", "residual", "omitted", "critical_multiplier", "mean_stiffness_Nm_per_rad", "status")
 PIECE_COLUMNS = ("amplitude_Nm", "method", "piece", "points", "from_Hz", "from_end", "to_Hz", "to_end", "note")
 # A point meets its tolerances ("ok"), or says which it misses.
 RESIDUAL_TOL = 1e-9  # balance residual over A_tau
-POINT_STATUSES = {
-    "ok": "residual below 1e-9 A_tau and, for the harmonic balance, omitted harmonics below its tolerance",
-    "truncated": f"the omitted harmonics exceed {multiharmonic.HB_RTOL:g} A_tau at the largest harmonic count ({multiharmonic.MAX_HARMONICS})",
-    "residual": "the balance residual exceeds 1e-9 A_tau",
-}
 # Why a piece of a branch begins or ends where it does.
 PIECE_ENDS = dict(multiharmonic.END_STATUSES, not_found="no start of the continuation converged")
 

@@ -43,9 +43,8 @@ from pipeline.describing import PAPER_DF, df_stiffness
 from pipeline.numbering import eq, fig_number, panel
 from pipeline.params import load_or_exit, sweep_frequencies_hz
 from pipeline.stage import publish, read_csv
-from pipeline.simulate import case_status, fastest_natural_frequency
-from pipeline.stepped_sweep import DIRECTIONS, TRACE_COLUMNS
-from pipeline.traces import run_both_models
+from pipeline.simulate import case_status, fastest_natural_frequency, run_both_models
+from pipeline.vocabulary import MODELS, SWEEP_DIRECTIONS, SWEEP_TRACE_COLUMNS
 
 SAMPLES_PER_FASTEST_CYCLE = 12
 # Samples per signal the sweep runs may take at most (all running to the time
@@ -54,7 +53,6 @@ SAMPLE_BUDGET = 2_000_000
 TIMELINE = "sim_time"
 APPLICATION_ID = "nsea_describing_function"
 SIGNALS = {"tau_act": "tau_act_Nm", "tau_hb": "tau_hb_Nm", "theta": "theta_rad", "theta_dot": "omega_rad_per_s"}
-MODELS = ("physical", "describing_function")
 COLOURS = {"tau_act": 0x7F7F7FFF, "physical": 0x1F77B4FF, "describing_function": 0xD62728FF}
 
 
@@ -156,12 +154,12 @@ def _series_styles(rec, path, model):
 
 def _send_stepped(rec, params, rows):
     """Every stepped sweep, up and down, as one run per lane (rows of results/stepped_sweep_traces.npy)."""
-    col = {name: 1 + k for k, name in enumerate(TRACE_COLUMNS)}
+    col = {name: 1 + k for k, name in enumerate(SWEEP_TRACE_COLUMNS)}
     for i, a in enumerate(params.experiment.torque_amplitudes_Nm):
-        for d, direction in enumerate(DIRECTIONS):
+        for d, direction in enumerate(SWEEP_DIRECTIONS):
             lane = rows[rows[:, 0] == 2 * i + d]
             path = stepped_path(a, direction)
-            trace = {name: lane[:, col[name]] for name in TRACE_COLUMNS}
+            trace = {name: lane[:, col[name]] for name in SWEEP_TRACE_COLUMNS}
             _series_styles(rec, path, "physical")
             _send_run(rec, path, trace)
             rec.log(f"{path}/freq_Hz", rr.SeriesLines(names="input frequency [Hz]", colors=COLOURS["tau_act"]), static=True)
@@ -260,7 +258,7 @@ def blueprint(trace_cases, run_end_s, amplitudes, sweep_end_s, frame_mm):
     sweeps = [
         rrb.TimeSeriesView(name=f"+-{a:g} N m, sweep {d}", origin=stepped_path(a, d), contents=[f"{stepped_path(a, d)}/tau_act", f"{stepped_path(a, d)}/tau_hb"], time_ranges=_whole_run(sweep_end_s))
         for a in amplitudes
-        for d in DIRECTIONS
+        for d in SWEEP_DIRECTIONS
     ]
     stepped = rrb.Horizontal(rrb.Grid(*sweeps, grid_columns=2), rrb.TextDocumentView(origin="/nfr", name="nfr.md"), column_shares=[3, 2], name="stepped sweeps")
     span_ns = int(round(max(run_end_s) * 1e9))
@@ -283,7 +281,7 @@ def write(params, results, path):
     os.close(fd)
     try:
         stepped = np.load(results / "stepped_sweep_traces.npy").astype(float)
-        sweep_end_s = float(stepped[:, 1 + TRACE_COLUMNS.index("t_s")].max())
+        sweep_end_s = float(stepped[:, 1 + SWEEP_TRACE_COLUMNS.index("t_s")].max())
         rec.save(tmp, default_blueprint=blueprint(exp.trace_cases_Nm_Hz, run_end_s, exp.torque_amplitudes_Nm, sweep_end_s, frame_mm))
         params_doc, table2_doc = _documents(params, results)
         rec.log("/params", rr.TextDocument(params_doc, media_type=rr.MediaType.MARKDOWN), static=True)

@@ -31,6 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from pipeline.describing import PAPER_DF, df_stiffness
+
 RAD_PER_STEP = 0.05  # omega_ref * h; accuracy against solve_ivp in tests/test_simulate.py
 MIN_PERIODS = 3  # the window [T, 2T] of eq. (gain) and one period to compare with
 MAX_SUBHARMONIC = 4  # steady states repeating after up to this many input periods
@@ -383,3 +385,25 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
         names = ("t_s", "tau_act_Nm", "tau_hb_Nm", "theta_rad", "omega_rad_per_s")
         traces = [dict(zip(names, np.array(rows).T)) for rows in samples]
     return Result(gain_window, gain_steady, settled, steady_periods, periods_done, M, traces, theta_end, v_end, deflection_max, drifting)
+
+
+def run_both_models(params, amplitude_Nm, freq_hz, samples_per_period):
+    """Traces of the physical and the paper's DF model for every (A_tau, f) pair.
+
+    Returns
+    -------
+    pipeline.simulate.Result
+        Physical cases first, then DF ones, each in the order given.
+    """
+    A, f = np.asarray(amplitude_Nm, dtype=float), np.asarray(freq_hz, dtype=float)
+    exp = params.experiment
+    return simulate(
+        params.nsee,
+        params.actuator,
+        np.concatenate([A, A]),
+        2 * np.pi * np.concatenate([f, f]),
+        np.concatenate([np.full(A.size, np.nan), df_stiffness(params.nsee, A, *PAPER_DF)]),
+        exp.settle_rtol,
+        exp.settle_max_time_s,
+        samples_per_period=samples_per_period,
+    )

@@ -44,19 +44,12 @@ from dataclasses import dataclass
 import numpy as np
 from pipeline import first_harmonic, stage
 from pipeline.budget import DRIFT_CHECK_DWELLS
+from pipeline.crossings import is_jump
 from pipeline.params import sweep_frequencies_hz
 from pipeline.simulate import case_status, simulate
+from pipeline.vocabulary import SWEEP_DIRECTIONS, SWEEP_TRACE_COLUMNS
 
-# A jump: in one step the gain changes by a factor of more than JUMP_RATIO
-# and RMS(tau_hb) by more than JUMP_GAIN RMS(tau_act). The second keeps out
-# the -60 dB responses that a slow drift moves by several dB. A coarse step
-# that jumps is located; a located jump happens within one fine step, which
-# no continuous branch climbs by a factor 2.
-JUMP_RATIO = 2.0
-JUMP_GAIN = 0.5
-DIRECTIONS = ("up", "down")
 TRACE_SAMPLES_PER_PERIOD = 16
-TRACE_COLUMNS = ("t_s", "freq_Hz", "tau_act_Nm", "tau_hb_Nm", "theta_rad", "omega_rad_per_s")
 # Samples per period of the drift check's trace (its length: budget.DRIFT_CHECK_DWELLS dwells).
 DRIFT_SAMPLES_PER_PERIOD = 16
 
@@ -82,12 +75,6 @@ class _Lane:
             nxt = (self.j // ratio + 1) * ratio if self.sign > 0 else ((self.j - 1) // ratio) * ratio
             return min(nxt, self.j_end) if self.sign > 0 else max(nxt, self.j_end)
         return self.j + self.sign * max(1, abs(self.rejected - self.j) // 2)
-
-
-def is_jump(gain_dB, next_gain_dB):
-    """Whether a step from gain_dB to next_gain_dB [dB] is a jump."""
-    g0, g1 = 10 ** (gain_dB / 20), 10 ** (next_gain_dB / 20)
-    return max(g0, g1) > JUMP_RATIO * min(g0, g1) and abs(g1 - g0) > JUMP_GAIN
 
 
 START_STATES = {"df_balance": "the DF balance of the exact law at the first frequency", "rest": "rest: the DF balance's branch does not reach the first frequency inside the static range", "previous_step": "the previous step's final state"}
@@ -209,7 +196,7 @@ def stepped_sweeps(params, samples_per_period=None):
             step = np.minimum(np.searchsorted(ends, trace["t_s"], side="left"), len(mine) - 1)
             traces[(lane.amplitude_Nm, lane.direction)] = dict(trace, freq_Hz=np.array([points["freq_Hz"][k] for k in mine])[step])
     # in sweep order: by amplitude, up before down, step
-    rank = np.lexsort((points["step"], [DIRECTIONS.index(d) for d in points["direction"]], points["amplitude_Nm"]))
+    rank = np.lexsort((points["step"], [SWEEP_DIRECTIONS.index(d) for d in points["direction"]], points["amplitude_Nm"]))
     points = {k: np.array(v)[rank] for k, v in points.items()}
     jumps = {k: np.array(v) for k, v in jumps.items()}
     ends = {(lane.amplitude_Nm, lane.direction): (lane.theta, lane.v) for lane in lanes}
@@ -271,9 +258,9 @@ def traces_array(params, traces):
     """The traces as one float32 array, rows (lane, t_s, freq_Hz, ...)."""
     blocks = []
     for i, a in enumerate(params.experiment.torque_amplitudes_Nm):
-        for d, direction in enumerate(DIRECTIONS):
+        for d, direction in enumerate(SWEEP_DIRECTIONS):
             tr = traces[(a, direction)]
-            blocks.append(np.column_stack([np.full(tr["t_s"].size, 2 * i + d)] + [tr[k] for k in TRACE_COLUMNS]))
+            blocks.append(np.column_stack([np.full(tr["t_s"].size, 2 * i + d)] + [tr[k] for k in SWEEP_TRACE_COLUMNS]))
     return np.concatenate(blocks).astype(np.float32)
 
 

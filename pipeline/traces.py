@@ -12,33 +12,10 @@ Writes ``phsresult.csv`` (physical model) and ``dfsresult.csv`` (DF model).
 import numpy as np
 
 from pipeline import stage
-from pipeline.describing import PAPER_DF, df_stiffness
-from pipeline.simulate import simulate
+from pipeline.simulate import run_both_models
 
 SAMPLES_PER_PERIOD = 100
 FIELDS = ("t_s", "tau_act_Nm", "tau_hb_Nm", "theta_rad", "omega_rad_per_s")
-
-
-def run_both_models(params, amplitude_Nm, freq_hz, samples_per_period):
-    """Traces of the physical and the paper's DF model for every (A_tau, f) pair.
-
-    Returns
-    -------
-    pipeline.simulate.Result
-        Physical cases first, then DF ones, each in the order given.
-    """
-    A, f = np.asarray(amplitude_Nm, dtype=float), np.asarray(freq_hz, dtype=float)
-    exp = params.experiment
-    return simulate(
-        params.nsee,
-        params.actuator,
-        np.concatenate([A, A]),
-        2 * np.pi * np.concatenate([f, f]),
-        np.concatenate([np.full(A.size, np.nan), df_stiffness(params.nsee, A, *PAPER_DF)]),
-        exp.settle_rtol,
-        exp.settle_max_time_s,
-        samples_per_period=samples_per_period,
-    )
 
 
 def build(params):

@@ -30,10 +30,11 @@ from pipeline import params as params_mod
 from pipeline.crossings import CROSSING_STATUSES
 from pipeline.multiharmonic import HB_RTOL
 from pipeline.nfr import STATUSES
-from pipeline.nfr_branches import PIECE_ENDS, POINT_STATUSES, RESIDUAL_TOL
+from pipeline.nfr_branches import PIECE_ENDS, RESIDUAL_TOL
 from pipeline.simulate import CASE_STATUSES
 from pipeline.stage import read_csv
 from pipeline.stepped_sweep import START_STATES
+from pipeline.vocabulary import POINT_STATUSES
 from test_build import RESULTS
 
 IN_PROCESS = [f"regression:{name}" for name in actuator_space.REGRESSION if name != actuator_space.SMALL_BUILD]

@@ -265,6 +265,14 @@ def test_every_stage_has_a_rule_listing_its_imports():
         assert "params/paper.toml" in prereqs, f"{target} does not depend on the params file"
 
 
+def test_no_stage_imports_another_stage():
+    # stages import the core and the vocabulary, never each other (figures: their own helpers)
+    stages = set(_stage_modules())
+    for module in sorted(stages):
+        others = {p for p in _pipeline_imports(module) if p in stages and p != module}
+        assert not others, f"{module.relative_to(REPO)} imports the stage(s) {sorted(str(p.relative_to(REPO)) for p in others)}"
+
+
 def test_all_builds_every_stage_target():
     rules = _make_rules("OUTDIR")
     stage_targets = {t for t, (normal, _) in rules.items() if normal and normal[0].startswith(("pipeline/", "derivations/"))}

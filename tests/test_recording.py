@@ -9,7 +9,7 @@ from rerun.chunk import RrdReader
 from conftest import REPO
 from pipeline.params import sweep_frequencies_hz
 from pipeline.recording import SAMPLES_PER_FASTEST_CYCLE, SIGNALS, case_path, stepped_path
-from pipeline.stepped_sweep import DIRECTIONS, TRACE_COLUMNS
+from pipeline.vocabulary import SWEEP_DIRECTIONS, SWEEP_TRACE_COLUMNS
 from pipeline.stage import read_csv
 
 RERUN = REPO / ".venv" / "bin" / "rerun"
@@ -102,13 +102,13 @@ def test_stepped_sweeps_are_recorded_as_in_results(paper, reference, recording):
     _, chunks = recording
     rows = np.load(reference / "results" / "stepped_sweep_traces.npy")
     for i, a in enumerate(paper.experiment.torque_amplitudes_Nm):
-        for d, direction in enumerate(DIRECTIONS):
+        for d, direction in enumerate(SWEEP_DIRECTIONS):
             lane = rows[rows[:, 0] == 2 * i + d]
             for signal, column in (("tau_hb", "tau_hb_Nm"), ("freq_Hz", "freq_Hz")):
                 batches = chunks[f"{stepped_path(a, direction)}/{signal}"]
                 values = np.array([v[0] for v in _column(batches, "scalars")])
                 t = np.array(_column(batches, "sim_time"), dtype=float)
-                expected = lane[:, 1 + TRACE_COLUMNS.index(column)]
+                expected = lane[:, 1 + SWEEP_TRACE_COLUMNS.index(column)]
                 np.testing.assert_allclose(values[np.argsort(t, kind="stable")], expected, rtol=1e-6)
     assert "/nfr" in chunks
 

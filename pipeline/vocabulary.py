@@ -1,0 +1,26 @@
+"""The names the layers agree on: what one stage writes and others read.
+
+Keys of result columns and statuses that a stage writes and other stages,
+figures and reports read back, kept here so that no reader imports the
+writer (stages import the core, never each other). Plain data: importing it
+costs nothing and pulls in no model or solver code.
+"""
+
+# The paper's two models, as the results and the recording name them.
+MODELS = ("physical", "describing_function")
+
+# Steady-state branches (results/nfr_branches.csv, column method): the DF
+# balance of eq. (mac)'s law with eq. (df), that of the exact law with its
+# numerical DF, and the harmonic balance of the exact model (the reference).
+BRANCH_METHODS = ("df_maclaurin", "df_exact", "multiharmonic")
+
+# Whether a branch point meets its tolerances (results/nfr_branches.csv, column status).
+POINT_STATUSES = {
+    "ok": "residual below its tolerance and, for the harmonic balance, omitted harmonics below its tolerance",
+    "truncated": "the omitted harmonics exceed the harmonic balance's tolerance at its largest harmonic count",
+    "residual": "the balance residual exceeds its tolerance",
+}
+
+# Stepped sweeps: their directions, and the columns of results/stepped_sweep_traces.npy after the lane index.
+SWEEP_DIRECTIONS = ("up", "down")
+SWEEP_TRACE_COLUMNS = ("t_s", "freq_Hz", "tau_act_Nm", "tau_hb_Nm", "theta_rad", "omega_rad_per_s")
