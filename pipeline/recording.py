@@ -27,9 +27,7 @@ Writes ``traces.rrd``. Its bytes carry random chunk ids, so it is
 deterministic in content (``rerun rrd compare``), not byte for byte.
 """
 
-import os
 import sys
-import tempfile
 import time
 import uuid
 from pathlib import Path
@@ -42,7 +40,7 @@ from pipeline import STARTED
 from pipeline.describing import PAPER_DF, df_stiffness
 from pipeline.numbering import eq, fig_number, panel
 from pipeline.params import load_or_exit, sweep_frequencies_hz
-from pipeline.stage import publish, read_csv
+from pipeline.stage import atomic_path, read_csv
 from pipeline.simulate import case_status, fastest_natural_frequency, run_both_models
 from pipeline.vocabulary import MODELS, SWEEP_DIRECTIONS, SWEEP_TRACE_COLUMNS
 
@@ -277,9 +275,7 @@ def write(params, results, path):
     rec_id = uuid.uuid5(uuid.NAMESPACE_URL, f"{APPLICATION_ID}/{Path(params.source).read_text()}")
     # no time-driven batching: the chunks, like the content, do not depend on timing
     rec = rr.RecordingStream(APPLICATION_ID, recording_id=rec_id, send_properties=False, batcher_config=rr.ChunkBatcherConfig.NEVER())
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(fd)
-    try:
+    with atomic_path(path) as tmp:
         stepped = np.load(results / "stepped_sweep_traces.npy").astype(float)
         sweep_end_s = float(stepped[:, 1 + SWEEP_TRACE_COLUMNS.index("t_s")].max())
         rec.save(tmp, default_blueprint=blueprint(exp.trace_cases_Nm_Hz, run_end_s, exp.torque_amplitudes_Nm, sweep_end_s, frame_mm))
@@ -299,11 +295,6 @@ def write(params, results, path):
             _send_mechanism(rec, f"/mechanism{case_path('', a, f)[1:]}", params.nsee, trace)
         rec.flush()
         rec.disconnect()
-        publish(tmp, path)
-    except BaseException:
-        if os.path.exists(tmp):
-            os.unlink(tmp)
-        raise
 
 
 def main(argv=None):

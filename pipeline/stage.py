@@ -9,6 +9,7 @@ and one line on stderr before anything is written; an interrupted stage
 leaves no file half-written.
 """
 
+import contextlib
 import csv
 import inspect
 import os
@@ -23,25 +24,35 @@ from pipeline import STARTED, numbering
 from pipeline.params import load_or_exit
 
 
-def write_atomic(path, text):
-    """Write str or bytes ``text`` to ``path`` via a temporary file and a rename.
+@contextlib.contextmanager
+def atomic_path(path):
+    """A temporary path beside ``path`` to write to; renamed onto ``path`` when the block ends.
 
     The rename is atomic on POSIX, so readers and an interrupted build see
-    either the old file or the complete new one, never a part.
+    either the old file or the complete new one, never a part: if the block
+    raises (or is interrupted), the temporary file is removed and ``path``
+    is left as it was. Every output of the build is written through this.
     """
     path = Path(path)
     fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
+    os.close(fd)
     try:
-        if isinstance(text, bytes):
-            with os.fdopen(fd, "wb") as f:
-                f.write(text)
-        else:
-            with os.fdopen(fd, "w", encoding="utf-8", newline="\n") as f:
-                f.write(text)
+        yield tmp
         publish(tmp, path)
     except BaseException:
-        os.unlink(tmp)
+        if os.path.exists(tmp):
+            os.unlink(tmp)
         raise
+
+
+def write_atomic(path, text):
+    """Write str or bytes ``text`` to ``path`` atomically (``atomic_path``)."""
+    with atomic_path(path) as tmp:
+        if isinstance(text, bytes):
+            Path(tmp).write_bytes(text)
+        else:
+            with open(tmp, "w", encoding="utf-8", newline="\n") as f:
+                f.write(text)
 
 
 def write_output(path, text):

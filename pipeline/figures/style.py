@@ -8,11 +8,8 @@ and byte-reproducibly (no timestamps, no software stamps). It only reads
 results/: no figure runs a solver.
 """
 
-import os
 import sys
-import tempfile
 import time
-import tomllib
 from pathlib import Path
 
 import matplotlib
@@ -24,7 +21,7 @@ import numpy as np  # noqa: E402
 from pipeline import STARTED  # noqa: E402
 from pipeline.params import load_or_exit  # noqa: E402
 from pipeline.numbering import eq, fig_number, panel, table_number  # noqa: E402, F401  (the figures' names for them)
-from pipeline.stage import publish, read_csv, write_output  # noqa: E402
+from pipeline.stage import atomic_path, read_csv, write_output  # noqa: E402
 
 # Every figure is drawn at the width the paper includes it at (width=205pt),
 # so that its text sizes are the printed ones: none below 7 pt
@@ -94,14 +91,8 @@ def headline_gain(results, model):
 
 
 def _save(fig, path, **kwargs):
-    fd, tmp = tempfile.mkstemp(dir=path.parent, prefix=f".{path.name}.", suffix=".tmp")
-    os.close(fd)
-    try:
+    with atomic_path(path) as tmp:
         fig.savefig(tmp, format=path.suffix[1:], **kwargs)
-        publish(tmp, path)
-    except BaseException:
-        os.unlink(tmp)
-        raise
 
 
 def save(fig, figs, stem):
