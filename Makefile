@@ -30,7 +30,7 @@ VIEWER_STAMP := $(VENV)/viewer.stamp
 # The modules each group of stages imports. A stage's rule lists its own
 # module first, then one of these; tests/test_build.py checks that every
 # module a stage imports (transitively) is among its prerequisites.
-CORE := pipeline/__init__.py pipeline/stage.py pipeline/numbering.py pipeline/vocabulary.py data/paper.toml pipeline/params/__init__.py pipeline/budget.py pipeline/nsee.py pipeline/roots.py pipeline/describing.py
+CORE := pipeline/__init__.py pipeline/stage.py pipeline/numbering.py pipeline/vocabulary.py pipeline/markdown.py data/paper.toml pipeline/params/__init__.py pipeline/budget.py pipeline/nsee.py pipeline/roots.py pipeline/describing.py
 LINEAR_SEA := $(CORE) pipeline/linear_sea.py
 SIMULATION := $(CORE) pipeline/simulate.py
 STEADY_STATE := $(SIMULATION) pipeline/first_harmonic.py pipeline/multiharmonic.py

@@ -19,6 +19,7 @@ import sympy as sp
 from derivations import crosscheck, describing, fourier, geometry, linear_sea, maclaurin, residues
 from derivations.finding import DISCREPANCY
 from derivations.symbols import paper_symbols
+from pipeline import markdown as markdown_pieces
 from pipeline import stage
 
 # The paper's labelled equations, in the order they appear in its source.
@@ -65,6 +66,11 @@ def _tex_text(text):
     return text
 
 
+def _record(f):
+    """What derivations.json keeps of a finding: enough for a report to print it."""
+    return {"label": f.label, "title": f.title, "verdict": f.verdict, "kind": f.kind, "detail": f.detail, "printed": f.printed, "corrected": f.corrected}
+
+
 def markdown(findings, numbers, params, claim):
     errata = [f for f in findings if f.verdict == DISCREPANCY]
     out = [
@@ -84,15 +90,7 @@ def markdown(findings, numbers, params, claim):
         "",
     ]
     for i, f in enumerate(errata, 1):
-        out += [
-            f"{i}. **eq. ({f.label})**, {f.title}: {f.kind}. {f.detail}",
-            "",
-            "   Printed:",
-            f"   $$ {f.printed} $$",
-            "   Corrected:",
-            f"   $$ {f.corrected} $$",
-            "",
-        ]
+        out += markdown_pieces.erratum(i, _record(f))
     out += ["## Summary", "", "| eq. | what | verdict |", "|---|---|---|"]
     out += [f"| ({f.label}) | {f.title} | {f.verdict} |" for f in findings]
     out += ["", "## Equations, in paper order", ""]
@@ -213,7 +211,7 @@ def render(findings, params):
     return {
         "derivations.md": markdown(findings, numbers, params, claim),
         "derivations.tex": latex(findings, numbers, params, claim),
-        "derivations.json": json.dumps({"params": params.source, "findings": [{"label": f.label, "title": f.title, "verdict": f.verdict, "kind": f.kind} for f in findings]}, indent=1) + "\n",
+        "derivations.json": json.dumps({"params": params.source, "findings": [_record(f) for f in findings]}, indent=1) + "\n",
     }
 
 

@@ -211,7 +211,7 @@ def _documents(params, results):
         "|---|---|---|",
     ]
     lines += [f"| {a} | {float(x):.6g} | {float(nv):.6g} |" for a, x, nv in zip(op["amplitude_Nm"], op["A_maclaurin_rad"], op["N_maclaurin_Nm_per_rad"])]
-    table2 = (results / "table2.md").read_text().split("## How much")[0]
+    table2 = (results / "table2.md").read_text()  # the whole report: the view scrolls
     return "\n".join(lines) + "\n", table2
 
 

@@ -23,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pipeline import stage
+from pipeline import markdown, stage
 from pipeline.crossings import RULES, agreement_verdict, stated_method, zero_crossing, zero_crossing_frequency
 from pipeline.describing import PAPER_DF
 
@@ -294,17 +294,8 @@ def report(params, phs, variants, chosen, cmp, amps, same_amps):
 
 def _outside(params, chosen, amps):
     """Lines saying, in words, which crossings the sweep range does not hold."""
-    exp = params.experiment
-    words = {
-        "above_range": f"no 0 dB crossing up to {exp.sweep_freq_max_Hz:g} Hz, the top of the sweep range: raise experiment.sweep_freq_max_Hz",
-        "below_throughout": f"the gain is below 0 dB from the lowest swept frequency, {exp.sweep_freq_min_Hz:g} Hz, on: the crossing, if any, lies below it (lower experiment.sweep_freq_min_Hz)",
-    }
-    out = []
-    for model in ("physical", "describing_function"):
-        for a, status in zip(amps, chosen[model]["statuses"]):
-            if status != "found":
-                out.append(f"- {model}, +-{a:g} N m: {words[status]}.")
-    return ["", "Crossings outside the sweep range (`status` in `table2.csv`):", ""] + out if out else []
+    rows = [(model, a, status) for model in ("physical", "describing_function") for a, status in zip(amps, chosen[model]["statuses"])]
+    return markdown.crossings_outside(rows, params.experiment)
 
 
 def _summary(variants, cmp, model, **match):

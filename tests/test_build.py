@@ -273,6 +273,14 @@ def test_no_stage_imports_another_stage():
         assert not others, f"{module.relative_to(REPO)} imports the stage(s) {sorted(str(p.relative_to(REPO)) for p in others)}"
 
 
+def test_no_report_is_cut_out_of_another_reports_markdown():
+    # reports are rendered from structured results (CSV, JSON): a reworded heading breaks nothing
+    cutting = re.compile(r"""\.(split|partition|index|find)\(\s*f?["']\\?n?#""")
+    for module in sorted((REPO / "pipeline").rglob("*.py")) + sorted((REPO / "derivations").glob("*.py")):
+        found = [line.strip() for line in module.read_text().splitlines() if cutting.search(line)]
+        assert not found, (str(module.relative_to(REPO)), found)
+
+
 def test_all_builds_every_stage_target():
     rules = _make_rules("OUTDIR")
     stage_targets = {t for t, (normal, _) in rules.items() if normal and normal[0].startswith(("pipeline/", "derivations/"))}

@@ -14,6 +14,7 @@ from pathlib import Path
 
 import numpy as np
 
+from pipeline import markdown
 from pipeline.figures import style
 from pipeline.figures.frequency_response import LABELS
 
@@ -137,6 +138,36 @@ def beyond_numbers(label, b):
     return ""
 
 
+def table2_side_by_side(results):
+    """Table II, the paper's rows above the reproduction by its stated method (results/table2.csv)."""
+    t = style.read_csv(Path(results) / "table2.csv")
+    amps = list(dict.fromkeys(t["amplitude_Nm"]))
+    rows = []
+    for model, name in (("physical", "physical model"), ("describing_function", "describing function")):
+        at = {a: i for i, (a, m) in enumerate(zip(t["amplitude_Nm"], t["model"])) if m == model}
+        rows.append([f"{name}, paper"] + [_hz(t["paper_Hz"][at[a]], digits="g") for a in amps])
+        rows.append([f"{name}, reproduced"] + [_hz(t["reproduced_Hz"][at[a]], t["status"][at[a]], digits=".1f") for a in amps])
+    return markdown.table(["model"] + [f"+-{float(a):g}" for a in amps], rows)
+
+
+def table2_outside(params, results):
+    """What the sweep range does not hold of Table II, in words (results/table2.csv)."""
+    t = style.read_csv(Path(results) / "table2.csv")
+    return markdown.crossings_outside(zip(t["model"], t["amplitude_Nm"], t["status"]), params.experiment)
+
+
+def bandwidth_table(results):
+    """The steady-state 0 dB bandwidths of the harmonic balance per amplitude (results/bandwidth.csv)."""
+    b = style.read_csv(Path(results) / "bandwidth.csv")
+    rows = [[f"{float(a):g}", _hz(g, gs), _hz(c, cs)] for a, m, g, gs, c, cs in zip(b["amplitude_Nm"], b["method"], b["guaranteed_Hz"], b["guaranteed_status"], b["best_case_Hz"], b["best_case_status"]) if m == "multiharmonic"]
+    return markdown.table(["A_tau [N m]", "guaranteed [Hz]", "best case [Hz]"], rows)
+
+
+def _hz(value, status="found", digits=".2f"):
+    """A frequency cell: its value, or the status that says why there is none."""
+    return format(float(value), digits) if status == "found" and value not in ("", "nan") else status.replace("_", " ")
+
+
 def report(params, results):
     paper = tomllib.loads(PAPER_VALUES.read_text())
     doc = json.loads((results / "claims.json").read_text())
@@ -173,11 +204,11 @@ def report(params, results):
         for c in (c for c in claims if c["label"] == label):
             lines += ["", f"- Paper: \"{c['claim']}\"", f"  - **{c['verdict']}**: {c['evidence']}. Condition: {c['condition']}." + (f" Test: {c['test']}." if c["test"] else "")]
         lines.append("")
-    lines += ["## Table II, side by side", "", (results / "table2.md").read_text().split("## Table II\n", 1)[1].split("## How much")[0].strip(), ""]
-    deriv = (results / "derivations.md").read_text()
-    count, errata = deriv.split("## Errata ", 1)[1].split("## Summary")[0].split("\n", 1)
-    lines += [f"## Errata of the paper's mathematics {count}, from results/derivations.md", "", errata.strip(), ""]
-    nfr = (results / "nfr.md").read_text()
+    lines += ["## Table II, side by side", "", *table2_side_by_side(results), *table2_outside(params, results), "", f"**Verdict ({doc['table2_verdict']}).** {doc['table2_sentence']}", "", "The sensitivity to the definition, and the best fits over every interpretation: `results/table2.md`.", ""]
+    errata = [f for f in json.loads((results / "derivations.json").read_text())["findings"] if f["verdict"] == "discrepancy"]
+    lines += [f"## Errata of the paper's mathematics ({len(errata)}), from results/derivations.md", ""]
+    for i, f in enumerate(errata, 1):
+        lines += markdown.erratum(i, f)
     lines += ["# Beyond the paper", ""]
     for label, (stem, inputs, caption) in BEYOND.items():
         lines += [f"## {label}: {caption}", "", f"![{label}]({stem}.png)", "", "Drawn from: " + ", ".join(f"`results/{i}`" for i in inputs) + "."]
@@ -185,7 +216,7 @@ def report(params, results):
         if numbers:
             lines += ["", numbers]
         if label == "beyond:nfr":
-            lines += ["", "From `results/nfr.md` (details, folds of every method and the harmonic content there):", "", nfr.split("## The bandwidth at each amplitude\n", 1)[1].split("## Folds and jumps", 1)[0].strip()]
+            lines += ["", *bandwidth_table(results), "", "How each is defined, the folds of every method and the harmonic content: `results/nfr.md`."]
         lines.append("")
     return "\n".join(lines) + "\n"
 
