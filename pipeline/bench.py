@@ -19,7 +19,8 @@ from scipy.integrate import quad
 from scipy.optimize import brentq
 
 from pipeline import reference
-from pipeline.describing import PAPER_DF, amplitude_from_torque, describing_function_numeric, df_stiffness
+from pipeline.describing import amplitude_from_torque, describing_function_numeric, df_stiffness
+from pipeline.vocabulary import PAPER_DF
 from pipeline.params import load_or_exit, sweep_frequencies_hz
 from pipeline.simulate import simulate
 

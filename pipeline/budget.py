@@ -13,7 +13,7 @@ line naming the key to change. README ("Build budget") states the rule.
 
 import numpy as np
 
-from pipeline.describing import DF_STIFFNESS, INVERSIONS
+from pipeline.vocabulary import DF_STIFFNESS, INVERSIONS
 
 BUDGETS = {
     "sweep_cases": 2e5,  # amplitudes x frequencies x models of the frequency sweeps

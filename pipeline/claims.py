@@ -23,7 +23,7 @@ import numpy as np
 from pipeline import stage
 from pipeline.numbering import eq, fig_number
 from pipeline.crossings import CLAIMED_AGREEMENT_HZ, CROSSING_STATUSES, agreement_verdict, stated_method, zero_crossing
-from pipeline.describing import PAPER_DF
+from pipeline.vocabulary import PAPER_DF
 
 PAPER_VALUES = Path(__file__).resolve().parent.parent / "data" / "paper.toml"
 VERDICTS = ("reproduced", "partly", "not reproduced", "not testable")

@@ -37,7 +37,8 @@ import numpy as np
 from scipy.optimize import brentq
 
 from pipeline import stage
-from pipeline.describing import PAPER_DF, amplitude_from_torque, describing_function_maclaurin, scheduling_grid
+from pipeline.describing import amplitude_from_torque, describing_function_maclaurin, scheduling_grid
+from pipeline.vocabulary import PAPER_DF
 from pipeline.simulate import RAD_PER_STEP, fastest_natural_frequency
 
 CONTROL_PERIODS = 2

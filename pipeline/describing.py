@@ -6,6 +6,7 @@ Paper Sec. III (eq. df) and Sec. IV-B (eq. nr).
 import numpy as np
 
 from pipeline.roots import increasing_root
+from pipeline.vocabulary import DF_STIFFNESS, PAPER_DF
 
 # Trapezoidal nodes per half period the numerical DF starts from, and the
 # agreement it requires between successive doublings of that count.
@@ -237,12 +238,8 @@ def amplitude_from_torque(law, A_tau, table_points=TABLE_POINTS):
     return increasing_root(lambda x, i: law.torque(x) - A_tau.ravel()[i], lambda x, i: law.stiffness(x), lo, hi, theta)
 
 
-# The DF model's stiffness, two choices: which N (eq. df of the Maclaurin
-# law, the numerical DF of the exact law, or the static secant tau(A)/A),
-# and which law eq. (nr) inverts for A. The paper's is the first pair.
-DF_STIFFNESS = ("df_maclaurin", "df_exact", "secant")
-INVERSIONS = ("maclaurin", "exact")
-PAPER_DF = ("df_maclaurin", "maclaurin")
+# The DF model's stiffness choices (DF_STIFFNESS, INVERSIONS, PAPER_DF) are
+# names the results share: pipeline/vocabulary.py.
 
 
 def df_stiffness(nsee, A_tau, stiffness, inversion):

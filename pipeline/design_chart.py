@@ -25,7 +25,8 @@ Writes ``design_chart.csv``.
 import numpy as np
 
 from pipeline import stage
-from pipeline.describing import PAPER_DF, amplitude_from_torque, describing_function, df_stiffness
+from pipeline.describing import amplitude_from_torque, describing_function, df_stiffness
+from pipeline.vocabulary import PAPER_DF
 from pipeline.linear_sea import design_stiffness, saturation_frequency, zero_db_frequency
 
 POINTS = 120

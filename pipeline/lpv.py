@@ -21,7 +21,8 @@ import json
 import numpy as np
 
 from pipeline import stage
-from pipeline.describing import PAPER_DF, amplitude_from_torque, df_stiffness, describing_function_maclaurin, scheduling_grid
+from pipeline.describing import amplitude_from_torque, df_stiffness, describing_function_maclaurin, scheduling_grid
+from pipeline.vocabulary import PAPER_DF
 
 SCHEDULE_POINTS = 61
 BODE_HZ = np.logspace(-1, 2, 301)  # 0.1 .. 100 Hz

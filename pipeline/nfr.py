@@ -27,7 +27,8 @@ import math
 import numpy as np
 
 from pipeline import stage
-from pipeline.describing import PAPER_DF, describing_function
+from pipeline.describing import describing_function
+from pipeline.vocabulary import PAPER_DF
 from pipeline.simulate import CASE_STATUSES
 from pipeline.crossings import is_jump, zero_crossing
 from pipeline.vocabulary import BRANCH_METHODS, POINT_STATUSES

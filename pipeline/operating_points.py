@@ -39,6 +39,8 @@ def build(params):
         "df_exact_sat_freq_Hz": saturation_frequency(N_exact, J) * hz,
         "secant_sat_freq_Hz": saturation_frequency(k_secant, J) * hz,
         "tangent_sat_freq_Hz": saturation_frequency(k_tangent, J) * hz,
+        "spring_length_m": nsee.spring_length(A_exact),  # eq. (ls) at A, for Fig. nsee
+        "spring_force_N": nsee.spring_force(A_exact),  # eq. (Fs)
     }
     return {"operating_points.csv": stage.csv_text(columns)}
 

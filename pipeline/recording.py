@@ -37,7 +37,8 @@ import rerun as rr
 import rerun.blueprint as rrb
 
 from pipeline import STARTED
-from pipeline.describing import PAPER_DF, df_stiffness
+from pipeline.describing import df_stiffness
+from pipeline.vocabulary import PAPER_DF
 from pipeline.numbering import eq, fig_number, panel
 from pipeline.params import load_or_exit, sweep_frequencies_hz
 from pipeline.stage import atomic_path, read_csv

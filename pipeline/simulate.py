@@ -31,7 +31,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from pipeline.describing import PAPER_DF, df_stiffness
+from pipeline.describing import df_stiffness
+from pipeline.vocabulary import PAPER_DF
 
 RAD_PER_STEP = 0.05  # omega_ref * h; accuracy against solve_ivp in tests/test_simulate.py
 MIN_PERIODS = 3  # the window [T, 2T] of eq. (gain) and one period to compare with

@@ -17,7 +17,8 @@ Writes ``fa_phs.csv`` and ``fa_dfs.csv``.
 import numpy as np
 
 from pipeline import stage
-from pipeline.describing import DF_STIFFNESS, INVERSIONS, df_stiffness
+from pipeline.describing import df_stiffness
+from pipeline.vocabulary import DF_STIFFNESS, INVERSIONS
 from pipeline.params import all_sweep_frequencies_hz
 from pipeline.simulate import case_status, simulate
 

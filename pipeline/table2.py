@@ -25,7 +25,7 @@ import numpy as np
 
 from pipeline import markdown, stage
 from pipeline.crossings import RULES, agreement_verdict, stated_method, zero_crossing, zero_crossing_frequency
-from pipeline.describing import PAPER_DF
+from pipeline.vocabulary import PAPER_DF
 
 PAPER_VALUES = Path(__file__).resolve().parent.parent / "data" / "paper.toml"
 GAINS = {"eq_gain_window": "gain_eq_dB", "steady_state": "gain_steady_dB"}

@@ -9,6 +9,13 @@ costs nothing and pulls in no model or solver code.
 # The paper's two models, as the results and the recording name them.
 MODELS = ("physical", "describing_function")
 
+# The DF model's stiffness, two choices: which N (eq. df of the Maclaurin
+# law, the numerical DF of the exact law, or the static secant tau(A)/A),
+# and which law eq. (nr) inverts for A. The paper's is the first pair.
+DF_STIFFNESS = ("df_maclaurin", "df_exact", "secant")
+INVERSIONS = ("maclaurin", "exact")
+PAPER_DF = ("df_maclaurin", "maclaurin")
+
 # Steady-state branches (results/nfr_branches.csv, column method): the DF
 # balance of eq. (mac)'s law with eq. (df), that of the exact law with its
 # numerical DF, and the harmonic balance of the exact model (the reference).

@@ -10,7 +10,8 @@ import pytest
 
 from conftest import REPO
 from pipeline import design, first_harmonic
-from pipeline.describing import PAPER_DF, amplitude_from_torque, df_stiffness
+from pipeline.describing import amplitude_from_torque, df_stiffness
+from pipeline.vocabulary import PAPER_DF
 from pipeline.linear_sea import transfer_function
 from pipeline.params import load
 from pipeline.simulate import simulate
@@ -129,7 +130,7 @@ def test_design_chart_zero_db_is_the_static_df_models_crossing(reference):
     # the 0 dB crossing of eq. (3) at N_tau(A) is where the paper's static-A DF model's
     # steady-state gain (simulated, finest grid) crosses 0 dB, to the grid's interpolation
     from pipeline.crossings import zero_crossing_frequency
-    from pipeline.describing import PAPER_DF
+    from pipeline.vocabulary import PAPER_DF
 
     c = read_csv(reference / "results" / "design_chart.csv")
     d = read_csv(reference / "results" / "fa_dfs.csv")

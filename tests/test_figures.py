@@ -98,10 +98,15 @@ def _imports(path, seen=None):
 
 
 @pytest.mark.parametrize("module", sorted(p.name for p in (REPO / "pipeline" / "figures").glob("*.py")))
-def test_figures_never_simulate(module):
-    # plotting reads results/ only: no figure module reaches the integrator or a sweep
-    imported = _imports(REPO / "pipeline" / "figures" / module)
-    assert not imported & {"pipeline/simulate.py", "pipeline/sweep.py", "pipeline/traces.py", "pipeline/reference.py"}
+def test_figures_read_results_only(module):
+    # plotting reads results/ and the params: no figure or report module reaches the
+    # model's numerics (the params' NSEE comes with them, its laws are not called)
+    path = REPO / "pipeline" / "figures" / module
+    allowed = {"pipeline/__init__.py", "pipeline/stage.py", "pipeline/numbering.py", "pipeline/vocabulary.py", "pipeline/markdown.py", "pipeline/params/__init__.py", "pipeline/budget.py", "pipeline/nsee.py"}
+    reached = {p for p in _imports(path) if not p.startswith("pipeline/figures/")}
+    assert reached <= allowed, sorted(reached - allowed)
+    calls = re.findall(r"\.(torque|stiffness|spring_force|spring_length|law|tension)\(", path.read_text())
+    assert not calls, calls
 
 
 DRAWN = sorted(p.stem for p in (REPO / "pipeline" / "figures").glob("*.py") if "\ndef draw(" in p.read_text())

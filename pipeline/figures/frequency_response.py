@@ -12,7 +12,7 @@ in the steady-state figures, those below the gain axis at its bottom edge.
 
 import numpy as np
 
-from pipeline.describing import PAPER_DF
+from pipeline.vocabulary import PAPER_DF
 from pipeline.figures import style
 
 LABELS = {"eq_gain_window": "eq. (21) over [T, 2T] from rest", "steady_state": "steady state"}

@@ -17,7 +17,7 @@ fa_phs.csv, fa_dfs.csv, bandwidth.csv and table2.csv.
 
 import numpy as np
 
-from pipeline.describing import PAPER_DF
+from pipeline.vocabulary import PAPER_DF
 from pipeline.figures import style
 
 # Okabe & Ito's colour-blind-safe palette

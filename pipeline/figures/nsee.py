@@ -40,8 +40,8 @@ def draw(params, results):
     arc = np.linspace(0.0, theta, 30)
     ax.plot(0.6 * r * np.cos(arc), 0.6 * r * np.sin(arc), color="k", linewidth=0.8)
     ax.text(0.75 * r * np.cos(theta / 2), 0.75 * r * np.sin(theta / 2), r"$\theta$", va="center")
-    l_s = float(nsee.spring_length(theta)) * 1e3
-    F = float(nsee.spring_force(theta))
+    l_s = op["spring_length_m"][-1] * 1e3
+    F = op["spring_force_N"][-1]
     fig.legend(loc="outside upper center", ncol=1, frameon=False, handlelength=2.0)
     amp = params.experiment.torque_amplitudes_Nm[-1]
     fig.supxlabel(rf"{n} springs; at $\theta$ = {theta:.3f} rad ($\pm${amp:g} N m):" + "\n" + rf"$l_s$ = {l_s:.1f} mm, $F_s$ = {F:.0f} N each", fontsize=style.TEXT_PT)
