@@ -288,6 +288,25 @@ def test_all_builds_every_stage_target():
     assert stage_targets <= set(rules["all"][0])
 
 
+def test_table2_physical_row_is_the_stated_rule_applied_to_the_sweep(reference):
+    # the rule read off fa_phs.csv here, independently of pipeline.crossings: on the
+    # 1 Hz grid, eq. (gain)'s window, the first frequency above the gain's maximum
+    # whose gain is below 0 dB
+    sweep = list(csv.DictReader((reference / "results" / "fa_phs.csv").open()))
+    rows = [r for r in csv.DictReader((reference / "results" / "table2.csv").open()) if r["model"] == "physical"]
+    for r in rows:
+        points = sorted((float(s["freq_Hz"]), float(s["gain_eq_dB"])) for s in sweep if float(s["grid_step_Hz"]) == 1.0 and s["amplitude_Nm"] == r["amplitude_Nm"])
+        peak = max(range(len(points)), key=lambda i: points[i][1])
+        below = [f for f, g in points[peak + 1 :] if g < 0]
+        if points[peak][1] < 0:
+            assert r["status"] == "below_throughout"
+        elif below:
+            assert r["status"] == "found" and float(r["reproduced_Hz"]) == below[0]
+            assert float(r["difference_Hz"]) == float(r["reproduced_Hz"]) - float(r["paper_Hz"])
+        else:
+            assert r["status"] != "found"
+
+
 def test_table2_compares_with_the_papers_values(reference):
     import tomllib
 
@@ -299,7 +318,6 @@ def test_table2_compares_with_the_papers_values(reference):
         assert [float(r["amplitude_Nm"]) for r in mine] == paper["amplitude_Nm"]
         assert [float(r["paper_Hz"]) for r in mine] == paper[key]
         for r in mine:
-            assert float(r["difference_Hz"]) == pytest.approx(float(r["reproduced_Hz"]) - float(r["paper_Hz"]), abs=1e-12)
             # the paper's stated method, the same for both models
             assert (r["gain_definition"], r["crossing_rule"], float(r["grid_step_Hz"])) == ("eq_gain_window", "first_below_after_peak", 1.0)
             assert (r["stiffness"], r["inversion"]) == (("df_maclaurin", "maclaurin") if model == "describing_function" else ("exact_law", "none"))

@@ -21,7 +21,8 @@ from pipeline.describing import (
     secant_stiffness,
 )
 from pipeline.nsee import NSEE
-from test_nsee import geometries, printed_tns
+from pipeline.stage import read_csv
+from test_nsee import geometries, printed_mac, printed_tns
 
 AMPLITUDES = np.logspace(-6, 0, 25)
 
@@ -197,3 +198,25 @@ def test_dead_zone_end_stop_and_preload():
 def test_numeric_df_names_a_law_it_cannot_integrate():
     with pytest.raises(ValueError, match="not finite on \\[-A, A\\] for A = 2.0 rad"):
         describing_function_numeric(lambda x: np.where(np.abs(x) > 1.5, np.inf, x), np.array([1.0, 2.0]))
+
+
+def test_dfaccuracy_csv_against_quadrature_of_the_printed_laws(paper, reference):
+    # beyond:dfaccuracy's data: both laws from eqs. (tns) and (mac) as printed
+    # (mpmath), both DFs by adaptive quadrature of eq. (b1) over those laws
+    # (scipy), the errors from those, and the design range from eq. (tns)
+    nsee = paper.nsee
+    c = read_csv(reference / "results" / "dfaccuracy.csv")
+    end = float(mp.findroot(lambda x: printed_tns(nsee, x) - max(paper.experiment.torque_amplitudes_Nm), 0.3))
+    x_all = np.array(c["x_rad"], dtype=float)
+    assert np.array_equal(np.array(c["in_design_range"]) == "true", x_all <= end * (1 + 1e-12))
+    for i in range(0, x_all.size, 20):
+        x = x_all[i]
+        tau, tau_m = float(printed_tns(nsee, x)), float(printed_mac(nsee, x))
+        N = quad(lambda p: float(printed_tns(nsee, x * np.sin(p))) * np.sin(p), -np.pi, np.pi, epsabs=0, epsrel=1e-12, limit=200)[0] / (np.pi * x)
+        N_m = quad(lambda p: float(printed_mac(nsee, x * np.sin(p))) * np.sin(p), -np.pi, np.pi, epsabs=0, epsrel=1e-12, limit=200)[0] / (np.pi * x)
+        assert float(c["tau_exact_Nm"][i]) == pytest.approx(tau, rel=1e-12)
+        assert float(c["tau_maclaurin_Nm"][i]) == pytest.approx(tau_m, rel=1e-12)
+        assert float(c["N_exact_Nm_per_rad"][i]) == pytest.approx(N, rel=1e-9)
+        assert float(c["N_maclaurin_Nm_per_rad"][i]) == pytest.approx(N_m, rel=1e-9)
+        assert float(c["law_rel_error"][i]) == pytest.approx(tau_m / tau - 1, rel=1e-6, abs=1e-12)
+        assert float(c["df_rel_error"][i]) == pytest.approx(N_m / N - 1, rel=1e-6, abs=1e-12)

@@ -15,6 +15,7 @@ from hypothesis import given, settings
 from hypothesis import strategies as st
 
 from pipeline.nsee import NSEE
+from pipeline.stage import read_csv
 
 DIGITS = 50  # mpmath working precision of the oracles below
 THETAS = [1e-8, 1e-5, 1e-3, 0.05, 0.2, 0.35, 1.0, 1.7, 2.5, 3.1]
@@ -135,3 +136,25 @@ def test_stiffness_positive_below_peak(nsee):
     theta = np.linspace(0, nsee.peak_deflection, 500)[1:-1]
     assert np.all(nsee.stiffness(theta) > 0)
     assert np.all(np.diff(nsee.torque(theta)) > 0)
+
+
+def _sampled(path, every):
+    c = read_csv(path)
+    return {k: np.array(v[::every]) for k, v in c.items()}
+
+
+def test_nseechara_csv_is_eq_tns_and_eq_mac_over_the_design_range(paper, reference):
+    # Fig. 5's data against eqs. (ls), (Fs), (tns) and (mac) as printed, evaluated
+    # here in mpmath, their derivatives by mpmath's numerical differentiation (eq. kns)
+    nsee = paper.nsee
+    c = _sampled(reference / "results" / "nseechara.csv", 10)
+    theta = c["theta_rad"].astype(float)
+    # the design range ends at the deflection the exact law needs for the largest torque amplitude
+    end = float(mp.findroot(lambda x: printed_tns(nsee, x) - max(paper.experiment.torque_amplitudes_Nm), 0.3))
+    assert float(read_csv(reference / "results" / "nseechara.csv")["theta_rad"][-1]) == pytest.approx(end, rel=1e-9)
+    assert theta[0] == 0.0 and np.all(np.diff(theta) > 0)
+    for x, tau, tau_m, k, k_m in zip(theta, *(c[n].astype(float) for n in ("tau_exact_Nm", "tau_maclaurin_Nm", "k_exact_Nm_per_rad", "k_maclaurin_Nm_per_rad"))):
+        assert tau == pytest.approx(float(printed_tns(nsee, x)), rel=1e-12, abs=1e-15)
+        assert tau_m == pytest.approx(float(printed_mac(nsee, x)), rel=1e-12, abs=1e-15)
+        assert k == pytest.approx(float(mp.diff(lambda y: printed_tns(nsee, y), x)), rel=1e-9, abs=1e-12)
+        assert k_m == pytest.approx(float(mp.diff(lambda y: printed_mac(nsee, y), x)), rel=1e-9, abs=1e-12)
