@@ -26,15 +26,15 @@ CONTROL_PERIODS periods of tau_ref = A_ref sin(omega t) (at least
 CONTROL_MIN_TIME_S), by batched RK4. Over the last period: the closed-loop
 gain and phase of the first harmonic of tau_hb, and the RMS tracking error
 relative to RMS(tau_ref). The -3 dB bandwidth is where the gain first falls
-below -3 dB (interpolated in log frequency); the stability margins are those
-of the loop C P at the frozen A of each amplitude.
+below -3 dB (interpolated in log frequency); the stability margins are
+python-control's of the loop C P at the frozen A of each amplitude.
 
 Writes ``controller.csv`` (per amplitude and controller) and
 ``controller_response.csv`` (the closed-loop frequency responses).
 """
 
+import control
 import numpy as np
-from scipy.optimize import brentq
 
 from pipeline import stage
 from pipeline.describing import amplitude_from_torque, describing_function_maclaurin, scheduling_grid
@@ -55,41 +55,15 @@ def pid_gains(N, J, D, omega_c, zeta):
     return J * (1 + 2 * zeta) * w**2 / N - 1, J * w**3 / N, (J * (1 + 2 * zeta) * w - D) / N
 
 
-def loop(s, N, J, D, gains):
-    """L(s) = C(s) P(s, A) at frozen A."""
-    Kp, Ki, Kd = gains
-    return (Kd * s**2 + Kp * s + Ki) / s * N / (J * s**2 + D * s + N)
-
-
 def stability_margins(N, J, D, gains):
-    """(gain margin [dB], phase margin [deg]) of the frozen loop; inf if none.
+    """(gain margin [dB], phase margin [deg]) of the frozen loop L(s) = C(s) P(s, A); inf if none.
 
-    Crossings of |L| = 1 and of the phase through -180 deg are bracketed on
-    a dense log grid and refined by Brent's method; over the crossings, the
-    smallest phase margin and the gain margin smallest in magnitude.
+    python-control's margins of the loop: over its crossings, the gain margin
+    nearest instability and the smallest phase margin.
     """
-    w = np.logspace(-3, 6, 20001)
-
-    def mag(x):
-        return np.log(np.abs(loop(1j * x, N, J, D, gains)))
-
-    ph = np.unwrap(np.angle(loop(1j * w, N, J, D, gains)))
-    lm = mag(w)
-    pms = []
-    for i in np.flatnonzero(np.sign(lm[:-1]) != np.sign(lm[1:])):
-        wc = brentq(mag, w[i], w[i + 1], xtol=1e-12)
-        p = np.interp(wc, w, ph)
-        pms.append(180 + np.degrees(p))
-    gms = []
-    turns = (ph + np.pi) / (2 * np.pi)
-    for i in np.flatnonzero(np.floor(turns[:-1]) != np.floor(turns[1:])):
-        k = np.floor(max(turns[i], turns[i + 1]))
-        target = (2 * k - 1) * np.pi  # -180 deg, modulo full turns
-        wp = brentq(lambda x: np.interp(x, w, ph) - target, w[i], w[i + 1], xtol=1e-12)
-        gms.append(-20 * np.log10(np.abs(loop(1j * wp, N, J, D, gains))))
-    # the crossing nearest instability: a negative gain margin (a conditionally
-    # stable loop) says by how much a gain *reduction* destabilises it
-    return (min(gms, key=abs) if gms else np.inf), (min(pms) if pms else np.inf)
+    Kp, Ki, Kd = gains
+    gm, pm, *_ = control.stability_margins(control.tf([Kd, Kp, Ki], [1, 0]) * control.tf([N], [J, D, N]))
+    return (20 * np.log10(gm) if np.isfinite(gm) else np.inf), (pm if np.isfinite(pm) else np.inf)
 
 
 def closed_loop(nsee, J, D, amplitude, omega, gains):
