@@ -23,6 +23,7 @@ from pipeline.describing import amplitude_from_torque, describing_function_numer
 from pipeline.vocabulary import PAPER_DF
 from pipeline.params import load_or_exit, sweep_frequencies_hz
 from pipeline.simulate import simulate
+from pipeline.stage import parse_args
 
 BATCH = 20000  # cases in the batched call
 LOOP = 400  # cases in the scalar reference loop (a subset of the batch)
@@ -45,8 +46,7 @@ def _report(name, batch_s, loop_s, diff, unit):
 
 
 def main(argv=None):
-    argv = sys.argv[1:] if argv is None else argv
-    params = load_or_exit(argv[0] if argv else "params/paper.toml")
+    params = load_or_exit(parse_args(("PARAMS",), argv, defaults={"PARAMS": "params/paper.toml"}).params)
     law = params.nsee.law("exact")
     rng = np.random.default_rng(0)
     A_tau = rng.uniform(0.01, 1.0, BATCH) * max(params.experiment.torque_amplitudes_Nm)

@@ -41,7 +41,7 @@ from pipeline.describing import df_stiffness
 from pipeline.vocabulary import PAPER_DF
 from pipeline.numbering import eq, fig_number, panel
 from pipeline.params import load_or_exit, sweep_frequencies_hz
-from pipeline.stage import atomic_path, read_csv
+from pipeline.stage import atomic_path, parse_args, read_csv
 from pipeline.simulate import case_status, fastest_natural_frequency, run_both_models
 from pipeline.vocabulary import MODELS, SWEEP_DIRECTIONS, SWEEP_TRACE_COLUMNS
 
@@ -299,13 +299,10 @@ def write(params, results, path):
 
 
 def main(argv=None):
-    argv = sys.argv[1:] if argv is None else argv
-    if len(argv) != 2:
-        print("usage: python -m pipeline.recording PARAMS RESULTS", file=sys.stderr)
-        return 2
-    params = load_or_exit(argv[0])
-    out = Path(argv[1]) / "traces.rrd"
-    write(params, Path(argv[1]), out)
+    args = parse_args(("PARAMS", "RESULTS"), argv)
+    params = load_or_exit(args.params)
+    out = Path(args.results) / "traces.rrd"
+    write(params, Path(args.results), out)
     print(f"wrote {out} in {time.perf_counter() - STARTED:.2f} s")
     return 0
 

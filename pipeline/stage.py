@@ -9,6 +9,7 @@ and one line on stderr before anything is written; an interrupted stage
 leaves no file half-written.
 """
 
+import argparse
 import contextlib
 import csv
 import inspect
@@ -103,16 +104,42 @@ def read_csv(path):
     return {name: [row[i] for row in rows[1:]] for i, name in enumerate(rows[0])}
 
 
+ARGUMENTS = {
+    "PARAMS": "the params file (TOML), for example params/paper.toml",
+    "OUTDIR": "the results folder to write into (and read upstream results from)",
+    "RESULTS": "the results folder to read",
+    "FIGS": "the folder to write the figures and reports into",
+}
+
+
+def parse_args(names, argv=None, defaults=None):
+    """The command line of an entry point ``python -m MODULE NAME ...``, by argparse.
+
+    ``--help`` prints the running module's summary (its docstring's first
+    paragraph) and each argument's meaning (ARGUMENTS); a wrong count of
+    arguments is a usage message and exit status 2. ``defaults`` makes
+    arguments optional: {NAME: value}.
+    """
+    main_module = sys.modules["__main__"]
+    spec = getattr(main_module, "__spec__", None)
+    parser = argparse.ArgumentParser(
+        prog=f"python -m {spec.name}" if spec else Path(sys.argv[0]).name,
+        description=(main_module.__doc__ or "").strip().split("\n\n")[0],
+    )
+    defaults = defaults or {}
+    for name in names:
+        if name in defaults:
+            parser.add_argument(name.lower(), metavar=name, nargs="?", default=defaults[name], help=f"{ARGUMENTS[name]} (default {defaults[name]})")
+        else:
+            parser.add_argument(name.lower(), metavar=name, help=ARGUMENTS[name])
+    return parser.parse_args(sys.argv[1:] if argv is None else argv)
+
+
 def main(build, argv=None):
     """Run a stage: load params, build, write atomically, report one line."""
-    argv = sys.argv[1:] if argv is None else argv
-    prog = Path(sys.argv[0]).stem
-    if len(argv) != 2:
-        print(f"usage: python -m pipeline.{prog} PARAMS OUTDIR", file=sys.stderr)
-        sys.exit(2)
-    params_path, outdir = argv
-    params = load_or_exit(params_path)
-    outdir = Path(outdir)
+    args = parse_args(("PARAMS", "OUTDIR"), argv)
+    params = load_or_exit(args.params)
+    outdir = Path(args.outdir)
     # a stage that reads upstream results takes the folder they are in
     takes_results = len(inspect.signature(build).parameters) == 2
     outputs = build(params, outdir) if takes_results else build(params)

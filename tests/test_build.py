@@ -11,6 +11,7 @@ import re
 import shutil
 import signal
 import subprocess
+import sys
 import time
 from pathlib import Path
 
@@ -263,6 +264,26 @@ def test_every_stage_has_a_rule_listing_its_imports():
         missing = {str(p.relative_to(REPO)) for p in _pipeline_imports(module)} - set(prereqs)
         assert not missing, f"{target} does not depend on {sorted(missing)}"
         assert "params/paper.toml" in prereqs, f"{target} does not depend on the params file"
+
+
+def _entry_points():
+    """Modules a user runs with python -m: every stage, and the tools."""
+    stages = [".".join(p.relative_to(REPO).with_suffix("").parts) for p in _stage_modules()]
+    return stages + ["pipeline.view", "pipeline.design", "pipeline.params", "pipeline.bench"]
+
+
+@pytest.mark.parametrize("module", _entry_points())
+@pytest.mark.filterwarnings("ignore:.*found in sys.modules after import of package:RuntimeWarning")  # runpy, on a module other tests imported
+def test_every_entry_point_has_help(module, monkeypatch, capsys):
+    # argparse everywhere: --help names the command and says what it does
+    import runpy
+
+    monkeypatch.setattr(sys, "argv", [module, "--help"])
+    with pytest.raises(SystemExit) as done:
+        runpy.run_module(module, run_name="__main__", alter_sys=True)
+    out = capsys.readouterr().out
+    assert done.value.code == 0 and out.startswith(f"usage: python -m {module} "), out[:200]
+    assert len(out.split("\n\n")[1].strip()) > 10, out  # the summary
 
 
 def test_no_stage_imports_another_stage():

@@ -8,7 +8,6 @@ and byte-reproducibly (no timestamps, no software stamps). It only reads
 results/: no figure runs a solver.
 """
 
-import sys
 import time
 from pathlib import Path
 
@@ -21,7 +20,7 @@ import numpy as np  # noqa: E402
 from pipeline import STARTED  # noqa: E402
 from pipeline.params import load_or_exit  # noqa: E402
 from pipeline.numbering import eq, fig_number, panel, table_number  # noqa: E402, F401  (the figures' names for them)
-from pipeline.stage import atomic_path, read_csv, write_output  # noqa: E402
+from pipeline.stage import atomic_path, parse_args, read_csv, write_output  # noqa: E402
 
 # Every figure is drawn at the width the paper includes it at (width=205pt),
 # so that its text sizes are the printed ones: none below 7 pt
@@ -106,13 +105,10 @@ def save(fig, figs, stem):
 
 def _run(argv, write):
     """Parse PARAMS RESULTS FIGS, call write(params, results, figs) -> names, report."""
-    argv = sys.argv[1:] if argv is None else argv
-    if len(argv) != 3:
-        print(f"usage: python -m pipeline.figures.{Path(sys.argv[0]).stem} PARAMS RESULTS FIGS", file=sys.stderr)
-        sys.exit(2)
-    params = load_or_exit(argv[0])
-    names = write(params, Path(argv[1]), Path(argv[2]))
-    print(f"wrote {', '.join(str(Path(argv[2]) / n) for n in names)} in {time.perf_counter() - STARTED:.2f} s")
+    args = parse_args(("PARAMS", "RESULTS", "FIGS"), argv)
+    params = load_or_exit(args.params)
+    names = write(params, Path(args.results), Path(args.figs))
+    print(f"wrote {', '.join(str(Path(args.figs) / n) for n in names)} in {time.perf_counter() - STARTED:.2f} s")
 
 
 def main(draw, argv=None):
