@@ -206,6 +206,12 @@ def test_table2_says_why_a_crossing_is_missing(built):
     x = _floats(t2["reproduced_Hz"])
     assert np.array_equal(np.isfinite(x), t2["status"] == "found")
     md = (results / "table2.md").read_text()
+    # REPORT.md's Table II: no published value for this actuator, and every missing crossing says why
+    side = (figs / "REPORT.md").read_text().split("## Table II, side by side", 1)[1].split("\n## ", 1)[0]
+    rows = {line.split(" | ")[0].strip("| "): [c.strip() for c in line.strip("|").split("|")[1:]] for line in side.splitlines() if ", paper |" in line or ", reproduced |" in line}
+    assert all(set(cells) == {"n/a"} for name, cells in rows.items() if name.endswith("paper")), rows
+    words = {s.replace("_", " ") for s in CROSSING_STATUSES if s != "found"}
+    assert all(c in words or re.fullmatch(r"\d+\.\d", c) for name, cells in rows.items() if name.endswith("reproduced") for c in cells), rows
     if np.any(t2["status"] == "above_range"):
         assert f"no 0 dB crossing up to {params.experiment.sweep_freq_max_Hz:g} Hz" in md
         assert "no 0 dB crossing up to" in (figs / "REPORT.md").read_text()

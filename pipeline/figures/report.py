@@ -163,9 +163,11 @@ def bandwidth_table(results):
     return markdown.table(["A_tau [N m]", "guaranteed [Hz]", "best case [Hz]"], rows)
 
 
-def _hz(value, status="found", digits=".2f"):
-    """A frequency cell: its value, or the status that says why there is none."""
-    return format(float(value), digits) if status == "found" and value not in ("", "nan") else status.replace("_", " ")
+def _hz(value, status=None, digits=".2f"):
+    """A frequency cell: its value; else the status that says why there is none, or n/a (nothing published)."""
+    if value not in ("", "nan") and np.isfinite(float(value)):
+        return format(float(value), digits)
+    return status.replace("_", " ") if status not in (None, "found") else "n/a"
 
 
 def report(params, results):
