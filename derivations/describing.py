@@ -13,10 +13,10 @@ def b1_closed_form(S):
     int sin^2 = pi, int alpha/A = 2 pi alpha/A, and the integrals of b11 and
     b12 from residues.integrals().
     """
-    I = residues.integrals(S)
+    integral = residues.integrals(S)
     root = sp.sqrt(S.alpha + S.A**2)
     sin2 = sp.integrate(sp.sin(S.phi) ** 2, (S.phi, -sp.pi, sp.pi))
-    braces = S.A * sin2 - 2 * sp.pi * S.alpha / S.A + S.alpha**2 * (I["b11"] + I["b12"]) / (2 * S.A * root)
+    braces = S.A * sin2 - 2 * sp.pi * S.alpha / S.A + S.alpha**2 * (integral["b11"] + integral["b12"]) / (2 * S.A * root)
     return S.n * S.k_s * S.beta / sp.pi * braces
 
 

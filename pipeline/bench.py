@@ -20,10 +20,10 @@ from scipy.optimize import brentq
 
 from pipeline import reference
 from pipeline.describing import amplitude_from_torque, describing_function_numeric, df_stiffness
-from pipeline.vocabulary import PAPER_DF
 from pipeline.params import load_or_exit, sweep_frequencies_hz
 from pipeline.simulate import simulate
 from pipeline.stage import parse_args
+from pipeline.vocabulary import PAPER_DF
 
 BATCH = 20000  # cases in the batched call
 LOOP = 400  # cases in the scalar reference loop (a subset of the batch)

@@ -21,8 +21,8 @@ from pathlib import Path
 import numpy as np
 
 from pipeline import stage
-from pipeline.numbering import eq, fig_number
 from pipeline.crossings import CLAIMED_AGREEMENT_HZ, CROSSING_STATUSES, agreement_verdict, stated_method, zero_crossing
+from pipeline.numbering import eq, fig_number
 from pipeline.vocabulary import PAPER_DF
 
 PAPER_VALUES = Path(__file__).resolve().parent.parent / "data" / "paper.toml"

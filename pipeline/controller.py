@@ -38,8 +38,8 @@ import numpy as np
 
 from pipeline import stage
 from pipeline.describing import amplitude_from_torque, describing_function_maclaurin, scheduling_grid
-from pipeline.vocabulary import PAPER_DF
 from pipeline.simulate import RAD_PER_STEP, fastest_natural_frequency
+from pipeline.vocabulary import PAPER_DF
 
 CONTROL_PERIODS = 2
 CONTROL_MIN_TIME_S = 0.3  # the designed poles decay by exp(-56) in this time

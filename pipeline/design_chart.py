@@ -26,8 +26,8 @@ import numpy as np
 
 from pipeline import stage
 from pipeline.describing import amplitude_from_torque, describing_function, df_stiffness
-from pipeline.vocabulary import PAPER_DF
 from pipeline.linear_sea import design_stiffness, saturation_frequency, zero_db_frequency
+from pipeline.vocabulary import PAPER_DF
 
 POINTS = 120
 

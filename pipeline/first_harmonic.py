@@ -29,8 +29,8 @@ everywhere, so a branch point is stable iff its determinant
 it vanishes exactly at the folds (saddle-nodes).
 """
 
+from collections.abc import Callable
 from dataclasses import dataclass
-from typing import Callable
 
 import numpy as np
 from scipy.optimize import brentq

@@ -21,7 +21,7 @@ import json
 import numpy as np
 
 from pipeline import stage
-from pipeline.describing import amplitude_from_torque, df_stiffness, describing_function_maclaurin, scheduling_grid
+from pipeline.describing import amplitude_from_torque, df_stiffness, scheduling_grid
 from pipeline.vocabulary import PAPER_DF
 
 SCHEDULE_POINTS = 61

@@ -27,11 +27,10 @@ import math
 import numpy as np
 
 from pipeline import stage
-from pipeline.describing import describing_function
-from pipeline.vocabulary import PAPER_DF
-from pipeline.simulate import CASE_STATUSES
 from pipeline.crossings import is_jump, zero_crossing
-from pipeline.vocabulary import BRANCH_METHODS, POINT_STATUSES
+from pipeline.describing import describing_function
+from pipeline.simulate import CASE_STATUSES
+from pipeline.vocabulary import BRANCH_METHODS, PAPER_DF, POINT_STATUSES
 
 BANDWIDTH_STEP_HZ = 0.01
 FOLD_METHODS = BRANCH_METHODS + ("sweep_up", "sweep_down", "from_rest")

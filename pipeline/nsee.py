@@ -10,9 +10,9 @@ Every closed form here takes a namespace ``xp`` (numpy by default). Passing
 prove that these formulas equal the ones derived in ``derivations/``.
 """
 
+from collections.abc import Callable
 from dataclasses import dataclass
 from functools import cached_property
-from typing import Callable
 
 import numpy as np
 

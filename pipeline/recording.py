@@ -38,12 +38,11 @@ import rerun.blueprint as rrb
 
 from pipeline import STARTED
 from pipeline.describing import df_stiffness
-from pipeline.vocabulary import PAPER_DF
 from pipeline.numbering import eq, fig_number, panel
 from pipeline.params import load_or_exit, sweep_frequencies_hz
-from pipeline.stage import atomic_path, parse_args, read_csv
 from pipeline.simulate import case_status, fastest_natural_frequency, run_both_models
-from pipeline.vocabulary import MODELS, SWEEP_DIRECTIONS, SWEEP_TRACE_COLUMNS
+from pipeline.stage import atomic_path, parse_args, read_csv
+from pipeline.vocabulary import MODELS, PAPER_DF, SWEEP_DIRECTIONS, SWEEP_TRACE_COLUMNS
 
 SAMPLES_PER_FASTEST_CYCLE = 12
 # Samples per signal the sweep runs may take at most (all running to the time

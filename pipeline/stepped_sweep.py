@@ -42,6 +42,7 @@ import io
 from dataclasses import dataclass
 
 import numpy as np
+
 from pipeline import first_harmonic, stage
 from pipeline.budget import DRIFT_CHECK_DWELLS
 from pipeline.crossings import is_jump

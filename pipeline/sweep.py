@@ -18,9 +18,9 @@ import numpy as np
 
 from pipeline import stage
 from pipeline.describing import df_stiffness
-from pipeline.vocabulary import DF_STIFFNESS, INVERSIONS
 from pipeline.params import all_sweep_frequencies_hz
 from pipeline.simulate import case_status, simulate
+from pipeline.vocabulary import DF_STIFFNESS, INVERSIONS
 
 
 def variants():

@@ -21,11 +21,12 @@ import warnings
 from concurrent.futures import ProcessPoolExecutor
 from pathlib import Path
 
+import actuator_space
 import numpy as np
 import pytest
-
-import actuator_space
 from conftest import make
+from test_build import RESULTS
+
 from pipeline import params as params_mod
 from pipeline.crossings import CROSSING_STATUSES
 from pipeline.multiharmonic import HB_RTOL
@@ -35,7 +36,6 @@ from pipeline.simulate import CASE_STATUSES
 from pipeline.stage import read_csv
 from pipeline.stepped_sweep import START_STATES
 from pipeline.vocabulary import POINT_STATUSES
-from test_build import RESULTS
 
 IN_PROCESS = [f"regression:{name}" for name in actuator_space.REGRESSION if name != actuator_space.SMALL_BUILD]
 IN_PROCESS += [f"survey:a{i:02d}" for i in actuator_space.DRAWN_IN_TESTS]
@@ -64,6 +64,7 @@ def _run_stages(commands):
     (tests/legibility.py); what it finds goes to FIGS/legibility.txt.
     """
     import legibility
+
     from pipeline.figures import style
 
     found = []

@@ -16,7 +16,6 @@ import time
 from pathlib import Path
 
 import pytest
-
 from conftest import PAPER_TOML, REPO, edit_toml, make
 
 # Every file `make all` writes into OUT/results, and the module that writes it.
@@ -342,3 +341,9 @@ def test_table2_compares_with_the_papers_values(reference):
             # the paper's stated method, the same for both models
             assert (r["gain_definition"], r["crossing_rule"], float(r["grid_step_Hz"])) == ("eq_gain_window", "first_below_after_peak", 1.0)
             assert (r["stiffness"], r["inversion"]) == (("df_maclaurin", "maclaurin") if model == "describing_function" else ("exact_law", "none"))
+
+
+def test_the_tree_is_clean_under_ruff():
+    # the lint rules of pyproject.toml [tool.ruff.lint]
+    proc = subprocess.run([str(REPO / ".venv" / "bin" / "ruff"), "check", "--no-cache", str(REPO)], capture_output=True, text=True, timeout=120)
+    assert proc.returncode == 0, proc.stdout[-3000:]

@@ -3,8 +3,8 @@
 import re
 
 import pytest
-
 from conftest import REPO
+
 from derivations import report
 from derivations.finding import DISCREPANCY, UNPROVEN
 

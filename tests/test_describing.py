@@ -12,6 +12,7 @@ import sympy as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
 from scipy.integrate import quad
+from test_nsee import geometries, printed_mac, printed_tns
 
 from pipeline.describing import (
     amplitude_from_torque,
@@ -22,7 +23,6 @@ from pipeline.describing import (
 )
 from pipeline.nsee import NSEE
 from pipeline.stage import read_csv
-from test_nsee import geometries, printed_mac, printed_tns
 
 AMPLITUDES = np.logspace(-6, 0, 25)
 

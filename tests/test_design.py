@@ -7,16 +7,16 @@ import sys
 
 import numpy as np
 import pytest
-
 from conftest import REPO
+
 from pipeline import design, first_harmonic
 from pipeline.describing import amplitude_from_torque, df_stiffness
-from pipeline.vocabulary import PAPER_DF
 from pipeline.linear_sea import transfer_function
 from pipeline.params import load
 from pipeline.simulate import simulate
 from pipeline.stage import read_csv
 from pipeline.stepped_sweep import start_state
+from pipeline.vocabulary import PAPER_DF
 
 control = pytest.importorskip("control")
 

@@ -6,7 +6,6 @@ import re
 import struct
 
 import pytest
-
 from conftest import REPO
 
 from pipeline import numbering
@@ -118,6 +117,7 @@ def test_figure_is_legible_at_the_papers_width(reference, paper, module):
     import importlib
 
     import legibility
+
     from pipeline.figures import style
 
     figures = importlib.import_module(f"pipeline.figures.{module}").draw(paper, reference / "results")

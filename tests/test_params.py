@@ -7,8 +7,8 @@ import subprocess
 import sys
 
 import pytest
-
 from conftest import PAPER_TOML, REPO, edit_toml
+
 from pipeline.params import ParamsError, load, parse, sweep_frequencies_hz
 
 TEXT = PAPER_TOML.read_text()

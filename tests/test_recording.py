@@ -4,13 +4,13 @@ import subprocess
 
 import numpy as np
 import pytest
+from conftest import REPO
 from rerun.chunk import RrdReader
 
-from conftest import REPO
 from pipeline.params import sweep_frequencies_hz
 from pipeline.recording import SAMPLES_PER_FASTEST_CYCLE, SIGNALS, case_path, stepped_path
-from pipeline.vocabulary import SWEEP_DIRECTIONS, SWEEP_TRACE_COLUMNS
 from pipeline.stage import read_csv
+from pipeline.vocabulary import SWEEP_DIRECTIONS, SWEEP_TRACE_COLUMNS
 
 RERUN = REPO / ".venv" / "bin" / "rerun"
 

@@ -4,10 +4,10 @@ import math
 
 import numpy as np
 import pytest
+from conftest import small_toml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from conftest import small_toml
 from pipeline import crossings, stage, sweep, table2
 from pipeline.params import all_sweep_frequencies_hz, parse
 

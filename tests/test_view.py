@@ -9,8 +9,8 @@ import urllib.parse
 import urllib.request
 
 import pytest
-
 from conftest import REPO
+
 from pipeline import view
 
 PY = str(REPO / ".venv" / "bin" / "python")

@@ -19,8 +19,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-
 from conftest import REPO
+
 from pipeline import view
 from pipeline.params import load
 from pipeline.recording import COLOURS, panel_title

@@ -12,8 +12,8 @@ in the steady-state figures, those below the gain axis at its bottom edge.
 
 import numpy as np
 
-from pipeline.vocabulary import PAPER_DF
 from pipeline.figures import style
+from pipeline.vocabulary import PAPER_DF
 
 LABELS = {"eq_gain_window": "eq. (21) over [T, 2T] from rest", "steady_state": "steady state"}
 COLUMN = {"eq_gain_window": "gain_eq_dB", "steady_state": "gain_steady_dB"}

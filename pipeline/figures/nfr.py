@@ -17,8 +17,8 @@ fa_phs.csv, fa_dfs.csv, bandwidth.csv and table2.csv.
 
 import numpy as np
 
-from pipeline.vocabulary import PAPER_DF
 from pipeline.figures import style
+from pipeline.vocabulary import PAPER_DF
 
 # Okabe & Ito's colour-blind-safe palette
 BLUE, ORANGE, SKY, GREEN, VERMILLION, PURPLE, GREY = "#0072B2", "#E69F00", "#56B4E9", "#009E73", "#D55E00", "#CC79A7", "0.45"

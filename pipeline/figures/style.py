@@ -18,8 +18,8 @@ import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
 from pipeline import STARTED  # noqa: E402
-from pipeline.params import load_or_exit  # noqa: E402
 from pipeline.numbering import eq, fig_number, panel, table_number  # noqa: E402, F401  (the figures' names for them)
+from pipeline.params import load_or_exit  # noqa: E402
 from pipeline.stage import atomic_path, parse_args, read_csv, write_output  # noqa: E402
 
 # Every figure is drawn at the width the paper includes it at (width=205pt),
