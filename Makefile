@@ -149,7 +149,7 @@ $(RES)/claims.json: pipeline/claims.py pipeline/crossings.py $(CORE) data/paper.
 	@$(PY) -m pipeline.claims $(PARAMS) $(RES)
 
 ## results/lpv.json, lpv_bode.csv : eq. (lpv) as state-space models on a grid of A, and their Bode family
-$(RES)/lpv.json $(RES)/lpv_bode.csv &: pipeline/lpv.py $(CORE) $(PARAMS) | $(VENV_STAMP) $(RES)
+$(RES)/lpv.json $(RES)/lpv_bode.csv &: pipeline/lpv.py $(LINEAR_SEA) $(PARAMS) | $(VENV_STAMP) $(RES)
 	@$(PY) -m pipeline.lpv $(PARAMS) $(RES)
 
 ## results/design_chart.csv : saturation frequency against torque amplitude, DF, secant and linear spring

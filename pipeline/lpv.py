@@ -22,6 +22,7 @@ import numpy as np
 
 from pipeline import stage
 from pipeline.describing import amplitude_from_torque, df_stiffness, scheduling_grid
+from pipeline.linear_sea import transfer_function
 from pipeline.vocabulary import PAPER_DF
 
 SCHEDULE_POINTS = 61
@@ -60,7 +61,7 @@ def build(params):
         },
     }
     s = 2j * np.pi * BODE_HZ
-    G = N[:, None] / (J * s[None, :] ** 2 + D * s[None, :] + N[:, None])
+    G = transfer_function(s[None, :], J, D, N[:, None])  # eq. (seatf) at N_tau(A): eq. (lpv)
     bode = {
         "A_rad": np.repeat(A, BODE_HZ.size),
         "freq_Hz": np.tile(BODE_HZ, A.size),
