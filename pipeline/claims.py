@@ -33,17 +33,6 @@ NO_DROP_DB = 1.0  # "no sudden drop": less than this
 GAINS = {"eq_gain_window": ("gain_eq_dB", "eq. (gain) over [T, 2T] from rest"), "steady_state": ("gain_steady_dB", "the steady state")}
 
 
-def _columns(path):
-    cols = stage.read_csv(path)
-    out = {}
-    for k, v in cols.items():
-        try:
-            out[k] = np.array(v, dtype=float)
-        except ValueError:
-            out[k] = np.array(v)
-    return out
-
-
 def claim(label, quote, verdict, evidence, condition, test):
     """One judged claim: the paper's words, the verdict, what was measured, on what it depends, how it was judged."""
     if verdict not in VERDICTS:
@@ -272,10 +261,10 @@ def derivation_claims(deriv):
 
 def beyond(params, results):
     """The headline numbers of the beyond-the-paper results."""
-    bw = _columns(results / "bandwidth.csv")
-    folds = _columns(results / "folds.csv")
-    acc = _columns(results / "dfaccuracy.csv")
-    ctrl = _columns(results / "controller.csv")
+    bw = stage.read_columns(results / "bandwidth.csv")
+    folds = stage.read_columns(results / "folds.csv")
+    acc = stage.read_columns(results / "dfaccuracy.csv")
+    ctrl = stage.read_columns(results / "controller.csv")
     hb = bw["method"] == "multiharmonic"
 
     def span(x):
@@ -316,14 +305,14 @@ def beyond(params, results):
 
 def build(params, results):
     paper = tomllib.loads(PAPER_VALUES.read_text())
-    op = _columns(results / "operating_points.csv")
-    chara = _columns(results / "nseechara.csv")
-    phys = _columns(results / "phsresult.csv")
-    dfs = _columns(results / "dfsresult.csv")
-    t2 = _columns(results / "table2.csv")
-    fa_p = _columns(results / "fa_phs.csv")
-    fa_d = _columns(results / "fa_dfs.csv")
-    bw = _columns(results / "bandwidth.csv")
+    op = stage.read_columns(results / "operating_points.csv")
+    chara = stage.read_columns(results / "nseechara.csv")
+    phys = stage.read_columns(results / "phsresult.csv")
+    dfs = stage.read_columns(results / "dfsresult.csv")
+    t2 = stage.read_columns(results / "table2.csv")
+    fa_p = stage.read_columns(results / "fa_phs.csv")
+    fa_d = stage.read_columns(results / "fa_dfs.csv")
+    bw = stage.read_columns(results / "bandwidth.csv")
     deriv = json.loads((results / "derivations.json").read_text())["findings"]
     amps = np.array(params.experiment.torque_amplitudes_Nm)
     hb = bw["method"] == "multiharmonic"

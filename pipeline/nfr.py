@@ -47,17 +47,6 @@ STATUSES = {
 }
 
 
-def _table(path):
-    cols = stage.read_csv(path)
-    out = {}
-    for k, v in cols.items():
-        try:
-            out[k] = np.array(v, dtype=float)
-        except ValueError:
-            out[k] = np.array(v)
-    return out
-
-
 def _select(table, **match):
     sel = np.ones(len(next(iter(table.values()))), dtype=bool)
     for k, v in match.items():
@@ -223,14 +212,14 @@ def build(params, results):
     exp = params.experiment
     amps = exp.torque_amplitudes_Nm
     f_min, f_max = exp.sweep_freq_min_Hz, exp.sweep_freq_max_Hz
-    branches = _table(results / "nfr_branches.csv")
-    pieces = _table(results / "nfr_pieces.csv")
-    points = _table(results / "stepped_sweeps.csv")
-    jumps = _table(results / "stepped_jumps.csv")
-    drift = _table(results / "stepped_drift.csv")
-    phs = _table(results / "fa_phs.csv")
-    dfs = _table(results / "fa_dfs.csv")
-    table2 = _table(results / "table2.csv")
+    branches = stage.read_columns(results / "nfr_branches.csv")
+    pieces = stage.read_columns(results / "nfr_pieces.csv")
+    points = stage.read_columns(results / "stepped_sweeps.csv")
+    jumps = stage.read_columns(results / "stepped_jumps.csv")
+    drift = stage.read_columns(results / "stepped_drift.csv")
+    phs = stage.read_columns(results / "fa_phs.csv")
+    dfs = stage.read_columns(results / "fa_dfs.csv")
+    table2 = stage.read_columns(results / "table2.csv")
 
     folds = {k: [] for k in ("amplitude_Nm", "method", "jump_down_Hz", "jump_down_status", "jump_up_Hz", "jump_up_status")}
     found = {}

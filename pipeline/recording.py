@@ -41,7 +41,7 @@ from pipeline.describing import df_stiffness
 from pipeline.numbering import eq, fig_number, panel
 from pipeline.params import load_or_exit, sweep_frequencies_hz
 from pipeline.simulate import case_status, fastest_natural_frequency, run_both_models
-from pipeline.stage import atomic_path, parse_args, read_csv
+from pipeline.stage import atomic_path, parse_args, read_columns, read_csv
 from pipeline.vocabulary import MODELS, PAPER_DF, SWEEP_DIRECTIONS, SWEEP_TRACE_COLUMNS
 
 SAMPLES_PER_FASTEST_CYCLE = 12
@@ -61,11 +61,6 @@ def _name(x):
 def case_path(model, amplitude_Nm, freq_hz):
     """Entity path of one run, e.g. /physical/A15Nm/f12Hz."""
     return f"/{model}/A{_name(amplitude_Nm)}Nm/f{_name(freq_hz)}Hz"
-
-
-def _columns(path):
-    cols = read_csv(path)
-    return {k: np.array(v, dtype=float) for k, v in cols.items()}
 
 
 def _cases(table):
@@ -267,8 +262,8 @@ def blueprint(trace_cases, run_end_s, amplitudes, sweep_end_s, frame_mm):
 def write(params, results, path):
     """Build the recording into ``path`` (atomically)."""
     exp = params.experiment
-    phys = _cases(_columns(results / "phsresult.csv"))
-    dfs = _cases(_columns(results / "dfsresult.csv"))
+    phys = _cases(read_columns(results / "phsresult.csv"))
+    dfs = _cases(read_columns(results / "dfsresult.csv"))
     sweep, meta = sweep_traces(params)
     run_end_s = [max(phys[c]["t_s"][-1], dfs[c]["t_s"][-1]) for c in map(tuple, exp.trace_cases_Nm_Hz)]
     frame_mm = 1.15 * max(params.nsee.R, params.nsee.r) * 1e3

@@ -135,6 +135,17 @@ def parse_args(names, argv=None, defaults=None):
     return parser.parse_args(sys.argv[1:] if argv is None else argv)
 
 
+def read_columns(path):
+    """{header: ndarray} of a CSV written by ``csv_text``; a column whose every cell parses as a float is float."""
+    out = {}
+    for name, values in read_csv(path).items():
+        try:
+            out[name] = np.array(values, dtype=float)
+        except ValueError:
+            out[name] = np.array(values)
+    return out
+
+
 def main(build, argv=None):
     """Run a stage: load params, build, write atomically, report one line."""
     args = parse_args(("PARAMS", "OUTDIR"), argv)

@@ -16,7 +16,7 @@ from pipeline import multiharmonic as mh
 from pipeline.linear_sea import transfer_function
 from pipeline.nsee import TorqueLaw
 from pipeline.simulate import simulate
-from pipeline.stage import read_csv
+from pipeline.stage import read_columns, read_csv
 
 
 @pytest.fixture(scope="module")
@@ -272,8 +272,8 @@ def test_settled_steps_lie_on_stable_branches_or_where_none_is_stable(reference)
     # where none is stable, the symmetric orbit has lost stability to an asymmetric one (a multiplier through +1)
     from pipeline import nfr
 
-    br = nfr._table(reference / "results" / "nfr_branches.csv")
-    st = nfr._table(reference / "results" / "stepped_sweeps.csv")
+    br = read_columns(reference / "results" / "nfr_branches.csv")
+    st = read_columns(reference / "results" / "stepped_sweeps.csv")
     for a in sorted(set(st["amplitude_Nm"])):
         hb = nfr._select(br, method="multiharmonic", amplitude_Nm=a)
         s = nfr._select(st, amplitude_Nm=a)
@@ -293,8 +293,8 @@ def test_drifting_steps_tend_to_the_harmonic_balance(reference):
     # the symmetric orbit's, at a late rate of the order of k_m / D (the orbit's mean-mode rate)
     from pipeline import nfr
 
-    d = nfr._table(reference / "results" / "stepped_drift.csv")
-    br = nfr._table(reference / "results" / "nfr_branches.csv")
+    d = read_columns(reference / "results" / "stepped_drift.csv")
+    br = read_columns(reference / "results" / "nfr_branches.csv")
     assert d["t_s"].size, "the paper's smallest up-sweep ends drifting"
     a, f = d["amplitude_Nm"][0], d["freq_Hz"][0]
     hb = nfr._select(br, method="multiharmonic", amplitude_Nm=a)

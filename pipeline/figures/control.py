@@ -31,8 +31,8 @@ def _summary(ax, c, column, scale=1.0):
 
 
 def draw(params, results):
-    r = style.columns(results / "controller_response.csv")
-    c = style.columns(results / "controller.csv")
+    r = style.read_columns(results / "controller_response.csv")
+    c = style.read_columns(results / "controller.csv")
     exp = params.experiment
     amps = exp.torque_amplitudes_Nm
     fig = style.figure(6.0)

@@ -20,9 +20,9 @@ BLUE, ORANGE, SKY, GREEN, VERMILLION, PURPLE = "#0072B2", "#E69F00", "#56B4E9", 
 
 
 def draw(params, results):
-    c = style.columns(results / "design_chart.csv")
-    bw = style.columns(results / "bandwidth.csv")
-    t2 = style.columns(results / "table2.csv")
+    c = style.read_columns(results / "design_chart.csv")
+    bw = style.read_columns(results / "bandwidth.csv")
+    t2 = style.read_columns(results / "table2.csv")
     fig = style.figure(3.9)
     ax = fig.subplots()
     tau = c["amplitude_Nm"]

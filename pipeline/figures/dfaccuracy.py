@@ -15,8 +15,8 @@ from pipeline.figures import style
 
 
 def draw(params, results):
-    c = style.columns(results / "dfaccuracy.csv")
-    b = style.columns(results / "nfr_branches.csv")
+    c = style.read_columns(results / "dfaccuracy.csv")
+    b = style.read_columns(results / "nfr_branches.csv")
     reached = b["deflection_rad"][b["method"] == "multiharmonic"]
     A_res = float(np.max(reached)) if reached.size else None  # None: no harmonic balance branch
     x = c["x_rad"]

@@ -30,7 +30,7 @@ def matplotlib_colours(n):
 
 
 def _model_columns(results, model):
-    c = style.columns(results / MODELS[model][1])
+    c = style.read_columns(results / MODELS[model][1])
     if model == "describing_function":
         keep = (c["stiffness"] == PAPER_DF[0]) & (c["inversion"] == PAPER_DF[1])
         c = {k: v[keep] for k, v in c.items()}
@@ -46,8 +46,8 @@ def gain_limits(results):
 
 def crossings(results, model, gain):
     """{amplitude: crossing [Hz]} by Table II's rule under ``gain`` (table2_interpretations.csv)."""
-    t = style.columns(results / "table2.csv")
-    it = style.columns(results / "table2_interpretations.csv")
+    t = style.read_columns(results / "table2.csv")
+    it = style.read_columns(results / "table2_interpretations.csv")
     sel = (it["model"] == model) & (it["gain_definition"] == gain) & (it["grid_step_Hz"] == t["grid_step_Hz"][0]) & (it["crossing_rule"] == t["crossing_rule"][0])
     if model == "describing_function":
         sel &= (it["stiffness"] == PAPER_DF[0]) & (it["inversion"] == PAPER_DF[1])

@@ -16,7 +16,7 @@ from pipeline.figures import style
 
 
 def draw(params, results):
-    c = style.columns(results / "lpv_bode.csv")
+    c = style.read_columns(results / "lpv_bode.csv")
     doc = json.loads((results / "lpv.json").read_text())
     own = dict(zip(doc["schedule"]["params_A_rad"], doc["schedule"]["params_amplitudes_Nm"]))
     grid = np.unique(c["A_rad"])

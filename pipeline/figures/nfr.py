@@ -70,13 +70,13 @@ def _sorted(c, **match):
 def draw(params, results):
     exp = params.experiment
     amps = exp.torque_amplitudes_Nm
-    branches = style.columns(results / "nfr_branches.csv")
-    pieces = style.columns(results / "nfr_pieces.csv")
-    sweeps = style.columns(results / "stepped_sweeps.csv")
-    bw = style.columns(results / "bandwidth.csv")
-    t2 = style.columns(results / "table2.csv")
-    phs = style.columns(results / "fa_phs.csv")
-    dfs = style.columns(results / "fa_dfs.csv")
+    branches = style.read_columns(results / "nfr_branches.csv")
+    pieces = style.read_columns(results / "nfr_pieces.csv")
+    sweeps = style.read_columns(results / "stepped_sweeps.csv")
+    bw = style.read_columns(results / "bandwidth.csv")
+    t2 = style.read_columns(results / "table2.csv")
+    phs = style.read_columns(results / "fa_phs.csv")
+    dfs = style.read_columns(results / "fa_dfs.csv")
     phs = {k: v[phs["grid_step_Hz"] == phs["grid_step_Hz"].min()] for k, v in phs.items()}
     keep = (dfs["grid_step_Hz"] == dfs["grid_step_Hz"].min()) & (dfs["stiffness"] == PAPER_DF[0]) & (dfs["inversion"] == PAPER_DF[1])
     dfs = {k: v[keep] for k, v in dfs.items()}

@@ -17,7 +17,7 @@ from pipeline.figures import diagrams, style
 
 def draw(params, results):
     nsee = params.nsee
-    op = style.columns(results / "operating_points.csv")
+    op = style.read_columns(results / "operating_points.csv")
     theta = op["A_exact_rad"][-1]
     R, r, n = nsee.R * 1e3, nsee.r * 1e3, nsee.n_springs  # drawn in mm
     fig = style.figure(3.35)

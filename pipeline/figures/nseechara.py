@@ -8,7 +8,7 @@ from pipeline.figures import style
 
 
 def draw(params, results):
-    c = style.columns(results / "nseechara.csv")
+    c = style.read_columns(results / "nseechara.csv")
     fig = style.figure(3.4)
     ax_k, ax_t = fig.subplots(2, 1, sharex=True)
     ax_k.plot(c["theta_rad"], c["k_exact_Nm_per_rad"], label=f"exact, eq. {style.eq('kns')}")

@@ -20,7 +20,7 @@ import numpy as np  # noqa: E402
 from pipeline import STARTED  # noqa: E402
 from pipeline.numbering import eq, fig_number, panel, table_number  # noqa: E402, F401  (the figures' names for them)
 from pipeline.params import load_or_exit  # noqa: E402
-from pipeline.stage import atomic_path, parse_args, read_csv, write_output  # noqa: E402
+from pipeline.stage import atomic_path, parse_args, read_columns, read_csv, write_output  # noqa: E402, F401  (read_*: the figures' readers)
 
 # Every figure is drawn at the width the paper includes it at (width=205pt),
 # so that its text sizes are the printed ones: none below 7 pt
@@ -72,20 +72,9 @@ def figure(height_in, **kwargs):
     return plt.figure(figsize=(COLUMN_IN, height_in), layout="constrained", **kwargs)
 
 
-def columns(path):
-    """{header: ndarray} of a results CSV; numeric columns as float."""
-    out = {}
-    for name, values in read_csv(path).items():
-        try:
-            out[name] = np.array(values, dtype=float)
-        except ValueError:
-            out[name] = np.array(values)
-    return out
-
-
 def headline_gain(results, model):
     """The gain definition of Table II's reproduction (results/table2.csv): the paper's stated one, both models."""
-    t = columns(Path(results) / "table2.csv")
+    t = read_columns(Path(results) / "table2.csv")
     return str(t["gain_definition"][t["model"] == model][0])
 
 

@@ -40,7 +40,7 @@ def phypara(params):
 
 
 def zcf(results):
-    t = style.columns(results / "table2.csv")
+    t = style.read_columns(results / "table2.csv")
     amps = np.unique(t["amplitude_Nm"])
     rows = []
     for model, label in (("physical", "Physical Model"), ("describing_function", "Describing Function")):

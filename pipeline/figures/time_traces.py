@@ -76,8 +76,8 @@ def trace_figure(phys, df, gain, overlay):
 
 
 def draw_model(params, results, model):
-    phys = style.columns(results / "phsresult.csv")
-    df = style.columns(results / "dfsresult.csv")
+    phys = style.read_columns(results / "phsresult.csv")
+    df = style.read_columns(results / "dfsresult.csv")
     stem = "phsresult" if model == "physical" else "dfsresult"
     overlay = model == "describing_function"
     figures = {f"{stem}_{gain}": trace_figure(phys, df, gain, overlay) for gain in LABELS}
