@@ -47,9 +47,7 @@ def findings(S):
     large_ok = sp.limit(printed_df(S), A, sp.oo) == c
 
     theta_i, A_tau = sp.symbols("theta_i A_tau", positive=True)
-    printed_nr = theta_i - (fourier.mac_law(S, theta_i) - A_tau) * (alpha + theta_i**2) ** 2 / (
-        c * (3 * alpha + theta_i**2) * theta_i**2
-    )
+    printed_nr = theta_i - (fourier.mac_law(S, theta_i) - A_tau) * (alpha + theta_i**2) ** 2 / (c * (3 * alpha + theta_i**2) * theta_i**2)
     nr_ok = is_zero(newton_step(S, theta_i, A_tau) - printed_nr)
 
     N = sp.Symbol("N_tau", positive=True)

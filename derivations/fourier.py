@@ -120,9 +120,7 @@ def findings(S):
             r"a_1 = \frac{n k_s \beta}{\pi} \int_{-\pi}^{\pi} \frac{(A \sin \omega t)^3 \cos \omega t}{\alpha + (A \sin \omega t)^2} d\omega t",
             sp.latex(harmonic(S, "a", 1)),
             verdict_of(a1_integrand_ok),
-            "Eq. (mac) at theta = A sin(omega t) in the cosine coefficient: exact. It vanishes for any "
-            "memoryless law, odd or not: phi -> pi - phi leaves sin(phi) and flips cos(phi), so the "
-            "integrand is odd about phi = pi/2 over a full period.",
+            "Eq. (mac) at theta = A sin(omega t) in the cosine coefficient: exact. It vanishes for any memoryless law, odd or not: phi -> pi - phi leaves sin(phi) and flips cos(phi), so the integrand is odd about phi = pi/2 over a full period.",
             checks=(
                 ("printed integrand = tau_mac(A sin) cos / pi", a1_integrand_ok),
                 ("f(A sin(pi - phi)) cos(pi - phi) = -f(A sin phi) cos phi for any f", a1_any_law),

@@ -87,8 +87,7 @@ def findings(S):
             r"l_s = \sqrt{R^2 + r^2 - 2Rr\cos\theta}",
             sp.latex(spring_length(S)),
             verdict_of(l_ok),
-            "Law of cosines: |P - Q| for the bar tips P = (R, 0), Q = (r cos theta, r sin theta); "
-            "at theta = 0 it is R - r (|R - r| with R > r), the springs' rest length.",
+            "Law of cosines: |P - Q| for the bar tips P = (R, 0), Q = (r cos theta, r sin theta); at theta = 0 it is R - r (|R - r| with R > r), the springs' rest length.",
             checks=(("|P - Q| = printed l_s", l_ok), ("l_s(0) = R - r for R > r", rest_ok)),
         ),
         Finding(
@@ -97,8 +96,7 @@ def findings(S):
             r"F_s = k_s \{ l_s - (R-r) \}",
             sp.latex(spring_force(S)),
             verdict_of(stretch_ok),
-            "Hooke's law with rest length R - r, by definition. Since l_s >= R - r for every theta, "
-            "the springs are never compressed: a tension-only spring needs no slack model.",
+            "Hooke's law with rest length R - r, by definition. Since l_s >= R - r for every theta, the springs are never compressed: a tension-only spring needs no slack model.",
             checks=(("l_s^2 - (R - r)^2 = 2 R r (1 - cos theta) >= 0", stretch_ok),),
         ),
         Finding(
@@ -107,9 +105,7 @@ def findings(S):
             r"\tau_{ns} = nF_s \frac{Rr \sin\theta}{l_s} = nk_sRr \left(1 - \frac{R-r}{\sqrt{R^2 + r^2 - 2Rr \cos\theta}}\right) \sin\theta",
             sp.latex(sp.factor(printed_torque(S))),
             verdict_of(force_ok and energy_ok and printed_ok),
-            "Two routes agree: the moment Q x F of the n spring forces about O, and dU/dtheta of the "
-            "spring energy U = n k_s (l_s - (R - r))^2 / 2. The moment arm is R r sin(theta) / l_s "
-            "(twice the area of triangle OPQ over its side PQ).",
+            "Two routes agree: the moment Q x F of the n spring forces about O, and dU/dtheta of the spring energy U = n k_s (l_s - (R - r))^2 / 2. The moment arm is R r sin(theta) / l_s (twice the area of triangle OPQ over its side PQ).",
             checks=(
                 ("moment of spring forces = n F_s R r sin(theta)/l_s", force_ok),
                 ("dU/dtheta = n F_s R r sin(theta)/l_s", energy_ok),
@@ -122,8 +118,7 @@ def findings(S):
             r"k_{ns}(\theta) = \frac{d\tau_{ns}(\theta)}{d\theta}",
             sp.latex(stiffness_closed_form(S)),
             verdict_of(k_ok),
-            "Differentiating eq. (tns), with d l_s/d theta = R r sin(theta)/l_s. "
-            "k_ns(0) = 0: the element has zero stiffness at zero deflection.",
+            "Differentiating eq. (tns), with d l_s/d theta = R r sin(theta)/l_s. k_ns(0) = 0: the element has zero stiffness at zero deflection.",
             checks=(("d tau_ns/d theta = closed form", k_ok), ("k_ns(0) = 0", is_zero(stiffness_closed_form(S).subs(S.theta, 0).subs(R_gt_r)))),
         ),
     ]

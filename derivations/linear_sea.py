@@ -85,8 +85,7 @@ def findings(S):
             r"\tau_{ls} = \tau_{hb} = k_{sea}\theta",
             r"\tau_{hb} = k_{sea}\theta",
             EXACT,
-            "A definition (Hooke's law for a linear torsion spring); the human body is the fixed reference, "
-            "so the spring torque is the output torque.",
+            "A definition (Hooke's law for a linear torsion spring); the human body is the fixed reference, so the spring torque is the output torque.",
         ),
         Finding(
             "seadyn",
@@ -94,8 +93,7 @@ def findings(S):
             r"J_{act}\ddot\theta + D_{act}\dot\theta + \tau_{hb} = \tau_{act}",
             sp.latex(sp.Eq(equation_of_motion(S, k) + tau, tau)),
             verdict_of(dyn_ok),
-            "Lagrange's equation for T = J theta'^2/2, V = k theta^2/2 and Rayleigh dissipation D theta'^2/2 "
-            "with generalised force tau_act.",
+            "Lagrange's equation for T = J theta'^2/2, V = k theta^2/2 and Rayleigh dissipation D theta'^2/2 with generalised force tau_act.",
             checks=(("Lagrange's equation = printed eq. (seadyn)", dyn_ok),),
         ),
         Finding(

@@ -76,9 +76,7 @@ def markdown(findings, numbers, params, claim):
     out = [
         "# Verification of the paper's mathematics",
         "",
-        "Hirao et al., *Frequency Domain Analysis of Nonlinear Series Elastic Actuator via Describing Function*, "
-        f"ROBIO 2023, Secs. II-IV, re-derived with SymPy {sp.__version__} by `derivations/` "
-        f"(written by `make`; params: `{params.source}`).",
+        f"Hirao et al., *Frequency Domain Analysis of Nonlinear Series Elastic Actuator via Describing Function*, ROBIO 2023, Secs. II-IV, re-derived with SymPy {sp.__version__} by `derivations/` (written by `make`; params: `{params.source}`).",
         "",
         "Each verdict rests on identities SymPy proved exactly (a difference reduced to 0, or a series "
         "compared term by term) under the stated assumptions (all lengths, rates and amplitudes positive, "
@@ -116,8 +114,7 @@ def markdown(findings, numbers, params, claim):
     out += [
         "## Cross-checks by quadrature",
         "",
-        f"Closed forms against mpmath tanh-sinh quadrature of the defining integrals at {crosscheck.DIGITS} "
-        f"digits (pass: difference below {_n(crosscheck.TOLERANCE, 2)}).",
+        f"Closed forms against mpmath tanh-sinh quadrature of the defining integrals at {crosscheck.DIGITS} digits (pass: difference below {_n(crosscheck.TOLERANCE, 2)}).",
         "",
         "| integral | alpha | A [rad] | closed form | quadrature | difference |",
         "|---|---|---|---|---|---|",
@@ -158,10 +155,7 @@ def latex(findings, numbers, params, claim):
         r"\usepackage{amsmath,amssymb,booktabs}",
         r"\begin{document}",
         r"\section*{Verification of the paper's mathematics}",
-        _tex_text(
-            "Hirao et al., Frequency Domain Analysis of Nonlinear Series Elastic Actuator via Describing Function, "
-            f"ROBIO 2023, Secs. II-IV, re-derived with SymPy {sp.__version__} (params: {params.source})."
-        ),
+        _tex_text(f"Hirao et al., Frequency Domain Analysis of Nonlinear Series Elastic Actuator via Describing Function, ROBIO 2023, Secs. II-IV, re-derived with SymPy {sp.__version__} (params: {params.source})."),
         rf"\subsection*{{Errata ({len(errata)})}}",
         r"\begin{enumerate}",
     ]

@@ -38,11 +38,7 @@ def _time(fn):
 
 def _report(name, batch_s, loop_s, diff, unit):
     per_batch, per_loop = batch_s / BATCH, loop_s / LOOP
-    print(
-        f"{name}: {BATCH} cases batched in {batch_s:.3f} s ({per_batch * 1e6:.2f} us/case); "
-        f"{LOOP} cases looped in {loop_s:.3f} s ({per_loop * 1e6:.1f} us/case); "
-        f"speed-up per case {per_loop / per_batch:.0f}x; largest difference {diff:.2e} {unit}"
-    )
+    print(f"{name}: {BATCH} cases batched in {batch_s:.3f} s ({per_batch * 1e6:.2f} us/case); {LOOP} cases looped in {loop_s:.3f} s ({per_loop * 1e6:.1f} us/case); speed-up per case {per_loop / per_batch:.0f}x; largest difference {diff:.2e} {unit}")
 
 
 def main(argv=None):
@@ -53,9 +49,7 @@ def main(argv=None):
     sample = A_tau[:LOOP]
 
     theta, batch_s = _time(lambda: amplitude_from_torque(law, A_tau))
-    ref, loop_s = _time(
-        lambda: np.array([brentq(lambda x, a=a: law.torque(x) - a, 0.0, law.theta_max, xtol=1e-15) for a in sample])
-    )
+    ref, loop_s = _time(lambda: np.array([brentq(lambda x, a=a: law.torque(x) - a, 0.0, law.theta_max, xtol=1e-15) for a in sample]))
     _report("amplitude inversion (eq. nr)", batch_s, loop_s, np.max(np.abs(theta[:LOOP] - ref)), "rad")
 
     N, batch_s = _time(lambda: describing_function_numeric(law.torque, theta))

@@ -114,10 +114,16 @@ def trace_claims(params, phys, dfs):
         out.append(claim("fig:phsresult", quote, "not testable", "the params have no pair of trace cases at two amplitudes and one frequency", "", ""))
     else:
         (fa, ra), (fb, rb) = ringing(a_case), ringing(b_case)
-        out.append(claim(
-            "fig:phsresult", quote, "reproduced" if fa > fb else "not reproduced",
-            f"strongest steady-state component of tau_hb above the fundamental: {fa:.1f} Hz ({100 * ra:.0f} % of the fundamental) at +-{hi:g} N m, {fb:.1f} Hz ({100 * rb:.0f} %) at +-{lo:g} N m, both at {low_f:g} Hz",
-            f"the steady state of panels (a) and (b), {low_f:g} Hz", "the ringing frequency is higher at the larger amplitude"))
+        out.append(
+            claim(
+                "fig:phsresult",
+                quote,
+                "reproduced" if fa > fb else "not reproduced",
+                f"strongest steady-state component of tau_hb above the fundamental: {fa:.1f} Hz ({100 * ra:.0f} % of the fundamental) at +-{hi:g} N m, {fb:.1f} Hz ({100 * rb:.0f} %) at +-{lo:g} N m, both at {low_f:g} Hz",
+                f"the steady state of panels (a) and (b), {low_f:g} Hz",
+                "the ringing frequency is higher at the larger amplitude",
+            )
+        )
 
     c_case, d_case = cases.get((hi, high_f)), cases.get((lo, high_f))
     quote_c = "In (c), the output torque has a delay at the beginning of the period but still catches up at the peak of input torque."
@@ -139,17 +145,23 @@ def trace_claims(params, phys, dfs):
     delay = lag_deg > 5.0 and lag_deg < 180.0
     catches = at_peak >= 0.95
     verdict = "reproduced" if delay and catches else ("partly" if delay or catches else "not reproduced")
-    out.append(claim(
-        "fig:phsresult", quote_c, verdict,
-        f"at +-{hi:g} N m, {high_f:g} Hz (steady state, {P} period{'s' if P > 1 else ''}, {n} samples): the output's fundamental lags the input's by {lag_deg:.0f} deg "
-        f"({lag_deg / 360 / high_f * 1e3:.1f} ms); at the input's peak the output is {at_peak:.2f} x the input peak; its own peak is {overshoot:.2f} x",
-        "the steady state of panel (c); the paper's panel shows the start-up",
-        "a delay: fundamental lag between 5 and 180 deg; catching up: the output at the input's peak at least 0.95 x the input peak"))
+    out.append(
+        claim(
+            "fig:phsresult",
+            quote_c,
+            verdict,
+            f"at +-{hi:g} N m, {high_f:g} Hz (steady state, {P} period{'s' if P > 1 else ''}, {n} samples): the output's fundamental lags the input's by {lag_deg:.0f} deg "
+            f"({lag_deg / 360 / high_f * 1e3:.1f} ms); at the input's peak the output is {at_peak:.2f} x the input peak; its own peak is {overshoot:.2f} x",
+            "the steady state of panel (c); the paper's panel shows the start-up",
+            "a delay: fundamental lag between 5 and 180 deg; catching up: the output at the input's peak at least 0.95 x the input peak",
+        )
+    )
     pd = float(np.max(np.abs(_steady(d_case)["tau_hb_Nm"])) / lo)
-    out.append(claim(
-        "fig:phsresult", quote_d, "reproduced" if pd < 1.0 else "not reproduced",
-        f"steady-state peak of tau_hb is {pd:.3f} x the input peak at +-{lo:g} N m, {high_f:g} Hz",
-        "the steady state of panel (d)", "the output's peak below the input's"))
+    out.append(
+        claim(
+            "fig:phsresult", quote_d, "reproduced" if pd < 1.0 else "not reproduced", f"steady-state peak of tau_hb is {pd:.3f} x the input peak at +-{lo:g} N m, {high_f:g} Hz", "the steady state of panel (d)", "the output's peak below the input's"
+        )
+    )
     return out, cases, low_f
 
 
@@ -170,10 +182,13 @@ def centre_claim(cases, dfs, low_f):
     low = [o for (a, f, _), o in zip(rows, ok) if f == low_f]
     verdict = "reproduced" if all(ok) else ("partly" if any(ok) else "not reproduced")
     return claim(
-        "fig:dfsresult", quote, verdict,
+        "fig:dfsresult",
+        quote,
+        verdict,
         "DF output amplitude / first harmonic of the physical output (steady state): " + ", ".join(f"{r:.2f} at +-{a:g} N m {f:g} Hz" for a, f, r in rows),
         f"holds at {low_f:g} Hz ({sum(low)} of {len(low)} panels), where the physical output rings around a slow sinusoid" if low and all(low) and not all(ok) else "every panel",
-        f"every panel within {100 * CENTRE_TOLERANCE:.0f} % of the physical output's first harmonic")
+        f"every panel within {100 * CENTRE_TOLERANCE:.0f} % of the physical output's first harmonic",
+    )
 
 
 def sweep_claims(params, fa_p, fa_d):
@@ -205,16 +220,31 @@ def sweep_claims(params, fa_p, fa_d):
         return "reproduced" if all(flags.values()) else ("partly" if any(flags.values()) else "not reproduced")
 
     rising = {g: bool(np.all(np.diff(measured["physical", g][0]) > 0)) for g in GAINS}
-    out.append(claim("fig:fa_phs", "As we mentioned, the saturation frequency varies through the torque amplitude.", verdict_of(rising),
-                     "0 dB crossing, " + text("physical", 0, "Hz"), _which(rising), "the 0 dB crossing rises with every amplitude step"))
+    out.append(
+        claim("fig:fa_phs", "As we mentioned, the saturation frequency varies through the torque amplitude.", verdict_of(rising), "0 dB crossing, " + text("physical", 0, "Hz"), _which(rising), "the 0 dB crossing rises with every amplitude step")
+    )
     sudden = {g: bool(np.all(measured["physical", g][1] > SUDDEN_DROP_DB)) for g in GAINS}
-    out.append(claim("fig:fa_phs", "Note that the gains are immediately dropped below 0 dB after the natural frequencies, unlike linear stiffness.", verdict_of(sudden),
-                     "drop across the 0 dB crossing within one step of the finest grid, " + text("physical", 1, "dB"), _which(sudden),
-                     f"a drop of more than {SUDDEN_DROP_DB:g} dB at every amplitude"))
+    out.append(
+        claim(
+            "fig:fa_phs",
+            "Note that the gains are immediately dropped below 0 dB after the natural frequencies, unlike linear stiffness.",
+            verdict_of(sudden),
+            "drop across the 0 dB crossing within one step of the finest grid, " + text("physical", 1, "dB"),
+            _which(sudden),
+            f"a drop of more than {SUDDEN_DROP_DB:g} dB at every amplitude",
+        )
+    )
     smooth = {g: bool(np.all(measured["describing_function", g][1] < NO_DROP_DB)) for g in GAINS}
-    out.append(claim("fig:fa_dfs", f"Compared to {fig_number('fa_phs')}, the gain has no sudden drop after natural frequency because of approximation.", verdict_of(smooth),
-                     "drop across the 0 dB crossing within one step of the finest grid, the paper's DF, " + text("describing_function", 1, "dB", 2), _which(smooth),
-                     f"a drop of less than {NO_DROP_DB:g} dB at every amplitude"))
+    out.append(
+        claim(
+            "fig:fa_dfs",
+            f"Compared to {fig_number('fa_phs')}, the gain has no sudden drop after natural frequency because of approximation.",
+            verdict_of(smooth),
+            "drop across the 0 dB crossing within one step of the finest grid, the paper's DF, " + text("describing_function", 1, "dB", 2),
+            _which(smooth),
+            f"a drop of less than {NO_DROP_DB:g} dB at every amplitude",
+        )
+    )
     return out
 
 
@@ -235,8 +265,11 @@ def table2_claim(t2, amps):
     return claim(
         "tab:zcf",
         f"Since the difference between these zero crossing frequencies is within +-{CLAIMED_AGREEMENT_HZ:g} Hz, the describing function derived in this paper is considered to capture the dynamic behaviors.",
-        verdict, sentence, "both models under the paper's stated method (results/table2.md: the sensitivity to the definition)",
-        f"|physical - DF| <= {CLAIMED_AGREEMENT_HZ:g} Hz at every amplitude, one definition for both")
+        verdict,
+        sentence,
+        "both models under the paper's stated method (results/table2.md: the sensitivity to the definition)",
+        f"|physical - DF| <= {CLAIMED_AGREEMENT_HZ:g} Hz at every amplitude, one definition for both",
+    )
 
 
 def derivation_claims(deriv):
@@ -244,18 +277,28 @@ def derivation_claims(deriv):
     verdicts = [f["verdict"] for f in deriv]
     errata = [f for f in deriv if f["verdict"] == "discrepancy"]
     mac = next((f for f in deriv if f["label"] == "mac"), None)
-    out = [claim(
-        "sec:dfnsee", f"From {eq('fe2')} - {eq('f2')}, tau_ns could be represented by using describing function N_tau(A) as {eq('df')}.",
-        "reproduced" if next(f["verdict"] for f in deriv if f["label"] == "df") == "exact" else "not reproduced",
-        f"SymPy re-derives every step of Secs. II-III: {verdicts.count('exact')} exact, {verdicts.count('approximation')} approximation(s), "
-        f"{len(errata)} errata (" + ", ".join(f"eq. ({f['label']}): {f['kind']}" for f in errata) + "); eq. (df) itself is exact for the law of eq. (mac)",
-        "for eq. (mac)'s law; results/derivations.md", "each step proven by SymPy identities")]
+    out = [
+        claim(
+            "sec:dfnsee",
+            f"From {eq('fe2')} - {eq('f2')}, tau_ns could be represented by using describing function N_tau(A) as {eq('df')}.",
+            "reproduced" if next(f["verdict"] for f in deriv if f["label"] == "df") == "exact" else "not reproduced",
+            f"SymPy re-derives every step of Secs. II-III: {verdicts.count('exact')} exact, {verdicts.count('approximation')} approximation(s), "
+            f"{len(errata)} errata (" + ", ".join(f"eq. ({f['label']}): {f['kind']}" for f in errata) + "); eq. (df) itself is exact for the law of eq. (mac)",
+            "for eq. (mac)'s law; results/derivations.md",
+            "each step proven by SymPy identities",
+        )
+    ]
     if mac is not None:
-        out.append(claim(
-            "sec:dfnsee", f"{eq('tns')} can be expressed by using Maclaurin expansion under certain conditions as {eq('mac')}.",
-            "not reproduced" if mac["verdict"] == "discrepancy" else "reproduced",
-            "eq. (mac) agrees with eq. (tns) at theta^3 and differs at theta^5: it is a rational approximation, not the Maclaurin series (erratum, results/derivations.md)",
-            "as a series in theta", "eq. (mac) equals the Maclaurin series of eq. (tns) to its order"))
+        out.append(
+            claim(
+                "sec:dfnsee",
+                f"{eq('tns')} can be expressed by using Maclaurin expansion under certain conditions as {eq('mac')}.",
+                "not reproduced" if mac["verdict"] == "discrepancy" else "reproduced",
+                "eq. (mac) agrees with eq. (tns) at theta^3 and differs at theta^5: it is a rational approximation, not the Maclaurin series (erratum, results/derivations.md)",
+                "as a series in theta",
+                "eq. (mac) equals the Maclaurin series of eq. (tns) to its order",
+            )
+        )
     return out
 
 
@@ -320,10 +363,16 @@ def build(params, results):
 
     claims = derivation_claims(deriv)
     dk = np.diff(chara["k_exact_Nm_per_rad"])
-    claims.append(claim(
-        "fig:nseechara", "The stiffness gradually increases with respect to the deflection angle.", "reproduced" if np.all(dk > 0) else "not reproduced",
-        f"k_ns rises from {chara['k_exact_Nm_per_rad'][0]:.3g} to {chara['k_exact_Nm_per_rad'][-1]:.3g} N m/rad over 0-{chara['theta_rad'][-1]:.3f} rad, {'monotonically' if np.all(dk > 0) else 'not monotonically'}",
-        "over the design range (up to the deflection at the largest torque amplitude)", "k_ns strictly increasing"))
+    claims.append(
+        claim(
+            "fig:nseechara",
+            "The stiffness gradually increases with respect to the deflection angle.",
+            "reproduced" if np.all(dk > 0) else "not reproduced",
+            f"k_ns rises from {chara['k_exact_Nm_per_rad'][0]:.3g} to {chara['k_exact_Nm_per_rad'][-1]:.3g} N m/rad over 0-{chara['theta_rad'][-1]:.3f} rad, {'monotonically' if np.all(dk > 0) else 'not monotonically'}",
+            "over the design range (up to the deflection at the largest torque amplitude)",
+            "k_ns strictly increasing",
+        )
+    )
     claims.append(design_claim(op, paper, steady))
     traced, cases, low_f = trace_claims(params, phys, dfs)
     claims += traced
@@ -331,10 +380,16 @@ def build(params, results):
     claims.append(centre_claim(cases, dfs, low_f))
     table2 = table2_claim(t2, amps)
     claims.append(table2)
-    claims.append(claim(
-        "sec:applicability", f"The LPV nature of {eq('lpv')} facilitates real-time adaptation to the parameter A, ensuring optimal performance over its entire range.", "not testable",
-        "the paper designs no controller; beyond it, a PID scheduled on A by pole placement is compared with a fixed-gain one on the exact model (results/controller.csv)",
-        "no H-infinity design is given to test", ""))
+    claims.append(
+        claim(
+            "sec:applicability",
+            f"The LPV nature of {eq('lpv')} facilitates real-time adaptation to the parameter A, ensuring optimal performance over its entire range.",
+            "not testable",
+            "the paper designs no controller; beyond it, a PID scheduled on A by pole placement is compared with a fixed-gain one on the exact model (results/controller.csv)",
+            "no H-infinity design is given to test",
+            "",
+        )
+    )
     doc = {"params": params.source, "claims": claims, "table2_sentence": table2["evidence"], "table2_verdict": table2["verdict"], "beyond": beyond(params, results)}
     return {"claims.json": json.dumps(doc, indent=1) + "\n"}
 

@@ -173,10 +173,7 @@ def _adaptive_df(torque, A):
 
     integral, error = quad_vec(f, 0.0, np.pi / 2, epsabs=0.0, epsrel=DF_ADAPTIVE_RTOL, norm="max", limit=10000)
     if not error <= 10 * DF_ADAPTIVE_RTOL * np.max(np.abs(integral)):
-        raise RuntimeError(
-            f"numerical describing function did not converge (adaptive quadrature error {error:.2g}): "
-            "the law is not piecewise smooth and bounded on [-A, A]"
-        )
+        raise RuntimeError(f"numerical describing function did not converge (adaptive quadrature error {error:.2g}): the law is not piecewise smooth and bounded on [-A, A]")
     return 4.0 / (np.pi * A) * integral
 
 
@@ -227,10 +224,7 @@ def amplitude_from_torque(law, A_tau, table_points=TABLE_POINTS):
     tau_tab = law.torque(theta_tab)
     bad = ~((A_tau >= 0) & (A_tau <= tau_tab[-1]))
     if np.any(bad):
-        raise ValueError(
-            f"torque amplitude {A_tau[bad].flat[0]!r} N m is outside [0, {tau_tab[-1]!r}] N m,"
-            f" the static range of the {law.name} law"
-        )
+        raise ValueError(f"torque amplitude {A_tau[bad].flat[0]!r} N m is outside [0, {tau_tab[-1]!r}] N m, the static range of the {law.name} law")
     hi_idx = np.clip(np.searchsorted(tau_tab, A_tau), 1, table_points - 1)
     lo, hi = theta_tab[hi_idx - 1], theta_tab[hi_idx]
     nearer_lo = (A_tau - tau_tab[hi_idx - 1]) <= (tau_tab[hi_idx] - A_tau)

@@ -200,8 +200,7 @@ def _parser():
         "(first-harmonic balance of the exact law's DF) and a deflection limit, ranked by compliance "
         "(the DF stiffness at the smallest torque, lowest first). The best is written as a params file "
         "that `make all PARAMS=... OUT=...` takes as it is.",
-        epilog="example: python -m pipeline.design params/paper.toml --torque 1:15 --target 15:15 "
-        "--max-deflection-rad 0.35 --n 2:6 --k-s 5:60 --R 50:90 --r 20:60 --out my_nsea.toml",
+        epilog="example: python -m pipeline.design params/paper.toml --torque 1:15 --target 15:15 --max-deflection-rad 0.35 --n 2:6 --k-s 5:60 --R 50:90 --r 20:60 --out my_nsea.toml",
     )
     p.add_argument("base", help="params file giving J_act, D_act and the experiment settings")
     p.add_argument("--torque", required=True, metavar="MIN:MAX", help="torque amplitude range [N m]")

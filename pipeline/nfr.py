@@ -61,7 +61,7 @@ def _limits(pieces):
 
 
 def _excursion(pieces, f_min, f_max):
-    """"above_range" / "below_range" if the branch leaves the sweep range there and comes back, else None."""
+    """ "above_range" / "below_range" if the branch leaves the sweep range there and comes back, else None."""
     for k in range(pieces["piece"].size - 1):
         if pieces["to_end"][k] == "range_end" and pieces["from_end"][k + 1] == "range_end":
             top = pieces["to_Hz"][k] - f_min > f_max - pieces["to_Hz"][k]
@@ -369,9 +369,7 @@ def report(params, amps, found, rows, branches, pieces, points, agreement):
         down, up = found[a, "multiharmonic"]
         band = f"{_cell(up, exp)}-{_cell(down, exp)}" if down[1] == "found" or up[1] == "found" else _cell(down, exp)
         gx, bx = r["bw"]["df_exact"]
-        L.append(
-            f"| {a:g} | {_fmt(r['paper']['physical'], 0)} | {_fmt(r['paper']['describing_function'], 0)} | {_cell(_crossing_cell(r['static']), exp)} | **{_cell(g, exp)}** | {_cell(b, exp)} | {band} | {_cell(gx, exp)} / {_cell(bx, exp)} |"
-        )
+        L.append(f"| {a:g} | {_fmt(r['paper']['physical'], 0)} | {_fmt(r['paper']['describing_function'], 0)} | {_cell(_crossing_cell(r['static']), exp)} | **{_cell(g, exp)}** | {_cell(b, exp)} | {band} | {_cell(gx, exp)} / {_cell(bx, exp)} |")
     g_all = np.array([r["bw"]["multiharmonic"][0][0] for r in rows])
     b_all = np.array([r["bw"]["multiharmonic"][1][0] for r in rows])
     static = np.array([r["static"][0] for r in rows])
@@ -432,7 +430,7 @@ def report(params, amps, found, rows, branches, pieces, points, agreement):
         L.append(line + ".")
     L += [
         "",
-        "The NSEE has no stiffness at theta = 0, so below the resonance each zero crossing of theta rings: the periodic orbit carries harmonics up to the natural frequency of the stiffened spring, which the one-harmonic DF cannot represent (the paper's \"higher frequency oscillation\"). At the resonance a handful of harmonics suffice.",
+        'The NSEE has no stiffness at theta = 0, so below the resonance each zero crossing of theta rings: the periodic orbit carries harmonics up to the natural frequency of the stiffened spring, which the one-harmonic DF cannot represent (the paper\'s "higher frequency oscillation"). At the resonance a handful of harmonics suffice.',
         "",
         "## Checks",
         "",
@@ -445,7 +443,9 @@ def report(params, amps, found, rows, branches, pieces, points, agreement):
         L.append(f"- {m}: {c['freq_Hz'].size} branch points ({counts or 'none'}){worst}{omitted}.")
     settled = points["settled"] == "true"
     states = ", ".join(f"{int(np.sum(points['status'] == k))} {k}" for k in CASE_STATUSES if np.any(points["status"] == k))
-    L.append(f"- stepped sweeps: {points['freq_Hz'].size} steps ({states}); {int(settled.sum())} with a gain settled to stepped_sweep_settle_rtol = {exp.stepped_sweep_settle_rtol:g}, the others stopped at the dwell limit ({exp.stepped_sweep_dwell_max_s:g} s).")
+    L.append(
+        f"- stepped sweeps: {points['freq_Hz'].size} steps ({states}); {int(settled.sum())} with a gain settled to stepped_sweep_settle_rtol = {exp.stepped_sweep_settle_rtol:g}, the others stopped at the dwell limit ({exp.stepped_sweep_dwell_max_s:g} s)."
+    )
     rest = int(np.sum(points["start"] == "rest"))
     if rest:
         L.append(f"- {rest} stepped sweeps started from rest: the DF balance's branch does not reach their first frequency inside the static range.")
@@ -496,7 +496,11 @@ def _outside(params, amps, found, rows, pieces):
             lines.append(f"- +-{a:g} N m: " + "; ".join(says) + ".")
     if not lines:
         return []
-    return ["## Outside the computed range", "", "What the sweep range and the NSEE's static range leave out, per amplitude, and what to change (`python -m pipeline.params FILE` prints where the DF balance puts the folds and the 0 dB point):", ""] + lines + [""]
+    return (
+        ["## Outside the computed range", "", "What the sweep range and the NSEE's static range leave out, per amplitude, and what to change (`python -m pipeline.params FILE` prints where the DF balance puts the folds and the 0 dB point):", ""]
+        + lines
+        + [""]
+    )
 
 
 def _comparison(params, amps, found, rows, branches):
@@ -520,9 +524,13 @@ def _comparison(params, amps, found, rows, branches):
         at = mac["fold"] == "jump_down"
         A_fold = float(mac["deflection_rad"][at][np.argmax(mac["gain_dB"][at])])
         ratio = float(describing_function(params.nsee, A_fold, "maclaurin") / describing_function(params.nsee, np.array([A_fold]), "exact")[0]) - 1
-        text.append(f"With the Maclaurin law's closed-form DF (eq. df) the jump-down fold is {found[top, 'df_maclaurin'][0][0] - ref[top][0][0]:+.2f} Hz off at +-{top:g} N m: its resonant branch reaches A = {A_fold:.3f} rad there, where N_tau of eq. (df) differs from the exact law's DF by {100 * ratio:+.1f} % (`paper_figs/dfaccuracy`).")
+        text.append(
+            f"With the Maclaurin law's closed-form DF (eq. df) the jump-down fold is {found[top, 'df_maclaurin'][0][0] - ref[top][0][0]:+.2f} Hz off at +-{top:g} N m: its resonant branch reaches A = {A_fold:.3f} rad there, where N_tau of eq. (df) differs from the exact law's DF by {100 * ratio:+.1f} % (`paper_figs/dfaccuracy`)."
+        )
     if np.isfinite(sweeps[0]) or np.isfinite(sweeps[1]):
-        text.append(f"The stepped sweeps of the time-domain model jump within {_fmt(sweeps[0])} Hz (up) and {_fmt(sweeps[1])} Hz (down) of the folds, at {params.experiment.stepped_sweep_refine_Hz:g} Hz resolution: the hysteresis is measured, not only predicted.")
+        text.append(
+            f"The stepped sweeps of the time-domain model jump within {_fmt(sweeps[0])} Hz (up) and {_fmt(sweeps[1])} Hz (down) of the folds, at {params.experiment.stepped_sweep_refine_Hz:g} Hz resolution: the hysteresis is measured, not only predicted."
+        )
     banded = [a for a in amps if ref[a][0][1] == ref[a][1][1] == "found"]
     if banded:
         inside_rest = sum(ref[a][1][0] <= found[a, "from_rest"][0][0] <= ref[a][0][0] for a in banded)

@@ -123,10 +123,7 @@ class NSEE:
         s2 = 4 * R * r * xp.sin(theta / 2) ** 2
         l_s = xp.sqrt((R - r) ** 2 + s2)  # eq. (ls), once: the stretch below reuses it
         stretch = s2 / (l_s + R - r)  # l_s - (R - r), as in _stretch
-        return self.torque_scale * (
-            xp.cos(theta) * stretch / l_s
-            + (R - r) * R * r * xp.sin(theta) ** 2 / l_s**3
-        )
+        return self.torque_scale * (xp.cos(theta) * stretch / l_s + (R - r) * R * r * xp.sin(theta) ** 2 / l_s**3)
 
     def torque_maclaurin(self, theta, xp=np):
         """Approximate torque n k_s beta theta^3/(alpha + theta^2) [N m].

@@ -212,7 +212,7 @@ def _documents(params, results):
 
 def panel_title(k, amplitude_Nm, freq_hz):
     """The paper's panel of trace case k, e.g. "Figs. 6 and 8 (a): +-15 N m, 2 Hz"."""
-    figs = f"Figs. {fig_number('phsresult')[len('Fig. '):]} and {fig_number('dfsresult')[len('Fig. '):]}"
+    figs = f"Figs. {fig_number('phsresult')[len('Fig. ') :]} and {fig_number('dfsresult')[len('Fig. ') :]}"
     return f"{figs} {panel(k)}: +-{amplitude_Nm:g} N m, {freq_hz:g} Hz"
 
 
@@ -249,9 +249,7 @@ def blueprint(trace_cases, run_end_s, amplitudes, sweep_end_s, frame_mm):
         )
     paper = rrb.Horizontal(rrb.Grid(*plots), rrb.Vertical(rrb.Tabs(*mechanisms), rrb.TextDocumentView(origin="/table2", name="Table II")), column_shares=[3, 2], name="paper's traces")
     sweeps = [
-        rrb.TimeSeriesView(name=f"+-{a:g} N m, sweep {d}", origin=stepped_path(a, d), contents=[f"{stepped_path(a, d)}/tau_act", f"{stepped_path(a, d)}/tau_hb"], time_ranges=_whole_run(sweep_end_s))
-        for a in amplitudes
-        for d in SWEEP_DIRECTIONS
+        rrb.TimeSeriesView(name=f"+-{a:g} N m, sweep {d}", origin=stepped_path(a, d), contents=[f"{stepped_path(a, d)}/tau_act", f"{stepped_path(a, d)}/tau_hb"], time_ranges=_whole_run(sweep_end_s)) for a in amplitudes for d in SWEEP_DIRECTIONS
     ]
     stepped = rrb.Horizontal(rrb.Grid(*sweeps, grid_columns=2), rrb.TextDocumentView(origin="/nfr", name="nfr.md"), column_shares=[3, 2], name="stepped sweeps")
     span_ns = int(round(max(run_end_s) * 1e9))

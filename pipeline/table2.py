@@ -106,14 +106,7 @@ def best_variant(variants, model, paper):
 def headline_variant(variants, model):
     """The variant of ``model`` under the paper's stated method (HEADLINE, coarsest grid, paper's DF)."""
     coarsest = max(v["grid_step_Hz"] for v in variants)
-    return next(
-        v
-        for v in variants
-        if v["model"] == model
-        and v["grid_step_Hz"] == coarsest
-        and all(v[k] == x for k, x in HEADLINE.items())
-        and (model == "physical" or (v["stiffness"], v["inversion"]) == PAPER_DF)
-    )
+    return next(v for v in variants if v["model"] == model and v["grid_step_Hz"] == coarsest and all(v[k] == x for k, x in HEADLINE.items()) and (model == "physical" or (v["stiffness"], v["inversion"]) == PAPER_DF))
 
 
 def describe(v):
@@ -209,9 +202,16 @@ def like_for_like(variants, amps):
         p = physical[tuple(v[k] for k in key)]
         d = np.abs(np.asarray(v["freqs"]) - np.asarray(p["freqs"]))
         ok = np.isfinite(d)
-        out.append({**{k: v[k] for k in key}, "stiffness": v["stiffness"], "inversion": v["inversion"],
-                    "gap": float(d[ok].max()) if ok.any() else math.nan,
-                    "amplitude": float(np.asarray(amps)[ok][np.argmax(d[ok])]) if ok.any() else math.nan, "found": int(ok.sum())})
+        out.append(
+            {
+                **{k: v[k] for k in key},
+                "stiffness": v["stiffness"],
+                "inversion": v["inversion"],
+                "gap": float(d[ok].max()) if ok.any() else math.nan,
+                "amplitude": float(np.asarray(amps)[ok][np.argmax(d[ok])]) if ok.any() else math.nan,
+                "found": int(ok.sum()),
+            }
+        )
     return out
 
 
@@ -264,26 +264,31 @@ def report(params, phs, variants, chosen, cmp, amps, same_amps):
         for model in ("physical", "describing_function"):
             v = best_variant(variants, model, cmp[model])
             worst, rms = deviations(v["freqs"], cmp[model])
-            lines.append(f"- Best fit to the paper's {model} row, over {sum(x['model'] == model for x in variants)} combinations: `{describe(v)}`, {_list(v['freqs'])} Hz, max deviation {_fmt(worst, 2)} Hz (RMS {_fmt(rms, 2)}): a fit, not a reproduction.")
+            lines.append(
+                f"- Best fit to the paper's {model} row, over {sum(x['model'] == model for x in variants)} combinations: `{describe(v)}`, {_list(v['freqs'])} Hz, max deviation {_fmt(worst, 2)} Hz (RMS {_fmt(rms, 2)}): a fit, not a reproduction."
+            )
         lines += [
             "",
             _verdict(variants, cmp),
             "",
-            f"{close} of the {len(df_all)} DF combinations stay within 1 Hz of every entry of the paper's DF row, which is printed to 1 Hz; "
-            "the closest one is the best of many, not evidence of what the paper ran.",
+            f"{close} of the {len(df_all)} DF combinations stay within 1 Hz of every entry of the paper's DF row, which is printed to 1 Hz; the closest one is the best of many, not evidence of what the paper ran.",
         ]
-    lines += ["", "## How much the definition matters", "",
-              "Max / RMS deviation from the paper [Hz] of each gain definition and crossing rule, on each grid "
-              "(DF model: the paper's stiffness, eq. (df), with A from eq. (nr)):", "",
-              "| model | gain | grid [Hz] | rule | max | RMS | reproduced |", "|---|---|---|---|---|---|---|"]
+    lines += [
+        "",
+        "## How much the definition matters",
+        "",
+        "Max / RMS deviation from the paper [Hz] of each gain definition and crossing rule, on each grid (DF model: the paper's stiffness, eq. (df), with A from eq. (nr)):",
+        "",
+        "| model | gain | grid [Hz] | rule | max | RMS | reproduced |",
+        "|---|---|---|---|---|---|---|",
+    ]
     for v in variants:
         if v["model"] == "describing_function" and (v["stiffness"], v["inversion"]) != PAPER_DF:
             continue
         worst, rms = deviations(v["freqs"], cmp[v["model"]])
         lines.append(f"| {v['model']} | {v['gain_definition']} | {v['grid_step_Hz']:g} | {v['crossing_rule']} | {_fmt(worst, 2)} | {_fmt(rms, 2)} | {_list(v['freqs'])} |")
     coarsest = max(v["grid_step_Hz"] for v in variants)
-    lines += ["", f"DF stiffness and inversion (eq. gain window, {coarsest:g} Hz grid, first frequency below 0 dB after the peak):", "",
-              "| stiffness | inversion | max | RMS | reproduced |", "|---|---|---|---|---|"]
+    lines += ["", f"DF stiffness and inversion (eq. gain window, {coarsest:g} Hz grid, first frequency below 0 dB after the peak):", "", "| stiffness | inversion | max | RMS | reproduced |", "|---|---|---|---|---|"]
     for v in variants:
         if v["model"] == "describing_function" and v["gain_definition"] == "eq_gain_window" and v["grid_step_Hz"] == coarsest and v["crossing_rule"] == "first_below_after_peak":
             worst, rms = deviations(v["freqs"], cmp["describing_function"])
@@ -312,6 +317,7 @@ def _verdict(variants, cmp):
     paper_df = [v for v in variants if v["model"] == "describing_function" and (v["stiffness"], v["inversion"]) == PAPER_DF]
     lo_pw, hi_pw = _summary(paper_df, cmp, "describing_function", gain_definition="eq_gain_window")
     lo_ps, hi_ps = _summary(paper_df, cmp, "describing_function", gain_definition="steady_state")
+
     def closer(lo_a, lo_b, a, b):
         return a if lo_a < lo_b else b if lo_b < lo_a else "neither"
 
@@ -329,8 +335,7 @@ def _verdict(variants, cmp):
         f"(eq. df at A from eq. nr) the window misses by {_fmt(lo_pw, 1)}-{_fmt(hi_pw, 1)} Hz and the steady state "
         f"(the linear |G(i omega, A)| of eq. lpv) by {_fmt(lo_ps, 1)}-{_fmt(hi_ps, 1)} Hz: closer is {df_better}. "
         + (
-            "For the DF model the window's crossing lies above the steady state's at every amplitude: the start-up "
-            "transient inside [T, 2T] adds to the gain just past resonance."
+            "For the DF model the window's crossing lies above the steady state's at every amplitude: the start-up transient inside [T, 2T] adds to the gain just past resonance."
             if window_above
             else "The DF model's window and steady-state crossings are not ordered the same way at every amplitude."
         )
@@ -368,8 +373,7 @@ def _physics(phs, amps):
         jump_at_crossing += bool(np.isfinite(fc) and f[j] <= fc <= f[j + 1])
     lines += [
         "",
-        "A subharmonic case settles on a response repeating every 2-4 input periods; an unsettled one had not "
-        "repeated by `settle_max_time_s` (it is stopped and flagged in `fa_phs.csv`).",
+        "A subharmonic case settles on a response repeating every 2-4 input periods; an unsettled one had not repeated by `settle_max_time_s` (it is stopped and flagged in `fa_phs.csv`).",
         "",
         f"At {jump_at_crossing} of {len(amps)} amplitudes the steady-state 0 dB crossing lies inside the largest "
         "drop between neighbouring frequencies"

@@ -76,4 +76,3 @@ def widest_legend_fits(fig):
     renderer = fig.canvas.get_renderer()
     legends = [lg for ax in fig.axes for lg in ([ax.get_legend()] if ax.get_legend() else [])] + list(fig.legends)
     return all(fig.bbox.contains(*lg.get_window_extent(renderer).p0) and fig.bbox.contains(*lg.get_window_extent(renderer).p1) for lg in legends)
-

@@ -245,7 +245,17 @@ def test_no_csv_has_an_unexplained_nan(built):
     # a NaN is either a column that does not apply to the row's method, or has a status beside it
     _, results, _ = built
     explained = {"omitted", "critical_multiplier", "mean_stiffness_Nm_per_rad", "paper_Hz", "difference_Hz", "variant_max_abs_dev_Hz", "variant_rms_dev_Hz"}
-    statuses = {"jump_down_Hz": "jump_down_status", "jump_up_Hz": "jump_up_status", "guaranteed_Hz": "guaranteed_status", "best_case_Hz": "best_case_status", "reproduced_Hz": "status", "from_Hz": "from_end", "to_Hz": "to_end", "bandwidth_3dB_Hz": "bandwidth_status", **{f"{m}_zero_db_Hz": f"{m}_zero_db_status" for m in ("df_paper", "df_exact", "secant", "linear_spring")}}
+    statuses = {
+        "jump_down_Hz": "jump_down_status",
+        "jump_up_Hz": "jump_up_status",
+        "guaranteed_Hz": "guaranteed_status",
+        "best_case_Hz": "best_case_status",
+        "reproduced_Hz": "status",
+        "from_Hz": "from_end",
+        "to_Hz": "to_end",
+        "bandwidth_3dB_Hz": "bandwidth_status",
+        **{f"{m}_zero_db_Hz": f"{m}_zero_db_status" for m in ("df_paper", "df_exact", "secant", "linear_spring")},
+    }
     for path in sorted(results.glob("*.csv")):
         c = _columns(path)
         for name, col in c.items():

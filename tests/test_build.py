@@ -61,11 +61,7 @@ def tree(out):
     A rerun recording carries random chunk ids: it stands in by its name,
     and same_recordings() compares its content.
     """
-    return {
-        str(p.relative_to(out)): b"rrd" if p.suffix == ".rrd" else p.read_bytes()
-        for p in sorted(Path(out).rglob("*"))
-        if p.is_file()
-    }
+    return {str(p.relative_to(out)): b"rrd" if p.suffix == ".rrd" else p.read_bytes() for p in sorted(Path(out).rglob("*")) if p.is_file()}
 
 
 def same_recordings(a, b):

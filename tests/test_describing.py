@@ -87,10 +87,7 @@ def test_numeric_df_near_singular_geometry():
     nsee = NSEE(4, 32e3, 0.070, 0.0699)
     A = [1e-4, 1e-2, 0.5, 2.0]
     with mp.workdps(30):
-        expected = [
-            mp.quad(lambda p: printed_tns(nsee, a * mp.sin(p)) * mp.sin(p), mp.linspace(-mp.pi, mp.pi, 9)) / (mp.pi * a)
-            for a in A
-        ]
+        expected = [mp.quad(lambda p: printed_tns(nsee, a * mp.sin(p)) * mp.sin(p), mp.linspace(-mp.pi, mp.pi, 9)) / (mp.pi * a) for a in A]
     np.testing.assert_allclose(describing_function_numeric(nsee.torque, np.array(A)), np.array(expected, dtype=float), rtol=1e-10)
 
 

@@ -88,7 +88,9 @@ def test_design_cli_documents_itself():
 def test_bad_design_input_is_one_line_and_status_2(tmp_path):
     proc = subprocess.run(
         [sys.executable, "-m", "pipeline.design", str(REPO / "params" / "paper.toml"), "--torque", "15:1", "--target", "15:15", "--max-deflection-rad", "0.5", "--out", str(tmp_path / "d.toml")],
-        cwd=REPO, capture_output=True, text=True,
+        cwd=REPO,
+        capture_output=True,
+        text=True,
     )
     assert proc.returncode == 2
     assert proc.stderr.count("\n") == 1 and "--torque = '15:1'" in proc.stderr
@@ -100,9 +102,36 @@ def test_a_design_for_the_papers_target_holds_in_simulation(tmp_path):
     # bandwidth; the design comes back as a params file and is checked in time
     out = tmp_path / "design.toml"
     subprocess.run(
-        [sys.executable, "-m", "pipeline.design", str(REPO / "params" / "paper.toml"), "--torque", "1:15", "--target", "15:15",
-         "--max-deflection-rad", "1.0", "--n", "4:4", "--k-s", "5:60", "--R", "60:80", "--r", "30:50", "--grid", "2", "--starts", "1", "--out", str(out)],
-        cwd=REPO, capture_output=True, text=True, check=True,
+        [
+            sys.executable,
+            "-m",
+            "pipeline.design",
+            str(REPO / "params" / "paper.toml"),
+            "--torque",
+            "1:15",
+            "--target",
+            "15:15",
+            "--max-deflection-rad",
+            "1.0",
+            "--n",
+            "4:4",
+            "--k-s",
+            "5:60",
+            "--R",
+            "60:80",
+            "--r",
+            "30:50",
+            "--grid",
+            "2",
+            "--starts",
+            "1",
+            "--out",
+            str(out),
+        ],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        check=True,
     )
     p = load(out)  # a params file as it is
     assert p.nsee.n_springs == 4 and 60e-3 <= p.nsee.R <= 80e-3 and 30e-3 <= p.nsee.r <= 50e-3

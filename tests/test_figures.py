@@ -137,8 +137,7 @@ def test_the_numbering_is_the_papers():
 
 def test_reports_cite_the_printed_numbers():
     # the forms the reports write, and words that are no label left alone
-    assert numbering.render("eq. (tns) and eq. gain, (eq. nr), eqs. (kdes), (tns); eqs. wsat and kdes; eq. (fe2)-(f2)") == (
-        "eq. (8) and eq. (21), (eq. (22)), eqs. (5), (8); eqs. (4) and (5); eq. (12)-(19)")
+    assert numbering.render("eq. (tns) and eq. gain, (eq. nr), eqs. (kdes), (tns); eqs. wsat and kdes; eq. (fe2)-(f2)") == ("eq. (8) and eq. (21), (eq. (22)), eqs. (5), (8); eqs. (4) and (5); eq. (12)-(19)")
     assert numbering.render("## fig:sea: see `fig:fa_phs`, Fig. nseechara and tab:zcf") == "## Fig. 1: see Fig. 7, Fig. 5 and Table II"
     assert numbering.render("Figs. phsresult and dfsresult, Figs. phs, fbs") == "Figs. 6 and 8, Figs. 4, 3"
     assert [numbering.panel(k) for k in (0, 3, 25, 26)] == ["(a)", "(d)", "(z)", "(27)"]

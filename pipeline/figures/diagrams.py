@@ -78,8 +78,6 @@ def blank(ax, xlim, ylim):
     ax.axis("off")
 
 
-
-
 def actuator(ax, act, y, spring_label_above, spring_label_below, theta_y):
     """Figs. 1 and 4's common drawing: housing, dashpot, inertia, spring, human body, theta.
 

@@ -114,7 +114,7 @@ def verdict_table(claims):
         "|---|---|---|---|---|---|",
     ]
     for i, c in enumerate(claims, 1):
-        lines.append(f"| {i} | \"{c['claim']}\" | {_where(c['label'])} | **{c['verdict']}** | {c['evidence']} | {c['condition']} |")
+        lines.append(f'| {i} | "{c["claim"]}" | {_where(c["label"])} | **{c["verdict"]}** | {c["evidence"]} | {c["condition"]} |')
     return lines
 
 
@@ -122,18 +122,24 @@ def beyond_numbers(label, b):
     """The headline numbers of a beyond-the-paper section, in words."""
     if label == "beyond:nfr":
         n = b["nfr"]
-        return (f"Steady-state 0 dB bandwidth of the exact model (harmonic balance, stable symmetric period-1 orbits): guaranteed {_span(n['guaranteed_Hz'], 'Hz')}, "
-                f"best case {_span(n['best_case_Hz'], 'Hz')}, hysteresis band {_span(n['hysteresis_band_Hz'], 'Hz')} wide, over the "
-                f"{n['amplitudes_found']} of {n['amplitudes']} amplitudes whose bandwidth lies in the sweep range.")
+        return (
+            f"Steady-state 0 dB bandwidth of the exact model (harmonic balance, stable symmetric period-1 orbits): guaranteed {_span(n['guaranteed_Hz'], 'Hz')}, "
+            f"best case {_span(n['best_case_Hz'], 'Hz')}, hysteresis band {_span(n['hysteresis_band_Hz'], 'Hz')} wide, over the "
+            f"{n['amplitudes_found']} of {n['amplitudes']} amplitudes whose bandwidth lies in the sweep range."
+        )
     if label == "beyond:dfaccuracy":
         a = b["dfaccuracy"]
-        return (f"Relative error over the design range: eq. {style.eq('mac')} against eq. {style.eq('tns')} up to {100 * a['law_error_design_range'][1]:.1f} %, eq. {style.eq('df')} against the exact law's DF up to "
-                f"{100 * a['df_error_design_range'][1]:.1f} %; up to the torque peak {100 * a['law_error_to_peak']:.0f} % and {100 * a['df_error_to_peak']:.0f} %.")
+        return (
+            f"Relative error over the design range: eq. {style.eq('mac')} against eq. {style.eq('tns')} up to {100 * a['law_error_design_range'][1]:.1f} %, eq. {style.eq('df')} against the exact law's DF up to "
+            f"{100 * a['df_error_design_range'][1]:.1f} %; up to the torque peak {100 * a['law_error_to_peak']:.0f} % and {100 * a['df_error_to_peak']:.0f} %."
+        )
     if label == "beyond:control":
         parts = []
         for name, c in b["control"].items():
-            parts.append(f"{name}: closed-loop -3 dB bandwidth {_span(c['bandwidth_3dB_Hz'], 'Hz', 1)}, RMS tracking error {_span([100 * x for x in c['rms_error_rel']] if c['rms_error_rel'] else None, '%', 1)}, "
-                         f"phase margin {_span(c['phase_margin_deg'], 'deg', 0)}, gain margin {_span(c['gain_margin_dB'], 'dB', 1)}" + (f", {c['diverged']} diverged" if c["diverged"] else ""))
+            parts.append(
+                f"{name}: closed-loop -3 dB bandwidth {_span(c['bandwidth_3dB_Hz'], 'Hz', 1)}, RMS tracking error {_span([100 * x for x in c['rms_error_rel']] if c['rms_error_rel'] else None, '%', 1)}, "
+                f"phase margin {_span(c['phase_margin_deg'], 'deg', 0)}, gain margin {_span(c['gain_margin_dB'], 'dB', 1)}" + (f", {c['diverged']} diverged" if c["diverged"] else "")
+            )
         return "Over the torque amplitudes, " + "; ".join(parts) + "."
     return ""
 
@@ -194,9 +200,12 @@ def report(params, results):
         if kind == "figure":
             lines.append(f"![{label}]({files[1]})")
             if len(files) > 2:
-                lines += ["", f"Headline: the paper's stated gain definition, the same for both models (`{files[2][:-4]}`); "
-                          f"the other one, for comparison: [{files[4]}]({files[4]}) / [{files[5]}]({files[5]}).", "",
-                          f"![{label}, other gain definition]({files[5]})"]
+                lines += [
+                    "",
+                    f"Headline: the paper's stated gain definition, the same for both models (`{files[2][:-4]}`); the other one, for comparison: [{files[4]}]({files[4]}) / [{files[5]}]({files[5]}).",
+                    "",
+                    f"![{label}, other gain definition]({files[5]})",
+                ]
         else:
             lines.append(f"See [{stem}.md]({stem}.md) ([csv]({stem}.csv), [tex]({stem}.tex)).")
             if stem in TABLE_FIGURES:
@@ -204,9 +213,19 @@ def report(params, results):
         if inputs:
             lines += ["", "Drawn from: " + ", ".join(f"`results/{i}`" for i in inputs) + "."]
         for c in (c for c in claims if c["label"] == label):
-            lines += ["", f"- Paper: \"{c['claim']}\"", f"  - **{c['verdict']}**: {c['evidence']}. Condition: {c['condition']}." + (f" Test: {c['test']}." if c["test"] else "")]
+            lines += ["", f'- Paper: "{c["claim"]}"', f"  - **{c['verdict']}**: {c['evidence']}. Condition: {c['condition']}." + (f" Test: {c['test']}." if c["test"] else "")]
         lines.append("")
-    lines += ["## Table II, side by side", "", *table2_side_by_side(results), *table2_outside(params, results), "", f"**Verdict ({doc['table2_verdict']}).** {doc['table2_sentence']}", "", "The sensitivity to the definition, and the best fits over every interpretation: `results/table2.md`.", ""]
+    lines += [
+        "## Table II, side by side",
+        "",
+        *table2_side_by_side(results),
+        *table2_outside(params, results),
+        "",
+        f"**Verdict ({doc['table2_verdict']}).** {doc['table2_sentence']}",
+        "",
+        "The sensitivity to the definition, and the best fits over every interpretation: `results/table2.md`.",
+        "",
+    ]
     errata = [f for f in json.loads((results / "derivations.json").read_text())["findings"] if f["verdict"] == "discrepancy"]
     lines += [f"## Errata of the paper's mathematics ({len(errata)}), from results/derivations.md", ""]
     for i, f in enumerate(errata, 1):

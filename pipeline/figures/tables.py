@@ -31,11 +31,7 @@ def phypara(params):
     rows = [(item, unit, raw[table][key]) for table, key, item, unit in TABLE1]
     csv = "item,unit,value\n" + "".join(f"{_plain(i)},{_plain(u)},{v!r}\n" for i, u, v in rows)
     md = "| Items | Units | Values |\n|---|---|---|\n" + "".join(f"| {i} | {u} | {v!r} |\n" for i, u, v in rows)
-    tex = "\n".join(
-        [r"\begin{tabular}{c|c|c}", r"\hline", r"Items & Units & Values \\", r"\hline"]
-        + [f"{i} & {'-' if u == '-' else '$' + u + '$'} & {v!r} \\\\\n\\hline" for i, u, v in rows]
-        + [r"\end{tabular}"]
-    )
+    tex = "\n".join([r"\begin{tabular}{c|c|c}", r"\hline", r"Items & Units & Values \\", r"\hline"] + [f"{i} & {'-' if u == '-' else '$' + u + '$'} & {v!r} \\\\\n\\hline" for i, u, v in rows] + [r"\end{tabular}"])
     return csv, md, tex + "\n"
 
 
@@ -49,10 +45,7 @@ def zcf(results):
         rows.append((f"{label} (paper)", t["paper_Hz"][sel][order]))
         rows.append((f"{label} (reproduced)", t["reproduced_Hz"][sel][order]))
     first = {m: np.flatnonzero(t["model"] == m)[0] for m in ("physical", "describing_function")}
-    definitions = {
-        m: f"{t['gain_definition'][i]}, {t['grid_step_Hz'][i]:g} Hz grid, {t['crossing_rule'][i]}" + (f", DF {t['stiffness'][i]} at A from the {t['inversion'][i]} law" if m == "describing_function" else "")
-        for m, i in first.items()
-    }
+    definitions = {m: f"{t['gain_definition'][i]}, {t['grid_step_Hz'][i]:g} Hz grid, {t['crossing_rule'][i]}" + (f", DF {t['stiffness'][i]} at A from the {t['inversion'][i]} law" if m == "describing_function" else "") for m, i in first.items()}
 
     def cell(x, digits):
         return "n/a" if not np.isfinite(x) else f"{x:.{digits}f}"

@@ -237,9 +237,7 @@ def _check_physics(v):
         raise ParamsError(f"nsee.r_mm = {r!r} must be smaller than nsee.R_mm = {R!r}")
     f_min, f_max = v["experiment.sweep_freq_min_Hz"], v["experiment.sweep_freq_max_Hz"]
     if not f_min < f_max:
-        raise ParamsError(
-            f"experiment.sweep_freq_max_Hz = {f_max!r} must exceed experiment.sweep_freq_min_Hz = {f_min!r}"
-        )
+        raise ParamsError(f"experiment.sweep_freq_max_Hz = {f_max!r} must exceed experiment.sweep_freq_min_Hz = {f_min!r}")
     steps = [(f"experiment.sweep_freq_steps_Hz[{i}]", step) for i, step in enumerate(v["experiment.sweep_freq_steps_Hz"])]
     steps.append(("experiment.stepped_sweep_step_Hz", v["experiment.stepped_sweep_step_Hz"]))
     for key, step in steps:
@@ -254,10 +252,7 @@ def _check_physics(v):
         raise ParamsError(f"experiment.control_bandwidth_Hz = {bw!r} must lie in {f_min!r}..{CONTROL_BANDWIDTH_SPAN * f_max:g} Hz (sweep_freq_min_Hz to {CONTROL_BANDWIDTH_SPAN:g} x sweep_freq_max_Hz)")
     refine, step = v["experiment.stepped_sweep_refine_Hz"], v["experiment.stepped_sweep_step_Hz"]
     if not (refine < step and _divides(refine, step)):
-        raise ParamsError(
-            f"experiment.stepped_sweep_refine_Hz = {refine!r} must be smaller than and divide"
-            f" experiment.stepped_sweep_step_Hz = {step!r}"
-        )
+        raise ParamsError(f"experiment.stepped_sweep_refine_Hz = {refine!r} must be smaller than and divide experiment.stepped_sweep_step_Hz = {step!r}")
 
 
 def _divides(step, length):
@@ -308,10 +303,7 @@ def parse(text, source="<params>"):
     ):
         too_big = [a for a in values if a >= tau_peak]
         if too_big:
-            raise ParamsError(
-                f"{source}: {key} has {too_big[0]!r} N m, at or above the NSEE's largest"
-                f" static torque {tau_peak:.6g} N m (at {nsee.peak_deflection:.4g} rad)"
-            )
+            raise ParamsError(f"{source}: {key} has {too_big[0]!r} N m, at or above the NSEE's largest static torque {tau_peak:.6g} N m (at {nsee.peak_deflection:.4g} rad)")
     experiment = Experiment(
         torque_amplitudes_Nm=amplitudes,
         sweep_freq_min_Hz=v["experiment.sweep_freq_min_Hz"],
