@@ -10,8 +10,6 @@ Sec. IV-A) and the quadrature cross-checks.
 """
 
 import json
-import tomllib
-from pathlib import Path
 
 import mpmath as mp
 import sympy as sp
@@ -21,6 +19,16 @@ from derivations.finding import DISCREPANCY
 from derivations.symbols import paper_symbols
 from pipeline import markdown as markdown_pieces
 from pipeline import stage
+from pipeline.paper import PAPER
+
+WRITES = {
+    (
+        "derivations.md",
+        "derivations.tex",
+        "derivations.json",
+    ): "SymPy's verification of every labelled equation of Secs. II-IV: errata first, then each equation's printed form, derived form, verdict and proven identities, the Maclaurin law's error over the design range and the quadrature cross-checks; the `.json` lists each equation's label, title, verdict, kind, detail and printed and corrected forms (REPORT.md renders the errata from it)",
+}
+READS = ()
 
 # The paper's labelled equations, in the order they appear in its source.
 PAPER_ORDER = [
@@ -30,7 +38,6 @@ PAPER_ORDER = [
     "nr", "lpv",
 ]  # fmt: skip
 MODULES = (linear_sea, geometry, maclaurin, fourier, residues, describing)
-PAPER_VALUES = Path(__file__).resolve().parent.parent / "data" / "paper.toml"
 
 
 def all_findings(S):
@@ -201,7 +208,7 @@ def latex(findings, numbers, params, claim):
 def render(findings, params):
     """{filename: text} of the report on ``findings`` for ``params``."""
     numbers = params_numbers(paper_symbols(), params)
-    claim = tomllib.loads(PAPER_VALUES.read_text())["design_claim"]
+    claim = PAPER["design_claim"]
     return {
         "derivations.md": markdown(findings, numbers, params, claim),
         "derivations.tex": latex(findings, numbers, params, claim),

@@ -15,22 +15,25 @@ writes ``claims.json``, which paper_figs/REPORT.md renders.
 """
 
 import json
-import tomllib
-from pathlib import Path
 
 import numpy as np
 
 from pipeline import stage
 from pipeline.crossings import CLAIMED_AGREEMENT_HZ, CROSSING_STATUSES, agreement_verdict, stated_method, zero_crossing
 from pipeline.numbering import eq, fig_number
-from pipeline.vocabulary import PAPER_DF
+from pipeline.paper import PAPER
+from pipeline.vocabulary import GAIN_COLUMNS, PAPER_DF
 
-PAPER_VALUES = Path(__file__).resolve().parent.parent / "data" / "paper.toml"
+WRITES = {
+    "claims.json": "every claim of the paper's text: verdict (reproduced, partly, not reproduced, not testable), evidence, condition and test; the like-for-like Table II sentence; the headline numbers of the beyond-the-paper results. `paper_figs/REPORT.md` renders it",
+}
+READS = ("operating_points.csv", "nseechara.csv", "phsresult.csv", "dfsresult.csv", "table2.csv", "fa_phs.csv", "fa_dfs.csv", "bandwidth.csv", "folds.csv", "dfaccuracy.csv", "controller.csv", "derivations.json")
+
 VERDICTS = ("reproduced", "partly", "not reproduced", "not testable")
 CENTRE_TOLERANCE = 0.2  # "follows the centre": DF amplitude within 20 % of the physical first harmonic
 SUDDEN_DROP_DB = 10.0  # "immediately dropped": more than this across the crossing in one grid step
 NO_DROP_DB = 1.0  # "no sudden drop": less than this
-GAINS = {"eq_gain_window": ("gain_eq_dB", "eq. (gain) over [T, 2T] from rest"), "steady_state": ("gain_steady_dB", "the steady state")}
+GAINS = {"eq_gain_window": (GAIN_COLUMNS["eq_gain_window"], "eq. (gain) over [T, 2T] from rest"), "steady_state": (GAIN_COLUMNS["steady_state"], "the steady state")}
 
 
 def claim(label, quote, verdict, evidence, condition, test):
@@ -347,7 +350,7 @@ def beyond(params, results):
 
 
 def build(params, results):
-    paper = tomllib.loads(PAPER_VALUES.read_text())
+    paper = PAPER
     op = stage.read_columns(results / "operating_points.csv")
     chara = stage.read_columns(results / "nseechara.csv")
     phys = stage.read_columns(results / "phsresult.csv")

@@ -41,6 +41,12 @@ from pipeline.describing import amplitude_from_torque, describing_function_macla
 from pipeline.simulate import RAD_PER_STEP, fastest_natural_frequency
 from pipeline.vocabulary import PAPER_DF
 
+WRITES = {
+    "controller.csv": "per amplitude and controller (`scheduled` on A, `fixed` at one A): the PID gains, the closed-loop -3 dB bandwidth with its `bandwidth_status` (`found`, `above_range`, `below_range` of the simulated frequencies) and RMS tracking error on the exact nonlinear model, the gain and phase margins at frozen A (`inf`: no crossover), and `closed_loop` (`bounded` or `diverged`)",
+    "controller_response.csv": "the closed-loop frequency responses behind it: gain, phase, RMS error per amplitude, controller and frequency",
+}
+READS = ()
+
 CONTROL_PERIODS = 2
 CONTROL_MIN_TIME_S = 0.3  # the designed poles decay by exp(-56) in this time
 RESPONSE_POINTS = 21  # log-spaced closed-loop frequencies, w/5 .. 3 w

@@ -32,6 +32,13 @@ from pipeline.describing import describing_function
 from pipeline.simulate import CASE_STATUSES
 from pipeline.vocabulary import BRANCH_METHODS, PAPER_DF, POINT_STATUSES
 
+WRITES = {
+    "folds.csv": "per amplitude and method (`df_maclaurin`, `df_exact`, `multiharmonic`, `sweep_up`, `sweep_down`, `from_rest`): `jump_down_Hz`, `jump_up_Hz`, each with its status (`found`; `none_in_range`; `above_range`/`below_range`: the branch leaves the sweep range there and comes back; `torque_peak`: the branch reaches the torque-peak deflection first; `not_applicable`; `not_found`)",
+    "bandwidth.csv": "per amplitude and balance: the guaranteed and the best-case steady-state 0 dB bandwidth, each with its status (as in `folds.csv`, and `no_stable_state`; `torque_peak` keeps the value of the states inside the static range)",
+    "nfr.md": "the steady-state bandwidth at each amplitude (guaranteed and best case), the hysteresis band, what lies outside the computed range and what to change, every method's folds, where higher harmonics and symmetry breaking matter",
+}
+READS = ("nfr_branches.csv", "nfr_pieces.csv", "stepped_sweeps.csv", "stepped_jumps.csv", "stepped_drift.csv", "fa_phs.csv", "fa_dfs.csv", "table2.csv")
+
 BANDWIDTH_STEP_HZ = 0.01
 FOLD_METHODS = BRANCH_METHODS + ("sweep_up", "sweep_down", "from_rest")
 # What a fold, jump or bandwidth cell of folds.csv / bandwidth.csv holds.

@@ -40,6 +40,12 @@ import numpy as np
 
 from pipeline import first_harmonic, multiharmonic, stage
 
+WRITES = {
+    "nfr_branches.csv": "beyond the paper: the steady-state branches per amplitude and method (`df_maclaurin`, `df_exact`: first-harmonic balance; `multiharmonic`: harmonic balance of the exact model), in order along each curve from its low-frequency end: `piece` (the runs of the branch inside the sweep range, see `nfr_pieces.csv`), frequency, gain, deflection, `stable`, `fold` (`jump_down`/`jump_up` where one lies), harmonics used, residual, omitted harmonic, critical Floquet multiplier, `mean_stiffness_Nm_per_rad` (the tangent stiffness averaged along the orbit: how it restores a mean offset), and `status` (`ok`; `truncated`: omitted harmonics above tolerance at the largest harmonic count; `residual`: the balance residual above 1e-9 A_tau)",
+    "nfr_pieces.csv": "per amplitude, method and piece of a branch: its points, where it begins and ends (`from_Hz`, `to_Hz`) and why (`from_end`, `to_end`: `range_end` of the sweep range, `torque_peak` where the deflection reaches the NSEE's torque-peak deflection, `stalled`, `turned_back` or `joined` for the continuation, `not_found` when no start converged), and `note` (a start that failed, in words)",
+}
+READS = ()
+
 COLUMNS = ("method", "amplitude_Nm", "piece", "freq_Hz", "gain_dB", "deflection_rad", "stable", "fold", "harmonics", "residual", "omitted", "critical_multiplier", "mean_stiffness_Nm_per_rad", "status")
 PIECE_COLUMNS = ("amplitude_Nm", "method", "piece", "points", "from_Hz", "from_end", "to_Hz", "to_end", "note")
 # A point meets its tolerances ("ok"), or says which it misses.

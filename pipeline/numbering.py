@@ -10,10 +10,10 @@ paper's source by tests/test_figures.py).
 """
 
 import re
-import tomllib
-from pathlib import Path
 
-_NUMBERING = tomllib.loads((Path(__file__).resolve().parents[1] / "data" / "paper.toml").read_text())["numbering"]
+from pipeline.paper import PAPER
+
+_NUMBERING = PAPER["numbering"]
 EQUATIONS = tuple(_NUMBERING["equations"])
 FIGURES = tuple(_NUMBERING["figures"])
 TABLES = tuple(_NUMBERING["tables"])

@@ -44,6 +44,11 @@ from pipeline.simulate import case_status, fastest_natural_frequency, run_both_m
 from pipeline.stage import atomic_path, parse_args, read_columns, read_csv
 from pipeline.vocabulary import MODELS, PAPER_DF, SWEEP_DIRECTIONS, SWEEP_TRACE_COLUMNS
 
+WRITES = {
+    "traces.rrd": "a rerun recording of every trace case and every case of the coarsest sweep grid, both models, from rest to steady state (12 samples per cycle of the fastest motion: the input, or the fastest natural frequency where faster), each with its metadata (gains by definition, status, period), the stepped sweeps, the NSEE in motion, and a blueprint that opens on the paper's panels; `make view` opens it, `make test-viewer` checks it in headless Chromium. Deterministic in content (`rerun rrd compare --unordered`), not byte for byte",
+}
+READS = ("phsresult.csv", "dfsresult.csv", "operating_points.csv", "table2.md", "stepped_sweeps.csv", "stepped_jumps.csv", "stepped_drift.csv", "stepped_sweep_traces.npy", "nfr.md")
+
 SAMPLES_PER_FASTEST_CYCLE = 12
 # Samples per signal the sweep runs may take at most (all running to the time
 # limit); the paper's actuator needs 1.1e6, and records about half of that.

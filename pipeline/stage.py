@@ -1,6 +1,8 @@
 """What every pipeline stage shares: its command line, output and report.
 
-A stage module defines ``build(params) -> {filename: text or bytes}`` (or
+A stage module declares what it writes and reads (``WRITES``, ``READS``:
+pipeline.graph, which the Makefile's rules come from), defines
+``build(params) -> {filename: text or bytes}`` (or
 ``build(params, results)`` when it reads upstream files in the results
 folder ``results``) and ends with
 ``stage.main(build)``. It is run as ``python -m pipeline.NAME PARAMS OUTDIR``
@@ -21,7 +23,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pipeline import STARTED, numbering
+from pipeline import STARTED, graph, numbering
 from pipeline.params import load_or_exit
 
 
@@ -146,6 +148,20 @@ def read_columns(path):
     return out
 
 
+def declared_outputs(build, names):
+    """Raise RuntimeError unless ``names`` are the files the module of ``build`` declares (pipeline.graph).
+
+    The Makefile's rules come from the declarations: a stage that wrote a
+    file it does not declare would leave it out of the build graph.
+    """
+    module = inspect.getmodule(build)
+    if module is None or not getattr(module, "__file__", None) or not hasattr(module, "WRITES") and not hasattr(module, "LABEL"):
+        return  # not a stage of make all (a test's own build)
+    declared = graph.stage_of(module.__file__).outputs
+    if sorted(names) != sorted(declared):
+        raise RuntimeError(f"{module.__file__} wrote {sorted(names)} but declares {sorted(declared)} (pipeline.graph)")
+
+
 def main(build, argv=None):
     """Run a stage: load params, build, write atomically, report one line."""
     args = parse_args(("PARAMS", "OUTDIR"), argv)
@@ -154,6 +170,7 @@ def main(build, argv=None):
     # a stage that reads upstream results takes the folder they are in
     takes_results = len(inspect.signature(build).parameters) == 2
     outputs = build(params, outdir) if takes_results else build(params)
+    declared_outputs(build, outputs)
     for name, text in outputs.items():
         write_output(outdir / name, text)
     written = ", ".join(str(outdir / name) for name in outputs)

@@ -50,6 +50,16 @@ from pipeline.params import sweep_frequencies_hz
 from pipeline.simulate import case_status, simulate
 from pipeline.vocabulary import SWEEP_DIRECTIONS, SWEEP_TRACE_COLUMNS
 
+WRITES = {
+    (
+        "stepped_sweeps.csv",
+        "stepped_jumps.csv",
+    ): "every accepted step of the stepped up/down sweeps (gain, settled, dwell, whether it was locating a jump, `start`: `df_balance`, `rest` or `previous_step`, `deflection_max_rad`, `status` as in `fa_phs.csv`) and every jump found",
+    "stepped_drift.csv": "the smallest amplitude's up-sweep, where it ends drifting, continued at the top frequency with nothing changed: per input period the mean deflection and the gain, for nfr.md's comparison with the harmonic balance",
+    "stepped_sweep_traces.npy": "the sweeps' time traces, float32 rows (lane, t_s, freq_Hz, tau_act_Nm, tau_hb_Nm, theta_rad, omega_rad_per_s), lane = 2 i + (0 up, 1 down) for the i-th amplitude; for the recording",
+}
+READS = ()
+
 TRACE_SAMPLES_PER_PERIOD = 16
 # Samples per period of the drift check's trace (its length: budget.DRIFT_CHECK_DWELLS dwells).
 DRIFT_SAMPLES_PER_PERIOD = 16

@@ -22,6 +22,14 @@ from pipeline.params import all_sweep_frequencies_hz
 from pipeline.simulate import case_status, simulate
 from pipeline.vocabulary import DF_STIFFNESS, INVERSIONS
 
+WRITES = {
+    (
+        "fa_phs.csv",
+        "fa_dfs.csv",
+    ): "frequency responses from rest, per grid, amplitude and frequency: `gain_eq_dB` (eq. (21) over [T, 2T]), `gain_steady_dB` (over the settled steady state), `settled`, `steady_periods` (1 = at the input period, 2-4 = subharmonic), `periods` simulated, `deflection_max_rad` (over the steady state) and `status` (`settled`, `subharmonic`, `unsettled`, `drifting`: the gain repeats but the mean deflection still moves, a transient offset the NSEE restores only slowly, or `beyond_torque_peak`: the deflection passes the NSEE's torque-peak deflection); the DF file once per DF stiffness (`df_maclaurin` = eq. (20), `df_exact` = numerical DF of eq. (8), `secant` = tau(A)/A) and inversion (`maclaurin` = eq. (22), `exact`)",
+}
+READS = ()
+
 
 def variants():
     """(model, stiffness, inversion) of every swept model, physical first."""

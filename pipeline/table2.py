@@ -18,17 +18,21 @@ Reads ``fa_phs.csv``, ``fa_dfs.csv`` and data/paper.toml; writes
 """
 
 import math
-import tomllib
-from pathlib import Path
 
 import numpy as np
 
 from pipeline import markdown, stage
 from pipeline.crossings import RULES, agreement_verdict, stated_method, zero_crossing, zero_crossing_frequency
-from pipeline.vocabulary import PAPER_DF
+from pipeline.paper import PAPER
+from pipeline.vocabulary import GAIN_COLUMNS, PAPER_DF
 
-PAPER_VALUES = Path(__file__).resolve().parent.parent / "data" / "paper.toml"
-GAINS = {"eq_gain_window": "gain_eq_dB", "steady_state": "gain_steady_dB"}
+WRITES = {
+    "table2.csv": "Table II by the paper's stated method, the same for both models (eq. (21) over [T, 2T], the coarsest grid, the first frequency below 0 dB after the peak, the DF of eq. (20) at A from eq. (22)): per amplitude and model, the paper's and the reproduced 0 dB crossing, its `status` (`found`; `above_range`: still at or above 0 dB at the top of the sweep range; `below_throughout`: below 0 dB at every swept frequency) and the definition as columns (`stiffness`, `inversion`, `gain_definition`, `grid_step_Hz`, `crossing_rule`)",
+    "table2_interpretations.csv": "the crossing and its `status` under every gain definition, grid, crossing rule and DF variant, with each variant's max and RMS deviation from the paper",
+    "table2.md": "Table II by the stated method and its like-for-like verdict; the sensitivity to the definition (every combination, and the best fits to the paper, labelled as fits), and the physical effects (jump, transients, subharmonics) behind it",
+}
+READS = ("fa_phs.csv", "fa_dfs.csv")
+
 # The paper's stated method, for both models (the grid: the coarsest of the params).
 HEADLINE = dict(gain_definition="eq_gain_window", crossing_rule="first_below_after_peak")
 
@@ -57,7 +61,7 @@ def interpretations(phs, dfs, amplitudes):
             base = (table["stiffness"] == stiffness) & (table["inversion"] == inversion)
         for grid in sorted(set(table["grid_step_Hz"].astype(float)), reverse=True):
             on_grid = base & (table["grid_step_Hz"].astype(float) == grid)
-            for gain_name, column in GAINS.items():
+            for gain_name, column in GAIN_COLUMNS.items():
                 for rule in RULES:
                     freqs, statuses = [], []
                     for a in amplitudes:
@@ -122,7 +126,7 @@ def describe(v):
 def build(params, results):
     phs = _columns(stage.read_csv(results / "fa_phs.csv"))
     dfs = _columns(stage.read_csv(results / "fa_dfs.csv"))
-    paper = tomllib.loads(PAPER_VALUES.read_text())["table2"]
+    paper = PAPER["table2"]
     amps = np.array(params.experiment.torque_amplitudes_Nm)
     variants = interpretations(phs, dfs, amps)
     paper_of = {"physical": paper["physical_Hz"], "describing_function": paper["describing_function_Hz"]}

@@ -14,6 +14,11 @@ import numpy as np
 from pipeline import stage
 from pipeline.simulate import run_both_models
 
+WRITES = {
+    ("phsresult.csv", "dfsresult.csv"): "the trace cases of the params file from rest to steady state, physical and paper-DF model: t, tau_act, tau_hb, theta, theta-dot",
+}
+READS = ()
+
 SAMPLES_PER_PERIOD = 100
 FIELDS = ("t_s", "tau_act_Nm", "tau_hb_Nm", "theta_rad", "omega_rad_per_s")
 

@@ -16,6 +16,12 @@ DF_STIFFNESS = ("df_maclaurin", "df_exact", "secant")
 INVERSIONS = ("maclaurin", "exact")
 PAPER_DF = ("df_maclaurin", "maclaurin")
 
+# The two gain definitions of a from-rest run, and their columns in
+# results/fa_phs.csv and fa_dfs.csv: eq. (gain) over the window [T, 2T] (the
+# paper's), and over the settled steady state.
+GAIN_COLUMNS = {"eq_gain_window": "gain_eq_dB", "steady_state": "gain_steady_dB"}
+GAIN_DEFINITIONS = tuple(GAIN_COLUMNS)
+
 # Steady-state branches (results/nfr_branches.csv, column method): the DF
 # balance of eq. (mac)'s law with eq. (df), that of the exact law with its
 # numerical DF, and the harmonic balance of the exact model (the reference).

@@ -6,6 +6,7 @@ never touched and the tests can run in any order.
 
 import ast
 import csv
+import json
 import os
 import re
 import shutil
@@ -18,41 +19,13 @@ from pathlib import Path
 import pytest
 from conftest import PAPER_TOML, REPO, edit_toml, make
 
-# Every file `make all` writes into OUT/results, and the module that writes it.
-RESULTS = {
-    "operating_points.csv": "pipeline.operating_points",
-    "nseechara.csv": "pipeline.nseechara",
-    "derivations.md": "derivations.report",
-    "derivations.tex": "derivations.report",
-    "derivations.json": "derivations.report",
-    "fa_phs.csv": "pipeline.sweep",
-    "fa_dfs.csv": "pipeline.sweep",
-    "phsresult.csv": "pipeline.traces",
-    "dfsresult.csv": "pipeline.traces",
-    "table2.csv": "pipeline.table2",
-    "table2_interpretations.csv": "pipeline.table2",
-    "table2.md": "pipeline.table2",
-    "traces.rrd": "pipeline.recording",
-    "dfaccuracy.csv": "pipeline.dfaccuracy",
-    "nfr_branches.csv": "pipeline.nfr_branches",
-    "nfr_pieces.csv": "pipeline.nfr_branches",
-    "stepped_sweeps.csv": "pipeline.stepped_sweep",
-    "stepped_jumps.csv": "pipeline.stepped_sweep",
-    "stepped_sweep_traces.npy": "pipeline.stepped_sweep",
-    "stepped_drift.csv": "pipeline.stepped_sweep",
-    "folds.csv": "pipeline.nfr",
-    "nfr.md": "pipeline.nfr",
-    "bandwidth.csv": "pipeline.nfr",
-    "lpv.json": "pipeline.lpv",
-    "lpv_bode.csv": "pipeline.lpv",
-    "design_chart.csv": "pipeline.design_chart",
-    "controller.csv": "pipeline.controller",
-    "controller_response.csv": "pipeline.controller",
-    "claims.json": "pipeline.claims",
-}
-STAGES = sorted(set(RESULTS.values()))
-# pipeline/figures modules that are not stages
-FIGURE_HELPERS = {"__init__.py", "style.py", "diagrams.py", "frequency_response.py", "time_traces.py"}
+from pipeline import graph
+
+# Every file `make all` writes into OUT/results, and the module that writes it:
+# the stages' own declarations (pipeline.graph), which the Makefile's rules come from.
+RESULTS = {name: stage.module for name, stage in graph.writer().items()}
+STAGES = sorted({s.module for s in graph.stages() if s.folder == "results"})
+FIGURE_STAGES = sorted(s.module for s in graph.stages() if s.folder == "paper_figs")
 
 
 def tree(out):
@@ -87,9 +60,8 @@ def test_second_make_does_nothing(reference):
 
 def test_each_stage_prints_one_line(reference_run):
     lines = reference_run[1].splitlines()  # -j2: lines may come in any order
-    figure_stages = len(list((REPO / "pipeline" / "figures").glob("*.py"))) - len(FIGURE_HELPERS)
     assert all(re.fullmatch(r"wrote \S+(, \S+)* in \d+\.\d\d s", line) for line in lines), lines
-    assert len(lines) == len(STAGES) + figure_stages, lines
+    assert len(lines) == len(STAGES) + len(FIGURE_STAGES), lines
     for name in RESULTS:
         assert sum(bool(re.search(rf"/results/{re.escape(name)}(,| in )", line)) for line in lines) == 1, (name, lines)
 
@@ -109,13 +81,13 @@ def test_touching_params_rebuilds_exactly_its_dependents(reference, tmp_path):
     ran = sorted(re.findall(r"-m ([\w.]+)", rebuilt))
     assert [m for m in ran if not m.startswith("pipeline.figures.")] == STAGES
     # every figure stage depends on the params file too
-    assert len([m for m in ran if m.startswith("pipeline.figures.")]) == len(list((REPO / "pipeline" / "figures").glob("*.py"))) - len(FIGURE_HELPERS)
+    assert [m for m in ran if m.startswith("pipeline.figures.")] == FIGURE_STAGES
 
 
 def test_other_params_go_to_other_out(small, reference):
     # A different experiment on the same actuator writes every result anew.
     _, out = small
-    for name in RESULTS:
+    for name in (n for n, s in graph.writer().items() if not s.index):  # an index is the same for every params file
         assert (out / "results" / name).read_bytes() != (reference / "results" / name).read_bytes(), name
     assert (out / "paper_figs" / "REPORT.md").read_bytes() != (reference / "paper_figs" / "REPORT.md").read_bytes()
 
@@ -205,25 +177,39 @@ def test_help_lists_the_verbs():
 # -- the build graph matches the code -------------------------------------
 
 
-def _pipeline_imports(module_path, seen=None):
-    """Repository modules imported by ``module_path``, transitively."""
-    seen = set() if seen is None else seen
-    for node in ast.walk(ast.parse(module_path.read_text())):
-        names = []
-        if isinstance(node, ast.Import):
-            names = [a.name for a in node.names]
-        elif isinstance(node, ast.ImportFrom) and node.module:
-            names = [node.module] + [f"{node.module}.{a.name}" for a in node.names]
-        for name in names:
-            parts = name.split(".")
-            # importing a.b.c runs a/__init__.py, a/b/__init__.py, then a/b/c.py
-            candidates = [REPO.joinpath(*parts[:i], "__init__.py") for i in range(1, len(parts) + 1)]
-            candidates.append(REPO.joinpath(*parts[:-1], parts[-1] + ".py"))
-            for path in candidates:
-                if path.is_file() and path not in seen:
-                    seen.add(path)
-                    _pipeline_imports(path, seen)
-    return seen
+# What each stage imports when it runs, found by running it: the parent
+# process loads the third-party libraries once, then forks one child per
+# stage, which imports the stage and lists the repository files in
+# sys.modules. Independent of pipeline.graph's reading of import statements.
+_IMPORTED_AT_RUN_TIME = r"""
+import importlib, json, os, sys
+import matplotlib
+matplotlib.use("agg")
+import matplotlib.pyplot, numpy, scipy.integrate, scipy.optimize, sympy, mpmath, control, rerun
+repo = sys.argv[1]
+sys.path.insert(0, repo)
+for module in sys.argv[2:]:
+    pid = os.fork()
+    if pid == 0:
+        importlib.import_module(module)
+        files = sorted(os.path.relpath(m.__file__, repo) for m in list(sys.modules.values())
+                       if getattr(m, "__file__", None) and os.path.abspath(m.__file__).startswith(repo + os.sep))
+        files = [f for f in files if not f.startswith(".venv" + os.sep)]
+        print(json.dumps([module, files]), flush=True)
+        os._exit(0)
+    os.waitpid(pid, 0)
+"""
+
+
+@pytest.fixture(scope="module")
+def imported_at_run_time():
+    """{stage module: repository files it imports when it runs}."""
+    modules = [s.module for s in graph.stages()]
+    proc = subprocess.run([str(REPO / ".venv" / "bin" / "python"), "-c", _IMPORTED_AT_RUN_TIME, str(REPO), *modules], capture_output=True, text=True, timeout=300, cwd=REPO)
+    assert proc.returncode == 0, proc.stderr[-2000:]
+    found = dict(json.loads(line) for line in proc.stdout.splitlines())
+    assert sorted(found) == sorted(modules), proc.stderr[-2000:]
+    return found
 
 
 def _make_rules(out):
@@ -238,36 +224,46 @@ def _make_rules(out):
     return rules
 
 
-def _stage_modules():
-    """Modules whose ``__main__`` block runs ``stage.main(build)``."""
-    modules = sorted((REPO / "pipeline").rglob("*.py")) + sorted((REPO / "derivations").glob("*.py"))
-    stages = [p for p in modules if re.search(r"^    (stage|style)\.main(_text)?\((build|draw)\)$", p.read_text(), re.M)]
-    return stages + [REPO / "pipeline" / "recording.py"]  # a stage with a binary output of its own
-
-
-def test_every_stage_has_a_rule_listing_its_imports():
-    out = "OUTDIR"
-    rules = _make_rules(out)
-    stage_rules = {}
-    for target, (normal, _) in rules.items():
-        if normal and normal[0].startswith(("pipeline/", "derivations/")):
-            stage_rules[normal[0]] = (target, normal)
-    for module in _stage_modules():
-        rel = str(module.relative_to(REPO))
-        assert rel in stage_rules, f"no Make rule runs {rel}"
-        target, prereqs = stage_rules[rel]
-        missing = {str(p.relative_to(REPO)) for p in _pipeline_imports(module)} - set(prereqs)
+def test_every_stage_depends_on_every_module_it_imports_at_run_time(imported_at_run_time):
+    rules = _make_rules("OUTDIR")
+    for stage in graph.stages():
+        target = f"OUTDIR/{stage.folder}/{stage.outputs[0]}"
+        assert target in rules, f"no Make rule writes {target}"
+        prereqs = set(rules[target][0])
+        missing = set(imported_at_run_time[stage.module]) - prereqs
         assert not missing, f"{target} does not depend on {sorted(missing)}"
-        assert "params/paper.toml" in prereqs, f"{target} does not depend on the params file"
+        assert stage.path in prereqs and "params/paper.toml" in prereqs, target
+        assert {f"OUTDIR/results/{n}" for n in stage.reads} <= prereqs, target
+        if "pipeline/paper.py" in imported_at_run_time[stage.module]:
+            assert "data/paper.toml" in prereqs, target
 
 
-def _entry_points():
-    """Modules a user runs with python -m: every stage, and the tools."""
-    stages = [".".join(p.relative_to(REPO).with_suffix("").parts) for p in _stage_modules()]
-    return stages + ["pipeline.view", "pipeline.design", "pipeline.params", "pipeline.bench"]
+def test_no_stage_imports_another_stage(imported_at_run_time):
+    # stages import the core and the vocabulary, never each other (figures: their own helpers)
+    paths = {s.path for s in graph.stages()}
+    for stage in graph.stages():
+        others = set(imported_at_run_time[stage.module]) & paths - {stage.path}
+        assert not others, f"{stage.path} imports the stage(s) {sorted(others)}"
 
 
-@pytest.mark.parametrize("module", _entry_points())
+def _file_literals(path):
+    """Names of results files (``x.csv``, ``.json``, ``.md``, ``.npy``, ``.rrd``) written as whole string literals in a module."""
+    tree = ast.parse((REPO / path).read_text())
+    docstrings = {id(n.body[0].value) for n in ast.walk(tree) if isinstance(n, (ast.Module, ast.FunctionDef, ast.ClassDef)) and n.body and isinstance(n.body[0], ast.Expr)}
+    return {n.value for n in ast.walk(tree) if isinstance(n, ast.Constant) and isinstance(n.value, str) and id(n) not in docstrings and re.fullmatch(r"[\w.]+\.(csv|json|md|npy|rrd)", n.value)}
+
+
+def test_each_stage_declares_the_files_it_names():
+    # a results file a stage's own code names is one it declares it reads or writes;
+    # a file it declares it reads is named in it or in a helper it imports (no stale declarations)
+    for stage in graph.stages():
+        own = _file_literals(stage.path)
+        assert own <= set(stage.reads) | set(stage.outputs), f"{stage.path} names {sorted(own - set(stage.reads) - set(stage.outputs))} but does not declare them"
+        named = own.union(*(_file_literals(p) for p in stage.imports))
+        assert set(stage.reads) <= named, f"{stage.path} declares it reads {sorted(set(stage.reads) - named)} but never names them"
+
+
+@pytest.mark.parametrize("module", [s.module for s in graph.stages()] + ["pipeline.view", "pipeline.design", "pipeline.params", "pipeline.bench"])
 @pytest.mark.filterwarnings("ignore:.*found in sys.modules after import of package:RuntimeWarning")  # runpy, on a module other tests imported
 def test_every_entry_point_has_help(module, monkeypatch, capsys):
     # argparse everywhere: --help names the command and says what it does
@@ -281,14 +277,6 @@ def test_every_entry_point_has_help(module, monkeypatch, capsys):
     assert len(out.split("\n\n")[1].strip()) > 10, out  # the summary
 
 
-def test_no_stage_imports_another_stage():
-    # stages import the core and the vocabulary, never each other (figures: their own helpers)
-    stages = set(_stage_modules())
-    for module in sorted(stages):
-        others = {p for p in _pipeline_imports(module) if p in stages and p != module}
-        assert not others, f"{module.relative_to(REPO)} imports the stage(s) {sorted(str(p.relative_to(REPO)) for p in others)}"
-
-
 def test_no_report_is_cut_out_of_another_reports_markdown():
     # reports are rendered from structured results (CSV, JSON): a reworded heading breaks nothing
     cutting = re.compile(r"""\.(split|partition|index|find)\(\s*f?["']\\?n?#""")
@@ -297,11 +285,11 @@ def test_no_report_is_cut_out_of_another_reports_markdown():
         assert not found, (str(module.relative_to(REPO)), found)
 
 
-def test_all_builds_every_stage_target():
+def test_all_builds_every_declared_file():
+    # the Makefile's `all`, as make reads it, is every file the stages declare and nothing else
     rules = _make_rules("OUTDIR")
-    stage_targets = {t for t, (normal, _) in rules.items() if normal and normal[0].startswith(("pipeline/", "derivations/"))}
-    assert {t for t in stage_targets if t.startswith("OUTDIR/results/")} == {f"OUTDIR/results/{name}" for name in RESULTS}
-    assert stage_targets <= set(rules["all"][0])
+    declared = {f"OUTDIR/{s.folder}/{n}" for s in graph.stages() for n in s.outputs}
+    assert set(rules["all"][0]) == declared
 
 
 def test_table2_physical_row_is_the_stated_rule_applied_to_the_sweep(reference):
@@ -340,6 +328,59 @@ def test_table2_compares_with_the_papers_values(reference):
 
 
 def test_the_tree_is_clean_under_ruff():
-    # the lint rules of pyproject.toml [tool.ruff.lint]
-    proc = subprocess.run([str(REPO / ".venv" / "bin" / "ruff"), "check", "--no-cache", str(REPO)], capture_output=True, text=True, timeout=120)
-    assert proc.returncode == 0, proc.stdout[-3000:]
+    # the lint rules of pyproject.toml [tool.ruff.lint], and its formatting
+    ruff = str(REPO / ".venv" / "bin" / "ruff")
+    for args in (["check", "--no-cache"], ["format", "--check", "--no-cache"]):
+        proc = subprocess.run([ruff, *args, str(REPO)], capture_output=True, text=True, timeout=120)
+        assert proc.returncode == 0, (args, proc.stdout[-3000:])
+
+
+NEW_FIGURE = '''"""beyond:hello: a figure a contributor adds, to show that one module is all it takes."""
+
+from pipeline.figures import style
+
+LABEL = "beyond:hello"
+READS = ("table2.csv",)
+ABOUT = "Table II's reproduced crossings, once more"
+CAPTION = "The reproduced 0 dB crossings against torque amplitude."
+
+
+def draw(params, results):
+    t = style.read_columns(results / "table2.csv")
+    fig = style.figure(2.0)
+    fig.subplots().plot(t["amplitude_Nm"], t["reproduced_Hz"], "o")
+    return {"hello": fig}
+
+
+if __name__ == "__main__":
+    style.main(draw)
+'''
+
+
+def test_a_new_figure_is_one_new_module_and_nothing_else(reference, tmp_path):
+    # a copy of the repository (same modification times) with one module added, and a copy of a finished build
+    repo = tmp_path / "repo"
+    for name in subprocess.run(["git", "ls-files", "--cached", "--others", "--exclude-standard"], cwd=REPO, capture_output=True, text=True, check=True).stdout.split():
+        if not (REPO / name).is_file():
+            continue  # deleted in the working tree
+        (repo / name).parent.mkdir(parents=True, exist_ok=True)
+        shutil.copy2(REPO / name, repo / name)
+    (repo / ".venv").symlink_to(REPO / ".venv")
+    (repo / "pipeline" / "figures" / "hello.py").write_text(NEW_FIGURE)
+    out = tmp_path / "out"
+    shutil.copytree(reference, out)
+
+    def run(*args):
+        proc = subprocess.run(["make", "--no-print-directory", "-C", str(repo), *args, f"OUT={out}"], capture_output=True, text=True)
+        assert proc.returncode == 0, proc.stdout + proc.stderr
+        return proc.stdout
+
+    # it runs, and so do the stages that list every module (the indexes, the report); nothing else
+    assert sorted(re.findall(r"-m ([\w.]+)", run("-n", "all"))) == ["pipeline.figures.hello", "pipeline.figures.index", "pipeline.figures.report", "pipeline.index"]
+    run("-j2", "all")
+    figs = out / "paper_figs"
+    assert (figs / "hello.png").stat().st_size > 0 and (figs / "hello.pdf").stat().st_size > 0
+    assert "## beyond:hello: The reproduced 0 dB crossings against torque amplitude." in (figs / "REPORT.md").read_text()
+    assert json.loads((figs / "manifest.json").read_text())["beyond:hello"] == {"files": ["hello.pdf", "hello.png"], "results": ["table2.csv"]}
+    assert "| `hello` (.pdf, .png) | `pipeline/figures/hello.py` | beyond the paper (`beyond:hello`): Table II's reproduced crossings, once more |" in (figs / "README.md").read_text()
+    assert run("-q", "all") == ""

@@ -1,6 +1,5 @@
 """The paper's figures and tables in paper_figs/ (issue: every label, drawn from results/)."""
 
-import ast
 import json
 import re
 import struct
@@ -8,7 +7,7 @@ import struct
 import pytest
 from conftest import REPO
 
-from pipeline import numbering
+from pipeline import graph, numbering
 
 PAPER_TEX = REPO.parent / "shared" / "paper" / "nsea_describing_function.tex"
 PNG_DPI_MIN = 200
@@ -82,33 +81,19 @@ def test_report_opens_with_the_verdicts_and_the_like_for_like_table2_sentence(re
     assert "Steady-state 0 dB bandwidth of the exact model" in beyond and "closed-loop -3 dB bandwidth" in beyond
 
 
-def _imports(path, seen=None):
-    seen = set() if seen is None else seen
-    for node in ast.walk(ast.parse(path.read_text())):
-        names = [a.name for a in node.names] if isinstance(node, ast.Import) else []
-        if isinstance(node, ast.ImportFrom) and node.module:
-            names = [node.module] + [f"{node.module}.{a.name}" for a in node.names]
-        for name in names:
-            target = REPO / (name.replace(".", "/") + ".py")
-            if target.is_file() and target not in seen:
-                seen.add(target)
-                _imports(target, seen)
-    return {str(p.relative_to(REPO)) for p in seen}
-
-
 @pytest.mark.parametrize("module", sorted(p.name for p in (REPO / "pipeline" / "figures").glob("*.py")))
 def test_figures_read_results_only(module):
     # plotting reads results/ and the params: no figure or report module reaches the
     # model's numerics (the params' NSEE comes with them, its laws are not called)
     path = REPO / "pipeline" / "figures" / module
-    allowed = {"pipeline/__init__.py", "pipeline/stage.py", "pipeline/numbering.py", "pipeline/vocabulary.py", "pipeline/markdown.py", "pipeline/params/__init__.py", "pipeline/budget.py", "pipeline/nsee.py"}
-    reached = {p for p in _imports(path) if not p.startswith("pipeline/figures/")}
+    allowed = {"pipeline/__init__.py", "pipeline/stage.py", "pipeline/graph.py", "pipeline/numbering.py", "pipeline/paper.py", "pipeline/vocabulary.py", "pipeline/markdown.py", "pipeline/params/__init__.py", "pipeline/budget.py", "pipeline/nsee.py"}
+    reached = {p for p in graph.imports(f"pipeline/figures/{module}") if not p.startswith("pipeline/figures/")}
     assert reached <= allowed, sorted(reached - allowed)
     calls = re.findall(r"\.(torque|stiffness|spring_force|spring_length|law|tension)\(", path.read_text())
     assert not calls, calls
 
 
-DRAWN = sorted(p.stem for p in (REPO / "pipeline" / "figures").glob("*.py") if "\ndef draw(" in p.read_text())
+DRAWN = sorted(s.module.rsplit(".", 1)[1] for s in graph.stages() if any(n.endswith(".png") for n in s.outputs))
 
 
 @pytest.mark.parametrize("module", DRAWN)
@@ -122,6 +107,8 @@ def test_figure_is_legible_at_the_papers_width(reference, paper, module):
 
     figures = importlib.import_module(f"pipeline.figures.{module}").draw(paper, reference / "results")
     for stem, fig in figures.items():
+        if isinstance(fig, str):
+            continue  # a table's text, not a figure
         found = legibility.problems(fig)
         style.plt.close(fig)
         assert found == [], (stem, found)

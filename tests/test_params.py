@@ -114,7 +114,7 @@ def test_missing_file_is_one_line(tmp_path):
         load(tmp_path / "no_such.toml")
 
 
-@pytest.mark.parametrize("module", ["pipeline.operating_points", "pipeline.nseechara", "pipeline.params"])
+@pytest.mark.parametrize("module", ["pipeline.operating_points", "pipeline.laws", "pipeline.params"])
 def test_cli_exits_2_and_writes_nothing(tmp_path, module):
     bad = tmp_path / "bad.toml"
     bad.write_text(edit_toml(TEXT, "r_mm", "75"))

@@ -10,6 +10,7 @@ from hypothesis import strategies as st
 
 from pipeline import crossings, stage, sweep, table2
 from pipeline.params import all_sweep_frequencies_hz, parse
+from pipeline.vocabulary import GAIN_DEFINITIONS
 
 F = np.arange(1.0, 11.0)
 
@@ -92,7 +93,7 @@ def test_interpretations_cover_every_combination(small_results):
     params, _, built = small_results
     text = built["table2_interpretations.csv"]
     rows = text.strip().splitlines()[1:]
-    variants = len(sweep.variants()) * 1 * len(table2.GAINS) * len(crossings.RULES)  # one grid
+    variants = len(sweep.variants()) * 1 * len(GAIN_DEFINITIONS) * len(crossings.RULES)  # one grid
     assert len(rows) == variants * len(params.experiment.torque_amplitudes_Nm)
 
 

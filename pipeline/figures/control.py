@@ -15,6 +15,11 @@ import numpy as np
 
 from pipeline.figures import style
 
+LABEL = "beyond:control"
+READS = ("controller.csv", "controller_response.csv")
+ABOUT = "(a) closed-loop response of the scheduled and the fixed-gain torque controller on the exact model, (b) bandwidth, (c) tracking error, (d) phase and (e) gain margin against amplitude"
+CAPTION = "A PID torque controller scheduled on the DF amplitude against a fixed-gain one, both in closed loop on the exact nonlinear model: response, -3 dB bandwidth and tracking error."
+
 BLUE, VERMILLION = "#0072B2", "#D55E00"
 CONTROLLERS = {"scheduled": dict(color=BLUE, linestyle="-", marker="o"), "fixed": dict(color=VERMILLION, linestyle="--", marker="s")}
 JUMP_DB = 6.0  # neighbouring frequencies further apart than this are not joined

@@ -16,6 +16,11 @@ import numpy as np
 
 from pipeline.figures import style
 
+LABEL = "beyond:design"
+READS = ("design_chart.csv", "bandwidth.csv", "table2.csv")
+ABOUT = "the 0 dB crossing of eq. (seatf) with each stiffness model against torque amplitude, beside the physical model's steady-state bandwidths and Table II (paper and reproduced): 0 dB crossings against 0 dB crossings"
+CAPTION = "0 dB crossing against torque amplitude: of eq. (seatf) with the paper's DF (eq. (lpv)), the exact law's DF, the secant of eq. (tns) and the equivalent linear spring, beside the physical model's steady-state bandwidths and Table II."
+
 BLUE, ORANGE, SKY, GREEN, VERMILLION, PURPLE = "#0072B2", "#E69F00", "#56B4E9", "#009E73", "#D55E00", "#CC79A7"
 
 

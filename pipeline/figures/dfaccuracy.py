@@ -13,6 +13,11 @@ import numpy as np
 
 from pipeline.figures import style
 
+LABEL = "beyond:dfaccuracy"
+READS = ("dfaccuracy.csv", "nfr_branches.csv")
+ABOUT = "eq. (mac) and eq. (df) against the exact law and its DF, with relative errors; the design range shaded"
+CAPTION = "The approximate law of eq. (mac) and its DF, eq. (df), against the exact law and its numerical DF, with their relative errors."
+
 
 def draw(params, results):
     c = style.read_columns(results / "dfaccuracy.csv")

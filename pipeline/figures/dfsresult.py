@@ -6,6 +6,11 @@ Reads results/phsresult.csv, results/dfsresult.csv and results/table2.csv.
 from pipeline.figures import style
 from pipeline.figures.time_traces import draw_model
 
+LABEL = "fig:dfsresult"
+READS = ("phsresult.csv", "dfsresult.csv", "table2.csv")
+BY_GAIN_DEFINITION = True
+ABOUT = "the DF model's trace cases over the physical model's, panels and gain definitions as in `phsresult`"
+
 
 def draw(params, results):
     return draw_model(params, results, "describing_function")

@@ -7,6 +7,11 @@ gain definition) and fa_dfs_<other definition>.
 from pipeline.figures import style
 from pipeline.figures.frequency_response import draw_model
 
+LABEL = "fig:fa_dfs"
+READS = ("fa_dfs.csv", "table2.csv")
+BY_GAIN_DEFINITION = True
+ABOUT = "the DF model's gain against frequency, as `fa_phs`"
+
 
 def draw(params, results):
     return draw_model(params, results, "describing_function")

@@ -11,6 +11,10 @@ from matplotlib.patches import Circle
 
 from pipeline.figures import diagrams, style
 
+LABEL = "fig:fbs"
+READS = ()
+ABOUT = "the feedback system with N_tau(A): its output tau_hb taken off and fed back, and its scheduling input A (eq. (nr))"
+
 
 def draw(params, results):
     fig = style.figure(1.35)

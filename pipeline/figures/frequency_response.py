@@ -13,10 +13,9 @@ in the steady-state figures, those below the gain axis at its bottom edge.
 import numpy as np
 
 from pipeline.figures import style
-from pipeline.vocabulary import PAPER_DF
+from pipeline.vocabulary import GAIN_COLUMNS, PAPER_DF
 
 LABELS = {"eq_gain_window": "eq. (21) over [T, 2T] from rest", "steady_state": "steady state"}
-COLUMN = {"eq_gain_window": "gain_eq_dB", "steady_state": "gain_steady_dB"}
 FLOOR_DB = -60.0  # the gain axis' lower end: below it, marked at the edge
 # How the cases that are not at a settled period-1 steady state are marked.
 MARKS = {"drifting": ("o", "drifting offset"), "unsettled": ("x", "not settled"), "subharmonic": ("^", "subharmonic (repeats after 2-4 periods)"), "beyond_torque_peak": ("s", "past the torque peak")}
@@ -40,7 +39,7 @@ def _model_columns(results, model):
 
 def gain_limits(results):
     """One gain range for both models and both definitions [dB]."""
-    top = max(float(np.max(_model_columns(results, m)[COLUMN[g]])) for m in MODELS for g in COLUMN)
+    top = max(float(np.max(_model_columns(results, m)[GAIN_COLUMNS[g]])) for m in MODELS for g in GAIN_COLUMNS)
     return FLOOR_DB, 5 * np.ceil((top + 3) / 5)
 
 
@@ -63,7 +62,7 @@ def gain_figure(c, amplitudes, gain, limits, cross):
     for a, colour in zip(amplitudes, matplotlib_colours(len(amplitudes))):
         sel = c["amplitude_Nm"] == a
         order = np.argsort(c["freq_Hz"][sel])
-        f, g = c["freq_Hz"][sel][order], c[COLUMN[gain]][sel][order]
+        f, g = c["freq_Hz"][sel][order], c[GAIN_COLUMNS[gain]][sel][order]
         ax.plot(f, np.maximum(g, lo), color=colour, label=f"$\\pm${a:g}")
         if a in cross:
             ax.plot(cross[a], 0.0, "D", color=colour, markersize=3.5, markeredgecolor="k", markeredgewidth=0.4)

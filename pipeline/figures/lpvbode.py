@@ -14,6 +14,11 @@ import numpy as np
 
 from pipeline.figures import style
 
+LABEL = "beyond:lpvbode"
+READS = ("lpv_bode.csv", "lpv.json")
+ABOUT = "Bode family of eq. (lpv) over A, from `results/lpv.json`; the params amplitudes named on the colour bar"
+CAPTION = "Bode family of the LPV model of eq. (lpv) over the DF amplitude A (exported as state-space models in results/lpv.json)."
+
 
 def draw(params, results):
     c = style.read_columns(results / "lpv_bode.csv")

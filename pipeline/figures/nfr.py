@@ -20,6 +20,11 @@ import numpy as np
 from pipeline.figures import style
 from pipeline.vocabulary import PAPER_DF
 
+LABEL = "beyond:nfr"
+READS = ("nfr_branches.csv", "nfr_pieces.csv", "bandwidth.csv", "table2.csv", "stepped_sweeps.csv", "fa_phs.csv", "fa_dfs.csv")
+ABOUT = "one panel per amplitude, gain against frequency of the harmonic balance and both DF balances (solid stable, dotted unstable, circles at folds, crosses where a branch reaches the torque-peak deflection and is cut), the stepped sweeps (hollow where not settled), the from-rest steady state and the paper's static-A DF; at 0 dB the guaranteed and best-case bandwidths and the paper's Table II"
+CAPTION = "Steady-state frequency response: harmonic balance of the exact model and the DF balances with their stable and unstable branches and folds, stepped up/down sweeps, the from-rest steady state and the paper's static-A DF."
+
 # Okabe & Ito's colour-blind-safe palette
 BLUE, ORANGE, SKY, GREEN, VERMILLION, PURPLE, GREY = "#0072B2", "#E69F00", "#56B4E9", "#009E73", "#D55E00", "#CC79A7", "0.45"
 STYLES = {

@@ -14,6 +14,10 @@ import numpy as np
 
 from pipeline.figures import diagrams, style
 
+LABEL = "fig:nsee"
+READS = ("operating_points.csv",)
+ABOUT = "the NSEE drawn to scale from the params file at the largest torque amplitude's deflection, bars named by side (motor, load)"
+
 
 def draw(params, results):
     nsee = params.nsee

@@ -6,6 +6,10 @@ of eq. (8) and of eq. (10), over the design range. Reads results/nseechara.csv.
 
 from pipeline.figures import style
 
+LABEL = "fig:nseechara"
+READS = ("nseechara.csv",)
+ABOUT = "(a) stiffness and (b) torque, exact law and eq. (mac)"
+
 
 def draw(params, results):
     c = style.read_columns(results / "nseechara.csv")

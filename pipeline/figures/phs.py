@@ -10,6 +10,10 @@ J theta'' + D theta' + tau_ns(theta) = tau_act, from rest
 
 from pipeline.figures import diagrams, style
 
+LABEL = "fig:phs"
+READS = ()
+ABOUT = "the physical model on the same horizontal degree of freedom as Fig. sea, with the NSEE in place of the linear spring"
+
 
 def draw(params, results):
     act, nsee = params.actuator, params.nsee

@@ -9,86 +9,59 @@ their numbers. Reads results/ and the figure files' names only.
 """
 
 import json
-import tomllib
 from pathlib import Path
 
 import numpy as np
 
-from pipeline import markdown
+from pipeline import graph, markdown
 from pipeline.figures import style
-from pipeline.figures.frequency_response import LABELS
+from pipeline.paper import PAPER
+from pipeline.vocabulary import GAIN_DEFINITIONS
 
-PAPER_VALUES = Path(__file__).resolve().parents[2] / "data" / "paper.toml"
 PANEL_LABELS = ["15Nm2Hz", "1Nm2Hz", "15Nm12Hz", "1Nm12Hz"]  # the paper's subfigure labels, panels (a)-(d)
 
-# label -> (figure stem or table stem, results it is drawn from, kind)
-ITEMS = {
-    "fig:sea": ("sea", ["operating_points.csv"], "figure"),
-    "fig:nsee": ("nsee", ["operating_points.csv"], "figure"),
-    "fig:fbs": ("fbs", [], "figure"),
-    "fig:phs": ("phs", [], "figure"),
-    "tab:phypara": ("phypara", [], "table"),
-    "fig:nseechara": ("nseechara", ["nseechara.csv"], "figure"),
-    "fig:phsresult": ("phsresult", ["phsresult.csv", "dfsresult.csv", "table2.csv"], "figure"),
-    "fig:fa_phs": ("fa_phs", ["fa_phs.csv", "table2.csv"], "figure"),
-    "fig:dfsresult": ("dfsresult", ["phsresult.csv", "dfsresult.csv", "table2.csv"], "figure"),
-    "fig:fa_dfs": ("fa_dfs", ["fa_dfs.csv", "table2.csv"], "figure"),
-    "tab:zcf": ("zcf", ["table2.csv", "table2_interpretations.csv", "bandwidth.csv"], "table"),
+INDEX = True  # lists every label's module: depends on every module (pipeline.graph)
+WRITES = {
+    "manifest.json": "every figure and table label of the paper (subfigures too), and the `beyond:` ones -> its files and the results drawn from",
+    "REPORT.md": "the verdict on every claim of the paper (from `results/claims.json`) and the like-for-like Table II sentence first; then each figure and table in paper order with the paper's caption and its claims; Table II side by side; the errata; the beyond-the-paper results with their numbers",
 }
-# Beyond the paper: label -> (figure stem, results it is drawn from, caption)
-BEYOND = {
-    "beyond:nfr": (
-        "nfr",
-        ["nfr_branches.csv", "nfr_pieces.csv", "stepped_sweeps.csv", "fa_phs.csv", "fa_dfs.csv"],
-        "Steady-state frequency response: harmonic balance of the exact model and the DF balances with their stable and unstable branches and folds, stepped up/down sweeps, the from-rest steady state and the paper's static-A DF.",
-    ),
-    "beyond:dfaccuracy": (
-        "dfaccuracy",
-        ["dfaccuracy.csv", "nfr_branches.csv"],
-        f"The approximate law of eq. {style.eq('mac')} and its DF, eq. {style.eq('df')}, against the exact law and its numerical DF, with their relative errors.",
-    ),
-    "beyond:design": (
-        "design",
-        ["design_chart.csv", "bandwidth.csv", "table2.csv"],
-        f"0 dB crossing against torque amplitude: of eq. {style.eq('seatf')} with the paper's DF (eq. {style.eq('lpv')}), the exact law's DF, the secant of eq. {style.eq('tns')} and the equivalent linear spring, beside the physical model's steady-state bandwidths and Table II.",
-    ),
-    "beyond:control": (
-        "control",
-        ["controller.csv", "controller_response.csv"],
-        "A PID torque controller scheduled on the DF amplitude against a fixed-gain one, both in closed loop on the exact nonlinear model: response, -3 dB bandwidth and tracking error.",
-    ),
-    "beyond:lpvbode": (
-        "lpvbode",
-        ["lpv_bode.csv", "lpv.json"],
-        f"Bode family of the LPV model of eq. {style.eq('lpv')} over the DF amplitude A (exported as state-space models in results/lpv.json).",
-    ),
-}
-TABLE_FIGURES = {"zcf"}  # tables that have a figure too
-MODEL = {"fig:phsresult": "physical", "fig:fa_phs": "physical", "fig:dfsresult": "describing_function", "fig:fa_dfs": "describing_function"}
+READS = ("claims.json", "table2.csv", "bandwidth.csv", "derivations.json")
 
 
-def files_of(label, results):
-    """Every file in paper_figs/ that ``label`` maps to (headline first)."""
-    stem, _, kind = ITEMS[label]
-    if kind == "table":
-        return [f"{stem}.csv", f"{stem}.md", f"{stem}.tex"] + ([f"{stem}.pdf", f"{stem}.png"] if stem in TABLE_FIGURES else [])
-    stems = [stem]
-    if label in MODEL:
-        headline = style.headline_gain(results, MODEL[label])
-        stems += [f"{stem}_{headline}", f"{stem}_{next(g for g in LABELS if g != headline)}"]
-    return [f"{s}.{ext}" for s in stems for ext in ("pdf", "png")]
+def items():
+    """{label: its Stage (pipeline.graph)}: the paper's figures and tables in paper order, then beyond the paper."""
+    by_label = {s.label: s for s in graph.stages() if s.label}
+    missing = [label for label in PAPER["captions"] if label not in by_label]
+    if missing:
+        raise RuntimeError(f"no module draws {missing} (pipeline/figures/<stem>.py with LABEL)")
+    beyond = [label for label in by_label if label.startswith("beyond:")]
+    return {label: by_label[label] for label in [*PAPER["captions"], *beyond]}
+
+
+def files_of(stage, results):
+    """Every file in paper_figs/ that a label's module writes, the headline first.
+
+    A figure drawn under both gain definitions: the bare stem (the headline,
+    the paper's stated definition, the same for both models: table2.csv),
+    then the headline's own stem and the other definition's.
+    """
+    names = stage.outputs
+    if any(n.endswith(f"_{g}.png") for n in names for g in GAIN_DEFINITIONS):
+        headline = style.headline_gain(results, "physical")
+        order = [headline, *(g for g in GAIN_DEFINITIONS if g != headline)]
+        stem = stage.module.rsplit(".", 1)[1]
+        names = [f"{s}.{ext}" for s in (stem, *(f"{stem}_{g}" for g in order)) for ext in ("pdf", "png")]
+    return names
 
 
 def manifest(results):
     out = {}
-    for label, (stem, inputs, _) in ITEMS.items():
-        out[label] = {"files": files_of(label, results), "results": inputs}
+    for label, stage in items().items():
+        out[label] = {"files": files_of(stage, results), "results": list(stage.reads)}
         if label in ("fig:phsresult", "fig:dfsresult"):
             suffix = "phs" if label == "fig:phsresult" else "dfs"
             for panel, sub in zip("abcd", PANEL_LABELS):
-                out[f"fig:{sub}_{suffix}"] = {"files": out[label]["files"], "results": inputs, "panel": panel}
-    for label, (stem, inputs, _) in BEYOND.items():
-        out[label] = {"files": [f"{stem}.pdf", f"{stem}.png"], "results": inputs}
+                out[f"fig:{sub}_{suffix}"] = {**out[label], "panel": panel}
     return out
 
 
@@ -177,7 +150,7 @@ def _hz(value, status=None, digits=".2f"):
 
 
 def report(params, results):
-    paper = tomllib.loads(PAPER_VALUES.read_text())
+    paper = PAPER
     doc = json.loads((results / "claims.json").read_text())
     claims = doc["claims"]
     counts = {v: sum(c["verdict"] == v for c in claims) for v in ("reproduced", "partly", "not reproduced", "not testable")}
@@ -194,10 +167,15 @@ def report(params, results):
         "",
     ]
     lines += verdict_table(claims) + [""]
-    for label, (stem, inputs, kind) in ITEMS.items():
-        files = files_of(label, results)
+    paper_items = {label: stage for label, stage in items().items() if not label.startswith("beyond:")}
+    for label, stage in paper_items.items():
+        files, stem = files_of(stage, results), stage.module.rsplit(".", 1)[1]
         lines += [f"## {label}: {paper['captions'][label]}", ""]
-        if kind == "figure":
+        if label.startswith("tab:"):
+            lines.append(f"See [{stem}.md]({stem}.md) ([csv]({stem}.csv), [tex]({stem}.tex)).")
+            if f"{stem}.png" in files:
+                lines += ["", f"![{label} as a figure]({stem}.png)"]
+        else:
             lines.append(f"![{label}]({files[1]})")
             if len(files) > 2:
                 lines += [
@@ -206,12 +184,8 @@ def report(params, results):
                     "",
                     f"![{label}, other gain definition]({files[5]})",
                 ]
-        else:
-            lines.append(f"See [{stem}.md]({stem}.md) ([csv]({stem}.csv), [tex]({stem}.tex)).")
-            if stem in TABLE_FIGURES:
-                lines += ["", f"![{label} as a figure]({stem}.png)"]
-        if inputs:
-            lines += ["", "Drawn from: " + ", ".join(f"`results/{i}`" for i in inputs) + "."]
+        if stage.reads:
+            lines += ["", "Drawn from: " + ", ".join(f"`results/{i}`" for i in stage.reads) + "."]
         for c in (c for c in claims if c["label"] == label):
             lines += ["", f'- Paper: "{c["claim"]}"', f"  - **{c['verdict']}**: {c['evidence']}. Condition: {c['condition']}." + (f" Test: {c['test']}." if c["test"] else "")]
         lines.append("")
@@ -231,14 +205,15 @@ def report(params, results):
     for i, f in enumerate(errata, 1):
         lines += markdown.erratum(i, f)
     lines += ["# Beyond the paper", ""]
-    for label, (stem, inputs, caption) in BEYOND.items():
-        lines += [f"## {label}: {caption}", "", f"![{label}]({stem}.png)", "", "Drawn from: " + ", ".join(f"`results/{i}`" for i in inputs) + "."]
-        numbers = beyond_numbers(label, doc["beyond"])
-        if numbers:
-            lines += ["", numbers]
-        if label == "beyond:nfr":
-            lines += ["", *bandwidth_table(results), "", "How each is defined, the folds of every method and the harmonic content: `results/nfr.md`."]
-        lines.append("")
+    for label, stage in items().items():
+        if label not in paper_items:
+            lines += [f"## {label}: {stage.caption}", "", f"![{label}]({files_of(stage, results)[1]})", "", "Drawn from: " + ", ".join(f"`results/{i}`" for i in stage.reads) + "."]
+            numbers = beyond_numbers(label, doc["beyond"])
+            if numbers:
+                lines += ["", numbers]
+            if label == "beyond:nfr":
+                lines += ["", *bandwidth_table(results), "", "How each is defined, the folds of every method and the harmonic content: `results/nfr.md`."]
+            lines.append("")
     return "\n".join(lines) + "\n"
 
 
@@ -247,4 +222,4 @@ def build(params, results):
 
 
 if __name__ == "__main__":
-    style.main_text(build)
+    style.main(build)

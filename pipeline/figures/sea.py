@@ -9,6 +9,10 @@ Values from the params file.
 
 from pipeline.figures import diagrams, style
 
+LABEL = "fig:sea"
+READS = ("operating_points.csv",)
+ABOUT = "the simplified SEA on one horizontal degree of freedom: walls hatched outside, the dashpot against the motor's housing, arrows along theta"
+
 
 def draw(params, results):
     act = params.actuator

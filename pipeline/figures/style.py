@@ -1,6 +1,7 @@
 """What every figure stage shares: size, style, reading results, saving.
 
-A figure module defines ``draw(params, results) -> {stem: Figure}`` and
+A figure module declares the label it draws and the results it reads
+(pipeline.graph), defines ``draw(params, results) -> {stem: Figure}`` and
 ends with ``style.main(draw)``; it is run as
 ``python -m pipeline.figures.NAME PARAMS RESULTS FIGS`` and writes each
 figure as FIGS/stem.pdf (vector) and FIGS/stem.png (PNG_DPI), atomically
@@ -20,7 +21,7 @@ import numpy as np  # noqa: E402
 from pipeline import STARTED  # noqa: E402
 from pipeline.numbering import eq, fig_number, panel, table_number  # noqa: E402, F401  (the figures' names for them)
 from pipeline.params import load_or_exit  # noqa: E402
-from pipeline.stage import atomic_path, parse_args, read_columns, read_csv, write_output  # noqa: E402, F401  (read_*: the figures' readers)
+from pipeline.stage import atomic_path, declared_outputs, parse_args, read_columns, read_csv, write_output  # noqa: E402, F401  (read_*: the figures' readers)
 
 # Every figure is drawn at the width the paper includes it at (width=205pt),
 # so that its text sizes are the printed ones: none below 7 pt
@@ -92,30 +93,22 @@ def save(fig, figs, stem):
     return [f"{stem}.pdf", f"{stem}.png"]
 
 
-def _run(argv, write):
-    """Parse PARAMS RESULTS FIGS, call write(params, results, figs) -> names, report."""
+def main(draw, argv=None):
+    """Run a figure stage: load params, draw, save atomically, report one line.
+
+    ``draw(params, results)`` returns {stem: Figure} (written as stem.pdf and
+    stem.png) and {file name: text} for tables and reports; what it writes
+    must be what the module declares (pipeline.graph).
+    """
     args = parse_args(("PARAMS", "RESULTS", "FIGS"), argv)
     params = load_or_exit(args.params)
-    names = write(params, Path(args.results), Path(args.figs))
-    print(f"wrote {', '.join(str(Path(args.figs) / n) for n in names)} in {time.perf_counter() - STARTED:.2f} s")
-
-
-def main(draw, argv=None):
-    """Run a figure stage: load params, draw, save atomically, report one line."""
-
-    def write(params, results, figs):
-        return [name for stem, fig in draw(params, results).items() for name in save(fig, figs, stem)]
-
-    _run(argv, write)
-
-
-def main_text(build, argv=None):
-    """Run a text stage of paper_figs/: ``build(params, results) -> {name: text}``."""
-
-    def write(params, results, figs):
-        outputs = build(params, results)
-        for name, text in outputs.items():
-            write_output(figs / name, text)
-        return list(outputs)
-
-    _run(argv, write)
+    figs = Path(args.figs)
+    items = draw(params, Path(args.results))
+    names = [f"{stem}.{ext}" for stem, item in items.items() if not isinstance(item, str) for ext in ("pdf", "png")] + [name for name, item in items.items() if isinstance(item, str)]
+    declared_outputs(draw, names)
+    for key, item in items.items():
+        if isinstance(item, str):
+            write_output(figs / key, item)
+        else:
+            save(item, figs, key)
+    print(f"wrote {', '.join(str(figs / n) for n in names)} in {time.perf_counter() - STARTED:.2f} s")

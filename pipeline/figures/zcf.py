@@ -1,6 +1,9 @@
-"""Table II (tab:zcf) as a figure: 0 dB crossing against torque amplitude.
+"""Table II (tab:zcf): in the paper's layout, and as a figure.
 
-The paper's two rows as filled markers; the reproduction by the paper's
+The table, as CSV, Markdown and LaTeX: the paper's rows beside the
+reproduction (results/table2.csv), one column per amplitude, booktabs.
+
+The figure, 0 dB crossing against torque amplitude: the paper's two rows as filled markers; the reproduction by the paper's
 stated method, the same for both models (results/table2.csv), as hollow
 markers joined by lines; the spread of each model's crossing over every
 interpretation of gain definition, grid, rule and DF variant
@@ -12,6 +15,11 @@ results/bandwidth.csv).
 import numpy as np
 
 from pipeline.figures import style
+
+LABEL = "tab:zcf"
+READS = ("table2.csv", "table2_interpretations.csv", "bandwidth.csv")
+TABLE = True
+ABOUT = "in the paper's layout (.csv, .md, .tex: paper beside reproduced, one column per amplitude) and as a figure: the paper's rows, the reproduction by the stated method, each model's spread over every interpretation, the steady-state bandwidths"
 
 BLUE, VERMILLION, GREEN = "#0072B2", "#D55E00", "#009E73"
 MODELS = {"physical": ("k", "o", "physical"), "describing_function": (VERMILLION, "s", "DF")}
@@ -40,7 +48,44 @@ def draw(params, results):
     ax.set_xlabel(r"torque amplitude $\pm A_\tau$ [N m]")
     ax.set_ylabel("0 dB crossing [Hz]")
     fig.legend(loc="outside lower center", ncol=2, handlelength=1.8, columnspacing=0.6)
-    return {"zcf": fig}
+    csv, md, tex = zcf_table(results)
+    return {"zcf": fig, "zcf.csv": csv, "zcf.md": md, "zcf.tex": tex}
+
+
+def zcf_table(results):
+    t = style.read_columns(results / "table2.csv")
+    amps = np.unique(t["amplitude_Nm"])
+    rows = []
+    for model, label in (("physical", "Physical Model"), ("describing_function", "Describing Function")):
+        sel = t["model"] == model
+        order = np.argsort(t["amplitude_Nm"][sel])
+        rows.append((f"{label} (paper)", t["paper_Hz"][sel][order]))
+        rows.append((f"{label} (reproduced)", t["reproduced_Hz"][sel][order]))
+    first = {m: np.flatnonzero(t["model"] == m)[0] for m in ("physical", "describing_function")}
+    definitions = {m: f"{t['gain_definition'][i]}, {t['grid_step_Hz'][i]:g} Hz grid, {t['crossing_rule'][i]}" + (f", DF {t['stiffness'][i]} at A from the {t['inversion'][i]} law" if m == "describing_function" else "") for m, i in first.items()}
+
+    def cell(x, digits):
+        return "n/a" if not np.isfinite(x) else f"{x:.{digits}f}"
+
+    head = [f"+-{a:g}" for a in amps]
+    csv = "row," + ",".join(head) + "\n" + "".join(f"{name}," + ",".join(cell(x, 2) for x in vals) + "\n" for name, vals in rows)
+    md = "| | " + " | ".join(head) + " |\n|---|" + "---|" * len(amps) + "\n"
+    md += "".join(f"| {name} | " + " | ".join(cell(x, 1) for x in vals) + " |\n" for name, vals in rows)
+    md += "".join(f"\n{m}: {d}\n" for m, d in definitions.items())
+    tex = [
+        r"\begin{tabular}{l" + "c" * len(amps) + "}",
+        r"\toprule",
+        r"& \multicolumn{" + str(len(amps)) + r"}{c}{Input Torque Amplitude [Nm]} \\",
+        r"\cmidrule(lr){2-" + str(len(amps) + 1) + "}",
+        "& " + " & ".join(f"$\\pm${a:g}" for a in amps) + r" \\",
+        r"\midrule",
+    ]
+    for i, (name, vals) in enumerate(rows):
+        tex.append(f"{name} & " + " & ".join(cell(x, 1) for x in vals) + r" \\")
+        if i % 2 == 1 and i < len(rows) - 1:
+            tex.append(r"\midrule")
+    tex += [r"\bottomrule", r"\end{tabular}"]
+    return csv, md, "\n".join(tex) + "\n"
 
 
 if __name__ == "__main__":

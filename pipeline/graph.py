@@ -1,0 +1,259 @@
+"""The build graph, read from the stage modules themselves.
+
+A stage says at its top, in plain literals, what it writes and reads::
+
+    WRITES = {"fa_phs.csv": "what the file holds", ...}  # a tuple key: files sharing one line
+    READS = ("table2.csv", ...)                         # the files of results/ it reads
+
+A stage under ``pipeline/`` or ``derivations/`` writes into results/, one
+under ``pipeline/figures/`` into paper_figs/. A figure module draws one
+label of the paper (or of beyond it), and its files follow from its name::
+
+    LABEL = "fig:fa_phs"        # "tab:zcf", "beyond:nfr", ...
+    READS = (...)
+    ABOUT = "what it shows"     # its line in paper_figs/README.md
+    CAPTION = "..."             # beyond the paper only (the paper's captions: data/paper.toml)
+    BY_GAIN_DEFINITION = True   # also <name>_<definition>, per vocabulary.GAIN_DEFINITIONS
+    TABLE = True                # also <name>.csv, .md, .tex
+    FIGURE = False              # no <name>.pdf, .png: a table only
+
+A stage that lists other stages (a folder's README.md, rendered by
+``readme``; the report's manifest) declares ``INDEX = True``: it depends on
+every module.
+
+A core module that reads a file of the repository declares it,
+``DATA = ("data/paper.toml",)``; every stage importing it depends on it.
+
+Nothing here imports a stage: the declarations are read with ``ast``, so
+``python -m pipeline.graph`` runs on the system Python before .venv
+exists and writes the Makefile's rules (``build/graph.mk``). The tests,
+the report's manifest and the two folders' README indexes read the same
+lists (``stages()``).
+"""
+
+import ast
+import sys
+from dataclasses import dataclass
+from functools import cache
+from pathlib import Path
+
+from pipeline.vocabulary import GAIN_DEFINITIONS
+
+REPO = Path(__file__).resolve().parents[1]
+SOURCES = ("pipeline/*.py", "pipeline/params/*.py", "pipeline/figures/*.py", "derivations/*.py")
+FIGURE_FOLDER = "pipeline/figures"
+FIGURE_FORMATS = ("pdf", "png")
+TABLE_FORMATS = ("csv", "md", "tex")
+
+
+@dataclass(frozen=True)
+class Stage:
+    """One entry point of ``make all``: a module, what it writes and what it depends on.
+
+    ``writes`` maps each group of output names (a tuple) to its description;
+    ``imports`` are the repository modules it imports, transitively, and
+    ``data`` the repository files those declare.
+    """
+
+    module: str
+    path: str
+    folder: str  # "results" or "paper_figs"
+    writes: dict
+    reads: tuple
+    imports: tuple
+    data: tuple
+    label: str = ""
+    caption: str = ""
+    index: bool = False  # lists other stages (INDEX): its output is the same for every params file
+
+    @property
+    def outputs(self):
+        """Every file name it writes, in declaration order."""
+        return [name for group in self.writes for name in group]
+
+    @property
+    def summary(self):
+        """Its module docstring's first paragraph, on one line."""
+        return " ".join(ast.get_docstring(_tree(self.path)).split("\n\n")[0].split())
+
+
+@cache
+def _tree(path):
+    return ast.parse((REPO / path).read_text(encoding="utf-8"), filename=path)
+
+
+def declarations(path):
+    """{NAME: value} of the module's top-level assignments of literals (``ast.literal_eval``)."""
+    out = {}
+    for node in _tree(path).body:
+        if isinstance(node, ast.Assign) and len(node.targets) == 1 and isinstance(node.targets[0], ast.Name):
+            try:
+                out[node.targets[0].id] = ast.literal_eval(node.value)
+            except ValueError:
+                continue
+    return out
+
+
+def _module_files(name):
+    """The repository files importing the dotted ``name`` runs: each package's __init__.py, then the module."""
+    parts = name.split(".")
+    found = [REPO.joinpath(*parts[:i], "__init__.py") for i in range(1, len(parts) + 1)]
+    found.append(REPO.joinpath(*parts[:-1], parts[-1] + ".py"))
+    return [str(p.relative_to(REPO)) for p in found if p.is_file()]
+
+
+@cache
+def imports(path):
+    """The repository modules ``path`` imports, transitively (repo-relative paths, sorted)."""
+    seen = set()
+    todo = [path]
+    while todo:
+        for node in ast.walk(_tree(todo.pop())):
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+                names = [node.module] + [f"{node.module}.{a.name}" for a in node.names]
+            else:
+                continue
+            for name in names:
+                for f in _module_files(name):
+                    if f not in seen and f != path:
+                        seen.add(f)
+                        todo.append(f)
+    return tuple(sorted(seen))
+
+
+def _figure_writes(name, d):
+    stems = [name] + ([f"{name}_{g}" for g in GAIN_DEFINITIONS] if d.get("BY_GAIN_DEFINITION") else [])
+    # a table first: it is the headline of a tab: label
+    files = [f"{name}.{ext}" for ext in TABLE_FORMATS] if d.get("TABLE") else []
+    files += [f"{s}.{ext}" for s in stems for ext in FIGURE_FORMATS] if d.get("FIGURE", True) else []
+    return {tuple(files): d.get("ABOUT", "")}
+
+
+def _stage(path):
+    d = declarations(path)
+    if "WRITES" not in d and "LABEL" not in d:
+        return None
+    name = Path(path).stem
+    if "LABEL" in d:
+        writes = _figure_writes(name, d)
+    else:
+        writes = {(k,) if isinstance(k, str) else tuple(k): v for k, v in d["WRITES"].items()}
+    # an index lists every stage: it depends on every module's declarations
+    deps = tuple(f for f in sources() if f != path) if d.get("INDEX") else imports(path)
+    data = tuple(sorted({f for p in (path, *deps) for f in declarations(p).get("DATA", ())}))
+    return Stage(
+        module=".".join(Path(path).with_suffix("").parts),
+        path=path,
+        folder="paper_figs" if path.startswith(FIGURE_FOLDER + "/") else "results",
+        writes=writes,
+        reads=tuple(d.get("READS", ())),
+        imports=deps,
+        data=data,
+        label=d.get("LABEL", ""),
+        caption=d.get("CAPTION", ""),
+        index=bool(d.get("INDEX")),
+    )
+
+
+def sources():
+    """Every module of the pipeline and the derivations (repo-relative paths, sorted)."""
+    return sorted(str(p.relative_to(REPO)) for pattern in SOURCES for p in REPO.glob(pattern))
+
+
+@cache
+def stages():
+    """Every stage of ``make all``: the results stages first, then paper_figs/, each by path."""
+    found = [s for s in map(_stage, sources()) if s]
+    return tuple(sorted(found, key=lambda s: (s.folder != "results", s.path)))
+
+
+def stage_of(path):
+    """The Stage defined by the module file ``path`` (absolute or repo-relative)."""
+    rel = str(Path(path).resolve().relative_to(REPO))
+    return next(s for s in stages() if s.path == rel)
+
+
+def writer():
+    """{results/ file name: the Stage that writes it}."""
+    return {name: s for s in stages() if s.folder == "results" for name in s.outputs}
+
+
+def check():
+    """Raise ValueError if a stage reads a file no stage writes, or two stages write one file."""
+    seen = {}
+    for s in stages():
+        for name in s.outputs:
+            if (s.folder, name) in seen:
+                raise ValueError(f"{s.path} and {seen[s.folder, name]} both write {s.folder}/{name}")
+            seen[s.folder, name] = s.path
+        for name in s.reads:
+            if ("results", name) not in seen and name not in writer():
+                raise ValueError(f"{s.path} reads results/{name}, which no stage writes")
+
+
+# -- the folders' indexes ------------------------------------------------------
+
+
+def _names(names):
+    """Output names in a table cell: by stem, each stem's extensions once ("`sea` (.pdf, .png)")."""
+    by_ext = {}
+    for n in names:
+        stem, _, ext = n.rpartition(".")
+        by_ext.setdefault(ext, []).append(stem)
+    stems = list(dict.fromkeys(n.rpartition(".")[0] for n in names))
+    if len(set(map(tuple, by_ext.values()))) == 1 and len(by_ext) > 1:
+        return ", ".join(f"`{st}`" for st in stems) + " (" + ", ".join(f".{e}" for e in by_ext) + ")"
+    return ", ".join(f"`{n}`" for n in names)
+
+
+def readme(folder, intro, outro):
+    """The Markdown index of ``folder`` ("results" or "paper_figs"): one row per group of files a stage writes."""
+    head = "| file | stage | what it holds |" if folder == "results" else "| file | module | what it is |"
+    from pipeline.paper import PAPER  # the paper's order of its figures and tables (not needed for the Makefile)
+
+    order = list(PAPER["captions"])
+
+    def rank(s):
+        return (0, order.index(s.label), "") if s.label in order else (1 if s.label else 2, 0, s.path)
+
+    rows = []
+    for s in sorted((s for s in stages() if s.folder == folder), key=rank):
+        for group, about in s.writes.items():
+            if s.label:
+                about = (f"beyond the paper (`{s.label}`): " if s.label.startswith("beyond:") else f"`{s.label}`: ") + about
+            rows.append(f"| {_names(group)} | `{s.path}` | {about} |")
+    return "\n".join([intro.strip(), "", head, "|---|---|---|", *rows, "", outro.strip(), ""])
+
+
+# -- the Makefile's rules ------------------------------------------------------
+
+FOLDER_VARIABLE = {"results": "$(RES)", "paper_figs": "$(FIGS)"}
+
+
+def makefile():
+    """The rules of every stage, and the lists RESULTS, PAPER_FIGS and SOURCES, as Make text."""
+    check()
+    lines = ["# Written by pipeline/graph.py from the stage modules' declarations; do not edit.", ""]
+    for folder, var in (("results", "RESULTS"), ("paper_figs", "PAPER_FIGS")):
+        files = [f"{FOLDER_VARIABLE[folder]}/{n}" for s in stages() if s.folder == folder for n in s.outputs]
+        lines.append(f"{var} := " + " ".join(files))
+    lines.append("SOURCES := " + " ".join(sources()))
+    lines.append("")
+    for s in stages():
+        out = FOLDER_VARIABLE[s.folder]
+        targets = " ".join(f"{out}/{n}" for n in s.outputs)
+        prereqs = [s.path, *s.imports, *s.data, *(f"$(RES)/{n}" for n in s.reads), "$(PARAMS)"]
+        args = "$(PARAMS) $(RES)" + (" $(FIGS)" if s.folder == "paper_figs" else "")
+        lines += [
+            f"# {s.summary}",
+            f"{targets} &: {' '.join(prereqs)} | $(VENV_STAMP) {out}",
+            f"\t@$(PY) -m {s.module} {args}",
+            "",
+        ]
+    return "\n".join(lines)
+
+
+if __name__ == "__main__":
+    sys.stdout.write(makefile())
