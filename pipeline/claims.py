@@ -307,10 +307,7 @@ def derivation_claims(deriv):
 
 def beyond(params, results):
     """The headline numbers of the beyond-the-paper results."""
-    bw = stage.read_columns(results / "bandwidth.csv")
-    folds = stage.read_columns(results / "folds.csv")
-    acc = stage.read_columns(results / "dfaccuracy.csv")
-    ctrl = stage.read_columns(results / "controller.csv")
+    bw, folds, acc, ctrl = stage.read_inputs(results, "bandwidth.csv", "folds.csv", "dfaccuracy.csv", "controller.csv")
     hb = bw["method"] == "multiharmonic"
 
     def span(x):
@@ -351,14 +348,7 @@ def beyond(params, results):
 
 def build(params, results):
     paper = PAPER
-    op = stage.read_columns(results / "operating_points.csv")
-    chara = stage.read_columns(results / "nseechara.csv")
-    phys = stage.read_columns(results / "phsresult.csv")
-    dfs = stage.read_columns(results / "dfsresult.csv")
-    t2 = stage.read_columns(results / "table2.csv")
-    fa_p = stage.read_columns(results / "fa_phs.csv")
-    fa_d = stage.read_columns(results / "fa_dfs.csv")
-    bw = stage.read_columns(results / "bandwidth.csv")
+    op, chara, phys, dfs, t2, fa_p, fa_d, bw = stage.read_inputs(results, "operating_points.csv", "nseechara.csv", "phsresult.csv", "dfsresult.csv", "table2.csv", "fa_phs.csv", "fa_dfs.csv", "bandwidth.csv")
     deriv = json.loads((results / "derivations.json").read_text())["findings"]
     amps = np.array(params.experiment.torque_amplitudes_Nm)
     hb = bw["method"] == "multiharmonic"

@@ -38,6 +38,7 @@ import numpy as np
 
 from pipeline import stage
 from pipeline.describing import amplitude_from_torque, describing_function_maclaurin, scheduling_grid
+from pipeline.rk4 import rk4_step
 from pipeline.simulate import RAD_PER_STEP, fastest_natural_frequency
 from pipeline.vocabulary import PAPER_DF
 
@@ -121,13 +122,7 @@ def _integrate(nsee, J, D, amplitude, omega, M, h, steps, gains):
     for k in range(int(steps.max())):
         t = k * h
         step = np.where(k < steps, h, 0.0)  # finished cases stand still
-        d1, a1, e1 = rhs(theta, v, z, t)
-        d2, a2, e2 = rhs(theta + 0.5 * step * d1, v + 0.5 * step * a1, z + 0.5 * step * e1, t + 0.5 * h)
-        d3, a3, e3 = rhs(theta + 0.5 * step * d2, v + 0.5 * step * a2, z + 0.5 * step * e2, t + 0.5 * h)
-        d4, a4, e4 = rhs(theta + step * d3, v + step * a3, z + step * e3, t + h)
-        theta = theta + step / 6 * (d1 + 2 * d2 + 2 * d3 + d4)
-        v = v + step / 6 * (a1 + 2 * a2 + 2 * a3 + a4)
-        z = z + step / 6 * (e1 + 2 * e2 + 2 * e3 + e4)
+        (theta, v, z), _ = rk4_step(lambda s, th, vv, zz, t=t: rhs(th, vv, zz, t + s * h), (theta, v, z), step)
         # rectangle sums over the last period: exact for the periodic steady state's harmonics
         w_ = ((k >= last) & (k < steps)).astype(float)
         tk = t + h

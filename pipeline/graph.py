@@ -9,13 +9,17 @@ A stage under ``pipeline/`` or ``derivations/`` writes into results/, one
 under ``pipeline/figures/`` into paper_figs/. A figure module draws one
 label of the paper (or of beyond it), and its files follow from its name::
 
-    LABEL = "fig:fa_phs"        # "tab:zcf", "beyond:nfr", ...
+    LABEL = "fig:nsee"          # "tab:zcf", "beyond:nfr", ...
     READS = (...)
     ABOUT = "what it shows"     # its line in paper_figs/README.md
     CAPTION = "..."             # beyond the paper only (the paper's captions: data/paper.toml)
     BY_GAIN_DEFINITION = True   # also <name>_<definition>, per vocabulary.GAIN_DEFINITIONS
     TABLE = True                # also <name>.csv, .md, .tex
     FIGURE = False              # no <name>.pdf, .png: a table only
+
+or several labels drawn the same way, each under its own stem::
+
+    FIGURES = {"fa_phs": {"label": "fig:fa_phs", "reads": (...), "about": "...", "by_gain_definition": True}, ...}
 
 A stage that lists other stages (a folder's README.md, rendered by
 ``readme``; the report's manifest) declares ``INDEX = True``: it depends on
@@ -47,6 +51,18 @@ TABLE_FORMATS = ("csv", "md", "tex")
 
 
 @dataclass(frozen=True)
+class Figure:
+    """One label of the paper (or beyond it) that a figure module draws, and its files."""
+
+    stem: str
+    label: str
+    reads: tuple
+    about: str
+    caption: str
+    files: tuple  # in paper_figs/: a table first (the headline of a tab: label), then the figure's stems
+
+
+@dataclass(frozen=True)
 class Stage:
     """One entry point of ``make all``: a module, what it writes and what it depends on.
 
@@ -62,8 +78,7 @@ class Stage:
     reads: tuple
     imports: tuple
     data: tuple
-    label: str = ""
-    caption: str = ""
+    figures: tuple = ()  # the labels a figure module draws
     index: bool = False  # lists other stages (INDEX): its output is the same for every params file
 
     @property
@@ -123,23 +138,50 @@ def imports(path):
     return tuple(sorted(seen))
 
 
-def _figure_writes(name, d):
-    stems = [name] + ([f"{name}_{g}" for g in GAIN_DEFINITIONS] if d.get("BY_GAIN_DEFINITION") else [])
-    # a table first: it is the headline of a tab: label
-    files = [f"{name}.{ext}" for ext in TABLE_FORMATS] if d.get("TABLE") else []
-    files += [f"{s}.{ext}" for s in stems for ext in FIGURE_FORMATS] if d.get("FIGURE", True) else []
-    return {tuple(files): d.get("ABOUT", "")}
+FIGURE_KEYS = ("label", "reads", "about", "caption", "by_gain_definition", "table", "figure")
+
+
+def _figure(stem, d):
+    """A Figure from its declaration ``d`` (the keys of FIGURE_KEYS)."""
+    unknown = set(d) - set(FIGURE_KEYS)
+    if unknown:
+        raise ValueError(f"figure {stem}: unknown keys {sorted(unknown)} (known: {FIGURE_KEYS})")
+    stems = [stem] + ([f"{stem}_{g}" for g in GAIN_DEFINITIONS] if d.get("by_gain_definition") else [])
+    files = [f"{stem}.{ext}" for ext in TABLE_FORMATS] if d.get("table") else []
+    files += [f"{s}.{ext}" for s in stems for ext in FIGURE_FORMATS] if d.get("figure", True) else []
+    return Figure(stem, d["label"], tuple(d.get("reads", ())), d.get("about", ""), d.get("caption", ""), tuple(files))
+
+
+def _figures(path, d):
+    """The figures a module declares: FIGURES = {stem: {...}}, or one, named for the module, by LABEL, READS, ..."""
+    if "FIGURES" in d:
+        return tuple(_figure(stem, f) for stem, f in d["FIGURES"].items())
+    if "LABEL" in d:
+        return (_figure(Path(path).stem, {k.lower(): d[k] for k in (k.upper() for k in FIGURE_KEYS) if k in d}),)
+    return ()
+
+
+def _writes(path, d):
+    """(figures, {group of names: description}, reads) a module declares."""
+    figures = _figures(path, d)
+    if figures:
+        return figures, {f.files: f.about for f in figures}, tuple(dict.fromkeys(r for f in figures for r in f.reads))
+    if "WRITES" in d:
+        return (), {(k,) if isinstance(k, str) else tuple(k): v for k, v in d["WRITES"].items()}, tuple(d.get("READS", ()))
+    return (), {}, ()
+
+
+def declared_outputs(path):
+    """The file names the module at ``path`` declares it writes (its own declarations only: cheap)."""
+    rel = str(Path(path).resolve().relative_to(REPO))
+    return [name for group in _writes(rel, declarations(rel))[1] for name in group]
 
 
 def _stage(path):
     d = declarations(path)
-    if "WRITES" not in d and "LABEL" not in d:
+    figures, writes, reads = _writes(path, d)
+    if not writes:
         return None
-    name = Path(path).stem
-    if "LABEL" in d:
-        writes = _figure_writes(name, d)
-    else:
-        writes = {(k,) if isinstance(k, str) else tuple(k): v for k, v in d["WRITES"].items()}
     # an index lists every stage: it depends on every module's declarations
     deps = tuple(f for f in sources() if f != path) if d.get("INDEX") else imports(path)
     data = tuple(sorted({f for p in (path, *deps) for f in declarations(p).get("DATA", ())}))
@@ -148,11 +190,10 @@ def _stage(path):
         path=path,
         folder="paper_figs" if path.startswith(FIGURE_FOLDER + "/") else "results",
         writes=writes,
-        reads=tuple(d.get("READS", ())),
+        reads=reads,
         imports=deps,
         data=data,
-        label=d.get("LABEL", ""),
-        caption=d.get("CAPTION", ""),
+        figures=figures,
         index=bool(d.get("INDEX")),
     )
 
@@ -167,12 +208,6 @@ def stages():
     """Every stage of ``make all``: the results stages first, then paper_figs/, each by path."""
     found = [s for s in map(_stage, sources()) if s]
     return tuple(sorted(found, key=lambda s: (s.folder != "results", s.path)))
-
-
-def stage_of(path):
-    """The Stage defined by the module file ``path`` (absolute or repo-relative)."""
-    rel = str(Path(path).resolve().relative_to(REPO))
-    return next(s for s in stages() if s.path == rel)
 
 
 def writer():
@@ -215,15 +250,19 @@ def readme(folder, intro, outro):
 
     order = list(PAPER["captions"])
 
-    def rank(s):
-        return (0, order.index(s.label), "") if s.label in order else (1 if s.label else 2, 0, s.path)
+    def rank(row):
+        label, path = row[0], row[1]
+        return (0, order.index(label), "") if label in order else (1 if label else 2, 0, path)
 
-    rows = []
-    for s in sorted((s for s in stages() if s.folder == folder), key=rank):
-        for group, about in s.writes.items():
-            if s.label:
-                about = (f"beyond the paper (`{s.label}`): " if s.label.startswith("beyond:") else f"`{s.label}`: ") + about
-            rows.append(f"| {_names(group)} | `{s.path}` | {about} |")
+    found = []  # (label, module path, files, about)
+    for s in stages():
+        if s.folder != folder:
+            continue
+        if s.figures:
+            found += [(f.label, s.path, f.files, (f"beyond the paper (`{f.label}`): " if f.label.startswith("beyond:") else f"`{f.label}`: ") + f.about) for f in s.figures]
+        else:
+            found += [("", s.path, group, about) for group, about in s.writes.items()]
+    rows = [f"| {_names(files)} | `{path}` | {about} |" for _, path, files, about in sorted(found, key=rank)]
     return "\n".join([intro.strip(), "", head, "|---|---|---|", *rows, "", outro.strip(), ""])
 
 

@@ -50,6 +50,7 @@ from scipy.optimize import brentq
 
 from pipeline import first_harmonic
 from pipeline.describing import amplitude_from_torque
+from pipeline.rk4 import rk4_step
 from pipeline.simulate import fastest_natural_frequency, steps_per_period
 
 HB_RTOL = 1e-6  # omitted harmonics of tau_hb, relative to A_tau
@@ -636,21 +637,16 @@ def floquet_multipliers(problem, X, omega):
         k = problem.nsee.stiffness(time_samples(problem, X[sel], 2 * m))  # at every half step
         k = np.concatenate([k, k[:, :1]], axis=1)
         h = 2 * np.pi / omega[sel] / m
-        h2, h6 = 0.5 * h, h / 6.0
         # both columns of the monodromy at once: d has shape (2, n), columns (1, 0) and (0, 1)
         d = np.array([np.ones(sel.size), np.zeros(sel.size)])
         v = np.array([np.zeros(sel.size), np.ones(sel.size)])
         for n in range(m):
-            k0, kh, k1 = k[:, 2 * n], k[:, 2 * n + 1], k[:, 2 * n + 2]
-            a1 = -(D * v + k0 * d) / J
-            d2, v2 = d + h2 * v, v + h2 * a1
-            a2 = -(D * v2 + kh * d2) / J
-            d3, v3 = d + h2 * v2, v + h2 * a2
-            a3 = -(D * v3 + kh * d3) / J
-            d4, v4 = d + h * v3, v + h * a3
-            a4 = -(D * v4 + k1 * d4) / J
-            d = d + h6 * (v + 2 * v2 + 2 * v3 + v4)
-            v = v + h6 * (a1 + 2 * a2 + 2 * a3 + a4)
+            stiffness = {0.0: k[:, 2 * n], 0.5: k[:, 2 * n + 1], 1.0: k[:, 2 * n + 2]}  # k_ns(theta(t)) at the step's start, middle and end
+
+            def hill(s, dd, vv, stiffness=stiffness):
+                return vv, -(D * vv + stiffness[s] * dd) / J
+
+            (d, v), _ = rk4_step(hill, (d, v), h)
         monodromy = np.stack([np.stack([d[0], d[1]], axis=-1), np.stack([v[0], v[1]], axis=-1)], axis=1)  # rows (d, v), columns per start
         mu[sel] = np.linalg.eigvals(monodromy)
     return mu

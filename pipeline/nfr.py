@@ -219,14 +219,7 @@ def build(params, results):
     exp = params.experiment
     amps = exp.torque_amplitudes_Nm
     f_min, f_max = exp.sweep_freq_min_Hz, exp.sweep_freq_max_Hz
-    branches = stage.read_columns(results / "nfr_branches.csv")
-    pieces = stage.read_columns(results / "nfr_pieces.csv")
-    points = stage.read_columns(results / "stepped_sweeps.csv")
-    jumps = stage.read_columns(results / "stepped_jumps.csv")
-    drift = stage.read_columns(results / "stepped_drift.csv")
-    phs = stage.read_columns(results / "fa_phs.csv")
-    dfs = stage.read_columns(results / "fa_dfs.csv")
-    table2 = stage.read_columns(results / "table2.csv")
+    branches, pieces, points, jumps, drift, phs, dfs, table2 = stage.read_inputs(results, "nfr_branches.csv", "nfr_pieces.csv", "stepped_sweeps.csv", "stepped_jumps.csv", "stepped_drift.csv", "fa_phs.csv", "fa_dfs.csv", "table2.csv")
 
     folds = {k: [] for k in ("amplitude_Nm", "method", "jump_down_Hz", "jump_down_status", "jump_up_Hz", "jump_up_status")}
     found = {}

@@ -39,10 +39,10 @@ class TorqueLaw:
         increasing and physically meaningful; inversions stay inside it.
     """
 
-    name: str
+    name: str  # "exact" or "maclaurin"
     torque: Callable
     stiffness: Callable
-    theta_max: float
+    theta_max: float  # [rad]
 
 
 @dataclass(frozen=True)

@@ -32,6 +32,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pipeline.describing import df_stiffness
+from pipeline.rk4 import rk4_step
 from pipeline.vocabulary import PAPER_DF
 
 RAD_PER_STEP = 0.05  # omega_ref * h; accuracy against solve_ivp in tests/test_simulate.py
@@ -227,34 +228,23 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
     steps_left = int(M_.min())  # steps to the nearest period end: no end check before it
     sample_left = int(every.min()) if record else 0  # likewise, to the next trace sample
     while idx.size:
-        p = n_phys
         phase = dphi * count
-        f0, fh, f1 = a_ * np.sin(phase), a_ * np.sin(phase + 0.5 * dphi), a_ * np.sin(phase + dphi)
-        h2, h6 = 0.5 * h, h / 6.0
-        # classical RK4 on (theta, v, q), q' = tau_hb^2
-        t1 = torque(theta, p)
-        acc1 = (f0 - D * v - t1) / J
-        th2, v2 = theta + h2 * v, v + h2 * acc1
-        t2 = torque(th2, p)
-        acc2 = (fh - D * v2 - t2) / J
-        th3, v3 = theta + h2 * v2, v + h2 * acc2
-        t3 = torque(th3, p)
-        acc3 = (fh - D * v3 - t3) / J
-        th4, v4 = theta + h * v3, v + h * acc3
-        t4 = torque(th4, p)
-        acc4 = (f1 - D * v4 - t4) / J
-        theta_old = theta
-        theta = theta + h6 * (v + 2 * v2 + 2 * v3 + v4)
-        v = v + h6 * (acc1 + 2 * acc2 + 2 * acc3 + acc4)
-        q = q + h6 * (t1 * t1 + 2 * t2 * t2 + 2 * t3 * t3 + t4 * t4)
-        qm = qm + h6 * (theta_old + 2 * th2 + 2 * th3 + th4)
+        forcing = {0.0: a_ * np.sin(phase), 0.5: a_ * np.sin(phase + 0.5 * dphi), 1.0: a_ * np.sin(phase + dphi)}
+
+        def motion(s, th, vv, p=n_phys, forcing=forcing):
+            # eq. of motion J theta'' = tau_act - D theta' - tau_hb; integrands tau_hb^2 (the gain) and theta (the mean)
+            tau = torque(th, p)
+            return vv, (forcing[s] - D * vv - tau) / J, tau * tau, th
+
+        (theta, v), (dq, dqm) = rk4_step(motion, (theta, v), h)
+        q, qm = q + dq, qm + dqm
         count += 1
         np.maximum(theta_range, np.abs(theta), out=theta_range)
         np.maximum(v_range, np.abs(v), out=v_range)
         if record:
             sample_left -= 1
         if record and sample_left == 0:
-            tau_now = torque(theta, p)
+            tau_now = torque(theta, n_phys)
             sample_left = int(np.min(np.where(live, every - count % every, np.iinfo(int).max)))
             for j in np.flatnonzero(live & (count % every == 0)):
                 t = t_start[j] + (period[j] * M_[j] + count[j]) * h[j]

@@ -15,6 +15,7 @@ import argparse
 import contextlib
 import csv
 import inspect
+import json
 import os
 import sys
 import tempfile
@@ -155,11 +156,21 @@ def declared_outputs(build, names):
     file it does not declare would leave it out of the build graph.
     """
     module = inspect.getmodule(build)
-    if module is None or not getattr(module, "__file__", None) or not hasattr(module, "WRITES") and not hasattr(module, "LABEL"):
+    if module is None or not getattr(module, "__file__", None) or not any(hasattr(module, k) for k in ("WRITES", "LABEL", "FIGURES")):
         return  # not a stage of make all (a test's own build)
-    declared = graph.stage_of(module.__file__).outputs
+    declared = graph.declared_outputs(module.__file__)
     if sorted(names) != sorted(declared):
         raise RuntimeError(f"{module.__file__} wrote {sorted(names)} but declares {sorted(declared)} (pipeline.graph)")
+
+
+def read_inputs(results, *names):
+    """The results files ``names`` from the folder ``results``, each parsed by its kind, in the order named.
+
+    A CSV as ``read_columns``, JSON as its object, a ``.npy`` array as numpy
+    loads it, anything else (Markdown) as its text.
+    """
+    readers = {".csv": read_columns, ".json": lambda p: json.loads(p.read_text(encoding="utf-8")), ".npy": np.load}
+    return tuple(readers.get(Path(n).suffix, lambda p: p.read_text(encoding="utf-8"))(Path(results) / n) for n in names)
 
 
 def main(build, argv=None):

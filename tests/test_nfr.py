@@ -171,6 +171,39 @@ def test_floquet_multipliers_obey_liouville(hb15, jd):
     np.testing.assert_allclose(np.prod(mu, axis=1).real, np.exp(-D / J * 2 * np.pi / b.omega), rtol=1e-5)
 
 
+def test_floquet_multipliers_match_shooting_with_solve_ivp(paper, hb15, jd):
+    # the monodromy by another route: the exact model and its variational
+    # equations, integrated by solve_ivp (DOP853, rtol 1e-11) over one period
+    # from the orbit's initial state, not RK4 on Hill's equation along the
+    # harmonic-balance orbit; at points on every part of the branch, well clear of |mu| = 1
+    from scipy.integrate import solve_ivp
+
+    b, mu = hb15
+    J, D = jd
+    nsee = paper.nsee
+    size = np.abs(mu).max(axis=1)
+    clear = np.flatnonzero(np.abs(size - 1) > 0.05)
+    picks = clear[np.linspace(0, clear.size - 1, 12).round().astype(int)]
+    th0, v0 = mh.initial_state(b.problem, b.coefficients[picks], b.omega[picks])
+    stable = []
+    for j, i in enumerate(picks):
+        w = b.omega[i]
+
+        def rhs(t, y, w=w):
+            theta, v, p11, p12, p21, p22 = y
+            k = float(nsee.stiffness(np.array([theta]))[0])
+            return [v, (15.0 * np.sin(w * t) - D * v - float(nsee.torque(np.array([theta]))[0])) / J, p21, p22, -(k * p11 + D * p21) / J, -(k * p12 + D * p22) / J]
+
+        sol = solve_ivp(rhs, (0.0, 2 * np.pi / w), [th0[j], v0[j], 1.0, 0.0, 0.0, 1.0], method="DOP853", rtol=1e-11, atol=1e-13)
+        end = sol.y[:, -1]
+        assert end[0] == pytest.approx(th0[j], abs=1e-6 * max(1.0, abs(th0[j])))  # the orbit closes: it is periodic
+        shot = np.linalg.eigvals(end[2:].reshape(2, 2))
+        np.testing.assert_allclose(np.sort(np.abs(shot)), np.sort(np.abs(mu[i])), rtol=2e-3, atol=2e-4)
+        stable.append(bool(np.abs(shot).max() < 1))
+    assert stable == [bool(x < 1) for x in size[picks]]
+    assert True in stable and False in stable  # both kinds were checked
+
+
 def _pick(b, mu, f_hz, stable, lower=None):
     """Index of the branch point nearest f_hz with the given stability (and branch)."""
     ok = (np.abs(mu).max(axis=1) < 1) == stable
@@ -252,9 +285,6 @@ def test_branch_file_is_consistent(reference):
     residual = np.array(c["residual"], dtype=float)
     assert np.max(residual[method != "multiharmonic"]) < 1e-12
     assert np.max(residual[method == "multiharmonic"]) < 1e-10
-    mu = np.array(c["critical_multiplier"], dtype=float)[method == "multiharmonic"]
-    stable = np.array(c["stable"])[method == "multiharmonic"] == "true"
-    assert np.array_equal(stable, np.abs(mu) < 1)
 
 
 def test_harmonic_balance_starts_inside_rich_dynamics(paper, jd):

@@ -7,8 +7,6 @@ response does not jump; (b) the -3 dB bandwidth and (c) the RMS tracking
 error at the tracking frequency against torque amplitude; (d) the phase and
 (e) the gain margin of each loop at its frozen A (eq. (23); a loop with no
 phase crossover has an infinite gain margin, drawn at the top edge).
-
-Reads results/controller_response.csv and results/controller.csv.
 """
 
 import numpy as np
@@ -36,8 +34,7 @@ def _summary(ax, c, column, scale=1.0):
 
 
 def draw(params, results):
-    r = style.read_columns(results / "controller_response.csv")
-    c = style.read_columns(results / "controller.csv")
+    r, c = style.read_inputs(results, "controller_response.csv", "controller.csv")
     exp = params.experiment
     amps = exp.torque_amplitudes_Nm
     fig = style.figure(6.0)

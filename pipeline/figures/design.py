@@ -8,8 +8,6 @@ deflection), beside the physical model's steady-state guaranteed and
 best-case 0 dB bandwidths (the band between shaded: the hysteresis), the
 reproduction of Table II by the paper's stated method (both models), and
 the paper's own Table II where the amplitudes are Table I's.
-
-Reads results/design_chart.csv, results/bandwidth.csv, results/table2.csv.
 """
 
 import numpy as np
@@ -25,9 +23,7 @@ BLUE, ORANGE, SKY, GREEN, VERMILLION, PURPLE = "#0072B2", "#E69F00", "#56B4E9", 
 
 
 def draw(params, results):
-    c = style.read_columns(results / "design_chart.csv")
-    bw = style.read_columns(results / "bandwidth.csv")
-    t2 = style.read_columns(results / "table2.csv")
+    c, bw, t2 = style.read_inputs(results, "design_chart.csv", "bandwidth.csv", "table2.csv")
     fig = style.figure(3.9)
     ax = fig.subplots()
     tau = c["amplitude_Nm"]

@@ -5,8 +5,6 @@ torque N(A) A of the exact law's numerical DF and of eq. (20) over A;
 (b) their relative errors. Shaded: the design range [0, theta_d] of Fig.
 nseechara; dashed: the largest steady-state amplitude the multi-harmonic
 balance reaches over the sweep range (the resonant branch).
-
-Reads results/dfaccuracy.csv and results/nfr_branches.csv.
 """
 
 import numpy as np
@@ -20,8 +18,7 @@ CAPTION = "The approximate law of eq. (mac) and its DF, eq. (df), against the ex
 
 
 def draw(params, results):
-    c = style.read_columns(results / "dfaccuracy.csv")
-    b = style.read_columns(results / "nfr_branches.csv")
+    c, b = style.read_inputs(results, "dfaccuracy.csv", "nfr_branches.csv")
     reached = b["deflection_rad"][b["method"] == "multiharmonic"]
     A_res = float(np.max(reached)) if reached.size else None  # None: no harmonic balance branch
     x = c["x_rad"]

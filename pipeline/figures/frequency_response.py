@@ -1,4 +1,6 @@
-"""Gain against frequency, one curve per amplitude: Figs. 7 and 9 (fa_phs, fa_dfs).
+"""Figs. fa_phs and fa_dfs: gain against frequency, one curve per amplitude.
+
+Fig. fa_phs draws the physical model, Fig. fa_dfs the paper's DF model.
 
 Each figure is drawn once per gain definition (<stem>_eq_gain_window,
 <stem>_steady_state); <stem> itself is the headline, the paper's stated
@@ -13,7 +15,17 @@ in the steady-state figures, those below the gain axis at its bottom edge.
 import numpy as np
 
 from pipeline.figures import style
-from pipeline.vocabulary import GAIN_COLUMNS, PAPER_DF
+from pipeline.vocabulary import GAIN_COLUMNS, GAIN_DEFINITIONS, PAPER_DF
+
+FIGURES = {
+    "fa_phs": {
+        "label": "fig:fa_phs",
+        "reads": ("fa_phs.csv", "table2.csv", "table2_interpretations.csv"),
+        "by_gain_definition": True,
+        "about": "the physical model's gain against frequency per amplitude, per gain definition likewise, on one log frequency axis and one gain range for both models; each 0 dB crossing by Table II's rule marked; cases not at a settled period-1 state marked, below the axis at its edge",
+    },
+    "fa_dfs": {"label": "fig:fa_dfs", "reads": ("fa_dfs.csv", "table2.csv", "table2_interpretations.csv"), "by_gain_definition": True, "about": "the DF model's gain against frequency, as `fa_phs`"},
+}
 
 LABELS = {"eq_gain_window": "eq. (21) over [T, 2T] from rest", "steady_state": "steady state"}
 FLOOR_DB = -60.0  # the gain axis' lower end: below it, marked at the edge
@@ -94,7 +106,15 @@ def draw_model(params, results, model):
     amps = params.experiment.torque_amplitudes_Nm
     limits = gain_limits(results)
     stem = MODELS[model][0]
-    figures = {f"{stem}_{gain}": gain_figure(c, amps, gain, limits, crossings(results, model, gain)) for gain in LABELS}
+    figures = {f"{stem}_{gain}": gain_figure(c, amps, gain, limits, crossings(results, model, gain)) for gain in GAIN_DEFINITIONS}
     headline = style.headline_gain(results, model)
     figures[stem] = gain_figure(c, amps, headline, limits, crossings(results, model, headline))
     return figures
+
+
+def draw(params, results):
+    return {**draw_model(params, results, "physical"), **draw_model(params, results, "describing_function")}
+
+
+if __name__ == "__main__":
+    style.main(draw)

@@ -3,8 +3,6 @@
 (a) magnitude and (b) phase of G(i omega, A) at every grid point of
 results/lpv.json, coloured by A; the params amplitudes' own A (eq. (22))
 drawn thick, and named on the colour bar by their torque amplitude.
-
-Reads results/lpv_bode.csv and results/lpv.json.
 """
 
 import json

@@ -10,9 +10,6 @@ the from-rest steady state (Fig. 7's) and the paper's static-A DF model
 results/bandwidth.csv and, for Table I's amplitudes, the paper's Table II.
 Colours are the Okabe-Ito colour-blind-safe set, told apart in grey by
 line style and marker shape too.
-
-Reads results/nfr_branches.csv, nfr_pieces.csv, stepped_sweeps.csv,
-fa_phs.csv, fa_dfs.csv, bandwidth.csv and table2.csv.
 """
 
 import numpy as np
@@ -75,13 +72,7 @@ def _sorted(c, **match):
 def draw(params, results):
     exp = params.experiment
     amps = exp.torque_amplitudes_Nm
-    branches = style.read_columns(results / "nfr_branches.csv")
-    pieces = style.read_columns(results / "nfr_pieces.csv")
-    sweeps = style.read_columns(results / "stepped_sweeps.csv")
-    bw = style.read_columns(results / "bandwidth.csv")
-    t2 = style.read_columns(results / "table2.csv")
-    phs = style.read_columns(results / "fa_phs.csv")
-    dfs = style.read_columns(results / "fa_dfs.csv")
+    branches, pieces, sweeps, bw, t2, phs, dfs = style.read_inputs(results, "nfr_branches.csv", "nfr_pieces.csv", "stepped_sweeps.csv", "bandwidth.csv", "table2.csv", "fa_phs.csv", "fa_dfs.csv")
     phs = {k: v[phs["grid_step_Hz"] == phs["grid_step_Hz"].min()] for k, v in phs.items()}
     keep = (dfs["grid_step_Hz"] == dfs["grid_step_Hz"].min()) & (dfs["stiffness"] == PAPER_DF[0]) & (dfs["inversion"] == PAPER_DF[1])
     dfs = {k: v[keep] for k, v in dfs.items()}

@@ -1,7 +1,7 @@
 """Fig. 5 (fig:nseechara): stiffness and torque of the NSEE, exact law and eq. (10).
 
 (a) the tangent stiffness k_ns of eq. (9) and of eq. (10); (b) the torque
-of eq. (8) and of eq. (10), over the design range. Reads results/nseechara.csv.
+of eq. (8) and of eq. (10), over the design range.
 """
 
 from pipeline.figures import style

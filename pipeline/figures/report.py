@@ -29,8 +29,8 @@ READS = ("claims.json", "table2.csv", "bandwidth.csv", "derivations.json")
 
 
 def items():
-    """{label: its Stage (pipeline.graph)}: the paper's figures and tables in paper order, then beyond the paper."""
-    by_label = {s.label: s for s in graph.stages() if s.label}
+    """{label: its Figure (pipeline.graph)}: the paper's figures and tables in paper order, then beyond the paper."""
+    by_label = {f.label: f for s in graph.stages() for f in s.figures}
     missing = [label for label in PAPER["captions"] if label not in by_label]
     if missing:
         raise RuntimeError(f"no module draws {missing} (pipeline/figures/<stem>.py with LABEL)")
@@ -38,26 +38,25 @@ def items():
     return {label: by_label[label] for label in [*PAPER["captions"], *beyond]}
 
 
-def files_of(stage, results):
+def files_of(figure, results):
     """Every file in paper_figs/ that a label's module writes, the headline first.
 
     A figure drawn under both gain definitions: the bare stem (the headline,
     the paper's stated definition, the same for both models: table2.csv),
     then the headline's own stem and the other definition's.
     """
-    names = stage.outputs
+    names = list(figure.files)
     if any(n.endswith(f"_{g}.png") for n in names for g in GAIN_DEFINITIONS):
         headline = style.headline_gain(results, "physical")
         order = [headline, *(g for g in GAIN_DEFINITIONS if g != headline)]
-        stem = stage.module.rsplit(".", 1)[1]
-        names = [f"{s}.{ext}" for s in (stem, *(f"{stem}_{g}" for g in order)) for ext in ("pdf", "png")]
+        names = [f"{s}.{ext}" for s in (figure.stem, *(f"{figure.stem}_{g}" for g in order)) for ext in ("pdf", "png")]
     return names
 
 
 def manifest(results):
     out = {}
-    for label, stage in items().items():
-        out[label] = {"files": files_of(stage, results), "results": list(stage.reads)}
+    for label, figure in items().items():
+        out[label] = {"files": files_of(figure, results), "results": list(figure.reads)}
         if label in ("fig:phsresult", "fig:dfsresult"):
             suffix = "phs" if label == "fig:phsresult" else "dfs"
             for panel, sub in zip("abcd", PANEL_LABELS):
@@ -167,9 +166,9 @@ def report(params, results):
         "",
     ]
     lines += verdict_table(claims) + [""]
-    paper_items = {label: stage for label, stage in items().items() if not label.startswith("beyond:")}
-    for label, stage in paper_items.items():
-        files, stem = files_of(stage, results), stage.module.rsplit(".", 1)[1]
+    paper_items = {label: figure for label, figure in items().items() if not label.startswith("beyond:")}
+    for label, figure in paper_items.items():
+        files, stem = files_of(figure, results), figure.stem
         lines += [f"## {label}: {paper['captions'][label]}", ""]
         if label.startswith("tab:"):
             lines.append(f"See [{stem}.md]({stem}.md) ([csv]({stem}.csv), [tex]({stem}.tex)).")
@@ -184,8 +183,8 @@ def report(params, results):
                     "",
                     f"![{label}, other gain definition]({files[5]})",
                 ]
-        if stage.reads:
-            lines += ["", "Drawn from: " + ", ".join(f"`results/{i}`" for i in stage.reads) + "."]
+        if figure.reads:
+            lines += ["", "Drawn from: " + ", ".join(f"`results/{i}`" for i in figure.reads) + "."]
         for c in (c for c in claims if c["label"] == label):
             lines += ["", f'- Paper: "{c["claim"]}"', f"  - **{c['verdict']}**: {c['evidence']}. Condition: {c['condition']}." + (f" Test: {c['test']}." if c["test"] else "")]
         lines.append("")
@@ -205,9 +204,9 @@ def report(params, results):
     for i, f in enumerate(errata, 1):
         lines += markdown.erratum(i, f)
     lines += ["# Beyond the paper", ""]
-    for label, stage in items().items():
+    for label, figure in items().items():
         if label not in paper_items:
-            lines += [f"## {label}: {stage.caption}", "", f"![{label}]({files_of(stage, results)[1]})", "", "Drawn from: " + ", ".join(f"`results/{i}`" for i in stage.reads) + "."]
+            lines += [f"## {label}: {figure.caption}", "", f"![{label}]({files_of(figure, results)[1]})", "", "Drawn from: " + ", ".join(f"`results/{i}`" for i in figure.reads) + "."]
             numbers = beyond_numbers(label, doc["beyond"])
             if numbers:
                 lines += ["", numbers]

@@ -21,7 +21,7 @@ import numpy as np  # noqa: E402
 from pipeline import STARTED  # noqa: E402
 from pipeline.numbering import eq, fig_number, panel, table_number  # noqa: E402, F401  (the figures' names for them)
 from pipeline.params import load_or_exit  # noqa: E402
-from pipeline.stage import atomic_path, declared_outputs, parse_args, read_columns, read_csv, write_output  # noqa: E402, F401  (read_*: the figures' readers)
+from pipeline.stage import atomic_path, declared_outputs, parse_args, read_columns, read_csv, read_inputs, write_output  # noqa: E402, F401  (read_*: the figures' readers)
 
 # Every figure is drawn at the width the paper includes it at (width=205pt),
 # so that its text sizes are the printed ones: none below 7 pt

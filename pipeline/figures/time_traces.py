@@ -1,4 +1,6 @@
-"""Input and output torque against time, panels (a)-(d): Figs. 6 and 8 (phsresult, dfsresult).
+"""Figs. phsresult and dfsresult: input and output torque against time, panels (a)-(d).
+
+Fig. phsresult draws the physical model, Fig. dfsresult the DF model over it.
 
 Each panel is one trace case: on the left its first START_PERIODS input
 periods from rest, on the right its steady state (the last P periods, time
@@ -13,7 +15,17 @@ import numpy as np
 from matplotlib.patches import Patch
 
 from pipeline.figures import style
-from pipeline.figures.frequency_response import LABELS
+from pipeline.vocabulary import GAIN_DEFINITIONS
+
+FIGURES = {
+    "phsresult": {
+        "label": "fig:phsresult",
+        "reads": ("phsresult.csv", "dfsresult.csv", "table2.csv"),
+        "by_gain_definition": True,
+        "about": "the physical model's trace cases, panels (a)-(d): the first four periods from rest beside the steady state's period; `_eq_gain_window` / `_steady_state` shade what each gain definition reads; the bare stem is the paper's stated definition, both models",
+    },
+    "dfsresult": {"label": "fig:dfsresult", "reads": ("phsresult.csv", "dfsresult.csv", "table2.csv"), "by_gain_definition": True, "about": "the DF model's trace cases over the physical model's, panels and gain definitions as in `phsresult`"},
+}
 
 PANELS = "abcdefgh"
 START_PERIODS = 4
@@ -80,6 +92,14 @@ def draw_model(params, results, model):
     df = style.read_columns(results / "dfsresult.csv")
     stem = "phsresult" if model == "physical" else "dfsresult"
     overlay = model == "describing_function"
-    figures = {f"{stem}_{gain}": trace_figure(phys, df, gain, overlay) for gain in LABELS}
+    figures = {f"{stem}_{gain}": trace_figure(phys, df, gain, overlay) for gain in GAIN_DEFINITIONS}
     figures[stem] = trace_figure(phys, df, style.headline_gain(results, model), overlay)
     return figures
+
+
+def draw(params, results):
+    return {**draw_model(params, results, "physical"), **draw_model(params, results, "describing_function")}
+
+
+if __name__ == "__main__":
+    style.main(draw)

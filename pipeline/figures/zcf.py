@@ -28,9 +28,7 @@ PAPER_MARKER = {"physical": dict(markersize=2.8, zorder=4), "describing_function
 
 
 def draw(params, results):
-    t2 = style.read_columns(results / "table2.csv")
-    it = style.read_columns(results / "table2_interpretations.csv")
-    bw = style.read_columns(results / "bandwidth.csv")
+    t2, it, bw = style.read_inputs(results, "table2.csv", "table2_interpretations.csv", "bandwidth.csv")
     fig = style.figure(3.3)
     ax = fig.subplots()
     for model, (colour, marker, name) in MODELS.items():

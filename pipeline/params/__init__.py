@@ -335,6 +335,7 @@ def load(path):
     Returns
     -------
     Params
+        The file's parameters in SI units (``parse``).
 
     Raises
     ------
