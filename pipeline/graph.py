@@ -17,9 +17,10 @@ label of the paper (or of beyond it), and its files follow from its name::
     TABLE = True                # also <name>.csv, .md, .tex
     FIGURE = False              # no <name>.pdf, .png: a table only
 
-or several labels drawn the same way, each under its own stem::
+or several labels drawn the same way, each under its own stem, sharing the
+module's READS and BY_GAIN_DEFINITION unless an entry says otherwise::
 
-    FIGURES = {"fa_phs": {"label": "fig:fa_phs", "reads": (...), "about": "...", "by_gain_definition": True}, ...}
+    FIGURES = {"fa_phs": {"label": "fig:fa_phs", "about": "..."}, "fa_dfs": {...}}
 
 A stage that lists other stages (a folder's README.md, rendered by
 ``readme``; the report's manifest) declares ``INDEX = True``: it depends on
@@ -154,8 +155,9 @@ def _figure(stem, d):
 
 def _figures(path, d):
     """The figures a module declares: FIGURES = {stem: {...}}, or one, named for the module, by LABEL, READS, ..."""
-    if "FIGURES" in d:
-        return tuple(_figure(stem, f) for stem, f in d["FIGURES"].items())
+    if "FIGURES" in d:  # the module's READS and BY_GAIN_DEFINITION hold for each, unless it says otherwise
+        shared = {k.lower(): d[k] for k in ("READS", "BY_GAIN_DEFINITION") if k in d}
+        return tuple(_figure(stem, {**shared, **f}) for stem, f in d["FIGURES"].items())
     if "LABEL" in d:
         return (_figure(Path(path).stem, {k.lower(): d[k] for k in (k.upper() for k in FIGURE_KEYS) if k in d}),)
     return ()

@@ -24,7 +24,7 @@ from pathlib import Path
 
 import numpy as np
 
-from pipeline import STARTED, graph, numbering
+from pipeline import STARTED, numbering
 from pipeline.params import load_or_exit
 
 
@@ -149,18 +149,21 @@ def read_columns(path):
     return out
 
 
-def declared_outputs(build, names):
-    """Raise RuntimeError unless ``names`` are the files the module of ``build`` declares (pipeline.graph).
+def check_outputs(path, names, declared):
+    """Raise RuntimeError unless ``names`` are the files ``declared`` by the module at ``path``.
 
-    The Makefile's rules come from the declarations: a stage that wrote a
-    file it does not declare would leave it out of the build graph.
+    The Makefile's rules come from the declarations (pipeline.graph): a
+    stage that wrote a file it does not declare would leave it out of the
+    build graph.
     """
-    module = inspect.getmodule(build)
-    if module is None or not getattr(module, "__file__", None) or not any(hasattr(module, k) for k in ("WRITES", "LABEL", "FIGURES")):
-        return  # not a stage of make all (a test's own build)
-    declared = graph.declared_outputs(module.__file__)
     if sorted(names) != sorted(declared):
-        raise RuntimeError(f"{module.__file__} wrote {sorted(names)} but declares {sorted(declared)} (pipeline.graph)")
+        raise RuntimeError(f"{path} wrote {sorted(names)} but declares {sorted(declared)} (pipeline.graph)")
+
+
+def declared_writes(build):
+    """The files the module defining ``build`` declares in WRITES, or None for a build that is not a stage's (a test's own)."""
+    writes = build.__globals__.get("WRITES")  # the defining module's, however it was run (python -m, runpy)
+    return None if writes is None else [n for k in writes for n in ((k,) if isinstance(k, str) else k)]
 
 
 def read_inputs(results, *names):
@@ -181,7 +184,9 @@ def main(build, argv=None):
     # a stage that reads upstream results takes the folder they are in
     takes_results = len(inspect.signature(build).parameters) == 2
     outputs = build(params, outdir) if takes_results else build(params)
-    declared_outputs(build, outputs)
+    declared = declared_writes(build)
+    if declared is not None:
+        check_outputs(build.__globals__["__file__"], outputs, declared)
     for name, text in outputs.items():
         write_output(outdir / name, text)
     written = ", ".join(str(outdir / name) for name in outputs)

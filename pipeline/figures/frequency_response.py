@@ -17,21 +17,19 @@ import numpy as np
 from pipeline.figures import style
 from pipeline.vocabulary import GAIN_COLUMNS, GAIN_DEFINITIONS, PAPER_DF
 
-FIGURES = {
-    "fa_phs": {
-        "label": "fig:fa_phs",
-        "reads": ("fa_phs.csv", "table2.csv", "table2_interpretations.csv"),
-        "by_gain_definition": True,
-        "about": "the physical model's gain against frequency per amplitude, per gain definition likewise, on one log frequency axis and one gain range for both models; each 0 dB crossing by Table II's rule marked; cases not at a settled period-1 state marked, below the axis at its edge",
-    },
-    "fa_dfs": {"label": "fig:fa_dfs", "reads": ("fa_dfs.csv", "table2.csv", "table2_interpretations.csv"), "by_gain_definition": True, "about": "the DF model's gain against frequency, as `fa_phs`"},
-}
-
 LABELS = {"eq_gain_window": "eq. (21) over [T, 2T] from rest", "steady_state": "steady state"}
 FLOOR_DB = -60.0  # the gain axis' lower end: below it, marked at the edge
 # How the cases that are not at a settled period-1 steady state are marked.
 MARKS = {"drifting": ("o", "drifting offset"), "unsettled": ("x", "not settled"), "subharmonic": ("^", "subharmonic (repeats after 2-4 periods)"), "beyond_torque_peak": ("s", "past the torque peak")}
 MODELS = {"physical": ("fa_phs", "fa_phs.csv"), "describing_function": ("fa_dfs", "fa_dfs.csv")}
+
+# Both figures read both sweeps: they share their axes.
+READS = ("fa_phs.csv", "fa_dfs.csv", "table2.csv", "table2_interpretations.csv")
+BY_GAIN_DEFINITION = True
+FIGURES = {
+    "fa_phs": {"label": "fig:fa_phs", "about": "the physical model's gain against frequency per amplitude and gain definition, on one log axis and gain range for both models; 0 dB crossings by Table II's rule and unsettled cases marked"},
+    "fa_dfs": {"label": "fig:fa_dfs", "about": "the paper's DF model's gain against frequency, as `fa_phs` and on its axes"},
+}
 
 
 def matplotlib_colours(n):

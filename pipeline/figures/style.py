@@ -18,10 +18,10 @@ matplotlib.use("agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 
-from pipeline import STARTED  # noqa: E402
+from pipeline import STARTED, graph  # noqa: E402
 from pipeline.numbering import eq, fig_number, panel, table_number  # noqa: E402, F401  (the figures' names for them)
 from pipeline.params import load_or_exit  # noqa: E402
-from pipeline.stage import atomic_path, declared_outputs, parse_args, read_columns, read_csv, read_inputs, write_output  # noqa: E402, F401  (read_*: the figures' readers)
+from pipeline.stage import atomic_path, check_outputs, parse_args, read_columns, read_csv, read_inputs, write_output  # noqa: E402, F401  (read_*: the figures' readers)
 
 # Every figure is drawn at the width the paper includes it at (width=205pt),
 # so that its text sizes are the printed ones: none below 7 pt
@@ -105,7 +105,8 @@ def main(draw, argv=None):
     figs = Path(args.figs)
     items = draw(params, Path(args.results))
     names = [f"{stem}.{ext}" for stem, item in items.items() if not isinstance(item, str) for ext in ("pdf", "png")] + [name for name, item in items.items() if isinstance(item, str)]
-    declared_outputs(draw, names)
+    path = draw.__globals__["__file__"]  # the defining module, however it was run (python -m, runpy)
+    check_outputs(path, names, graph.declared_outputs(path))
     for key, item in items.items():
         if isinstance(item, str):
             write_output(figs / key, item)

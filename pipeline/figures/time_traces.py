@@ -17,19 +17,16 @@ from matplotlib.patches import Patch
 from pipeline.figures import style
 from pipeline.vocabulary import GAIN_DEFINITIONS
 
-FIGURES = {
-    "phsresult": {
-        "label": "fig:phsresult",
-        "reads": ("phsresult.csv", "dfsresult.csv", "table2.csv"),
-        "by_gain_definition": True,
-        "about": "the physical model's trace cases, panels (a)-(d): the first four periods from rest beside the steady state's period; `_eq_gain_window` / `_steady_state` shade what each gain definition reads; the bare stem is the paper's stated definition, both models",
-    },
-    "dfsresult": {"label": "fig:dfsresult", "reads": ("phsresult.csv", "dfsresult.csv", "table2.csv"), "by_gain_definition": True, "about": "the DF model's trace cases over the physical model's, panels and gain definitions as in `phsresult`"},
-}
-
 PANELS = "abcdefgh"
 START_PERIODS = 4
 SHADE = dict(color="0.6", alpha=0.25, linewidth=0)
+
+READS = ("phsresult.csv", "dfsresult.csv", "table2.csv")  # both figures: Fig. dfsresult overlays the physical model
+BY_GAIN_DEFINITION = True
+FIGURES = {
+    "phsresult": {"label": "fig:phsresult", "about": "the physical model's trace cases, panels (a)-(d): four periods from rest beside the steady period; the bare stem shades the paper's stated gain definition"},
+    "dfsresult": {"label": "fig:dfsresult", "about": "the DF model's trace cases over the physical model's, panels and gain definitions as in `phsresult`"},
+}
 SHORT = {"eq_gain_window": f"eq. {style.eq('gain')}, [T, 2T]", "steady_state": "steady state"}
 
 
