@@ -68,26 +68,27 @@ def bench_sweep(params, rng):
     exp = params.experiment
     amps = np.array(exp.torque_amplitudes_Nm)
     freqs = sweep_frequencies_hz(exp, min(exp.sweep_freq_steps_Hz))
-    A = np.tile(np.repeat(amps, freqs.size), 2)
+    A_tau = np.tile(np.repeat(amps, freqs.size), 2)
     omega = 2 * np.pi * np.tile(np.tile(freqs, amps.size), 2)
     N_df = np.repeat(df_stiffness(params.nsee, amps, *PAPER_DF), freqs.size)
-    N = np.concatenate([np.full(N_df.size, np.nan), N_df])
-    res, batch_s = _time(lambda: simulate(params.nsee, params.actuator, A, omega, N, exp.settle_rtol, exp.settle_max_time_s))
-    sample = rng.choice(A.size, size=SWEEP_SAMPLE, replace=False)
+    N = np.concatenate([np.zeros(N_df.size), N_df])
+    physical = np.arange(A_tau.size) < N_df.size
+    res, batch_s = _time(lambda: simulate(params.nsee, params.actuator, A_tau, omega, N, exp.settle_rtol, exp.settle_max_time_s, physical=physical))
+    sample = rng.choice(A_tau.size, size=SWEEP_SAMPLE, replace=False)
 
     def reference_gains():
         out = []
         for i in sample:
-            sol = reference.solve_case(params.nsee, params.actuator, A[i], omega[i], N[i], res.periods[i], rtol=1e-9, atol=1e-12)
-            out.append(reference.gains(sol["boundary"], A[i], omega[i], res.steady_periods[i]))
+            sol = reference.solve_case(params.nsee, params.actuator, A_tau[i], omega[i], None if physical[i] else N[i], res.periods[i], rtol=1e-9, atol=1e-12)
+            out.append(reference.gains(sol["boundary"], A_tau[i], omega[i], res.steady_periods[i]))
         return np.array(out)
 
     ref, loop_s = _time(reference_gains)
     ours = np.column_stack([res.gain_window[sample], res.gain_steady[sample]])
     diff = np.max(np.abs(20 * np.log10(ours) - 20 * np.log10(ref)))
-    per_batch, per_loop = batch_s / A.size, loop_s / SWEEP_SAMPLE
+    per_batch, per_loop = batch_s / A_tau.size, loop_s / SWEEP_SAMPLE
     print(
-        f"frequency sweep: {A.size} cases ({amps.size} amplitudes x {freqs.size} frequencies x 2 models) batched in "
+        f"frequency sweep: {A_tau.size} cases ({amps.size} amplitudes x {freqs.size} frequencies x 2 models) batched in "
         f"{batch_s:.2f} s; solve_ivp DOP853 rtol 1e-9 on {SWEEP_SAMPLE} of them {per_loop:.3f} s/case; "
         f"speed-up per case {per_loop / per_batch:.0f}x; largest gain difference {diff:.2e} dB "
         f"({int(np.sum(~res.settled))} cases unsettled at {exp.settle_max_time_s:g} s)"

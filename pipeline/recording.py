@@ -110,19 +110,19 @@ def sweep_traces(params):
     exp = params.experiment
     amps = np.array(exp.torque_amplitudes_Nm)
     freqs = sweep_frequencies_hz(exp, max(exp.sweep_freq_steps_Hz))
-    A = np.concatenate([np.repeat(amps, freqs.size), [a for a, _ in exp.trace_cases_Nm_Hz]])
+    A_tau = np.concatenate([np.repeat(amps, freqs.size), [a for a, _ in exp.trace_cases_Nm_Hz]])
     F = np.concatenate([np.tile(freqs, amps.size), [f for _, f in exp.trace_cases_Nm_Hz]])
-    spp = samples_per_period(params, A, F)
-    res = run_both_models(params, A, F, np.concatenate([spp[m] for m in MODELS]))
+    spp = samples_per_period(params, A_tau, F)
+    res = run_both_models(params, A_tau, F, np.concatenate([spp[m] for m in MODELS]))
     status = case_status(res.settled, res.steady_periods, res.deflection_max, params.nsee.peak_deflection, res.drifting)
     traces, meta = {}, {}
     for i, trace in enumerate(res.traces):
-        model, j = MODELS[i // A.size], i % A.size
-        key = (model, float(A[j]), float(F[j]))
+        model, j = MODELS[i // A_tau.size], i % A_tau.size
+        key = (model, float(A_tau[j]), float(F[j]))
         traces[key] = trace
         meta[key] = {
             "model": f"physical (exact law, eq. {eq('tns')})" if model == "physical" else f"describing function (eq. {eq('df')} at A from eq. {eq('nr')})",
-            "torque_amplitude_Nm": float(A[j]),
+            "torque_amplitude_Nm": float(A_tau[j]),
             "input_frequency_Hz": float(F[j]),
             "input_period_s": 1.0 / float(F[j]),
             "gain_window_dB": 20 * np.log10(res.gain_window[i]),

@@ -17,8 +17,8 @@ def solve_case(nsee, actuator, amplitude_Nm, omega, stiffness, periods, rtol=1e-
     actuator : pipeline.params.Actuator
     amplitude_Nm, omega : float
         A_tau [N m] and omega [rad/s].
-    stiffness : float
-        N [N m/rad] of a DF model case, NaN for the physical model.
+    stiffness : float or None
+        N [N m/rad] of a DF model case; None for the physical model.
     periods : int
         Input periods to integrate, from rest.
     rtol, atol : float
@@ -34,7 +34,7 @@ def solve_case(nsee, actuator, amplitude_Nm, omega, stiffness, periods, rtol=1e-
         theta_rad, omega_rad_per_s (with samples_per_period).
     """
     J, D = actuator.J_act, actuator.D_act
-    law = nsee.torque if np.isnan(stiffness) else (lambda th: stiffness * th)
+    law = nsee.torque if stiffness is None else (lambda th: stiffness * th)
     T = 2 * np.pi / omega
 
     def rhs(t, y):

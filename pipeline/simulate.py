@@ -125,23 +125,89 @@ def steps_per_period(omega, omega_natural, multiple_of=1):
     return np.maximum(M, 4 * multiple_of)
 
 
-def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_time_s, samples_per_period=None, initial_state=None, next_run=None, settle_on="state"):
+def _settle_test(periods, history, Tj, A_tau, M, h, t_max, settle_on, settle_rtol):
+    """Which cases at a period end have settled, are drifting, or stop: (P found, drifting, stop), each (m,).
+
+    ``periods`` completed periods of the m cases at a period end, ``history``
+    their (theta, v, q, q_m) at the last period ends (column k: k periods
+    ago) and their ranges of theta and v per period; ``Tj`` [s] their input
+    period, ``M`` steps per period of ``h`` [s], ``t_max`` [s] their time
+    limits. P found is the smallest P <= MAX_SUBHARMONIC after which what
+    must repeat (``settle_on``) repeats to ``settle_rtol``, 0 for none.
+    """
+    h_theta, h_v, h_q, h_m, r_theta, r_v = history
+    # settled with period P: the state repeats after P input periods
+    P_found = np.zeros(periods.size, dtype=int)
+    changes = []
+    for P in range(1, MAX_SUBHARMONIC + 1):
+        with np.errstate(invalid="ignore", divide="ignore"):
+            changes.append(
+                np.maximum(
+                    np.abs(h_theta[:, 0] - h_theta[:, P]) / r_theta[:, :P].max(axis=1),
+                    np.abs(h_v[:, 0] - h_v[:, P]) / r_v[:, :P].max(axis=1),
+                )
+            )
+    one_period = changes[0]  # how much the state changes over one period
+    # energy of tau_hb over the last three windows of P periods relative to
+    # itself, or to the input's energy where it is smaller (a -60 dB response
+    # need not be known better than the input); and the mean deflection over
+    # the same windows, relative to the range of theta. The state test needs
+    # them only for the one-period windows of the cases at their time limit.
+    timed_out = (periods >= 2) & (periods * Tj >= t_max)
+    energy_change, drift = [], []
+    needed = np.ones(periods.size, dtype=bool) if settle_on == "gain" else timed_out
+    for P in range(1, MAX_SUBHARMONIC + 1 if settle_on == "gain" else 2):
+        e = [h_q[needed, k * P] - h_q[needed, (k + 1) * P] for k in range(3)]
+        m = [h_m[needed, k * P] - h_m[needed, (k + 1) * P] for k in range(3)]  # P T times the window's mean
+        e_in = 0.5 * A_tau[needed] ** 2 * P * M[needed] * h[needed]
+        change, moved = np.zeros(periods.size), np.zeros(periods.size)
+        with np.errstate(invalid="ignore", divide="ignore"):
+            change[needed] = np.maximum(np.abs(e[0] - e[1]), np.abs(e[1] - e[2])) / np.maximum(e[0], e_in)
+            moved[needed] = np.maximum(np.abs(m[0] - m[1]), np.abs(m[1] - m[2])) / (P * M[needed] * h[needed] * r_theta[needed, :P].max(axis=1))
+        energy_change.append(change)
+        drift.append(moved)
+    if settle_on == "gain":
+        # the gain must repeat, and the mean deflection with it: a slowly
+        # decaying offset (no stiffness at theta = 0) moves the mean, not the energy
+        changes = [np.maximum(ec, dr) for ec, dr in zip(energy_change, drift)]
+    for P in range(MAX_SUBHARMONIC, 0, -1):
+        # P > 1 only for a response that genuinely differs after one period,
+        # not for a last trace of transient ringing near omega/P
+        # three windows of P periods for the gain; for the state, eq. (gain)'s window and P more
+        least = 3 * P if settle_on == "gain" else MIN_PERIODS + P - 1
+        ok = (periods >= least) & (changes[P - 1] <= settle_rtol)
+        if P > 1:
+            ok &= one_period > SUBHARMONIC_MIN_CHANGE
+        P_found = np.where(ok, P, P_found)  # the smallest P that repeats wins
+    # drifting: the energy over one-period windows repeats while the mean deflection moves
+    drifts = (periods >= 3) & (energy_change[0] <= settle_rtol) & (drift[0] > settle_rtol) & (P_found == 0)
+    # eq. (gain)'s window [T, 2T] belongs to every case: at least two periods, whatever the limit (timed_out above)
+    # a drifting case stops at once when the gain is what decides; otherwise at its time limit
+    stop = (P_found > 0) | timed_out | (drifts if settle_on == "gain" else False)
+    return P_found, drifts, stop
+
+
+def simulate(nsee, actuator, torque_amplitude_Nm, omega, stiffness, settle_rtol, max_time_s, *, physical, samples_per_period=None, initial_state=None, next_run=None, settle_on="state"):
     """Integrate every case until it settles. Implements Sec. IV-A/B.
 
     Parameters
     ----------
     nsee : pipeline.nsee.NSEE
     actuator : pipeline.params.Actuator
-    amplitude_Nm : array_like, shape (n,)
+    torque_amplitude_Nm : array_like, shape (n,)
         Input torque amplitude A_tau [N m].
     omega : array_like, shape (n,)
         Input frequency [rad/s].
-    stiffness : array_like, shape (n,)
-        N [N m/rad] of a DF model case; NaN for a physical-model case.
+    stiffness : array_like, shape (n,), or None
+        N [N m/rad] of each DF-model case (eq. df's static-A model);
+        ignored for a physical-model case, None when every case is one.
     settle_rtol : float
         Settling tolerance of the period map, relative.
     max_time_s : float or array_like, shape (n,)
         Simulated time [s] after which an unsettled case stops.
+    physical : bool or array_like of bool, shape (n,)
+        Which cases are the physical model (the exact law of eq. tns);
+        the others are the DF model with their ``stiffness``.
     samples_per_period : int or array_like of int, shape (n,), optional
         Record traces at this many samples per period (small batches only),
         one number for all cases or one per case.
@@ -168,21 +234,23 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
     -------
     Result
     """
-    A = np.asarray(amplitude_Nm, dtype=float)
+    A_tau = np.asarray(torque_amplitude_Nm, dtype=float)
     omega = np.asarray(omega, dtype=float)
-    N = np.asarray(stiffness, dtype=float)
-    n = A.size
+    n = A_tau.size
+    physical = np.broadcast_to(np.asarray(physical, dtype=bool), (n,))
+    N = np.zeros(n) if stiffness is None else np.broadcast_to(np.asarray(stiffness, dtype=float), (n,))
+    if np.any(~physical & ~np.isfinite(N)):
+        raise ValueError("simulate: a describing-function case needs a finite stiffness N")
     J, D = actuator.J_act, actuator.D_act
-    physical = np.isnan(N)
     omega_nat = np.where(physical, fastest_natural_frequency(nsee, J), np.sqrt(np.where(physical, 0.0, N) / J))
-    spp = np.broadcast_to(np.asarray(1 if samples_per_period is None else samples_per_period, dtype=int), A.shape)
+    spp = np.broadcast_to(np.asarray(1 if samples_per_period is None else samples_per_period, dtype=int), A_tau.shape)
     M = steps_per_period(omega, omega_nat, spp)
     T = 2 * np.pi / omega
 
     # Physical cases first, so each stage evaluates the exact law on one slice.
     order = np.argsort(~physical, kind="stable")
     idx = order.copy()  # original index of each running case
-    a_, N_, M_, h = A[order], N[order], M[order], T[order] / M[order]
+    A_tau_, N_, M_, h = A_tau[order], N[order], M[order], T[order] / M[order]
     spp_ = spp[order]
     t_max = np.broadcast_to(np.asarray(max_time_s, dtype=float), (n,))[order].copy()
     wn_ = omega_nat[order]
@@ -229,7 +297,7 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
     sample_left = int(every.min()) if record else 0  # likewise, to the next trace sample
     while idx.size:
         phase = dphi * count
-        forcing = {0.0: a_ * np.sin(phase), 0.5: a_ * np.sin(phase + 0.5 * dphi), 1.0: a_ * np.sin(phase + dphi)}
+        forcing = {0.0: A_tau_ * np.sin(phase), 0.5: A_tau_ * np.sin(phase + 0.5 * dphi), 1.0: A_tau_ * np.sin(phase + dphi)}
 
         def motion(s, th, vv, p=n_phys, forcing=forcing):
             # eq. of motion J theta'' = tau_act - D theta' - tau_hb; integrands tau_hb^2 (the gain) and theta (the mean)
@@ -248,7 +316,7 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
             sample_left = int(np.min(np.where(live, every - count % every, np.iinfo(int).max)))
             for j in np.flatnonzero(live & (count % every == 0)):
                 t = t_start[j] + (period[j] * M_[j] + count[j]) * h[j]
-                f_now = a_[j] * np.sin(dphi[j] * count[j])
+                f_now = A_tau_[j] * np.sin(dphi[j] * count[j])
                 samples[idx[j]].append((t, f_now, tau_now[j], theta[j], v[j]))
 
         steps_left -= 1
@@ -269,61 +337,14 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
             hist[ends, 0] = now[ends]
         Tj = M_[ends] * h[ends]
         first_window = period[ends] == 2
-        window = np.sqrt(2 * (h_q[ends, 0] - h_q[ends, 1]) / Tj) / a_[ends]  # RMS(tau_hb) / (A/sqrt 2)
+        window = np.sqrt(2 * (h_q[ends, 0] - h_q[ends, 1]) / Tj) / A_tau_[ends]  # RMS(tau_hb) / (A_tau/sqrt 2)
         gain_window[idx[ends[first_window]]] = window[first_window]
-        # settled with period P: the state repeats after P input periods
-        P_found = np.zeros(ends.size, dtype=int)
-        changes = []
-        for P in range(1, MAX_SUBHARMONIC + 1):
-            with np.errstate(invalid="ignore", divide="ignore"):
-                changes.append(
-                    np.maximum(
-                        np.abs(h_theta[ends, 0] - h_theta[ends, P]) / r_theta[ends, :P].max(axis=1),
-                        np.abs(h_v[ends, 0] - h_v[ends, P]) / r_v[ends, :P].max(axis=1),
-                    )
-                )
-        one_period = changes[0]  # how much the state changes over one period
-        # energy of tau_hb over the last three windows of P periods relative to
-        # itself, or to the input's energy where it is smaller (a -60 dB response
-        # need not be known better than the input); and the mean deflection over
-        # the same windows, relative to the range of theta. The state test needs
-        # them only for the one-period windows of the cases at their time limit.
-        timed_out = (period[ends] >= 2) & (period[ends] * Tj >= t_max[ends])
-        energy_change, drift = [], []
-        needed = np.ones(ends.size, dtype=bool) if settle_on == "gain" else timed_out
-        rows = ends[needed]
-        for P in range(1, MAX_SUBHARMONIC + 1 if settle_on == "gain" else 2):
-            e = [h_q[rows, k * P] - h_q[rows, (k + 1) * P] for k in range(3)]
-            m = [h_m[rows, k * P] - h_m[rows, (k + 1) * P] for k in range(3)]  # P T times the window's mean
-            e_in = 0.5 * a_[rows] ** 2 * P * M_[rows] * h[rows]
-            change, moved = np.zeros(ends.size), np.zeros(ends.size)
-            with np.errstate(invalid="ignore", divide="ignore"):
-                change[needed] = np.maximum(np.abs(e[0] - e[1]), np.abs(e[1] - e[2])) / np.maximum(e[0], e_in)
-                moved[needed] = np.maximum(np.abs(m[0] - m[1]), np.abs(m[1] - m[2])) / (P * M_[rows] * h[rows] * r_theta[rows, :P].max(axis=1))
-            energy_change.append(change)
-            drift.append(moved)
-        if settle_on == "gain":
-            # the gain must repeat, and the mean deflection with it: a slowly
-            # decaying offset (no stiffness at theta = 0) moves the mean, not the energy
-            changes = [np.maximum(ec, dr) for ec, dr in zip(energy_change, drift)]
-        for P in range(MAX_SUBHARMONIC, 0, -1):
-            # P > 1 only for a response that genuinely differs after one period,
-            # not for a last trace of transient ringing near omega/P
-            # three windows of P periods for the gain; for the state, eq. (gain)'s window and P more
-            least = 3 * P if settle_on == "gain" else MIN_PERIODS + P - 1
-            ok = (period[ends] >= least) & (changes[P - 1] <= settle_rtol)
-            if P > 1:
-                ok &= one_period > SUBHARMONIC_MIN_CHANGE
-            P_found = np.where(ok, P, P_found)  # the smallest P that repeats wins
-        # drifting: the energy over one-period windows repeats while the mean deflection moves
-        drifts = (period[ends] >= 3) & (energy_change[0] <= settle_rtol) & (drift[0] > settle_rtol) & (P_found == 0)
-        # eq. (gain)'s window [T, 2T] belongs to every case: at least two periods, whatever the limit (timed_out above)
-        # a drifting case stops at once when the gain is what decides; otherwise at its time limit
-        stop = (P_found > 0) | timed_out | (drifts if settle_on == "gain" else False)
+        history = (h_theta[ends], h_v[ends], h_q[ends], h_m[ends], r_theta[ends], r_v[ends])
+        P_found, drifts, stop = _settle_test(period[ends], history, Tj, A_tau_[ends], M_[ends], h[ends], t_max[ends], settle_on, settle_rtol)
         finished = ends[stop]
         P_stop = np.maximum(P_found[stop], 1)
         energy = h_q[finished, 0] - h_q[finished, P_stop]
-        gain_steady[idx[finished]] = np.sqrt(2 * energy / (P_stop * Tj[stop])) / a_[finished]
+        gain_steady[idx[finished]] = np.sqrt(2 * energy / (P_stop * Tj[stop])) / A_tau_[finished]
         settled[idx[finished]] = P_found[stop] > 0
         drifting[idx[finished]] = drifts[stop]
         steady_periods[idx[finished]] = P_found[stop]
@@ -359,7 +380,7 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
         if np.count_nonzero(live) < _COMPACT_BELOW * idx.size:
             keep = np.flatnonzero(live)
             n_phys = int(np.count_nonzero(keep < n_phys))
-            idx, a_, N_, M_, h, dphi, t_max = idx[keep], a_[keep], N_[keep], M_[keep], h[keep], dphi[keep], t_max[keep]
+            idx, A_tau_, N_, M_, h, dphi, t_max = idx[keep], A_tau_[keep], N_[keep], M_[keep], h[keep], dphi[keep], t_max[keep]
             wn_, t_start, spp_ = wn_[keep], t_start[keep], spp_[keep]
             theta, v, q, qm = theta[keep], v[keep], q[keep], qm[keep]
             theta_range, v_range = theta_range[keep], v_range[keep]
@@ -378,7 +399,7 @@ def simulate(nsee, actuator, amplitude_Nm, omega, stiffness, settle_rtol, max_ti
     return Result(gain_window, gain_steady, settled, steady_periods, periods_done, M, traces, theta_end, v_end, deflection_max, drifting)
 
 
-def run_both_models(params, amplitude_Nm, freq_hz, samples_per_period):
+def run_both_models(params, torque_amplitude_Nm, freq_hz, samples_per_period):
     """Traces of the physical and the paper's DF model for every (A_tau, f) pair.
 
     Returns
@@ -386,15 +407,16 @@ def run_both_models(params, amplitude_Nm, freq_hz, samples_per_period):
     pipeline.simulate.Result
         Physical cases first, then DF ones, each in the order given.
     """
-    A, f = np.asarray(amplitude_Nm, dtype=float), np.asarray(freq_hz, dtype=float)
+    A_tau, f = np.asarray(torque_amplitude_Nm, dtype=float), np.asarray(freq_hz, dtype=float)
     exp = params.experiment
     return simulate(
         params.nsee,
         params.actuator,
-        np.concatenate([A, A]),
+        np.concatenate([A_tau, A_tau]),
         2 * np.pi * np.concatenate([f, f]),
-        np.concatenate([np.full(A.size, np.nan), df_stiffness(params.nsee, A, *PAPER_DF)]),
+        np.concatenate([np.zeros(A_tau.size), df_stiffness(params.nsee, A_tau, *PAPER_DF)]),
         exp.settle_rtol,
         exp.settle_max_time_s,
+        physical=np.arange(2 * A_tau.size) < A_tau.size,
         samples_per_period=samples_per_period,
     )

@@ -41,22 +41,23 @@ def run_sweep(params):
     exp, nsee = params.experiment, params.nsee
     amps = np.array(exp.torque_amplitudes_Nm)
     freqs, members = all_sweep_frequencies_hz(exp)
-    A = np.repeat(amps, freqs.size)
+    A_tau = np.repeat(amps, freqs.size)
     F = np.tile(freqs, amps.size)
     blocks, N_all = [], []
     for model, stiffness, inversion in variants():
         N = np.full(amps.size, np.nan) if model == "physical" else df_stiffness(nsee, amps, stiffness, inversion)
         N_all.append(np.repeat(N, freqs.size))
         blocks.append((model, stiffness, inversion))
-    n = A.size
+    n = A_tau.size
     res = simulate(
         nsee,
         params.actuator,
-        np.tile(A, len(blocks)),
+        np.tile(A_tau, len(blocks)),
         2 * np.pi * np.tile(F, len(blocks)),
         np.concatenate(N_all),
         exp.settle_rtol,
         exp.settle_max_time_s,
+        physical=np.repeat([model == "physical" for model, _, _ in blocks], n),
     )
     out = []
     for b, (model, stiffness, inversion) in enumerate(blocks):
@@ -66,7 +67,7 @@ def run_sweep(params):
                 model=model,
                 stiffness=stiffness,
                 inversion=inversion,
-                amplitude_Nm=A,
+                amplitude_Nm=A_tau,
                 freq_Hz=F,
                 N=N_all[b],
                 gain_window=res.gain_window[sl],

@@ -24,17 +24,17 @@ FIELDS = ("t_s", "tau_act_Nm", "tau_hb_Nm", "theta_rad", "omega_rad_per_s")
 
 
 def build(params):
-    A = np.array([a for a, _ in params.experiment.trace_cases_Nm_Hz])
+    A_tau = np.array([a for a, _ in params.experiment.trace_cases_Nm_Hz])
     f = np.array([fr for _, fr in params.experiment.trace_cases_Nm_Hz])
-    res = run_both_models(params, A, f, SAMPLES_PER_PERIOD)
+    res = run_both_models(params, A_tau, f, SAMPLES_PER_PERIOD)
     out = {}
-    for name, offset in (("phsresult.csv", 0), ("dfsresult.csv", A.size)):
+    for name, offset in (("phsresult.csv", 0), ("dfsresult.csv", A_tau.size)):
         cols = {"case": [], "amplitude_Nm": [], "freq_Hz": [], "steady_periods": [], **{k: [] for k in FIELDS}}
-        for i in range(A.size):
+        for i in range(A_tau.size):
             trace = res.traces[offset + i]
             size = trace["t_s"].size
             cols["case"].append(np.full(size, i))
-            cols["amplitude_Nm"].append(np.full(size, A[i]))
+            cols["amplitude_Nm"].append(np.full(size, A_tau[i]))
             cols["freq_Hz"].append(np.full(size, f[i]))
             cols["steady_periods"].append(np.full(size, res.steady_periods[offset + i]))
             for k in FIELDS:

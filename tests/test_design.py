@@ -142,7 +142,7 @@ def test_a_design_for_the_papers_target_holds_in_simulation(tmp_path):
     # 14.8 Hz transmits more than the input; at 15.2 Hz the non-resonant one does not
     cases = [(f, how) for f in (14.8, 15.2) for how in ("rest", "up", "down")]
     starts = [(0.0, 0.0) if how == "rest" else start_state(p, 15.0, f, how)[:2] for f, how in cases]
-    res = simulate(p.nsee, p.actuator, np.full(6, 15.0), 2 * np.pi * np.array([f for f, _ in cases]), np.full(6, np.nan), 1e-6, 10.0, initial_state=tuple(np.array(starts).T))
+    res = simulate(p.nsee, p.actuator, np.full(6, 15.0), 2 * np.pi * np.array([f for f, _ in cases]), None, 1e-6, 10.0, physical=True, initial_state=tuple(np.array(starts).T))
     gains = dict(zip(cases, 20 * np.log10(res.gain_steady)))
     assert res.settled.all()
     assert all(gains[14.8, how] > 0 for how in ("rest", "up", "down"))

@@ -221,7 +221,7 @@ def test_stable_orbits_match_long_simulations(paper, hb15):
     picks = [_pick(b, mu, 4.0, True), _pick(b, mu, 12.0, True), _pick(b, mu, 22.0, True, lower=False), _pick(b, mu, 22.0, True, lower=True), _pick(b, mu, 28.0, True)]
     X, w = b.coefficients[picks], b.omega[picks]
     th0, v0 = mh.initial_state(b.problem, X, w)
-    res = simulate(paper.nsee, paper.actuator, np.full(len(picks), 15.0), w, np.full(len(picks), np.nan), 1e-9, 30.0, samples_per_period=200, initial_state=(th0 * 1.001, v0))
+    res = simulate(paper.nsee, paper.actuator, np.full(len(picks), 15.0), w, None, 1e-9, 30.0, physical=True, samples_per_period=200, initial_state=(th0 * 1.001, v0))
     amp_hb = mh.deflection_amplitude(b.problem, X)
     for j, trace in enumerate(res.traces):
         last = np.abs(trace["theta_rad"][-201:-1]).max()
@@ -238,7 +238,7 @@ def test_unstable_orbits_are_left_by_the_simulation(paper, hb15):
     picks = [middle, broken]
     X, w = b.coefficients[picks], b.omega[picks]
     th0, v0 = mh.initial_state(b.problem, X, w)
-    res = simulate(paper.nsee, paper.actuator, np.full(2, 15.0), w, np.full(2, np.nan), 1e-9, 30.0, samples_per_period=200, initial_state=(th0 * (1 + 1e-4), v0))
+    res = simulate(paper.nsee, paper.actuator, np.full(2, 15.0), w, None, 1e-9, 30.0, physical=True, samples_per_period=200, initial_state=(th0 * (1 + 1e-4), v0))
     gains = mh.gain_rms(b.problem, X)
     # off the middle branch, onto the resonant or the non-resonant one
     assert abs(20 * np.log10(res.gain_steady[0] / gains[0])) > 1.0

@@ -27,7 +27,7 @@ def db(x):
 def physical(paper):
     A = np.array([a for a, _ in CASES], dtype=float)
     omega = 2 * np.pi * np.array([f for _, f in CASES])
-    result = simulate(paper.nsee, paper.actuator, A, omega, np.full(A.size, np.nan), SETTLE_RTOL, MAX_TIME_S, samples_per_period=50)
+    result = simulate(paper.nsee, paper.actuator, A, omega, None, SETTLE_RTOL, MAX_TIME_S, physical=True, samples_per_period=50)
     return A, omega, result
 
 
@@ -35,7 +35,7 @@ def test_physical_gains_match_solve_ivp(paper, physical):
     A, omega, res = physical
     assert res.settled.all()
     for i in range(A.size):
-        ref = reference.solve_case(paper.nsee, paper.actuator, A[i], omega[i], np.nan, res.periods[i])
+        ref = reference.solve_case(paper.nsee, paper.actuator, A[i], omega[i], None, res.periods[i])
         window, steady = reference.gains(ref["boundary"], A[i], omega[i], res.steady_periods[i])
         assert db(res.gain_window[i]) == pytest.approx(db(window), abs=0.01)
         assert db(res.gain_steady[i]) == pytest.approx(db(steady), abs=0.01)
@@ -44,7 +44,7 @@ def test_physical_gains_match_solve_ivp(paper, physical):
 def test_physical_traces_match_solve_ivp(paper, physical):
     A, omega, res = physical
     for i in range(A.size):
-        ref = reference.solve_case(paper.nsee, paper.actuator, A[i], omega[i], np.nan, res.periods[i], samples_per_period=50)
+        ref = reference.solve_case(paper.nsee, paper.actuator, A[i], omega[i], None, res.periods[i], samples_per_period=50)
         ours, theirs = res.traces[i], ref["trace"]
         assert ours["t_s"] == pytest.approx(theirs["t_s"], rel=1e-12, abs=1e-12)
         for key in ("tau_act_Nm", "tau_hb_Nm", "theta_rad", "omega_rad_per_s"):
@@ -57,7 +57,7 @@ def test_settled_state_repeats_after_its_period(paper, physical):
     A, omega, res = physical
     for i in range(A.size):
         P = res.steady_periods[i]
-        ref = reference.solve_case(paper.nsee, paper.actuator, A[i], omega[i], np.nan, res.periods[i])
+        ref = reference.solve_case(paper.nsee, paper.actuator, A[i], omega[i], None, res.periods[i])
         theta = ref["boundary"][:, 0]
         scale = np.max(np.abs(res.traces[i]["theta_rad"][-50 * P :]))
         assert abs(theta[-1] - theta[-1 - P]) <= 1e-5 * scale
@@ -89,7 +89,7 @@ def test_df_model_matches_linear_theory(paper):
     A = np.array([1.0, 15.0, 7.0, 3.0])
     f = np.array([2.0, 12.0, 21.4, 40.0])
     N = describing_function(nsee, amplitude_from_torque(nsee.law("maclaurin"), A), "maclaurin")
-    res = simulate(nsee, act, A, 2 * np.pi * f, N, SETTLE_RTOL, MAX_TIME_S)
+    res = simulate(nsee, act, A, 2 * np.pi * f, N, SETTLE_RTOL, MAX_TIME_S, physical=False)
     assert res.settled.all() and (res.steady_periods == 1).all()
     for i in range(A.size):
         omega, T = 2 * np.pi * f[i], 1 / f[i]
@@ -108,7 +108,7 @@ def test_a_start_on_the_steady_state_is_already_settled(paper):
     G = N / (N - J * w**2 + 1j * D * w)
     X = A * G / N  # theta = Im(X e^{iwt}) for the input A sin(wt)
     theta0, v0 = X.imag, (1j * w * X).imag
-    res = simulate(paper.nsee, paper.actuator, np.full(3, A), w, np.full(3, N), 1e-6, 5.0, initial_state=(theta0, v0))
+    res = simulate(paper.nsee, paper.actuator, np.full(3, A), w, np.full(3, N), 1e-6, 5.0, physical=False, initial_state=(theta0, v0))
     assert res.settled.all()
     assert np.all(res.periods == 3)
     np.testing.assert_allclose(res.gain_steady, np.abs(G), rtol=1e-6)
@@ -119,9 +119,8 @@ def test_next_run_equals_a_fresh_start(paper, settle_on):
     # restarting a case at a new frequency inside one batch gives what a new
     # simulation from the same state gives, bit for bit
     A, f1, f2 = np.array([5.0, 15.0]), np.array([12.0, 18.0]), np.array([13.0, 19.0])
-    nan = np.full(2, np.nan)
-    first = simulate(paper.nsee, paper.actuator, A, 2 * np.pi * f1, nan, 1e-6, 5.0, settle_on=settle_on)
-    fresh = simulate(paper.nsee, paper.actuator, A, 2 * np.pi * f2, nan, 1e-6, 5.0, initial_state=(first.theta_end, first.v_end), settle_on=settle_on)
+    first = simulate(paper.nsee, paper.actuator, A, 2 * np.pi * f1, None, 1e-6, 5.0, physical=True, settle_on=settle_on)
+    fresh = simulate(paper.nsee, paper.actuator, A, 2 * np.pi * f2, None, 1e-6, 5.0, physical=True, initial_state=(first.theta_end, first.v_end), settle_on=settle_on)
     seen = []
 
     def next_run(i, outcome):
@@ -130,7 +129,7 @@ def test_next_run_equals_a_fresh_start(paper, settle_on):
             return None
         return 2 * np.pi * f2[i], 5.0, outcome["theta"], outcome["v"], True
 
-    chained = simulate(paper.nsee, paper.actuator, A, 2 * np.pi * f1, nan, 1e-6, 5.0, next_run=next_run, settle_on=settle_on)
+    chained = simulate(paper.nsee, paper.actuator, A, 2 * np.pi * f1, None, 1e-6, 5.0, physical=True, next_run=next_run, settle_on=settle_on)
     np.testing.assert_array_equal(chained.gain_steady, fresh.gain_steady)
     np.testing.assert_array_equal(chained.theta_end, fresh.theta_end)
     np.testing.assert_array_equal(chained.periods, fresh.periods)
@@ -147,9 +146,17 @@ def test_an_offset_small_orbit_is_drifting_not_settled(paper):
     b = mh.branch(paper.nsee, paper.actuator.J_act, paper.actuator.D_act, 1.0, 2 * np.pi * 39.0, w[0])
     theta0, v0 = mh.initial_state(b.problem, b.coefficients[-1:], b.omega[-1:])  # on the symmetric orbit
     start = (np.array([0.013, theta0[0]]), np.array([0.0, v0[0]]))
-    gain = simulate(paper.nsee, paper.actuator, np.ones(2), w, np.full(2, np.nan), 1e-4, 5.0, initial_state=start, settle_on="gain")
+    gain = simulate(paper.nsee, paper.actuator, np.ones(2), w, None, 1e-4, 5.0, physical=True, initial_state=start, settle_on="gain")
     assert list(gain.drifting) == [True, False] and list(gain.settled) == [False, True]
     assert gain.periods[0] < 20  # stopped as soon as its gain repeated, not at 5 s (200 periods)
-    state = simulate(paper.nsee, paper.actuator, np.ones(1), w[:1], np.full(1, np.nan), 1e-6, 0.5, initial_state=(start[0][:1], start[1][:1]))
+    state = simulate(paper.nsee, paper.actuator, np.ones(1), w[:1], None, 1e-6, 0.5, physical=True, initial_state=(start[0][:1], start[1][:1]))
     assert state.drifting[0] and not state.settled[0]
     assert list(case_status(gain.settled, gain.steady_periods, gain.deflection_max, paper.nsee.peak_deflection, gain.drifting)) == ["drifting", "settled"]
+
+
+def test_a_df_case_needs_a_finite_stiffness(paper):
+    # the model of each case is said, not encoded: a DF case without its N is refused, not run as the physical model
+    with pytest.raises(ValueError, match="finite stiffness"):
+        simulate(paper.nsee, paper.actuator, np.ones(2), np.full(2, 10.0), np.array([30.0, np.nan]), 1e-6, 1.0, physical=False)
+    both = simulate(paper.nsee, paper.actuator, np.ones(2), np.full(2, 10.0), np.array([np.nan, 30.0]), 1e-6, 1.0, physical=[True, False])
+    assert np.isfinite(both.gain_window).all()
