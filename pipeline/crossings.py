@@ -64,7 +64,20 @@ def zero_crossing(freq_hz, gain_db, rule):
 
 
 def zero_crossing_frequency(freq_hz, gain_db, rule):
-    """The 0 dB crossing [Hz] under ``rule``, NaN if none (see zero_crossing)."""
+    """The 0 dB crossing [Hz] under ``rule``, NaN if none (see zero_crossing).
+
+    Parameters
+    ----------
+    freq_hz, gain_db : array_like
+        One sweep: frequencies [Hz], increasing, and gains [dB].
+    rule : str
+        One of RULES.
+
+    Returns
+    -------
+    float
+        The crossing [Hz], or NaN.
+    """
     return zero_crossing(freq_hz, gain_db, rule)[0]
 
 
@@ -73,7 +86,18 @@ CLAIMED_AGREEMENT_HZ = 1.0
 
 
 def stated_method(grid_step_hz):
-    """The paper's stated Table II method, in words, on a grid of grid_step_hz."""
+    """The paper's stated Table II method, in words, on a grid of grid_step_hz.
+
+    Parameters
+    ----------
+    grid_step_hz : float
+        The sweep grid's step [Hz].
+
+    Returns
+    -------
+    str
+        A sentence for the reports.
+    """
     return f"eq. (gain) over [T, 2T] from rest, {grid_step_hz:g} Hz grid, the first frequency below 0 dB after the peak, the DF of eq. (df) at A from eq. (nr)"
 
 
@@ -82,6 +106,20 @@ def agreement_verdict(physical_hz, df_hz, amplitudes_nm, how):
 
     Judged like for like: both rows under one definition (``how``, in
     words), over the amplitudes where both crossings lie in the range.
+
+    Parameters
+    ----------
+    physical_hz, df_hz : array_like
+        Each model's crossing [Hz] per amplitude (NaN: none found).
+    amplitudes_nm : array_like
+        The torque amplitudes [N m].
+    how : str
+        How the crossings were read, for the sentence.
+
+    Returns
+    -------
+    (str, str)
+        The verdict ("reproduced", "partly", "not reproduced") and its sentence.
     """
     gap = np.abs(np.asarray(physical_hz, dtype=float) - np.asarray(df_hz, dtype=float))
     ok = np.isfinite(gap)
@@ -109,6 +147,16 @@ JUMP_GAIN = 0.5
 
 
 def is_jump(gain_dB, next_gain_dB):
-    """Whether a step from gain_dB to next_gain_dB [dB] is a jump."""
+    """Whether a step from gain_dB to next_gain_dB [dB] is a jump.
+
+    Parameters
+    ----------
+    gain_dB, next_gain_dB : float or array_like
+        The gains [dB] before and after the step.
+
+    Returns
+    -------
+    bool or ndarray of bool
+    """
     g0, g1 = 10 ** (gain_dB / 20), 10 ** (next_gain_dB / 20)
     return max(g0, g1) > JUMP_RATIO * min(g0, g1) and abs(g1 - g0) > JUMP_GAIN

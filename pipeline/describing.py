@@ -35,6 +35,8 @@ def describing_function_maclaurin(nsee, A, xp=np):
     nsee : pipeline.nsee.NSEE
     A : array_like
         Deflection amplitude [rad], A >= 0.
+    xp : module, optional
+        The namespace it is evaluated in (numpy; sympy for the proofs).
 
     Returns
     -------
@@ -177,19 +179,44 @@ def _adaptive_df(torque, A):
     return 4.0 / (np.pi * A) * integral
 
 
-def describing_function(nsee, A, law):
+def describing_function(nsee, A, law_name):
     """N_tau(A) [N m/rad] for the named law of ``nsee``.
 
     ``"maclaurin"`` uses the closed form of eq. (df); ``"exact"`` the
     numerical DF of eq. (tns), which the paper does not derive.
+
+    Parameters
+    ----------
+    nsee : pipeline.nsee.NSEE
+    A : array_like
+        DF (deflection) amplitude [rad], > 0.
+    law_name : {"maclaurin", "exact"}
+        Which torque law's DF.
+
+    Returns
+    -------
+    ndarray
+        N_tau(A) [N m/rad], the shape of ``A``.
     """
-    if law == "maclaurin":
+    if law_name == "maclaurin":
         return describing_function_maclaurin(nsee, np.asarray(A, dtype=float))
-    return describing_function_numeric(nsee.law(law).torque, A)
+    return describing_function_numeric(nsee.law(law_name).torque, A)
 
 
 def secant_stiffness(law, A):
-    """Secant stiffness tau(A)/A [N m/rad] of a law at deflection A > 0."""
+    """Secant stiffness tau(A)/A [N m/rad] of a law at deflection A > 0.
+
+    Parameters
+    ----------
+    law : pipeline.nsee.TorqueLaw
+    A : array_like
+        Deflection [rad], > 0.
+
+    Returns
+    -------
+    ndarray
+        tau(A) / A [N m/rad], the shape of ``A``.
+    """
     A = np.asarray(A, dtype=float)
     return law.torque(A) / A
 
@@ -236,7 +263,7 @@ def amplitude_from_torque(law, A_tau, table_points=TABLE_POINTS):
 # names the results share: pipeline/vocabulary.py.
 
 
-def df_stiffness(nsee, A_tau, stiffness, inversion):
+def df_stiffness(nsee, A_tau, stiffness_name, inversion):
     """N [N m/rad] of the DF model at torque amplitude A_tau [N m].
 
     Parameters
@@ -244,20 +271,25 @@ def df_stiffness(nsee, A_tau, stiffness, inversion):
     nsee : pipeline.nsee.NSEE
     A_tau : array_like
         Torque amplitudes [N m].
-    stiffness : str
-        One of DF_STIFFNESS.
+    stiffness_name : str
+        One of DF_STIFFNESS: which N of A.
     inversion : str
         One of INVERSIONS: the law whose static torque equals A_tau at A.
+
+    Returns
+    -------
+    ndarray
+        N [N m/rad], the shape of ``A_tau``.
     """
     A_tau = np.asarray(A_tau, dtype=float)
     A = amplitude_from_torque(nsee.law(inversion), A_tau)
-    if stiffness == "df_maclaurin":
+    if stiffness_name == "df_maclaurin":
         return describing_function_maclaurin(nsee, A)
-    if stiffness == "df_exact":
+    if stiffness_name == "df_exact":
         return describing_function_numeric(nsee.torque, A)
-    if stiffness == "secant":
+    if stiffness_name == "secant":
         return A_tau / A
-    raise ValueError(f"unknown DF stiffness {stiffness!r}; expected one of {DF_STIFFNESS}")
+    raise ValueError(f"unknown DF stiffness {stiffness_name!r}; expected one of {DF_STIFFNESS}")
 
 
 SCHEDULING_GRID_POINTS = 25
@@ -270,6 +302,12 @@ def scheduling_grid(nsee, torque_amplitudes_Nm):
     to A(A_tau) at the largest torque amplitude (eq. (nr)), plus each torque
     amplitude's own A: results/lpv.json's grid, and the scheduled
     controller's.
+
+    Parameters
+    ----------
+    nsee : pipeline.nsee.NSEE
+    torque_amplitudes_Nm : array_like
+        The params file's torque amplitudes [N m], increasing.
 
     Returns
     -------

@@ -27,6 +27,21 @@ theta = u cos(omega t) + v sin(omega t): their Jacobian has trace -2 D/J < 0
 everywhere, so a branch point is stable iff its determinant
 (J omega)^-2 [P^2 + P A N'(A) + (D omega)^2], P = N(A) - J omega^2, is > 0;
 it vanishes exactly at the folds (saddle-nodes).
+
+Shared parameters
+-----------------
+law : DFLaw
+    The DF N(A) [N m/rad] whose balance is solved (``df_law``, ``linear_law``).
+J, D : float
+    Actuator inertia [kg m^2] and damping [N m s/rad].
+A_tau : float
+    Input torque amplitude [N m].
+A : array_like
+    DF (deflection) amplitude [rad].
+omega : float or array_like
+    Input frequency [rad/s].
+phi : array_like
+    Phase lag of theta behind the input [rad], in (0, pi).
 """
 
 from collections.abc import Callable
@@ -65,25 +80,47 @@ class DFLaw:
     A_max: float
 
 
-def df_law(nsee, law):
+def df_law(nsee, law_name):
     """The DF of the ``"maclaurin"`` (closed form, eq. df) or ``"exact"`` law.
 
     dT/dA = (1/pi) int k(A sin p) sin^2 p dp, the DF of the odd law
     k(theta) theta divided by nothing: it is evaluated by the same
     spectrally accurate trapezoid rule as the numerical DF.
+
+    Parameters
+    ----------
+    nsee : pipeline.nsee.NSEE
+    law_name : {"maclaurin", "exact"}
+
+    Returns
+    -------
+    DFLaw
+        N(A), its slope dT/dA and the largest A it holds to, for the balances.
     """
-    torque_law = nsee.law(law)
+    torque_law = nsee.law(law_name)
 
     def slope(A):
         return describing_function_numeric(lambda th: torque_law.stiffness(th) * th, A)
 
-    if law == "maclaurin":
+    if law_name == "maclaurin":
         return DFLaw("df_maclaurin", lambda A: describing_function_maclaurin(nsee, np.asarray(A, dtype=float)), slope, torque_law.theta_max)
     return DFLaw("df_exact", lambda A: describing_function_numeric(torque_law.torque, A), slope, torque_law.theta_max)
 
 
 def linear_law(k, A_max=np.inf):
-    """N(A) = k: a linear spring, whose balance is eq. (seatf) exactly."""
+    """N(A) = k: a linear spring, whose balance is eq. (seatf) exactly.
+
+    Parameters
+    ----------
+    k : float
+        Spring rate [N m/rad].
+    A_max : float
+        Largest A [rad] the law holds to.
+
+    Returns
+    -------
+    DFLaw
+    """
     return DFLaw("linear", lambda A: np.full(np.shape(A), float(k)), lambda A: np.full(np.shape(A), float(k)), A_max)
 
 
@@ -128,17 +165,35 @@ def amplitude_at_phase(law, J, D, A_tau, phi):
 
 
 def frequency(J, D, A_tau, A, phi):
-    """omega [rad/s] = A_tau sin(phi) / (D A): the balance's quadrature part."""
+    """omega [rad/s] = A_tau sin(phi) / (D A): the balance's quadrature part.
+
+    Returns
+    -------
+    ndarray
+        omega [rad/s] of each (A, phi).
+    """
     return A_tau * np.sin(phi) / (D * A)
 
 
 def gain(law, A_tau, A):
-    """First-harmonic gain N(A) A / A_tau of the transmitted torque."""
+    """First-harmonic gain N(A) A / A_tau of the transmitted torque.
+
+    Returns
+    -------
+    ndarray
+        The gain, dimensionless, the shape of ``A``.
+    """
     return law.N(A) * A / A_tau
 
 
 def residual(law, J, D, A_tau, A, omega):
-    """Relative residual A |N(A) - J omega^2 + i D omega| / A_tau - 1."""
+    """Relative residual A |N(A) - J omega^2 + i D omega| / A_tau - 1.
+
+    Returns
+    -------
+    ndarray
+        The relative residual, 0 on the balance.
+    """
     return A * np.abs(law.N(A) - J * omega**2 + 1j * D * omega) / A_tau - 1
 
 
@@ -147,6 +202,11 @@ def stability_determinant(law, J, D, A, omega):
 
     P^2 + P A N'(A) + (D omega)^2 with P = N - J omega^2 and
     A N'(A) = T'(A) - N(A); > 0 stable (the trace is -2 D/J), < 0 a saddle.
+
+    Returns
+    -------
+    ndarray
+        > 0 where the branch is stable, 0 at a fold.
     """
     N = law.N(A)
     P = N - J * omega**2
@@ -202,6 +262,16 @@ def phase_grid(points):
 
     omega -> 0 as phi -> 0 and omega -> inf as phi -> pi only in proportion
     to phi and pi - phi, so the ends need finer phases than the middle.
+
+    Parameters
+    ----------
+    points : int
+        How many evenly spaced phases.
+
+    Returns
+    -------
+    ndarray
+        Increasing phases [rad] in (0, pi).
     """
     even = np.linspace(0.0, np.pi, points + 2)[1:-1]
     ends = np.geomspace(1e-6, even[0], END_POINTS, endpoint=False)
@@ -282,6 +352,11 @@ def zero_db_point(law, J, D, A_tau):
     phi < phi_0 and below it beyond. None if k < 1/2 (no crossing: too
     damped to rise above 0 dB and fall back, the gain falls from 1 at once),
     or if T(A_max) < A_tau (gain 1 needs a deflection past the static range).
+
+    Returns
+    -------
+    (float, float, float)
+        phi_0 [rad], A_T [rad] and omega_0 [rad/s]; NaN where the gain never reaches 1.
     """
     hi = law.A_max if np.isfinite(law.A_max) else 1.0
     while not np.isfinite(law.A_max) and law.N(np.array([hi]))[0] * hi < A_tau:
@@ -307,6 +382,16 @@ def bandwidths(law, J, D, A_tau, phase_points=401):
     guaranteed is omega_0 if phi_0 is stable, else the first jump-up fold
     beyond it; best case likewise with the last jump-down fold before it.
     Exact up to the folds' Brent tolerance; NaN where there is none.
+
+    Parameters
+    ----------
+    phase_points : int, optional
+        Phases the branch is sampled at.
+
+    Returns
+    -------
+    ((float, str), (float, str))
+        (guaranteed, status) and (best case, status), each [rad/s] or NaN with a status as in results/bandwidth.csv.
     """
     point = zero_db_point(law, J, D, A_tau)
     if point is None:
@@ -334,6 +419,18 @@ def point_at_frequency(law, J, D, A_tau, omega, branch="low", phase_points=201):
     ValueError
         If that branch does not reach omega inside the static range (it
         leaves the range first, or starts outside it).
+
+    Parameters
+    ----------
+    branch : {"low", "high"}
+        The branch below or above the hysteresis band: the one a sweep up or down is on.
+    phase_points : int, optional
+        Phases the branch is sampled at.
+
+    Returns
+    -------
+    (float, float)
+        A [rad] and phi [rad].
     """
     grid = phase_grid(phase_points)
     curve, _, _ = response_curve(law, J, D, A_tau, grid)
@@ -351,7 +448,18 @@ def point_at_frequency(law, J, D, A_tau, omega, branch="low", phase_points=201):
 
 
 def phase_at_frequency(law, J, D, A_tau, omega, phi_a, phi_b):
-    """The phase between phi_a and phi_b at which the balance is at omega (Brent)."""
+    """The phase between phi_a and phi_b at which the balance is at omega (Brent).
+
+    Parameters
+    ----------
+    phi_a, phi_b : float
+        A bracket [rad] of the phase.
+
+    Returns
+    -------
+    float
+        phi [rad].
+    """
 
     def gap(phi):
         A = amplitude_at_phase(law, J, D, A_tau, np.array([phi]))

@@ -22,6 +22,11 @@ def transfer_function(s, J_act, D_act, k):
         Damping [N m s/rad].
     k : array_like
         Stiffness [N m/rad]; N_tau(A) here gives eq. (lpv).
+
+    Returns
+    -------
+    complex or ndarray
+        G(s), dimensionless.
     """
     return k / (J_act * s**2 + D_act * s + k)
 
@@ -30,6 +35,18 @@ def saturation_frequency(k, J_act):
     """Saturation frequency omega_sat = sqrt(k/J) [rad/s]. Implements eq. (wsat).
 
     This is the undamped natural frequency of eq. (seatf).
+
+    Parameters
+    ----------
+    k : float or array_like
+        Spring rate [N m/rad].
+    J_act : float
+        Inertia [kg m^2].
+
+    Returns
+    -------
+    float or ndarray
+        omega_sat [rad/s].
     """
     return np.sqrt(np.asarray(k, dtype=float) / J_act)
 
@@ -41,6 +58,18 @@ def zero_db_frequency(k, J_act, D_act):
     w^2 = (2 k J - D^2) / J^2: sqrt(2) times the resonance peak's
     w_n sqrt(1 - 2 zeta^2). For 2 k J <= D^2 the gain falls from 0 dB at once.
     This, not eq. (4), is what a 0 dB crossing of Table II compares with.
+
+    Parameters
+    ----------
+    k : float or array_like
+        Spring rate [N m/rad].
+    J_act, D_act : float
+        Inertia [kg m^2], damping [N m s/rad].
+
+    Returns
+    -------
+    float or ndarray
+        The 0 dB crossing [rad/s], NaN where |G| < 1 at every frequency.
     """
     k = np.asarray(k, dtype=float)
     w2 = (2 * k * J_act - D_act**2) / J_act**2
@@ -48,12 +77,38 @@ def zero_db_frequency(k, J_act, D_act):
 
 
 def design_stiffness(tau_max, theta_max):
-    """Linear spring rate k_sea = tau_max / theta_max [N m/rad]. Eq. (kdes)."""
+    """Linear spring rate k_sea = tau_max / theta_max [N m/rad]. Eq. (kdes).
+
+    Parameters
+    ----------
+    tau_max : float or array_like
+        Largest torque [N m].
+    theta_max : float or array_like
+        Largest deflection [rad].
+
+    Returns
+    -------
+    float or ndarray
+        k_sea [N m/rad].
+    """
     return tau_max / theta_max
 
 
 def design_stiffness_for_bandwidth(omega_sat, J_act):
-    """Linear spring rate k_sea = omega_sat^2 J [N m/rad]. Eq. (kdes)."""
+    """Linear spring rate k_sea = omega_sat^2 J [N m/rad]. Eq. (kdes).
+
+    Parameters
+    ----------
+    omega_sat : float or array_like
+        The saturation frequency wanted [rad/s].
+    J_act : float
+        Inertia [kg m^2].
+
+    Returns
+    -------
+    float or ndarray
+        k_sea [N m/rad].
+    """
     return omega_sat**2 * J_act
 
 
@@ -71,6 +126,11 @@ def secant_saturation_frequency(law, J_act, A_tau):
         Inertia [kg m^2].
     A_tau : array_like
         Torque amplitudes [N m], > 0.
+
+    Returns
+    -------
+    float or ndarray
+        omega_sat of the secant A_tau / theta(A_tau) [rad/s].
     """
     A_tau = np.asarray(A_tau, dtype=float)
     theta = amplitude_from_torque(law, A_tau)

@@ -40,6 +40,17 @@ monodromy matrix of the variational (Hill) equation
 J d'' + D d' + k_ns(theta(t)) d = 0 over one period, integrated by RK4 on
 the same step rule as pipeline.simulate. Their product is exp(-D T / J)
 (Liouville); the orbit is stable when both lie inside the unit circle.
+
+Shared parameters
+-----------------
+problem : Problem
+    The balance: the NSEE, J, D, A_tau and the harmonic count H.
+x : ndarray, shape (2H,)
+    One orbit's coefficients (a_1, b_1, a_3, b_3, ...) [rad].
+X : ndarray, shape (n, 2H)
+    n orbits' coefficients, one per row.
+omega : float or ndarray, shape (n,)
+    Input frequency [rad/s] (of each orbit).
 """
 
 from dataclasses import dataclass, replace
@@ -85,7 +96,16 @@ class Problem:
         return np.arange(1, 2 * self.harmonics, 2)
 
     def basis(self, samples):
-        """E (samples x 2H): [cos k tau_n, sin k tau_n] on tau_n = 2 pi n / samples."""
+        """E (samples x 2H): [cos k tau_n, sin k tau_n] on tau_n = 2 pi n / samples.
+
+        Parameters
+        ----------
+        samples : int
+
+        Returns
+        -------
+        ndarray, shape (samples, 2H)
+        """
         return _basis(self.harmonics, samples)
 
     @property
@@ -119,7 +139,18 @@ def _linear_part(problem, omega):
 
 
 def residual(problem, x, omega, E=None):
-    """Balance residual [N m] (2H,) and its Jacobians in x and omega."""
+    """Balance residual [N m] (2H,) and its Jacobians in x and omega.
+
+    Parameters
+    ----------
+    E : ndarray, optional
+        The basis, if already at hand (Problem.basis).
+
+    Returns
+    -------
+    (ndarray, ndarray, ndarray)
+        R (2H,) [N m], dR/dx (2H, 2H) and dR/domega (2H,).
+    """
     E = problem.basis(problem.samples) if E is None else E
     theta = E @ x
     scale = 2.0 / E.shape[0]
@@ -147,6 +178,17 @@ def stiffness_projection(k_samples, harmonics):
     S_{j+k} + S_{j-k}, sin-sin C_{j-k} - C_{j+k} (S_{-m} = -S_m). It
     equals the matrix product to rounding (tests/test_nfr.py) at O(H^2)
     cost instead of O(N H^2).
+
+    Parameters
+    ----------
+    k_samples : ndarray, shape (N,)
+        k(tau_n) [N m/rad] on N equispaced phases.
+    harmonics : int
+        H.
+
+    Returns
+    -------
+    ndarray, shape (2H, 2H)
     """
     X = np.fft.rfft(k_samples) / k_samples.size
     C, S = X.real, -X.imag
@@ -160,7 +202,13 @@ def stiffness_projection(k_samples, harmonics):
 
 
 def omitted_harmonic(problem, x):
-    """Largest odd harmonic of tau_ns(theta(t)) above order 2H - 1, over A_tau."""
+    """Largest odd harmonic of tau_ns(theta(t)) above order 2H - 1, over A_tau.
+
+    Returns
+    -------
+    float
+        Relative to A_tau.
+    """
     samples = CHECK_OVERSAMPLING * problem.samples
     theta = time_samples(problem, x[None, :], samples)[0]
     F = np.abs(np.fft.rfft(problem.nsee.torque(theta))) * 2 / samples
@@ -173,6 +221,16 @@ def solve_fixed_frequency(problem, x, omega):
 
     The step is halved until the residual norm decreases (backtracking), so
     a start far from the orbit does not throw the iteration away.
+
+    Returns
+    -------
+    ndarray, shape (2H,)
+        The coefficients that balance at omega.
+
+    Raises
+    ------
+    RuntimeError
+        If Newton does not converge.
     """
     E = problem.basis(problem.samples)
     R, R_x, _ = residual(problem, x, omega, E)
@@ -567,19 +625,41 @@ def _assemble(cont, traced, failures):
 
 
 def time_samples(problem, X, samples):
-    """theta(t) [rad], (n, samples), at t = T n / samples for each row of X."""
+    """theta(t) [rad], (n, samples), at t = T n / samples for each row of X.
+
+    Parameters
+    ----------
+    samples : int
+        Samples per period.
+
+    Returns
+    -------
+    ndarray, shape (n, samples)
+    """
     E = problem.basis(samples)
     return X @ E.T
 
 
 def initial_state(problem, X, omega):
-    """(theta(0), theta'(0)) of each periodic orbit: where a simulation starts."""
+    """(theta(0), theta'(0)) of each periodic orbit: where a simulation starts.
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        theta(0) [rad] and theta'(0) [rad/s], shape (n,).
+    """
     k = problem.orders
     return X[:, 0::2].sum(axis=1), (X[:, 1::2] * k).sum(axis=1) * omega
 
 
 def gain_rms(problem, X):
-    """RMS(tau_ns(theta)) / RMS(A_tau sin): the steady-state gain of Sec. IV."""
+    """RMS(tau_ns(theta)) / RMS(A_tau sin): the steady-state gain of Sec. IV.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        Dimensionless.
+    """
     tau = problem.nsee.torque(time_samples(problem, X, CHECK_OVERSAMPLING * problem.samples))
     return np.sqrt(np.mean(tau**2, axis=1)) / (problem.A_tau / np.sqrt(2))
 
@@ -591,6 +671,11 @@ def mean_stiffness(problem, X):
     period, J delta'' + D delta' + k_m delta = 0 with k_m this average; at
     small amplitude k_m is tiny (the NSEE has no stiffness at theta = 0),
     and delta decays with the slow rate ~ k_m / D.
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        k_m [N m/rad].
     """
     return problem.nsee.stiffness(time_samples(problem, X, CHECK_OVERSAMPLING * problem.samples)).mean(axis=1)
 
@@ -601,6 +686,11 @@ def deflection_amplitude(problem, X):
     The largest sample, then Newton on theta'(tau) = 0 from it: the
     maximum of the trigonometric polynomial itself, so it does not depend
     on the sample count (nor on zero padding to a larger H).
+
+    Returns
+    -------
+    ndarray, shape (n,)
+        [rad].
     """
     X = np.atleast_2d(X)
     n = X.shape[1] // 2
@@ -626,6 +716,11 @@ def floquet_multipliers(problem, X, omega):
     over one period: the columns of the monodromy matrix. The step count
     follows pipeline.simulate's rule, rounded up to a power of two so that
     orbits share a phase grid.
+
+    Returns
+    -------
+    ndarray, shape (n, 2), complex
+        The monodromy's eigenvalues.
     """
     omega = np.asarray(omega, dtype=float)
     J, D = problem.J, problem.D

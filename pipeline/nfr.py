@@ -148,8 +148,8 @@ def stable_pieces(branch):
     return runs
 
 
-def bandwidths(branch, pieces, f_min, f_max):
-    """((guaranteed_Hz, status), (best_case_Hz, status)) of one branch.
+def branch_bandwidths(branch, pieces, f_min, f_max):
+    """((guaranteed_Hz, status), (best_case_Hz, status)) of one branch of results/nfr_branches.csv.
 
     Read on a BANDWIDTH_STEP_HZ grid over the stable pieces. Status
     "above_range" / "below_range" where the bandwidth lies outside the sweep
@@ -244,7 +244,7 @@ def build(params, results):
         c = _select(paper_df, amplitude_Nm=a)
         order = np.argsort(c["freq_Hz"])
         static = zero_crossing(c["freq_Hz"][order], c["gain_steady_dB"][order], "interpolated")
-        bw = {m: bandwidths(_select(branches, method=m, amplitude_Nm=a), _select(pieces, method=m, amplitude_Nm=a), f_min, f_max) for m in BRANCH_METHODS}
+        bw = {m: branch_bandwidths(_select(branches, method=m, amplitude_Nm=a), _select(pieces, method=m, amplitude_Nm=a), f_min, f_max) for m in BRANCH_METHODS}
         t2 = _select(table2, amplitude_Nm=a)
         paper = {m: float(t2["paper_Hz"][t2["model"] == m][0]) for m in ("physical", "describing_function")}
         rows.append(dict(a=a, static=static, bw=bw, paper=paper))

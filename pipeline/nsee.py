@@ -8,6 +8,18 @@ and stiffens as it deflects.
 Every closed form here takes a namespace ``xp`` (numpy by default). Passing
 ``sympy`` evaluates the very same code symbolically, which is how the tests
 prove that these formulas equal the ones derived in ``derivations/``.
+
+Shared parameters
+-----------------
+Every law of ``NSEE`` takes:
+
+theta : array_like
+    Deflection [rad].
+xp : module, optional
+    The namespace its closed form is evaluated in (numpy; sympy for the
+    proofs of tests/test_nsee.py).
+
+and returns an array (or expression) of the shape of ``theta``.
 """
 
 from collections.abc import Callable
@@ -85,6 +97,11 @@ class NSEE:
         Written as l_s^2 = (R - r)^2 + 4 R r sin^2(theta/2), which equals
         R^2 + r^2 - 2 R r cos(theta) and keeps l_s - (R - r) accurate for
         small theta.
+
+        Returns
+        -------
+        ndarray
+            l_s [m].
         """
         R, r = self.R, self.r
         return xp.sqrt((R - r) ** 2 + 4 * R * r * xp.sin(theta / 2) ** 2)
@@ -96,7 +113,13 @@ class NSEE:
         return 4 * R * r * xp.sin(theta / 2) ** 2 / (self.spring_length(theta, xp) + R - r)
 
     def spring_force(self, theta, xp=np):
-        """Tension F_s(theta) [N] of each spring. Implements eq. (Fs)."""
+        """Tension F_s(theta) [N] of each spring. Implements eq. (Fs).
+
+        Returns
+        -------
+        ndarray
+            F_s [N], per spring.
+        """
         return self.k_s * self._stretch(theta, xp)
 
     def torque(self, theta, xp=np):
@@ -106,6 +129,11 @@ class NSEE:
         tau = n k_s (R r)^2 4 sin^2(theta/2) sin(theta) / (l_s (l_s + R - r)),
         with l_s - (R - r) in the cancellation-free form of spring_force;
         fused so that the integrator's inner loop evaluates l_s once.
+
+        Returns
+        -------
+        ndarray
+            tau_ns [N m].
         """
         R, r = self.R, self.r
         s2 = xp.sin(theta / 2) ** 2
@@ -118,6 +146,11 @@ class NSEE:
         With tau = n k_s R r sin(theta) (1 - d/l_s), d = R - r and
         dl_s/dtheta = R r sin(theta)/l_s:
         k_ns = n k_s R r [cos(theta) (l_s - d)/l_s + d R r sin^2(theta)/l_s^3].
+
+        Returns
+        -------
+        ndarray
+            k_ns [N m/rad].
         """
         R, r = self.R, self.r
         s2 = 4 * R * r * xp.sin(theta / 2) ** 2
@@ -129,6 +162,11 @@ class NSEE:
         """Approximate torque n k_s beta theta^3/(alpha + theta^2) [N m].
 
         Implements eq. (mac).
+
+        Returns
+        -------
+        ndarray
+            tau [N m] of eq. (mac).
         """
         return self.torque_scale * theta**3 / (self.alpha + theta**2)
 
@@ -137,6 +175,11 @@ class NSEE:
 
         d/dtheta [theta^3/(alpha + theta^2)] = theta^2 (3 alpha + theta^2)
         / (alpha + theta^2)^2.
+
+        Returns
+        -------
+        ndarray
+            d tau / d theta [N m/rad] of eq. (mac).
         """
         a = self.alpha
         return self.torque_scale * theta**2 * (3 * a + theta**2) / (a + theta**2) ** 2
@@ -191,6 +234,15 @@ class NSEE:
         Both share the exact law's physical range [0, peak_deflection]:
         the Maclaurin law only approximates the exact one, and deflections
         past the exact torque peak are not reachable statically.
+
+        Parameters
+        ----------
+        name : {"exact", "maclaurin"}
+
+        Returns
+        -------
+        TorqueLaw
+            Its torque and stiffness, named, on [0, peak_deflection].
         """
         laws = {
             "exact": (self.torque, self.stiffness),

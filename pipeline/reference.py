@@ -57,7 +57,22 @@ def solve_case(nsee, actuator, amplitude_Nm, omega, stiffness, periods, rtol=1e-
 
 
 def gains(boundary, amplitude_Nm, omega, steady_periods):
-    """Eq. (gain) over [T, 2T] and over the last ``steady_periods`` periods."""
+    """Eq. (gain) over [T, 2T] and over the last ``steady_periods`` periods.
+
+    Parameters
+    ----------
+    boundary : ndarray, shape (periods + 1, 3)
+        solve_case's (theta, v, q) at each period end.
+    amplitude_Nm, omega : float
+        A_tau [N m], omega [rad/s].
+    steady_periods : int
+        P of the steady state (0: not settled, read over one).
+
+    Returns
+    -------
+    (float, float)
+        The window's and the steady state's gain.
+    """
     T = 2 * np.pi / omega
     q = boundary[:, 2]
     window = np.sqrt(2 * (q[2] - q[1]) / T) / amplitude_Nm

@@ -103,7 +103,23 @@ CASE_STATUSES = {
 
 
 def case_status(settled, steady_periods, deflection_max, peak_deflection, drifting):
-    """CASE_STATUSES key of each case (arrays of equal shape)."""
+    """CASE_STATUSES key of each case (arrays of equal shape).
+
+    Parameters
+    ----------
+    settled : ndarray of bool
+    steady_periods : ndarray of int
+        P of each settled case.
+    deflection_max : ndarray
+        Largest |theta| [rad] over the steady state.
+    peak_deflection : float
+        The NSEE's torque-peak deflection [rad].
+    drifting : ndarray of bool
+
+    Returns
+    -------
+    ndarray of str
+    """
     settled = np.asarray(settled, dtype=bool)
     unsettled = np.where(np.asarray(drifting, dtype=bool), "drifting", "unsettled")
     return np.where(
@@ -114,12 +130,36 @@ def case_status(settled, steady_periods, deflection_max, peak_deflection, drifti
 
 
 def fastest_natural_frequency(nsee, J_act):
-    """sqrt(k_max / J) [rad/s], k_max the largest tangent stiffness on [0, peak]."""
+    """sqrt(k_max / J) [rad/s], k_max the largest tangent stiffness on [0, peak].
+
+    Parameters
+    ----------
+    nsee : pipeline.nsee.NSEE
+    J_act : float
+        Inertia [kg m^2].
+
+    Returns
+    -------
+    float
+        [rad/s].
+    """
     return float(np.sqrt(nsee.max_stiffness / J_act))
 
 
 def steps_per_period(omega, omega_natural, multiple_of=1):
-    """M = steps per period so that max(omega, omega_natural) h <= RAD_PER_STEP."""
+    """M = steps per period so that max(omega, omega_natural) h <= RAD_PER_STEP.
+
+    Parameters
+    ----------
+    omega, omega_natural : array_like
+        Input and natural frequency [rad/s] of each case.
+    multiple_of : int or array_like, optional
+        M is rounded up to a multiple of it (the trace's samples per period).
+
+    Returns
+    -------
+    ndarray of int
+    """
     omega_ref = np.maximum(omega, omega_natural)
     M = np.ceil(omega_ref * (2 * np.pi / omega) / RAD_PER_STEP / multiple_of).astype(int) * multiple_of
     return np.maximum(M, 4 * multiple_of)
@@ -406,6 +446,14 @@ def run_both_models(params, torque_amplitude_Nm, freq_hz, samples_per_period):
     -------
     pipeline.simulate.Result
         Physical cases first, then DF ones, each in the order given.
+
+    Parameters
+    ----------
+    params : pipeline.params.Params
+    torque_amplitude_Nm, freq_hz : array_like, shape (n,)
+        The cases [N m], [Hz].
+    samples_per_period : int or array_like
+        Trace samples per input period (per case, both models in turn).
     """
     A_tau, f = np.asarray(torque_amplitude_Nm, dtype=float), np.asarray(freq_hz, dtype=float)
     exp = params.experiment

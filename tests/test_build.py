@@ -263,7 +263,7 @@ def test_each_stage_declares_the_files_it_names():
         assert set(stage.reads) <= named, f"{stage.path} declares it reads {sorted(set(stage.reads) - named)} but never names them"
 
 
-@pytest.mark.parametrize("module", [s.module for s in graph.stages()] + ["pipeline.view", "pipeline.design", "pipeline.params", "pipeline.bench"])
+@pytest.mark.parametrize("module", [s.module for s in graph.stages()] + ["pipeline.view", "pipeline.inverse_design", "pipeline.params", "pipeline.bench"])
 @pytest.mark.filterwarnings("ignore:.*found in sys.modules after import of package:RuntimeWarning")  # runpy, on a module other tests imported
 def test_every_entry_point_has_help(module, monkeypatch, capsys):
     # argparse everywhere: --help names the command and says what it does
@@ -384,3 +384,41 @@ def test_a_new_figure_is_one_new_module_and_nothing_else(reference, tmp_path):
     assert json.loads((figs / "manifest.json").read_text())["beyond:hello"] == {"files": ["hello.pdf", "hello.png"], "results": ["table2.csv"]}
     assert "| `hello` (.pdf, .png) | `pipeline/figures/hello.py` | beyond the paper (`beyond:hello`): Table II's reproduced crossings, once more |" in (figs / "README.md").read_text()
     assert run("-q", "all") == ""
+
+
+# The model and numerical core: the laws, the DF, roots, the integrator and
+# its step, the balances, the crossing rules, and the oracle they are tested on.
+NUMERICAL_CORE = ("nsee", "describing", "roots", "linear_sea", "rk4", "simulate", "first_harmonic", "multiharmonic", "crossings", "reference")
+
+
+def _sections(doc):
+    """{numpydoc section title: its text} of a docstring."""
+    found, title = {}, None
+    lines = (doc or "").split("\n")
+    for i, line in enumerate(lines):
+        if i + 1 < len(lines) and re.fullmatch(r"-{3,}", lines[i + 1].strip()) and line.strip():
+            title = line.strip()
+            found[title] = ""
+        elif title:
+            found[title] += line + "\n"
+    return found
+
+
+@pytest.mark.parametrize("module", NUMERICAL_CORE)
+def test_the_numerical_cores_public_functions_have_numpydoc_sections(module):
+    # a Returns section, and every argument under Parameters (or the module's Shared parameters)
+    tree = ast.parse((REPO / "pipeline" / f"{module}.py").read_text())
+    shared = _sections(ast.get_docstring(tree)).get("Shared parameters", "")
+    functions = [n for n in tree.body if isinstance(n, ast.FunctionDef)]
+    functions += [f for c in tree.body if isinstance(c, ast.ClassDef) and not c.name.startswith("_") for f in c.body if isinstance(f, ast.FunctionDef)]
+    missing = []
+    for f in functions:
+        if f.name.startswith("_") or any(isinstance(d, ast.Name) and d.id in ("property", "cached_property") for d in f.decorator_list):
+            continue
+        sections = _sections(ast.get_docstring(f))
+        documented = sections.get("Parameters", "") + shared
+        names = [a.arg for a in f.args.args + f.args.kwonlyargs if a.arg != "self"]
+        undocumented = [a for a in names if not re.search(rf"^\s*(\w+, )*{a}(, \w+)*( :|$)", documented, re.M)]
+        if "Returns" not in sections or undocumented:
+            missing.append((f.name, "Returns" in sections, undocumented))
+    assert not missing, missing

@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 from conftest import REPO
 
-from pipeline import design, first_harmonic
+from pipeline import first_harmonic, inverse_design
 from pipeline.describing import amplitude_from_torque, df_stiffness
 from pipeline.linear_sea import transfer_function
 from pipeline.params import load
@@ -76,18 +76,18 @@ def test_bandwidth_csv_matches_the_folds(reference):
         assert float(g) == pytest.approx(float(folds["jump_up_Hz"][row]), abs=0.011)
 
 
-# -- inverse design (pipeline.design) ----------------------------------------
+# -- inverse design (pipeline.inverse_design) ----------------------------------------
 
 
 def test_design_cli_documents_itself():
-    out = subprocess.run([sys.executable, "-m", "pipeline.design", "--help"], cwd=REPO, capture_output=True, text=True, check=True).stdout
+    out = subprocess.run([sys.executable, "-m", "pipeline.inverse_design", "--help"], cwd=REPO, capture_output=True, text=True, check=True).stdout
     for flag in ("--torque", "--target", "--max-deflection-rad", "--n", "--k-s", "--R", "--r", "--catalogue", "--out"):
         assert flag in out
 
 
 def test_bad_design_input_is_one_line_and_status_2(tmp_path):
     proc = subprocess.run(
-        [sys.executable, "-m", "pipeline.design", str(REPO / "params" / "paper.toml"), "--torque", "15:1", "--target", "15:15", "--max-deflection-rad", "0.5", "--out", str(tmp_path / "d.toml")],
+        [sys.executable, "-m", "pipeline.inverse_design", str(REPO / "params" / "paper.toml"), "--torque", "15:1", "--target", "15:15", "--max-deflection-rad", "0.5", "--out", str(tmp_path / "d.toml")],
         cwd=REPO,
         capture_output=True,
         text=True,
@@ -105,7 +105,7 @@ def test_a_design_for_the_papers_target_holds_in_simulation(tmp_path):
         [
             sys.executable,
             "-m",
-            "pipeline.design",
+            "pipeline.inverse_design",
             str(REPO / "params" / "paper.toml"),
             "--torque",
             "1:15",
@@ -150,8 +150,8 @@ def test_a_design_for_the_papers_target_holds_in_simulation(tmp_path):
 
 
 def test_catalogue_rates_are_used_as_they_are():
-    req = design.Requirements(1.0, 15.0, ((15.0, 12.0),), 0.5, (4, 4), (1e3, 1e5), (0.07, 0.07), (0.04, 0.04), catalogue=(8e3, 16e3, 32e3))
-    found = design.search(req, 0.005, 0.1, grid=2, keep=1)
+    req = inverse_design.Requirements(1.0, 15.0, ((15.0, 12.0),), 0.5, (4, 4), (1e3, 1e5), (0.07, 0.07), (0.04, 0.04), catalogue=(8e3, 16e3, 32e3))
+    found = inverse_design.search(req, 0.005, 0.1, grid=2, keep=1)
     assert found and all(d.k_s in req.catalogue for d in found)
 
 

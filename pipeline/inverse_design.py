@@ -2,7 +2,7 @@
 
 Beyond the paper: it sizes the NSEE for "more than 15 Hz at +-15 Nm" by the
 secant stiffness (Sec. IV-A); here a design is sized by its steady-state
-bandwidth. Run ``python -m pipeline.design --help``.
+bandwidth. Run ``python -m pipeline.inverse_design --help``.
 
 Requirements: a torque amplitude range [tau_min, tau_max], one or more
 targets "A_tau:f" (the guaranteed 0 dB bandwidth at A_tau at least f Hz), a
@@ -195,12 +195,12 @@ def _range(text, name, scale=1.0, integer=False):
 
 def _parser():
     p = argparse.ArgumentParser(
-        prog="python -m pipeline.design",
+        prog="python -m pipeline.inverse_design",
         description="Find NSEE designs (n, k_s, R, r) that meet a torque range, guaranteed 0 dB bandwidths "
         "(first-harmonic balance of the exact law's DF) and a deflection limit, ranked by compliance "
         "(the DF stiffness at the smallest torque, lowest first). The best is written as a params file "
         "that `make all PARAMS=... OUT=...` takes as it is.",
-        epilog="example: python -m pipeline.design params/paper.toml --torque 1:15 --target 15:15 --max-deflection-rad 0.35 --n 2:6 --k-s 5:60 --R 50:90 --r 20:60 --out my_nsea.toml",
+        epilog="example: python -m pipeline.inverse_design params/paper.toml --torque 1:15 --target 15:15 --max-deflection-rad 0.35 --n 2:6 --k-s 5:60 --R 50:90 --r 20:60 --out my_nsea.toml",
     )
     p.add_argument("base", help="params file giving J_act, D_act and the experiment settings")
     p.add_argument("--torque", required=True, metavar="MIN:MAX", help="torque amplitude range [N m]")
