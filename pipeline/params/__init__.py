@@ -304,23 +304,8 @@ def parse(text, source="<params>"):
         too_big = [a for a in values if a >= tau_peak]
         if too_big:
             raise ParamsError(f"{source}: {key} has {too_big[0]!r} N m, at or above the NSEE's largest static torque {tau_peak:.6g} N m (at {nsee.peak_deflection:.4g} rad)")
-    experiment = Experiment(
-        torque_amplitudes_Nm=amplitudes,
-        sweep_freq_min_Hz=v["experiment.sweep_freq_min_Hz"],
-        sweep_freq_max_Hz=v["experiment.sweep_freq_max_Hz"],
-        sweep_freq_steps_Hz=v["experiment.sweep_freq_steps_Hz"],
-        settle_rtol=v["experiment.settle_rtol"],
-        settle_max_time_s=v["experiment.settle_max_time_s"],
-        trace_cases_Nm_Hz=v["experiment.trace_cases_Nm_Hz"],
-        stepped_sweep_step_Hz=v["experiment.stepped_sweep_step_Hz"],
-        stepped_sweep_refine_Hz=v["experiment.stepped_sweep_refine_Hz"],
-        stepped_sweep_settle_rtol=v["experiment.stepped_sweep_settle_rtol"],
-        stepped_sweep_dwell_max_s=v["experiment.stepped_sweep_dwell_max_s"],
-        control_bandwidth_Hz=v["experiment.control_bandwidth_Hz"],
-        control_damping=v["experiment.control_damping"],
-        control_fixed_design_Nm=v["experiment.control_fixed_design_Nm"],
-        control_tracking_freq_Hz=v["experiment.control_tracking_freq_Hz"],
-    )
+    # the experiment's keys are its fields, in SI already: SCHEMA lists them once
+    experiment = Experiment(**{key: v[f"experiment.{key}"] for key in SCHEMA["experiment"]} | {"torque_amplitudes_Nm": amplitudes})
     actuator = Actuator(J_act=v["actuator.J_act_kgm2"], D_act=v["actuator.D_act_Nm_s_per_rad"])
     try:
         budget.check(nsee, actuator.J_act, experiment, all_sweep_frequencies_hz(experiment)[0], sweep_frequencies_hz(experiment, experiment.stepped_sweep_step_Hz))
