@@ -28,15 +28,16 @@ def rk4_step(rhs, state, h):
 
     Returns
     -------
-    (tuple of ndarray, tuple of ndarray)
+    (list of ndarray, list of ndarray)
         The state after the step, and each integrand's integral over it
         (Simpson's weights, exact for the step's cubic).
     """
-    n = len(state)
+    # lists, not generators, and no zip(strict=): the stepped sweeps run a
+    # few cases for many steps, where this overhead is what a step costs
     h2, h6 = 0.5 * h, h / 6.0
     k1 = rhs(STAGES[0], *state)
-    k2 = rhs(STAGES[1], *(y + h2 * k for y, k in zip(state, k1[:n], strict=True)))
-    k3 = rhs(STAGES[2], *(y + h2 * k for y, k in zip(state, k2[:n], strict=True)))
-    k4 = rhs(STAGES[3], *(y + h * k for y, k in zip(state, k3[:n], strict=True)))
-    weighted = [h6 * (a + 2 * b + 2 * c + d) for a, b, c, d in zip(k1, k2, k3, k4, strict=True)]
-    return tuple(y + w for y, w in zip(state, weighted[:n], strict=True)), tuple(weighted[n:])
+    k2 = rhs(STAGES[1], *[y + h2 * k for y, k in zip(state, k1)])  # zip stops at the state: no stage values of the integrands
+    k3 = rhs(STAGES[2], *[y + h2 * k for y, k in zip(state, k2)])
+    k4 = rhs(STAGES[3], *[y + h * k for y, k in zip(state, k3)])
+    weighted = [h6 * (a + 2 * b + 2 * c + d) for a, b, c, d in zip(k1, k2, k3, k4)]
+    return [y + w for y, w in zip(state, weighted)], weighted[len(state) :]

@@ -319,6 +319,11 @@ def simulate(nsee, actuator, torque_amplitude_Nm, omega, stiffness, settle_rtol,
     deflection_max = np.full(n, np.nan)
 
     def torque(th, p):
+        # the first p cases are physical (the exact law), the rest DF (N theta)
+        if p == th.size:
+            return nsee.torque(th)
+        if p == 0:
+            return N_ * th
         tau = np.empty_like(th)
         tau[:p] = nsee.torque(th[:p])
         tau[p:] = N_[p:] * th[p:]
@@ -333,17 +338,17 @@ def simulate(nsee, actuator, torque_amplitude_Nm, omega, stiffness, settle_rtol,
             samples[idx[j]] = [(0.0, 0.0, tau0[j], theta[j], v[j])]  # t = 0
         run_from = [1] * n  # where each case's current run starts in its samples
 
+    def motion(s, th, vv):
+        # eq. of motion J theta'' = tau_act - D theta' - tau_hb, with this step's forcing and
+        # the cases running now (n_phys physical first); integrands tau_hb^2 (the gain) and theta (the mean)
+        tau = torque(th, n_phys)
+        return vv, (forcing[s] - D * vv - tau) / J, tau * tau, th
+
     steps_left = int(M_.min())  # steps to the nearest period end: no end check before it
     sample_left = int(every.min()) if record else 0  # likewise, to the next trace sample
     while idx.size:
         phase = dphi * count
-        forcing = {0.0: A_tau_ * np.sin(phase), 0.5: A_tau_ * np.sin(phase + 0.5 * dphi), 1.0: A_tau_ * np.sin(phase + dphi)}
-
-        def motion(s, th, vv, p=n_phys, forcing=forcing):
-            # eq. of motion J theta'' = tau_act - D theta' - tau_hb; integrands tau_hb^2 (the gain) and theta (the mean)
-            tau = torque(th, p)
-            return vv, (forcing[s] - D * vv - tau) / J, tau * tau, th
-
+        forcing = {0.0: A_tau_ * np.sin(phase), 0.5: A_tau_ * np.sin(phase + 0.5 * dphi), 1.0: A_tau_ * np.sin(phase + dphi)}  # motion() reads it
         (theta, v), (dq, dqm) = rk4_step(motion, (theta, v), h)
         q, qm = q + dq, qm + dqm
         count += 1
