@@ -30,7 +30,8 @@ VIEWER_STAMP := $(VENV)/viewer.stamp
 # The stages' rules, and the lists RESULTS and PAPER_FIGS, come from the
 # stage modules: each declares what it writes and reads (pipeline/graph.py),
 # and its prerequisites are the modules it imports. Written on the system
-# Python (stdlib only) whenever a module changes.
+# Python (stdlib only) whenever a module changes, or one is added to the
+# folders pipeline/graph.py's SOURCES reads.
 GRAPH := build/graph.mk
 $(GRAPH): pipeline/graph.py pipeline/vocabulary.py $(wildcard pipeline/*.py pipeline/params/*.py pipeline/figures/*.py derivations/*.py)
 	@mkdir -p $(@D)

@@ -218,16 +218,17 @@ def writer():
 
 
 def check():
-    """Raise ValueError if a stage reads a file no stage writes, or two stages write one file."""
-    seen = {}
+    """Raise ValueError if two stages write one file, or a stage reads a file no stage writes."""
+    written = {}
     for s in stages():
         for name in s.outputs:
-            if (s.folder, name) in seen:
-                raise ValueError(f"{s.path} and {seen[s.folder, name]} both write {s.folder}/{name}")
-            seen[s.folder, name] = s.path
-        for name in s.reads:
-            if ("results", name) not in seen and name not in writer():
-                raise ValueError(f"{s.path} reads results/{name}, which no stage writes")
+            if (s.folder, name) in written:
+                raise ValueError(f"{s.path} and {written[s.folder, name]} both write {s.folder}/{name}")
+            written[s.folder, name] = s.path
+    for s in stages():
+        missing = [name for name in s.reads if ("results", name) not in written]
+        if missing:
+            raise ValueError(f"{s.path} reads results/{missing[0]}, which no stage writes")
 
 
 # -- the folders' indexes ------------------------------------------------------
@@ -274,13 +275,12 @@ FOLDER_VARIABLE = {"results": "$(RES)", "paper_figs": "$(FIGS)"}
 
 
 def makefile():
-    """The rules of every stage, and the lists RESULTS, PAPER_FIGS and SOURCES, as Make text."""
+    """The rules of every stage, and the lists RESULTS and PAPER_FIGS, as Make text."""
     check()
     lines = ["# Written by pipeline/graph.py from the stage modules' declarations; do not edit.", ""]
     for folder, var in (("results", "RESULTS"), ("paper_figs", "PAPER_FIGS")):
         files = [f"{FOLDER_VARIABLE[folder]}/{n}" for s in stages() if s.folder == folder for n in s.outputs]
         lines.append(f"{var} := " + " ".join(files))
-    lines.append("SOURCES := " + " ".join(sources()))
     lines.append("")
     for s in stages():
         out = FOLDER_VARIABLE[s.folder]
