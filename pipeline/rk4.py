@@ -1,10 +1,11 @@
 """One classical Runge-Kutta step, for every case of a batch at once.
 
-The pipeline's fixed-step integrations (pipeline.simulate's from-rest runs
-of Sec. IV-A/B, the Floquet multipliers of pipeline.multiharmonic, the
-closed loops of pipeline.controller) all take this step: the fourth-order
-method with its stages at the start, the middle (twice) and the end of the
-step, on arrays of cases.
+The pipeline's fixed-step integrations on arrays of cases (the Floquet
+multipliers of pipeline.multiharmonic, the closed loops of
+pipeline.controller) take this step: the fourth-order method with its
+stages at the start, the middle (twice) and the end of the step.
+pipeline.kernel's compiled loop (the time-domain runs of Sec. IV-A/B)
+writes out the same stages for one case at a time.
 """
 
 STAGES = (0.0, 0.5, 0.5, 1.0)  # each stage's point in the step, as a fraction of it

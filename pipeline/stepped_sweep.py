@@ -211,6 +211,10 @@ def stepped_sweeps(params, samples_per_period=None):
     rank = np.lexsort((points["step"], [SWEEP_DIRECTIONS.index(d) for d in points["direction"]], points["amplitude_Nm"]))
     points = {k: np.array(v)[rank] for k, v in points.items()}
     jumps = {k: np.array(v) for k, v in jumps.items()}
+    # likewise, each sweep's jumps in the order it meets them (lanes finish their runs in any order)
+    met = np.where(jumps["direction"] == SWEEP_DIRECTIONS[0], 1, -1) * jumps["from_Hz"]
+    rank = np.lexsort((met, [SWEEP_DIRECTIONS.index(d) for d in jumps["direction"]], jumps["amplitude_Nm"]))
+    jumps = {k: v[rank] for k, v in jumps.items()}
     ends = {(lane.amplitude_Nm, lane.direction): (lane.theta, lane.v) for lane in lanes}
     return points, jumps, ends, traces
 

@@ -1,0 +1,213 @@
+"""The compiled inner loop of pipeline.simulate: each case run until it stops.
+
+Sec. IV: J_act theta'' + D_act theta' + tau_hb(theta) = A_tau sin(omega t),
+tau_hb the exact law of eq. (tns) for a physical case or N theta (eq. df)
+for a describing-function one, integrated by classical RK4 at M steps per
+input period, the energy integral q = int tau_hb^2 dt and the mean integral
+int theta dt riding along. At every period end the case's settling test
+(``_settle``: the period-P map's fixed point, or the gain over three windows
+of P periods, P = 1 .. MAX_SUBHARMONIC) decides whether it stops.
+
+numba compiles it once per machine (cached beside this file): the cases are
+independent, each a scalar loop of a few million steps at most, so a
+compiled loop over cases, split across the cores, replaces numpy's
+per-operation overhead on arrays that shrink as cases finish. The
+arithmetic is pipeline.simulate's numpy version's, operation for operation
+(tests/test_simulate.py holds both to solve_ivp).
+"""
+
+import math
+
+import numpy as np
+from numba import njit, prange
+
+MAX_SUBHARMONIC = 4  # steady states repeating after up to this many input periods
+MIN_PERIODS = 3  # the window [T, 2T] of eq. (gain) and one period to compare with
+SUBHARMONIC_MIN_CHANGE = 1e-3  # a P > 1 state differs after one period by this much of its range
+
+# Columns of a trace sample.
+SAMPLE_COLUMNS = ("t_s", "tau_act_Nm", "tau_hb_Nm", "theta_rad", "omega_rad_per_s")
+# Per-case outcome columns of run_cases.
+OUTCOME_COLUMNS = ("gain_window", "gain_steady", "theta_end", "v_end", "deflection_max")
+FLAG_COLUMNS = ("steady_periods", "periods", "drifting", "samples")
+
+
+@njit(cache=True, inline="always")
+def _nan_max(a, b):
+    # numpy's maximum: NaN wins
+    if a != a or b != b:
+        return math.nan
+    return a if a > b else b
+
+
+@njit(cache=True, inline="always")
+def _range_max(r, P):
+    # max of r[:P], NaN if any is NaN
+    out = r[0]
+    for k in range(1, P):
+        out = _nan_max(out, r[k])
+    return out
+
+
+@njit(cache=True, inline="always")
+def _torque(theta, physical, N, law):
+    if not physical:
+        return N * theta
+    # eq. (tns), as pipeline.nsee.NSEE.torque: law = (4 n k_s (R r)^2, (R - r)^2, 4 R r, R - r)
+    s = math.sin(theta / 2)
+    s2 = s * s
+    l_s = math.sqrt(law[1] + law[2] * s2)
+    return law[0] * s2 * math.sin(theta) / (l_s * (l_s + law[3]))
+
+
+@njit(cache=True)
+def _settle(p, h_theta, h_v, h_q, h_m, r_theta, r_v, Tj, A_tau, Mh, t_max, on_gain, rtol):
+    """(P found, drifting, stop) of one case at the end of its p-th period (simulate._settle_test)."""
+    changes = np.empty(MAX_SUBHARMONIC)
+    for P in range(1, MAX_SUBHARMONIC + 1):
+        changes[P - 1] = _nan_max(abs(h_theta[0] - h_theta[P]) / _range_max(r_theta, P), abs(h_v[0] - h_v[P]) / _range_max(r_v, P))
+    one_period = changes[0]
+    timed_out = p >= 2 and p * Tj >= t_max
+    energy_change0, drift0 = 0.0, 0.0
+    needed = on_gain or timed_out
+    for P in range(1, (MAX_SUBHARMONIC if on_gain else 1) + 1):
+        change, moved = 0.0, 0.0
+        if needed:
+            e0, e1, e2 = h_q[0] - h_q[P], h_q[P] - h_q[2 * P], h_q[2 * P] - h_q[3 * P]
+            m0, m1, m2 = h_m[0] - h_m[P], h_m[P] - h_m[2 * P], h_m[2 * P] - h_m[3 * P]
+            e_in = 0.5 * A_tau * A_tau * P * Mh
+            change = _nan_max(abs(e0 - e1), abs(e1 - e2)) / _nan_max(e0, e_in)
+            moved = _nan_max(abs(m0 - m1), abs(m1 - m2)) / (P * Mh * _range_max(r_theta, P))
+        if P == 1:
+            energy_change0, drift0 = change, moved
+        if on_gain:
+            changes[P - 1] = _nan_max(change, moved)
+    P_found = 0
+    for P in range(MAX_SUBHARMONIC, 0, -1):
+        least = 3 * P if on_gain else MIN_PERIODS + P - 1
+        ok = p >= least and changes[P - 1] <= rtol
+        if P > 1:
+            ok = ok and one_period > SUBHARMONIC_MIN_CHANGE
+        if ok:
+            P_found = P
+    drifts = p >= 3 and energy_change0 <= rtol and drift0 > rtol and P_found == 0
+    stop = P_found > 0 or timed_out or (on_gain and drifts)
+    return P_found, drifts, stop
+
+
+@njit(cache=True)
+def _run_case(c, physical, N, A_tau, M, h, t_max, theta0, v0, J, D, law, on_gain, rtol, every, t_offset, samples, out, flags):
+    """Case c from (theta0, v0) until its settling test stops it; outcomes into out[c], flags[c]."""
+    H = MAX_SUBHARMONIC
+    h_theta = np.full(H + 1, np.nan)
+    h_v = np.full(H + 1, np.nan)
+    h_q = np.full(3 * H + 1, np.nan)
+    h_m = np.full(3 * H + 1, np.nan)
+    r_theta = np.full(H, np.nan)
+    r_v = np.full(H, np.nan)
+    theta, v, q, qm = theta0, v0, 0.0, 0.0
+    h_theta[0], h_v[0], h_q[0], h_m[0] = theta, v, 0.0, 0.0
+    dphi = 2 * np.pi / M
+    h2, h6 = 0.5 * h, h / 6.0
+    n_samples = 0
+    theta_range, v_range = 0.0, 0.0
+    period = 0
+    while True:
+        for count in range(M):
+            phase = dphi * count
+            f0 = A_tau * math.sin(phase)
+            f5 = A_tau * math.sin(phase + 0.5 * dphi)
+            f1 = A_tau * math.sin(phase + dphi)
+            # rk4.rk4_step's stages: the state (theta, v) and the integrands tau^2, theta
+            t1 = _torque(theta, physical, N, law)
+            a1 = (f0 - D * v - t1) / J
+            th2, v2 = theta + h2 * v, v + h2 * a1
+            t2 = _torque(th2, physical, N, law)
+            a2 = (f5 - D * v2 - t2) / J
+            th3, v3 = theta + h2 * v2, v + h2 * a2
+            t3 = _torque(th3, physical, N, law)
+            a3 = (f5 - D * v3 - t3) / J
+            th4, v4 = theta + h * v3, v + h * a3
+            t4 = _torque(th4, physical, N, law)
+            a4 = (f1 - D * v4 - t4) / J
+            q = q + h6 * (t1 * t1 + 2 * (t2 * t2) + 2 * (t3 * t3) + t4 * t4)
+            qm = qm + h6 * (theta + 2 * th2 + 2 * th3 + th4)
+            theta = theta + h6 * (v + 2 * v2 + 2 * v3 + v4)
+            v = v + h6 * (a1 + 2 * a2 + 2 * a3 + a4)
+            theta_range = _nan_max(theta_range, abs(theta))
+            v_range = _nan_max(v_range, abs(v))
+            if every > 0 and (count + 1) % every == 0 and n_samples < samples.shape[1]:
+                k = n_samples
+                samples[c, k, 0] = t_offset + (period * M + count + 1) * h
+                samples[c, k, 1] = A_tau * math.sin(dphi * (count + 1))
+                samples[c, k, 2] = _torque(theta, physical, N, law)
+                samples[c, k, 3] = theta
+                samples[c, k, 4] = v
+                n_samples += 1
+        period += 1
+        for k in range(H, 0, -1):
+            h_theta[k], h_v[k] = h_theta[k - 1], h_v[k - 1]
+        for k in range(3 * H, 0, -1):
+            h_q[k], h_m[k] = h_q[k - 1], h_m[k - 1]
+        for k in range(H - 1, 0, -1):
+            r_theta[k], r_v[k] = r_theta[k - 1], r_v[k - 1]
+        h_theta[0], h_v[0], h_q[0], h_m[0], r_theta[0], r_v[0] = theta, v, q, qm, theta_range, v_range
+        Tj = M * h
+        if period == 2:
+            out[c, 0] = math.sqrt(2 * (h_q[0] - h_q[1]) / Tj) / A_tau
+        P_found, drifts, stop = _settle(period, h_theta, h_v, h_q, h_m, r_theta, r_v, Tj, A_tau, M * h, t_max, on_gain, rtol)
+        theta_range, v_range = 0.0, 0.0
+        if stop:
+            P_stop = max(P_found, 1)
+            out[c, 1] = math.sqrt(2 * (h_q[0] - h_q[P_stop]) / (P_stop * Tj)) / A_tau
+            out[c, 2], out[c, 3] = theta, v
+            out[c, 4] = _range_max(r_theta, P_stop)
+            flags[c, 0], flags[c, 1], flags[c, 2], flags[c, 3] = P_found, period, drifts, n_samples
+            return
+
+
+@njit(cache=True, parallel=True)
+def run_cases(physical, N, A_tau, M, h, t_max, theta0, v0, J, D, law, on_gain, rtol, every, t_offset, samples, out, flags, threads):
+    """Run every case until it stops; the cases split across the cores.
+
+    Parameters
+    ----------
+    physical : ndarray of bool, shape (n,)
+        The exact law of eq. (tns) (True) or N theta (False).
+    N, A_tau, h, t_max, theta0, v0 : ndarray of float, shape (n,)
+        DF stiffness [N m/rad], torque amplitude [N m], step [s], time
+        limit [s], initial state [rad], [rad/s].
+    M : ndarray of int, shape (n,)
+        Steps per input period.
+    J, D : float
+        Inertia [kg m^2] and damping [N m s/rad].
+    law : ndarray, shape (4,)
+        (4 n k_s (R r)^2, (R - r)^2, 4 R r, R - r) of the NSEE, SI.
+    on_gain : bool
+        settle_on="gain" of pipeline.simulate.simulate (else the state).
+    rtol : float
+        Settling tolerance.
+    every : ndarray of int, shape (n,)
+        A trace sample every this many steps (0: none).
+    t_offset : ndarray, shape (n,)
+        Time [s] of each run's start on its trace.
+    samples : ndarray, shape (n, capacity, 5)
+        Filled with the SAMPLE_COLUMNS rows of each case.
+    out : ndarray, shape (n, 5)
+        Filled with the OUTCOME_COLUMNS of each case.
+    flags : ndarray of int64, shape (n, 4)
+        Filled with the FLAG_COLUMNS of each case.
+    threads : int
+        Threads to split the cases over (numba.get_num_threads()).
+
+    Returns
+    -------
+    None
+        The outcomes are in ``out``, ``flags`` and ``samples``.
+    """
+    n = A_tau.size
+    for t in prange(threads):
+        # case c on thread c mod threads: neighbouring cases (similar frequencies, similar cost) spread over the threads
+        for c in range(t, n, threads):
+            _run_case(c, physical[c], N[c], A_tau[c], M[c], h[c], t_max[c], theta0[c], v0[c], J, D, law, on_gain, rtol, every[c], t_offset[c], samples, out, flags)
+    return out, flags
