@@ -23,7 +23,7 @@ Both are simulated in closed loop on the exact nonlinear physical model
 (eq. tns), not on the DF model: J theta'' + D theta' + tau_ns(theta) = u,
 with de/dt = dtau_ref/dt - k_ns(theta) theta' (eq. kns), from rest, for
 CONTROL_PERIODS periods of tau_ref = A_ref sin(omega t) (at least
-CONTROL_MIN_TIME_S), by batched RK4. Over the last period: the closed-loop
+CONTROL_MIN_TIME_S), by RK4 (pipeline.kernel). Over the last period: the closed-loop
 gain and phase of the first harmonic of tau_hb, and the RMS tracking error
 relative to RMS(tau_ref). The -3 dB bandwidth is where the gain first falls
 below -3 dB (interpolated in log frequency); the stability margins are
@@ -34,11 +34,11 @@ Writes ``controller.csv`` (per amplitude and controller) and
 """
 
 import control
+import numba
 import numpy as np
 
-from pipeline import stage
+from pipeline import kernel, stage
 from pipeline.describing import amplitude_from_torque, describing_function_maclaurin, scheduling_grid
-from pipeline.rk4 import rk4_step
 from pipeline.simulate import RAD_PER_STEP, fastest_natural_frequency
 from pipeline.vocabulary import PAPER_DF
 
@@ -104,33 +104,11 @@ def closed_loop(nsee, J, D, amplitude, omega, gains):
 
 
 def _integrate(nsee, J, D, amplitude, omega, M, h, steps, gains):
-    """The RK4 loop of closed_loop: (gain, phase, rms error) over each case's last period of its ``steps``."""
-    Kp, Ki, Kd = gains
-    n = amplitude.size
-    last = steps - M
-    theta, v, z = np.zeros(n), np.zeros(n), np.zeros(n)
-    c_acc, s_acc, e_acc, r_acc = (np.zeros(n) for _ in range(4))
-
-    def rhs(th, vv, zz, tt):
-        # u = Kp e + Ki int e + Kd de/dt, de/dt = dtau_ref/dt - k_ns(theta) theta'
-        ref, dref = amplitude * np.sin(omega * tt), amplitude * omega * np.cos(omega * tt)
-        tau = nsee.torque(th)
-        e = ref - tau
-        u = Kp * e + Ki * zz + Kd * (dref - nsee.stiffness(th) * vv)
-        return vv, (u - D * vv - tau) / J, e
-
-    for k in range(int(steps.max())):
-        t = k * h
-        step = np.where(k < steps, h, 0.0)  # finished cases stand still
-        (theta, v, z), _ = rk4_step(lambda s, th, vv, zz, t=t: rhs(th, vv, zz, t + s * h), (theta, v, z), step)
-        # rectangle sums over the last period: exact for the periodic steady state's harmonics
-        w_ = ((k >= last) & (k < steps)).astype(float)
-        tk = t + h
-        tau_k, ref_k = nsee.torque(theta), amplitude * np.sin(omega * tk)
-        c_acc += w_ * tau_k * np.cos(omega * tk)
-        s_acc += w_ * tau_k * np.sin(omega * tk)
-        e_acc += w_ * (ref_k - tau_k) ** 2
-        r_acc += w_ * ref_k**2
+    """The RK4 loop of closed_loop (pipeline.kernel): (gain, phase, rms error) over each case's last period of its ``steps``."""
+    sums = np.empty((amplitude.size, 4))
+    kernel.closed_loop_cases(amplitude, omega, *(np.asarray(g, dtype=float) for g in gains), M, h, steps, J, D, kernel.law_constants(nsee), sums, numba.get_num_threads())
+    c_acc, s_acc, e_acc, r_acc = sums.T
+    # rectangle sums over the last period: exact for the periodic steady state's harmonics
     a1, b1 = 2 * c_acc / M, 2 * s_acc / M  # tau_hb ~ b1 sin + a1 cos
     return np.hypot(a1, b1) / amplitude, np.arctan2(a1, b1), np.sqrt(e_acc / r_acc)
 

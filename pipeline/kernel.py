@@ -49,15 +49,46 @@ def _range_max(r, P):
     return out
 
 
+def law_constants(nsee):
+    """The NSEE's constants as the compiled laws take them.
+
+    Parameters
+    ----------
+    nsee : pipeline.nsee.NSEE
+
+    Returns
+    -------
+    ndarray, shape (6,)
+        (4 n k_s (R r)^2, (R - r)^2, 4 R r, R - r, n k_s R r, (R - r) R r),
+        SI, each formed as pipeline.nsee forms it.
+    """
+    R, r = nsee.R, nsee.r
+    return np.array([4 * nsee.n_springs * nsee.k_s * (R * r) ** 2, (R - r) ** 2, 4 * R * r, R - r, nsee.torque_scale, (R - r) * R * r])
+
+
 @njit(cache=True, inline="always")
-def _torque(theta, physical, N, law):
-    if not physical:
-        return N * theta
-    # eq. (tns), as pipeline.nsee.NSEE.torque: law = (4 n k_s (R r)^2, (R - r)^2, 4 R r, R - r)
+def _exact_torque(theta, law):
+    # eq. (tns), operation for operation as pipeline.nsee.NSEE.torque
     s = math.sin(theta / 2)
     s2 = s * s
     l_s = math.sqrt(law[1] + law[2] * s2)
     return law[0] * s2 * math.sin(theta) / (l_s * (l_s + law[3]))
+
+
+@njit(cache=True, inline="always")
+def _exact_stiffness(theta, law):
+    # eq. (kns), operation for operation as pipeline.nsee.NSEE.stiffness
+    s = math.sin(theta / 2)
+    s2 = law[2] * (s * s)
+    l_s = math.sqrt(law[1] + s2)
+    stretch = s2 / (l_s + law[3])
+    sn = math.sin(theta)
+    return law[4] * (math.cos(theta) * stretch / l_s + law[5] * (sn * sn) / math.pow(l_s, 3.0))
+
+
+@njit(cache=True, inline="always")
+def _torque(theta, physical, N, law):
+    return _exact_torque(theta, law) if physical else N * theta
 
 
 @njit(cache=True)
@@ -181,8 +212,8 @@ def run_cases(physical, N, A_tau, M, h, t_max, theta0, v0, J, D, law, on_gain, r
         Steps per input period.
     J, D : float
         Inertia [kg m^2] and damping [N m s/rad].
-    law : ndarray, shape (4,)
-        (4 n k_s (R r)^2, (R - r)^2, 4 R r, R - r) of the NSEE, SI.
+    law : ndarray, shape (6,)
+        law_constants of the NSEE.
     on_gain : bool
         settle_on="gain" of pipeline.simulate.simulate (else the state).
     rtol : float
@@ -211,3 +242,125 @@ def run_cases(physical, N, A_tau, M, h, t_max, theta0, v0, J, D, law, on_gain, r
         for c in range(t, n, threads):
             _run_case(c, physical[c], N[c], A_tau[c], M[c], h[c], t_max[c], theta0[c], v0[c], J, D, law, on_gain, rtol, every[c], t_offset[c], samples, out, flags)
     return out, flags
+
+
+@njit(cache=True, parallel=True)
+def hill_monodromy(k, h, J, D, monodromy, threads):
+    """Monodromy matrices of Hill's equation J d'' + D d' + k(t) d = 0 over one period.
+
+    Classical RK4 (rk4.rk4_step's stages) over m steps of ``h`` from the two
+    unit initial states; the Floquet multipliers of pipeline.multiharmonic.
+
+    Parameters
+    ----------
+    k : ndarray, shape (n, 2 m + 1)
+        The tangent stiffness [N m/rad] along each orbit at every half step.
+    h : ndarray, shape (n,)
+        Step [s] of each orbit.
+    J, D : float
+        Inertia [kg m^2] and damping [N m s/rad].
+    monodromy : ndarray, shape (n, 2, 2)
+        Filled with each orbit's monodromy, rows (d, d'), a column per start.
+    threads : int
+        Threads to split the orbits over.
+
+    Returns
+    -------
+    None
+        The matrices are in ``monodromy``.
+    """
+    n, m = k.shape[0], (k.shape[1] - 1) // 2
+    for t in prange(threads):
+        for i in range(t, n, threads):
+            hi = h[i]
+            h2, h6 = 0.5 * hi, hi / 6.0
+            for col in range(2):
+                d, v = (1.0, 0.0) if col == 0 else (0.0, 1.0)
+                for s in range(m):
+                    k0, k5, k1 = k[i, 2 * s], k[i, 2 * s + 1], k[i, 2 * s + 2]
+                    a1 = -(D * v + k0 * d) / J
+                    d2, v2 = d + h2 * v, v + h2 * a1
+                    a2 = -(D * v2 + k5 * d2) / J
+                    d3, v3 = d + h2 * v2, v + h2 * a2
+                    a3 = -(D * v3 + k5 * d3) / J
+                    d4, v4 = d + hi * v3, v + hi * a3
+                    a4 = -(D * v4 + k1 * d4) / J
+                    d = d + h6 * (v + 2 * v2 + 2 * v3 + v4)
+                    v = v + h6 * (a1 + 2 * a2 + 2 * a3 + a4)
+                monodromy[i, 0, col], monodromy[i, 1, col] = d, v
+
+
+@njit(cache=True, inline="always")
+def _pid_rhs(theta, v, z, t, A, w, kp, ki, kd, J, D, law):
+    # (e, theta''): u = Kp e + Ki z + Kd de/dt, de/dt = dtau_ref/dt - k_ns(theta) theta', as controller's numpy loop had it
+    tau = _exact_torque(theta, law)
+    e = A * math.sin(w * t) - tau
+    return e, (kp * e + ki * z + kd * (A * w * math.cos(w * t) - _exact_stiffness(theta, law) * v) - D * v - tau) / J
+
+
+@njit(cache=True, parallel=True)
+def closed_loop_cases(amplitude, omega, Kp, Ki, Kd, M, h, steps, J, D, law, out, threads):
+    """PID torque loops on the exact model from rest: the last period's harmonics (pipeline.controller).
+
+    J theta'' + D theta' + tau_ns(theta) = u, u = Kp e + Ki z + Kd (dtau_ref/dt
+    - k_ns(theta) theta'), z' = e = tau_ref - tau_ns(theta), tau_ref =
+    amplitude sin(omega t); classical RK4 (rk4.rk4_step's stages) for
+    ``steps`` steps of ``h``, the last ``M`` of them (one period) summed.
+
+    Parameters
+    ----------
+    amplitude, omega, Kp, Ki, Kd, h : ndarray, shape (n,)
+        Reference amplitude [N m], frequency [rad/s], PID gains, step [s].
+    M, steps : ndarray of int, shape (n,)
+        Steps per period, and in all.
+    J, D : float
+        Inertia [kg m^2] and damping [N m s/rad].
+    law : ndarray, shape (6,)
+        law_constants of the NSEE.
+    out : ndarray, shape (n, 4)
+        Filled with the last period's sums of tau_hb cos(omega t), tau_hb
+        sin(omega t), (tau_ref - tau_hb)^2 and tau_ref^2 at the step ends
+        (the first three NaN where the loop has overflowed).
+    threads : int
+        Threads to split the cases over.
+
+    Returns
+    -------
+    None
+        The sums are in ``out``.
+    """
+    n = amplitude.size
+    for t in prange(threads):
+        for i in range(t, n, threads):
+            A, w, kp, ki, kd, hi = amplitude[i], omega[i], Kp[i], Ki[i], Kd[i], h[i]
+            h2, h6 = 0.5 * hi, hi / 6.0
+            last = steps[i] - M[i]
+            theta, v, z = 0.0, 0.0, 0.0
+            c_acc, s_acc, e_acc, r_acc, tau_k = 0.0, 0.0, 0.0, 0.0, 0.0
+            for k in range(steps[i]):
+                tk = k * hi
+                # the four stages at t, t + h/2 (twice) and t + h
+                t1, t5, t9 = tk + 0.0 * hi, tk + 0.5 * hi, tk + 1.0 * hi
+                e1, a1 = _pid_rhs(theta, v, z, t1, A, w, kp, ki, kd, J, D, law)
+                th2, v2, z2 = theta + h2 * v, v + h2 * a1, z + h2 * e1
+                e2, a2 = _pid_rhs(th2, v2, z2, t5, A, w, kp, ki, kd, J, D, law)
+                th3, v3, z3 = theta + h2 * v2, v + h2 * a2, z + h2 * e2
+                e3, a3 = _pid_rhs(th3, v3, z3, t5, A, w, kp, ki, kd, J, D, law)
+                th4, v4, z4 = theta + hi * v3, v + hi * a3, z + hi * e3
+                e4, a4 = _pid_rhs(th4, v4, z4, t9, A, w, kp, ki, kd, J, D, law)
+                theta = theta + h6 * (v + 2 * v2 + 2 * v3 + v4)
+                v = v + h6 * (a1 + 2 * a2 + 2 * a3 + a4)
+                z = z + h6 * (e1 + 2 * e2 + 2 * e3 + e4)
+                tk1 = tk + hi
+                tau_k = _exact_torque(theta, law)
+                if k >= last:
+                    ref_k = A * math.sin(w * tk1)
+                    c_acc += tau_k * math.cos(w * tk1)
+                    s_acc += tau_k * math.sin(w * tk1)
+                    e_acc += (ref_k - tau_k) * (ref_k - tau_k)
+                    r_acc += ref_k * ref_k
+                elif not math.isfinite(tau_k):
+                    break
+            if not (math.isfinite(tau_k) and math.isfinite(c_acc) and math.isfinite(s_acc) and math.isfinite(e_acc)):
+                c_acc, s_acc, e_acc = math.nan, math.nan, math.nan  # an overflowed loop
+            out[i, 0], out[i, 1], out[i, 2], out[i, 3] = c_acc, s_acc, e_acc, r_acc

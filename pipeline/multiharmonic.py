@@ -56,12 +56,12 @@ omega : float or ndarray, shape (n,)
 from dataclasses import dataclass, replace
 from functools import lru_cache
 
+import numba
 import numpy as np
 from scipy.optimize import brentq
 
-from pipeline import first_harmonic
+from pipeline import first_harmonic, kernel
 from pipeline.describing import amplitude_from_torque
-from pipeline.rk4 import rk4_step
 from pipeline.simulate import fastest_natural_frequency, steps_per_period
 
 HB_RTOL = 1e-6  # omitted harmonics of tau_hb, relative to A_tau
@@ -732,16 +732,7 @@ def floquet_multipliers(problem, X, omega):
         k = problem.nsee.stiffness(time_samples(problem, X[sel], 2 * m))  # at every half step
         k = np.concatenate([k, k[:, :1]], axis=1)
         h = 2 * np.pi / omega[sel] / m
-        # both columns of the monodromy at once: d has shape (2, n), columns (1, 0) and (0, 1)
-        d = np.array([np.ones(sel.size), np.zeros(sel.size)])
-        v = np.array([np.zeros(sel.size), np.ones(sel.size)])
-        for n in range(m):
-            stiffness = {0.0: k[:, 2 * n], 0.5: k[:, 2 * n + 1], 1.0: k[:, 2 * n + 2]}  # k_ns(theta(t)) at the step's start, middle and end
-
-            def hill(s, dd, vv, stiffness=stiffness):
-                return vv, -(D * vv + stiffness[s] * dd) / J
-
-            (d, v), _ = rk4_step(hill, (d, v), h)
-        monodromy = np.stack([np.stack([d[0], d[1]], axis=-1), np.stack([v[0], v[1]], axis=-1)], axis=1)  # rows (d, v), columns per start
+        monodromy = np.empty((sel.size, 2, 2))
+        kernel.hill_monodromy(k, h, J, D, monodromy, numba.get_num_threads())
         mu[sel] = np.linalg.eigvals(monodromy)
     return mu

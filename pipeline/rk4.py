@@ -4,7 +4,7 @@ The pipeline's fixed-step integrations on arrays of cases (the Floquet
 multipliers of pipeline.multiharmonic, the closed loops of
 pipeline.controller) take this step: the fourth-order method with its
 stages at the start, the middle (twice) and the end of the step.
-pipeline.kernel's compiled loop (the time-domain runs of Sec. IV-A/B)
+pipeline.kernel (the time-domain runs of Sec. IV-A/B, the Floquet multipliers)
 writes out the same stages for one case at a time.
 """
 

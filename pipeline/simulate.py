@@ -228,8 +228,7 @@ def simulate(nsee, actuator, torque_amplitude_Nm, omega, stiffness, settle_rtol,
     if initial_state is not None:
         theta = np.broadcast_to(np.asarray(initial_state[0], dtype=float), (n,)).copy()
         v = np.broadcast_to(np.asarray(initial_state[1], dtype=float), (n,)).copy()
-    R, r = nsee.R, nsee.r
-    law = np.array([4 * nsee.n_springs * nsee.k_s * (R * r) ** 2, (R - r) ** 2, 4 * R * r, R - r])
+    law = kernel.law_constants(nsee)
 
     out = np.full((n, len(kernel.OUTCOME_COLUMNS)), np.nan)
     flags = np.zeros((n, len(kernel.FLAG_COLUMNS)), dtype=int)
