@@ -7,7 +7,9 @@ model of stiffness N.
 
 Every case (amplitude x frequency x model) is integrated with classical
 RK4 by the compiled loop of pipeline.kernel, the cases split across the
-cores. Each case has its own step h = T/M, M
+cores; a DF-model case, linear, is solved in closed form instead
+(pipeline.linear_response) unless traces are recorded or runs restarted.
+Each case has its own step h = T/M, M
 steps per input period T, so that every period ends exactly on a step and
 the forcing phase is exact; M is set so that omega_ref h <= RAD_PER_STEP,
 omega_ref the larger of the forcing frequency and the fastest natural
@@ -33,7 +35,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
-from pipeline import kernel
+from pipeline import kernel, linear_response
 from pipeline.describing import df_stiffness
 from pipeline.vocabulary import PAPER_DF
 
@@ -240,6 +242,13 @@ def simulate(nsee, actuator, torque_amplitude_Nm, omega, stiffness, settle_rtol,
     # Rounds: every pending run goes to the kernel at once; a case that
     # next_run restarts runs in the next round (its own runs stay in order).
     pending = np.arange(n)
+    if not record and next_run is None and not physical.all():
+        # the DF cases are linear: their whole run in closed form
+        df = np.flatnonzero(~physical)
+        cf = linear_response.from_state(J, D, N[df], A_tau[df], omega[df], theta[df], v[df], M[df], t_max[df], settle_rtol)
+        out[df] = np.column_stack([cf[k] for k in kernel.OUTCOME_COLUMNS])
+        flags[df, 0], flags[df, 1] = cf["steady_periods"], cf["periods"]
+        pending = np.flatnonzero(physical)
     while pending.size:
         Mc = steps_per_period(omega[pending], omega_nat[pending], spp[pending])
         hc = 2 * np.pi / omega[pending] / Mc

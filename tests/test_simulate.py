@@ -160,3 +160,29 @@ def test_a_df_case_needs_a_finite_stiffness(paper):
         simulate(paper.nsee, paper.actuator, np.ones(2), np.full(2, 10.0), np.array([30.0, np.nan]), 1e-6, 1.0, physical=False)
     both = simulate(paper.nsee, paper.actuator, np.ones(2), np.full(2, 10.0), np.array([np.nan, 30.0]), 1e-6, 1.0, physical=[True, False])
     assert np.isfinite(both.gain_window).all()
+
+
+def test_the_df_closed_form_agrees_with_the_integrated_df_model(paper):
+    # pipeline.linear_response (the closed form, used for DF cases without
+    # traces) against pipeline.kernel's RK4 of the same linear model (used
+    # when traces are recorded): under-, critically and overdamped, from
+    # rest and from a state off the steady state
+    J, D = paper.actuator.J_act, paper.actuator.D_act
+    critical = D**2 / (4 * J)
+    N = np.array([40.0, 400.0, critical, 0.3 * critical, 3.0, 40.0])
+    f = np.array([2.0, 33.0, 1.0, 4.0, 0.5, 12.0])
+    A = np.array([1.0, 15.0, 2.0, 5.0, 3.0, 7.0])
+    start = (np.array([0.0, 0.0, 0.0, 0.01, -0.2, 0.05]), np.array([0.0, 0.0, 0.0, 0.0, 1.0, -3.0]))
+    args = (paper.nsee, paper.actuator, A, 2 * np.pi * f, N, SETTLE_RTOL, MAX_TIME_S)
+    closed = simulate(*args, physical=False, initial_state=start)
+    integrated = simulate(*args, physical=False, initial_state=start, samples_per_period=1)  # traces: RK4
+    assert closed.traces is None and integrated.traces is not None
+    np.testing.assert_array_equal(closed.settled, integrated.settled)
+    np.testing.assert_array_equal(closed.steady_periods, integrated.steady_periods)
+    assert np.all(np.abs(closed.periods - integrated.periods) <= 1)
+    np.testing.assert_allclose(db(closed.gain_window), db(integrated.gain_window), atol=1e-5)
+    np.testing.assert_allclose(db(closed.gain_steady), db(integrated.gain_steady), atol=1e-5)
+    # the closed form's largest deflection is the exact steady amplitude; RK4 samples it at its steps
+    np.testing.assert_allclose(closed.deflection_max, integrated.deflection_max, rtol=1e-3)
+    assert np.all(closed.deflection_max >= integrated.deflection_max * (1 - 1e-6))
+    np.testing.assert_allclose(closed.theta_end, integrated.theta_end, rtol=1e-5, atol=1e-9 * np.abs(closed.theta_end).max())
