@@ -6,10 +6,11 @@ describing_function} (the paper's DF: eq. df at A from eq. nr), on one
 ``sim_time`` timeline (a duration, s), each run from rest to its steady
 state. The trace cases come from results/phsresult.csv and dfsresult.csv;
 every case of the coarsest sweep grid is simulated here, sampled
-SAMPLES_PER_FASTEST_CYCLE times per cycle of its fastest motion (the input
-or the model's fastest natural frequency, whichever is faster), so that the
-ringing of a low-frequency case shows as well as a fast input (its traces
-are too large for results/ as text). Each case entity carries its metadata
+SAMPLES_PER_FASTEST_CYCLE times per cycle of the model's fastest natural
+frequency and at least SAMPLES_PER_INPUT_PERIOD times per input period, so
+that the ringing of a low-frequency case shows as well as a fast input
+(its traces are too large for results/ as text; the recording stays
+small enough to open quickly). Each case entity carries its metadata
 (amplitude, frequency, model, period, both gains by their definitions,
 status) as properties the viewer's selection panel shows. /mechanism/<case>/ draws the NSEE of each trace case
 in motion: bar R, bar r turned by theta(t), and the n springs coloured by
@@ -45,17 +46,19 @@ from pipeline.stage import atomic_path, parse_args, read_columns, read_csv
 from pipeline.vocabulary import MODELS, PAPER_DF, SWEEP_DIRECTIONS, SWEEP_TRACE_COLUMNS
 
 WRITES = {
-    "traces.rrd": "a rerun recording of every trace case and every case of the coarsest sweep grid, both models, from rest to steady state (12 samples per cycle of the fastest motion: the input, or the fastest natural frequency where faster), each with its metadata (gains by definition, status, period), the stepped sweeps, the NSEE in motion, and a blueprint that opens on the paper's panels; `make view` opens it, `make test-viewer` checks it in headless Chromium. Deterministic in content (`rerun rrd compare --unordered`), not byte for byte",
+    "traces.rrd": "a rerun recording of every trace case and every case of the coarsest sweep grid, both models, from rest to steady state (6 samples per cycle of the fastest motion: the input, or the fastest natural frequency where faster; the trace cases at the 100 per period of `phsresult.csv`; the input `tau_act` once per case, under the physical run), each with its metadata (gains by definition, status, period), the stepped sweeps, the NSEE in motion, and a blueprint that opens on the paper's panels; `make view` opens it, `make test-viewer` checks it in headless Chromium. Deterministic in content (`rerun rrd compare --unordered`), not byte for byte",
 }
 READS = ("phsresult.csv", "dfsresult.csv", "operating_points.csv", "table2.md", "stepped_sweeps.csv", "stepped_jumps.csv", "stepped_drift.csv", "stepped_sweep_traces.npy", "nfr.md")
 
-SAMPLES_PER_FASTEST_CYCLE = 12
+SAMPLES_PER_FASTEST_CYCLE = 4  # the ringing at a natural frequency, resolved
+SAMPLES_PER_INPUT_PERIOD = 8  # and never fewer per input period: the forced waveform's shape
 # Samples per signal the sweep runs may take at most (all running to the time
-# limit); the paper's actuator needs 1.1e6, and records about half of that.
-SAMPLE_BUDGET = 2_000_000
+# limit); the paper's actuator needs 5.7e5, and records 2.3e5 (traces.rrd 36 MB).
+SAMPLE_BUDGET = 600_000
 TIMELINE = "sim_time"
 APPLICATION_ID = "nsea_describing_function"
 SIGNALS = {"tau_act": "tau_act_Nm", "tau_hb": "tau_hb_Nm", "theta": "theta_rad", "theta_dot": "omega_rad_per_s"}
+DF_SIGNALS = {k: v for k, v in SIGNALS.items() if k != "tau_act"}  # a DF run's: its input is the physical run's
 COLOURS = {"tau_act": 0x7F7F7FFF, "physical": 0x1F77B4FF, "describing_function": 0xD62728FF}
 
 
@@ -78,7 +81,7 @@ def _cases(table):
 
 
 def samples_per_period(params, amplitude_Nm, freq_hz):
-    """Samples per input period of each case: SAMPLES_PER_FASTEST_CYCLE per cycle of its fastest motion.
+    """Samples per input period of each case: SAMPLES_PER_FASTEST_CYCLE per cycle of its fastest motion, at least SAMPLES_PER_INPUT_PERIOD.
 
     The fastest motion is the input, or the model's fastest natural frequency
     (the exact law's largest tangent stiffness; the DF's N_tau(A)) where that
@@ -86,7 +89,7 @@ def samples_per_period(params, amplitude_Nm, freq_hz):
     recording could then exceed SAMPLE_BUDGET samples per signal (every case
     running to the time limit: a stiff, light actuator swept far below its
     natural frequency), every rate is scaled down to fit, to no fewer than
-    SAMPLES_PER_FASTEST_CYCLE per input period.
+    SAMPLES_PER_INPUT_PERIOD per input period.
 
     Returns
     -------
@@ -97,9 +100,9 @@ def samples_per_period(params, amplitude_Nm, freq_hz):
     physical = fastest_natural_frequency(params.nsee, J) / (2 * np.pi)
     df = np.sqrt(df_stiffness(params.nsee, amplitude_Nm, *PAPER_DF) / J) / (2 * np.pi)
     rate = {"physical": np.maximum(freq_hz, physical), "describing_function": np.maximum(freq_hz, df)}  # fastest cycles per second
-    worst = sum(SAMPLES_PER_FASTEST_CYCLE * r.sum() for r in rate.values()) * params.experiment.settle_max_time_s
+    worst = sum(np.maximum(SAMPLES_PER_INPUT_PERIOD * freq_hz, SAMPLES_PER_FASTEST_CYCLE * r).sum() for r in rate.values()) * params.experiment.settle_max_time_s
     scale = min(1.0, SAMPLE_BUDGET / worst)
-    return {m: np.maximum(SAMPLES_PER_FASTEST_CYCLE, np.ceil(scale * SAMPLES_PER_FASTEST_CYCLE * r / freq_hz)).astype(int) for m, r in rate.items()}
+    return {m: np.maximum(SAMPLES_PER_INPUT_PERIOD, np.ceil(scale * SAMPLES_PER_FASTEST_CYCLE * r / freq_hz)).astype(int) for m, r in rate.items()}
 
 
 def sweep_traces(params):
@@ -136,14 +139,15 @@ def sweep_traces(params):
     return traces, meta
 
 
-def _send_run(rec, path, trace):
+def _send_run(rec, path, trace, signals=SIGNALS):
     t = rr.TimeColumn(TIMELINE, duration=trace["t_s"])
-    for signal, column in SIGNALS.items():
+    for signal, column in signals.items():
         rec.send_columns(f"{path}/{signal}", indexes=[t], columns=rr.Scalars.columns(scalars=trace[column]))
 
 
 def _series_styles(rec, path, model):
-    rec.log(f"{path}/tau_act", rr.SeriesLines(names="tau_act [N m]", colors=COLOURS["tau_act"]), static=True)
+    if model == "physical":
+        rec.log(f"{path}/tau_act", rr.SeriesLines(names="tau_act [N m]", colors=COLOURS["tau_act"]), static=True)
     label = "physical" if model == "physical" else "DF"
     rec.log(f"{path}/tau_hb", rr.SeriesLines(names=f"tau_hb {label} [N m]", colors=COLOURS[model]), static=True)
     rec.log(f"{path}/theta", rr.SeriesLines(names=f"theta {label} [rad]", colors=COLOURS[model]), static=True)
@@ -288,7 +292,8 @@ def write(params, results, path):
             path_ = case_path(model, a, f)
             rec.log(path_, rr.AnyValues(**meta[(model, a, f)]), static=True)
             _series_styles(rec, path_, model)
-            _send_run(rec, path_, trace)
+            # the input is the same for both models: the physical run's tau_act shows it
+            _send_run(rec, path_, trace, SIGNALS if model == "physical" else DF_SIGNALS)
         for (a, f), trace in phys.items():
             _send_mechanism(rec, f"/mechanism{case_path('', a, f)[1:]}", params.nsee, trace)
         rec.flush()

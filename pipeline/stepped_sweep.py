@@ -60,7 +60,10 @@ WRITES = {
 }
 READS = ()
 
-TRACE_SAMPLES_PER_PERIOD = 16
+TRACE_SAMPLES_PER_PERIOD = 8
+# The sweeps run with traces at this many samples per period (their step
+# grid is a multiple of it), every RUN_SAMPLES_PER_PERIOD // TRACE_SAMPLES_PER_PERIOD-th kept.
+RUN_SAMPLES_PER_PERIOD = 16
 # Samples per period of the drift check's trace (its length: budget.DRIFT_CHECK_DWELLS dwells).
 DRIFT_SAMPLES_PER_PERIOD = 16
 
@@ -277,12 +280,13 @@ def traces_array(params, traces):
     for i, a in enumerate(params.experiment.torque_amplitudes_Nm):
         for d, direction in enumerate(SWEEP_DIRECTIONS):
             tr = traces[(a, direction)]
-            blocks.append(np.column_stack([np.full(tr["t_s"].size, 2 * i + d)] + [tr[k] for k in SWEEP_TRACE_COLUMNS]))
+            keep = slice(None, None, RUN_SAMPLES_PER_PERIOD // TRACE_SAMPLES_PER_PERIOD)  # each run starts on a period end: the kept samples stay evenly spaced
+            blocks.append(np.column_stack([np.full(tr["t_s"][keep].size, 2 * i + d)] + [tr[k][keep] for k in SWEEP_TRACE_COLUMNS]))
     return np.concatenate(blocks).astype(np.float32)
 
 
 def build(params):
-    points, jumps, ends, traces = stepped_sweeps(params, TRACE_SAMPLES_PER_PERIOD)
+    points, jumps, ends, traces = stepped_sweeps(params, RUN_SAMPLES_PER_PERIOD)
     drift = drift_check(params, points, ends)
     points["settled"] = np.where(points["settled"], "true", "false")
     points["locating"] = np.where(points["locating"], "true", "false")

@@ -8,7 +8,7 @@ from conftest import REPO
 from rerun.chunk import RrdReader
 
 from pipeline.params import sweep_frequencies_hz
-from pipeline.recording import SAMPLES_PER_FASTEST_CYCLE, SIGNALS, case_path, stepped_path
+from pipeline.recording import DF_SIGNALS, SAMPLES_PER_FASTEST_CYCLE, SAMPLES_PER_INPUT_PERIOD, SIGNALS, case_path, stepped_path
 from pipeline.stage import read_csv
 from pipeline.vocabulary import SWEEP_DIRECTIONS, SWEEP_TRACE_COLUMNS
 
@@ -39,10 +39,12 @@ def test_every_case_is_recorded(paper, recording):
     exp = paper.experiment
     cases = [(a, f) for a in exp.torque_amplitudes_Nm for f in sweep_frequencies_hz(exp, max(exp.sweep_freq_steps_Hz))]
     cases += list(exp.trace_cases_Nm_Hz)
-    for model in ("physical", "describing_function"):
+    for model, signals in (("physical", SIGNALS), ("describing_function", DF_SIGNALS)):
         for a, f in cases:
-            for signal in SIGNALS:
+            for signal in signals:
                 assert f"{case_path(model, a, f)}/{signal}" in chunks, (model, a, f, signal)
+            if model == "describing_function":  # its input is the physical run's, recorded once
+                assert f"{case_path(model, a, f)}/tau_act" not in chunks
     for a, f in exp.trace_cases_Nm_Hz:
         for part in ("bar_R", "bar_r", "springs"):
             assert f"/mechanism{case_path('', a, f)[1:]}/{part}" in chunks
@@ -64,8 +66,8 @@ def test_a_trace_equals_the_results_csv(reference, recording):
 
 
 def test_sweep_runs_sample_the_fastest_motion(paper, recording):
-    # every run at least SAMPLES_PER_FASTEST_CYCLE samples per cycle of the input
-    # or of the largest small-signal natural frequency, whichever is faster:
+    # every run at least SAMPLES_PER_FASTEST_CYCLE samples per cycle of the largest
+    # small-signal natural frequency, and SAMPLES_PER_INPUT_PERIOD per input period:
     # the physical model's from the exact law's largest tangent stiffness
     # (found here on a fine grid), the DF model's from N_tau(A)
     _, chunks = recording
@@ -73,10 +75,10 @@ def test_sweep_runs_sample_the_fastest_motion(paper, recording):
     f_nat_physical = np.sqrt(np.max(np.gradient(paper.nsee.torque(theta), theta)) / paper.actuator.J_act) / (2 * np.pi)
     for a, f in ((3, 7), (9, 33), (1, 40), (15, 1)):
         t = np.array(_column(chunks[f"{case_path('physical', a, f)}/theta"], "sim_time"), dtype=float) * 1e-9
-        fastest = max(f, f_nat_physical)
-        assert t.size - 1 >= SAMPLES_PER_FASTEST_CYCLE * fastest * t.max() * 0.99, (a, f)
+        rate = max(SAMPLES_PER_INPUT_PERIOD * f, SAMPLES_PER_FASTEST_CYCLE * f_nat_physical)
+        assert t.size - 1 >= rate * t.max() * 0.99, (a, f)
         t = np.array(_column(chunks[f"{case_path('describing_function', a, f)}/theta"], "sim_time"), dtype=float) * 1e-9
-        assert t.size - 1 >= SAMPLES_PER_FASTEST_CYCLE * f * t.max() * 0.99, (a, f)
+        assert t.size - 1 >= SAMPLES_PER_INPUT_PERIOD * f * t.max() * 0.99, (a, f)
 
 
 def test_each_case_carries_its_metadata(paper, reference, recording):
@@ -131,7 +133,7 @@ def test_recording_is_deterministic_in_content(small, tmp_path):
 
 def test_a_stiff_light_actuator_keeps_the_recording_within_its_budget(paper):
     # J_act / 400: natural frequencies 20 x higher, far above the sweep range;
-    # at 12 samples per fastest cycle every case would need 20 x more samples
+    # at SAMPLES_PER_FASTEST_CYCLE per fastest cycle most cases would need 20 x more samples
     import dataclasses
 
     from pipeline.recording import SAMPLE_BUDGET, samples_per_period
@@ -148,11 +150,11 @@ def test_a_stiff_light_actuator_keeps_the_recording_within_its_budget(paper):
     assert paper_worst <= SAMPLE_BUDGET  # the paper's actuator is sampled at the full rate
     theta = np.linspace(0.0, paper.nsee.peak_deflection, 20001)
     f_nat = np.sqrt(np.max(np.gradient(paper.nsee.torque(theta), theta)) / paper.actuator.J_act) / (2 * np.pi)
-    assert np.all(paper_spp["physical"] >= SAMPLES_PER_FASTEST_CYCLE * np.maximum(F, f_nat) / F)
+    assert np.all(paper_spp["physical"] >= np.maximum(SAMPLES_PER_INPUT_PERIOD, SAMPLES_PER_FASTEST_CYCLE * f_nat / F))
     light = dataclasses.replace(paper, actuator=dataclasses.replace(paper.actuator, J_act=paper.actuator.J_act / 400))
     light_worst, light_spp = worst(light)
-    # within the budget, up to the floor of SAMPLES_PER_FASTEST_CYCLE per input period and rounding up
-    floor = 2 * (SAMPLES_PER_FASTEST_CYCLE + 1) * F.sum() * exp.settle_max_time_s
+    # within the budget, up to the floor of SAMPLES_PER_INPUT_PERIOD per input period and rounding up
+    floor = 2 * (SAMPLES_PER_INPUT_PERIOD + 1) * F.sum() * exp.settle_max_time_s
     assert light_worst <= SAMPLE_BUDGET + floor
     assert light_worst < 0.2 * 20 * paper_worst  # the full rate would need about 20 x the paper's
-    assert all(np.all(s >= SAMPLES_PER_FASTEST_CYCLE) for s in light_spp.values())
+    assert all(np.all(s >= SAMPLES_PER_INPUT_PERIOD) for s in light_spp.values())
