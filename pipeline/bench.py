@@ -5,12 +5,18 @@
 - the batched numerical describing function against scipy's quad per case;
 - the full frequency sweep (physical and the paper's DF model, every params
   amplitude, the finest sweep grid, both gain definitions from one run)
-  with the batched integrator, against solve_ivp (DOP853, rtol 1e-9) per
-  case on a random sample of SWEEP_SAMPLE of those cases;
-and prints the measured ratios and the largest differences. It asserts
-nothing about speed: it measures.
+  with the compiled integrator and the DF closed form, against solve_ivp
+  (DOP853, rtol 1e-9) per case on a random sample of SWEEP_SAMPLE of those
+  cases;
+- each algorithm a stage's speed now rests on against the one it replaced,
+  in the same process: the sweep's DF cases in closed form against RK4,
+  the compiled RK4 loop against numpy's batched RK4 on the stepped sweeps'
+  lanes, the Floquet multipliers' Hill equation likewise;
+and prints one line each, with the measured ratio and the largest
+difference. It asserts nothing about speed: it measures.
 """
 
+import functools
 import sys
 import time
 
@@ -18,16 +24,18 @@ import numpy as np
 from scipy.integrate import quad
 from scipy.optimize import brentq
 
-from pipeline import reference
+from pipeline import multiharmonic, reference
 from pipeline.describing import amplitude_from_torque, describing_function_numeric, df_stiffness
 from pipeline.params import load_or_exit, sweep_frequencies_hz
-from pipeline.simulate import simulate
+from pipeline.rk4 import rk4_step
+from pipeline.simulate import fastest_natural_frequency, simulate, steps_per_period
 from pipeline.stage import parse_args
-from pipeline.vocabulary import PAPER_DF
+from pipeline.vocabulary import DF_STIFFNESS, INVERSIONS, PAPER_DF
 
 BATCH = 20000  # cases in the batched call
 LOOP = 400  # cases in the scalar reference loop (a subset of the batch)
 SWEEP_SAMPLE = 40  # sweep cases re-solved one at a time with solve_ivp
+KERNEL_PERIODS = 20  # periods of each stepped-sweep lane in the integrator comparison
 
 
 def _time(fn):
@@ -59,8 +67,98 @@ def main(argv=None):
 
     ref, loop_s = _time(lambda: np.array([quad_df(a) for a in theta[:LOOP]]))
     _report("numerical DF of eq. (tns)", batch_s, loop_s, np.max(np.abs(N[:LOOP] / ref - 1)), "relative")
+    # the compiled kernels load (or, on a fresh clone, compile) once per process: not part of any line below
+    _, load_s = _time(lambda: simulate(params.nsee, params.actuator, np.ones(1), np.full(1, 60.0), None, 1e-6, 0.2, physical=True))
+    print(f"compiled kernels (pipeline.kernel): loaded in {load_s:.2f} s, once per process")
     bench_sweep(params, rng)
+    bench_df_closed_form(params)
+    bench_kernel(params)
+    bench_floquet(params)
     return 0
+
+
+def _line(stage, what, ours_s, n_ours, ref, ref_s, n_ref, diff, unit):
+    """One stage's line: our time, the reference's, the ratio per case and the largest difference."""
+    ratio = (ref_s / n_ref) / (ours_s / n_ours)
+    print(f"{stage}: {what}: {n_ours} cases in {ours_s:.3f} s; {ref} on {n_ref} in {ref_s:.3f} s; speed-up per case {ratio:.0f}x; largest difference {diff:.2e} {unit}")
+
+
+def _sweep_cases(params, variants):
+    """(A_tau, omega, N) of the sweep stage's cases of the given DF variants (stiffness, inversion), finest grid."""
+    exp = params.experiment
+    amps = np.array(exp.torque_amplitudes_Nm)
+    freqs = sweep_frequencies_hz(exp, min(exp.sweep_freq_steps_Hz))
+    A_tau = np.tile(np.repeat(amps, freqs.size), len(variants))
+    omega = 2 * np.pi * np.tile(np.tile(freqs, amps.size), len(variants))
+    N = np.concatenate([np.repeat(df_stiffness(params.nsee, amps, *v), freqs.size) for v in variants])
+    return A_tau, omega, N
+
+
+def bench_df_closed_form(params):
+    """The sweep's DF cases in closed form (pipeline.linear_response) against RK4 (the algorithm it replaced)."""
+    exp = params.experiment
+    A_tau, omega, N = _sweep_cases(params, [(s, i) for s in DF_STIFFNESS for i in INVERSIONS])
+    run = functools.partial(simulate, params.nsee, params.actuator, A_tau, omega, N, exp.settle_rtol, exp.settle_max_time_s, physical=False)
+    ours, ours_s = _time(run)
+    ref, ref_s = _time(lambda: run(samples_per_period=1))  # with traces: the compiled RK4 of every case
+    diff = max(np.max(np.abs(20 * np.log10(getattr(ours, g) / getattr(ref, g)))) for g in ("gain_window", "gain_steady"))
+    _line("sweep", "DF model in closed form", ours_s, A_tau.size, "RK4 (compiled kernel)", ref_s, A_tau.size, diff, "dB")
+
+
+def bench_kernel(params):
+    """The compiled RK4 loop (pipeline.kernel) against numpy's batched RK4 (rk4.rk4_step) on the stepped sweeps' workload."""
+    exp = params.experiment
+    amps = np.repeat(np.array(exp.torque_amplitudes_Nm, dtype=float), 2)  # the sweep lanes: each amplitude up and down
+    omega = 2 * np.pi * np.linspace(exp.sweep_freq_min_Hz, exp.sweep_freq_max_Hz, amps.size)
+    periods = KERNEL_PERIODS
+    # a never-met tolerance: every lane runs exactly to its time limit, KERNEL_PERIODS periods
+    ours, ours_s = _time(lambda: simulate(params.nsee, params.actuator, amps, omega, None, 0.0, (periods - 0.5) * 2 * np.pi / omega, physical=True, samples_per_period=1))
+    J, D = params.actuator.J_act, params.actuator.D_act
+    M, h = ours.steps_per_period, 2 * np.pi / omega / ours.steps_per_period
+
+    def numpy_rk4():
+        theta, v = np.zeros(amps.size), np.zeros(amps.size)
+        for step in range(int(M.max()) * periods):
+            k = np.minimum(step, M * periods)  # lanes past their last step stand still
+            live = step < M * periods
+            dphi = 2 * np.pi / M
+            forcing = {s: amps * np.sin(dphi * (k % M) + s * dphi) for s in (0.0, 0.5, 1.0)}
+            (theta_n, v_n), _ = rk4_step(lambda s, th, vv: (vv, (forcing[s] - D * vv - params.nsee.torque(th)) / J), (theta, v), h)
+            theta, v = np.where(live, theta_n, theta), np.where(live, v_n, v)
+        return theta, v
+
+    (theta, v), ref_s = _time(numpy_rk4)
+    diff = max(np.max(np.abs(ours.theta_end - theta)), np.max(np.abs(ours.v_end - v)) / np.max(np.abs(v)))
+    _line("stepped sweeps", f"RK4 of {amps.size} lanes over {periods} periods", ours_s, amps.size, "numpy's batched RK4 (the previous algorithm)", ref_s, amps.size, diff, "rad (state, relative for theta')")
+
+
+def bench_floquet(params):
+    """The Floquet multipliers' Hill equation compiled (pipeline.kernel) against numpy's batched RK4 of it."""
+    J, D = params.actuator.J_act, params.actuator.D_act
+    amplitude = max(params.experiment.torque_amplitudes_Nm)
+    b = multiharmonic.branch(params.nsee, J, D, amplitude, 2 * np.pi * params.experiment.sweep_freq_min_Hz, 2 * np.pi * params.experiment.sweep_freq_max_Hz)
+    X, omega = b.coefficients, b.omega
+    ours, ours_s = _time(lambda: multiharmonic.floquet_multipliers(b.problem, X, omega))
+
+    def numpy_hill():
+        M = steps_per_period(omega, fastest_natural_frequency(params.nsee, J))
+        M = 2 ** np.ceil(np.log2(M)).astype(int)
+        mu = np.empty((omega.size, 2), dtype=complex)
+        for m in np.unique(M):
+            sel = np.flatnonzero(M == m)
+            k = params.nsee.stiffness(multiharmonic.time_samples(b.problem, X[sel], 2 * m))
+            k = np.concatenate([k, k[:, :1]], axis=1)
+            h = 2 * np.pi / omega[sel] / m
+            d, v = np.array([np.ones(sel.size), np.zeros(sel.size)]), np.array([np.zeros(sel.size), np.ones(sel.size)])
+            for n in range(m):
+                stiffness = {0.0: k[:, 2 * n], 0.5: k[:, 2 * n + 1], 1.0: k[:, 2 * n + 2]}
+                (d, v), _ = rk4_step(lambda s, dd, vv, st=stiffness: (vv, -(D * vv + st[s] * dd) / J), (d, v), h)
+            mu[sel] = np.linalg.eigvals(np.stack([np.stack([d[0], d[1]], axis=-1), np.stack([v[0], v[1]], axis=-1)], axis=1))
+        return mu
+
+    ref, ref_s = _time(numpy_hill)
+    diff = np.max(np.abs(np.sort_complex(ours) - np.sort_complex(ref)))
+    _line("harmonic-balance branches", f"Floquet multipliers of the +-{amplitude:g} N m branch", ours_s, omega.size, "numpy's batched RK4 of Hill's equation (the previous algorithm)", ref_s, omega.size, diff, "")
 
 
 def bench_sweep(params, rng):

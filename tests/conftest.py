@@ -1,5 +1,6 @@
 """Shared fixtures: the repository, the paper's params, a params editor."""
 
+import os
 import re
 import subprocess
 from pathlib import Path
@@ -54,7 +55,9 @@ def small_toml():
 
 def make(*args, check=True):
     """Run make in the repository; fail with its output unless ``check`` is off."""
-    proc = subprocess.run(["make", "--no-print-directory", "-C", str(REPO), *args], capture_output=True, text=True)
+    # a make of its own: not a child of `make test`'s jobserver, whose flags it would inherit
+    env = {k: v for k, v in os.environ.items() if k not in ("MAKEFLAGS", "MFLAGS", "MAKELEVEL")}
+    proc = subprocess.run(["make", "--no-print-directory", "-C", str(REPO), *args], capture_output=True, text=True, env=env)
     if check and proc.returncode != 0:
         raise AssertionError(f"make {' '.join(args)} failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}")
     return proc
