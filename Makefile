@@ -90,5 +90,5 @@ $(VENV_STAMP): pyproject.toml
 	$(PY) -m pip install --quiet --disable-pip-version-check -e '.[test]'
 	touch $@
 
-$(RES) $(FIGS):
+$(RES) $(FIGS) $(SHARED):
 	@mkdir -p $@

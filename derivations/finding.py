@@ -1,5 +1,6 @@
 """The record of one verified equation, and the test of an identity."""
 
+import json
 from dataclasses import dataclass, field
 
 import sympy as sp
@@ -80,3 +81,13 @@ def verdict_of(printed_equals_derived, *, approximation=False):
 def tex(expr):
     """LaTeX of a SymPy expression, or a string passed through."""
     return expr if isinstance(expr, str) else sp.latex(expr)
+
+
+def dumps(findings):
+    """JSON text of Findings, every field of each (derivations/findings.py writes it once for every params file)."""
+    return json.dumps([{**f.__dict__, "checks": [list(c) for c in f.checks]} for f in findings], indent=1) + "\n"
+
+
+def loads(text):
+    """The Findings of a ``dumps`` text."""
+    return [Finding(**{**d, "checks": tuple(tuple(c) for c in d["checks"])}) for d in json.loads(text)]

@@ -1,6 +1,7 @@
 """Stage: the reviewer's verification of the paper, as Markdown and LaTeX.
 
-Runs every module's findings(), then writes ``derivations.md``, its
+Reads every equation's Finding from ``findings.json`` (derivations.findings:
+SymPy's work, done once for every params file), then writes ``derivations.md``, its
 LaTeX twin ``derivations.tex`` and ``derivations.json`` (each equation's
 label, title, verdict and kind, for the claims stage): the errata first, then each labelled
 equation in paper order with the printed form, SymPy's result, the verdict
@@ -14,8 +15,8 @@ import json
 import mpmath as mp
 import sympy as sp
 
-from derivations import crosscheck, describing, fourier, geometry, linear_sea, maclaurin, residues
-from derivations.finding import DISCREPANCY
+from derivations import crosscheck, maclaurin
+from derivations.finding import DISCREPANCY, loads
 from derivations.symbols import paper_symbols
 from pipeline import markdown as markdown_pieces
 from pipeline import stage
@@ -28,25 +29,7 @@ WRITES = {
         "derivations.json",
     ): "SymPy's verification of every labelled equation of Secs. II-IV: errata first, then each equation's printed form, derived form, verdict and proven identities, the Maclaurin law's error over the design range and the quadrature cross-checks; the `.json` lists each equation's label, title, verdict, kind, detail and printed and corrected forms (REPORT.md renders the errata from it)",
 }
-READS = ()
-
-# The paper's labelled equations, in the order they appear in its source.
-PAPER_ORDER = [
-    "ksea", "seadyn", "seatf", "wsat", "kdes",
-    "ls", "Fs", "tns", "kns",
-    "mac", "fe", "fe2", "a1", "b1", "a1_3", "b11", "b12", "f1", "f2", "df",
-    "nr", "lpv",
-]  # fmt: skip
-MODULES = (linear_sea, geometry, maclaurin, fourier, residues, describing)
-
-
-def all_findings(S):
-    """Every Finding, in paper order."""
-    found = {f.label: f for module in MODULES for f in module.findings(S)}
-    missing = set(PAPER_ORDER) ^ set(found)
-    if missing:
-        raise RuntimeError(f"findings and PAPER_ORDER disagree on {sorted(missing)}")
-    return [found[label] for label in PAPER_ORDER]
+READS = ("findings.json",)
 
 
 def params_numbers(S, params):
@@ -216,8 +199,8 @@ def render(findings, params):
     }
 
 
-def build(params):
-    return render(all_findings(paper_symbols()), params)
+def build(params, results):
+    return render(loads(stage.shared_path("findings.json").read_text(encoding="utf-8")), params)
 
 
 if __name__ == "__main__":

@@ -42,7 +42,7 @@ from dataclasses import dataclass
 from functools import cache
 from pathlib import Path
 
-from pipeline.vocabulary import GAIN_DEFINITIONS
+from pipeline.vocabulary import GAIN_DEFINITIONS, SHARED_FOLDER
 
 REPO = Path(__file__).resolve().parents[1]
 SOURCES = ("pipeline/*.py", "pipeline/params/*.py", "pipeline/figures/*.py", "derivations/*.py")
@@ -74,7 +74,7 @@ class Stage:
 
     module: str
     path: str
-    folder: str  # "results" or "paper_figs"
+    folder: str  # "results", "paper_figs", or "shared" (SHARED = True: params-free, one copy in SHARED_FOLDER for every OUT)
     writes: dict
     reads: tuple
     imports: tuple
@@ -190,7 +190,7 @@ def _stage(path):
     return Stage(
         module=".".join(Path(path).with_suffix("").parts),
         path=path,
-        folder="paper_figs" if path.startswith(FIGURE_FOLDER + "/") else "results",
+        folder="shared" if d.get("SHARED") else "paper_figs" if path.startswith(FIGURE_FOLDER + "/") else "results",
         writes=writes,
         reads=reads,
         imports=deps,
@@ -226,7 +226,7 @@ def check():
                 raise ValueError(f"{s.path} and {written[s.folder, name]} both write {s.folder}/{name}")
             written[s.folder, name] = s.path
     for s in stages():
-        missing = [name for name in s.reads if ("results", name) not in written]
+        missing = [name for name in s.reads if ("results", name) not in written and ("shared", name) not in written]
         if missing:
             raise ValueError(f"{s.path} reads results/{missing[0]}, which no stage writes")
 
@@ -271,22 +271,24 @@ def readme(folder, intro, outro):
 
 # -- the Makefile's rules ------------------------------------------------------
 
-FOLDER_VARIABLE = {"results": "$(RES)", "paper_figs": "$(FIGS)"}
+FOLDER_VARIABLE = {"results": "$(RES)", "paper_figs": "$(FIGS)", "shared": SHARED_FOLDER}
 
 
 def makefile():
     """The rules of every stage, and the lists RESULTS and PAPER_FIGS, as Make text."""
     check()
-    lines = ["# Written by pipeline/graph.py from the stage modules' declarations; do not edit.", ""]
+    lines = ["# Written by pipeline/graph.py from the stage modules' declarations; do not edit.", "", f"SHARED := {SHARED_FOLDER}"]
     for folder, var in (("results", "RESULTS"), ("paper_figs", "PAPER_FIGS")):
         files = [f"{FOLDER_VARIABLE[folder]}/{n}" for s in stages() if s.folder == folder for n in s.outputs]
         lines.append(f"{var} := " + " ".join(files))
     lines.append("")
+    shared = {n for s in stages() if s.folder == "shared" for n in s.outputs}
     for s in stages():
         out = FOLDER_VARIABLE[s.folder]
         targets = " ".join(f"{out}/{n}" for n in s.outputs)
-        prereqs = [s.path, *s.imports, *s.data, *(f"$(RES)/{n}" for n in s.reads), "$(PARAMS)"]
-        args = "$(PARAMS) $(RES)" + (" $(FIGS)" if s.folder == "paper_figs" else "")
+        reads = [f"{SHARED_FOLDER if n in shared else '$(RES)'}/{n}" for n in s.reads]
+        prereqs = [s.path, *s.imports, *s.data, *reads] + ([] if s.folder == "shared" else ["$(PARAMS)"])
+        args = SHARED_FOLDER if s.folder == "shared" else "$(PARAMS) $(RES)" + (" $(FIGS)" if s.folder == "paper_figs" else "")
         lines += [
             f"# {s.summary}",
             f"{targets} &: {' '.join(prereqs)} | $(VENV_STAMP) {out}",

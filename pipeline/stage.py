@@ -26,6 +26,7 @@ import numpy as np
 
 from pipeline import STARTED, numbering
 from pipeline.params import load_or_exit
+from pipeline.vocabulary import SHARED_FOLDER
 
 
 @contextlib.contextmanager
@@ -174,6 +175,22 @@ def read_inputs(results, *names):
     """
     readers = {".csv": read_columns, ".json": lambda p: json.loads(p.read_text(encoding="utf-8")), ".npy": np.load}
     return tuple(readers.get(Path(n).suffix, lambda p: p.read_text(encoding="utf-8"))(Path(results) / n) for n in names)
+
+
+def shared_path(name):
+    """The path of ``name`` in SHARED_FOLDER, where the params-free stages write."""
+    return Path(__file__).resolve().parents[1] / SHARED_FOLDER / name
+
+
+def main_shared(build, argv=None):
+    """Run a stage that declares SHARED = True: ``build()`` takes no params; write atomically, report one line."""
+    outdir = Path(parse_args(("OUTDIR",), argv).outdir)
+    outputs = build()
+    check_outputs(build.__globals__["__file__"], outputs, declared_writes(build))
+    outdir.mkdir(parents=True, exist_ok=True)
+    for name, text in outputs.items():
+        write_output(outdir / name, text)
+    print(f"wrote {', '.join(str(outdir / name) for name in outputs)} in {time.perf_counter() - STARTED:.2f} s")
 
 
 def main(build, argv=None):

@@ -6,6 +6,10 @@ writer (stages import the core, never each other). Plain data: importing it
 costs nothing and pulls in no model or solver code.
 """
 
+# Where a stage that declares SHARED = True writes: its outputs do not depend
+# on the params file, so one copy serves every OUT (repository-relative).
+SHARED_FOLDER = "build/shared"
+
 # The paper's two models, as the results and the recording name them.
 MODELS = ("physical", "describing_function")
 

@@ -16,10 +16,10 @@ PAPER_TOML = REPO / "params" / "paper.toml"
 @pytest.fixture(scope="session")
 def findings():
     """{label: Finding} of every paper equation, derived once per session."""
-    from derivations import report
+    from derivations.findings import all_findings
     from derivations.symbols import paper_symbols
 
-    return {f.label: f for f in report.all_findings(paper_symbols())}
+    return {f.label: f for f in all_findings(paper_symbols())}
 
 
 @pytest.fixture(scope="session")

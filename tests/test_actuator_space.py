@@ -108,7 +108,7 @@ def in_process(tmp_path_factory, findings):
             Path(args[1]).mkdir(parents=True, exist_ok=True)
             with contextlib.redirect_stdout(io.StringIO()):
                 stage.main(lambda p: report.render(list(findings.values()), p), args)
-        jobs.append([c for c in commands if c[0] != "derivations.report"])
+        jobs.append([c for c in commands if c[0] not in ("derivations.report", "derivations.findings")])  # SymPy's findings: the session's
         out[case] = (params_mod.load(path), root / "out" / "results", root / "out" / "paper_figs")
     with ProcessPoolExecutor(max_workers=2, mp_context=multiprocessing.get_context("fork")) as pool:
         list(pool.map(_run_stages, jobs))  # the hardest first: it sets the wall time

@@ -20,12 +20,15 @@ import pytest
 from conftest import PAPER_TOML, REPO, edit_toml, make
 
 from pipeline import graph
+from pipeline.vocabulary import SHARED_FOLDER
 
 # Every file `make all` writes into OUT/results, and the module that writes it:
 # the stages' own declarations (pipeline.graph), which the Makefile's rules come from.
 RESULTS = {name: stage.module for name, stage in graph.writer().items()}
 STAGES = sorted({s.module for s in graph.stages() if s.folder == "results"})
 FIGURE_STAGES = sorted(s.module for s in graph.stages() if s.folder == "paper_figs")
+SHARED_STAGES = sorted(s.module for s in graph.stages() if s.folder == "shared")
+SHARED = {n for s in graph.stages() if s.folder == "shared" for n in s.outputs}
 
 
 def tree(out):
@@ -61,7 +64,10 @@ def test_second_make_does_nothing(reference):
 def test_each_stage_prints_one_line(reference_run):
     lines = reference_run[1].splitlines()  # -j2: lines may come in any order
     assert all(re.fullmatch(r"wrote \S+(, \S+)* in \d+\.\d\d s", line) for line in lines), lines
-    assert len(lines) == len(STAGES) + len(FIGURE_STAGES), lines
+    # the params-free stages ran only if their shared outputs were not yet built
+    shared = [line for line in lines if line.startswith(f"wrote {SHARED_FOLDER}/")]
+    assert len(shared) <= len(SHARED_STAGES), lines
+    assert len(lines) - len(shared) == len(STAGES) + len(FIGURE_STAGES), lines
     for name in RESULTS:
         assert sum(bool(re.search(rf"/results/{re.escape(name)}(,| in )", line)) for line in lines) == 1, (name, lines)
 
@@ -227,13 +233,15 @@ def _make_rules(out):
 def test_every_stage_depends_on_every_module_it_imports_at_run_time(imported_at_run_time):
     rules = _make_rules("OUTDIR")
     for stage in graph.stages():
-        target = f"OUTDIR/{stage.folder}/{stage.outputs[0]}"
+        target = f"{SHARED_FOLDER}/{stage.outputs[0]}" if stage.folder == "shared" else f"OUTDIR/{stage.folder}/{stage.outputs[0]}"
         assert target in rules, f"no Make rule writes {target}"
         prereqs = set(rules[target][0])
         missing = set(imported_at_run_time[stage.module]) - prereqs
         assert not missing, f"{target} does not depend on {sorted(missing)}"
-        assert stage.path in prereqs and "params/paper.toml" in prereqs, target
-        assert {f"OUTDIR/results/{n}" for n in stage.reads} <= prereqs, target
+        assert stage.path in prereqs, target
+        # a params-free stage does not depend on the params file; every other one does
+        assert ("params/paper.toml" in prereqs) == (stage.folder != "shared"), target
+        assert {f"{SHARED_FOLDER}/{n}" if n in SHARED else f"OUTDIR/results/{n}" for n in stage.reads} <= prereqs, target
         if "pipeline/paper.py" in imported_at_run_time[stage.module]:
             assert "data/paper.toml" in prereqs, target
 
@@ -288,7 +296,7 @@ def test_no_report_is_cut_out_of_another_reports_markdown():
 def test_all_builds_every_declared_file():
     # the Makefile's `all`, as make reads it, is every file the stages declare and nothing else
     rules = _make_rules("OUTDIR")
-    declared = {f"OUTDIR/{s.folder}/{n}" for s in graph.stages() for n in s.outputs}
+    declared = {f"OUTDIR/{s.folder}/{n}" for s in graph.stages() if s.folder != "shared" for n in s.outputs}
     assert set(rules["all"][0]) == declared
 
 
