@@ -128,7 +128,7 @@ def _stage_processes(pgid):
 def _interrupt_build(params, out):
     """Start `make all`, send SIGINT to it once a stage is running; return make's status."""
     proc = subprocess.Popen(
-        ["make", "--no-print-directory", "-C", str(REPO), "all", f"PARAMS={params}", f"OUT={out}"],
+        ["make", "--no-print-directory", "-C", str(REPO), "-j1", "all", f"PARAMS={params}", f"OUT={out}"],
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
         start_new_session=True,
