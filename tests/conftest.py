@@ -53,11 +53,14 @@ def small_toml():
     return text
 
 
+def make_env():
+    """The environment for a make of its own: not a child of `make test`'s jobserver, whose flags it would inherit."""
+    return {k: v for k, v in os.environ.items() if k not in ("MAKEFLAGS", "MFLAGS", "MAKELEVEL")}
+
+
 def make(*args, check=True):
     """Run make in the repository; fail with its output unless ``check`` is off."""
-    # a make of its own: not a child of `make test`'s jobserver, whose flags it would inherit
-    env = {k: v for k, v in os.environ.items() if k not in ("MAKEFLAGS", "MFLAGS", "MAKELEVEL")}
-    proc = subprocess.run(["make", "--no-print-directory", "-C", str(REPO), *args], capture_output=True, text=True, env=env)
+    proc = subprocess.run(["make", "--no-print-directory", "-C", str(REPO), *args], capture_output=True, text=True, env=make_env())
     if check and proc.returncode != 0:
         raise AssertionError(f"make {' '.join(args)} failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}")
     return proc

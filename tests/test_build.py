@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 
 import pytest
-from conftest import PAPER_TOML, REPO, edit_toml, make
+from conftest import PAPER_TOML, REPO, edit_toml, make, make_env
 
 from pipeline import graph
 from pipeline.vocabulary import SHARED_FOLDER
@@ -132,6 +132,7 @@ def _interrupt_build(params, out):
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
         start_new_session=True,
+        env=make_env(),
     )
     deadline = time.monotonic() + 60
     while not _stage_processes(proc.pid):
@@ -374,12 +375,13 @@ def test_a_new_figure_is_one_new_module_and_nothing_else(reference, tmp_path):
         (repo / name).parent.mkdir(parents=True, exist_ok=True)
         shutil.copy2(REPO / name, repo / name)
     (repo / ".venv").symlink_to(REPO / ".venv")
+    shutil.copytree(REPO / SHARED_FOLDER, repo / SHARED_FOLDER)  # the params-free outputs the reference build made
     (repo / "pipeline" / "figures" / "hello.py").write_text(NEW_FIGURE)
     out = tmp_path / "out"
     shutil.copytree(reference, out)
 
     def run(*args):
-        proc = subprocess.run(["make", "--no-print-directory", "-C", str(repo), *args, f"OUT={out}"], capture_output=True, text=True)
+        proc = subprocess.run(["make", "--no-print-directory", "-C", str(repo), *args, f"OUT={out}"], capture_output=True, text=True, env=make_env())
         assert proc.returncode == 0, proc.stdout + proc.stderr
         return proc.stdout
 
