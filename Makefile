@@ -51,7 +51,7 @@ all: $(RESULTS) $(PAPER_FIGS)
 test: | $(VENV_STAMP)
 	$(PY) -m pytest
 
-## bench : measured speed of the batched pipeline against per-case scipy loops
+## bench : measured speed of the pipeline against per-case scipy loops and the algorithms it replaced
 bench: | $(VENV_STAMP)
 	$(PY) -m pipeline.bench $(PARAMS)
 
