@@ -1,8 +1,9 @@
 """Stage: every time trace in one rerun recording, with a ready layout.
 
 Entities read like the experiment: /<model>/A<amplitude>Nm/f<frequency>Hz/
-{tau_act, tau_hb, theta, theta_dot} for model in {physical,
-describing_function} (the paper's DF: eq. df at A from eq. nr), on one
+{torques: tau_act, tau_hb; motion: theta, theta_dot} for model in {physical,
+describing_function} (the paper's DF: eq. df at A from eq. nr; tau_act the
+physical run's only: the input is the same), a series each, on one
 ``sim_time`` timeline (a duration, s), each run from rest to its steady
 state. The trace cases come from results/phsresult.csv and dfsresult.csv;
 every case of the coarsest sweep grid is simulated here, sampled
@@ -18,7 +19,8 @@ their tension. Static text documents hold the params, alpha, beta,
 N_tau(A) per amplitude, Table II and the steady-state report (nfr.md).
 /stepped_sweep/A<amplitude>Nm/{up,down}/ holds each stepped sweep of the
 physical model through all its frequencies (results/stepped_sweep_traces.npy),
-with the input frequency as a signal of its own. The blueprint opens on the
+with the input frequency as a signal of its own, a row where it changes
+(drawn as steps). The blueprint opens on the
 trace cases, titled as the paper's panels, both models overlaid over each
 case's whole run (whatever the time cursor), beside the mechanism, with the
 time panel paused at t = 0 and the paper's time span selected; a second tab
@@ -46,7 +48,7 @@ from pipeline.stage import atomic_path, parse_args, read_columns, read_csv
 from pipeline.vocabulary import MODELS, PAPER_DF, SWEEP_DIRECTIONS, SWEEP_TRACE_COLUMNS
 
 WRITES = {
-    "traces.rrd": "a rerun recording of every trace case and every case of the coarsest sweep grid, both models, from rest to steady state (6 samples per cycle of the fastest motion: the input, or the fastest natural frequency where faster; the trace cases at the 100 per period of `phsresult.csv`; the input `tau_act` once per case, under the physical run), each with its metadata (gains by definition, status, period), the stepped sweeps, the NSEE in motion, and a blueprint that opens on the paper's panels; `make view` opens it, `make test-viewer` checks it in headless Chromium. Deterministic in content (`rerun rrd compare --unordered`), not byte for byte",
+    "traces.rrd": "a rerun recording of every trace case and every case of the coarsest sweep grid, both models, from rest to steady state (each run's `torques` and `motion` entities, a series per signal and a row per sample: 4 samples per cycle of the fastest natural frequency, at least 8 per input period; the trace cases at the 100 per period of `phsresult.csv`; the input `tau_act` once per case, under the physical run), each with its metadata (gains by definition, status, period), the stepped sweeps, the NSEE in motion, and a blueprint that opens on the paper's panels; `make view` opens it, `make test-viewer` checks it in headless Chromium. Deterministic in content (`rerun rrd compare --unordered`), not byte for byte",
 }
 READS = ("phsresult.csv", "dfsresult.csv", "operating_points.csv", "table2.md", "stepped_sweeps.csv", "stepped_jumps.csv", "stepped_drift.csv", "stepped_sweep_traces.npy", "nfr.md")
 
@@ -58,7 +60,11 @@ SAMPLE_BUDGET = 600_000
 TIMELINE = "sim_time"
 APPLICATION_ID = "nsea_describing_function"
 SIGNALS = {"tau_act": "tau_act_Nm", "tau_hb": "tau_hb_Nm", "theta": "theta_rad", "theta_dot": "omega_rad_per_s"}
-DF_SIGNALS = {k: v for k, v in SIGNALS.items() if k != "tau_act"}  # a DF run's: its input is the physical run's
+UNITS = {"tau_act": "N m", "tau_hb": "N m", "theta": "rad", "theta_dot": "rad/s"}
+DF_SIGNALS = [k for k in SIGNALS if k != "tau_act"]  # a DF run's: its input is the physical run's
+MECHANISM_EVERY = 2  # the NSEE in motion at every other trace sample: 50 frames per input period
+# A run's entities: the torques its views show, and the motion (one row per sample each).
+GROUPS = {"torques": ("tau_act", "tau_hb"), "motion": ("theta", "theta_dot")}
 COLOURS = {"tau_act": 0x7F7F7FFF, "physical": 0x1F77B4FF, "describing_function": 0xD62728FF}
 
 
@@ -139,19 +145,33 @@ def sweep_traces(params):
     return traces, meta
 
 
-def _send_run(rec, path, trace, signals=SIGNALS):
-    t = rr.TimeColumn(TIMELINE, duration=trace["t_s"])
-    for signal, column in signals.items():
-        rec.send_columns(f"{path}/{signal}", indexes=[t], columns=rr.Scalars.columns(scalars=trace[column]))
+def series_path(path, signal):
+    """The entity holding ``signal`` of the run at ``path``: its GROUPS entry."""
+    return f"{path}/{next(g for g, members in GROUPS.items() if signal in members)}"
 
 
-def _series_styles(rec, path, model):
-    if model == "physical":
-        rec.log(f"{path}/tau_act", rr.SeriesLines(names="tau_act [N m]", colors=COLOURS["tau_act"]), static=True)
+def _send_run(rec, path, trace, signals, model, steps=()):
+    """One run's signals, an entity per GROUPS entry (the ones in ``signals``), one row per sample.
+
+    ``steps`` (name, column, label): piecewise-constant signals, each an
+    entity of its own with a row where it changes, drawn as steps. A row of
+    several scalars instead of a row per signal: a row costs a row id and a
+    time stamp, which cost more than the value.
+    """
     label = "physical" if model == "physical" else "DF"
-    rec.log(f"{path}/tau_hb", rr.SeriesLines(names=f"tau_hb {label} [N m]", colors=COLOURS[model]), static=True)
-    rec.log(f"{path}/theta", rr.SeriesLines(names=f"theta {label} [rad]", colors=COLOURS[model]), static=True)
-    rec.log(f"{path}/theta_dot", rr.SeriesLines(names=f"theta_dot {label} [rad/s]", colors=COLOURS[model]), static=True)
+    t = rr.TimeColumn(TIMELINE, duration=trace["t_s"])
+    for group, members in GROUPS.items():
+        mine = [x for x in members if x in signals]
+        names = [f"{x} [N m]" if x == "tau_act" else f"{x} {label} [{UNITS[x]}]" for x in mine]
+        colours = [COLOURS["tau_act"] if x == "tau_act" else COLOURS[model] for x in mine]
+        rec.log(f"{path}/{group}", rr.SeriesLines(names=names, colors=colours), static=True)
+        rec.send_columns(f"{path}/{group}", indexes=[t], columns=rr.Scalars.columns(scalars=np.column_stack([trace[SIGNALS[x]] for x in mine])))
+    for name, column, label_ in steps:
+        value = trace[column]
+        keep = np.r_[True, value[1:] != value[:-1]]  # where it changes
+        keep[-1] = True  # and the last sample: the line runs to the end
+        rec.log(f"{path}/{name}", rr.SeriesLines(names=label_, colors=COLOURS["tau_act"], interpolation_mode=rr.components.InterpolationMode.StepAfter), static=True)
+        rec.send_columns(f"{path}/{name}", indexes=[rr.TimeColumn(TIMELINE, duration=trace["t_s"][keep])], columns=rr.Scalars.columns(scalars=value[keep]))
 
 
 def _send_stepped(rec, params, rows):
@@ -160,13 +180,8 @@ def _send_stepped(rec, params, rows):
     for i, a in enumerate(params.experiment.torque_amplitudes_Nm):
         for d, direction in enumerate(SWEEP_DIRECTIONS):
             lane = rows[rows[:, 0] == 2 * i + d]
-            path = stepped_path(a, direction)
             trace = {name: lane[:, col[name]] for name in SWEEP_TRACE_COLUMNS}
-            _series_styles(rec, path, "physical")
-            _send_run(rec, path, trace)
-            rec.log(f"{path}/freq_Hz", rr.SeriesLines(names="input frequency [Hz]", colors=COLOURS["tau_act"]), static=True)
-            t = rr.TimeColumn(TIMELINE, duration=trace["t_s"])
-            rec.send_columns(f"{path}/freq_Hz", indexes=[t], columns=rr.Scalars.columns(scalars=trace["freq_Hz"]))
+            _send_run(rec, stepped_path(a, direction), trace, list(SIGNALS), "physical", steps=[("freq_Hz", "freq_Hz", "input frequency [Hz]")])
 
 
 def stepped_path(amplitude_Nm, direction):
@@ -245,7 +260,7 @@ def blueprint(trace_cases, run_end_s, amplitudes, sweep_end_s, frame_mm):
             rrb.TimeSeriesView(
                 name=panel_title(k, a, f),
                 origin="/",
-                contents=[f"{phys}/tau_act", f"{phys}/tau_hb", f"{df}/tau_hb"],
+                contents=[series_path(phys, "tau_hb"), series_path(df, "tau_hb")],
                 time_ranges=_whole_run(end),
             )
         )
@@ -258,7 +273,14 @@ def blueprint(trace_cases, run_end_s, amplitudes, sweep_end_s, frame_mm):
         )
     paper = rrb.Horizontal(rrb.Grid(*plots), rrb.Vertical(rrb.Tabs(*mechanisms), rrb.TextDocumentView(origin="/table2", name="Table II")), column_shares=[3, 2], name="paper's traces")
     sweeps = [
-        rrb.TimeSeriesView(name=f"+-{a:g} N m, sweep {d}", origin=stepped_path(a, d), contents=[f"{stepped_path(a, d)}/tau_act", f"{stepped_path(a, d)}/tau_hb"], time_ranges=_whole_run(sweep_end_s)) for a in amplitudes for d in SWEEP_DIRECTIONS
+        rrb.TimeSeriesView(
+            name=f"+-{a:g} N m, sweep {d}",
+            origin=stepped_path(a, d),
+            contents=[series_path(stepped_path(a, d), "tau_hb")],
+            time_ranges=_whole_run(sweep_end_s),
+        )
+        for a in amplitudes
+        for d in SWEEP_DIRECTIONS
     ]
     stepped = rrb.Horizontal(rrb.Grid(*sweeps, grid_columns=2), rrb.TextDocumentView(origin="/nfr", name="nfr.md"), column_shares=[3, 2], name="stepped sweeps")
     span_ns = int(round(max(run_end_s) * 1e9))
@@ -291,11 +313,10 @@ def write(params, results, path):
         for (model, a, f), trace in traces.items():
             path_ = case_path(model, a, f)
             rec.log(path_, rr.AnyValues(**meta[(model, a, f)]), static=True)
-            _series_styles(rec, path_, model)
             # the input is the same for both models: the physical run's tau_act shows it
-            _send_run(rec, path_, trace, SIGNALS if model == "physical" else DF_SIGNALS)
+            _send_run(rec, path_, trace, list(SIGNALS) if model == "physical" else DF_SIGNALS, model)
         for (a, f), trace in phys.items():
-            _send_mechanism(rec, f"/mechanism{case_path('', a, f)[1:]}", params.nsee, trace)
+            _send_mechanism(rec, f"/mechanism{case_path('', a, f)[1:]}", params.nsee, {k: v[::MECHANISM_EVERY] for k, v in trace.items()})
         rec.flush()
         rec.disconnect()
 

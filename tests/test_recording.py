@@ -8,7 +8,7 @@ from conftest import REPO
 from rerun.chunk import RrdReader
 
 from pipeline.params import sweep_frequencies_hz
-from pipeline.recording import DF_SIGNALS, SAMPLES_PER_FASTEST_CYCLE, SAMPLES_PER_INPUT_PERIOD, SIGNALS, case_path, stepped_path
+from pipeline.recording import DF_SIGNALS, GROUPS, SAMPLES_PER_FASTEST_CYCLE, SAMPLES_PER_INPUT_PERIOD, SIGNALS, case_path, series_path, stepped_path
 from pipeline.stage import read_csv
 from pipeline.vocabulary import SWEEP_DIRECTIONS, SWEEP_TRACE_COLUMNS
 
@@ -34,17 +34,33 @@ def _column(batches, name):
     return out
 
 
+def _series(chunks, path, signal, signals):
+    """(t [s], values) of one signal of the run at ``path`` that records ``signals``, sorted by time.
+
+    The signal's entity holds the run's signals of its GROUPS entry, a series each, in that order.
+    """
+    group = next(g for g, members in GROUPS.items() if signal in members)
+    mine = [x for x in GROUPS[group] if x in signals]
+    batches = chunks[series_path(path, signal)]
+    rows = [r for r in _column(batches, "scalars") if r is not None]
+    t = np.array(_column(batches, "sim_time"), dtype=float) * 1e-9
+    assert all(len(r) == len(mine) for r in rows), (path, {len(r) for r in rows})
+    order = np.argsort(t, kind="stable")
+    return t[order], np.array([r[mine.index(signal)] for r in rows])[order]
+
+
 def test_every_case_is_recorded(paper, recording):
     _, chunks = recording
     exp = paper.experiment
     cases = [(a, f) for a in exp.torque_amplitudes_Nm for f in sweep_frequencies_hz(exp, max(exp.sweep_freq_steps_Hz))]
     cases += list(exp.trace_cases_Nm_Hz)
-    for model, signals in (("physical", SIGNALS), ("describing_function", DF_SIGNALS)):
+    for model, signals in (("physical", list(SIGNALS)), ("describing_function", DF_SIGNALS)):
         for a, f in cases:
+            # a series per signal: a DF run's input is the physical run's, recorded once
             for signal in signals:
-                assert f"{case_path(model, a, f)}/{signal}" in chunks, (model, a, f, signal)
-            if model == "describing_function":  # its input is the physical run's, recorded once
-                assert f"{case_path(model, a, f)}/tau_act" not in chunks
+                t, _ = _series(chunks, case_path(model, a, f), signal, signals)
+                assert t.size > 1, (model, a, f, signal)
+    assert "tau_act" not in DF_SIGNALS
     for a, f in exp.trace_cases_Nm_Hz:
         for part in ("bar_R", "bar_r", "springs"):
             assert f"/mechanism{case_path('', a, f)[1:]}/{part}" in chunks
@@ -57,12 +73,9 @@ def test_a_trace_equals_the_results_csv(reference, recording):
     sel = [i for i, (a, f) in enumerate(zip(table["amplitude_Nm"], table["freq_Hz"])) if float(a) == 15 and float(f) == 2]
     expected = np.array(table["tau_hb_Nm"], dtype=float)[sel]
     t_expected = np.array(table["t_s"], dtype=float)[sel]
-    batches = chunks[f"{case_path('physical', 15, 2)}/tau_hb"]
-    values = np.array([v[0] for v in _column(batches, "scalars")])
-    t = np.array(_column(batches, "sim_time"), dtype=float)
-    order = np.argsort(t)
-    np.testing.assert_allclose(t[order] * 1e-9, t_expected, atol=1e-9)
-    np.testing.assert_allclose(values[order], expected, rtol=2**-23, atol=2**-23 * np.max(np.abs(expected)))
+    t, values = _series(chunks, case_path("physical", 15, 2), "tau_hb", list(SIGNALS))
+    np.testing.assert_allclose(t, t_expected, atol=1e-9)
+    np.testing.assert_allclose(values, expected, rtol=2**-23, atol=2**-23 * np.max(np.abs(expected)))
 
 
 def test_sweep_runs_sample_the_fastest_motion(paper, recording):
@@ -74,10 +87,10 @@ def test_sweep_runs_sample_the_fastest_motion(paper, recording):
     theta = np.linspace(0.0, paper.nsee.peak_deflection, 20001)
     f_nat_physical = np.sqrt(np.max(np.gradient(paper.nsee.torque(theta), theta)) / paper.actuator.J_act) / (2 * np.pi)
     for a, f in ((3, 7), (9, 33), (1, 40), (15, 1)):
-        t = np.array(_column(chunks[f"{case_path('physical', a, f)}/theta"], "sim_time"), dtype=float) * 1e-9
+        t, _ = _series(chunks, case_path("physical", a, f), "theta", list(SIGNALS))
         rate = max(SAMPLES_PER_INPUT_PERIOD * f, SAMPLES_PER_FASTEST_CYCLE * f_nat_physical)
         assert t.size - 1 >= rate * t.max() * 0.99, (a, f)
-        t = np.array(_column(chunks[f"{case_path('describing_function', a, f)}/theta"], "sim_time"), dtype=float) * 1e-9
+        t, _ = _series(chunks, case_path("describing_function", a, f), "theta", DF_SIGNALS)
         assert t.size - 1 >= SAMPLES_PER_INPUT_PERIOD * f * t.max() * 0.99, (a, f)
 
 
@@ -106,12 +119,16 @@ def test_stepped_sweeps_are_recorded_as_in_results(paper, reference, recording):
     for i, a in enumerate(paper.experiment.torque_amplitudes_Nm):
         for d, direction in enumerate(SWEEP_DIRECTIONS):
             lane = rows[rows[:, 0] == 2 * i + d]
-            for signal, column in (("tau_hb", "tau_hb_Nm"), ("freq_Hz", "freq_Hz")):
-                batches = chunks[f"{stepped_path(a, direction)}/{signal}"]
-                values = np.array([v[0] for v in _column(batches, "scalars")])
-                t = np.array(_column(batches, "sim_time"), dtype=float)
-                expected = lane[:, 1 + SWEEP_TRACE_COLUMNS.index(column)]
-                np.testing.assert_allclose(values[np.argsort(t, kind="stable")], expected, rtol=1e-6)
+            _, values = _series(chunks, stepped_path(a, direction), "tau_hb", list(SIGNALS))
+            np.testing.assert_allclose(values, lane[:, 1 + SWEEP_TRACE_COLUMNS.index("tau_hb_Nm")], rtol=1e-6)
+            # the input frequency, a row where it changes: the same step function of time
+            batches = chunks[f"{stepped_path(a, direction)}/freq_Hz"]
+            t_steps = np.array(_column(batches, "sim_time"), dtype=float) * 1e-9
+            f_steps = np.array([r[0] for r in _column(batches, "scalars") if r is not None])
+            order = np.argsort(t_steps, kind="stable")
+            t_lane = lane[:, 1 + SWEEP_TRACE_COLUMNS.index("t_s")]
+            at = np.searchsorted(t_steps[order], t_lane * (1 + 1e-9), side="right") - 1  # the last change at or before each sample
+            np.testing.assert_allclose(f_steps[order][at], lane[:, 1 + SWEEP_TRACE_COLUMNS.index("freq_Hz")], rtol=1e-6)
     assert "/nfr" in chunks
 
 
