@@ -113,21 +113,9 @@ def bench_kernel(params):
     periods = KERNEL_PERIODS
     # a never-met tolerance: every lane runs exactly to its time limit, KERNEL_PERIODS periods
     ours, ours_s = _time(lambda: simulate(params.nsee, params.actuator, amps, omega, None, 0.0, (periods - 0.5) * 2 * np.pi / omega, physical=True, samples_per_period=1))
-    J, D = params.actuator.J_act, params.actuator.D_act
-    M, h = ours.steps_per_period, 2 * np.pi / omega / ours.steps_per_period
+    M = ours.steps_per_period
 
-    def numpy_rk4():
-        theta, v = np.zeros(amps.size), np.zeros(amps.size)
-        for step in range(int(M.max()) * periods):
-            k = np.minimum(step, M * periods)  # lanes past their last step stand still
-            live = step < M * periods
-            dphi = 2 * np.pi / M
-            forcing = {s: amps * np.sin(dphi * (k % M) + s * dphi) for s in (0.0, 0.5, 1.0)}
-            (theta_n, v_n), _ = rk4_step(lambda s, th, vv: (vv, (forcing[s] - D * vv - params.nsee.torque(th)) / J), (theta, v), h)
-            theta, v = np.where(live, theta_n, theta), np.where(live, v_n, v)
-        return theta, v
-
-    (theta, v), ref_s = _time(numpy_rk4)
+    (theta, v), ref_s = _time(lambda: reference.rk4_fixed_steps(params.nsee, params.actuator, amps, omega, M, periods))
     diff = max(np.max(np.abs(ours.theta_end - theta)), np.max(np.abs(ours.v_end - v)) / np.max(np.abs(v)))
     _line("stepped sweeps", f"RK4 of {amps.size} lanes over {periods} periods", ours_s, amps.size, "numpy's batched RK4 (the previous algorithm)", ref_s, amps.size, diff, "rad (state, relative for theta')")
 

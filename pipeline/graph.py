@@ -26,6 +26,11 @@ A stage that lists other stages (a folder's README.md, rendered by
 ``readme``; the report's manifest) declares ``INDEX = True``: it depends on
 every module.
 
+A stage whose outputs do not depend on the params file (SymPy's findings)
+declares ``SHARED = True``: it writes into vocabulary.SHARED_FOLDER, one copy
+for every OUT, its rule has no params prerequisite, and a stage that READS
+one of its files depends on that copy.
+
 A core module that reads a file of the repository declares it,
 ``DATA = ("data/paper.toml",)``; every stage importing it depends on it.
 

@@ -1,4 +1,4 @@
-"""One case at a time with scipy's solve_ivp: the oracle for the batched integrator.
+"""The oracles of the integrators: scipy's solve_ivp one case at a time, and numpy's batched RK4.
 
 Used by tests/test_simulate.py and by ``make bench``; the pipeline's results
 never come from here.
@@ -6,6 +6,8 @@ never come from here.
 
 import numpy as np
 from scipy.integrate import solve_ivp
+
+from pipeline.rk4 import rk4_step
 
 
 def solve_case(nsee, actuator, amplitude_Nm, omega, stiffness, periods, rtol=1e-10, atol=1e-12, samples_per_period=None):
@@ -79,3 +81,36 @@ def gains(boundary, amplitude_Nm, omega, steady_periods):
     P = max(int(steady_periods), 1)
     steady = np.sqrt(2 * (q[-1] - q[-1 - P]) / (P * T)) / amplitude_Nm
     return window, steady
+
+
+def rk4_fixed_steps(nsee, actuator, amplitude_Nm, omega, M, periods):
+    """The physical model from rest over ``periods`` periods of ``M`` RK4 steps each, by numpy's batched RK4.
+
+    pipeline.kernel's steps, as pipeline.rk4 took them before it: the
+    forcing phase restarts each period, so every period ends on a step.
+
+    Parameters
+    ----------
+    nsee : pipeline.nsee.NSEE
+    actuator : pipeline.params.Actuator
+    amplitude_Nm, omega : ndarray, shape (n,)
+        A_tau [N m] and omega [rad/s] of each case.
+    M : ndarray of int, shape (n,)
+        Steps per period.
+    periods : int
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        theta [rad] and theta' [rad/s] at the end.
+    """
+    J, D = actuator.J_act, actuator.D_act
+    h, dphi = 2 * np.pi / omega / M, 2 * np.pi / M
+    theta, v = np.zeros(amplitude_Nm.size), np.zeros(amplitude_Nm.size)
+    for step in range(int(M.max()) * periods):
+        live = step < M * periods  # cases past their last step stand still
+        phase = dphi * (np.minimum(step, M * periods) % M)
+        forcing = {s: amplitude_Nm * np.sin(phase + s * dphi) for s in (0.0, 0.5, 1.0)}
+        (theta_n, v_n), _ = rk4_step(lambda s, th, vv: (vv, (forcing[s] - D * vv - nsee.torque(th)) / J), (theta, v), h)
+        theta, v = np.where(live, theta_n, theta), np.where(live, v_n, v)
+    return theta, v

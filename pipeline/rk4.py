@@ -1,11 +1,11 @@
-"""One classical Runge-Kutta step, for every case of a batch at once.
+"""One classical Runge-Kutta step, for every case of a batch at once, in numpy.
 
-The pipeline's fixed-step integrations on arrays of cases (the Floquet
-multipliers of pipeline.multiharmonic, the closed loops of
-pipeline.controller) take this step: the fourth-order method with its
-stages at the start, the middle (twice) and the end of the step.
-pipeline.kernel (the time-domain runs of Sec. IV-A/B, the Floquet multipliers)
-writes out the same stages for one case at a time.
+The fourth-order method with its stages at the start, the middle (twice)
+and the end of the step, on arrays of cases: the pipeline's integrator
+before pipeline.kernel's compiled loops (the time-domain runs of Sec.
+IV-A/B, the Floquet multipliers, the closed loops), which write out the
+same stages for one case at a time. ``make bench`` times the kernel
+against it, on the same steps, in the same process.
 """
 
 STAGES = (0.0, 0.5, 0.5, 1.0)  # each stage's point in the step, as a fraction of it

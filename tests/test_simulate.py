@@ -186,3 +186,17 @@ def test_the_df_closed_form_agrees_with_the_integrated_df_model(paper):
     np.testing.assert_allclose(closed.deflection_max, integrated.deflection_max, rtol=1e-3)
     assert np.all(closed.deflection_max >= integrated.deflection_max * (1 - 1e-6))
     np.testing.assert_allclose(closed.theta_end, integrated.theta_end, rtol=1e-5, atol=1e-9 * np.abs(closed.theta_end).max())
+
+
+def test_the_compiled_loop_takes_numpys_rk4_steps_bit_for_bit(paper):
+    # pipeline.kernel against pipeline.rk4 (numpy's batched RK4, through
+    # reference.rk4_fixed_steps): a never-met tolerance runs each case to its
+    # time limit, PERIODS periods; the end states are the same floats
+    periods = 6
+    A = np.array([1.0, 7.0, 15.0])
+    omega = 2 * np.pi * np.array([3.0, 12.5, 31.0])
+    res = simulate(paper.nsee, paper.actuator, A, omega, None, 0.0, (periods - 0.5) * 2 * np.pi / omega, physical=True)
+    assert np.all(res.periods == periods)
+    theta, v = reference.rk4_fixed_steps(paper.nsee, paper.actuator, A, omega, res.steps_per_period, periods)
+    np.testing.assert_array_equal(res.theta_end, theta)
+    np.testing.assert_array_equal(res.v_end, v)
