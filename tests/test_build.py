@@ -126,7 +126,7 @@ def _stage_processes(pgid):
 
 
 def _interrupt_build(params, out):
-    """Start `make all`, send SIGINT to it once a stage is running; return make's status."""
+    """Start a serial `make all`, send SIGINT to it once a stage is running; return make's status."""
     proc = subprocess.Popen(
         ["make", "--no-print-directory", "-C", str(REPO), "-j1", "all", f"PARAMS={params}", f"OUT={out}"],
         stdout=subprocess.DEVNULL,
@@ -143,23 +143,28 @@ def _interrupt_build(params, out):
 
 
 def test_sigint_mid_stage_leaves_no_partial_output_and_a_parallel_resume_is_byte_identical(small, tmp_path):
-    # a serial build interrupted at its first stage, then finished by `make -j2`:
-    # nearly every output comes from the resumed run, and all must equal the
-    # uninterrupted build's, byte for byte (the recording: in content)
+    # a finished build with the frequency sweeps' results removed: a serial make
+    # rebuilds them and everything downstream. Interrupted in that first stage,
+    # it leaves every file as it was (no partial output); `make -j2` then
+    # finishes it, byte for byte the uninterrupted build (the recording: in
+    # content). A parallel build from scratch is the `small` build itself.
     params, done = small
     reference = tree(done)
+    sweep = graph.writer()["fa_phs.csv"]
     interrupted = 0
     for attempt in range(3):  # a stage can, rarely, finish between detection and signal
         out = tmp_path / f"attempt{attempt}"
+        shutil.copytree(done, out)  # modification times kept: what depends on the removed files is stale, nothing else
+        for name in sweep.outputs:
+            (out / "results" / name).unlink()
         if _interrupt_build(params, out) == 0:
             assert tree(out) == reference
             continue
         interrupted += 1
         partial = tree(out)
-        assert len([p for p in partial if p.startswith("results/")]) < len(RESULTS)
+        assert not all(f"results/{name}" in partial for name in sweep.outputs), "the sweep stage finished"
         for path, content in partial.items():
             assert content == reference[path], f"{path} differs from an uninterrupted build"
-        assert len(partial) <= len(reference) // 2, "the interrupted build had done most of the work"
         make("-j2", "all", f"PARAMS={params}", f"OUT={out}")
         assert tree(out) == reference
         assert same_recordings(out, done)
