@@ -78,6 +78,29 @@ def _wait_listening(proc, port, timeout_s):
     return False
 
 
+_RUNNING = []  # the viewer processes started here: a SIGTERM ends their sessions first
+
+
+def _running(proc):
+    _RUNNING.append(proc)
+    return proc
+
+
+def _on_sigterm(*_):
+    """SIGTERM (a supervisor, a test): end every viewer session, then unwind like Ctrl-C.
+
+    The viewers go first, from the handler itself: the SystemExit that follows
+    can land where Python only reports it ("Exception ignored", in a
+    finaliser), and the main flow, waiting on a viewer, then still returns.
+    """
+    for proc in _RUNNING:
+        try:
+            os.killpg(proc.pid, signal.SIGTERM)
+        except (ProcessLookupError, PermissionError):
+            pass
+    sys.exit(0)
+
+
 def serve_web(rerun, rrd, bind, web_port, grpc_port, stderr=None):
     """Start rerun's web viewer and gRPC server on ``bind``; the running process, or None with a reason."""
     for port in (web_port, grpc_port):
@@ -85,7 +108,7 @@ def serve_web(rerun, rrd, bind, web_port, grpc_port, stderr=None):
             return None, f"port {port} on {bind} is in use (another viewer?); choose others with WEB_PORT=... GRPC_PORT=..."
     cmd = [rerun, "--serve-web", str(rrd), "--bind", bind, "--web-viewer-port", str(web_port), "--port", str(grpc_port)]
     # a session of its own: the rerun entry point is a wrapper around the viewer binary, and stop() ends both
-    proc = subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=stderr if stderr is not None else subprocess.DEVNULL, start_new_session=True)
+    proc = _running(subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=stderr if stderr is not None else subprocess.DEVNULL, start_new_session=True))
     try:
         listening = _wait_listening(proc, web_port, SERVE_START_S)
     except BaseException:  # stopped while it starts: it goes with us
@@ -113,7 +136,7 @@ def stop(proc, grace_s=5.0):
 
 def _native(rerun, rrd, bind):
     """Run the native viewer; None once it was up and closed, else why it could not start."""
-    proc = subprocess.Popen([rerun, str(rrd), "--bind", bind, "--port", "auto"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True)
+    proc = _running(subprocess.Popen([rerun, str(rrd), "--bind", bind, "--port", "auto"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True))
     try:
         proc.wait(NATIVE_START_S)
     except subprocess.TimeoutExpired:
@@ -138,7 +161,7 @@ def main(argv=None):
     parser.add_argument("--grpc-port", type=int, default=9876, help="port the web viewer streams the recording from (default 9876)")
     args = parser.parse_args(argv)
     # a SIGTERM (a supervisor, a test) unwinds like Ctrl-C, so that no viewer outlives us
-    signal.signal(signal.SIGTERM, lambda *_: sys.exit(0))
+    signal.signal(signal.SIGTERM, _on_sigterm)
     if not args.recording.is_file():
         print(f"view: no recording at {args.recording} (make all builds it)", file=sys.stderr)
         return 2
