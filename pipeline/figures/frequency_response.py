@@ -105,8 +105,7 @@ def draw_model(params, results, model):
     limits = gain_limits(results)
     stem = MODELS[model][0]
     figures = {f"{stem}_{gain}": gain_figure(c, amps, gain, limits, crossings(results, model, gain)) for gain in GAIN_DEFINITIONS}
-    headline = style.headline_gain(results, model)
-    figures[stem] = gain_figure(c, amps, headline, limits, crossings(results, model, headline))
+    figures[stem] = figures[f"{stem}_{style.headline_gain(results, model)}"]  # the headline: that definition's figure, under its own name too
     return figures
 
 

@@ -107,9 +107,14 @@ def main(draw, argv=None):
     names = [f"{stem}.{ext}" for stem, item in items.items() if not isinstance(item, str) for ext in ("pdf", "png")] + [name for name, item in items.items() if isinstance(item, str)]
     path = draw.__globals__["__file__"]  # the defining module, however it was run (python -m, runpy)
     check_outputs(path, names, graph.declared_outputs(path))
+    saved = {}  # id(figure) -> the stem it was written as
     for key, item in items.items():
         if isinstance(item, str):
             write_output(figs / key, item)
+        elif id(item) in saved:  # one figure under a second name: its bytes again, not a second rendering
+            for ext in ("pdf", "png"):
+                write_output(figs / f"{key}.{ext}", (figs / f"{saved[id(item)]}.{ext}").read_bytes())
         else:
             save(item, figs, key)
+            saved[id(item)] = key
     print(f"wrote {', '.join(str(figs / n) for n in names)} in {time.perf_counter() - STARTED:.2f} s")

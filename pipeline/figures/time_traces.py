@@ -90,7 +90,7 @@ def draw_model(params, results, model):
     stem = "phsresult" if model == "physical" else "dfsresult"
     overlay = model == "describing_function"
     figures = {f"{stem}_{gain}": trace_figure(phys, df, gain, overlay) for gain in GAIN_DEFINITIONS}
-    figures[stem] = trace_figure(phys, df, style.headline_gain(results, model), overlay)
+    figures[stem] = figures[f"{stem}_{style.headline_gain(results, model)}"]  # the headline: that definition's figure, under its own name too
     return figures
 
 
