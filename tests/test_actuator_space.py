@@ -75,6 +75,7 @@ def _run_stages(commands):
             (path.parent / "legibility.txt").write_text("".join(f"{p}\n" for p in found))
 
     style._save = check
+    style._copy_saved = lambda *_: None  # a figure under a second name: checked once, nothing saved to copy
     for module, args in commands:
         for d in args[1:]:
             Path(d).mkdir(parents=True, exist_ok=True)

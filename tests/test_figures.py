@@ -106,9 +106,11 @@ def test_figure_is_legible_at_the_papers_width(reference, paper, module):
     from pipeline.figures import style
 
     figures = importlib.import_module(f"pipeline.figures.{module}").draw(paper, reference / "results")
+    checked = set()
     for stem, fig in figures.items():
-        if isinstance(fig, str):
-            continue  # a table's text, not a figure
+        if isinstance(fig, str) or id(fig) in checked:
+            continue  # a table's text, not a figure; or a figure under a second name (a headline)
+        checked.add(id(fig))
         found = legibility.problems(fig)
         style.plt.close(fig)
         assert found == [], (stem, found)

@@ -84,6 +84,12 @@ def _save(fig, path, **kwargs):
         fig.savefig(tmp, format=path.suffix[1:], **kwargs)
 
 
+def _copy_saved(figs, saved_stem, stem):
+    """Write stem.pdf and stem.png as copies of the saved_stem files that ``save`` wrote."""
+    for ext in ("pdf", "png"):
+        write_output(Path(figs) / f"{stem}.{ext}", (Path(figs) / f"{saved_stem}.{ext}").read_bytes())
+
+
 def save(fig, figs, stem):
     """Write stem.pdf and stem.png into ``figs``; return their names."""
     figs = Path(figs)
@@ -112,8 +118,7 @@ def main(draw, argv=None):
         if isinstance(item, str):
             write_output(figs / key, item)
         elif id(item) in saved:  # one figure under a second name: its bytes again, not a second rendering
-            for ext in ("pdf", "png"):
-                write_output(figs / f"{key}.{ext}", (figs / f"{saved[id(item)]}.{ext}").read_bytes())
+            _copy_saved(figs, saved[id(item)], key)
         else:
             save(item, figs, key)
             saved[id(item)] = key
