@@ -15,7 +15,7 @@ in the steady-state figures, those below the gain axis at its bottom edge.
 import numpy as np
 
 from pipeline.figures import style
-from pipeline.vocabulary import GAIN_COLUMNS, GAIN_DEFINITIONS, PAPER_DF
+from pipeline.vocabulary import GAIN_COLUMNS, PAPER_DF
 
 LABELS = {"eq_gain_window": "eq. (21) over [T, 2T] from rest", "steady_state": "steady state"}
 FLOOR_DB = -60.0  # the gain axis' lower end: below it, marked at the edge
@@ -104,9 +104,7 @@ def draw_model(params, results, model):
     amps = params.experiment.torque_amplitudes_Nm
     limits = gain_limits(results)
     stem = MODELS[model][0]
-    figures = {f"{stem}_{gain}": gain_figure(c, amps, gain, limits, crossings(results, model, gain)) for gain in GAIN_DEFINITIONS}
-    figures[stem] = figures[f"{stem}_{style.headline_gain(results, model)}"]  # the headline: that definition's figure, under its own name too
-    return figures
+    return style.by_gain_definition(results, model, stem, lambda gain: gain_figure(c, amps, gain, limits, crossings(results, model, gain)))
 
 
 def draw(params, results):

@@ -22,6 +22,7 @@ from pipeline import STARTED, graph  # noqa: E402
 from pipeline.numbering import eq, fig_number, panel, table_number  # noqa: E402, F401  (the figures' names for them)
 from pipeline.params import load_or_exit  # noqa: E402
 from pipeline.stage import atomic_path, check_outputs, parse_args, read_columns, read_csv, read_inputs, write_output  # noqa: E402, F401  (read_*: the figures' readers)
+from pipeline.vocabulary import GAIN_DEFINITIONS  # noqa: E402
 
 # Every figure is drawn at the width the paper includes it at (width=205pt),
 # so that its text sizes are the printed ones: none below 7 pt
@@ -77,6 +78,17 @@ def headline_gain(results, model):
     """The gain definition of Table II's reproduction (results/table2.csv): the paper's stated one, both models."""
     t = read_columns(Path(results) / "table2.csv")
     return str(t["gain_definition"][t["model"] == model][0])
+
+
+def by_gain_definition(results, model, stem, draw_one):
+    """{stem_<definition>: draw_one(definition)} for each GAIN_DEFINITIONS, and stem: the headline's.
+
+    The headline (``headline_gain``) is that definition's figure itself,
+    which ``main`` writes under both names.
+    """
+    figures = {f"{stem}_{gain}": draw_one(gain) for gain in GAIN_DEFINITIONS}
+    figures[stem] = figures[f"{stem}_{headline_gain(results, model)}"]
+    return figures
 
 
 def _save(fig, path, **kwargs):

@@ -15,7 +15,6 @@ import numpy as np
 from matplotlib.patches import Patch
 
 from pipeline.figures import style
-from pipeline.vocabulary import GAIN_DEFINITIONS
 
 PANELS = "abcdefgh"
 START_PERIODS = 4
@@ -89,9 +88,7 @@ def draw_model(params, results, model):
     df = style.read_columns(results / "dfsresult.csv")
     stem = "phsresult" if model == "physical" else "dfsresult"
     overlay = model == "describing_function"
-    figures = {f"{stem}_{gain}": trace_figure(phys, df, gain, overlay) for gain in GAIN_DEFINITIONS}
-    figures[stem] = figures[f"{stem}_{style.headline_gain(results, model)}"]  # the headline: that definition's figure, under its own name too
-    return figures
+    return style.by_gain_definition(results, model, stem, lambda gain: trace_figure(phys, df, gain, overlay))
 
 
 def draw(params, results):
