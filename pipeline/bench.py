@@ -152,13 +152,11 @@ def bench_floquet(params):
 def bench_sweep(params, rng):
     """The full sweep batched, against solve_ivp one case at a time."""
     exp = params.experiment
-    amps = np.array(exp.torque_amplitudes_Nm)
-    freqs = sweep_frequencies_hz(exp, min(exp.sweep_freq_steps_Hz))
-    A_tau = np.tile(np.repeat(amps, freqs.size), 2)
-    omega = 2 * np.pi * np.tile(np.tile(freqs, amps.size), 2)
-    N_df = np.repeat(df_stiffness(params.nsee, amps, *PAPER_DF), freqs.size)
+    A_df, omega_df, N_df = _sweep_cases(params, [PAPER_DF])  # the physical model at the same cases first
+    A_tau, omega = np.tile(A_df, 2), np.tile(omega_df, 2)
     N = np.concatenate([np.zeros(N_df.size), N_df])
     physical = np.arange(A_tau.size) < N_df.size
+    amplitudes = len(exp.torque_amplitudes_Nm)
     res, batch_s = _time(lambda: simulate(params.nsee, params.actuator, A_tau, omega, N, exp.settle_rtol, exp.settle_max_time_s, physical=physical))
     sample = rng.choice(A_tau.size, size=SWEEP_SAMPLE, replace=False)
 
@@ -174,7 +172,7 @@ def bench_sweep(params, rng):
     diff = np.max(np.abs(20 * np.log10(ours) - 20 * np.log10(ref)))
     per_batch, per_loop = batch_s / A_tau.size, loop_s / SWEEP_SAMPLE
     print(
-        f"frequency sweep: {A_tau.size} cases ({amps.size} amplitudes x {freqs.size} frequencies x 2 models) batched in "
+        f"frequency sweep: {A_tau.size} cases ({amplitudes} amplitudes x {A_df.size // amplitudes} frequencies x 2 models) batched in "
         f"{batch_s:.2f} s; solve_ivp DOP853 rtol 1e-9 on {SWEEP_SAMPLE} of them {per_loop:.3f} s/case; "
         f"speed-up per case {per_loop / per_batch:.0f}x; largest gain difference {diff:.2e} dB "
         f"({int(np.sum(~res.settled))} cases unsettled at {exp.settle_max_time_s:g} s)"

@@ -96,21 +96,14 @@ def closed_loop(nsee, J, D, amplitude, omega, gains):
         poles = np.roots([J, D + k * Kd[i], k * (1 + Kp[i]), k * Ki[i]])
         omega_ref[i] = max(omega_ref[i], np.max(np.abs(poles)))
     M = np.ceil(omega_ref * T / RAD_PER_STEP).astype(int)
-    h = T / M
-    steps = M * periods
-    # a closed loop that diverges overflows to inf/NaN: recorded by build(), not warned about
-    with np.errstate(over="ignore", invalid="ignore"):
-        return _integrate(nsee, J, D, amplitude, omega, M, h, steps, (Kp, Ki, Kd))
-
-
-def _integrate(nsee, J, D, amplitude, omega, M, h, steps, gains):
-    """The RK4 loop of closed_loop (pipeline.kernel): (gain, phase, rms error) over each case's last period of its ``steps``."""
-    sums = np.empty((amplitude.size, 4))
-    kernel.closed_loop_cases(amplitude, omega, *(np.asarray(g, dtype=float) for g in gains), M, h, steps, J, D, kernel.law_constants(nsee), sums, numba.get_num_threads())
+    sums = np.empty((n, 4))  # the RK4 loop (pipeline.kernel): last period's sums of each case's M * periods steps
+    kernel.closed_loop_cases(amplitude, omega, Kp, Ki, Kd, M, T / M, M * periods, J, D, kernel.law_constants(nsee), sums, numba.get_num_threads())
     c_acc, s_acc, e_acc, r_acc = sums.T
-    # rectangle sums over the last period: exact for the periodic steady state's harmonics
-    a1, b1 = 2 * c_acc / M, 2 * s_acc / M  # tau_hb ~ b1 sin + a1 cos
-    return np.hypot(a1, b1) / amplitude, np.arctan2(a1, b1), np.sqrt(e_acc / r_acc)
+    # rectangle sums over the last period: exact for the periodic steady state's harmonics;
+    # a closed loop that diverged is NaN there: recorded by build(), not warned about
+    with np.errstate(over="ignore", invalid="ignore"):
+        a1, b1 = 2 * c_acc / M, 2 * s_acc / M  # tau_hb ~ b1 sin + a1 cos
+        return np.hypot(a1, b1) / amplitude, np.arctan2(a1, b1), np.sqrt(e_acc / r_acc)
 
 
 def bandwidth_3db(freq_hz, gain):

@@ -239,8 +239,6 @@ def simulate(nsee, actuator, torque_amplitude_Nm, omega, stiffness, settle_rtol,
         tau0 = np.where(physical, nsee.torque(theta), N * theta)
         samples = [[np.array([[0.0, 0.0, tau0[i], theta[i], v[i]]])] for i in range(n)]  # t = 0
         run_from = [1] * n  # where each case's current run starts in its sample blocks
-    # Rounds: every pending run goes to the kernel at once; a case that
-    # next_run restarts runs in the next round (its own runs stay in order).
     pending = np.arange(n)
     if not record and next_run is None and not physical.all():
         # the DF cases are linear: their whole run in closed form
@@ -249,6 +247,8 @@ def simulate(nsee, actuator, torque_amplitude_Nm, omega, stiffness, settle_rtol,
         out[df] = np.column_stack([cf[k] for k in kernel.OUTCOME_COLUMNS])
         flags[df, 0], flags[df, 1] = cf["steady_periods"], cf["periods"]
         pending = np.flatnonzero(physical)
+    # Rounds: every pending run goes to the kernel at once; a case that
+    # next_run restarts runs in the next round (its own runs stay in order).
     while pending.size:
         Mc = steps_per_period(omega[pending], omega_nat[pending], spp[pending])
         hc = 2 * np.pi / omega[pending] / Mc
