@@ -269,14 +269,16 @@ def _series(E, t, X, r):
 
 
 @njit(cache=True)
-def trig_peak(X, E, out):
-    """max |theta(t)| of each row's odd trigonometric polynomial (pipeline.multiharmonic.deflection_amplitude).
+def trig_peak(X, E, orders, out):
+    """max |theta(t)| of each row's trigonometric polynomial (pipeline.multiharmonic.deflection_amplitude).
 
     The largest of the samples on the basis E, then four Newton steps on
     theta'(tau) = 0 from it, each kept within half a sample spacing.
 
     Parameters
     ----------
+    orders : ndarray, shape (H,)
+        The harmonic order of each coefficient pair, as floats (E's columns).
     out : ndarray, shape (n,)
         Filled with max |theta| [rad].
 
@@ -298,7 +300,7 @@ def trig_peak(X, E, out):
         for _ in range(4):
             d1, d2 = 0.0, 0.0
             for j in range(H):
-                k = 2 * j + 1
+                k = orders[j]
                 c, s = math.cos(k * tau), math.sin(k * tau)
                 a, b = X[r, 2 * j], X[r, 2 * j + 1]
                 d1 += k * (b * c - a * s)
@@ -307,7 +309,7 @@ def trig_peak(X, E, out):
             tau -= min(max(step, -half_step), half_step)
         peak = 0.0
         for j in range(H):
-            k = 2 * j + 1
+            k = orders[j]
             peak += X[r, 2 * j] * math.cos(k * tau) + X[r, 2 * j + 1] * math.sin(k * tau)
         out[r] = max(abs(peak), best)
 

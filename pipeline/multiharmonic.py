@@ -90,16 +90,22 @@ class Problem:
     harmonics: int
     x_ref: float
     omega_ref: float
-    forcing_order: int = 1  # the input at this odd harmonic of omega: 3 for a 1:3 subharmonic orbit
+    forcing_order: int = 1  # the input at this harmonic of omega: 3 for a 1:3 subharmonic orbit
+    symmetric: bool = True  # half-wave symmetric: the odd orders only; False: every order, the mean included
 
     @property
     def forcing_index(self):
-        """Index of the input's sine coefficient among (a_1, b_1, a_3, b_3, ...)."""
-        return 2 * ((self.forcing_order - 1) // 2) + 1
+        """Index of the input's sine coefficient among the coefficients (a_k, b_k per order k)."""
+        return 2 * ((self.forcing_order - 1) // 2) + 1 if self.symmetric else 2 * self.forcing_order + 1
 
     @property
     def orders(self):
-        return np.arange(1, 2 * self.harmonics, 2)
+        """The harmonic orders of the coefficient pairs: 1, 3, ..., 2H - 1, or 0, 1, ..., H - 1.
+
+        Without half-wave symmetry the first pair is (a_0, b_0): a_0 the
+        mean, and b_0 (the sine of order 0) held at zero by its equation.
+        """
+        return _orders(self.harmonics, self.symmetric)
 
     def basis(self, samples):
         """E (samples x 2H): [cos k tau_n, sin k tau_n] on tau_n = 2 pi n / samples.
@@ -112,7 +118,7 @@ class Problem:
         -------
         ndarray, shape (samples, 2H)
         """
-        return _basis(self.harmonics, samples)
+        return _basis(self.harmonics, samples, self.symmetric)
 
     @property
     def samples(self):
@@ -120,9 +126,16 @@ class Problem:
 
 
 @lru_cache(maxsize=256)
-def _basis(harmonics, samples):
+def _orders(harmonics, symmetric):
+    out = np.arange(1, 2 * harmonics, 2) if symmetric else np.arange(harmonics)
+    out.setflags(write=False)
+    return out
+
+
+@lru_cache(maxsize=256)
+def _basis(harmonics, samples, symmetric=True):
     tau = 2 * np.pi * np.arange(samples) / samples
-    kt = tau[:, None] * np.arange(1, 2 * harmonics, 2)[None, :]
+    kt = tau[:, None] * _orders(harmonics, symmetric)[None, :]
     E = np.empty((samples, 2 * harmonics))
     E[:, 0::2], E[:, 1::2] = np.cos(kt), np.sin(kt)
     E.setflags(write=False)
@@ -162,7 +175,7 @@ def residual(problem, x, omega):
         R (2H,) [N m], dR/dx (2H, 2H) and dR/domega (2H,).
     """
     law = balance_kernel.compiled_law(problem.nsee)
-    if law is None:
+    if law is None or not problem.symmetric:
         return residual_numpy(problem, x, omega)
     n = 2 * problem.harmonics
     R, R_x, R_w = np.empty(n), np.empty((n, n)), np.empty(n)
@@ -172,7 +185,10 @@ def residual(problem, x, omega):
 
 
 def residual_numpy(problem, x, omega):
-    """``residual`` by numpy, for any law ``problem.nsee`` has: the general AFT.
+    """``residual`` by numpy, for any law ``problem.nsee`` has and every order: the general AFT.
+
+    Without half-wave symmetry the mean's row is 2 mean(tau_ns) (the
+    projection's factor 2/N on every row), and b_0's row is b_0 itself.
 
     Returns
     -------
@@ -185,8 +201,11 @@ def residual_numpy(problem, x, omega):
     L, dL = linear_part(problem, omega)
     R = L @ x + scale * (E.T @ problem.nsee.torque(theta))
     R[problem.forcing_index] -= problem.A_tau
-    R_x = L + stiffness_projection(problem.nsee.stiffness(theta), problem.harmonics)
-    return R, R_x, dL @ x
+    R_x = L + stiffness_projection(problem.nsee.stiffness(theta), problem.orders)
+    R_w = dL @ x
+    if not problem.symmetric:  # b_0 = 0: its basis column is zero
+        R[1], R_x[1], R_x[1, 1], R_w[1] = x[1], 0.0, 1.0, 0.0
+    return R, R_x, R_w
 
 
 @lru_cache(maxsize=256)
@@ -226,18 +245,18 @@ def law_samples(nsee, theta, stiffness=False):
 
 
 @lru_cache(maxsize=256)
-def _projection_indices(harmonics):
-    """|j - k| and j + k for the odd orders j (rows), k (columns), and the sign of j - k."""
-    k = np.arange(1, 2 * harmonics, 2)
+def _projection_indices(harmonics, symmetric):
+    """|j - k| and j + k for the orders j (rows), k (columns), and the sign of j - k."""
+    k = _orders(harmonics, symmetric)
     diff = k[:, None] - k[None, :]
     return np.abs(diff), k[:, None] + k[None, :], np.sign(diff)
 
 
-def stiffness_projection(k_samples, harmonics):
+def stiffness_projection(k_samples, orders):
     """(2/N) E^T diag(k) E, the Galerkin projection of a stiffness k(tau_n), from one FFT.
 
     With C_m - i S_m = (1/N) sum_n k_n exp(-i m tau_n), products of cosines
-    and sines give, for odd orders j (rows) and k (columns):
+    and sines give, for orders j (rows) and k (columns):
     cos-cos C_{j-k} + C_{j+k}, cos-sin S_{j+k} - S_{j-k}, sin-cos
     S_{j+k} + S_{j-k}, sin-sin C_{j-k} - C_{j+k} (S_{-m} = -S_m). It
     equals the matrix product to rounding (tests/test_nfr.py) at O(H^2)
@@ -246,9 +265,9 @@ def stiffness_projection(k_samples, harmonics):
     Parameters
     ----------
     k_samples : ndarray, shape (N,)
-        k(tau_n) [N m/rad] on N equispaced phases.
-    harmonics : int
-        H.
+        k(tau_n) [N m/rad] on N equispaced phases, N > 2 max(orders).
+    orders : ndarray of int, shape (H,)
+        The problem's orders (Problem.orders): odd, or 0, 1, ..., H - 1.
 
     Returns
     -------
@@ -256,7 +275,8 @@ def stiffness_projection(k_samples, harmonics):
     """
     X = np.fft.rfft(k_samples) / k_samples.size
     C, S = X.real, -X.imag
-    d, s, sign = _projection_indices(harmonics)
+    harmonics, symmetric = orders.size, bool(orders[0] == 1)
+    d, s, sign = _projection_indices(harmonics, symmetric)
     out = np.empty((2 * harmonics, 2 * harmonics))
     out[0::2, 0::2] = C[d] + C[s]
     out[0::2, 1::2] = S[s] - sign * S[d]
@@ -266,7 +286,10 @@ def stiffness_projection(k_samples, harmonics):
 
 
 def omitted_harmonic(problem, x):
-    """Largest odd harmonic of tau_ns(theta(t)) above order 2H - 1, over A_tau.
+    """Largest harmonic of tau_ns(theta(t)) above the problem's orders, over A_tau.
+
+    The odd ones above 2H - 1 for a half-wave symmetric orbit (its even
+    ones are zero), every one from H up for the others.
 
     Returns
     -------
@@ -286,7 +309,8 @@ def omitted_harmonics(problem, X):
     """
     samples = CHECK_OVERSAMPLING * problem.samples
     F = np.abs(np.fft.rfft(_torque_series(problem, X, samples), axis=1)) * 2 / samples
-    return F[:, 2 * problem.harmonics + 1 :: 2].max(axis=1) / problem.A_tau
+    above = F[:, 2 * problem.harmonics + 1 :: 2] if problem.symmetric else F[:, problem.harmonics :]
+    return above.max(axis=1) / problem.A_tau
 
 
 def _torque_series(problem, X, samples):
@@ -598,6 +622,85 @@ def _piece(cont, start, omega_lo, omega_hi, theta_limit, avoid=None):
     return points, folds, "range_end"
 
 
+CLOSE_DISTANCE = 3 * STEP_MAX  # scaled: back this close to its start, a family has closed
+FOLLOW_ENDS = {
+    "range_end": "it left the frequency range",
+    "stalled": "the continuation stalled (its arclength step fell below the minimum)",
+    "closed": "it came back to its start: a closed family (an isola)",
+    "rejoined": "it returned to the half-wave symmetric orbits (its even part changed sign)",
+    "torque_peak": "its deflection reached the NSEE's torque-peak deflection",
+    "points": "it reached its point budget",
+}
+
+
+def follow(cont, start, omega_range, max_points, close_to=None, event=None, theta_limit=None):
+    """Continue a family from ``start`` = (y, t, H) along t until one of FOLLOW_ENDS.
+
+    The primary branch's step rule, fold refinement and harmonic count
+    (``_piece``), for the families that branch off it (pipeline.subharmonic,
+    pipeline.asymmetric).
+
+    Parameters
+    ----------
+    cont : _Continuation
+    start : (ndarray, ndarray, int)
+        Scaled point, unit tangent and H.
+    omega_range : (float, float)
+        The problem's base frequency range [rad/s]; leaving it ends the run.
+    max_points : int
+    close_to : ndarray, optional
+        A scaled point: back within CLOSE_DISTANCE of it (after leaving it)
+        ends the run as "closed".
+    event : callable, optional
+        event(y, y_ref) -> float, positive at y = y_ref: where it changes
+        sign between two points, the run ends as "rejoined" at the point
+        before (the caller locates the crossing: pipeline.asymmetric).
+    theta_limit : float, optional
+        Deflection [rad] whose crossing (located, kept) ends the run as "torque_peak".
+
+    Returns
+    -------
+    (list, str)
+        Points (y, t, H, fold) in the order traversed, fold "jump_down",
+        "jump_up" or "" (a fold located between two steps is a point of
+        its own), and the FOLLOW_ENDS key.
+    """
+    omega_ref = cont.base.omega_ref
+    y, t, H = start
+    points, step, left = [(y, t, H, "")], STEP_INITIAL, False
+    while len(points) < max_points:
+        arc = cont.arc(H)
+        y_new, its = arc.correct(y + step * t, t)
+        t_new = None if y_new is None else arc.tangent(y_new, t)
+        if y_new is None or (t_new @ t < 0.9 and step > STEP_MIN):
+            step /= 2
+            if step < STEP_MIN:
+                return points, "stalled"
+            continue
+        if event is not None and event(y_new, y) < 0:
+            # past the crossing the corrector's hyperplane meets the other family too: stop before it
+            return points, "rejoined"
+        if theta_limit is not None and _deflection(arc, y_new) > theta_limit:
+            y_l, t_l = _refined(lambda: _refine_limit(arc, y, t, step, theta_limit), (y, t))
+            points.append((y_l, t_l, H, ""))
+            return points, "torque_peak"
+        if np.sign(t_new[-1]) != np.sign(t[-1]):  # a fold between: located by Brent along the arc, and kept
+            y_f, t_f = _refined(lambda: _refine_fold(arc, y, t), (y_new, t_new))
+            points.append((y_f, t_f, H, "jump_down" if t[-1] > 0 else "jump_up"))
+        y, t, H, _ = cont.adapt(y_new, t_new, H)
+        points.append((y, t, H, ""))
+        step = min(step * (1.5 if its <= 3 else 1.0), STEP_MAX)
+        w = y[-1] * omega_ref
+        if not omega_range[0] <= w <= omega_range[1]:
+            return points, "range_end"
+        if close_to is not None:
+            d = _distance(y, close_to)
+            left = left or d > 2 * CLOSE_DISTANCE
+            if left and d < CLOSE_DISTANCE:
+                return points, "closed"
+    return points, "points"
+
+
 def _refined(refine, fallback):
     """refine(), or ``fallback`` (the step's own point) where its Brent search fails.
 
@@ -793,7 +896,7 @@ def deflection_amplitude(problem, X):
 
     def peak(p, X_h):
         out = np.empty(X_h.shape[0])
-        balance_kernel.trig_peak(np.ascontiguousarray(X_h), _basis(p.harmonics, CHECK_OVERSAMPLING * p.samples), out)
+        balance_kernel.trig_peak(np.ascontiguousarray(X_h), p.basis(CHECK_OVERSAMPLING * p.samples), p.orders.astype(float), out)
         return out
 
     return _per_harmonics(problem, X, peak)

@@ -34,7 +34,6 @@ from pipeline.simulate import simulate
 
 SAMPLES_PER_PERIOD = 64  # of the time-domain run, per input period
 MAX_POINTS = 3000  # continuation points per direction
-CLOSE_DISTANCE = 3 * mh.STEP_MAX  # scaled: back this close to the start, the family has closed
 
 
 def _problem(params, A_tau, nu, harmonics):
@@ -101,7 +100,7 @@ def family(problem, x, Omega, Omega_range):
         start[-1] = sign
         arc = cont.arc(problem.harmonics)
         t = arc.tangent(y0, start)
-        points, status = _direction(cont, (y0, t, problem.harmonics), Omega_range)
+        points, status = mh.follow(cont, (y0, t, problem.harmonics), Omega_range, MAX_POINTS, close_to=y0)
         runs.append((sign, points))
         ends.append(status)
         if status == "closed":
@@ -122,35 +121,3 @@ def family(problem, x, Omega, Omega_range):
         problem=replace(problem, harmonics=H_max),
         ends=ends,
     )
-
-
-def _direction(cont, start, Omega_range):
-    """Points (y, t, H, fold) from start along its tangent until an end; and the end's status."""
-    omega_ref = cont.base.omega_ref
-    y, t, H = start
-    y0 = y
-    points, step, left = [(y, t, H, "")], mh.STEP_INITIAL, False
-    while len(points) < MAX_POINTS:
-        arc = cont.arc(H)
-        y_new, its = arc.correct(y + step * t, t)
-        t_new = None if y_new is None else arc.tangent(y_new, t)
-        if y_new is None or (t_new @ t < 0.9 and step > mh.STEP_MIN):
-            step /= 2
-            if step < mh.STEP_MIN:
-                return points, "stalled"
-            continue
-        if np.sign(t_new[-1]) != np.sign(t[-1]):  # a fold between: located by Brent along the arc, and kept
-            y_f, t_f = mh._refined(lambda: mh._refine_fold(arc, y, t), (y_new, t_new))
-            points.append((y_f, t_f, H, "jump_down" if t[-1] > 0 else "jump_up"))
-        fold = ""
-        y, t, H, _ = cont.adapt(y_new, t_new, H)
-        points.append((y, t, H, fold))
-        step = min(step * (1.5 if its <= 3 else 1.0), mh.STEP_MAX)
-        w = y[-1] * omega_ref
-        if not Omega_range[0] <= w <= Omega_range[1]:
-            return points, "range_end"
-        d = mh._distance(y, y0)
-        left = left or d > 2 * CLOSE_DISTANCE
-        if left and d < CLOSE_DISTANCE:
-            return points, "closed"
-    return points, "points"

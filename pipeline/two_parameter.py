@@ -75,7 +75,7 @@ class FoldSystem:
         v = y[n : 2 * n]
         R, R_x, R_w = mh.residual(replace(p, A_tau=A_tau), x, omega)
         E = p.basis(p.samples)
-        R_xx_v = mh.stiffness_projection(_stiffness_slope(p.nsee, E @ x) * (E @ v), p.harmonics)
+        R_xx_v = mh.stiffness_projection(_stiffness_slope(p.nsee, E @ x) * (E @ v), p.orders)
         dL = mh.linear_part(p, omega)[1]
         row = p.x_ref / self.A_ref  # R_x v in units of A_tau / x_ref
         F = np.concatenate([R / self.A_ref, R_x @ v * row, [0.5 * (v @ v - 1)]])
