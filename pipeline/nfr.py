@@ -53,6 +53,8 @@ READS = (
     "bifurcations.csv",
     "subharmonics.csv",
     "subharmonic_ranges.csv",
+    "asymmetric.csv",
+    "asymmetric_ranges.csv",
 )
 
 BANDWIDTH_STEP_HZ = 0.01
@@ -235,7 +237,7 @@ def build(params, results):
     exp = params.experiment
     amps = exp.torque_amplitudes_Nm
     f_min, f_max = exp.sweep_freq_min_Hz, exp.sweep_freq_max_Hz
-    branches, pieces, points, jumps, drift, phs, dfs, table2, backbones, fold_curves, bandwidth_curves, bifurcations, subharmonics, sub_ranges = stage.read_inputs(results, *READS)
+    branches, pieces, points, jumps, drift, phs, dfs, table2, backbones, fold_curves, bandwidth_curves, bifurcations, subharmonics, sub_ranges, asym, asym_ranges = stage.read_inputs(results, *READS)
 
     folds = {k: [] for k in ("amplitude_Nm", "method", "jump_down_Hz", "jump_down_status", "jump_up_Hz", "jump_up_status")}
     found = {}
@@ -264,7 +266,22 @@ def build(params, results):
         t2 = _select(table2, amplitude_Nm=a)
         paper = {m: float(t2["paper_Hz"][t2["model"] == m][0]) for m in ("physical", "describing_function")}
         rows.append(dict(a=a, static=static, bw=bw, paper=paper))
-    text = report(params, amps, found, rows, branches, pieces, points, bifurcations, _agreement(params, branches, points, phs, drift) + _subharmonics(subharmonics, sub_ranges, rows) + _onset(fold_curves, bandwidth_curves) + _backbones(backbones))
+    text = report(
+        params,
+        amps,
+        found,
+        rows,
+        branches,
+        pieces,
+        points,
+        bifurcations,
+        _agreement(params, branches, asym, points, phs, drift)
+        + _asymmetric(asym, asym_ranges, rows)
+        + _subharmonics(subharmonics, sub_ranges, rows)
+        + _over_every_family(rows, asym, subharmonics)
+        + _onset(fold_curves, bandwidth_curves)
+        + _backbones(backbones),
+    )
     bw = {k: [] for k in ("amplitude_Nm", "method", "guaranteed_Hz", "guaranteed_status", "best_case_Hz", "best_case_status")}
     for r in rows:
         for m in BRANCH_METHODS:
@@ -291,39 +308,71 @@ def stable_gain_at(branch, f, tol_hz=0.0):
     return out
 
 
-def _agreement(params, branches, points, phs, drift):
+def asymmetric_branch(asym, amplitude_Nm):
+    """The asymmetric families of one amplitude as a branch table for ``stable_gain_at``: a piece per family, its folds as folds."""
+    c = _select(asym, amplitude_Nm=amplitude_Nm)
+    return dict(c, piece=c["family"], fold=np.where(c["point"] == "symmetry_breaking", "", c["point"]))
+
+
+def settled_on_branches(branches, asym, a, freq_hz, gain_db, tol_hz):
+    """Per settled period-1 state at amplitude a: which stable branch it lies on and its gap [dB] to it.
+
+    Returns
+    -------
+    (list of str, list of float)
+        "symmetric" (within SETTLED_GAP_DB of a stable multi-harmonic
+        branch), "asymmetric" (of a stable asymmetric family) or "none",
+        and the gap to the nearest stable state of that kind (NaN for "none").
+    """
+    hb = _select(branches, method="multiharmonic", amplitude_Nm=a)
+    am = asymmetric_branch(asym, a)
+    kinds, gaps = [], []
+    for f, g in zip(freq_hz, gain_db):
+        for kind, table, tol in (("symmetric", hb, tol_hz), ("asymmetric", am, tol_hz)):
+            near = stable_gain_at(table, f, tol) if table["freq_Hz"].size else []
+            gap = min((abs(g - x) for x in near), default=math.inf)
+            if gap <= SETTLED_GAP_DB:
+                kinds.append(kind)
+                gaps.append(gap)
+                break
+        else:
+            kinds.append("none")
+            gaps.append(math.nan)
+    return kinds, gaps
+
+
+SETTLED_GAP_DB = 0.2  # a settled time-domain state this close in gain to a stable branch lies on it
+
+
+def _agreement(params, branches, asym, points, phs, drift):
     """Lines: do the time-domain steady states agree with the harmonic balance, and why not where not."""
     exp = params.experiment
     L = [
         "## The time domain against the harmonic balance",
         "",
-        "Each stepped-sweep step that settled (its gain and its mean deflection repeat over three windows of its period, "
-        f"to stepped_sweep_settle_rtol = {exp.stepped_sweep_settle_rtol:g}) against the nearest stable branch of the harmonic balance at its "
-        f"frequency (or within the {exp.stepped_sweep_refine_Hz:g} Hz the sweep locates a fold to), and how many did not settle and why (`status` in `stepped_sweeps.csv` and `fa_phs.csv`: a `drifting` case's gain "
+        "Each stepped-sweep step and each from-rest run (finest grid) that settled on a period-1 orbit (its gain and its mean deflection repeat over three windows of its period, "
+        f"to stepped_sweep_settle_rtol = {exp.stepped_sweep_settle_rtol:g} and settle_rtol = {exp.settle_rtol:g}) against the stable branches of the harmonic balance at its "
+        f"frequency (or within the {exp.stepped_sweep_refine_Hz:g} Hz a sweep locates a fold to): the symmetric branch's, else an asymmetric family's (below); a state within {SETTLED_GAP_DB:g} dB of one lies on it. The gaps are the largest over the states on each. How many did not settle and why (`status` in `stepped_sweeps.csv` and `fa_phs.csv`: a `drifting` case's gain "
         "repeats while its mean deflection still moves):",
         "",
-        "| A_tau [N m] | settled steps | largest gap to a stable branch [dB] | settled where no symmetric orbit is stable | drifting | subharmonic | unsettled | past the torque peak | from rest: drifting / unsettled of the finest grid |",
+        "| A_tau [N m] | settled steps: on symmetric / asymmetric / none | from rest: on symmetric / asymmetric / none | largest gap: symmetric / asymmetric [dB] | drifting | subharmonic | unsettled | past the torque peak | from rest: drifting / unsettled of the finest grid |",
         "|---|---|---|---|---|---|---|---|---|",
     ]
     fine = phs["grid_step_Hz"] == phs["grid_step_Hz"].min()
     for a in exp.torque_amplitudes_Nm:
-        hb = _select(branches, method="multiharmonic", amplitude_Nm=a)
         st = _select(points, amplitude_Nm=a)
-        gaps, orphans = [], []
-        for f, g, status, P in zip(st["freq_Hz"], st["gain_dB"], st["status"], st["steady_periods"]):
-            if status != "settled" or P != 1:
-                continue
-            near = stable_gain_at(hb, f, exp.stepped_sweep_refine_Hz)
-            if near:
-                gaps.append(min(abs(g - x) for x in near))
-            else:
-                orphans.append(f)  # an orbit the harmonic balance does not follow (asymmetric)
         rest = _select({k: v[fine] for k, v in phs.items()}, amplitude_Nm=a)
-        counts = [int(np.sum(st["status"] == k)) for k in ("settled", "drifting", "subharmonic", "unsettled", "beyond_torque_peak")]
-        L.append(
-            f"| {a:g} | {counts[0]} | {_fmt(max(gaps)) if gaps else '-'} | {len(orphans)}{f' ({min(orphans):.2f}-{max(orphans):.2f} Hz)' if orphans else ''} | {counts[1]} | {counts[2]} | {counts[3]} | {counts[4]} | "
-            f"{int(np.sum(rest['status'] == 'drifting'))} / {int(np.sum(rest['status'] == 'unsettled'))} of {rest['status'].size} |"
-        )
+        cells, gaps = [], {"symmetric": [], "asymmetric": []}
+        for table, gain, tol in ((st, "gain_dB", exp.stepped_sweep_refine_Hz), (rest, "gain_steady_dB", 1e-9 * exp.sweep_freq_max_Hz)):  # rounding: the range's ends
+            on = (table["status"] == "settled") & (table["steady_periods"] == 1)
+            kinds, gap = settled_on_branches(branches, asym, a, table["freq_Hz"][on], table[gain][on], tol)
+            cells.append(" / ".join(str(kinds.count(k)) for k in ("symmetric", "asymmetric", "none")))
+            for k, g in zip(kinds, gap):
+                if k in gaps:
+                    gaps[k].append(g)
+        counts = [int(np.sum(st["status"] == k)) for k in ("drifting", "subharmonic", "unsettled", "beyond_torque_peak")]
+        worst = " / ".join(_fmt(max(v), 3) if v else "-" for v in gaps.values())
+        L.append(f"| {a:g} | {cells[0]} | {cells[1]} | {worst} | {counts[0]} | {counts[1]} | {counts[2]} | {counts[3]} | {int(np.sum(rest['status'] == 'drifting'))} / {int(np.sum(rest['status'] == 'unsettled'))} of {rest['status'].size} |")
     L.append("")
     # the orbits the harmonic balance does not follow, where the from-rest runs settle on them
     other = []
@@ -334,7 +383,7 @@ def _agreement(params, branches, points, phs, drift):
             f = np.sort(rest["freq_Hz"][sub & (rest["steady_periods"] == P)])
             other.append(f"+-{a:g} N m: {f.size} frequencies within {f[0]:.1f}-{f[-1]:.1f} Hz repeat after {P} input periods")
     if other:
-        L += ["Orbits the harmonic balance does not follow (it seeks symmetric period-1 orbits only), where the from-rest runs settle on them: " + "; ".join(other) + ". The guaranteed bandwidth above does not cover them.", ""]
+        L += ["Orbits that repeat after more than one input period, where the from-rest runs settle on them: " + "; ".join(other) + ". Their families are continued under Subharmonic families below.", ""]
     if drift["t_s"].size:
         a, f = float(drift["amplitude_Nm"][0]), float(drift["freq_Hz"][0])
         t, m, g = drift["t_s"], np.abs(drift["mean_rad"]), drift["gain_dB"]
@@ -366,13 +415,13 @@ def report(params, amps, found, rows, branches, pieces, points, bifurcations, ag
     L = [
         "# The steady-state frequency response: jumps, hysteresis, bandwidth",
         "",
-        f"Written by `make` from `nfr_branches.csv`, `nfr_pieces.csv`, `stepped_sweeps.csv`, `stepped_jumps.csv`, `fa_phs.csv`, `fa_dfs.csv`, `table2.csv`, `backbones.csv`, `fold_curves.csv`, `bandwidth_curves.csv`, `bifurcations.csv`, `subharmonics.csv` and `subharmonic_ranges.csv` (params: `{params.source}`); every number below is computed from those files. Beyond the paper: its DF model fixes A from the static torque (eq. nr) and its gains come from short runs from rest; here the steady states themselves are computed, every branch of them, with their stability.",
+        f"Written by `make` from `nfr_branches.csv`, `nfr_pieces.csv`, `stepped_sweeps.csv`, `stepped_jumps.csv`, `fa_phs.csv`, `fa_dfs.csv`, `table2.csv`, `backbones.csv`, `fold_curves.csv`, `bandwidth_curves.csv`, `bifurcations.csv`, `subharmonics.csv`, `subharmonic_ranges.csv`, `asymmetric.csv` and `asymmetric_ranges.csv` (params: `{params.source}`); every number below is computed from those files. Beyond the paper: its DF model fixes A from the static torque (eq. nr) and its gains come from short runs from rest; here the steady states themselves are computed, every branch of them, with their stability.",
         "",
         "## The bandwidth at each amplitude",
         "",
         "The NSEE hardens, so around its resonance the steady state is multi-valued: a resonant branch that an up-sweep follows to its jump-down fold, and a non-resonant one that a down-sweep follows to its jump-up fold. Which the actuator is on depends on its history. Two frequencies therefore bound its 0 dB bandwidth, read off the stable branches of the multi-harmonic balance of the exact model (the reference):",
         "",
-        "- **guaranteed**: up to it, every stable symmetric period-1 steady state (the orbits the harmonic balance follows: half-wave symmetric, at the input period) transmits at least the input torque amplitude (0 dB), whatever the history among them. Asymmetric and subharmonic orbits are not searched (where the time domain meets them: below); this is the bandwidth to design a controller for, with that proviso.",
+        "- **guaranteed**: up to it, every stable symmetric period-1 steady state (the primary orbits: half-wave symmetric, at the input period) transmits at least the input torque amplitude (0 dB), whatever the history among them. The other orbit families found (the asymmetric ones born where the symmetric orbit loses stability, the subharmonic ones the runs from rest reach) are checked against it below, under Over every family found; this is the bandwidth to design a controller for.",
         "- **best case**: the highest frequency at which some stable steady state still does; reached only by approaching from below, undisturbed.",
         "",
         f"Frequencies in Hz, read on a {BANDWIDTH_STEP_HZ:g} Hz grid over the sweep range {exp.sweep_freq_min_Hz:g}-{exp.sweep_freq_max_Hz:g} Hz (`> {exp.sweep_freq_max_Hz:g}`: above it; `torque peak`: see below). The paper's static-A DF column is the 0 dB crossing of the steady state of its DF model (eq. df at A from eq. nr, i.e. the linear eq. lpv), interpolated on the finest sweep grid.",
@@ -469,6 +518,76 @@ def report(params, amps, found, rows, branches, pieces, points, bifurcations, ag
     return "\n".join(L) + "\n"
 
 
+def _spans(freq_hz, stable):
+    """The runs of consecutive stable points along a family, as "f1-f2, f3-f4" [Hz] ("none" without one)."""
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], stable.astype(int), [0]])))
+    runs = [(freq_hz[i : j].min(), freq_hz[i : j].max()) for i, j in zip(edges[0::2], edges[1::2])]
+    return ", ".join(f"{_fmt(lo)}-{_fmt(hi)}" for lo, hi in runs) or "none"
+
+
+def _under_guaranteed(points, guaranteed_hz):
+    """Points below 0 dB at or under the guaranteed bandwidth: where a stable one would lower it."""
+    return (points["gain_dB"] < 0) & (points["freq_Hz"] <= guaranteed_hz)
+
+
+def _asymmetric(points, ranges, rows):
+    """The section on the asymmetric families (asymmetric.csv, asymmetric_ranges.csv)."""
+    L = ["## Asymmetric families", ""]
+    if not ranges["family"].size:
+        return L + ["The symmetric orbit has no symmetry-breaking point at any amplitude: no asymmetric family is born.", ""]
+    L += [
+        "Where a real Floquet multiplier of the symmetric orbit passes +1 away from a fold, orbits without its half-wave symmetry are born: a mean deflection and even harmonics. Each family is switched onto at its symmetry-breaking point (the null vector of the balance over every harmonic, in the even orders) and continued with its Floquet stability (`asymmetric.csv`) until it returns to the symmetric orbits. A family stands for two orbits, mirror images under theta(t) -> -theta(t + T/2), with the same gain and opposite means. Frequencies in Hz:",
+        "",
+        "| A_tau [N m] | family | born at | ends at | exists | stable (runs along the family) | largest mean deflection [rad] | gain [dB] | stable states below 0 dB under the guaranteed bandwidth |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+    guaranteed = {r["a"]: r["bw"]["multiharmonic"][0][0] for r in rows}
+    for i in range(ranges["family"].size):
+        a, k = ranges["amplitude_Nm"][i], ranges["family"][i]
+        if ranges["status"][i] != "found":
+            L.append(f"| {a:g} | {int(k)} | {_fmt(ranges['born_Hz'][i])} | not started: {ranges['note'][i]} | | | | | |")
+            continue
+        on = (points["amplitude_Nm"] == a) & (points["family"] == k)
+        stable = on & (points["stable"] == "true")
+        g = guaranteed.get(a, math.nan)
+        below = int(np.sum(stable & _under_guaranteed(points, g)))
+        end = ranges["end"][i]
+        gap = f", {ranges['rejoin_gap_Hz'][i]:.1e} Hz from it" if end == "rejoined" else ""
+        ends = f"{_fmt(ranges['ends_Hz'][i])} ({end}{gap})"
+        stable_range = _spans(points["freq_Hz"][on], points["stable"][on] == "true")
+        gains = points["gain_dB"][on]
+        L.append(
+            f"| {a:g} | {int(k)} | {_fmt(ranges['born_Hz'][i])} | {ends} | {_fmt(ranges['from_Hz'][i])}-{_fmt(ranges['to_Hz'][i])} | {stable_range} | "
+            f"{np.max(np.abs(points['mean_rad'][on])):.3g} | {_fmt(gains.min(), 1)} to {_fmt(gains.max(), 1)} | {below} |"
+        )
+    return L + [
+        "",
+        "`rejoined`: the family returns to the symmetric orbits on another of their symmetry-breaking points (the gap is between that point and the crossing extrapolated from the family's last two orbits on the pitchfork's parabola).",
+        "",
+    ]
+
+
+def _over_every_family(rows, asym, subharmonics):
+    """The verdict: does the guaranteed bandwidth hold over every family found, amplitude by amplitude."""
+    L = ["## Over every family found", ""]
+    lowered = []
+    for r in rows:
+        a, g = r["a"], r["bw"]["multiharmonic"][0][0]
+        low = []
+        for name, table in (("asymmetric", asym), ("subharmonic", subharmonics)):
+            on = (table["amplitude_Nm"] == a) & (table["stable"] == "true") & _under_guaranteed(table, g)
+            if on.any():
+                low.append(f"a stable {name} state below 0 dB from {_fmt(float(table['freq_Hz'][on].min()))} Hz")
+        if low:
+            lowered.append(f"+-{a:g} N m: " + "; ".join(low))
+    if lowered:
+        return L + ["The guaranteed bandwidth does not hold over every family found: " + "; ".join(lowered) + ". Up to those frequencies it does.", ""]
+    return L + [
+        "No stable asymmetric or subharmonic state found has a gain below 0 dB under the guaranteed bandwidth, at any amplitude: the guaranteed bandwidth holds over every orbit family found (the symmetric orbit, the asymmetric families and the subharmonic families of `subharmonic_ranges.csv`). Families no time-domain run reaches and no bifurcation of these leads to are not searched.",
+        "",
+    ]
+
+
 def _subharmonics(points, ranges, rows):
     """The section on the subharmonic families (subharmonics.csv, subharmonic_ranges.csv), and whether they move the guaranteed bandwidth."""
     L = ["## Subharmonic families", ""]
@@ -485,14 +604,14 @@ def _subharmonics(points, ranges, rows):
         a, nu = ranges["amplitude_Nm"][i], int(ranges["nu"][i])
         on = (points["amplitude_Nm"] == a) & (points["nu"] == nu) & (points["family"] == ranges["family"][i]) & (points["stable"] == "true")
         g = guaranteed.get(a, math.nan)
-        below = int(np.sum(on & (points["gain_dB"] < 0) & (points["freq_Hz"] <= g)))
+        below = int(np.sum(on & _under_guaranteed(points, g)))
         status = ranges["status"][i]
         exists = f"{_fmt(ranges['from_Hz'][i])}-{_fmt(ranges['to_Hz'][i])}" if status == "found" else status
         stable = f"{_fmt(ranges['stable_from_Hz'][i])}-{_fmt(ranges['stable_to_Hz'][i])}" if status == "found" else ""
         L.append(f"| {a:g} | {nu} | {int(ranges['family'][i])} | {exists} | {stable} | {_fmt(ranges['from_rest_from_Hz'][i])}-{_fmt(ranges['from_rest_to_Hz'][i])} | {ranges['ends'][i]} | {below if status == 'found' else ''} |")
     return L + [
         "",
-        "A stable subharmonic state with a gain below 0 dB under the guaranteed bandwidth would lower it; the last column counts them (`even`: a 1:2k orbit needs the even harmonics, not computed; the asymmetric orbits past the symmetry-breaking points are not continued yet).",
+        "A stable subharmonic state with a gain below 0 dB under the guaranteed bandwidth would lower it; the last column counts them (`even`: a 1:2k orbit, not computed).",
         "",
     ]
 

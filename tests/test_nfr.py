@@ -319,27 +319,6 @@ def test_harmonic_balance_starts_inside_rich_dynamics(paper, jd):
 # -- the time domain against the harmonic balance (issue 13) ---------------
 
 
-def test_settled_steps_lie_on_stable_branches_or_where_none_is_stable(reference):
-    # every settled period-1 stepped-sweep step is within 0.2 dB of a stable harmonic-balance branch;
-    # where none is stable, the symmetric orbit has lost stability to an asymmetric one (a multiplier through +1)
-    from pipeline import nfr
-
-    br = read_columns(reference / "results" / "nfr_branches.csv")
-    st = read_columns(reference / "results" / "stepped_sweeps.csv")
-    for a in sorted(set(st["amplitude_Nm"])):
-        hb = nfr._select(br, method="multiharmonic", amplitude_Nm=a)
-        s = nfr._select(st, amplitude_Nm=a)
-        for f, g, status, P in zip(s["freq_Hz"], s["gain_dB"], s["status"], s["steady_periods"]):
-            if status != "settled" or P != 1:
-                continue
-            near = nfr.stable_gain_at(hb, f, 0.01)
-            if near:
-                assert min(abs(g - x) for x in near) < 0.2, (a, f, g, near)
-            else:
-                around = np.abs(hb["freq_Hz"] - f) < 0.5
-                assert np.any(hb["critical_multiplier"][around] > 1.0), (a, f)
-
-
 def test_drifting_steps_tend_to_the_harmonic_balance(reference):
     # the up-sweep that ends drifting, continued: its mean offset shrinks, its gain falls towards
     # the symmetric orbit's, at a late rate of the order of k_m / D (the orbit's mean-mode rate)
@@ -363,4 +342,4 @@ def test_nfr_md_answers_the_steady_state_question(reference):
     text = (reference / "results" / "nfr.md").read_text()
     assert "## The time domain against the harmonic balance" in text
     assert "a drifting gain is a transient's, not a second steady state" in text
-    assert "every stable symmetric period-1 steady state" in text and "Asymmetric and subharmonic orbits are not searched" in text
+    assert "every stable symmetric period-1 steady state" in text and "## Over every family found" in text

@@ -4,9 +4,9 @@ The (A_tau, f) plane, A_tau on a log axis from near zero to the largest
 params amplitude: where the main resonance is bistable (between the
 multi-harmonic balance's jump-up and jump-down fold curves, shaded, from
 the cusp where its hysteresis begins), where the symmetric period-1 orbit
-is unstable without a fold (between its two symmetry-breaking points at
-each params amplitude, hatched: an asymmetric orbit takes over there;
-joined between amplitudes), where a 1:nu subharmonic family exists
+is unstable without a fold and an asymmetric family is stable instead
+(asymmetric_ranges.csv: born at its symmetry-breaking points, at each
+params amplitude, hatched and joined between amplitudes), where a 1:nu subharmonic family exists
 (between its folds, at the amplitudes where from-rest runs reach it:
 subharmonic_ranges.csv), the fold curves of the DF balances beside the
 harmonic balance's, the guaranteed and best-case 0 dB bandwidths as curves
@@ -20,9 +20,9 @@ from pipeline.figures import style
 from pipeline.vocabulary import BRANCH_METHODS
 
 LABEL = "beyond:map"
-READS = ("fold_curves.csv", "bandwidth_curves.csv", "bifurcations.csv", "subharmonic_ranges.csv", "table2.csv")
-ABOUT = "the (torque amplitude, frequency) plane: the bistable region between the harmonic balance's fold curves from their cusp, the symmetry-broken region, the subharmonic families' existence, the DF balances' fold curves, the guaranteed and best-case 0 dB bandwidths as curves, and Table II (paper and ours) as points"
-CAPTION = "Steady-state map over torque amplitude and frequency: the bistable region bounded by the fold curves and their cusp, where the symmetric orbit is unstable, where the 1:3 subharmonic exists, the 0 dB bandwidth curves, and Table II."
+READS = ("fold_curves.csv", "bandwidth_curves.csv", "asymmetric_ranges.csv", "subharmonic_ranges.csv", "table2.csv")
+ABOUT = "the (torque amplitude, frequency) plane: the bistable region between the harmonic balance's fold curves from their cusp, where the asymmetric orbits are stable, the subharmonic families' existence, the DF balances' fold curves, the guaranteed and best-case 0 dB bandwidths as curves, and Table II (paper and ours) as points"
+CAPTION = "Steady-state map over torque amplitude and frequency: the bistable region bounded by the fold curves and their cusp, where the asymmetric orbits are stable (the symmetric one is not), where the 1:3 subharmonic exists, the 0 dB bandwidth curves, and Table II."
 
 X_FROM = 3e-3  # of the largest amplitude: the left end of the axis, below the 0 dB crossing's onset
 BLUE, GREEN, VERMILLION, SKY, PURPLE = "#0072B2", "#009E73", "#D55E00", "#56B4E9", "#CC79A7"
@@ -42,7 +42,7 @@ def _fold_branch(folds, method, kind):
 
 
 def draw(params, results):
-    folds, curves, bif, sub, t2 = style.read_inputs(results, *READS)
+    folds, curves, asym, sub, t2 = style.read_inputs(results, *READS)
     A_max = float(np.max(params.experiment.torque_amplitudes_Nm))
     fig = style.figure(3.6)
     ax = fig.subplots()
@@ -53,13 +53,16 @@ def draw(params, results):
         lo, hi = max(up_a.min(), down_a.min()), min(up_a.max(), down_a.max())
         grid = np.geomspace(lo, hi, 200)
         ax.fill_between(grid, np.interp(grid, up_a, up_f), np.interp(grid, down_a, down_f), color="0.85", linewidth=0, label="bistable (harmonic bal.)")
-    # symmetric orbit unstable without a fold: between the two symmetry-breaking points of each amplitude
-    sb = bif["kind"] == "symmetry_breaking"
-    spans = [(a, bif["freq_Hz"][sb & (bif["amplitude_Nm"] == a)]) for a in np.unique(bif["amplitude_Nm"][sb])]
-    spans = [(a, f.min(), f.max()) for a, f in spans if f.size >= 2]
-    if spans:
-        a, lo, hi = (np.array(x) for x in zip(*spans))
-        ax.fill_between(a, lo, hi, facecolor="none", edgecolor=SKY, hatch="////", linewidth=0.0, label="symmetric orbit unstable")
+    # where an asymmetric family is stable (born at the symmetric orbit's symmetry-breaking points), joined between amplitudes
+    on = (asym["status"] == "found") & np.isfinite(asym["stable_from_Hz"])
+    a, lo, hi = asym["amplitude_Nm"][on], asym["stable_from_Hz"][on], asym["stable_to_Hz"][on]
+    if a.size:
+        ax.vlines(a, lo, hi, color=SKY, linewidth=1.2)
+        label = dict(label="asymmetric orbits stable")
+        if a.size > 1 and np.unique(a).size == a.size:  # one family per amplitude: the band between them
+            ax.fill_between(a, lo, hi, facecolor="none", edgecolor=SKY, hatch="////", linewidth=0.0, **label)
+        else:
+            ax.plot([], [], color=SKY, linewidth=1.2, **label)
     # where a subharmonic family exists (between its folds), at the amplitudes it was continued at
     for nu in sorted(set(sub["nu"][sub["status"] == "found"].astype(int))):
         on = (sub["nu"] == nu) & (sub["status"] == "found")

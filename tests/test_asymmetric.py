@@ -1,0 +1,195 @@
+"""Beyond the paper: the asymmetric orbit families and the time domain on them (issue 16, item 1).
+
+The balance over every harmonic against the half-wave symmetric one where
+the orbit is symmetric; branch switching at the symmetry-breaking points
+(the null vector); the symmetry that maps a family onto its mirror image;
+an asymmetric orbit against shooting with solve_ivp (closure and
+multipliers); and every settled time-domain steady state of the paper's
+actuator against the stable branches, by gain and by deflection.
+"""
+
+import json
+from dataclasses import replace
+
+import numpy as np
+import pytest
+
+from pipeline import asymmetric, shooting
+from pipeline import multiharmonic as mh
+from pipeline.asymmetric_orbits import _point
+from pipeline.stage import read_columns
+
+
+@pytest.fixture(scope="module")
+def breaking(reference, paper):
+    """The symmetry-breaking points of +-15 N m, as (Problem, x, omega), in frequency order."""
+    orbits = json.loads((reference / "results" / "nfr_orbits.json").read_text())
+    records = [r for r in orbits["bifurcation_points"] if r["kind"] == "symmetry_breaking" and r["amplitude_Nm"] == 15.0]
+    return [_point(paper, r) for r in sorted(records, key=lambda r: r["freq_Hz"])]
+
+
+@pytest.fixture(scope="module")
+def family15(paper, breaking):
+    f_min, f_max = paper.experiment.sweep_freq_min_Hz, paper.experiment.sweep_freq_max_Hz
+    return asymmetric.family(*breaking[0], (2 * np.pi * f_min, 2 * np.pi * f_max), paper.nsee.peak_deflection, breaking[1:])
+
+
+def test_full_balance_of_a_symmetric_orbit_is_the_symmetric_balance(breaking):
+    # embedded over every order, the symmetric orbit's residual is the symmetric balance's on the odd
+    # orders and zero on the even ones (the mean's included); b_0's row is b_0
+    problem, x, omega = breaking[0]
+    x = x * 1.01  # off the orbit: the residuals are not zero
+    full, z = asymmetric.embed(problem, x)
+    R, R_x, _ = mh.residual(full, z, omega)
+    R_sym, R_x_sym, _ = mh.residual(problem, x, omega)
+    odd = 2 * problem.orders
+    scale = np.abs(R_sym).max()
+    assert np.abs(R[odd] - R_sym[0::2]).max() <= 1e-10 * scale and np.abs(R[odd + 1] - R_sym[1::2]).max() <= 1e-10 * scale
+    assert np.abs(asymmetric.even_part(full, R)).max() <= 1e-12 * scale
+    rows = np.concatenate([odd, odd + 1])
+    cols = np.concatenate([np.arange(0, x.size, 2), np.arange(1, x.size, 2)])
+    assert np.abs(R_x[np.ix_(rows, rows)] - R_x_sym[np.ix_(cols, cols)]).max() <= 1e-9 * np.abs(R_x_sym).max()
+
+
+def test_the_full_jacobian_is_its_derivative(breaking, family15):
+    # the numpy AFT over every order against central differences, at an asymmetric orbit
+    p, X, omega = family15["problem"], family15["coefficients"], family15["omega"]
+    i = X.shape[0] // 2
+    x, w = X[i], omega[i]
+    _, R_x, R_w = mh.residual(p, x, w)
+    h = 1e-7 * np.abs(x).max()
+    for j in (0, 2, 3, 5):  # the mean, order 1, order 2
+        e = np.zeros(x.size)
+        e[j] = h
+        fd = (mh.residual(p, x + e, w)[0] - mh.residual(p, x - e, w)[0]) / (2 * h)
+        assert fd == pytest.approx(R_x[:, j], abs=1e-6 * np.abs(R_x).max())
+    fd_w = (mh.residual(p, x, w * (1 + 1e-7))[0] - mh.residual(p, x, w * (1 - 1e-7))[0]) / (2e-7 * w)
+    assert fd_w == pytest.approx(R_w, abs=1e-6 * np.abs(R_w).max())
+
+
+def test_branch_switching_leaves_along_an_even_null_vector(breaking):
+    # at the symmetry-breaking point the full Jacobian is singular in the even orders only;
+    # the first orbit off it has a mean offset and solves the full balance
+    cont, (y1, t1, H), ratio = asymmetric.switch(*breaking[0])
+    assert ratio < 1e-6
+    full = cont.arc(H).p
+    x1, w1 = y1[:-1] * full.x_ref, y1[-1] * full.omega_ref
+    assert np.linalg.norm(mh.residual(full, x1, w1)[0]) <= 10 * mh.NEWTON_TOL * full.A_tau
+    assert abs(asymmetric.mean_deflection(x1)[0]) > 1e-4 * full.x_ref
+    assert w1 == pytest.approx(breaking[0][2], rel=1e-3)
+
+
+def test_the_mirror_image_of_an_asymmetric_orbit_is_an_orbit(family15):
+    # S: theta(t) -> -theta(t + T/2) flips the even coefficients: a balance of the same gain and deflection
+    i = family15["omega"].size // 2
+    h = int(family15["harmonics"][i])  # the orbit's own truncation, where it balances
+    p = replace(family15["problem"], harmonics=h)
+    x, omega = family15["coefficients"][i, : 2 * h], family15["omega"][i]
+    mirror = x * np.where(p.orders % 2 == 0, -1.0, 1.0).repeat(2)
+    assert asymmetric.mean_deflection(mirror)[0] == -asymmetric.mean_deflection(x)[0] != 0
+    assert np.linalg.norm(mh.residual(p, x, omega)[0]) <= 10 * mh.NEWTON_TOL * p.A_tau
+    assert np.linalg.norm(mh.residual(p, mirror, omega)[0]) <= 10 * mh.NEWTON_TOL * p.A_tau
+    assert mh.gain_rms(p, mirror[None])[0] == pytest.approx(mh.gain_rms(p, x[None])[0], rel=1e-12)
+    assert mh.deflection_amplitude(p, mirror[None])[0] == pytest.approx(mh.deflection_amplitude(p, x[None])[0], rel=1e-12)
+
+
+def test_an_asymmetric_orbit_closes_in_the_exact_model_with_its_multipliers(paper, family15):
+    # solve_ivp (DOP853, rtol 1e-11) from the balance's initial state, with the variational equation:
+    # back to the start after one period, and the monodromy's multipliers are the balance's
+    p, X, omega = family15["problem"], family15["coefficients"], family15["omega"]
+    i = X.shape[0] // 2
+    theta0, v0 = (float(c[0]) for c in mh.initial_state(p, X[i : i + 1], omega[i]))
+    M, end = shooting.monodromy(paper.nsee, p.J, p.D, p.A_tau, omega[i], theta0, v0)
+    size = mh.deflection_amplitude(p, X[i : i + 1])[0]
+    assert np.hypot(end[0] - theta0, (end[1] - v0) / omega[i]) <= 1e-7 * size
+    mu_hb = np.sort_complex(mh.floquet_multipliers(p, X[i : i + 1], omega[i : i + 1])[0])
+    mu_shot = np.sort_complex(np.linalg.eigvals(M).astype(complex))
+    assert np.abs(mu_hb - mu_shot).max() <= 1e-5
+    assert np.abs(mu_hb).max() < 1  # stable, as the time domain finds it
+
+
+def test_the_family_rejoins_the_symmetric_orbits_at_the_other_symmetry_breaking_point(family15, breaking):
+    assert family15["end"] == "rejoined" and family15["partner"] == 0
+    assert family15["omega"][-1] == breaking[1][2]
+    assert family15["rejoin_gap"] <= asymmetric.REJOIN_RTOL * breaking[1][2]
+    assert list(family15["point"][[0, -1]]) == ["symmetry_breaking"] * 2
+
+
+def test_asymmetric_families_of_the_paper_actuator(reference):
+    # one family per amplitude with a symmetry-breaking pair, each from one point of the pair to the other
+    r = read_columns(reference / "results" / "asymmetric_ranges.csv")
+    b = read_columns(reference / "results" / "bifurcations.csv")
+    c = read_columns(reference / "results" / "asymmetric.csv")
+    sb = (b["kind"] == "symmetry_breaking") & (b["family"] == "symmetric")
+    assert set(r["status"]) == {"found"} and set(r["end"]) == {"rejoined"}
+    for a, born, ends in zip(r["amplitude_Nm"], r["born_Hz"], r["ends_Hz"]):
+        assert sorted([born, ends]) == pytest.approx(np.sort(b["freq_Hz"][sb & (b["amplitude_Nm"] == a)]), rel=1e-12)
+    assert set(c["status"]) == {"ok"} and np.max(c["residual"]) < 1e-10
+
+
+def _stable_states(table):
+    """(freq, gain, deflection) of each run of consecutive stable points of a branch table; a fold ends one run and begins the next."""
+    piece = table["piece"] if "piece" in table else table["family"]
+    fold = table["fold"] if "fold" in table else np.where(np.isin(table["point"], ("jump_down", "jump_up")), table["point"], "")
+    runs, run = [], []
+    for i in range(table["freq_Hz"].size):
+        if run and (table["stable"][i] != "true" or piece[i] != piece[run[-1]]):
+            runs.append(run)
+            run = []
+        if table["stable"][i] == "true":
+            run.append(i)
+            if fold[i] != "":
+                runs.append(run)
+                run = [i]
+    runs.append(run)
+    return [tuple(table[k][r] for k in ("freq_Hz", "gain_dB", "deflection_rad")) for r in runs if len(r) >= 2]
+
+
+def _on_a_stable_run(runs, f, gain, deflection):
+    for fr, g, d in runs:
+        order = np.argsort(fr)
+        if fr.min() - 1e-9 <= f <= fr.max() + 1e-9:
+            if abs(np.interp(f, fr[order], g[order]) - gain) < 0.2 and abs(np.interp(f, fr[order], d[order]) / deflection - 1) < 0.02:
+                return True
+    return False
+
+
+def test_every_settled_period_one_state_lies_on_a_stable_branch(reference):
+    # every stepped-sweep step and from-rest run that settled on a period-1 orbit: on a stable symmetric
+    # branch or a stable asymmetric family at its frequency, within 0.2 dB in gain and 2 % in max |theta|
+    # (a step within the sweep's 0.01 Hz fold location of a branch's end counts at that end)
+    br = read_columns(reference / "results" / "nfr_branches.csv")
+    asym = read_columns(reference / "results" / "asymmetric.csv")
+    on_asymmetric = 0
+    for name, gain in (("stepped_sweeps.csv", "gain_dB"), ("fa_phs.csv", "gain_steady_dB")):
+        st = read_columns(reference / "results" / name)
+        settled = np.flatnonzero((st["status"] == "settled") & (st["steady_periods"] == 1))
+        assert settled.size > 100
+        for a in np.unique(st["amplitude_Nm"][settled]):
+            hb = {k: v[(br["method"] == "multiharmonic") & (br["amplitude_Nm"] == a)] for k, v in br.items()}
+            am = {k: v[asym["amplitude_Nm"] == a] for k, v in asym.items()}
+            sym_runs, asym_runs = _stable_states(hb), _stable_states(am)
+            for i in settled[st["amplitude_Nm"][settled] == a]:
+                f, g, d = st["freq_Hz"][i], st[gain][i], st["deflection_max_rad"][i]
+                if any(_on_a_stable_run(sym_runs, f + df, g, d) for df in (0.0, -0.01, 0.01)):
+                    continue
+                assert _on_a_stable_run(asym_runs, f, g, d), (name, a, f, g, d)
+                on_asymmetric += 1
+    assert on_asymmetric > 50  # the paper's actuator settles on asymmetric orbits between its symmetry-breaking points
+
+
+def test_a_settled_asymmetric_run_is_the_balance_at_its_frequency(reference, paper, family15):
+    # the from-rest runs at +-15 N m that settle where the symmetric orbit is unstable: the full balance
+    # solved at each run's frequency from the family's nearest orbit is stable, with the run's gain
+    phs = read_columns(reference / "results" / "fa_phs.csv")
+    p, X, omega = family15["problem"], family15["coefficients"], family15["omega"]
+    f_lo, f_hi = omega[[0, -1]] / (2 * np.pi)
+    runs = (phs["amplitude_Nm"] == 15.0) & (phs["status"] == "settled") & (phs["freq_Hz"] > f_lo + 0.05) & (phs["freq_Hz"] < f_hi - 0.05)
+    assert runs.sum() >= 10
+    for f, gain, d in zip(phs["freq_Hz"][runs], phs["gain_steady_dB"][runs], phs["deflection_max_rad"][runs]):
+        i = int(np.argmin(np.abs(omega - 2 * np.pi * f)))
+        x = mh.solve_fixed_frequency(p, X[i], 2 * np.pi * f)
+        assert abs(asymmetric.mean_deflection(x)[0]) > 1e-3 * d  # asymmetric, not the symmetric orbit
+        assert np.abs(mh.floquet_multipliers(p, x[None], np.array([2 * np.pi * f]))).max() < 1, f
+        assert 20 * np.log10(mh.gain_rms(p, x[None])[0]) == pytest.approx(gain, abs=5e-3), f
+        assert mh.deflection_amplitude(p, x[None])[0] == pytest.approx(d, rel=1e-3), f
