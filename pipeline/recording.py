@@ -17,6 +17,10 @@ status) as properties the viewer's selection panel shows. /mechanism/<case>/ dra
 in motion: bar R, bar r turned by theta(t), and the n springs coloured by
 their tension. Static text documents hold the params, alpha, beta,
 N_tau(A) per amplitude, Table II and the steady-state report (nfr.md).
+/steady_state/ holds the steady-state branches in 3D (frequency [Hz],
+A_tau [N m], gain [dB]): the symmetric orbit's, the asymmetric and the
+subharmonic families', stable and unstable runs told apart, with the
+bifurcation points and the settled runs from rest; a tab of its own.
 /stepped_sweep/A<amplitude>Nm/{up,down}/ holds each stepped sweep of the
 physical model through all its frequencies (results/stepped_sweep_traces.npy),
 with the input frequency as a signal of its own, a row where it changes
@@ -48,9 +52,24 @@ from pipeline.stage import atomic_path, parse_args, read_columns, read_csv
 from pipeline.vocabulary import MODELS, PAPER_DF, SWEEP_DIRECTIONS, SWEEP_TRACE_COLUMNS
 
 WRITES = {
-    "traces.rrd": "a rerun recording of every trace case and every case of the coarsest sweep grid, both models, from rest to steady state (each run's `torques` and `motion` entities, a series per signal and a row per sample: 4 samples per cycle of the fastest natural frequency, at least 8 per input period; the trace cases at the 100 per period of `phsresult.csv`; the input `tau_act` once per case, under the physical run), each with its metadata (gains by definition, status, period), the stepped sweeps, the NSEE in motion, and a blueprint that opens on the paper's panels; `make view` opens it, `make test-viewer` checks it in headless Chromium. Deterministic in content (`rerun rrd compare --unordered`), not byte for byte",
+    "traces.rrd": "a rerun recording of every trace case and every case of the coarsest sweep grid, both models, from rest to steady state (each run's `torques` and `motion` entities, a series per signal and a row per sample: 4 samples per cycle of the fastest natural frequency, at least 8 per input period; the trace cases at the 100 per period of `phsresult.csv`; the input `tau_act` once per case, under the physical run), each with its metadata (gains by definition, status, period), the stepped sweeps, the steady-state branches of every family in 3D (`/steady_state`: frequency, amplitude, gain; stable and unstable runs, bifurcation points, settled runs from rest), the NSEE in motion, and a blueprint that opens on the paper's panels; `make view` opens it, `make test-viewer` checks it in headless Chromium. Deterministic in content (`rerun rrd compare --unordered`), not byte for byte",
 }
-READS = ("phsresult.csv", "dfsresult.csv", "operating_points.csv", "table2.md", "stepped_sweeps.csv", "stepped_jumps.csv", "stepped_drift.csv", "stepped_sweep_traces.npy", "nfr.md")
+READS = (
+    "phsresult.csv",
+    "dfsresult.csv",
+    "operating_points.csv",
+    "table2.md",
+    "stepped_sweeps.csv",
+    "stepped_jumps.csv",
+    "stepped_drift.csv",
+    "stepped_sweep_traces.npy",
+    "nfr.md",
+    "nfr_branches.csv",
+    "asymmetric.csv",
+    "subharmonics.csv",
+    "bifurcations.csv",
+    "fa_phs.csv",
+)
 
 SAMPLES_PER_FASTEST_CYCLE = 4  # the ringing at a natural frequency, resolved
 SAMPLES_PER_INPUT_PERIOD = 8  # and never fewer per input period: the forced waveform's shape
@@ -66,6 +85,25 @@ MECHANISM_EVERY = 2  # the NSEE in motion at every other trace sample: 50 frames
 # A run's entities: the torques its views show, and the motion (one row per sample each).
 GROUPS = {"torques": ("tau_act", "tau_hb"), "motion": ("theta", "theta_dot")}
 COLOURS = {"tau_act": 0x7F7F7FFF, "physical": 0x1F77B4FF, "describing_function": 0xD62728FF}
+# The steady-state map in 3D (frequency [Hz], A_tau [N m], gain [dB]): a family's stable runs in its
+# Okabe-Ito colour, its unstable ones thin and grey; the bifurcation points and the settled from-rest runs.
+FAMILY_COLOURS = {"symmetric": 0x0072B2FF, "asymmetric": 0x56B4E9FF, "subharmonic": 0xCC79A7FF}
+UNSTABLE_COLOUR, POINT_COLOUR, REST_COLOUR, ZERO_DB_COLOUR = 0x999999FF, 0xD55E00FF, 0x009E73FF, 0x000000FF
+STEADY = "/steady_state"
+STEADY_LEGEND = """# Steady states
+
+x: input frequency [Hz], y: torque amplitude A_tau [N m], z: steady-state gain [dB] (RMS, Sec. IV): each branch at its amplitude, from `nfr_branches.csv` (multi-harmonic balance), `asymmetric.csv` and `subharmonics.csv`.
+
+- **blue**: the symmetric period-1 orbit, stable
+- **sky blue**: the asymmetric families (one of each mirror pair), stable
+- **pink**: the 1:nu subharmonic families, stable
+- **grey, thin**: unstable orbits
+- **vermillion points**: bifurcation points (`bifurcations.csv`; hover for the kind)
+- **green points**: the settled runs from rest (`fa_phs.csv`, finest grid)
+- **black lines**: 0 dB at each amplitude
+
+Look along the amplitude axis to overlay the frequency responses; the 0 dB line crossings are the bandwidths of `nfr.md`.
+"""
 
 
 def _name(x):
@@ -184,6 +222,78 @@ def _send_stepped(rec, params, rows):
             _send_run(rec, stepped_path(a, direction), trace, list(SIGNALS), "physical", steps=[("freq_Hz", "freq_Hz", "input frequency [Hz]")])
 
 
+def stable_runs(stable, piece):
+    """(start, stop, stable) of each run of one stability within one piece; neighbouring runs share their boundary point."""
+    out, start = [], 0
+    n = stable.size
+    for i in range(1, n + 1):
+        if i == n or piece[i] != piece[i - 1] or stable[i] != stable[i - 1]:
+            shared = i < n and piece[i] == piece[i - 1]  # the curve is continuous across a change of stability
+            out.append((start, min(i + 1, n) if shared else i, bool(stable[start])))
+            start = i
+    return out
+
+
+def steady_state_path(family, amplitude_Nm, nu=1):
+    """Entity path of one family's branches at one amplitude, e.g. /steady_state/symmetric/A15Nm."""
+    name = family if nu == 1 else f"{family}_1_{nu}"
+    return f"{STEADY}/{name}/A{_name(amplitude_Nm)}Nm"
+
+
+def _send_steady_states(rec, params, results):
+    """The steady-state branches of every family as 3D line strips (f [Hz], A_tau [N m], gain [dB])."""
+    rec.log(STEADY, rr.ViewCoordinates.RIGHT_HAND_Z_UP, static=True)
+    br = read_columns(results / "nfr_branches.csv")
+    hb = br["method"] == "multiharmonic"
+    tables = [("symmetric", {k: v[hb] for k, v in br.items()}, "piece")]
+    tables.append(("asymmetric", read_columns(results / "asymmetric.csv"), "family"))
+    tables.append(("subharmonic", read_columns(results / "subharmonics.csv"), "family"))
+    for family, table, piece in tables:
+        nus = table["nu"] if "nu" in table else np.ones(table["amplitude_Nm"].size, dtype=int)
+        for a, nu in sorted(set(zip(table["amplitude_Nm"], nus))):
+            on = (table["amplitude_Nm"] == a) & (nus == nu)
+            f, g = table["freq_Hz"][on], table["gain_dB"][on]
+            xyz = np.stack([f, np.full(f.size, a), g], axis=-1)
+            runs = stable_runs(table["stable"][on] == "true", table[piece][on])
+            rec.log(
+                steady_state_path(family, a, int(nu)),
+                rr.LineStrips3D(
+                    [xyz[i:j] for i, j, _ in runs],
+                    colors=np.array([FAMILY_COLOURS[family] if ok else UNSTABLE_COLOUR for _, _, ok in runs], dtype=np.uint32),
+                    radii=[rr.Radius.ui_points(2.0 if ok else 1.0) for _, _, ok in runs],
+                ),
+                static=True,
+            )
+    exp = params.experiment
+    amps = np.asarray(exp.torque_amplitudes_Nm, dtype=float)
+    rec.log(f"{STEADY}/zero_dB", rr.LineStrips3D([[[exp.sweep_freq_min_Hz, a, 0.0], [exp.sweep_freq_max_Hz, a, 0.0]] for a in amps], colors=ZERO_DB_COLOUR, radii=rr.Radius.ui_points(0.5)), static=True)
+    b = read_columns(results / "bifurcations.csv")
+    gains = _gain_at(tables, b)
+    bif = {k: v[np.isfinite(gains)] for k, v in b.items()}
+    rec.log(
+        f"{STEADY}/bifurcations",
+        rr.Points3D(np.stack([bif["freq_Hz"], bif["amplitude_Nm"], gains[np.isfinite(gains)]], axis=-1), colors=POINT_COLOUR, radii=rr.Radius.ui_points(4.0), labels=[f"{k} ({fam})" for k, fam in zip(bif["kind"], bif["family"])], show_labels=False),
+        static=True,
+    )
+    phs = read_columns(results / "fa_phs.csv")
+    fine = (phs["grid_step_Hz"] == phs["grid_step_Hz"].min()) & (phs["status"] == "settled")
+    rec.log(
+        f"{STEADY}/from_rest",
+        rr.Points3D(np.stack([phs["freq_Hz"][fine], phs["amplitude_Nm"][fine], phs["gain_steady_dB"][fine]], axis=-1), colors=REST_COLOUR, radii=rr.Radius.ui_points(2.5)),
+        static=True,
+    )
+
+
+def _gain_at(tables, bif):
+    """Gain [dB] of each bifurcation point: its family's branch point nearest in frequency at its amplitude."""
+    out = np.empty(bif["freq_Hz"].size)
+    for i, (a, f, fam) in enumerate(zip(bif["amplitude_Nm"], bif["freq_Hz"], bif["family"])):
+        table = next(t for name, t, _ in tables if name == fam)
+        on = np.flatnonzero(table["amplitude_Nm"] == a)
+        out[i] = table["gain_dB"][on[np.argmin(np.abs(table["freq_Hz"][on] - f))]] if on.size else np.nan
+    return out
+
+
 def stepped_path(amplitude_Nm, direction):
     """Entity path of one stepped sweep, e.g. /stepped_sweep/A15Nm/up."""
     return f"/stepped_sweep/A{_name(amplitude_Nm)}Nm/{direction}"
@@ -246,12 +356,14 @@ def _whole_run(end_s):
     return rrb.VisibleTimeRange(TIMELINE, start=start, end=rrb.TimeRangeBoundary(int(round(end_s * 1e9)), kind="absolute"))
 
 
-def blueprint(trace_cases, run_end_s, amplitudes, sweep_end_s, frame_mm):
+def blueprint(trace_cases, run_end_s, amplitudes, sweep_end_s, frame_mm, steady_bounds=None):
     """Opens on the trace cases: torques of both models overlaid over each whole run, and the mechanism.
 
     ``run_end_s`` is the end [s] of each trace case's longer run (both models),
     ``sweep_end_s`` that of the longest stepped sweep; ``frame_mm`` the
-    half-width of the mechanism views.
+    half-width of the mechanism views; ``steady_bounds`` ((f_min, f_max)
+    [Hz], A_max [N m], (g_min, g_max) [dB]) frames the steady-state map's
+    3D view, looked at from the low-amplitude side.
     """
     plots, mechanisms = [], []
     for k, ((a, f), end) in enumerate(zip(trace_cases, run_end_s)):
@@ -283,9 +395,16 @@ def blueprint(trace_cases, run_end_s, amplitudes, sweep_end_s, frame_mm):
         for d in SWEEP_DIRECTIONS
     ]
     stepped = rrb.Horizontal(rrb.Grid(*sweeps, grid_columns=2), rrb.TextDocumentView(origin="/nfr", name="nfr.md"), column_shares=[3, 2], name="stepped sweeps")
+    tabs = [paper, stepped]
+    if steady_bounds is not None:
+        (f_lo, f_hi), a_max, (g_lo, g_hi) = steady_bounds
+        target = [(f_lo + f_hi) / 2, a_max / 2, (g_lo + g_hi) / 2]
+        eye = rrb.EyeControls3D(position=[target[0], -2.5 * max(f_hi - f_lo, a_max), target[2] + (g_hi - g_lo)], look_target=target, eye_up=[0.0, 0.0, 1.0])
+        view = rrb.Spatial3DView(origin=STEADY, name="steady states: frequency [Hz], A_tau [N m], gain [dB]", eye_controls=eye)
+        tabs.append(rrb.Horizontal(view, rrb.TextDocumentView(origin=f"{STEADY}_legend", name="legend"), column_shares=[3, 1], name="steady states"))
     span_ns = int(round(max(run_end_s) * 1e9))
     time_panel = rrb.TimePanel(timeline=TIMELINE, play_state="paused", time_selection=rrb.components.AbsoluteTimeRange(0, span_ns))
-    return rrb.Blueprint(rrb.Tabs(paper, stepped), time_panel, collapse_panels=False)
+    return rrb.Blueprint(rrb.Tabs(*tabs), time_panel, collapse_panels=False)
 
 
 def write(params, results, path):
@@ -302,12 +421,16 @@ def write(params, results, path):
     with atomic_path(path) as tmp:
         stepped = np.load(results / "stepped_sweep_traces.npy").astype(float)
         sweep_end_s = float(stepped[:, 1 + SWEEP_TRACE_COLUMNS.index("t_s")].max())
-        rec.save(tmp, default_blueprint=blueprint(exp.trace_cases_Nm_Hz, run_end_s, exp.torque_amplitudes_Nm, sweep_end_s, frame_mm))
+        gains = read_columns(results / "nfr_branches.csv")["gain_dB"]
+        bounds = ((exp.sweep_freq_min_Hz, exp.sweep_freq_max_Hz), float(max(exp.torque_amplitudes_Nm)), (float(np.min(gains, initial=0.0)), float(np.max(gains, initial=0.0))))
+        rec.save(tmp, default_blueprint=blueprint(exp.trace_cases_Nm_Hz, run_end_s, exp.torque_amplitudes_Nm, sweep_end_s, frame_mm, bounds))
         params_doc, table2_doc = _documents(params, results)
         rec.log("/params", rr.TextDocument(params_doc, media_type=rr.MediaType.MARKDOWN), static=True)
         rec.log("/table2", rr.TextDocument(table2_doc, media_type=rr.MediaType.MARKDOWN), static=True)
         rec.log("/nfr", rr.TextDocument((results / "nfr.md").read_text(), media_type=rr.MediaType.MARKDOWN), static=True)
         _send_stepped(rec, params, stepped)
+        _send_steady_states(rec, params, results)
+        rec.log(f"{STEADY}_legend", rr.TextDocument(STEADY_LEGEND, media_type=rr.MediaType.MARKDOWN), static=True)
         traces = {(model, a, f): trace for model, cases in (("physical", phys), ("describing_function", dfs)) for (a, f), trace in cases.items()}
         traces.update({key: trace for key, trace in sweep.items() if key not in traces})  # a trace case keeps its finer sampling
         for (model, a, f), trace in traces.items():

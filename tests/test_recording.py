@@ -8,8 +8,8 @@ from conftest import REPO
 from rerun.chunk import RrdReader
 
 from pipeline.params import sweep_frequencies_hz
-from pipeline.recording import DF_SIGNALS, GROUPS, SAMPLES_PER_FASTEST_CYCLE, SAMPLES_PER_INPUT_PERIOD, SIGNALS, case_path, series_path, stepped_path
-from pipeline.stage import read_csv
+from pipeline.recording import DF_SIGNALS, FAMILY_COLOURS, GROUPS, READS, SAMPLES_PER_FASTEST_CYCLE, SAMPLES_PER_INPUT_PERIOD, SIGNALS, STEADY, case_path, series_path, steady_state_path, stepped_path
+from pipeline.stage import read_columns, read_csv
 from pipeline.vocabulary import SWEEP_DIRECTIONS, SWEEP_TRACE_COLUMNS
 
 RERUN = REPO / ".venv" / "bin" / "rerun"
@@ -132,6 +132,30 @@ def test_stepped_sweeps_are_recorded_as_in_results(paper, reference, recording):
     assert "/nfr" in chunks
 
 
+def test_steady_state_branches_are_recorded_as_in_results(paper, reference, recording):
+    # every family's branch at every amplitude: its points, split into runs of one stability
+    # (stable in the family's colour, unstable grey)
+    _, chunks = recording
+    br = read_columns(reference / "results" / "nfr_branches.csv")
+    asym = read_columns(reference / "results" / "asymmetric.csv")
+    for family, table, path in (("symmetric", {k: v[br["method"] == "multiharmonic"] for k, v in br.items()}, steady_state_path), ("asymmetric", asym, steady_state_path)):
+        for a in paper.experiment.torque_amplitudes_Nm:
+            on = table["amplitude_Nm"] == a
+            if not on.any():
+                continue
+            batches = chunks[path(family, a)]
+            strips = _column(batches, "LineStrips3D:strips")[0]
+            colours = _column(batches, "LineStrips3D:colors")[0]
+            expected = np.stack([table["freq_Hz"][on], np.full(on.sum(), a), table["gain_dB"][on]], axis=-1)
+            np.testing.assert_allclose(np.unique(np.concatenate([np.array(s_) for s_ in strips]), axis=0), np.unique(expected.astype(np.float32), axis=0), rtol=1e-6)
+            stable = table["stable"][on] == "true"
+            for s_, c in zip(strips, colours):
+                at = [int(np.argmin(np.abs(table["freq_Hz"][on] - p[0]) + np.abs(table["gain_dB"][on] - p[2]))) for p in s_[1:-1]]
+                if at:
+                    assert set(stable[at]) == {c == FAMILY_COLOURS[family]}, (family, a)
+    assert f"{STEADY}/bifurcations" in chunks and f"{STEADY}/from_rest" in chunks and f"{STEADY}_legend" in chunks
+
+
 def test_blueprint_is_sent(recording):
     reader, _ = recording
     assert reader.blueprints(), "no blueprint in the recording"
@@ -141,7 +165,7 @@ def test_recording_is_deterministic_in_content(small, tmp_path):
     params, out = small
     results = tmp_path / "results"
     results.mkdir()
-    for name in ("phsresult.csv", "dfsresult.csv", "operating_points.csv", "table2.md", "nfr.md", "stepped_sweeps.csv", "stepped_jumps.csv", "stepped_sweep_traces.npy"):
+    for name in READS:
         (results / name).write_bytes((out / "results" / name).read_bytes())
     subprocess.run([str(REPO / ".venv" / "bin" / "python"), "-m", "pipeline.recording", str(params), str(results)], cwd=REPO, check=True, capture_output=True)
     proc = subprocess.run([str(RERUN), "rrd", "compare", "--unordered", str(results / "traces.rrd"), str(out / "results" / "traces.rrd")], capture_output=True, text=True)
