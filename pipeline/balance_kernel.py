@@ -157,7 +157,7 @@ def df_trapezoid(A, integrand, law, alpha, n_points, rtol, sines, N, status):
 
 
 @njit(cache=True)
-def aft_residual(x, omega, E, CS, J, D, A_tau, forcing_index, law, R, R_x, R_w):
+def aft_residual(x, omega, E, CS, orders, step, J, D, A_tau, forcing_index, law, R, R_x, R_w):
     """The multi-harmonic balance residual and its Jacobians, by AFT, for the exact law.
 
     pipeline.multiharmonic.residual for the NSEE of eq. (tns): theta
@@ -165,19 +165,24 @@ def aft_residual(x, omega, E, CS, J, D, A_tau, forcing_index, law, R, R_x, R_w):
     R = L(omega) x + (2/N) E^T tau - A_tau e_forcing, R_x = L(omega) + P(k) with
     P the Galerkin projection of k (pipeline.multiharmonic.
     stiffness_projection, from the cosine and sine sums C_m, S_m of k over
-    the even m up to 4H - 2), R_w = L'(omega) x.
+    the orders m the products of two orders make), R_w = L'(omega) x.
 
     Parameters
     ----------
     x : ndarray, shape (2H,)
-        (a_1, b_1, a_3, b_3, ...) [rad].
+        (a_k, b_k) per order k [rad].
     omega : float
         [rad/s].
     E : ndarray, shape (N, 2H)
-        The basis [cos k tau_n, sin k tau_n] of the odd orders k.
-    CS : ndarray, shape (N, 4H)
-        cos(m tau_n), then sin(m tau_n), for the even m = 0, 2, .. 4H - 2
-        (j - k and j + k of two odd orders are even).
+        The basis [cos k tau_n, sin k tau_n] of the orders k.
+    CS : ndarray, shape (N, 2M)
+        cos(m tau_n), then sin(m tau_n), for m = 0, step, 2 step, ..
+        (M of them), up to the largest j + k.
+    orders : ndarray of int, shape (H,)
+        The orders k: odd (j - k and j + k of two odd orders are even:
+        step 2), or 0 .. H - 1 (step 1).
+    step : int
+        The spacing of CS's orders m.
     J, D, A_tau : float
         Inertia [kg m^2], damping [N m s/rad], torque amplitude [N m].
     forcing_index : int
@@ -194,9 +199,9 @@ def aft_residual(x, omega, E, CS, J, D, A_tau, forcing_index, law, R, R_x, R_w):
         The results are in R, R_x and R_w.
     """
     samples, n = E.shape
-    orders = CS.shape[1] // 2
-    C = np.zeros(orders)
-    S = np.zeros(orders)
+    M = CS.shape[1] // 2
+    C = np.zeros(M)
+    S = np.zeros(M)
     F = np.zeros(n)
     for t in range(samples):
         theta = 0.0
@@ -206,24 +211,24 @@ def aft_residual(x, omega, E, CS, J, D, A_tau, forcing_index, law, R, R_x, R_w):
         k = _exact_stiffness(theta, law)
         for i in range(n):
             F[i] += E[t, i] * tau
-        for m in range(orders):
+        for m in range(M):
             C[m] += CS[t, m] * k
-            S[m] += CS[t, orders + m] * k
+            S[m] += CS[t, M + m] * k
     scale = 2.0 / samples
-    for m in range(orders):
+    for m in range(M):
         C[m] /= samples
         S[m] /= samples
     H = n // 2
     for a in range(H):
-        ka = 2 * a + 1
+        ka = orders[a]
         stiff, damp = -J * ka * ka * omega * omega, D * ka * omega
         R[2 * a] = stiff * x[2 * a] + damp * x[2 * a + 1] + scale * F[2 * a]
         R[2 * a + 1] = stiff * x[2 * a + 1] - damp * x[2 * a] + scale * F[2 * a + 1]
         R_w[2 * a] = -2 * J * ka * ka * omega * x[2 * a] + D * ka * x[2 * a + 1]
         R_w[2 * a + 1] = -2 * J * ka * ka * omega * x[2 * a + 1] - D * ka * x[2 * a]
         for b in range(H):
-            kb = 2 * b + 1
-            d, s = abs(ka - kb) // 2, (ka + kb) // 2  # even orders, stored at m / 2
+            kb = orders[b]
+            d, s = abs(ka - kb) // step, (ka + kb) // step  # stored at m / step
             sign = 1.0 if ka > kb else (-1.0 if ka < kb else 0.0)
             R_x[2 * a, 2 * b] = C[d] + C[s]
             R_x[2 * a, 2 * b + 1] = S[s] - sign * S[d]
@@ -332,3 +337,39 @@ def exact_torque_series(X, E, law, out):
     for r in range(X.shape[0]):
         for t in range(samples):
             out[r, t] = _exact_torque(_series(E, t, X, r), law)
+
+
+@njit(cache=True)
+def variational_rhs(t, y, A_tau, omega, J, D, law):
+    """The exact model and its variational equation (pipeline.shooting.monodromy), for the NSEE's law.
+
+    J theta'' + D theta' + tau_ns(theta) = A_tau sin(omega t) (eq. tns) and
+    J P'' + D P' + k_ns(theta) P = 0 (eq. kns) for the 2 x 2 fundamental
+    matrix P, as the first-order system of y = (theta, theta', P11, P12,
+    P21, P22) (P21, P22 the rates of P11, P12).
+
+    Parameters
+    ----------
+    t : float
+        Time [s].
+    y : ndarray, shape (6,)
+        The state.
+    A_tau, omega : float
+        Input amplitude [N m] and frequency [rad/s].
+    J, D : float
+        Inertia [kg m^2] and damping [N m s/rad].
+
+    Returns
+    -------
+    ndarray, shape (6,)
+        dy/dt.
+    """
+    theta, v = y[0], y[1]
+    k = _exact_stiffness(theta, law)
+    out = np.empty(6)
+    out[0] = v
+    out[1] = (A_tau * math.sin(omega * t) - D * v - _exact_torque(theta, law)) / J
+    out[2], out[3] = y[4], y[5]
+    out[4] = -(k * y[2] + D * y[4]) / J
+    out[5] = -(k * y[3] + D * y[5]) / J
+    return out

@@ -34,7 +34,7 @@ WRITES = {
 }
 READS = ("nfr_orbits.json",)
 
-RESIDUAL_TOL = 1e-9  # a fold's balance residual over A_tau, as nfr_branches.csv's
+RESIDUAL_TOL = multiharmonic.RESIDUAL_TOL  # a fold's, as nfr_branches.csv's
 GRID_POINTS = 61
 GRID_FROM = 1e-3  # of the largest params amplitude
 DF_FOLD_POINTS = 400  # deflection amplitudes of the DF fold curves, up to the torque peak

@@ -31,8 +31,10 @@ The continuation starts at the bottom of the frequency range, on the
 branch connected to omega -> 0. Where that start does not converge, or the
 continuation stops short of the top (it stalls, turns back, or the orbit's
 deflection reaches the NSEE's torque peak, past which the static range
-ends), a second piece starts at the top, on the branch connected to
-omega -> inf, and runs down. Each piece records how it ended (``ends``), so
+ends), or reaches the top on another orbit than the one connected to
+omega -> inf there (the resonant branch, its fold above the range), a
+second piece starts at the top, on the branch connected to omega -> inf,
+and runs down. Each piece records how it ended (``ends``), so
 a branch that is cut or not found is a recorded outcome, not an error.
 
 Stability: the Floquet multipliers of the periodic orbit, from the
@@ -65,6 +67,7 @@ from pipeline.describing import amplitude_from_torque
 from pipeline.simulate import fastest_natural_frequency, steps_per_period
 
 HB_RTOL = 1e-6  # omitted harmonics of tau_hb, relative to A_tau
+RESIDUAL_TOL = 1e-9  # a stored orbit's balance residual over A_tau
 MIN_HARMONICS = 3  # H: odd harmonics 1, 3, 5 at least
 MAX_HARMONICS = 64
 SAMPLES_PER_ORDER = 8  # AFT time samples per harmonic order (2H of them per odd harmonic)
@@ -167,7 +170,8 @@ def residual(problem, x, omega):
     """Balance residual [N m] (2H,) and its Jacobians in x and omega.
 
     Compiled for the NSEE of eq. (tns) (pipeline.balance_kernel.
-    aft_residual); numpy's AFT (``residual_numpy``) for any other law.
+    aft_residual), over odd orders or every one; numpy's AFT
+    (``residual_numpy``) for any other law.
 
     Returns
     -------
@@ -175,13 +179,21 @@ def residual(problem, x, omega):
         R (2H,) [N m], dR/dx (2H, 2H) and dR/domega (2H,).
     """
     law = balance_kernel.compiled_law(problem.nsee)
-    if law is None or not problem.symmetric:
+    if law is None:
         return residual_numpy(problem, x, omega)
     n = 2 * problem.harmonics
     R, R_x, R_w = np.empty(n), np.empty((n, n)), np.empty(n)
-    E, CS = _aft_tables(problem.harmonics, problem.samples)
-    balance_kernel.aft_residual(np.ascontiguousarray(x, dtype=float), float(omega), E, CS, problem.J, problem.D, problem.A_tau, problem.forcing_index, law, R, R_x, R_w)
+    E, CS = _aft_tables(problem.harmonics, problem.samples, problem.symmetric)
+    step = 2 if problem.symmetric else 1
+    balance_kernel.aft_residual(np.ascontiguousarray(x, dtype=float), float(omega), E, CS, problem.orders, step, problem.J, problem.D, problem.A_tau, problem.forcing_index, law, R, R_x, R_w)
+    if not problem.symmetric:
+        _hold_b0(x, R, R_x, R_w)
     return R, R_x, R_w
+
+
+def _hold_b0(x, R, R_x, R_w):
+    """b_0's row of the balance over every order: b_0 = 0 (its basis column, sin 0, is zero)."""
+    R[1], R_x[1], R_x[1, 1], R_w[1] = x[1], 0.0, 1.0, 0.0
 
 
 def residual_numpy(problem, x, omega):
@@ -203,18 +215,19 @@ def residual_numpy(problem, x, omega):
     R[problem.forcing_index] -= problem.A_tau
     R_x = L + stiffness_projection(problem.nsee.stiffness(theta), problem.orders)
     R_w = dL @ x
-    if not problem.symmetric:  # b_0 = 0: its basis column is zero
-        R[1], R_x[1], R_x[1, 1], R_w[1] = x[1], 0.0, 1.0, 0.0
+    if not problem.symmetric:
+        _hold_b0(x, R, R_x, R_w)
     return R, R_x, R_w
 
 
 @lru_cache(maxsize=256)
-def _aft_tables(harmonics, samples):
-    """The basis E and the table [cos m tau_n, sin m tau_n], even m = 0 .. 4H - 2, of the compiled AFT."""
+def _aft_tables(harmonics, samples, symmetric=True):
+    """The basis E and the table [cos m tau_n, sin m tau_n] of the compiled AFT: m = 0, 2, .. 4H - 2 (odd orders), or 0, 1, .. 2H - 2."""
     tau = 2 * np.pi * np.arange(samples) / samples
-    mt = tau[:, None] * np.arange(0, 4 * harmonics - 1, 2)[None, :]
+    m = np.arange(0, 4 * harmonics - 1, 2) if symmetric else np.arange(2 * harmonics - 1)
+    mt = tau[:, None] * m[None, :]
     CS = np.ascontiguousarray(np.hstack([np.cos(mt), np.sin(mt)]))
-    return _basis(harmonics, samples), CS
+    return _basis(harmonics, samples, symmetric), CS
 
 
 def law_samples(nsee, theta, stiffness=False):
@@ -321,6 +334,21 @@ def _torque_series(problem, X, samples):
     out = np.empty((X.shape[0], samples))
     balance_kernel.exact_torque_series(np.ascontiguousarray(X, dtype=float), problem.basis(samples), law, out)
     return out
+
+
+def point_status(residual, omitted):
+    """Whether each stored orbit meets its tolerances: "ok", "residual" (above RESIDUAL_TOL) or "truncated" (omitted above HB_RTOL).
+
+    Parameters
+    ----------
+    residual, omitted : ndarray
+        Over A_tau; omitted 0 for a one-harmonic balance.
+
+    Returns
+    -------
+    ndarray of str
+    """
+    return np.where(residual > RESIDUAL_TOL, "residual", np.where(omitted > HB_RTOL, "truncated", "ok"))
 
 
 def solve_fixed_frequency(problem, x, omega):
@@ -623,6 +651,7 @@ def _piece(cont, start, omega_lo, omega_hi, theta_limit, avoid=None):
 
 
 CLOSE_DISTANCE = 3 * STEP_MAX  # scaled: back this close to its start, a family has closed
+EVENT_STEP = 1e-4  # scaled: the step at most from the last point to an event's sign change
 FOLLOW_ENDS = {
     "range_end": "it left the frequency range",
     "stalled": "the continuation stalled (its arclength step fell below the minimum)",
@@ -650,11 +679,13 @@ def follow(cont, start, omega_range, max_points, close_to=None, event=None, thet
     max_points : int
     close_to : ndarray, optional
         A scaled point: back within CLOSE_DISTANCE of it (after leaving it)
-        ends the run as "closed".
+        and past the closest approach to it, the run ends as "closed"; its
+        last point lies past the start, so the points go round once.
     event : callable, optional
         event(y, y_ref) -> float, positive at y = y_ref: where it changes
-        sign between two points, the run ends as "rejoined" at the point
-        before (the caller locates the crossing: pipeline.asymmetric).
+        sign between two points, the step is cut until it is at most
+        EVENT_STEP, and the run ends as "rejoined" at the point before (the
+        caller locates the crossing: pipeline.branch_switching).
     theta_limit : float, optional
         Deflection [rad] whose crossing (located, kept) ends the run as "torque_peak".
 
@@ -667,7 +698,7 @@ def follow(cont, start, omega_range, max_points, close_to=None, event=None, thet
     """
     omega_ref = cont.base.omega_ref
     y, t, H = start
-    points, step, left = [(y, t, H, "")], STEP_INITIAL, False
+    points, step, left, d_last = [(y, t, H, "")], STEP_INITIAL, False, np.inf
     while len(points) < max_points:
         arc = cont.arc(H)
         y_new, its = arc.correct(y + step * t, t)
@@ -678,7 +709,11 @@ def follow(cont, start, omega_range, max_points, close_to=None, event=None, thet
                 return points, "stalled"
             continue
         if event is not None and event(y_new, y) < 0:
-            # past the crossing the corrector's hyperplane meets the other family too: stop before it
+            # closing in on the crossing with shorter steps, so that the caller's extrapolation to it is short;
+            # past it the corrector's hyperplane meets the other family too: stop before it
+            if step > EVENT_STEP:
+                step /= 4
+                continue
             return points, "rejoined"
         if theta_limit is not None and _deflection(arc, y_new) > theta_limit:
             y_l, t_l = _refined(lambda: _refine_limit(arc, y, t, step, theta_limit), (y, t))
@@ -694,10 +729,12 @@ def follow(cont, start, omega_range, max_points, close_to=None, event=None, thet
         if not omega_range[0] <= w <= omega_range[1]:
             return points, "range_end"
         if close_to is not None:
+            # closed once back near the start and past its closest approach to it
             d = _distance(y, close_to)
             left = left or d > 2 * CLOSE_DISTANCE
-            if left and d < CLOSE_DISTANCE:
+            if left and d < CLOSE_DISTANCE and d > d_last:
                 return points, "closed"
+            d_last = d
     return points, "points"
 
 
@@ -746,17 +783,21 @@ def branch(nsee, J, D, A_tau, omega_start, omega_end):
     theta_limit = nsee.peak_deflection
     traced, failures = [], []
     for side, omega in (("low", omega_start), ("high", omega_end)):
-        if traced and traced[0][3] == "range_end":
-            break
+        reached_top = bool(traced) and traced[0][3] == "range_end"
         try:
             start = _start(cont, omega, side)
         except (ValueError, RuntimeError) as err:
-            failures.append(f"no start at {omega / (2 * np.pi):.6g} Hz ({side} end): {err}")
+            if not reached_top:
+                failures.append(f"no start at {omega / (2 * np.pi):.6g} Hz ({side} end): {err}")
             continue
+        if reached_top and _distance(start[0], traced[0][1][-1][0]) < JOIN_DISTANCE:
+            break  # the top's orbit is the first piece's end: one piece covers the range
         if _deflection(cont.arc(start[2]), start[0]) > theta_limit:
             failures.append(f"no start at {omega / (2 * np.pi):.6g} Hz ({side} end): the orbit there lies past the torque-peak deflection")
             continue
-        avoid = traced[0][1][-1][0] if traced and traced[0][3] in ("stalled", "turned_back") else None
+        # a second piece stops where it meets the first's end; where the first reached the top on another
+        # orbit (the resonant one, its fold above the range), the second is the branch under that fold
+        avoid = traced[0][1][-1][0] if traced and traced[0][3] in ("stalled", "turned_back", "range_end") else None
         points, folds, status = _piece(cont, start, omega_start, omega_end, theta_limit, avoid)
         traced.append((side, points, folds, status))
     return _assemble(cont, traced, failures)
@@ -941,6 +982,57 @@ def critical_crossing(problem, X, omega):
     x = orbit(w)
     mu = floquet_multipliers(problem, x[None], np.array([w]))[0]
     return w, x, mu[np.argmax(np.abs(mu))]
+
+
+def bifurcation_records(problem, X, omega, H, kind, piece, critical, **fields):
+    """A branch's folds and multiplier crossings, as records (nfr_orbits.json and its kin).
+
+    The folds are where ``kind`` says; a crossing of the unit circle by the
+    critical multiplier between two neighbouring points of one piece,
+    neither a fold, is located by ``critical_crossing``.
+
+    Parameters
+    ----------
+    X : ndarray, shape (n, 2 H_max)
+    omega : ndarray, shape (n,)
+        Base frequency [rad/s] of each point.
+    H : ndarray of int, shape (n,)
+    kind : ndarray of str, shape (n,)
+        "jump_down" or "jump_up" at a fold, "" elsewhere.
+    piece : ndarray of int, shape (n,)
+    critical : ndarray, shape (n,)
+        The critical multiplier's real part at each point.
+    **fields
+        Added to every record (the family's name, for one).
+
+    Returns
+    -------
+    list of dict
+        amplitude_Nm, kind ("jump_down", "jump_up", "symmetry_breaking",
+        "period_doubling"), freq_Hz (the input's: nu times the base
+        frequency), harmonics, coefficients [rad], multiplier (the critical
+        one, real part), located (false where the crossing could not be
+        refined: the nearer branch point instead), symmetric and nu (the
+        problem's forcing order), in order of frequency.
+    """
+    nu = problem.forcing_order
+    common = dict(amplitude_Nm=float(problem.A_tau), symmetric=problem.symmetric, nu=nu, **fields)
+
+    def record(kind_i, w, h, x, mu, located):
+        return dict(common, kind=kind_i, freq_Hz=float(nu * w / (2 * np.pi)), harmonics=int(h), coefficients=np.asarray(x)[: 2 * h].tolist(), multiplier=float(np.real(mu)), located=located)
+
+    out = [record(str(kind[i]), omega[i], H[i], X[i], critical[i], True) for i in np.flatnonzero(kind != "")]
+    size = np.abs(critical) - 1
+    for i in np.flatnonzero((size[:-1] * size[1:] < 0) & (kind[:-1] == "") & (kind[1:] == "") & (piece[:-1] == piece[1:])):
+        h = int(max(H[i], H[i + 1]))
+        try:
+            w, x, mu = critical_crossing(replace(problem, harmonics=h), X[i : i + 2, : 2 * h], omega[i : i + 2])
+            located = True
+        except (ValueError, RuntimeError, np.linalg.LinAlgError):
+            j = i if abs(size[i]) < abs(size[i + 1]) else i + 1
+            w, x, mu, located = omega[j], X[j, : 2 * h], critical[j], False
+        out.append(record("symmetry_breaking" if np.real(mu) > 0 else "period_doubling", w, h, x, mu, located))
+    return sorted(out, key=lambda r: r["freq_Hz"])
 
 
 def floquet_multipliers(problem, X, omega):

@@ -59,14 +59,9 @@ READS = ()
 COLUMNS = ("method", "amplitude_Nm", "piece", "freq_Hz", "gain_dB", "deflection_rad", "stable", "fold", "harmonics", "residual", "omitted", "critical_multiplier", "mean_stiffness_Nm_per_rad", "status")
 PIECE_COLUMNS = ("amplitude_Nm", "method", "piece", "points", "from_Hz", "from_end", "to_Hz", "to_end", "note")
 # A point meets its tolerances ("ok"), or says which it misses.
-RESIDUAL_TOL = 1e-9  # balance residual over A_tau
+RESIDUAL_TOL = multiharmonic.RESIDUAL_TOL
 # Why a piece of a branch begins or ends where it does.
 PIECE_ENDS = dict(multiharmonic.END_STATUSES, not_found="no start of the continuation converged")
-
-
-def point_status(residual, omitted):
-    """POINT_STATUSES key of each point (omitted NaN: a one-harmonic balance)."""
-    return np.where(residual > RESIDUAL_TOL, "residual", np.where(omitted > multiharmonic.HB_RTOL, "truncated", "ok"))
 
 
 def runs(freq_hz, segment, f_min, f_max):
@@ -162,7 +157,7 @@ def first_harmonic_rows(params, law_name, amplitude_Nm):
         omitted=np.full(n, np.nan),
         critical_multiplier=np.full(n, np.nan),
         mean_stiffness_Nm_per_rad=np.full(n, np.nan),
-        status=point_status(res, np.zeros(n)),
+        status=multiharmonic.point_status(res, np.zeros(n)),
     ), rows or [_not_found(amplitude_Nm, law.name, "no point of the balance lies inside the sweep range and the static range")]
 
 
@@ -232,40 +227,11 @@ def multiharmonic_rows(params, amplitude_Nm):
             omitted=omitted,
             critical_multiplier=critical,
             mean_stiffness_Nm_per_rad=multiharmonic.mean_stiffness(problem, X),
-            status=point_status(residual, omitted),
+            status=multiharmonic.point_status(residual, omitted),
         ),
         rows,
-        dict(bifurcation_points=bifurcation_points(problem, amplitude_Nm, X, omega, H, kind, piece, critical), zero_db_points=zero_db_points(problem, amplitude_Nm, X, omega, H)),
+        dict(bifurcation_points=multiharmonic.bifurcation_records(problem, X, omega, H, kind, piece, critical), zero_db_points=zero_db_points(problem, amplitude_Nm, X, omega, H)),
     )
-
-
-def bifurcation_points(problem, amplitude_Nm, X, omega, H, kind, piece, critical):
-    """The branch's folds and multiplier crossings, as records for nfr_orbits.json.
-
-    Returns
-    -------
-    list of dict
-        amplitude_Nm, kind ("jump_down", "jump_up", "symmetry_breaking",
-        "period_doubling"), freq_Hz, harmonics, coefficients [rad],
-        multiplier (the critical one, real part) and located (false where
-        the crossing could not be refined: the nearer branch point instead).
-    """
-    out = []
-    for i in np.flatnonzero(kind != ""):
-        out.append(dict(amplitude_Nm=float(amplitude_Nm), kind=str(kind[i]), freq_Hz=float(omega[i] / (2 * np.pi)), harmonics=int(H[i]), coefficients=X[i, : 2 * H[i]].tolist(), multiplier=float(critical[i]), located=True))
-    size = np.abs(critical) - 1
-    for i in np.flatnonzero((size[:-1] * size[1:] < 0) & (kind[:-1] == "") & (kind[1:] == "") & (piece[:-1] == piece[1:])):
-        h = int(max(H[i], H[i + 1]))
-        p = replace(problem, harmonics=h)
-        try:
-            w, x, mu = multiharmonic.critical_crossing(p, X[i : i + 2, : 2 * h], omega[i : i + 2])
-            located = True
-        except (ValueError, RuntimeError, np.linalg.LinAlgError):
-            j = i if abs(size[i]) < abs(size[i + 1]) else i + 1
-            w, x, mu, located = omega[j], X[j, : 2 * h], critical[j], False
-        kind_i = "symmetry_breaking" if np.real(mu) > 0 else "period_doubling"
-        out.append(dict(amplitude_Nm=float(amplitude_Nm), kind=kind_i, freq_Hz=float(w / (2 * np.pi)), harmonics=h, coefficients=np.asarray(x).tolist(), multiplier=float(np.real(mu)), located=located))
-    return sorted(out, key=lambda r: r["freq_Hz"])
 
 
 def zero_db_points(problem, amplitude_Nm, X, omega, H):

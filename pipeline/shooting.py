@@ -13,11 +13,13 @@ orbit is in the exact model.
 import numpy as np
 from scipy.integrate import solve_ivp
 
+from pipeline import balance_kernel
+
 RTOL, ATOL = 1e-11, 1e-13
 
 
-def monodromy(nsee, J, D, A_tau, omega, theta0, v0):
-    """The monodromy matrix of the orbit through (theta0, v0), and the state after one period.
+def monodromy(nsee, J, D, A_tau, omega, theta0, v0, periods=1):
+    """The monodromy matrix of the orbit through (theta0, v0), and the state after ``periods`` input periods.
 
     Parameters
     ----------
@@ -28,20 +30,30 @@ def monodromy(nsee, J, D, A_tau, omega, theta0, v0):
         Input amplitude [N m] and frequency [rad/s].
     theta0, v0 : float
         Initial deflection [rad] and rate [rad/s].
+    periods : int
+        Input periods the orbit repeats after (nu of a 1:nu subharmonic).
 
     Returns
     -------
     (ndarray, ndarray)
         The 2 x 2 monodromy (rows d, d'; a column per unit start) and
-        (theta, theta') at t = 2 pi / omega.
+        (theta, theta') at t = periods 2 pi / omega.
     """
 
-    def rhs(t, y):
-        theta, v, p11, p12, p21, p22 = y
-        k = float(nsee.stiffness(np.array([theta]))[0])
-        a = (A_tau * np.sin(omega * t) - D * v - float(nsee.torque(np.array([theta]))[0])) / J
-        return [v, a, p21, p22, -(k * p11 + D * p21) / J, -(k * p12 + D * p22) / J]
+    law = balance_kernel.compiled_law(nsee)
+    if law is not None:  # the NSEE's law, compiled (pipeline.balance_kernel.variational_rhs)
 
-    sol = solve_ivp(rhs, (0.0, 2 * np.pi / omega), [theta0, v0, 1.0, 0.0, 0.0, 1.0], method="DOP853", rtol=RTOL, atol=ATOL)
+        def rhs(t, y):
+            return balance_kernel.variational_rhs(t, y, A_tau, omega, J, D, law)
+
+    else:
+
+        def rhs(t, y):
+            theta, v, p11, p12, p21, p22 = y
+            k = float(nsee.stiffness(np.array([theta]))[0])
+            a = (A_tau * np.sin(omega * t) - D * v - float(nsee.torque(np.array([theta]))[0])) / J
+            return [v, a, p21, p22, -(k * p11 + D * p21) / J, -(k * p12 + D * p22) / J]
+
+    sol = solve_ivp(rhs, (0.0, periods * 2 * np.pi / omega), [theta0, v0, 1.0, 0.0, 0.0, 1.0], method="DOP853", rtol=RTOL, atol=ATOL)
     end = sol.y[:, -1]
     return end[2:].reshape(2, 2), end[:2]

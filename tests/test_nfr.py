@@ -128,7 +128,8 @@ def test_compiled_aft_is_numpys(paper, jd, harmonics):
     rng = np.random.default_rng(harmonics)
     p = mh.Problem(paper.nsee, *jd, 15.0, harmonics, 0.3, 2 * np.pi * 40)
     x = rng.normal(size=2 * harmonics) * 0.4 / np.arange(1, 2 * harmonics + 1)
-    for problem in (p, replace(p, forcing_order=3)):  # the input at the first harmonic, or at the third (a 1:3 orbit)
+    # the input at the first harmonic, or at the third (a 1:3 orbit); over every order (the mean and even ones), the input at the first or the second (a 1:2 orbit)
+    for problem in (p, replace(p, forcing_order=3), replace(p, symmetric=False), replace(p, symmetric=False, forcing_order=2)):
         for omega in (2 * np.pi * 3.0, 2 * np.pi * 25.0):
             for fast, slow in zip(mh.residual(problem, x, omega), mh.residual_numpy(problem, x, omega)):
                 np.testing.assert_allclose(fast, slow, rtol=0, atol=1e-13 * np.abs(slow).max())
@@ -137,6 +138,12 @@ def test_compiled_aft_is_numpys(paper, jd, harmonics):
     k = paper.nsee.stiffness(E @ x)
     dense = 2.0 / E.shape[0] * E.T @ (k[:, None] * E)
     np.testing.assert_allclose(mh.residual(p, x, 0.0)[1], dense, rtol=0, atol=1e-13 * np.abs(dense).max())
+    full = replace(p, symmetric=False)
+    E = full.basis(full.samples)
+    k = paper.nsee.stiffness(E @ x)
+    dense = 2.0 / E.shape[0] * E.T @ (k[:, None] * E)
+    dense[1], dense[1, 1] = 0.0, 1.0  # b_0's row holds b_0 = 0
+    np.testing.assert_allclose(mh.residual(full, x, 0.0)[1], dense, rtol=0, atol=1e-13 * np.abs(dense).max())
 
 
 def test_deflection_amplitude_is_the_orbits_maximum():
