@@ -27,9 +27,10 @@ import math
 
 import numpy as np
 
-from pipeline import stage
+from pipeline import families, stage
 from pipeline.crossings import is_jump, zero_crossing
 from pipeline.describing import describing_function
+from pipeline.multiharmonic import HB_RTOL
 from pipeline.simulate import CASE_STATUSES
 from pipeline.vocabulary import BRANCH_METHODS, PAPER_DF, POINT_STATUSES
 
@@ -518,10 +519,9 @@ def report(params, amps, found, rows, branches, pieces, points, bifurcations, ag
     return "\n".join(L) + "\n"
 
 
-def _spans(freq_hz, stable):
-    """The runs of consecutive stable points along a family, as "f1-f2, f3-f4" [Hz] ("none" without one)."""
-    edges = np.flatnonzero(np.diff(np.concatenate([[0], stable.astype(int), [0]])))
-    runs = [(freq_hz[i : j].min(), freq_hz[i : j].max()) for i, j in zip(edges[0::2], edges[1::2])]
+def _stable_runs(points, on):
+    """The stable runs along the family of points ``on``, as "f1-f2, f3-f4" [Hz] ("none" without one)."""
+    runs = families.stable_runs(points["freq_Hz"][on], points["stable"][on] == "true")
     return ", ".join(f"{_fmt(lo)}-{_fmt(hi)}" for lo, hi in runs) or "none"
 
 
@@ -554,7 +554,7 @@ def _asymmetric(points, ranges, rows):
         end = ranges["end"][i]
         gap = f", {ranges['rejoin_gap_Hz'][i]:.1e} Hz from it" if end == "rejoined" else ""
         ends = f"{_fmt(ranges['ends_Hz'][i])} ({end}{gap})"
-        stable_range = _spans(points["freq_Hz"][on], points["stable"][on] == "true")
+        stable_range = _stable_runs(points, on)
         gains = points["gain_dB"][on]
         L.append(
             f"| {a:g} | {int(k)} | {_fmt(ranges['born_Hz'][i])} | {ends} | {_fmt(ranges['from_Hz'][i])}-{_fmt(ranges['to_Hz'][i])} | {stable_range} | "
@@ -567,9 +567,22 @@ def _asymmetric(points, ranges, rows):
     ]
 
 
+def _family_checks(asym, subharmonics):
+    """A line per family table: its points' statuses and largest residual and omitted harmonic."""
+    L = []
+    for name, table in (("asymmetric.csv", asym), ("subharmonics.csv", subharmonics)):
+        if not table["status"].size:
+            continue
+        counts = ", ".join(f"{int(np.sum(table['status'] == k))} {k}" for k in POINT_STATUSES if np.any(table["status"] == k))
+        L.append(
+            f"- {name}: {table['status'].size} points ({counts}), largest residual {np.max(table['residual']):.1e} and omitted harmonic {np.max(table['omitted']):.1e} (relative to A_tau; `truncated`: above {HB_RTOL:g} at the largest harmonic count)."
+        )
+    return L
+
+
 def _over_every_family(rows, asym, subharmonics):
     """The verdict: does the guaranteed bandwidth hold over every family found, amplitude by amplitude."""
-    L = ["## Over every family found", ""]
+    L = ["## Over every family found", ""] + _family_checks(asym, subharmonics) + [""]
     lowered = []
     for r in rows:
         a, g = r["a"], r["bw"]["multiharmonic"][0][0]
@@ -592,26 +605,31 @@ def _subharmonics(points, ranges, rows):
     """The section on the subharmonic families (subharmonics.csv, subharmonic_ranges.csv), and whether they move the guaranteed bandwidth."""
     L = ["## Subharmonic families", ""]
     if not ranges["nu"].size:
-        return L + ["No run from rest settles on a subharmonic orbit: no family was continued.", ""]
+        return L + ["No orbit family doubles its period, and no run from rest settles on a subharmonic orbit: no subharmonic family was continued.", ""]
     L += [
-        "Where runs from rest settle on an orbit repeating after nu input periods, the family through it, by harmonic balance of the exact model at the base frequency omega/nu, continued in frequency through its folds, with its Floquet stability (`subharmonics.csv`). Frequencies in Hz:",
+        "The 1:nu families, orbits repeating after nu input periods, by harmonic balance of the exact model at the base frequency omega/nu, continued in frequency through their folds, with their Floquet stability (`subharmonics.csv`): the 1:2 families born where a multiplier of the symmetric orbit or of an asymmetric family passes -1 (branch switching, as at the symmetry-breaking points), and the families through the runs from rest that settle on a subharmonic orbit no such family covers. Frequencies in Hz:",
         "",
-        "| A_tau [N m] | nu | family | exists (between its folds) | stable | from-rest runs on it | continuation | stable states below 0 dB under the guaranteed bandwidth |",
-        "|---|---|---|---|---|---|---|---|",
+        "| A_tau [N m] | nu | family | origin | exists | stable (runs along the family) | from-rest runs on it | continuation | stable states below 0 dB under the guaranteed bandwidth |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     guaranteed = {r["a"]: r["bw"]["multiharmonic"][0][0] for r in rows}
     for i in range(ranges["nu"].size):
         a, nu = ranges["amplitude_Nm"][i], int(ranges["nu"][i])
-        on = (points["amplitude_Nm"] == a) & (points["nu"] == nu) & (points["family"] == ranges["family"][i]) & (points["stable"] == "true")
-        g = guaranteed.get(a, math.nan)
-        below = int(np.sum(on & _under_guaranteed(points, g)))
+        on = (points["amplitude_Nm"] == a) & (points["nu"] == nu) & (points["family"] == ranges["family"][i])
+        stable = on & (points["stable"] == "true")
+        below = int(np.sum(stable & _under_guaranteed(points, guaranteed.get(a, math.nan))))
         status = ranges["status"][i]
-        exists = f"{_fmt(ranges['from_Hz'][i])}-{_fmt(ranges['to_Hz'][i])}" if status == "found" else status
-        stable = f"{_fmt(ranges['stable_from_Hz'][i])}-{_fmt(ranges['stable_to_Hz'][i])}" if status == "found" else ""
-        L.append(f"| {a:g} | {nu} | {int(ranges['family'][i])} | {exists} | {stable} | {_fmt(ranges['from_rest_from_Hz'][i])}-{_fmt(ranges['from_rest_to_Hz'][i])} | {ranges['ends'][i]} | {below if status == 'found' else ''} |")
+        origin = ranges["origin"][i].replace("period_doubling", "period doubling of the").replace("from_rest", "from rest")
+        if np.isfinite(ranges["born_Hz"][i]):
+            origin += f" at {_fmt(ranges['born_Hz'][i])}"
+        rest = f"{_fmt(ranges['from_rest_from_Hz'][i])}-{_fmt(ranges['from_rest_to_Hz'][i])}" if np.isfinite(ranges["from_rest_from_Hz"][i]) else "none"
+        if status != "found":
+            L.append(f"| {a:g} | {nu} | {int(ranges['family'][i])} | {origin} | not started: {ranges['note'][i]} | | {rest} | | |")
+            continue
+        L.append(f"| {a:g} | {nu} | {int(ranges['family'][i])} | {origin} | {_fmt(ranges['from_Hz'][i])}-{_fmt(ranges['to_Hz'][i])} | {_stable_runs(points, on)} | {rest} | {ranges['ends'][i]} | {below} |")
     return L + [
         "",
-        "A stable subharmonic state with a gain below 0 dB under the guaranteed bandwidth would lower it; the last column counts them (`even`: a 1:2k orbit, not computed).",
+        "A stable subharmonic state with a gain below 0 dB under the guaranteed bandwidth would lower it; the last column counts them. `rejoined`: the 1:2 family returns to the orbit it doubled at another period-doubling point; `closed`: an isola, bounded by its folds.",
         "",
     ]
 

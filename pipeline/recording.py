@@ -288,8 +288,10 @@ def _gain_at(tables, bif):
     """Gain [dB] of each bifurcation point: its family's branch point nearest in frequency at its amplitude."""
     out = np.empty(bif["freq_Hz"].size)
     for i, (a, f, fam) in enumerate(zip(bif["amplitude_Nm"], bif["freq_Hz"], bif["family"])):
-        table = next(t for name, t, _ in tables if name == fam)
-        on = np.flatnonzero(table["amplitude_Nm"] == a)
+        name, _, nu = fam.partition("_1_")  # subharmonic_1_nu
+        table = next(t for n, t, _ in tables if n == name)
+        on = table["amplitude_Nm"] == a
+        on = np.flatnonzero(on & (table["nu"] == int(nu)) if nu else on)
         out[i] = table["gain_dB"][on[np.argmin(np.abs(table["freq_Hz"][on] - f))]] if on.size else np.nan
     return out
 

@@ -4,12 +4,15 @@ Beyond the paper. Runs from rest can settle on a steady state that repeats
 after nu input periods (``steady_periods`` of pipeline.simulate): for odd nu
 and the odd NSEE, an orbit with half-wave symmetry over nu T, whose
 harmonics are the odd multiples of Omega = omega / nu with the input at
-order nu. pipeline.multiharmonic balances it as is, with the base frequency
-Omega and the input at that order (``Problem.forcing_order``); its Floquet
-multipliers over one period 2 pi / Omega are the orbit's.
+order nu; for even nu, every multiple of Omega (the input at an even order
+rules the symmetry out). pipeline.multiharmonic balances it as is, with the
+base frequency Omega and the input at that order (``Problem.forcing_order``,
+and ``symmetric=False`` for even nu); its Floquet multipliers over one
+period 2 pi / Omega are the orbit's. (The 1:2 families born at period
+doublings are switched onto there: pipeline.branch_switching.)
 
 ``from_time_domain`` takes the settled run's last nu periods, projects them
-on the odd harmonics of Omega and solves the balance from there;
+on the balance's harmonics of Omega and solves the balance from there;
 ``family`` continues that orbit in omega both ways by pseudo-arclength
 (multiharmonic's corrector and harmonic count), through its folds, until
 it leaves the sweep range, closes on itself, stalls, or reaches
@@ -21,7 +24,7 @@ params : pipeline.params.Params
 A_tau : float
     Input torque amplitude [N m].
 nu : int
-    Odd: the orbit repeats after nu input periods.
+    The orbit repeats after nu input periods.
 """
 
 from dataclasses import replace
@@ -39,7 +42,7 @@ MAX_POINTS = 3000  # continuation points per direction
 def _problem(params, A_tau, nu, harmonics):
     nsee, J, D = params.nsee, params.actuator.J_act, params.actuator.D_act
     x_ref = float(amplitude_from_torque(nsee.law("exact"), A_tau))
-    return mh.Problem(nsee, J, D, A_tau, harmonics, x_ref, 2 * np.pi * params.experiment.sweep_freq_max_Hz / nu, forcing_order=nu)
+    return mh.Problem(nsee, J, D, A_tau, harmonics, x_ref, 2 * np.pi * params.experiment.sweep_freq_max_Hz / nu, forcing_order=nu, symmetric=nu % 2 == 1)
 
 
 def from_time_domain(params, A_tau, freq_hz, nu):
@@ -63,13 +66,13 @@ def from_time_domain(params, A_tau, freq_hz, nu):
     t, theta = trace["t_s"][-n:], trace["theta_rad"][-n:]
     Omega = omega / nu
     tau = Omega * (t - (t[-1] - nu * 2 * np.pi / omega))  # the window starts at an input period's start
-    H = mh.MIN_HARMONICS
+    H = mh.MIN_HARMONICS if nu % 2 else 2 * mh.MIN_HARMONICS
     while True:
-        k = np.arange(1, 2 * H, 2)
-        x = np.empty(2 * H)
-        x[0::2] = 2 / n * np.cos(np.outer(k, tau)) @ theta
-        x[1::2] = 2 / n * np.sin(np.outer(k, tau)) @ theta
         problem = _problem(params, A_tau, nu, H)
+        k = problem.orders
+        x = np.empty(2 * H)
+        x[0::2] = np.where(k == 0, 1, 2)[:, None] / n * np.cos(np.outer(k, tau)) @ theta
+        x[1::2] = 2 / n * np.sin(np.outer(k, tau)) @ theta
         try:
             x = mh.solve_fixed_frequency(problem, x, Omega)
         except (RuntimeError, np.linalg.LinAlgError):
@@ -85,12 +88,13 @@ def family(problem, x, Omega, Omega_range):
     Returns
     -------
     dict
-        ``omega`` (the input frequency, nu Omega) [rad/s], ``coefficients``
-        (n, 2 H_max) [rad], ``harmonics``, ``fold`` ("jump_down", "jump_up"
-        or ""), ``direction`` (+1 from the start up, -1 down) per point, in
-        order along the family from its low end, ``problem`` (at H_max) and
-        ``ends``: how each direction ended ("range_end", "stalled",
-        "closed", "points").
+        A pipeline.families family: ``omega`` (the base frequency Omega)
+        [rad/s], ``coefficients`` (n, 2 H_max) [rad], ``harmonics``,
+        ``point`` ("jump_down", "jump_up" or ""), ``direction`` (+1 from the
+        start up, -1 down) per point, in order along the family from its
+        low end (a closed family from its lowest fold once round),
+        ``problem`` (at H_max) and ``ends``: how each direction ended
+        (multiharmonic.FOLLOW_ENDS keys).
     """
     cont = mh._Continuation(problem)
     y0 = np.concatenate([x / problem.x_ref, [Omega / problem.omega_ref]])
@@ -109,14 +113,19 @@ def family(problem, x, Omega, Omega_range):
     up = [(p, 1.0) for p in runs[0][1]]
     down = [(p, -1.0) for p in runs[1][1][::-1]] if len(runs) > 1 else []
     rows = down + (up[1:] if down else up)
+    if ends == ["closed"]:
+        # once round, from the fold at the lowest frequency to the point before it (the run's last point, past its start, dropped)
+        loop = up[:-1]
+        folds = [i for i, (p, _) in enumerate(loop) if p[3] == "jump_up"] or [0]
+        i0 = min(folds, key=lambda i: loop[i][0][0][-1])
+        rows = loop[i0:] + loop[:i0]
     H_max = max(p[0][2] for p in rows)
     X = np.array([mh._resize(p[0][0], H_max)[:-1] for p in rows]) * problem.x_ref
-    nu = problem.forcing_order
     return dict(
-        omega=np.array([p[0][0][-1] for p in rows]) * problem.omega_ref * nu,
+        omega=np.array([p[0][0][-1] for p in rows]) * problem.omega_ref,
         coefficients=X,
         harmonics=np.array([p[0][2] for p in rows], dtype=int),
-        fold=np.array([p[0][3] for p in rows]),
+        point=np.array([p[0][3] for p in rows]),
         direction=np.array([p[1] for p in rows]),
         problem=replace(problem, harmonics=H_max),
         ends=ends,

@@ -1,35 +1,46 @@
-"""Stage: the subharmonic orbit families the time-domain runs settle on (beyond the paper).
+"""Stage: the subharmonic orbit families: born at period doublings, and reached from rest (beyond the paper).
 
-For each torque amplitude and each odd nu > 1 at which runs from rest
-settle on an orbit repeating after nu input periods (fa_phs.csv,
-``steady_periods``), the family through that orbit, by harmonic balance
-and continuation in frequency (pipeline.subharmonic), with its Floquet
-stability and its folds: its existence range. The start is the run nearest
-the middle of those frequencies on the finest grid; where runs lie off
-that family, another starts from the middle of them (up to MAX_FAMILIES:
-``family`` numbers them). Even nu (a 1:2 orbit needs the even harmonics the
-odd-harmonic balance leaves out) is recorded, not computed.
+Two sources, per torque amplitude:
 
-Writes ``subharmonics.csv`` (the family's points) and
-``subharmonic_ranges.csv`` (per amplitude and nu: the folds, the stable
-range, and the from-rest runs' range beside them).
+- **period doubling**: at each point where a Floquet multiplier of the
+  symmetric orbit or of an asymmetric family passes -1 (nfr_orbits.json,
+  asymmetric_orbits.json), the 1:2 family born there, by branch switching
+  onto the balance at half the input frequency (pipeline.branch_switching),
+  continued until it returns to the orbit it doubled;
+- **from rest**: for each nu > 1 at which runs from rest settle on an orbit
+  repeating after nu input periods (fa_phs.csv, ``steady_periods``) and
+  that no family above already covers, the family through such a run, by
+  harmonic balance at omega/nu and continuation in frequency
+  (pipeline.subharmonic), through its folds: its existence range. The start
+  is the run nearest the middle of those frequencies on the finest grid;
+  where runs lie off that family, another starts from the middle of them
+  (up to MAX_FAMILIES: ``family`` numbers them).
+
+Each with its Floquet stability; their own folds and multiplier crossings
+go to ``subharmonic_orbits.json`` for the shooting check
+(pipeline.bifurcations).
+
+Writes ``subharmonics.csv`` (the families' points),
+``subharmonic_ranges.csv`` (per family: its origin, its range, its stable
+range, and the from-rest runs' range on it) and ``subharmonic_orbits.json``.
 """
 
-from dataclasses import replace
+import json
 
 import numpy as np
 
-from pipeline import multiharmonic, stage, subharmonic
+from pipeline import branch_switching, families, stage, subharmonic
 
 WRITES = {
-    "subharmonics.csv": "beyond the paper: the 1:nu subharmonic families of the exact model (`nu` odd, from the from-rest runs that settle on them; `family` numbers those of one amplitude and nu), per amplitude: in order along the family, the input frequency `freq_Hz`, the steady-state gain `gain_dB` (RMS over the orbit), `deflection_rad`, `stable` (Floquet multipliers over nu T; true at a fold), `fold`, `harmonics` (odd multiples of omega/nu), `critical_multiplier` and `omitted`",
-    "subharmonic_ranges.csv": "beyond the paper: per amplitude, nu and `family`, the subharmonic family's existence range (`from_Hz`, `to_Hz`: its lowest and highest point, its folds where `ends` is `closed`), its stable range (`stable_from_Hz`, `stable_to_Hz`), the range of the from-rest runs on it (`from_rest_from_Hz`, `from_rest_to_Hz`), how the continuation ended (`ends`) and `status` (`found`; `not_started`: the start did not converge; `even`: a 1:2k orbit, not computed)",
+    "subharmonics.csv": "beyond the paper: the 1:nu subharmonic families of the exact model (`nu`: the orbit repeats after nu input periods; `family` numbers those of one amplitude and nu), per amplitude: in order along the family, the input frequency `freq_Hz`, the steady-state gain `gain_dB` (RMS over the orbit), `deflection_rad`, `mean_rad` (a_0; 0 for a half-wave symmetric orbit), `stable` (Floquet multipliers over nu T; true at a fold and at the period-doubling points a family is born at), `point` (`jump_down`/`jump_up` at a fold, `period_doubling` at those points), `harmonics` (multiples of omega/nu: odd ones for odd nu, every one for even nu), `critical_multiplier`, `residual` and `omitted` over A_tau, and `status` (`ok`, `truncated`, `residual` as in nfr_branches.csv)",
+    "subharmonic_ranges.csv": "beyond the paper: per amplitude, nu and `family`, its `origin` (`period_doubling` of the `symmetric` orbit or of `asymmetric` family k, born at `born_Hz`; `from_rest`: through a settled from-rest run), its existence range (`from_Hz`, `to_Hz`: its lowest and highest point), how many runs of stable points it has (`stable_runs`; nfr.md lists them) and the lowest and highest frequency of its stable points (`stable_from_Hz`, `stable_to_Hz`), how many from-rest runs of the finest grid settle on it (`from_rest_runs`) and their range (`from_rest_from_Hz`, `from_rest_to_Hz`), how the continuation ended (`ends`: `rejoined` on another period-doubling point, `closed` (an isola), `range_end`, ...) and `status` (`found`; `not_started`: the start did not converge, `note` says why)",
+    "subharmonic_orbits.json": "beyond the paper: the amplitudes searched (`amplitudes_Nm`) and the bifurcation points of the subharmonic families (folds, multiplier crossings away from them), with their coefficients at the base frequency omega/nu, for the shooting check in bifurcations.csv",
 }
-READS = ("fa_phs.csv",)
+READS = ("fa_phs.csv", "nfr_orbits.json", "asymmetric_orbits.json")
 
-POINT_COLUMNS = ("amplitude_Nm", "nu", "family", "freq_Hz", "gain_dB", "deflection_rad", "stable", "fold", "harmonics", "critical_multiplier", "omitted")
-MAX_FAMILIES = 4  # starts per amplitude and nu
-RANGE_COLUMNS = ("amplitude_Nm", "nu", "family", "from_Hz", "to_Hz", "stable_from_Hz", "stable_to_Hz", "from_rest_from_Hz", "from_rest_to_Hz", "ends", "status")
+POINT_COLUMNS = ("amplitude_Nm", "nu", "family", "freq_Hz", "gain_dB", "deflection_rad", "mean_rad", "stable", "point", "harmonics", "critical_multiplier", "residual", "omitted", "status")
+MAX_FAMILIES = 4  # from-rest starts per amplitude and nu
+RANGE_COLUMNS = ("amplitude_Nm", "nu", "family", "origin", "born_Hz", "from_Hz", "to_Hz", "stable_runs", "stable_from_Hz", "stable_to_Hz", "from_rest_runs", "from_rest_from_Hz", "from_rest_to_Hz", "ends", "status", "note")
 
 
 def _runs(phs):
@@ -42,65 +53,112 @@ def _runs(phs):
     return out
 
 
-def _family(params, a, nu, f0):
-    """(point columns, range fields) of the family through the from-rest run at f0, or (None, status)."""
-    exp = params.experiment
-    start = subharmonic.from_time_domain(params, a, f0, nu)
-    if start is None:
-        return None, "not_started"
-    problem, x, Omega = start
-    fam = subharmonic.family(problem, x, Omega, (2 * np.pi * exp.sweep_freq_min_Hz / nu, 2 * np.pi * exp.sweep_freq_max_Hz / nu))
-    p, X, omega = fam["problem"], fam["coefficients"], fam["omega"]
-    mu = multiharmonic.floquet_multipliers(p, X, omega / nu)
-    critical = mu[np.arange(mu.shape[0]), np.argmax(np.abs(mu), axis=1)].real
-    stable = (np.abs(critical) < 1) | (fam["fold"] != "")
-    f = omega / (2 * np.pi)
-    omitted = np.array([multiharmonic.omitted_harmonic(replace(p, harmonics=int(h)), xx[: 2 * h]) for h, xx in zip(fam["harmonics"], X)])
-    columns = dict(
-        freq_Hz=f,
-        gain_dB=20 * np.log10(multiharmonic.gain_rms(p, X)),
-        deflection_rad=multiharmonic.deflection_amplitude(p, X),
-        stable=np.where(stable, "true", "false"),
-        fold=fam["fold"],
-        harmonics=fam["harmonics"],
-        critical_multiplier=critical,
-        omitted=omitted,
-    )
-    fields = dict(from_Hz=f.min(), to_Hz=f.max(), ends="/".join(fam["ends"]), status="found")
-    if stable.any():
-        fields.update(stable_from_Hz=f[stable].min(), stable_to_Hz=f[stable].max())
-    return columns, fields
+def _doubling_starts(params, symmetric, asymmetric):
+    """{(amplitude, origin): [(Problem, x, base omega)]} of the located period-doubling points, per orbit family doubled."""
+    out = {}
+    for name, orbits in (("symmetric", symmetric), ("asymmetric", asymmetric)):
+        for r in orbits["bifurcation_points"]:
+            if r["kind"] == "period_doubling" and r["located"]:
+                origin = name if name == "symmetric" else f"asymmetric {r['family']}"
+                out.setdefault((r["amplitude_Nm"], origin), []).append(families.from_record(params, r))
+    return out
+
+
+class _Tables:
+    """The three outputs, row by row."""
+
+    def __init__(self):
+        self.points = {k: [] for k in POINT_COLUMNS}
+        self.ranges = {k: [] for k in RANGE_COLUMNS}
+        self.records = []
+        self.count = {}
+
+    def add(self, a, nu, row, fam=None):
+        """One family's range row (and its points and records, where it was found); returns its columns."""
+        k = self.count.get((a, nu), 0)
+        self.count[a, nu] = k + 1
+        row = dict(
+            dict(
+                amplitude_Nm=a,
+                nu=nu,
+                family=k,
+                born_Hz=np.nan,
+                from_Hz=np.nan,
+                to_Hz=np.nan,
+                stable_runs=0,
+                stable_from_Hz=np.nan,
+                stable_to_Hz=np.nan,
+                from_rest_runs=0,
+                from_rest_from_Hz=np.nan,
+                from_rest_to_Hz=np.nan,
+                ends="",
+                status="found",
+                note="",
+            ),
+            **row,
+        )
+        columns = None
+        if fam is not None:
+            columns = {key: v for key, v in families.columns(fam).items() if key in POINT_COLUMNS}
+            f, stable = columns["freq_Hz"], columns["stable"] == "true"
+            row.update(from_Hz=f.min(), to_Hz=f.max(), stable_runs=len(families.stable_runs(f, stable)))
+            if stable.any():
+                row.update(stable_from_Hz=f[stable].min(), stable_to_Hz=f[stable].max())
+            n = f.size
+            for key, v in dict(amplitude_Nm=np.full(n, a), nu=np.full(n, nu), family=np.full(n, k), **columns).items():
+                self.points[key] += list(v)
+            self.records += families.records(fam, columns, family=k)
+        for key in RANGE_COLUMNS:
+            self.ranges[key].append(row[key])
+        return row
+
+    def texts(self, amplitudes_Nm):
+        return {
+            "subharmonics.csv": stage.csv_text({k: np.array(v) for k, v in self.points.items()}),
+            "subharmonic_ranges.csv": stage.csv_text({k: np.array(v) for k, v in self.ranges.items()}),
+            "subharmonic_orbits.json": json.dumps(dict(amplitudes_Nm=list(map(float, amplitudes_Nm)), bifurcation_points=self.records), indent=1) + "\n",
+        }
 
 
 def build(params, results):
-    (phs,) = stage.read_inputs(results, *READS)
-    points = {k: [] for k in POINT_COLUMNS}
-    ranges = {k: [] for k in RANGE_COLUMNS}
-    for (a, nu), rest in _runs(phs).items():
-        # a family through the middle of the runs not yet on one, until every run is on one (or MAX_FAMILIES starts)
-        todo, k = rest, 0
-        while todo.size and k < MAX_FAMILIES:
+    phs, symmetric, asymmetric = stage.read_inputs(results, *READS)
+    exp = params.experiment
+    omega_range = (2 * np.pi * exp.sweep_freq_min_Hz, 2 * np.pi * exp.sweep_freq_max_Hz)
+    tables = _Tables()
+    runs = _runs(phs)
+    covered = {}  # (amplitude, nu): [(from_Hz, to_Hz)] of the families found
+    for (a, origin), starts in sorted(_doubling_starts(params, symmetric, asymmetric).items()):
+        for i, fam in branch_switching.from_points(starts, "period_doubling", omega_range, params.nsee.peak_deflection):
+            row = dict(origin=f"period_doubling {origin}", born_Hz=starts[i][0].forcing_order * starts[i][2] / (2 * np.pi))
+            if isinstance(fam, str):
+                tables.add(a, 2 * starts[i][0].forcing_order, dict(row, status="not_started", note=fam))
+                continue
+            nu = fam["problem"].forcing_order
+            on = runs.get((a, nu), np.zeros(0))
+            f = families.input_freq_hz(fam)
+            mine = on[(on >= f.min() - 1e-9) & (on <= f.max() + 1e-9)]
+            row.update(ends=fam["end"], from_rest_runs=mine.size, **(dict(from_rest_from_Hz=mine.min(), from_rest_to_Hz=mine.max()) if mine.size else {}))
+            row = tables.add(a, nu, row, fam)
+            covered.setdefault((a, nu), []).append((row["from_Hz"], row["to_Hz"]))
+    for (a, nu), rest in runs.items():
+        todo = rest[[not any(lo - 1e-9 <= f <= hi + 1e-9 for lo, hi in covered.get((a, nu), [])) for f in rest]]
+        for _ in range(MAX_FAMILIES):
+            if not todo.size:
+                break
+            # a family through the middle of the runs not yet on one
             f0 = float(todo[np.argmin(np.abs(todo - 0.5 * (todo[0] + todo[-1])))])
-            row = dict(amplitude_Nm=a, nu=nu, family=k, from_Hz=np.nan, to_Hz=np.nan, stable_from_Hz=np.nan, stable_to_Hz=np.nan, ends="", status="even")
-            covered = todo == f0
-            if nu % 2:
-                columns, fields = _family(params, a, nu, f0)
-                if columns is None:
-                    row["status"] = fields
-                else:
-                    row.update(fields)
-                    covered |= (todo >= fields["from_Hz"] - 1e-9) & (todo <= fields["to_Hz"] + 1e-9)
-                    n = columns["freq_Hz"].size
-                    for key, v in dict(amplitude_Nm=np.full(n, a), nu=np.full(n, nu), family=np.full(n, k), **columns).items():
-                        points[key] += list(v)
+            on = todo == f0
+            start = subharmonic.from_time_domain(params, a, f0, nu)
+            if start is None:
+                tables.add(a, nu, dict(origin="from_rest", status="not_started", note=f"the balance did not converge from the run at {f0:g} Hz", from_rest_runs=1, from_rest_from_Hz=f0, from_rest_to_Hz=f0))
             else:
-                covered[:] = True  # even: recorded once, not computed
-            runs = todo[covered]
-            row.update(from_rest_from_Hz=runs.min(), from_rest_to_Hz=runs.max())
-            for key in RANGE_COLUMNS:
-                ranges[key].append(row[key])
-            todo, k = todo[~covered], k + 1
-    return {"subharmonics.csv": stage.csv_text({k: np.array(v) for k, v in points.items()}), "subharmonic_ranges.csv": stage.csv_text({k: np.array(v) for k, v in ranges.items()})}
+                problem, x, Omega = start
+                fam = subharmonic.family(problem, x, Omega, tuple(w / nu for w in omega_range))
+                f = families.input_freq_hz(fam)
+                on |= (todo >= f.min() - 1e-9) & (todo <= f.max() + 1e-9)
+                tables.add(a, nu, dict(origin="from_rest", ends="/".join(fam["ends"]), from_rest_runs=int(on.sum()), from_rest_from_Hz=todo[on].min(), from_rest_to_Hz=todo[on].max()), fam)
+            todo = todo[~on]
+    return tables.texts(exp.torque_amplitudes_Nm)
 
 
 if __name__ == "__main__":

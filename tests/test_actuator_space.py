@@ -260,6 +260,12 @@ def test_no_csv_has_an_unexplained_nan(built):
         "freq_exact_Hz": "exact_status",
         **dict.fromkeys(("freq_hb_Hz", "hb_residual", "hb_omitted"), "status"),  # backbones.csv
         **dict.fromkeys(("amplitude_Nm", "freq_Hz", "deflection_rad", "residual"), "status"),  # fold_curves.csv's no_fold rows
+        # the families' ranges: no stable point, no from-rest run on it, not born at a bifurcation, not rejoined
+        **dict.fromkeys(("stable_from_Hz", "stable_to_Hz"), "stable_runs"),
+        **dict.fromkeys(("from_rest_from_Hz", "from_rest_to_Hz"), "from_rest_runs"),
+        "born_Hz": "origin",
+        "rejoin_gap_Hz": "end",
+        "ends_Hz": "status",
     }
     for path in sorted(results.glob("*.csv")):
         c = _columns(path)
@@ -268,7 +274,8 @@ def test_no_csv_has_an_unexplained_nan(built):
             if not bad.any() or name in explained:
                 continue
             assert name in statuses, (path.name, name)
-            assert not np.any(np.isin(c[statuses[name]][bad], ("found", "ok"))), (path.name, name)
+            status = statuses[name] if statuses[name] in c else "status"  # a family range table's row status
+            assert not np.any(np.isin(c[status][bad], ("found", "ok", "rejoined"))), (path.name, name)
 
 
 def test_the_controller_records_what_it_could_not_measure(built):

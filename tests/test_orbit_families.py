@@ -1,22 +1,28 @@
-"""Beyond the paper: the asymmetric orbit families and the time domain on them (issue 16, item 1).
+"""Beyond the paper: the orbit families off the primary branch and the time domain on them (issue 16, item 1).
 
 The balance over every harmonic against the half-wave symmetric one where
 the orbit is symmetric; branch switching at the symmetry-breaking points
 (the null vector); the symmetry that maps a family onto its mirror image;
 an asymmetric orbit against shooting with solve_ivp (closure and
-multipliers); and every settled time-domain steady state of the paper's
-actuator against the stable branches, by gain and by deflection.
+multipliers); every settled time-domain steady state of the paper's
+actuator against the stable branches, by gain and by deflection; and, on a
+survey actuator whose asymmetric family doubles its period, the 1:2 family
+born there against shooting and against a run from rest that settles on it.
 """
 
 import json
+import sys
 from dataclasses import replace
 
 import numpy as np
 import pytest
+from conftest import REPO
 
-from pipeline import asymmetric, shooting
+from pipeline import branch_switching as bs
+from pipeline import families, nfr_branches, shooting
 from pipeline import multiharmonic as mh
-from pipeline.asymmetric_orbits import _point
+from pipeline import params as params_mod
+from pipeline.simulate import simulate
 from pipeline.stage import read_columns
 
 
@@ -25,13 +31,15 @@ def breaking(reference, paper):
     """The symmetry-breaking points of +-15 N m, as (Problem, x, omega), in frequency order."""
     orbits = json.loads((reference / "results" / "nfr_orbits.json").read_text())
     records = [r for r in orbits["bifurcation_points"] if r["kind"] == "symmetry_breaking" and r["amplitude_Nm"] == 15.0]
-    return [_point(paper, r) for r in sorted(records, key=lambda r: r["freq_Hz"])]
+    return [families.from_record(paper, r) for r in sorted(records, key=lambda r: r["freq_Hz"])]
 
 
 @pytest.fixture(scope="module")
 def family15(paper, breaking):
     f_min, f_max = paper.experiment.sweep_freq_min_Hz, paper.experiment.sweep_freq_max_Hz
-    return asymmetric.family(*breaking[0], (2 * np.pi * f_min, 2 * np.pi * f_max), paper.nsee.peak_deflection, breaking[1:])
+    full, z = bs.embed_symmetric(*breaking[0][:2])
+    partners = [(bs.embed_symmetric(p, x)[1], w) for p, x, w in breaking[1:]]
+    return bs.family(full, z, breaking[0][2], 0, (2 * np.pi * f_min, 2 * np.pi * f_max), paper.nsee.peak_deflection, partners)
 
 
 def test_full_balance_of_a_symmetric_orbit_is_the_symmetric_balance(breaking):
@@ -39,13 +47,13 @@ def test_full_balance_of_a_symmetric_orbit_is_the_symmetric_balance(breaking):
     # orders and zero on the even ones (the mean's included); b_0's row is b_0
     problem, x, omega = breaking[0]
     x = x * 1.01  # off the orbit: the residuals are not zero
-    full, z = asymmetric.embed(problem, x)
+    full, z = bs.embed_symmetric(problem, x)
     R, R_x, _ = mh.residual(full, z, omega)
     R_sym, R_x_sym, _ = mh.residual(problem, x, omega)
     odd = 2 * problem.orders
     scale = np.abs(R_sym).max()
     assert np.abs(R[odd] - R_sym[0::2]).max() <= 1e-10 * scale and np.abs(R[odd + 1] - R_sym[1::2]).max() <= 1e-10 * scale
-    assert np.abs(asymmetric.even_part(full, R)).max() <= 1e-12 * scale
+    assert np.abs(bs.part(full, R, 0)).max() <= 1e-12 * scale
     rows = np.concatenate([odd, odd + 1])
     cols = np.concatenate([np.arange(0, x.size, 2), np.arange(1, x.size, 2)])
     assert np.abs(R_x[np.ix_(rows, rows)] - R_x_sym[np.ix_(cols, cols)]).max() <= 1e-9 * np.abs(R_x_sym).max()
@@ -70,12 +78,13 @@ def test_the_full_jacobian_is_its_derivative(breaking, family15):
 def test_branch_switching_leaves_along_an_even_null_vector(breaking):
     # at the symmetry-breaking point the full Jacobian is singular in the even orders only;
     # the first orbit off it has a mean offset and solves the full balance
-    cont, (y1, t1, H), ratio = asymmetric.switch(*breaking[0])
+    problem, x, omega = breaking[0]
+    cont, (y1, t1, H), ratio = bs.switch(*bs.embed_symmetric(problem, x), omega, 0)
     assert ratio < 1e-6
     full = cont.arc(H).p
     x1, w1 = y1[:-1] * full.x_ref, y1[-1] * full.omega_ref
     assert np.linalg.norm(mh.residual(full, x1, w1)[0]) <= 10 * mh.NEWTON_TOL * full.A_tau
-    assert abs(asymmetric.mean_deflection(x1)[0]) > 1e-4 * full.x_ref
+    assert abs(bs.mean_deflection(x1)[0]) > 1e-4 * full.x_ref
     assert w1 == pytest.approx(breaking[0][2], rel=1e-3)
 
 
@@ -86,7 +95,7 @@ def test_the_mirror_image_of_an_asymmetric_orbit_is_an_orbit(family15):
     p = replace(family15["problem"], harmonics=h)
     x, omega = family15["coefficients"][i, : 2 * h], family15["omega"][i]
     mirror = x * np.where(p.orders % 2 == 0, -1.0, 1.0).repeat(2)
-    assert asymmetric.mean_deflection(mirror)[0] == -asymmetric.mean_deflection(x)[0] != 0
+    assert bs.mean_deflection(mirror)[0] == -bs.mean_deflection(x)[0] != 0
     assert np.linalg.norm(mh.residual(p, x, omega)[0]) <= 10 * mh.NEWTON_TOL * p.A_tau
     assert np.linalg.norm(mh.residual(p, mirror, omega)[0]) <= 10 * mh.NEWTON_TOL * p.A_tau
     assert mh.gain_rms(p, mirror[None])[0] == pytest.approx(mh.gain_rms(p, x[None])[0], rel=1e-12)
@@ -111,7 +120,7 @@ def test_an_asymmetric_orbit_closes_in_the_exact_model_with_its_multipliers(pape
 def test_the_family_rejoins_the_symmetric_orbits_at_the_other_symmetry_breaking_point(family15, breaking):
     assert family15["end"] == "rejoined" and family15["partner"] == 0
     assert family15["omega"][-1] == breaking[1][2]
-    assert family15["rejoin_gap"] <= asymmetric.REJOIN_RTOL * breaking[1][2]
+    assert family15["rejoin_gap"] <= bs.REJOIN_RTOL * breaking[1][2]
     assert list(family15["point"][[0, -1]]) == ["symmetry_breaking"] * 2
 
 
@@ -189,7 +198,92 @@ def test_a_settled_asymmetric_run_is_the_balance_at_its_frequency(reference, pap
     for f, gain, d in zip(phs["freq_Hz"][runs], phs["gain_steady_dB"][runs], phs["deflection_max_rad"][runs]):
         i = int(np.argmin(np.abs(omega - 2 * np.pi * f)))
         x = mh.solve_fixed_frequency(p, X[i], 2 * np.pi * f)
-        assert abs(asymmetric.mean_deflection(x)[0]) > 1e-3 * d  # asymmetric, not the symmetric orbit
+        assert abs(bs.mean_deflection(x)[0]) > 1e-3 * d  # asymmetric, not the symmetric orbit
         assert np.abs(mh.floquet_multipliers(p, x[None], np.array([2 * np.pi * f]))).max() < 1, f
         assert 20 * np.log10(mh.gain_rms(p, x[None])[0]) == pytest.approx(gain, abs=5e-3), f
         assert mh.deflection_amplitude(p, x[None])[0] == pytest.approx(d, rel=1e-3), f
+
+
+# -- period doubling: the 1:2 families (a survey actuator's) ------------------
+
+DOUBLING_ACTUATOR = 2  # tests/data/actuator_space.csv's a02: its asymmetric family at 40 N m doubles its period
+DOUBLING_AMPLITUDE = 40.0
+
+
+@pytest.fixture(scope="module")
+def doubling(tmp_path_factory):
+    """(params, the asymmetric family that doubles its period, the 1:2 family born at its first doubling, the doublings)."""
+    sys.path.insert(0, str(REPO / "tests"))
+    import actuator_space
+
+    path = tmp_path_factory.mktemp("doubling") / "a02.toml"
+    path.write_text(actuator_space.toml_text(actuator_space.stored()[DOUBLING_ACTUATOR]))
+    pa = params_mod.load(path)
+    pa = replace(pa, experiment=replace(pa.experiment, sweep_freq_min_Hz=12.5, sweep_freq_max_Hz=23.0))  # around the family
+    _, _, orbits = nfr_branches.multiharmonic_rows(pa, DOUBLING_AMPLITUDE)
+    sb = [families.from_record(pa, r) for r in orbits["bifurcation_points"] if r["kind"] == "symmetry_breaking"]
+    omega_range = (2 * np.pi * 12.5, 2 * np.pi * 23.0)
+    (_, asym), *_ = bs.from_points(sb, "symmetry_breaking", omega_range, pa.nsee.peak_deflection)
+    doublings = [families.from_record(pa, r) for r in families.records(asym, families.columns(asym)) if r["kind"] == "period_doubling"]
+    (_, sub), *_ = bs.from_points(doublings, "period_doubling", omega_range, pa.nsee.peak_deflection)
+    return pa, asym, sub, doublings
+
+
+def test_a_doubled_orbit_solves_the_balance_at_half_the_frequency(breaking):
+    # embedded at omega / 2 (order k -> 2k, the input at order 2), the paper's symmetric orbit has the
+    # residual of the symmetric balance at the even orders and none at the odd ones
+    problem, x, omega = breaking[0]
+    x = x * 1.01
+    full, z, Omega = bs.embed_doubled(problem, x, omega)
+    assert Omega == omega / 2 and full.forcing_order == 2 and not full.symmetric
+    R = mh.residual(full, z, Omega)[0]
+    R_sym = mh.residual(problem, x, omega)[0]
+    at = 2 * (2 * problem.orders)
+    scale = np.abs(R_sym).max()
+    assert np.abs(R[at] - R_sym[0::2]).max() <= 1e-10 * scale and np.abs(R[at + 1] - R_sym[1::2]).max() <= 1e-10 * scale
+    assert np.abs(bs.part(full, R, 1)).max() <= 1e-12 * scale
+
+
+def test_the_one_two_family_is_born_and_ends_at_period_doublings(doubling):
+    # two doublings on the asymmetric family; the 1:2 family leaves the first along an odd null vector
+    # of the balance at omega / 2 and ends on the second, every point balanced to its tolerances
+    pa, asym, sub, doublings = doubling
+    assert len(doublings) == 2
+    assert sub["end"] == "rejoined" and sub["partner"] == 0
+    assert sub["rejoin_gap"] <= bs.REJOIN_RTOL * doublings[1][2] / 2
+    assert sub["null_ratio"] < 1e-6
+    cols = families.columns(sub)
+    assert set(cols["status"]) == {"ok"}
+    f = cols["freq_Hz"]
+    assert f[0] == pytest.approx(2 * doublings[0][2] / (2 * np.pi) / 2, rel=1e-12) and f[-1] == pytest.approx(doublings[1][2] / (2 * np.pi), rel=1e-12)
+    middle = len(f) // 2
+    assert np.linalg.norm(bs.part(sub["problem"], sub["coefficients"][middle], 1)) > 1e-3 * sub["problem"].x_ref  # a 1:2 orbit
+
+
+def test_a_one_two_orbit_closes_after_two_periods_with_its_multipliers(doubling):
+    # shooting over two input periods (solve_ivp, rtol 1e-11): the balance's 1:2 orbit closes, its multipliers agree
+    pa, _, sub, _ = doubling
+    p, X, Omega = sub["problem"], sub["coefficients"], sub["omega"]
+    i = X.shape[0] // 2
+    theta0, v0 = (float(c[0]) for c in mh.initial_state(p, X[i : i + 1], Omega[i]))
+    M, end = shooting.monodromy(pa.nsee, p.J, p.D, p.A_tau, 2 * Omega[i], theta0, v0, periods=2)
+    size = mh.deflection_amplitude(p, X[i : i + 1])[0]
+    assert np.hypot(end[0] - theta0, (end[1] - v0) / Omega[i]) <= 1e-7 * size
+    mu_hb = np.sort_complex(mh.floquet_multipliers(p, X[i : i + 1], Omega[i : i + 1])[0])
+    assert np.abs(mu_hb - np.sort_complex(np.linalg.eigvals(M).astype(complex))).max() <= 1e-5
+
+
+def test_a_run_from_rest_settles_on_the_one_two_family(doubling):
+    # the survey's from-rest run at 15.7 Hz repeats after two input periods: the 1:2 family's balance
+    # at that frequency, from its nearest stable orbit, is stable, with the run's gain and deflection
+    pa, _, sub, _ = doubling
+    exp = pa.experiment
+    f = 15.7
+    run = simulate(pa.nsee, pa.actuator, np.array([DOUBLING_AMPLITUDE]), np.array([2 * np.pi * f]), None, exp.settle_rtol, exp.settle_max_time_s, physical=True)
+    assert run.steady_periods[0] == 2
+    p, X, Omega = sub["problem"], sub["coefficients"], sub["omega"]
+    stable = np.flatnonzero(families.columns(sub)["stable"] == "true")
+    i = stable[np.argmin(np.abs(2 * Omega[stable] / (2 * np.pi) - f))]
+    x = mh.solve_fixed_frequency(p, X[i], np.pi * f)
+    assert np.abs(mh.floquet_multipliers(p, x[None], np.array([np.pi * f]))).max() < 1
+    assert 20 * np.log10(mh.gain_rms(p, x[None])[0]) == pytest.approx(20 * np.log10(run.gain_steady[0]), abs=5e-3)

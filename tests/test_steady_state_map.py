@@ -133,10 +133,10 @@ def test_every_settled_subharmonic_run_lies_on_the_stable_subharmonic_family(ref
     fam = subharmonic.family(problem, x, Omega, (2 * np.pi / 3, 2 * np.pi * 40 / 3))
     assert fam["ends"] == ["closed"]  # an isola, bounded by two folds
     p, X = fam["problem"], fam["coefficients"]
-    mu = np.abs(mh.floquet_multipliers(p, X, fam["omega"] / 3)).max(axis=1)
+    mu = np.abs(mh.floquet_multipliers(p, X, fam["omega"])).max(axis=1)
     stable = np.flatnonzero(mu < 1)
     for f, gain in zip(f_runs, phs["gain_steady_dB"][runs]):
-        i = stable[np.argmin(np.abs(fam["omega"][stable] / (2 * np.pi) - f))]
+        i = stable[np.argmin(np.abs(3 * fam["omega"][stable] / (2 * np.pi) - f))]
         xf = mh.solve_fixed_frequency(p, X[i], 2 * np.pi * f / 3)
         assert np.abs(mh.floquet_multipliers(p, xf[None], np.array([2 * np.pi * f / 3]))).max() < 1, f
         assert 20 * np.log10(mh.gain_rms(p, xf[None])[0]) == pytest.approx(gain, abs=5e-3), f

@@ -23,7 +23,7 @@ from conftest import REPO
 
 from pipeline import view
 from pipeline.params import load
-from pipeline.recording import COLOURS, panel_title
+from pipeline.recording import COLOURS, FAMILY_COLOURS, panel_title
 
 pytestmark = pytest.mark.viewer
 
@@ -128,6 +128,12 @@ def page_loaded(served):
             page.mouse.click(*box)
             time.sleep(2 * POLL_S)
             page.screenshot(path=SHOTS / "stepped_sweeps.png", timeout=LOAD_LIMIT_S * 1000)
+        # the third: the steady-state branches in 3D
+        box = _word_box(shot, "steady")
+        if box is not None:
+            page.mouse.click(*box)
+            time.sleep(2 * POLL_S)
+            page.screenshot(path=SHOTS / "steady_states.png", timeout=LOAD_LIMIT_S * 1000)
         browser.close()
     return shot, text, loaded_s, errors
 
@@ -164,6 +170,12 @@ def test_no_error_in_the_page(page_loaded):
     _, text, _, errors = page_loaded
     assert errors == []
     assert not re.search(r"panicked|error loading|failed to (load|open|decode)", text, re.I), text[:400]
+
+
+def test_the_steady_states_tab_draws_the_branches(page_loaded):
+    # the symmetric orbit's stable branches in their colour, in the 3D view of the third tab
+    assert (SHOTS / "steady_states.png").exists(), "the steady states tab was not found on the screenshot"
+    assert colour_count(SHOTS / "steady_states.png", FAMILY_COLOURS["symmetric"]) > 500
 
 
 def test_the_stepped_sweeps_tab_opens(page_loaded):
