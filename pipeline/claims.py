@@ -324,6 +324,8 @@ def beyond(params, results):
             "best_case_Hz": span(bw["best_case_Hz"][hb & (bw["best_case_status"] == "found")]),
             "hysteresis_band_Hz": span(band),
             "amplitudes_found": int(np.sum(hb & (bw["guaranteed_status"] == "found"))),
+            "every_family_holds": int(np.sum(hb & (bw["every_family_status"] == "holds"))),
+            "every_family_lowered": int(np.sum(hb & (bw["every_family_status"] == "lowered"))),
             "amplitudes": int(hb.sum()),
         },
         "dfaccuracy": {

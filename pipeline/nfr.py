@@ -36,7 +36,7 @@ from pipeline.vocabulary import BRANCH_METHODS, PAPER_DF, POINT_STATUSES
 
 WRITES = {
     "folds.csv": "per amplitude and method (`df_maclaurin`, `df_exact`, `multiharmonic`, `sweep_up`, `sweep_down`, `from_rest`): `jump_down_Hz`, `jump_up_Hz`, each with its status (`found`; `none_in_range`; `above_range`/`below_range`: the branch leaves the sweep range there and comes back; `torque_peak`: the branch reaches the torque-peak deflection first; `not_applicable`; `not_found`)",
-    "bandwidth.csv": "per amplitude and balance: the guaranteed and the best-case steady-state 0 dB bandwidth, each with its status (as in `folds.csv`, and `no_stable_state`; `torque_peak` keeps the value of the states inside the static range)",
+    "bandwidth.csv": "per amplitude and balance: the guaranteed and the best-case steady-state 0 dB bandwidth, each with its status (as in `folds.csv`, and `no_stable_state`; `torque_peak` keeps the value of the states inside the static range), and for the harmonic balance the guaranteed bandwidth over every orbit family found (`every_family_Hz`, `every_family_status`: `holds`, no stable asymmetric or subharmonic state under it is below 0 dB; `lowered`, the lowest frequency of one that is; the guaranteed bandwidth's status where it has none; `not_applicable` for the DF balances)",
     "nfr.md": "the steady-state bandwidth at each amplitude (guaranteed and best case), the hysteresis band, what lies outside the computed range and what to change, every method's folds, the backbone curves against the paper's natural frequency, where higher harmonics and symmetry breaking matter",
 }
 READS = (
@@ -283,11 +283,12 @@ def build(params, results):
         + _onset(fold_curves, bandwidth_curves)
         + _backbones(backbones),
     )
-    bw = {k: [] for k in ("amplitude_Nm", "method", "guaranteed_Hz", "guaranteed_status", "best_case_Hz", "best_case_status")}
+    bw = {k: [] for k in ("amplitude_Nm", "method", "guaranteed_Hz", "guaranteed_status", "best_case_Hz", "best_case_status", "every_family_Hz", "every_family_status")}
     for r in rows:
         for m in BRANCH_METHODS:
             (g, g_s), (b, b_s) = r["bw"][m]
-            for k, v in zip(bw, (r["a"], m, g, g_s, b, b_s)):
+            every = every_family(r, asym, subharmonics) if m == "multiharmonic" else (math.nan, "not_applicable")
+            for k, v in zip(bw, (r["a"], m, g, g_s, b, b_s, *every)):
                 bw[k].append(v)
     return {"folds.csv": folds_csv, "bandwidth.csv": stage.csv_text({k: np.array(v) for k, v in bw.items()}), "nfr.md": text}
 
@@ -580,21 +581,32 @@ def _family_checks(asym, subharmonics):
     return L
 
 
+def every_family(row, asym, subharmonics):
+    """(frequency [Hz], status) of the guaranteed bandwidth over every orbit family found, at one amplitude.
+
+    The harmonic balance's guaranteed bandwidth ("holds"), or the lowest
+    frequency under it of a stable asymmetric or subharmonic state below
+    0 dB ("lowered": up to there every stable state found transmits at
+    least 0 dB); the guaranteed bandwidth's own status where it has none.
+    """
+    (g, status), _ = row["bw"]["multiharmonic"]
+    if status != "found":
+        return g, status
+    low = [table["freq_Hz"][(table["amplitude_Nm"] == row["a"]) & (table["stable"] == "true") & _under_guaranteed(table, g)] for table in (asym, subharmonics)]
+    low = np.concatenate(low)
+    return (float(low.min()), "lowered") if low.size else (g, "holds")
+
+
 def _over_every_family(rows, asym, subharmonics):
     """The verdict: does the guaranteed bandwidth hold over every family found, amplitude by amplitude."""
     L = ["## Over every family found", ""] + _family_checks(asym, subharmonics) + [""]
     lowered = []
     for r in rows:
-        a, g = r["a"], r["bw"]["multiharmonic"][0][0]
-        low = []
-        for name, table in (("asymmetric", asym), ("subharmonic", subharmonics)):
-            on = (table["amplitude_Nm"] == a) & (table["stable"] == "true") & _under_guaranteed(table, g)
-            if on.any():
-                low.append(f"a stable {name} state below 0 dB from {_fmt(float(table['freq_Hz'][on].min()))} Hz")
-        if low:
-            lowered.append(f"+-{a:g} N m: " + "; ".join(low))
+        f, status = every_family(r, asym, subharmonics)
+        if status == "lowered":
+            lowered.append(f"+-{r['a']:g} N m: a stable asymmetric or subharmonic state below 0 dB from {_fmt(f)} Hz, under the guaranteed {_fmt(r['bw']['multiharmonic'][0][0])} Hz")
     if lowered:
-        return L + ["The guaranteed bandwidth does not hold over every family found: " + "; ".join(lowered) + ". Up to those frequencies it does.", ""]
+        return L + ["The guaranteed bandwidth does not hold over every family found (`every_family_Hz` in `bandwidth.csv`): " + "; ".join(lowered) + ". Up to those frequencies it does.", ""]
     return L + [
         "No stable asymmetric or subharmonic state found has a gain below 0 dB under the guaranteed bandwidth, at any amplitude: the guaranteed bandwidth holds over every orbit family found (the symmetric orbit, the asymmetric families and the subharmonic families of `subharmonic_ranges.csv`). Families no time-domain run reaches and no bifurcation of these leads to are not searched.",
         "",

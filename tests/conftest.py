@@ -18,6 +18,15 @@ REPO = Path(__file__).resolve().parent.parent
 PAPER_TOML = REPO / "params" / "paper.toml"
 
 
+def survey_params(index, folder):
+    """The params of tests/data/actuator_space.csv's actuator ``index`` (its full experiment), written into ``folder``."""
+    import actuator_space
+
+    path = Path(folder) / f"a{index:02d}.toml"
+    path.write_text(actuator_space.toml_text(actuator_space.stored()[index]))
+    return params_mod.load(path)
+
+
 @pytest.fixture(scope="session")
 def findings():
     """{label: Finding} of every paper equation, derived once per session."""

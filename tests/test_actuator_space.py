@@ -250,6 +250,7 @@ def test_no_csv_has_an_unexplained_nan(built):
         "jump_down_Hz": "jump_down_status",
         "jump_up_Hz": "jump_up_status",
         "guaranteed_Hz": "guaranteed_status",
+        "every_family_Hz": "every_family_status",
         "best_case_Hz": "best_case_status",
         "reproduced_Hz": "status",
         "from_Hz": "from_end",

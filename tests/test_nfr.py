@@ -10,6 +10,7 @@ from dataclasses import replace
 
 import numpy as np
 import pytest
+from conftest import survey_params
 
 from pipeline import first_harmonic as fh
 from pipeline import multiharmonic as mh
@@ -274,6 +275,23 @@ def test_unstable_orbits_are_left_by_the_simulation(paper, hb15):
     # the symmetric orbit gives way to one with a mean offset
     theta = res.traces[1]["theta_rad"][-201:-1]
     assert abs(theta.mean()) > 1e-2 * np.abs(theta).max()
+
+
+def test_the_branch_under_a_fold_above_the_range_is_traced(tmp_path):
+    # survey a02 at +-16 N m: the resonant branch climbs past the top of the range (its jump-down fold
+    # lies above 40 Hz), so the piece from the bottom ends at the top on it; the branch connected to
+    # omega -> inf lies under it, with its jump-up fold inside the range. A run from rest at 36 Hz
+    # settles on that lower branch: its gain is the branch's there
+    pa = survey_params(2, tmp_path)
+    b = mh.branch(pa.nsee, pa.actuator.J_act, pa.actuator.D_act, 16.0, 2 * np.pi * 25.0, 2 * np.pi * 40.0)
+    assert [(e["start"], e["status"]) for e in b.ends] == [("low", "range_end"), ("high", "joined")]
+    up = [f["omega"] / (2 * np.pi) for f in b.folds if f["kind"] == "jump_up"]
+    assert len(up) == 1 and 25.0 < up[0] < 40.0
+    run = simulate(pa.nsee, pa.actuator, np.array([16.0]), np.array([2 * np.pi * 36.0]), None, 1e-9, 30.0, physical=True)
+    lower = (b.piece == 1) & (b.tangent_omega > 0)  # the lower branch of the second piece, from the jump-up fold to the top
+    at = np.flatnonzero(lower)[np.argmin(np.abs(b.omega[lower] - 2 * np.pi * 36.0))]
+    x = mh.solve_fixed_frequency(b.problem, b.coefficients[at], 2 * np.pi * 36.0)
+    assert mh.gain_rms(b.problem, x[None])[0] == pytest.approx(run.gain_steady[0], rel=1e-3)
 
 
 # -- stepped sweeps and the stage outputs -----------------------------------

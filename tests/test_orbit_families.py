@@ -11,17 +11,15 @@ born there against shooting and against a run from rest that settles on it.
 """
 
 import json
-import sys
 from dataclasses import replace
 
 import numpy as np
 import pytest
-from conftest import REPO
+from conftest import survey_params
 
 from pipeline import branch_switching as bs
 from pipeline import families, nfr_branches, shooting
 from pipeline import multiharmonic as mh
-from pipeline import params as params_mod
 from pipeline.simulate import simulate
 from pipeline.stage import read_columns
 
@@ -187,6 +185,21 @@ def test_every_settled_period_one_state_lies_on_a_stable_branch(reference):
     assert on_asymmetric > 50  # the paper's actuator settles on asymmetric orbits between its symmetry-breaking points
 
 
+def test_the_guaranteed_bandwidth_holds_over_every_family_of_the_paper_actuator(reference):
+    # bandwidth.csv: at every amplitude the guaranteed bandwidth stands over the asymmetric and
+    # subharmonic families too (their stable states under it transmit at least 0 dB), and REPORT.md says so
+    bw = read_columns(reference / "results" / "bandwidth.csv")
+    hb = bw["method"] == "multiharmonic"
+    assert set(bw["every_family_status"][hb]) == {"holds"} and set(bw["every_family_status"][~hb]) == {"not_applicable"}
+    np.testing.assert_array_equal(bw["every_family_Hz"][hb], bw["guaranteed_Hz"][hb])
+    for name in ("asymmetric.csv", "subharmonics.csv"):
+        c = read_columns(reference / "results" / name)
+        for a, g in zip(bw["amplitude_Nm"][hb], bw["guaranteed_Hz"][hb]):
+            on = (c["amplitude_Nm"] == a) & (c["stable"] == "true") & (c["freq_Hz"] <= g)
+            assert np.all(c["gain_dB"][on] >= 0), (name, a)
+    assert "the guaranteed bandwidth holds at 8 of them and is lowered at 0" in (reference / "paper_figs" / "REPORT.md").read_text()
+
+
 def test_a_settled_asymmetric_run_is_the_balance_at_its_frequency(reference, paper, family15):
     # the from-rest runs at +-15 N m that settle where the symmetric orbit is unstable: the full balance
     # solved at each run's frequency from the family's nearest orbit is stable, with the run's gain
@@ -213,12 +226,7 @@ DOUBLING_AMPLITUDE = 40.0
 @pytest.fixture(scope="module")
 def doubling(tmp_path_factory):
     """(params, the asymmetric family that doubles its period, the 1:2 family born at its first doubling, the doublings)."""
-    sys.path.insert(0, str(REPO / "tests"))
-    import actuator_space
-
-    path = tmp_path_factory.mktemp("doubling") / "a02.toml"
-    path.write_text(actuator_space.toml_text(actuator_space.stored()[DOUBLING_ACTUATOR]))
-    pa = params_mod.load(path)
+    pa = survey_params(DOUBLING_ACTUATOR, tmp_path_factory.mktemp("doubling"))
     pa = replace(pa, experiment=replace(pa.experiment, sweep_freq_min_Hz=12.5, sweep_freq_max_Hz=23.0))  # around the family
     _, _, orbits = nfr_branches.multiharmonic_rows(pa, DOUBLING_AMPLITUDE)
     sb = [families.from_record(pa, r) for r in orbits["bifurcation_points"] if r["kind"] == "symmetry_breaking"]

@@ -97,7 +97,8 @@ def beyond_numbers(label, b):
         return (
             f"Steady-state 0 dB bandwidth of the exact model (harmonic balance, stable symmetric period-1 orbits): guaranteed {_span(n['guaranteed_Hz'], 'Hz')}, "
             f"best case {_span(n['best_case_Hz'], 'Hz')}, hysteresis band {_span(n['hysteresis_band_Hz'], 'Hz')} wide, over the "
-            f"{n['amplitudes_found']} of {n['amplitudes']} amplitudes whose bandwidth lies in the sweep range."
+            f"{n['amplitudes_found']} of {n['amplitudes']} amplitudes whose bandwidth lies in the sweep range. Over every orbit family found (the asymmetric and subharmonic ones too, results/nfr.md) the guaranteed bandwidth holds at "
+            f"{n['every_family_holds']} of them and is lowered at {n['every_family_lowered']} (`every_family_Hz` in results/bandwidth.csv)."
         )
     if label == "beyond:dfaccuracy":
         a = b["dfaccuracy"]
