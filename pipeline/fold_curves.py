@@ -30,7 +30,7 @@ from pipeline.vocabulary import BRANCH_METHODS
 
 WRITES = {
     "fold_curves.csv": "beyond the paper: per balance (`method`), the folds of the main resonance as curves in torque amplitude `amplitude_Nm` and `freq_Hz` (`kind`: `jump_down`, `jump_up`, and `cusp` where they meet and hysteresis begins), with `deflection_rad`, `harmonics`, `residual` (of the balance, over A_tau), `omitted` (multi-harmonic: the largest omitted harmonic over A_tau) and `status` (`ok`; `truncated`: omitted harmonics above tolerance; `residual`: the residual above 1e-9; for a balance with no fold: one row `no_fold`)",
-    "bandwidth_curves.csv": "beyond the paper: the guaranteed and best-case steady-state 0 dB bandwidths as curves over torque amplitude (geometric from 1e-3 A_max to the largest params amplitude A_max, and each params amplitude: `point` `grid` or `params`), per balance: `guaranteed_Hz`, `best_case_Hz` and `zero_db_Hz` (the 0 dB point, with `zero_db_stable`), each with its status (`*_status`: `found`; `no_crossing`: the gain never rises above 0 dB and falls back; `above_range`: the largest amplitude's multi-harmonic branch has no 0 dB crossing inside the sweep range, so the curve was not started; `no_fold_curve`: the 0 dB point is unstable and the fold curve does not reach that amplitude; `not_traced`: the continuation did not reach it)",
+    "bandwidth_curves.csv": "beyond the paper: the guaranteed and best-case steady-state 0 dB bandwidths as curves over torque amplitude (geometric from 1e-3 A_max to the largest params amplitude A_max, and each params amplitude: `point` `grid` or `params`), per balance: `guaranteed_Hz`, `best_case_Hz` and `zero_db_Hz` (the 0 dB point, with `zero_db_stable`), each with its status (`*_status`: `found`; `no_crossing`: the gain never rises above 0 dB and falls back; `above_range`: at the largest amplitude the multi-harmonic branch has no 0 dB crossing inside the sweep range (nor at any amplitude, where the curve could not start: it starts at the largest params amplitude that has one and runs down); `no_fold_curve`: the 0 dB point is unstable and the fold curve followed (the jump-down fold of highest gain at the largest amplitude that has one, and its jump-up branch) does not reach that amplitude or does not bracket the point; `not_traced`: the continuation did not reach it, or the amplitude lies between the curve's start and the largest amplitude)",
 }
 READS = ("nfr_orbits.json",)
 
@@ -75,7 +75,14 @@ def _trace(system, y, A_max, omega_max):
 
 
 def _mh_curves(params, orbits):
-    """The multi-harmonic fold curve (FoldSystem, points, turns), 0 dB curve (ZeroDbSystem, points, turns), each or None, and the status of amplitudes off the 0 dB curve."""
+    """The multi-harmonic fold curve (FoldSystem, points, turns), 0 dB curve (ZeroDbSystem, points, turns), each or None, and the status of amplitudes off the 0 dB curve.
+
+    The 0 dB curve starts at the largest params amplitude whose branch
+    crosses 0 dB inside the sweep range and runs down in amplitude; the
+    status off it is a function of the amplitude: above the start,
+    "above_range" at the largest amplitude's own crossing and "not_traced"
+    between (the crossing may leave the range anywhere there).
+    """
     exp = params.experiment
     A_max, omega_max = max(exp.torque_amplitudes_Nm), 2 * np.pi * 2 * exp.sweep_freq_max_Hz
     folds, zero = None, None
@@ -84,8 +91,10 @@ def _mh_curves(params, orbits):
         system = two_parameter.FoldSystem(_problem(params, fold))
         y = two_parameter.polish(system, system.start(np.array(fold["coefficients"]), 2 * np.pi * fold["freq_Hz"]))
         folds = None if y is None else (system, *_trace(system, y, A_max, omega_max))
-    # the 0 dB point of the largest amplitude's branch, started from the orbit before its last crossing
-    top = [p for p in orbits["zero_db_points"] if p["amplitude_Nm"] == A_max]
+    # the 0 dB point of the largest amplitude's branch that has one, started from the orbit before its last crossing
+    crossing = [p["amplitude_Nm"] for p in orbits["zero_db_points"]]
+    a_start = max(crossing, default=-np.inf)
+    top = [p for p in orbits["zero_db_points"] if p["amplitude_Nm"] == a_start]
     if top:
         system = two_parameter.ZeroDbSystem(_problem(params, top[0]))
         y0 = two_parameter.polish(system, np.concatenate([np.array(top[0]["coefficients"]) / system.p.x_ref, [2 * np.pi * top[0]["freq_Hz"] / system.p.omega_ref, 1.0]]))
@@ -93,9 +102,15 @@ def _mh_curves(params, orbits):
     # off the 0 dB curve: below its turn the gain never rises above 1 and falls back; with no curve
     # at all, the largest amplitude's branch has no 0 dB crossing inside the sweep range, or it did not start
     if zero is not None:
-        off = "no_crossing" if zero[2] else "not_traced"
+        below = "no_crossing" if zero[2] else "not_traced"
     else:
-        off = "not_traced" if top else "above_range"
+        below = "not_traced" if top else "above_range"
+
+    def off(a):
+        if a <= a_start * (1 + 1e-12):
+            return below
+        return "above_range" if a >= A_max * (1 - 1e-12) else "not_traced"
+
     return folds, zero, off
 
 
@@ -131,9 +146,9 @@ def _on_curve(system, points, lo, hi, a):
 
 
 def _mh_bandwidths(folds, zero, off, grid):
-    """(guaranteed, best, zero_db, stable, status) per amplitude of the grid, multi-harmonic balance [rad/s]; ``off`` the status off the 0 dB curve."""
+    """(guaranteed, best, zero_db, stable, status) per amplitude of the grid, multi-harmonic balance [rad/s]; ``off(a)`` the status off the 0 dB curve."""
     if zero is None:
-        return [(np.nan, np.nan, np.nan, "", off)] * grid.size
+        return [(np.nan, np.nan, np.nan, "", off(a)) for a in grid]
     zsys, zpts, zturns = zero
     zero_run = (0, zturns[0] + 1 if zturns else len(zpts))
     if folds is not None:
@@ -144,7 +159,7 @@ def _mh_bandwidths(folds, zero, off, grid):
     for a in grid:
         z = _on_curve(zsys, zpts, *zero_run, a)
         if z is None:
-            out.append((np.nan, np.nan, np.nan, "", off))
+            out.append((np.nan, np.nan, np.nan, "", off(a)))
             continue
         x, w0, _ = zsys.point(z)
         mu = multiharmonic.floquet_multipliers(zsys.p, x[None], np.array([w0]))[0]
@@ -154,10 +169,11 @@ def _mh_bandwidths(folds, zero, off, grid):
         d = u = None
         if folds is not None:
             d, u = _on_curve(fsys, fpts, *down_run, a), _on_curve(fsys, fpts, *up_run, a)
-        if d is None or u is None:
+        w_up, w_down = (None, None) if d is None or u is None else (fsys.point(u)[1], fsys.point(d)[1])
+        if w_up is None or not w_up <= w0 <= w_down:  # the fold curve followed is not the one whose band holds this 0 dB point
             out.append((np.nan, np.nan, w0, "false", "no_fold_curve"))
             continue
-        out.append((fsys.point(u)[1], fsys.point(d)[1], w0, "false", "found"))
+        out.append((w_up, w_down, w0, "false", "found"))
     return out
 
 

@@ -667,7 +667,7 @@ def follow(cont, start, omega_range, max_points, close_to=None, event=None, thet
 
     The primary branch's step rule, fold refinement and harmonic count
     (``_piece``), for the families that branch off it (pipeline.subharmonic,
-    pipeline.asymmetric).
+    pipeline.branch_switching).
 
     Parameters
     ----------

@@ -25,7 +25,8 @@ ABOUT = "the (torque amplitude, frequency) plane: the bistable region between th
 CAPTION = "Steady-state map over torque amplitude and frequency: the bistable region bounded by the fold curves and their cusp, where the asymmetric orbits are stable (the symmetric one is not), where the 1:3 subharmonic exists, the 0 dB bandwidth curves, and Table II."
 
 X_FROM = 3e-3  # of the largest amplitude: the left end of the axis, below the 0 dB crossing's onset
-BLUE, GREEN, VERMILLION, SKY, PURPLE = "#0072B2", "#009E73", "#D55E00", "#56B4E9", "#CC79A7"
+BLUE, GREEN, VERMILLION, SKY, PURPLE, ORANGE, YELLOW = "#0072B2", "#009E73", "#D55E00", "#56B4E9", "#CC79A7", "#E69F00", "#F0E442"
+SUBHARMONIC_COLOURS = (PURPLE, ORANGE, YELLOW)  # by nu, in increasing order (a 1:2, 1:3 and 1:4 family at most in one plot)
 FOLDS = {
     "multiharmonic": dict(color="k", linewidth=1.1, linestyle="-", label="folds, harmonic bal."),
     "df_exact": dict(color=BLUE, linewidth=0.8, linestyle=(0, (4, 2)), label="folds, DF bal., exact"),
@@ -64,13 +65,14 @@ def draw(params, results):
         else:
             ax.plot([], [], color=SKY, linewidth=1.2, **label)
     # where a subharmonic family exists (between its folds), at the amplitudes it was continued at
-    for nu in sorted(set(sub["nu"][sub["status"] == "found"].astype(int))):
+    for k, nu in enumerate(sorted(set(sub["nu"][sub["status"] == "found"].astype(int)))):
         on = (sub["nu"] == nu) & (sub["status"] == "found")
         a, lo, hi = sub["amplitude_Nm"][on], sub["from_Hz"][on], sub["to_Hz"][on]
-        # a bar at each amplitude (a sliver of the log axis), the band between them lightly filled
-        ax.vlines(a, lo, hi, color=PURPLE, linewidth=2.5, label=f"1:{nu} subharmonic exists")
+        colour = SUBHARMONIC_COLOURS[k % len(SUBHARMONIC_COLOURS)]
+        # a bar at each amplitude (a sliver of the log axis; further nu a thinner bar), the band between them lightly filled
+        ax.vlines(a, lo, hi, color=colour, linewidth=2.5 - 0.7 * k, label=f"1:{nu} subharmonic exists")
         if a.size > 1 and np.unique(a).size == a.size:  # one family per amplitude: the band between them
-            ax.fill_between(a, lo, hi, color=PURPLE, alpha=0.3, linewidth=0)
+            ax.fill_between(a, lo, hi, color=colour, alpha=0.3, linewidth=0)
     for method in ("df_maclaurin", "df_exact", "multiharmonic"):
         st = FOLDS[method]
         for k, kind in enumerate(("jump_up", "jump_down")):
