@@ -52,10 +52,23 @@ def _df_rows(params, law, c):
 
 
 def _main_fold(params, orbits):
-    """The jump-down fold of highest gain at the largest amplitude that has one (a record of nfr_orbits.json), or None."""
+    """The resonance's jump-down fold to follow (a record of nfr_orbits.json), or None.
+
+    At the largest amplitude where a jump-down fold lies above the branch's
+    last 0 dB crossing, the lowest such fold: the one whose hysteresis band
+    can hold the crossing. Without one, the jump-down fold of highest gain
+    at the largest amplitude that has one.
+    """
     down = [p for p in orbits["bifurcation_points"] if p["kind"] == "jump_down"]
     if not down:
         return None
+    zero = {}
+    for p in orbits["zero_db_points"]:
+        zero[p["amplitude_Nm"]] = max(zero.get(p["amplitude_Nm"], -np.inf), p["freq_Hz"])
+    above = [p for p in down if p["freq_Hz"] > zero.get(p["amplitude_Nm"], np.inf)]
+    if above:
+        top = max(p["amplitude_Nm"] for p in above)
+        return min((p for p in above if p["amplitude_Nm"] == top), key=lambda p: p["freq_Hz"])
     top = max(p["amplitude_Nm"] for p in down)
     down = [p for p in down if p["amplitude_Nm"] == top]
     gains = [float(multiharmonic.gain_rms(_problem(params, p), np.array([p["coefficients"]]))[0]) for p in down]
