@@ -20,8 +20,6 @@ Writes ``asymmetric.csv`` (the families' points), ``asymmetric_ranges.csv``
 ``asymmetric_orbits.json``.
 """
 
-import json
-
 import numpy as np
 
 from pipeline import branch_switching, families, stage
@@ -37,39 +35,26 @@ POINT_COLUMNS = ("amplitude_Nm", "family", "freq_Hz", "gain_dB", "deflection_rad
 RANGE_COLUMNS = ("amplitude_Nm", "family", "born_Hz", "ends_Hz", "end", "from_Hz", "to_Hz", "stable_runs", "stable_from_Hz", "stable_to_Hz", "rejoin_gap_Hz", "status", "note")
 
 
+RANGE_DEFAULTS = dict(ends_Hz=np.nan, end="", from_Hz=np.nan, to_Hz=np.nan, stable_runs=0, stable_from_Hz=np.nan, stable_to_Hz=np.nan, rejoin_gap_Hz=np.nan, status="found", note="")
+
+
 def build(params, results):
     (orbits,) = stage.read_inputs(results, *READS)
     exp = params.experiment
     omega_range = (2 * np.pi * exp.sweep_freq_min_Hz, 2 * np.pi * exp.sweep_freq_max_Hz)
-    points = {k: [] for k in POINT_COLUMNS}
-    ranges = {k: [] for k in RANGE_COLUMNS}
-    found = []
+    tables = families.Tables(POINT_COLUMNS, RANGE_COLUMNS, RANGE_DEFAULTS)
     by_amplitude = {}
     for r in orbits["bifurcation_points"]:
         if r["kind"] == "symmetry_breaking" and r["located"]:
             by_amplitude.setdefault(r["amplitude_Nm"], []).append(families.from_record(params, r))
     for a, starts in sorted(by_amplitude.items()):
-        for k, (i, fam) in enumerate(branch_switching.from_points(starts, "symmetry_breaking", omega_range, params.nsee.peak_deflection)):
-            row = dict(amplitude_Nm=a, family=k, born_Hz=starts[i][2] / (2 * np.pi), ends_Hz=np.nan, end="", from_Hz=np.nan, to_Hz=np.nan, stable_runs=0, stable_from_Hz=np.nan, stable_to_Hz=np.nan, rejoin_gap_Hz=np.nan, status="found", note="")
+        for i, fam in branch_switching.from_points(starts, "symmetry_breaking", omega_range, params.nsee.peak_deflection):
+            row = dict(born_Hz=starts[i][2] / (2 * np.pi))
             if isinstance(fam, str):
-                row.update(status="not_started", note=fam)
+                tables.add(dict(amplitude_Nm=a), dict(row, status="not_started", note=fam))
             else:
-                columns = {key: v for key, v in families.columns(fam).items() if key in POINT_COLUMNS}
-                f, stable = columns["freq_Hz"], columns["stable"] == "true"
-                row.update(ends_Hz=f[-1], end=fam["end"], from_Hz=f.min(), to_Hz=f.max(), stable_runs=len(families.stable_runs(f, stable)), rejoin_gap_Hz=fam["rejoin_gap"] / (2 * np.pi))
-                if stable.any():
-                    row.update(stable_from_Hz=f[stable].min(), stable_to_Hz=f[stable].max())
-                n = f.size
-                for key, v in dict(amplitude_Nm=np.full(n, a), family=np.full(n, k), **columns).items():
-                    points[key] += list(v)
-                found += families.records(fam, columns, family=k)
-            for key in RANGE_COLUMNS:
-                ranges[key].append(row[key])
-    return {
-        "asymmetric.csv": stage.csv_text({k: np.array(v) for k, v in points.items()}),
-        "asymmetric_ranges.csv": stage.csv_text({k: np.array(v) for k, v in ranges.items()}),
-        "asymmetric_orbits.json": json.dumps(dict(amplitudes_Nm=list(map(float, exp.torque_amplitudes_Nm)), bifurcation_points=found), indent=1) + "\n",
-    }
+                tables.add(dict(amplitude_Nm=a), dict(row, ends_Hz=families.input_freq_hz(fam)[-1], end=fam["end"], rejoin_gap_Hz=fam["rejoin_gap"] / (2 * np.pi)), fam)
+    return tables.texts(*WRITES, exp.torque_amplitudes_Nm)
 
 
 if __name__ == "__main__":

@@ -56,7 +56,6 @@ SWITCH_STEP = 1e-2  # scaled arclength from the bifurcation point to the first n
 NULL_RTOL = 1e-4  # the Jacobian's least singular value, relative to its next, at a switching point
 MAX_POINTS = 3000
 REJOIN_RTOL = 1e-5  # |extrapolated crossing - partner| / partner frequency: the family ends on that bifurcation point
-ENDS = dict(mh.FOLLOW_ENDS, crossed="it returned to the orbits it branched off away from every bifurcation point found")
 NEW_PARITY = {"symmetry_breaking": 0, "period_doubling": 1}
 
 
@@ -173,8 +172,9 @@ def family(full, z, omega, parity, omega_range, theta_limit, partners=(), kind="
         [rad] (orders 0 .. H_max - 1), ``harmonics`` and ``point`` (``kind``
         at the ends on the old orbits, "jump_down"/"jump_up" at a fold, ""
         otherwise) per point, in order from the bifurcation point (the
-        first row); ``problem`` (the larger balance at H_max), ``end`` (an
-        ENDS key), ``null_ratio`` (the switching point's two least singular
+        first row); ``problem`` (the larger balance at H_max), ``end`` (a
+        multiharmonic.FOLLOW_ENDS key, or "crossed": it returned to the old
+        orbits away from every partner), ``null_ratio`` (the switching point's two least singular
         values' ratio), ``partner`` (the index in ``partners`` it ends on,
         or None) and ``rejoin_gap`` (the extrapolated crossing's distance
         from the nearest partner [rad/s]; NaN where it did not return).
@@ -256,8 +256,3 @@ def _crossing(full, a, b, parity):
     ea = np.linalg.norm(part(replace(full, harmonics=a[2]), a[0][: 2 * a[2]], parity)) ** 2
     eb = np.linalg.norm(part(replace(full, harmonics=b[2]), b[0][: 2 * b[2]], parity)) ** 2
     return b[1] - (b[1] - a[1]) * eb / (eb - ea) if eb != ea else b[1]
-
-
-def mean_deflection(X):
-    """The orbit's mean deflection a_0 [rad] (the asymmetry), per row of a full balance's X."""
-    return np.atleast_2d(X)[:, 0]

@@ -13,11 +13,12 @@ records of their folds and multiplier crossings for the shooting check
 (pipeline.bifurcations).
 """
 
+import json
 from dataclasses import replace
 
 import numpy as np
 
-from pipeline import multiharmonic
+from pipeline import multiharmonic, stage
 from pipeline.describing import amplitude_from_torque
 
 FOLDS = ("jump_down", "jump_up")
@@ -31,6 +32,11 @@ def from_record(params, record):
     omega_ref = 2 * np.pi * params.experiment.sweep_freq_max_Hz / nu
     problem = multiharmonic.Problem(nsee, params.actuator.J_act, params.actuator.D_act, a, record["harmonics"], x_ref, omega_ref, forcing_order=nu, symmetric=record.get("symmetric", True))
     return problem, np.array(record["coefficients"]), 2 * np.pi * record["freq_Hz"] / nu
+
+
+def mean_deflection(X):
+    """The orbit's mean deflection a_0 [rad] (its asymmetry), per row of a balance over every order."""
+    return np.atleast_2d(X)[:, 0]
 
 
 def input_freq_hz(fam):
@@ -65,7 +71,7 @@ def columns(fam):
         freq_Hz=input_freq_hz(fam),
         gain_dB=20 * np.log10(multiharmonic.gain_rms(p, X)),
         deflection_rad=multiharmonic.deflection_amplitude(p, X),
-        mean_rad=np.zeros(omega.size) if p.symmetric else X[:, 0],
+        mean_rad=np.zeros(omega.size) if p.symmetric else mean_deflection(X),
         stable=np.where((np.abs(critical) < 1) | (fam["point"] != ""), "true", "false"),
         point=fam["point"],
         harmonics=fam["harmonics"],
@@ -97,3 +103,63 @@ def stable_runs(freq_hz, stable):
     """
     edges = np.flatnonzero(np.diff(np.concatenate([[0], stable.astype(int), [0]])))
     return [(float(freq_hz[i:j].min()), float(freq_hz[i:j].max())) for i, j in zip(edges[0::2], edges[1::2]) if j - i >= 2]
+
+
+class Tables:
+    """A stage's family outputs, built family by family: a points table, a ranges table and the bifurcation records.
+
+    Parameters
+    ----------
+    point_columns, range_columns : tuple of str
+        The two tables' columns.
+    defaults : dict
+        The range row's fields before a family fills them (NaN, "", 0).
+    """
+
+    def __init__(self, point_columns, range_columns, defaults):
+        self.point_columns, self.range_columns, self.defaults = point_columns, range_columns, defaults
+        self.points = {k: [] for k in point_columns}
+        self.ranges = {k: [] for k in range_columns}
+        self.records = []
+        self.count = {}
+
+    def add(self, keys, row, fam=None):
+        """One family's range row, and its points and records where it was found (``fam``); returns the row.
+
+        Parameters
+        ----------
+        keys : dict
+            The columns that name the family's group (amplitude_Nm, nu):
+            ``family`` numbers the families within it, in the order added.
+        row : dict
+            The range row's fields the caller knows.
+        fam : dict, optional
+            The family (the module docstring's ``fam``).
+
+        Returns
+        -------
+        dict
+            The range row, with the family's range and stable range.
+        """
+        group = tuple(keys.values())
+        k = self.count.get(group, 0)
+        self.count[group] = k + 1
+        row = {**self.defaults, **keys, "family": k, **row}
+        if fam is not None:
+            cols = {key: v for key, v in columns(fam).items() if key in self.point_columns}
+            f, stable = cols["freq_Hz"], cols["stable"] == "true"
+            row.update(from_Hz=f.min(), to_Hz=f.max(), stable_runs=len(stable_runs(f, stable)))
+            if stable.any():
+                row.update(stable_from_Hz=f[stable].min(), stable_to_Hz=f[stable].max())
+            n = f.size
+            for key, v in dict({name: np.full(n, value) for name, value in keys.items()}, family=np.full(n, k), **cols).items():
+                self.points[key] += list(v)
+            self.records += records(fam, cols, family=k)
+        for key in self.range_columns:
+            self.ranges[key].append(row[key])
+        return row
+
+    def texts(self, points_name, ranges_name, records_name, amplitudes_Nm):
+        """{file name: text} of the two tables (CSV) and the records (JSON, with the amplitudes searched)."""
+        csv = {name: stage.csv_text({k: np.array(v) for k, v in table.items()}) for name, table in ((points_name, self.points), (ranges_name, self.ranges))}
+        return dict(csv, **{records_name: json.dumps(dict(amplitudes_Nm=list(map(float, amplitudes_Nm)), bifurcation_points=self.records), indent=1) + "\n"})

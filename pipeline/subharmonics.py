@@ -25,8 +25,6 @@ Writes ``subharmonics.csv`` (the families' points),
 range, and the from-rest runs' range on it) and ``subharmonic_orbits.json``.
 """
 
-import json
-
 import numpy as np
 
 from pipeline import branch_switching, families, stage, subharmonic
@@ -64,81 +62,28 @@ def _doubling_starts(params, symmetric, asymmetric):
     return out
 
 
-class _Tables:
-    """The three outputs, row by row."""
-
-    def __init__(self):
-        self.points = {k: [] for k in POINT_COLUMNS}
-        self.ranges = {k: [] for k in RANGE_COLUMNS}
-        self.records = []
-        self.count = {}
-
-    def add(self, a, nu, row, fam=None):
-        """One family's range row (and its points and records, where it was found); returns its columns."""
-        k = self.count.get((a, nu), 0)
-        self.count[a, nu] = k + 1
-        row = dict(
-            dict(
-                amplitude_Nm=a,
-                nu=nu,
-                family=k,
-                born_Hz=np.nan,
-                from_Hz=np.nan,
-                to_Hz=np.nan,
-                stable_runs=0,
-                stable_from_Hz=np.nan,
-                stable_to_Hz=np.nan,
-                from_rest_runs=0,
-                from_rest_from_Hz=np.nan,
-                from_rest_to_Hz=np.nan,
-                ends="",
-                status="found",
-                note="",
-            ),
-            **row,
-        )
-        columns = None
-        if fam is not None:
-            columns = {key: v for key, v in families.columns(fam).items() if key in POINT_COLUMNS}
-            f, stable = columns["freq_Hz"], columns["stable"] == "true"
-            row.update(from_Hz=f.min(), to_Hz=f.max(), stable_runs=len(families.stable_runs(f, stable)))
-            if stable.any():
-                row.update(stable_from_Hz=f[stable].min(), stable_to_Hz=f[stable].max())
-            n = f.size
-            for key, v in dict(amplitude_Nm=np.full(n, a), nu=np.full(n, nu), family=np.full(n, k), **columns).items():
-                self.points[key] += list(v)
-            self.records += families.records(fam, columns, family=k)
-        for key in RANGE_COLUMNS:
-            self.ranges[key].append(row[key])
-        return row
-
-    def texts(self, amplitudes_Nm):
-        return {
-            "subharmonics.csv": stage.csv_text({k: np.array(v) for k, v in self.points.items()}),
-            "subharmonic_ranges.csv": stage.csv_text({k: np.array(v) for k, v in self.ranges.items()}),
-            "subharmonic_orbits.json": json.dumps(dict(amplitudes_Nm=list(map(float, amplitudes_Nm)), bifurcation_points=self.records), indent=1) + "\n",
-        }
+RANGE_DEFAULTS = dict(born_Hz=np.nan, from_Hz=np.nan, to_Hz=np.nan, stable_runs=0, stable_from_Hz=np.nan, stable_to_Hz=np.nan, from_rest_runs=0, from_rest_from_Hz=np.nan, from_rest_to_Hz=np.nan, ends="", status="found", note="")
 
 
 def build(params, results):
     phs, symmetric, asymmetric = stage.read_inputs(results, *READS)
     exp = params.experiment
     omega_range = (2 * np.pi * exp.sweep_freq_min_Hz, 2 * np.pi * exp.sweep_freq_max_Hz)
-    tables = _Tables()
+    tables = families.Tables(POINT_COLUMNS, RANGE_COLUMNS, RANGE_DEFAULTS)
     runs = _runs(phs)
     covered = {}  # (amplitude, nu): [(from_Hz, to_Hz)] of the families found
     for (a, origin), starts in sorted(_doubling_starts(params, symmetric, asymmetric).items()):
         for i, fam in branch_switching.from_points(starts, "period_doubling", omega_range, params.nsee.peak_deflection):
             row = dict(origin=f"period_doubling {origin}", born_Hz=starts[i][0].forcing_order * starts[i][2] / (2 * np.pi))
             if isinstance(fam, str):
-                tables.add(a, 2 * starts[i][0].forcing_order, dict(row, status="not_started", note=fam))
+                tables.add(dict(amplitude_Nm=a, nu=2 * starts[i][0].forcing_order), dict(row, status="not_started", note=fam))
                 continue
             nu = fam["problem"].forcing_order
             on = runs.get((a, nu), np.zeros(0))
             f = families.input_freq_hz(fam)
             mine = on[(on >= f.min() - 1e-9) & (on <= f.max() + 1e-9)]
             row.update(ends=fam["end"], from_rest_runs=mine.size, **(dict(from_rest_from_Hz=mine.min(), from_rest_to_Hz=mine.max()) if mine.size else {}))
-            row = tables.add(a, nu, row, fam)
+            row = tables.add(dict(amplitude_Nm=a, nu=nu), row, fam)
             covered.setdefault((a, nu), []).append((row["from_Hz"], row["to_Hz"]))
     for (a, nu), rest in runs.items():
         todo = rest[[not any(lo - 1e-9 <= f <= hi + 1e-9 for lo, hi in covered.get((a, nu), [])) for f in rest]]
@@ -150,15 +95,15 @@ def build(params, results):
             on = todo == f0
             start = subharmonic.from_time_domain(params, a, f0, nu)
             if start is None:
-                tables.add(a, nu, dict(origin="from_rest", status="not_started", note=f"the balance did not converge from the run at {f0:g} Hz", from_rest_runs=1, from_rest_from_Hz=f0, from_rest_to_Hz=f0))
+                tables.add(dict(amplitude_Nm=a, nu=nu), dict(origin="from_rest", status="not_started", note=f"the balance did not converge from the run at {f0:g} Hz", from_rest_runs=1, from_rest_from_Hz=f0, from_rest_to_Hz=f0))
             else:
                 problem, x, Omega = start
                 fam = subharmonic.family(problem, x, Omega, tuple(w / nu for w in omega_range))
                 f = families.input_freq_hz(fam)
                 on |= (todo >= f.min() - 1e-9) & (todo <= f.max() + 1e-9)
-                tables.add(a, nu, dict(origin="from_rest", ends="/".join(fam["ends"]), from_rest_runs=int(on.sum()), from_rest_from_Hz=todo[on].min(), from_rest_to_Hz=todo[on].max()), fam)
+                tables.add(dict(amplitude_Nm=a, nu=nu), dict(origin="from_rest", ends="/".join(fam["ends"]), from_rest_runs=int(on.sum()), from_rest_from_Hz=todo[on].min(), from_rest_to_Hz=todo[on].max()), fam)
             todo = todo[~on]
-    return tables.texts(exp.torque_amplitudes_Nm)
+    return tables.texts(*WRITES, exp.torque_amplitudes_Nm)
 
 
 if __name__ == "__main__":

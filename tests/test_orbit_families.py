@@ -82,7 +82,7 @@ def test_branch_switching_leaves_along_an_even_null_vector(breaking):
     full = cont.arc(H).p
     x1, w1 = y1[:-1] * full.x_ref, y1[-1] * full.omega_ref
     assert np.linalg.norm(mh.residual(full, x1, w1)[0]) <= 10 * mh.NEWTON_TOL * full.A_tau
-    assert abs(bs.mean_deflection(x1)[0]) > 1e-4 * full.x_ref
+    assert abs(families.mean_deflection(x1)[0]) > 1e-4 * full.x_ref
     assert w1 == pytest.approx(breaking[0][2], rel=1e-3)
 
 
@@ -93,7 +93,7 @@ def test_the_mirror_image_of_an_asymmetric_orbit_is_an_orbit(family15):
     p = replace(family15["problem"], harmonics=h)
     x, omega = family15["coefficients"][i, : 2 * h], family15["omega"][i]
     mirror = x * np.where(p.orders % 2 == 0, -1.0, 1.0).repeat(2)
-    assert bs.mean_deflection(mirror)[0] == -bs.mean_deflection(x)[0] != 0
+    assert families.mean_deflection(mirror)[0] == -families.mean_deflection(x)[0] != 0
     assert np.linalg.norm(mh.residual(p, x, omega)[0]) <= 10 * mh.NEWTON_TOL * p.A_tau
     assert np.linalg.norm(mh.residual(p, mirror, omega)[0]) <= 10 * mh.NEWTON_TOL * p.A_tau
     assert mh.gain_rms(p, mirror[None])[0] == pytest.approx(mh.gain_rms(p, x[None])[0], rel=1e-12)
@@ -211,7 +211,7 @@ def test_a_settled_asymmetric_run_is_the_balance_at_its_frequency(reference, pap
     for f, gain, d in zip(phs["freq_Hz"][runs], phs["gain_steady_dB"][runs], phs["deflection_max_rad"][runs]):
         i = int(np.argmin(np.abs(omega - 2 * np.pi * f)))
         x = mh.solve_fixed_frequency(p, X[i], 2 * np.pi * f)
-        assert abs(bs.mean_deflection(x)[0]) > 1e-3 * d  # asymmetric, not the symmetric orbit
+        assert abs(families.mean_deflection(x)[0]) > 1e-3 * d  # asymmetric, not the symmetric orbit
         assert np.abs(mh.floquet_multipliers(p, x[None], np.array([2 * np.pi * f]))).max() < 1, f
         assert 20 * np.log10(mh.gain_rms(p, x[None])[0]) == pytest.approx(gain, abs=5e-3), f
         assert mh.deflection_amplitude(p, x[None])[0] == pytest.approx(d, rel=1e-3), f
