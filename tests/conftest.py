@@ -2,6 +2,7 @@
 
 import os
 import re
+import shutil
 import subprocess
 from pathlib import Path
 
@@ -11,6 +12,10 @@ import pytest
 # process have run numba's parallel kernels: GNU OpenMP, numba's default layer here, does not
 # survive a fork, so the tests take a fork-safe layer (the kernels' arithmetic is the same).
 os.environ.setdefault("NUMBA_THREADING_LAYER", "forksafe")
+# One BLAS thread, as the Makefile gives every stage: the in-process builds run
+# two stages at once, and a second thread each would only contend for the cores.
+os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
+os.environ.setdefault("OMP_NUM_THREADS", "1")
 
 from pipeline import params as params_mod  # noqa: E402
 
@@ -81,20 +86,31 @@ def make(*args, check=True):
 
 
 @pytest.fixture(scope="session")
-def reference_run(tmp_path_factory):
-    """One `make -j2 all` of the paper into a fresh OUT: (OUT, stdout)."""
+def reference(tmp_path_factory):
+    """An OUT holding a complete build of the paper, which the tests may copy but not change.
+
+    The repository's own build when make finds it up to date (the README's
+    `make all` before `make test`: the paper is not built twice), copied
+    with its modification times; otherwise one `make -j2 all` into a fresh
+    OUT.
+    """
     out = tmp_path_factory.mktemp("reference")
-    return out, make("-j2", "all", f"OUT={out}").stdout
+    if make("-q", "all", check=False).returncode == 0:
+        for folder in ("results", "paper_figs"):
+            shutil.copytree(REPO / folder, out / folder)
+    else:
+        make("-j2", "all", f"OUT={out}")
+    return out
 
 
 @pytest.fixture(scope="session")
-def reference(reference_run):
-    return reference_run[0]
+def small(small_run):
+    return small_run[:2]
 
 
 @pytest.fixture(scope="session")
-def small(tmp_path_factory):
-    """(params, OUT) of one uninterrupted build (make -j2) of a small experiment.
+def small_run(tmp_path_factory):
+    """(params, OUT, make's stdout) of one uninterrupted build (make -j2) of a small experiment.
 
     The actuator is a hard one of issue 12 (its resonance reaches the NSEE's
     torque peak), so this make-built OUT is also one of the actuators
@@ -106,5 +122,4 @@ def small(tmp_path_factory):
     params = root / "small.toml"
     _, actuator, extra = actuator_space.REGRESSION[actuator_space.SMALL_BUILD]
     params.write_text(actuator_space.small_toml_text(actuator, **extra))
-    make("-j2", "all", f"PARAMS={params}", f"OUT={root / 'out'}")
-    return params, root / "out"
+    return params, root / "out", make("-j2", "all", f"PARAMS={params}", f"OUT={root / 'out'}").stdout

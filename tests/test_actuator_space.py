@@ -12,13 +12,14 @@ does not depend on the params, only its numbers do).
 """
 
 import contextlib
+import functools
 import io
 import multiprocessing
 import re
 import runpy
 import sys
 import warnings
-from concurrent.futures import ProcessPoolExecutor
+from concurrent.futures import FIRST_COMPLETED, ProcessPoolExecutor, wait
 from pathlib import Path
 
 import actuator_space
@@ -27,6 +28,7 @@ import pytest
 from conftest import make
 from test_build import RESULTS
 
+from pipeline import graph
 from pipeline import params as params_mod
 from pipeline.crossings import CROSSING_STATUSES
 from pipeline.multiharmonic import HB_RTOL
@@ -57,39 +59,66 @@ def _commands(params_path, out):
     return [(m.group(1), m.group(2).split()) for m in found if m]
 
 
-def _run_stages(commands):
-    """Run (module, argv) commands in this interpreter, figures drawn without saving.
+def _run_stage(module, args):
+    """Run one stage's command (module, argv) in this interpreter, its figures drawn without saving.
 
     Each figure is checked for legibility at the paper's width instead
-    (tests/legibility.py); what it finds goes to FIGS/legibility.txt.
+    (tests/legibility.py); what it finds goes to FIGS/<stem>.legibility.txt.
     """
     import legibility
 
     from pipeline.figures import style
 
-    found = []
-
     def check(fig, path, **kwargs):
         if path.suffix == ".pdf":  # drawn first: where style.save lays the figure out
-            found.extend(f"{path.stem}: {p}" for p in legibility.problems(fig))
-            (path.parent / "legibility.txt").write_text("".join(f"{p}\n" for p in found))
+            (path.parent / f"{path.stem}.legibility.txt").write_text("".join(f"{path.stem}: {p}\n" for p in legibility.problems(fig)))
 
     style._save = check
     style._copy_saved = lambda *_: None  # a figure under a second name: checked once, nothing saved to copy
-    for module, args in commands:
-        for d in args[1:]:
-            Path(d).mkdir(parents=True, exist_ok=True)
-        argv, sys.argv = sys.argv, [module] + args
-        try:
-            with contextlib.redirect_stdout(io.StringIO()), warnings.catch_warnings():
-                # the module runs afresh as __main__ beside its imported copy, as intended
-                warnings.filterwarnings("ignore", message=".*found in sys.modules after import of package", category=RuntimeWarning)
-                runpy.run_module(module, run_name="__main__", alter_sys=False)
-        except SystemExit as done:
-            if done.code not in (0, None):
-                raise
-        finally:
-            sys.argv = argv
+    for d in args[1:]:
+        Path(d).mkdir(parents=True, exist_ok=True)
+    argv, sys.argv = sys.argv, [module] + args
+    try:
+        with contextlib.redirect_stdout(io.StringIO()), warnings.catch_warnings():
+            # the module runs afresh as __main__ beside its imported copy, as intended
+            warnings.filterwarnings("ignore", message=".*found in sys.modules after import of package", category=RuntimeWarning)
+            runpy.run_module(module, run_name="__main__", alter_sys=False)
+    except SystemExit as done:
+        if done.code not in (0, None):
+            raise
+    finally:
+        sys.argv = argv
+
+
+def _run_builds(builds, workers=2):
+    """Run every build's stage commands on ``workers`` forked processes, each stage once what it reads is written.
+
+    ``builds`` is a list of (module, argv) lists, one per OUT. A stage's
+    prerequisites are the stages of its own build that write what it
+    READS (pipeline.graph, as make's rules); of the ready stages, the one
+    with the longest chain of stages waiting on it goes first, as the
+    builds' wall time is that chain's.
+    """
+    stages = {s.module: s for s in graph.stages()}
+    tasks = [(b, module, args) for b, commands in enumerate(builds) for module, args in commands]
+    writes = {(b, name): i for i, (b, module, _) in enumerate(tasks) if stages[module].folder == "results" for name in stages[module].outputs}
+    needs = [{writes[b, name] for name in stages[module].reads if (b, name) in writes} for b, module, _ in tasks]
+    waiting = [[j for j, n in enumerate(needs) if i in n] for i in range(len(tasks))]
+
+    @functools.cache
+    def chain(i):
+        return 1 + max((chain(j) for j in waiting[i]), default=0)
+
+    done, running = set(), {}
+    with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("fork")) as pool:
+        while len(done) < len(tasks):
+            ready = sorted((i for i in range(len(tasks)) if i not in done and i not in running.values() and needs[i] <= done), key=lambda i: (-chain(i), i))
+            for i in ready[: workers - len(running)]:
+                running[pool.submit(_run_stage, *tasks[i][1:])] = i
+            finished, _ = wait(running, return_when=FIRST_COMPLETED)
+            for future in finished:
+                future.result()  # a stage that failed fails the fixture, with its traceback
+                done.add(running.pop(future))
 
 
 @pytest.fixture(scope="module")
@@ -111,8 +140,7 @@ def in_process(tmp_path_factory, findings):
                 stage.main(lambda p: report.render(list(findings.values()), p), args)
         jobs.append([c for c in commands if c[0] not in ("derivations.report", "derivations.findings")])  # SymPy's findings: the session's
         out[case] = (params_mod.load(path), root / "out" / "results", root / "out" / "paper_figs")
-    with ProcessPoolExecutor(max_workers=2, mp_context=multiprocessing.get_context("fork")) as pool:
-        list(pool.map(_run_stages, jobs))  # the hardest first: it sets the wall time
+    _run_builds(jobs)
     return out
 
 
@@ -133,9 +161,10 @@ def test_the_stored_list_is_the_seeded_draw():
 def test_every_figure_is_legible(built):
     # drawn for this actuator: at 205 pt wide, no text below 7 pt, cut off or colliding
     _, _, figs = built
-    report = figs / "legibility.txt"
-    if report.exists():  # the in-process builds check; make's build saves the files instead
-        assert report.read_text() == ""
+    reports = sorted(figs.glob("*.legibility.txt"))
+    if not list(figs.glob("*.pdf")):  # an in-process build checks each figure instead of saving it; make's build saves
+        assert reports
+    assert "".join(r.read_text() for r in reports) == ""
 
 
 def test_every_result_is_written(built):

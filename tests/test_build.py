@@ -61,8 +61,8 @@ def test_second_make_does_nothing(reference):
     assert make("-q", "all", f"OUT={reference}", check=False).returncode == 0
 
 
-def test_each_stage_prints_one_line(reference_run):
-    lines = reference_run[1].splitlines()  # -j2: lines may come in any order
+def test_each_stage_prints_one_line(small_run):
+    lines = small_run[2].splitlines()  # a build from scratch, -j2: lines may come in any order
     assert all(re.fullmatch(r"wrote \S+(, \S+)* in \d+\.\d\d s", line) for line in lines), lines
     # the params-free stages ran only if their shared outputs were not yet built
     shared = [line for line in lines if line.startswith(f"wrote {SHARED_FOLDER}/")]
