@@ -29,6 +29,10 @@ PYTHON3 ?= python3
 VENV := .venv
 PY := $(VENV)/bin/python
 VENV_STAMP := $(VENV)/installed.stamp
+# A stage runs as `$(PY) -m pipeline.<stage>` would, forked from a process
+# that has imported numpy, SciPy, matplotlib and the rest once
+# (pipeline/forkserver.py; NSEA_FORKSERVER=0: a fresh interpreter each).
+RUN := $(PY) -I -S pipeline/forkserver.py
 VIEWER_STAMP := $(VENV)/viewer.stamp
 
 # The stages' rules, and the lists RESULTS and PAPER_FIGS, come from the

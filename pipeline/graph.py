@@ -297,7 +297,7 @@ def makefile():
         lines += [
             f"# {s.summary}",
             f"{targets} &: {' '.join(prereqs)} | $(VENV_STAMP) {out}",
-            f"\t@$(PY) -m {s.module} {args}",
+            f"\t@$(RUN) -m {s.module} {args}",
             "",
         ]
     return "\n".join(lines)

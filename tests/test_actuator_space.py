@@ -55,7 +55,7 @@ def _params_text(case):
 def _commands(params_path, out):
     """(module, argv) of every stage `make all` would run, in its order."""
     lines = make("-n", "all", f"PARAMS={params_path}", f"OUT={out}").stdout.splitlines()
-    found = [re.match(r"^\S+/python -m ((?:pipeline|derivations)\.\S+) (.*)$", line) for line in lines]
+    found = [re.match(r"^\S+/python (?:.* )?-m ((?:pipeline|derivations)\.\S+) (.*)$", line) for line in lines]
     return [(m.group(1), m.group(2).split()) for m in found if m]
 
 

@@ -1,0 +1,363 @@
+"""Run a stage as ``python -m`` would, from a process that has its libraries imported already.
+
+Every Make recipe runs ``$(RUN) -m pipeline.<stage> ARGS``: this file, on
+.venv's Python with ``-I -S`` (the standard library only, which starts in
+milliseconds). It hands its argv, working folder, environment and its
+stdin, stdout and stderr to a fork server over a Unix socket, and the server
+forks a child that runs the stage in them. The server imported numpy,
+SciPy, matplotlib, SymPy, numba and python-control once (PRELOAD: about a
+second of the 1-2 s each stage process spent importing them); it never
+imports a module of this repository, so every child imports the stage's
+current code afresh. A child is the stage, as ``python -m`` runs it: its
+output is written where make expects it, it exits with the stage's status
+(or dies of the same signal), and a Ctrl-C to make reaches it (the client
+passes SIGINT, SIGTERM, SIGHUP and SIGQUIT on, and a child whose client
+is gone is interrupted).
+
+The first client starts the server (in its own session, its own output
+to /dev/null); it leaves after IDLE_S without a request. A server serves
+one Python, one copy of this file, one working folder and one setting of
+the variables that change what a library does at import
+(``_KEY_VARIABLES``): another of any of them starts another server. It
+takes requests from its own user only (SO_PEERCRED).
+
+Where a server cannot be used (not Linux, whose abstract socket names it
+takes; ``NSEA_FORKSERVER=0``; or one that would not start), the client
+becomes ``python -m`` itself (exec), with the same result.
+"""
+
+import array
+import hashlib
+import json
+import os
+import select
+import signal
+import socket
+import struct
+import sys
+
+IDLE_S = 15.0  # a server with no request for this long leaves
+START_TIMEOUT_S = 10.0  # a client waits this long for a server it started
+# Imported once by the server: what the stages import from outside the
+# repository, except rerun (its import starts threads, which a fork does not carry).
+PRELOAD = (
+    "numpy",
+    "scipy.linalg",
+    "scipy.optimize",
+    "scipy.integrate",
+    "scipy.interpolate",
+    "scipy.special",
+    "scipy.signal",
+    "scipy.stats",
+    "matplotlib",
+    "matplotlib.pyplot",
+    "matplotlib.backends.backend_agg",
+    "matplotlib.backends.backend_pdf",
+    "fontTools.subset",
+    "sympy",
+    "mpmath",
+    "numba",
+    "control",
+)
+_KEY_VARIABLES = ("PYTHON", "NUMBA_", "OPENBLAS_", "OMP_", "MKL_", "MPL", "MATPLOTLIB", "LC_", "LANG")
+_FDS = 3  # stdin, stdout, stderr
+_FORWARDED = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT)
+
+
+def _environment_files():
+    """The venv's site-packages folder and pyvenv.cfg: what a reinstall changes (sys.prefix is the base Python's under -S)."""
+    venv = os.path.dirname(os.path.dirname(os.path.abspath(sys.executable)))
+    return os.path.join(venv, "lib", f"python{sys.version_info[0]}.{sys.version_info[1]}", "site-packages"), os.path.join(venv, "pyvenv.cfg")
+
+
+def address(environ=os.environ, cwd=None):
+    """The server's abstract socket name for this Python, this file, ``cwd`` and ``environ``'s import-time variables."""
+    here = os.path.realpath(__file__)
+    stamp = [os.path.realpath(sys.executable), here, os.stat(here).st_mtime_ns, os.path.realpath(cwd or os.getcwd()), os.getuid()]
+    for path in _environment_files():
+        stamp.append(os.stat(path).st_mtime_ns if os.path.exists(path) else None)
+    stamp.append(sorted((k, v) for k, v in environ.items() if k.startswith(_KEY_VARIABLES)))
+    return "\0nsea-forkserver-" + hashlib.sha256(repr(stamp).encode()).hexdigest()[:24]
+
+
+# -- the client ----------------------------------------------------------
+
+
+def _exec_directly(module, args):
+    os.execv(sys.executable, [sys.executable, "-m", module, *args])
+
+
+def _connect(name):
+    sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    try:
+        sock.connect(name)
+    except OSError:
+        sock.close()
+        return None
+    return sock
+
+
+def _start_server(name):
+    """Start a server for ``name`` and connect to it, or None."""
+    import subprocess
+    import time
+
+    subprocess.Popen(
+        [sys.executable, os.path.realpath(__file__), "--serve", name[1:]],
+        stdin=subprocess.DEVNULL,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+        start_new_session=True,
+        close_fds=True,
+    )
+    deadline = time.monotonic() + START_TIMEOUT_S
+    while time.monotonic() < deadline:  # it listens before it imports: the wait is short
+        sock = _connect(name)
+        if sock is not None:
+            return sock
+        time.sleep(0.005)
+    return None
+
+
+def _recv_exact(sock, n):
+    data = b""
+    while len(data) < n:
+        chunk = sock.recv(n - len(data))
+        if not chunk:
+            return None
+        data += chunk
+    return data
+
+
+def _die_of(signum):
+    signal.signal(signum, signal.SIG_DFL)
+    os.kill(os.getpid(), signum)
+    os._exit(128 + signum)
+
+
+def client(module, args):
+    """Run ``python -m module args`` through the fork server; never returns."""
+    if sys.platform != "linux" or os.environ.get("NSEA_FORKSERVER", "1") == "0":
+        _exec_directly(module, args)
+    child, pending = None, []
+
+    def forward(signum, frame):  # to the stage once it runs; until then, held
+        if child is None:
+            pending.append(signum)
+            return
+        try:
+            os.kill(child, signum)
+        except ProcessLookupError:
+            pass
+
+    for s in _FORWARDED:
+        signal.signal(s, forward)
+    name = address()
+    sock = _connect(name) or _start_server(name)
+    if pending:  # interrupted before the stage began
+        _die_of(pending[0])
+    if sock is None:
+        _exec_directly(module, args)
+    request = json.dumps({"argv": [module, *args], "cwd": os.getcwd(), "env": dict(os.environ)}).encode()
+    try:
+        sock.sendmsg([struct.pack("!Q", len(request)), request], [(socket.SOL_SOCKET, socket.SCM_RIGHTS, array.array("i", range(_FDS)))])
+        reply = _recv_exact(sock, 9)
+    except OSError:
+        reply = None
+    if reply is None or reply[:1] != b"P":  # the server went before the stage began: run it here
+        if pending:
+            _die_of(pending[0])
+        _exec_directly(module, args)
+    child = struct.unpack("!q", reply[1:])[0]
+    for signum in pending:
+        forward(signum, None)
+    reply = _recv_exact(sock, 5)
+    if reply is None or reply[:1] != b"S":
+        sys.stderr.write(f"{module}: the fork server lost the stage (pid {child})\n")
+        os._exit(1)
+    status = struct.unpack("!i", reply[1:])[0]
+    if os.WIFSIGNALED(status):
+        _die_of(os.WTERMSIG(status))
+    os._exit(os.waitstatus_to_exitcode(status))
+
+
+# -- the server ----------------------------------------------------------
+
+
+def _preload():
+    import importlib
+
+    import matplotlib
+
+    matplotlib.use("agg")  # as pipeline.figures.style does; pyplot then needs no display
+    for name in PRELOAD:
+        try:
+            importlib.import_module(name)
+        except ImportError:
+            pass  # a stage that needs it says so itself
+    _warm_matplotlib()
+
+
+def _warm_matplotlib():
+    """Draw and save one small figure, text and mathtext in it, so that the children find matplotlib's lazy parts built.
+
+    The mathtext grammar, the fonts and fontTools' table readers are built
+    on a first use and cached; each figure stage would otherwise build them
+    again. Nothing of this figure is kept, and rcParams are not touched.
+    """
+    import io
+
+    import matplotlib.pyplot as plt
+
+    with plt.rc_context({"pdf.fonttype": 42}):
+        fig, ax = plt.subplots(figsize=(2, 1.5), layout="constrained")
+        ax.plot([0, 1], [0, 1], label=r"$\theta_\mathrm{s}$")
+        ax.set_xlabel(r"frequency $f$ [Hz]")
+        ax.legend()
+        for fmt in ("pdf", "png"):
+            fig.savefig(io.BytesIO(), format=fmt, dpi=50)
+        plt.close(fig)
+
+
+def _receive(conn):
+    """(request, fds) of one client, or None."""
+    head, fds, _, _ = conn.recvmsg(8, socket.CMSG_SPACE(_FDS * array.array("i").itemsize))
+    if len(head) < 8:
+        return None
+    for level, kind, data in fds:
+        if level == socket.SOL_SOCKET and kind == socket.SCM_RIGHTS:
+            fds = list(array.array("i", data[: len(data) - len(data) % array.array("i").itemsize]))
+            break
+    else:
+        return None
+    body = _recv_exact(conn, struct.unpack("!Q", head)[0])
+    return (json.loads(body), fds) if body is not None and len(fds) == _FDS else None
+
+
+def _become_stage(request, fds):
+    """In the forked child: take the client's files, folder, environment and argv, and run the stage as ``python -m``."""
+    import runpy
+
+    for i, fd in enumerate(fds):
+        os.dup2(fd, i)
+        os.close(fd)
+    os.chdir(request["cwd"])
+    os.environ.clear()
+    os.environ.update(request["env"])
+    module, *args = request["argv"]
+    sys.path[0] = os.getcwd()  # as -m puts it
+    sys.argv = [module, *args]  # runpy sets argv[0] to the module's file, as -m does
+    for s in _FORWARDED:
+        signal.signal(s, signal.default_int_handler if s == signal.SIGINT else signal.SIG_DFL)
+    interrupted, code = False, 0
+    try:
+        runpy.run_module(module, run_name="__main__", alter_sys=True)
+    except SystemExit as done:  # as the interpreter reads sys.exit's argument
+        if done.code is None or isinstance(done.code, int):
+            code = done.code or 0
+        else:
+            sys.stderr.write(f"{done.code}\n")
+            code = 1
+    except BaseException as error:
+        sys.excepthook(type(error), error, error.__traceback__)
+        interrupted, code = isinstance(error, KeyboardInterrupt), 1
+    _exit(code, interrupted)
+
+
+def _exit(code, interrupted):
+    """Leave as the interpreter does (threads joined, atexit run, files flushed), without tearing down every module imported.
+
+    Finalising an interpreter that holds SymPy, matplotlib and numba takes
+    longer than many stages run; the kernel frees the memory at once.
+    """
+    import atexit
+    import threading
+
+    threading._shutdown()
+    atexit._run_exitfuncs()
+    for f in (sys.stdout, sys.stderr):
+        try:
+            f.flush()
+        except (OSError, ValueError):
+            pass
+    if interrupted:  # die of SIGINT, as python does on an uncaught KeyboardInterrupt
+        signal.signal(signal.SIGINT, signal.SIG_DFL)
+        os.kill(os.getpid(), signal.SIGINT)
+    os._exit(code)
+
+
+def _supervise(conn, fds, request):
+    """In the forked handler: fork the stage, tell the client its pid, and its status when it ends."""
+    signal.signal(signal.SIGCHLD, signal.SIG_DFL)
+    child = os.fork()
+    if child == 0:
+        conn.close()
+        _become_stage(request, fds)
+    for fd in fds:
+        os.close(fd)
+    conn.sendall(b"P" + struct.pack("!q", child))
+    pidfd = os.pidfd_open(child)
+    watching = [conn, pidfd]
+    while True:
+        ready, _, _ = select.select(watching, [], [])
+        if pidfd in ready:
+            _, status = os.waitpid(child, 0)
+            try:
+                conn.sendall(b"S" + struct.pack("!i", status))
+            except OSError:
+                pass
+            os._exit(0)
+        if conn in ready and not conn.recv(1):  # the client is gone (killed): interrupt the stage as Ctrl-C would
+            watching.remove(conn)
+            os.kill(child, signal.SIGINT)
+
+
+def serve(name):
+    """Listen on the abstract socket ``name``, import PRELOAD, and fork a handler per request until IDLE_S passes without one."""
+    sys.path[0] = os.getcwd()  # not this file's folder: the repository's modules are the children's to import
+    listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    try:
+        listener.bind("\0" + name)
+    except OSError:
+        return  # another server has it
+    listener.listen(64)
+    _preload()
+    signal.signal(signal.SIGCHLD, signal.SIG_IGN)  # handlers are reaped by the kernel
+    listener.settimeout(IDLE_S)
+    uid = os.getuid()
+    while True:
+        try:
+            conn, _ = listener.accept()
+        except TimeoutError:
+            return
+        conn.settimeout(None)
+        peer_uid = struct.unpack("3i", conn.getsockopt(socket.SOL_SOCKET, socket.SO_PEERCRED, struct.calcsize("3i")))[1]
+        if peer_uid != uid:
+            conn.close()
+            continue
+        received = _receive(conn)
+        if received is None:
+            conn.close()
+            continue
+        sys.stdout.flush()
+        sys.stderr.flush()
+        if os.fork() == 0:
+            listener.close()
+            _supervise(conn, received[1], received[0])
+        conn.close()
+        for fd in received[1]:
+            os.close(fd)
+
+
+def main(argv):
+    if argv[:1] == ["--serve"]:
+        serve(argv[1])
+        return
+    if len(argv) < 2 or argv[0] != "-m":
+        sys.stderr.write("usage: python -I -S pipeline/forkserver.py -m MODULE [ARG ...]\n")
+        sys.exit(2)
+    client(argv[1], argv[2:])
+
+
+if __name__ == "__main__":
+    main(sys.argv[1:])

@@ -1,0 +1,49 @@
+"""The fork server the Makefile runs every stage through (pipeline/forkserver.py).
+
+A stage run through it is the stage run by ``python -m``: the same files,
+the same output and exit status; and the server itself never imports the
+repository's code, so a stage always runs what is on disk.
+"""
+
+import os
+import re
+import subprocess
+
+from conftest import PAPER_TOML, REPO, edit_toml
+
+PY = REPO / ".venv" / "bin" / "python"
+
+
+def _run(stage, args, forkserver):
+    env = dict(os.environ, NSEA_FORKSERVER="1" if forkserver else "0")
+    return subprocess.run([str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", stage, *map(str, args)], cwd=REPO, capture_output=True, text=True, env=env)
+
+
+def test_a_stage_through_the_server_writes_what_python_m_writes(tmp_path):
+    runs = {}
+    for forkserver in (True, False):
+        out = tmp_path / f"forkserver_{forkserver}"
+        out.mkdir()
+        proc = _run("pipeline.laws", [PAPER_TOML, out], forkserver)
+        assert proc.returncode == 0 and proc.stderr == "", proc.stderr
+        assert re.fullmatch(r"wrote \S+, \S+ in \d+\.\d\d s\n", proc.stdout.replace(str(out), "OUT")), proc.stdout
+        runs[forkserver] = {p.name: p.read_bytes() for p in sorted(out.iterdir())}
+    assert runs[True] == runs[False] and runs[True]
+
+
+def test_a_failing_stage_keeps_its_status_and_its_one_line(tmp_path):
+    bad = tmp_path / "bad.toml"
+    bad.write_text(edit_toml(PAPER_TOML.read_text(), "n_springs", "2.5"))
+    procs = [_run("pipeline.laws", [bad, tmp_path], forkserver) for forkserver in (True, False)]
+    assert [p.returncode for p in procs] == [2, 2]
+    assert procs[0].stderr == procs[1].stderr and "nsee.n_springs = 2.5" in procs[0].stderr, procs[0].stderr
+    assert [p for p in tmp_path.iterdir() if p != bad] == []
+
+
+def test_the_server_imports_no_module_of_the_repository():
+    # what it preloads is third-party only: a child imports the stage's code from disk
+    code = (
+        "import runpy, sys; ns = runpy.run_path('pipeline/forkserver.py'); ns['_preload'](); print(sorted(m for m in sys.modules if m.split('.')[0] in ('pipeline', 'derivations')), 'matplotlib.pyplot' in sys.modules, 'scipy.optimize' in sys.modules)"
+    )
+    proc = subprocess.run([str(PY), "-c", code], cwd=REPO, capture_output=True, text=True, check=True)
+    assert proc.stdout.split() == ["[]", "True", "True"]
