@@ -124,23 +124,31 @@ def _module_files(name):
 
 
 @cache
+def _direct_imports(path):
+    """The repository files the import statements of ``path`` name (with their packages' __init__.py)."""
+    found = set()
+    for node in ast.walk(_tree(path)):
+        if isinstance(node, ast.Import):
+            names = [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            names = [node.module] + [f"{node.module}.{a.name}" for a in node.names]
+        else:
+            continue
+        for name in names:
+            found.update(_module_files(name))
+    return found
+
+
+@cache
 def imports(path):
     """The repository modules ``path`` imports, transitively (repo-relative paths, sorted)."""
     seen = set()
     todo = [path]
     while todo:
-        for node in ast.walk(_tree(todo.pop())):
-            if isinstance(node, ast.Import):
-                names = [a.name for a in node.names]
-            elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
-                names = [node.module] + [f"{node.module}.{a.name}" for a in node.names]
-            else:
-                continue
-            for name in names:
-                for f in _module_files(name):
-                    if f not in seen and f != path:
-                        seen.add(f)
-                        todo.append(f)
+        for f in _direct_imports(todo.pop()):
+            if f not in seen and f != path:
+                seen.add(f)
+                todo.append(f)
     return tuple(sorted(seen))
 
 
