@@ -264,26 +264,21 @@ def exact_law_samples(theta, law, stiffness, out):
         res[i] = _exact_stiffness(flat[i], law) if stiffness else _exact_torque(flat[i], law)
 
 
-@njit(cache=True, inline="always")
-def _series(E, t, X, r):
-    # theta(tau_t) of row r: sum_i E[t, i] X[r, i]
-    theta = 0.0
-    for i in range(E.shape[1]):
-        theta += E[t, i] * X[r, i]
-    return theta
-
-
 @njit(cache=True)
-def trig_peak(X, E, orders, out):
+def trig_peak(X, theta, orders, out):
     """max |theta(t)| of each row's trigonometric polynomial (pipeline.multiharmonic.deflection_amplitude).
 
-    The largest of the samples on the basis E, then four Newton steps on
+    The largest of the samples theta, then four Newton steps on
     theta'(tau) = 0 from it, each kept within half a sample spacing.
 
     Parameters
     ----------
+    X : ndarray, shape (n, 2H)
+        The coefficients (a_k, b_k) of each row.
+    theta : ndarray, shape (n, samples)
+        Each row's theta at tau_t = 2 pi t / samples.
     orders : ndarray, shape (H,)
-        The harmonic order of each coefficient pair, as floats (E's columns).
+        The harmonic order of each coefficient pair, as floats.
     out : ndarray, shape (n,)
         Filled with max |theta| [rad].
 
@@ -292,15 +287,14 @@ def trig_peak(X, E, orders, out):
     None
         The peaks are in ``out``.
     """
-    samples, n = E.shape
-    H = n // 2
+    samples = theta.shape[1]
+    H = X.shape[1] // 2
     half_step = np.pi / samples
     for r in range(X.shape[0]):
         best, at = -1.0, 0
         for t in range(samples):
-            theta = _series(E, t, X, r)
-            if abs(theta) > best:
-                best, at = abs(theta), t
+            if abs(theta[r, t]) > best:
+                best, at = abs(theta[r, t]), t
         tau = 2 * np.pi * at / samples
         for _ in range(4):
             d1, d2 = 0.0, 0.0
@@ -317,26 +311,6 @@ def trig_peak(X, E, orders, out):
             k = orders[j]
             peak += X[r, 2 * j] * math.cos(k * tau) + X[r, 2 * j + 1] * math.sin(k * tau)
         out[r] = max(abs(peak), best)
-
-
-@njit(cache=True)
-def exact_torque_series(X, E, law, out):
-    """tau_ns(theta(t_n)) (eq. tns) along each row's orbit theta = E x.
-
-    Parameters
-    ----------
-    out : ndarray, shape (n, samples)
-        Filled with tau_ns [N m].
-
-    Returns
-    -------
-    None
-        The torques are in ``out``.
-    """
-    samples, n = E.shape
-    for r in range(X.shape[0]):
-        for t in range(samples):
-            out[r, t] = _exact_torque(_series(E, t, X, r), law)
 
 
 @njit(cache=True)

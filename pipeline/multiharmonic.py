@@ -327,13 +327,8 @@ def omitted_harmonics(problem, X):
 
 
 def _torque_series(problem, X, samples):
-    """tau_ns(theta(t)) (n, samples) of each row, at the problem's H: fused and compiled for the NSEE."""
-    law = balance_kernel.compiled_law(problem.nsee)
-    if law is None:
-        return problem.nsee.torque(X @ problem.basis(samples).T)
-    out = np.empty((X.shape[0], samples))
-    balance_kernel.exact_torque_series(np.ascontiguousarray(X, dtype=float), problem.basis(samples), law, out)
-    return out
+    """tau_ns(theta(t)) (n, samples) of each row, at the problem's H."""
+    return law_samples(problem.nsee, time_samples(problem, X, samples))
 
 
 def point_status(residual, omitted):
@@ -843,11 +838,24 @@ def time_samples(problem, X, samples):
     samples : int
         Samples per period.
 
+    By the inverse real FFT of the coefficients (every sample at once, in
+    O(samples log samples) a row and no basis), or on the basis where the
+    sample count is too small to hold the problem's highest order.
+
     Returns
     -------
     ndarray, shape (n, samples)
     """
-    return X @ problem.basis(samples).T
+    X = np.atleast_2d(X)
+    orders = problem.orders
+    if 2 * orders[-1] >= samples:
+        return X @ problem.basis(samples).T
+    spectrum = np.zeros((X.shape[0], samples // 2 + 1), dtype=complex)
+    # a_k cos k tau + b_k sin k tau = Re[(a_k - i b_k) e^{i k tau}]; irfft divides by samples and doubles k >= 1
+    spectrum[:, orders] = (X[:, 0::2] - 1j * X[:, 1::2]) * (samples / 2)
+    if orders[0] == 0:
+        spectrum[:, 0] = X[:, 0] * samples  # the mean a_0 (its sine b_0 is zero)
+    return np.fft.irfft(spectrum, n=samples, axis=1)
 
 
 def own_harmonics(X):
@@ -937,7 +945,8 @@ def deflection_amplitude(problem, X):
 
     def peak(p, X_h):
         out = np.empty(X_h.shape[0])
-        balance_kernel.trig_peak(np.ascontiguousarray(X_h), p.basis(CHECK_OVERSAMPLING * p.samples), p.orders.astype(float), out)
+        theta = time_samples(p, X_h, CHECK_OVERSAMPLING * p.samples)
+        balance_kernel.trig_peak(np.ascontiguousarray(X_h), np.ascontiguousarray(theta), p.orders.astype(float), out)
         return out
 
     return _per_harmonics(problem, X, peak)
