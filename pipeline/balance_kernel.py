@@ -214,11 +214,31 @@ def aft_residual(x, omega, E, CS, orders, step, J, D, A_tau, forcing_index, law,
         for m in range(M):
             C[m] += CS[t, m] * k
             S[m] += CS[t, M + m] * k
-    scale = 2.0 / samples
     for m in range(M):
         C[m] /= samples
         S[m] /= samples
-    H = n // 2
+    assemble(x, omega, F, 2.0 / samples, C, S, orders, step, J, D, A_tau, forcing_index, R, R_x, R_w)
+
+
+@njit(cache=True)
+def assemble(x, omega, F, scale, C, S, orders, step, J, D, A_tau, forcing_index, R, R_x, R_w):
+    """R, R_x and R_w of the balance (aft_residual) from the sums of the torque and the stiffness.
+
+    Parameters
+    ----------
+    F : ndarray, shape (2H,)
+        sum_n [cos k tau_n, sin k tau_n] tau_ns(theta_n) for each order k.
+    scale : float
+        2 / N.
+    C, S : ndarray, shape (M,)
+        (1/N) sum_n [cos, sin](m tau_n) k_ns(theta_n) for m = 0, step, 2 step, ...
+
+    Returns
+    -------
+    None
+        The results are in R, R_x and R_w.
+    """
+    H = x.size // 2
     for a in range(H):
         ka = orders[a]
         stiff, damp = -J * ka * ka * omega * omega, D * ka * omega

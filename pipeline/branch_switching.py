@@ -126,6 +126,11 @@ def switch(full, z, omega, parity):
     phi = Vt[-1]
     if ratio > NULL_RTOL or np.linalg.norm(part(full, phi, parity)) < 1 - NULL_RTOL:
         raise RuntimeError(f"no null vector in the new orders at {omega / (2 * np.pi):.6g} Hz (singular value ratio {ratio:.3g})")
+    # which of the mirror pair is followed: the one whose largest new coefficient
+    # is positive (the SVD's sign is rounding's to choose)
+    new = part(full, phi, parity)
+    if new[np.argmax(np.abs(new))] < 0:
+        phi = -phi
     cont = mh._Continuation(full)
     arc = cont.arc(full.harmonics)
     y_b = np.concatenate([z / full.x_ref, [omega / full.omega_ref]])

@@ -70,6 +70,7 @@ HB_RTOL = 1e-6  # omitted harmonics of tau_hb, relative to A_tau
 RESIDUAL_TOL = 1e-9  # a stored orbit's balance residual over A_tau
 MIN_HARMONICS = 3  # H: odd harmonics 1, 3, 5 at least
 MAX_HARMONICS = 64
+FFT_HARMONICS = 64  # from this H up, the compiled residual sums by FFT: fewer operations than the direct sums from about here (make bench)
 SAMPLES_PER_ORDER = 8  # AFT time samples per harmonic order (2H of them per odd harmonic)
 CHECK_OVERSAMPLING = 4  # samples for the omitted-harmonic check, relative to the AFT's
 NEWTON_TOL = 1e-12  # corrector: scaled residual norm
@@ -183,9 +184,19 @@ def residual(problem, x, omega):
         return residual_numpy(problem, x, omega)
     n = 2 * problem.harmonics
     R, R_x, R_w = np.empty(n), np.empty((n, n)), np.empty(n)
-    E, CS = _aft_tables(problem.harmonics, problem.samples, problem.symmetric)
+    x = np.ascontiguousarray(x, dtype=float)
     step = 2 if problem.symmetric else 1
-    balance_kernel.aft_residual(np.ascontiguousarray(x, dtype=float), float(omega), E, CS, problem.orders, step, problem.J, problem.D, problem.A_tau, problem.forcing_index, law, R, R_x, R_w)
+    if problem.harmonics < FFT_HARMONICS:
+        E, CS = _aft_tables(problem.harmonics, problem.samples, problem.symmetric)
+        balance_kernel.aft_residual(x, float(omega), E, CS, problem.orders, step, problem.J, problem.D, problem.A_tau, problem.forcing_index, law, R, R_x, R_w)
+    else:  # the same sums by FFT: O(N log N) instead of O(N H)
+        theta = time_samples(problem, x, problem.samples)[0]
+        tau, k = law_samples(problem.nsee, theta), law_samples(problem.nsee, theta, stiffness=True)
+        T, K = np.fft.rfft(tau), np.fft.rfft(k) / problem.samples
+        F = np.empty(n)
+        F[0::2], F[1::2] = T[problem.orders].real, -T[problem.orders].imag
+        m = np.arange(0, 2 * problem.orders[-1] + 1, step)
+        balance_kernel.assemble(x, float(omega), F, 2.0 / problem.samples, np.ascontiguousarray(K[m].real), np.ascontiguousarray(-K[m].imag), problem.orders, step, problem.J, problem.D, problem.A_tau, problem.forcing_index, R, R_x, R_w)
     if not problem.symmetric:
         _hold_b0(x, R, R_x, R_w)
     return R, R_x, R_w

@@ -122,9 +122,10 @@ def test_harmonic_balance_residuals_and_truncation(hb15):
     assert b.omitted.max() <= mh.HB_RTOL
 
 
-@pytest.mark.parametrize("harmonics", [3, 11, 40])
+@pytest.mark.parametrize("harmonics", [3, 11, 40, mh.FFT_HARMONICS, 90])
 def test_compiled_aft_is_numpys(paper, jd, harmonics):
-    # pipeline.balance_kernel.aft_residual (direct sums over the even orders)
+    # pipeline.balance_kernel.aft_residual (direct sums over the even orders;
+    # from FFT_HARMONICS up, the same sums by FFT into balance_kernel.assemble)
     # against the numpy AFT (matrix products and one FFT), any coefficients
     rng = np.random.default_rng(harmonics)
     p = mh.Problem(paper.nsee, *jd, 15.0, harmonics, 0.3, 2 * np.pi * 40)
