@@ -226,12 +226,28 @@ def assemble(x, omega, F, scale, C, S, orders, step, J, D, A_tau, forcing_index,
 
     Parameters
     ----------
+    x : ndarray, shape (2H,)
+        (a_k, b_k) per order k [rad].
+    omega : float
+        [rad/s].
     F : ndarray, shape (2H,)
         sum_n [cos k tau_n, sin k tau_n] tau_ns(theta_n) for each order k.
     scale : float
         2 / N.
     C, S : ndarray, shape (M,)
         (1/N) sum_n [cos, sin](m tau_n) k_ns(theta_n) for m = 0, step, 2 step, ...
+    orders : ndarray of int, shape (H,)
+        The orders k.
+    step : int
+        The spacing of the orders m of C and S.
+    J, D, A_tau : float
+        Inertia [kg m^2], damping [N m s/rad], torque amplitude [N m].
+    forcing_index : int
+        Where A_tau sin enters (aft_residual).
+    R, R_w : ndarray, shape (2H,)
+        Filled with the residual [N m] and dR/domega.
+    R_x : ndarray, shape (2H, 2H)
+        Filled with dR/dx.
 
     Returns
     -------
