@@ -198,28 +198,36 @@ import importlib, json, os, sys
 import matplotlib
 matplotlib.use("agg")
 import matplotlib.pyplot, numpy, scipy.integrate, scipy.optimize, sympy, mpmath, control, rerun
-repo = sys.argv[1]
+repo, found = sys.argv[1], sys.argv[2]
 sys.path.insert(0, repo)
-for module in sys.argv[2:]:
-    pid = os.fork()
-    if pid == 0:
+running = 0
+for i, module in enumerate(sys.argv[3:]):
+    if running == 2:  # two at a time, on the two cores
+        os.wait()
+        running -= 1
+    if os.fork() == 0:
         importlib.import_module(module)
         files = sorted(os.path.relpath(m.__file__, repo) for m in list(sys.modules.values())
                        if getattr(m, "__file__", None) and os.path.abspath(m.__file__).startswith(repo + os.sep))
         files = [f for f in files if not f.startswith(".venv" + os.sep)]
-        print(json.dumps([module, files]), flush=True)
+        with open(os.path.join(found, f"{i}.json"), "w") as f:
+            json.dump([module, files], f)
         os._exit(0)
-    os.waitpid(pid, 0)
+    running += 1
+while running:
+    os.wait()
+    running -= 1
 """
 
 
 @pytest.fixture(scope="module")
-def imported_at_run_time():
+def imported_at_run_time(tmp_path_factory):
     """{stage module: repository files it imports when it runs}."""
     modules = [s.module for s in graph.stages()]
-    proc = subprocess.run([str(REPO / ".venv" / "bin" / "python"), "-c", _IMPORTED_AT_RUN_TIME, str(REPO), *modules], capture_output=True, text=True, timeout=300, cwd=REPO)
+    folder = tmp_path_factory.mktemp("imported")
+    proc = subprocess.run([str(REPO / ".venv" / "bin" / "python"), "-c", _IMPORTED_AT_RUN_TIME, str(REPO), str(folder), *modules], capture_output=True, text=True, timeout=300, cwd=REPO)
     assert proc.returncode == 0, proc.stderr[-2000:]
-    found = dict(json.loads(line) for line in proc.stdout.splitlines())
+    found = dict(json.loads(p.read_text()) for p in folder.iterdir())
     assert sorted(found) == sorted(modules), proc.stderr[-2000:]
     return found
 
