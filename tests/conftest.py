@@ -1,5 +1,6 @@
 """Shared fixtures: the repository, the paper's params, a params editor."""
 
+import fcntl
 import os
 import re
 import shutil
@@ -85,6 +86,26 @@ def make(*args, check=True):
     return proc
 
 
+def once_per_run(tmp_path_factory, name, build):
+    """The folder ``name``, filled by ``build(folder)`` once per test run, whichever pytest-xdist worker asks first.
+
+    The others wait on a lock and reuse it. A build that fails leaves no
+    mark, so the next to ask tries again (and fails with its own error).
+    """
+    root = tmp_path_factory.getbasetemp()
+    if os.environ.get("PYTEST_XDIST_WORKER"):
+        root = root.parent  # shared by the workers of this run
+    folder, mark = root / name, root / f"{name}.built"
+    with open(root / f"{name}.lock", "w") as lock:
+        fcntl.flock(lock, fcntl.LOCK_EX)
+        if not mark.exists():
+            shutil.rmtree(folder, ignore_errors=True)
+            folder.mkdir()
+            build(folder)
+            mark.write_text("")
+    return folder
+
+
 @pytest.fixture(scope="session")
 def reference(tmp_path_factory):
     """An OUT holding a complete build of the paper, which the tests may copy but not change.
@@ -94,13 +115,15 @@ def reference(tmp_path_factory):
     with its modification times; otherwise one `make -j2 all` into a fresh
     OUT.
     """
-    out = tmp_path_factory.mktemp("reference")
-    if make("-q", "all", check=False).returncode == 0:
-        for folder in ("results", "paper_figs"):
-            shutil.copytree(REPO / folder, out / folder)
-    else:
-        make("-j2", "all", f"OUT={out}")
-    return out
+
+    def build(out):
+        if make("-q", "all", check=False).returncode == 0:
+            for folder in ("results", "paper_figs"):
+                shutil.copytree(REPO / folder, out / folder)
+        else:
+            make("-j2", "all", f"OUT={out}")
+
+    return once_per_run(tmp_path_factory, "reference", build)
 
 
 @pytest.fixture(scope="session")
@@ -118,8 +141,11 @@ def small_run(tmp_path_factory):
     """
     import actuator_space
 
-    root = tmp_path_factory.mktemp("small")
-    params = root / "small.toml"
-    _, actuator, extra = actuator_space.REGRESSION[actuator_space.SMALL_BUILD]
-    params.write_text(actuator_space.small_toml_text(actuator, **extra))
-    return params, root / "out", make("-j2", "all", f"PARAMS={params}", f"OUT={root / 'out'}").stdout
+    def build(root):
+        params = root / "small.toml"
+        _, actuator, extra = actuator_space.REGRESSION[actuator_space.SMALL_BUILD]
+        params.write_text(actuator_space.small_toml_text(actuator, **extra))
+        (root / "make.stdout").write_text(make("-j2", "all", f"PARAMS={params}", f"OUT={root / 'out'}").stdout)
+
+    root = once_per_run(tmp_path_factory, "small", build)
+    return root / "small.toml", root / "out", (root / "make.stdout").read_text()
