@@ -86,6 +86,23 @@ def make(*args, check=True):
     return proc
 
 
+def pytest_sessionstart(session):
+    """Build the params-free outputs (SHARED_FOLDER) before any test runs make.
+
+    Every build reads them; two builds that found them missing at once
+    (the workers' first builds) would both write them, and the later
+    write would leave the earlier build's outputs older than their
+    prerequisite. Done once, by the controller (or the one process
+    without pytest-xdist), before the workers start.
+    """
+    if hasattr(session.config, "workerinput"):
+        return
+    from pipeline import graph
+    from pipeline.vocabulary import SHARED_FOLDER
+
+    make(*(f"{SHARED_FOLDER}/{name}" for s in graph.stages() if s.folder == "shared" for name in s.outputs))
+
+
 def once_per_run(tmp_path_factory, name, build):
     """The folder ``name``, filled by ``build(folder)`` once per test run, whichever pytest-xdist worker asks first.
 
