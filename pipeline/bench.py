@@ -12,7 +12,11 @@
   in the same process: the sweep's DF cases in closed form against RK4,
   the compiled RK4 loop against numpy's batched RK4 on the stepped sweeps'
   lanes, the Floquet multipliers' Hill equation likewise, the balances'
-  compiled AFT residual and DF trapezoid against numpy's;
+  compiled AFT residual and DF trapezoid against numpy's; at large H
+  (the orbit families'), the residual's sums by FFT against the direct
+  sums and theta(t) by inverse FFT against the basis product;
+- a stage's start-up and run through the fork server against a fresh
+  interpreter (pipeline/forkserver.py);
 and prints one line each, with the measured ratio and the largest
 difference. It asserts nothing about speed: it measures.
 """
@@ -52,7 +56,7 @@ def _report(name, batch_s, loop_s, diff, unit):
 
 
 def main(argv=None):
-    params = load_or_exit(parse_args(("PARAMS",), argv, defaults={"PARAMS": "params/paper.toml"}).params)
+    params = load_or_exit(argv_params(argv))
     law = params.nsee.law("exact")
     rng = np.random.default_rng(0)
     A_tau = rng.uniform(0.01, 1.0, BATCH) * max(params.experiment.torque_amplitudes_Nm)
@@ -77,6 +81,8 @@ def main(argv=None):
     bench_kernel(params)
     bench_floquet(params)
     bench_balances(params)
+    bench_large_balances(params, rng)
+    bench_stage_start(argv_params(argv))
     return 0
 
 
@@ -169,6 +175,60 @@ def bench_balances(params):
     ref, ref_s = _time(lambda: [describing_function_numeric(torque.torque, A[i : i + 8]) for i in range(0, A.size, 8)])
     diff = np.max(np.abs(np.concatenate(N) / np.concatenate(ref) - 1))
     _line("harmonic-balance branches", "exact law's DF by the trapezoid, compiled, in batches of 8", ours_s, A.size, "numpy's trapezoid (the previous code)", ref_s, A.size, diff, "relative")
+
+
+def bench_large_balances(params, rng):
+    """The residual's sums by FFT (from FFT_HARMONICS up) against the direct sums, and the time samples by inverse FFT against the basis product, at large H."""
+    J, D = params.actuator.J_act, params.actuator.D_act
+    cases = 40
+    for harmonics, symmetric in ((128, True), (200, False)):
+        p = multiharmonic.Problem(params.nsee, J, D, max(params.experiment.torque_amplitudes_Nm), harmonics, 1.0, 1.0, symmetric=symmetric)
+        X = rng.normal(size=(cases, 2 * harmonics)) * 0.02 / np.arange(1, 2 * harmonics + 1)
+        omega = 2 * np.pi * params.experiment.sweep_freq_min_Hz
+        multiharmonic.residual(p, X[0], omega)  # loaded once (its kernels, its tables): not timed
+        ours, ours_s = _time(lambda p=p, X=X: [multiharmonic.residual(p, x, omega) for x in X])
+        direct = functools.partial(multiharmonic.residual, replace(p))
+        saved, multiharmonic.FFT_HARMONICS = multiharmonic.FFT_HARMONICS, harmonics + 1
+        try:
+            direct(X[0], omega)
+            ref, ref_s = _time(lambda X=X, direct=direct: [direct(x, omega) for x in X])
+        finally:
+            multiharmonic.FFT_HARMONICS = saved
+        diff = max(np.max(np.abs(a[1] - c[1])) / np.max(np.abs(c[1])) for a, c in zip(ours, ref))
+        kind = "half-wave symmetric" if symmetric else "every order"
+        _line("orbit families", f"AFT residual and Jacobian by FFT, H = {harmonics} ({kind})", ours_s, cases, "the direct sums (the previous code)", ref_s, cases, diff, "relative")
+        samples = multiharmonic.CHECK_OVERSAMPLING * p.samples
+        theta, ours_s = _time(lambda p=p, X=X: multiharmonic.time_samples(p, X, samples))
+        E = p.basis(samples)  # built once beforehand: the comparison leaves out the basis the previous code built
+        ref, ref_s = _time(lambda X=X, E=E: X @ E.T)
+        _line("orbit families", f"theta(t) on {samples} samples by inverse FFT, H = {harmonics}", ours_s, cases, "the basis product (the previous code)", ref_s, cases, float(np.max(np.abs(theta - ref))), "rad")
+
+
+def argv_params(argv):
+    return parse_args(("PARAMS",), argv, defaults={"PARAMS": "params/paper.toml"}).params
+
+
+def bench_stage_start(params_path, runs=3):
+    """A stage run through the fork server (pipeline/forkserver.py) against a fresh interpreter (NSEA_FORKSERVER=0), its outputs compared byte for byte."""
+    import os
+    import subprocess
+    import tempfile
+    from pathlib import Path
+
+    python = sys.executable
+    forkserver = Path(__file__).with_name("forkserver.py")
+    times, outputs = {}, {}
+    with tempfile.TemporaryDirectory() as tmp:
+        for mode in ("1", "0"):
+            env = dict(os.environ, NSEA_FORKSERVER=mode)
+            out = Path(tmp) / mode
+            out.mkdir()
+            command = [python, "-I", "-S", str(forkserver), "-m", "pipeline.laws", str(params_path), str(out)]
+            subprocess.run(command, env=env, capture_output=True, check=True)  # the server starts (and imports) once: not timed
+            _, times[mode] = _time(lambda command=command, env=env: [subprocess.run(command, env=env, capture_output=True, check=True) for _ in range(runs)])
+            outputs[mode] = {f.name: f.read_bytes() for f in sorted(out.iterdir())}
+    same = "identical outputs" if outputs["1"] == outputs["0"] else "OUTPUTS DIFFER"
+    print(f"every stage: start-up and run of pipeline.laws through the fork server: {runs} runs in {times['1']:.2f} s; a fresh interpreter each on {runs} in {times['0']:.2f} s; speed-up per run {times['0'] / times['1']:.1f}x; {same}")
 
 
 def bench_sweep(params, rng):
