@@ -234,8 +234,12 @@ def _receive(conn):
     return (json.loads(body), fds) if body is not None and len(fds) == _FDS else None
 
 
-def _become_stage(request, fds):
-    """In the forked child: take the client's files, folder, environment and argv, and run the stage as ``python -m``."""
+def _become_stage(request, fds, ready):
+    """In the forked child: take the client's files, folder, environment and argv, and run the stage as ``python -m``.
+
+    ``ready`` is written to once its signal handlers are set: a signal that
+    came while the interpreter was still leaving fork() would be lost.
+    """
     import runpy
 
     for i, fd in enumerate(fds):
@@ -249,6 +253,8 @@ def _become_stage(request, fds):
     sys.argv = [module, *args]  # runpy sets argv[0] to the module's file, as -m does
     for s in _FORWARDED:
         signal.signal(s, signal.default_int_handler if s == signal.SIGINT else signal.SIG_DFL)
+    os.write(ready, b"r")
+    os.close(ready)
     interrupted, code = False, 0
     try:
         runpy.run_module(module, run_name="__main__", alter_sys=True)
@@ -289,19 +295,30 @@ def _exit(code, interrupted):
 def _supervise(conn, fds, request):
     """In the forked handler: fork the stage, tell the client its pid, and its status when it ends."""
     signal.signal(signal.SIGCHLD, signal.SIG_DFL)
+    ready_r, ready_w = os.pipe()
     child = os.fork()
     if child == 0:
         conn.close()
-        _become_stage(request, fds)
+        os.close(ready_r)
+        _become_stage(request, fds, ready_w)
+    os.close(ready_w)
     for fd in fds:
         os.close(fd)
-    conn.sendall(b"P" + struct.pack("!q", child))
-    pidfd = os.pidfd_open(child)
-    watching = [conn, pidfd]
+    os.read(ready_r, 1)  # its handlers are set (or it is gone): the client may pass signals on from now
+    os.close(ready_r)
+    try:
+        conn.sendall(b"P" + struct.pack("!q", child))
+    except OSError:
+        pass  # the client is gone: the loop below sees it
+    try:
+        pidfd = os.pidfd_open(child)  # Linux 5.3 on
+    except OSError:
+        pidfd = None
+    watching = [conn] + ([pidfd] if pidfd is not None else [])
     while True:
-        ready, _, _ = select.select(watching, [], [])
-        if pidfd in ready:
-            _, status = os.waitpid(child, 0)
+        ready, _, _ = select.select(watching, [], [], None if pidfd is not None else 0.05)
+        ended, status = os.waitpid(child, os.WNOHANG if pidfd is None or pidfd not in ready else 0)
+        if ended:
             try:
                 conn.sendall(b"S" + struct.pack("!i", status))
             except OSError:

@@ -7,7 +7,9 @@ repository's code, so a stage always runs what is on disk.
 
 import os
 import re
+import signal
 import subprocess
+import time
 
 from conftest import PAPER_TOML, REPO, edit_toml
 
@@ -47,3 +49,16 @@ def test_the_server_imports_no_module_of_the_repository():
     )
     proc = subprocess.run([str(PY), "-c", code], cwd=REPO, capture_output=True, text=True, check=True)
     assert proc.stdout.split() == ["[]", "True", "True"]
+
+
+def test_ctrl_c_while_the_server_starts_stops_the_stage(tmp_path):
+    # a server of its own (a variable of the key set), interrupted while it
+    # imports: the signal is held, passed on once the stage can take it, and
+    # the stage stops as python -m would, writing nothing
+    env = dict(os.environ, NSEA_FORKSERVER="1", PYTHONNSEATESTKEY=str(tmp_path))
+    proc = subprocess.Popen([str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", "pipeline.nfr_branches", str(PAPER_TOML), str(tmp_path)], cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    time.sleep(1.0)  # the server is still importing
+    proc.send_signal(signal.SIGINT)
+    _, err = proc.communicate(timeout=120)
+    assert proc.returncode == -signal.SIGINT and "KeyboardInterrupt" in err, err[-500:]
+    assert list(tmp_path.iterdir()) == []
