@@ -102,7 +102,7 @@ def _start_server(name):
     import subprocess
     import time
 
-    subprocess.Popen(
+    server = subprocess.Popen(
         [sys.executable, os.path.realpath(__file__), "--serve", name[1:]],
         stdin=subprocess.DEVNULL,
         stdout=subprocess.DEVNULL,
@@ -115,6 +115,8 @@ def _start_server(name):
         sock = _connect(name)
         if sock is not None:
             return sock
+        if server.poll() is not None:  # it could not listen: another server has the name, or none can be had here
+            return _connect(name)
         time.sleep(0.005)
     return None
 
