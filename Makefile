@@ -65,7 +65,7 @@ view: $(RES)/traces.rrd | $(VENV_STAMP)
 
 ## test-viewer : OUT's traces.rrd in headless Chromium (installs chromium, tesseract, playwright); screenshots to OUT/paper_figs/viewer/
 test-viewer: $(RES)/traces.rrd $(VIEWER_STAMP) | $(FIGS)
-	VIEWER_RRD=$(RES)/traces.rrd VIEWER_SHOTS=$(FIGS)/viewer VIEWER_PARAMS=$(PARAMS) $(PY) -m pytest -m viewer -p no:cacheprovider tests/test_viewer.py
+	VIEWER_RRD=$(RES)/traces.rrd VIEWER_SHOTS=$(FIGS)/viewer VIEWER_PARAMS=$(PARAMS) $(PY) -m pytest -n 0 -m viewer -p no:cacheprovider tests/test_viewer.py
 
 # What the browser test needs beyond .venv: Debian's chromium and tesseract
 # (apt-get, as root), and the viewer extra (playwright, no browser download).
