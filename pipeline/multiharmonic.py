@@ -192,11 +192,11 @@ def residual(problem, x, omega):
     else:  # the same sums by FFT: O(N log N) instead of O(N H)
         theta = time_samples(problem, x, problem.samples)[0]
         tau, k = law_samples(problem.nsee, theta), law_samples(problem.nsee, theta, stiffness=True)
-        T, K = np.fft.rfft(tau), np.fft.rfft(k) / problem.samples
-        F = np.empty(n)
-        F[0::2], F[1::2] = T[problem.orders].real, -T[problem.orders].imag
+        (Ct, St), (C, S) = cosine_sine_means(tau), cosine_sine_means(k)
+        F = np.empty(n)  # the kernel's unnormalised sums of tau
+        F[0::2], F[1::2] = Ct[problem.orders] * problem.samples, St[problem.orders] * problem.samples
         m = np.arange(0, 2 * problem.orders[-1] + 1, step)
-        balance_kernel.assemble(x, float(omega), F, 2.0 / problem.samples, np.ascontiguousarray(K[m].real), np.ascontiguousarray(-K[m].imag), problem.orders, step, problem.J, problem.D, problem.A_tau, problem.forcing_index, R, R_x, R_w)
+        balance_kernel.assemble(x, float(omega), F, 2.0 / problem.samples, np.ascontiguousarray(C[m]), np.ascontiguousarray(S[m]), problem.orders, step, problem.J, problem.D, problem.A_tau, problem.forcing_index, R, R_x, R_w)
     if not problem.symmetric:
         _hold_b0(x, R, R_x, R_w)
     return R, R_x, R_w
@@ -276,6 +276,23 @@ def _projection_indices(harmonics, symmetric):
     return np.abs(diff), k[:, None] + k[None, :], np.sign(diff)
 
 
+def cosine_sine_means(samples):
+    """(C_m, S_m) = (1/N) sum_n f_n (cos, sin)(m tau_n) for m = 0 .. N/2, from one real FFT.
+
+    Parameters
+    ----------
+    samples : ndarray, shape (N,)
+        f_n on the N equispaced phases tau_n = 2 pi n / N.
+
+    Returns
+    -------
+    (ndarray, ndarray)
+        C and S, each shape (N // 2 + 1,).
+    """
+    X = np.fft.rfft(samples) / samples.size
+    return X.real, -X.imag
+
+
 def stiffness_projection(k_samples, orders):
     """(2/N) E^T diag(k) E, the Galerkin projection of a stiffness k(tau_n), from one FFT.
 
@@ -297,8 +314,7 @@ def stiffness_projection(k_samples, orders):
     -------
     ndarray, shape (2H, 2H)
     """
-    X = np.fft.rfft(k_samples) / k_samples.size
-    C, S = X.real, -X.imag
+    C, S = cosine_sine_means(k_samples)
     harmonics, symmetric = orders.size, bool(orders[0] == 1)
     d, s, sign = _projection_indices(harmonics, symmetric)
     out = np.empty((2 * harmonics, 2 * harmonics))
@@ -844,14 +860,14 @@ def _assemble(cont, traced, failures):
 def time_samples(problem, X, samples):
     """theta(t) [rad], (n, samples), at t = T n / samples for each row of X.
 
+    By the inverse real FFT of the coefficients (every sample at once, in
+    O(samples log samples) a row and no basis), or on the basis where the
+    sample count is too small to hold the problem's highest order.
+
     Parameters
     ----------
     samples : int
         Samples per period.
-
-    By the inverse real FFT of the coefficients (every sample at once, in
-    O(samples log samples) a row and no basis), or on the basis where the
-    sample count is too small to hold the problem's highest order.
 
     Returns
     -------
