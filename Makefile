@@ -34,6 +34,18 @@ VENV_STAMP := $(VENV)/installed.stamp
 # (pipeline/forkserver.py; NSEA_FORKSERVER=0: a fresh interpreter each).
 RUN := $(PY) -I -S pipeline/forkserver.py
 VIEWER_STAMP := $(VENV)/viewer.stamp
+# pip's resolver and its byte-compiling of every installed module took
+# 53 s of a fresh clone's set-up; uv installs the same pinned wheels
+# (byte-identical binaries) in 15 s, and Python compiles a module when it is
+# first imported. pip itself takes over where uv cannot be had.
+UV_VERSION := 0.13.8
+EXTRAS := .[test]
+EXTRAS_VIEWER := .[test,viewer]
+define install
+$(PY) -m pip install --quiet --disable-pip-version-check uv==$(UV_VERSION) \
+  && $(VENV)/bin/uv pip install --quiet --python $(PY) -e '$(1)' \
+  || { echo "uv not available: installing with pip" >&2; $(PY) -m pip install --quiet --disable-pip-version-check -e '$(1)'; }
+endef
 
 # The stages' rules, and the lists RESULTS and PAPER_FIGS, come from the
 # stage modules: each declares what it writes and reads (pipeline/graph.py),
@@ -73,7 +85,7 @@ $(VIEWER_STAMP): pyproject.toml | $(VENV_STAMP)
 	@command -v chromium > /dev/null && command -v tesseract > /dev/null || { \
 	  [ "$$(id -u)" = 0 ] || { echo "test-viewer: needs Debian's chromium and tesseract-ocr: run as root, or apt-get install chromium tesseract-ocr" >&2; exit 2; }; \
 	  apt-get update -qq && DEBIAN_FRONTEND=noninteractive apt-get install -y -qq chromium tesseract-ocr > /dev/null; }
-	$(PY) -m pip install --quiet --disable-pip-version-check -e '.[test,viewer]'
+	$(call install,$(EXTRAS_VIEWER))
 	touch $@
 
 ## clean : remove what `make all` wrote into OUT (keeps .venv)
@@ -91,7 +103,7 @@ help:
 $(VENV_STAMP): pyproject.toml
 	rm -rf $(VENV)
 	$(PYTHON3) -m venv $(VENV)
-	$(PY) -m pip install --quiet --disable-pip-version-check -e '.[test]'
+	$(call install,$(EXTRAS))
 	touch $@
 
 $(RES) $(FIGS) $(SHARED):
