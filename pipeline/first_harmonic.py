@@ -152,8 +152,12 @@ def linear_law(k, A_max=np.inf):
     return DFLaw("linear", lambda A: np.full(np.shape(A), float(k)), lambda A: np.full(np.shape(A), float(k)), A_max)
 
 
-def amplitude_at_phase(law, J, D, A_tau, phi):
+def amplitude_at_phase(law, J, D, A_tau, phi, A_start=None):
     """Deflection amplitude A [rad] of the balance at phase lag phi.
+
+    The root is bracketed from the law alone, so any start converges to it;
+    a start near the root (``A_start``: a neighbouring phase's) only saves
+    the bisections that a start at the bracket's geometric mean needs.
 
     Parameters
     ----------
@@ -164,6 +168,9 @@ def amplitude_at_phase(law, J, D, A_tau, phi):
         Input torque amplitude [N m].
     phi : array_like
         Phase lag of theta behind the input [rad], in (0, pi).
+    A_start : array_like, optional
+        First iterate of each root [rad], the shape of phi; clipped into
+        the bracket, NaN for its geometric mean.
 
     Returns
     -------
@@ -171,6 +178,7 @@ def amplitude_at_phase(law, J, D, A_tau, phi):
         NaN where the root lies above law.A_max.
     """
     phi = np.asarray(phi, dtype=float)
+    start = np.full(phi.shape, np.nan) if A_start is None else np.broadcast_to(np.asarray(A_start, dtype=float), phi.shape)
     c = A_tau * np.cos(phi)
     d = J * (A_tau * np.sin(phi) / D) ** 2
 
@@ -184,11 +192,28 @@ def amplitude_at_phase(law, J, D, A_tau, phi):
         while np.any(short := h(hi, c, d) < 0):
             hi = np.where(short, 2 * hi, hi)
     inside = h(hi, c, d) >= 0  # otherwise the root is past the static range
-    c, d, hi = c[inside], d[inside], hi[inside]
+    c, d, hi, start = c[inside], d[inside], hi[inside], start[inside]
     # T <= T(hi) below hi, so h < 0 below d / (T(hi) - c): a lower bracket
     lo = d / (law.N(hi) * hi - c)
+    x0 = np.where(np.isfinite(start), np.clip(start, lo, hi), np.sqrt(lo * hi))
     A = np.full(phi.shape, np.nan)
-    A[inside] = increasing_root(lambda x, i: h(x, c[i], d[i]), lambda x, i: law.slope(x) + d[i] / x**2, lo, hi, np.sqrt(lo * hi))
+    A[inside] = increasing_root(lambda x, i: h(x, c[i], d[i]), lambda x, i: law.slope(x) + d[i] / x**2, lo, hi, x0)
+    return A
+
+
+def _amplitudes_along(law, J, D, A_tau, phi, stride=16):
+    """amplitude_at_phase over increasing phases, each root started from its neighbours'.
+
+    Every ``stride``-th phase is solved from its bracket alone; the phases
+    between start from the log-linear interpolation of those roots, which
+    A(phi), smooth along the curve, makes a close first iterate.
+    """
+    coarse = np.unique(np.r_[np.arange(0, phi.size, stride), phi.size - 1]) if phi.size else np.arange(0)
+    A_coarse = amplitude_at_phase(law, J, D, A_tau, phi[coarse])
+    known = np.isfinite(A_coarse)
+    start = np.exp(np.interp(phi, phi[coarse][known], np.log(A_coarse[known]))) if known.sum() >= 2 else None
+    A = amplitude_at_phase(law, J, D, A_tau, phi, start)
+    A[coarse] = A_coarse
     return A
 
 
@@ -241,9 +266,9 @@ def stability_determinant(law, J, D, A, omega):
     return P**2 + P * (law.slope(A) - N) + (D * omega) ** 2
 
 
-def _domega_dphi(law, J, D, A_tau, phi):
-    """d omega / d phi along the curve, by implicit differentiation of h."""
-    A = amplitude_at_phase(law, J, D, A_tau, phi)
+def _domega_dphi(law, J, D, A_tau, phi, A=None):
+    """d omega / d phi along the curve, by implicit differentiation of h (A: the curve's amplitudes at phi, if known)."""
+    A = amplitude_at_phase(law, J, D, A_tau, phi) if A is None else A
     s, c = np.sin(phi), np.cos(phi)
     k = J * A_tau**2 / D**2
     h_A = law.slope(A) + k * s**2 / A**2
@@ -325,7 +350,7 @@ def response_curve(law, J, D, A_tau, phi=None):
     """
     if phi is None:
         phi = phase_grid(PHASE_POINTS)
-    A = amplitude_at_phase(law, J, D, A_tau, phi)
+    A = _amplitudes_along(law, J, D, A_tau, phi)
     ok = np.isfinite(A)
     limits = [_range_limit(law, J, D, A_tau, phi[i], phi[i + 1], "leaves" if ok[i] else "returns") for i in np.flatnonzero(ok[:-1] != ok[1:])]
     piece = np.cumsum(np.concatenate([[0], ok[1:] & ~ok[:-1]]))[ok]
@@ -341,16 +366,21 @@ def response_curve(law, J, D, A_tau, phi=None):
         residual=residual(law, J, D, A_tau, A, omega),
         piece=piece,
     )
-    slope = _domega_dphi(law, J, D, A_tau, phi)
+    slope = _domega_dphi(law, J, D, A_tau, phi, A)
     folds = []
     turns = (np.sign(slope[:-1]) * np.sign(slope[1:]) < 0) & (piece[:-1] == piece[1:])
     for i in np.flatnonzero(turns):
-        p = brentq(lambda x: float(_domega_dphi(law, J, D, A_tau, np.array([x]))[0]), phi[i], phi[i + 1], xtol=FOLD_XTOL)
-        a = float(amplitude_at_phase(law, J, D, A_tau, np.array([p]))[0])
+        p = brentq(lambda x: float(_domega_dphi(law, J, D, A_tau, np.array([x]), _amplitude_between(law, J, D, A_tau, x, phi[i : i + 2], A[i : i + 2]))[0]), phi[i], phi[i + 1], xtol=FOLD_XTOL)
+        a = float(_amplitude_between(law, J, D, A_tau, p, phi[i : i + 2], A[i : i + 2])[0])
         w = float(frequency(J, D, A_tau, a, p))
         kind = "jump_down" if slope[i] > 0 else "jump_up"
         folds.append(Fold(kind, p, a, w, float(gain(law, A_tau, np.array([a]))[0])))
     return curve, folds, limits
+
+
+def _amplitude_between(law, J, D, A_tau, phi, phis, As):
+    """amplitude_at_phase at one phase between two of the curve's, (phis, As), started from their interpolation."""
+    return amplitude_at_phase(law, J, D, A_tau, np.array([phi]), np.exp(np.interp([phi], phis, np.log(As))))
 
 
 def _range_limit(law, J, D, A_tau, phi_a, phi_b, kind):
@@ -654,17 +684,21 @@ def point_at_frequency(law, J, D, A_tau, omega, branch="low", phase_points=201):
     if not crossings.size:
         raise ValueError(f"the {branch}-frequency branch of the balance at A_tau = {A_tau!r} N m does not reach omega = {omega!r} rad/s within A <= {law.A_max!r} rad")
     i = crossings[0] if branch == "low" else crossings[-1]
-    phi = phase_at_frequency(law, J, D, A_tau, omega, phis[i], phis[i + 1])
-    return float(amplitude_at_phase(law, J, D, A_tau, np.array([phi]))[0]), phi
+    As = curve["A"][on][i : i + 2]
+    phi = phase_at_frequency(law, J, D, A_tau, omega, phis[i], phis[i + 1], As)
+    return float(_amplitude_between(law, J, D, A_tau, phi, phis[i : i + 2], As)[0]), phi
 
 
-def phase_at_frequency(law, J, D, A_tau, omega, phi_a, phi_b):
+def phase_at_frequency(law, J, D, A_tau, omega, phi_a, phi_b, A_ab=None):
     """The phase between phi_a and phi_b at which the balance is at omega (Brent).
 
     Parameters
     ----------
     phi_a, phi_b : float
         A bracket [rad] of the phase.
+    A_ab : (float, float), optional
+        The balance's amplitudes [rad] at phi_a and phi_b: each evaluation
+        starts its root from their interpolation.
 
     Returns
     -------
@@ -673,7 +707,10 @@ def phase_at_frequency(law, J, D, A_tau, omega, phi_a, phi_b):
     """
 
     def gap(phi):
-        A = amplitude_at_phase(law, J, D, A_tau, np.array([phi]))
+        if A_ab is None:
+            A = amplitude_at_phase(law, J, D, A_tau, np.array([phi]))
+        else:
+            A = _amplitude_between(law, J, D, A_tau, phi, np.array([phi_a, phi_b]), np.asarray(A_ab, dtype=float))
         return float(frequency(J, D, A_tau, A, phi)[0]) - omega
 
     return brentq(gap, phi_a, phi_b, xtol=FOLD_XTOL)

@@ -128,7 +128,7 @@ def first_harmonic_rows(params, law_name, amplitude_Nm):
     # the points where the curve crosses an end of the sweep range, so that its pieces end there
     omega = first_harmonic.frequency(J, D, amplitude_Nm, A, phi)
     cross = [(i, w) for w in (2 * np.pi * exp.sweep_freq_min_Hz, 2 * np.pi * exp.sweep_freq_max_Hz) for i in np.flatnonzero((np.sign(omega[:-1] - w) != np.sign(omega[1:] - w)) & (segment[:-1] == segment[1:]))]
-    at = [first_harmonic.phase_at_frequency(law, J, D, amplitude_Nm, w, phi[i], phi[i + 1]) for i, w in cross]
+    at = [first_harmonic.phase_at_frequency(law, J, D, amplitude_Nm, w, phi[i], phi[i + 1], A[i : i + 2]) for i, w in cross]
     A_at = first_harmonic.amplitude_at_phase(law, J, D, amplitude_Nm, np.array(at))
     phi, A, kind, segment = _along_curve((phi, A, kind, segment), _points(at, A_at, [""] * len(at), [segment[i] for i, _ in cross]))
     omega = first_harmonic.frequency(J, D, amplitude_Nm, A, phi)

@@ -48,10 +48,12 @@ def increasing_root(f, df, lo, hi, x0):
         fx = f(xa, active)
         la = np.where(fx < 0, xa, la)
         ha = np.where(fx > 0, xa, ha)
+        dfx = df(xa, active)
         with np.errstate(divide="ignore", invalid="ignore"):
-            newton = xa - fx / df(xa, active)
+            newton = xa - fx / dfx
         keep = (newton >= la) & (newton <= ha) & (2 * np.abs(newton - xa) <= dx_old[active])
-        keep &= newton != xa  # a step lost to f' overflowing is no convergence
+        # a step below the last bit is convergence, unless it was lost to f' overflowing
+        keep &= (newton != xa) | np.isfinite(dfx)
         wide = ha > 2 * la
         midpoint = np.where(wide, np.sqrt(np.maximum(la, _TINY)) * np.sqrt(ha), 0.5 * (la + ha))
         step = np.where(fx == 0, xa, np.where(keep, newton, midpoint))
