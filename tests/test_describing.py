@@ -23,6 +23,7 @@ from pipeline.describing import (
     secant_stiffness,
 )
 from pipeline.nsee import NSEE
+from pipeline.roots import increasing_root
 from pipeline.stage import read_csv
 
 AMPLITUDES = np.logspace(-6, 0, 25)
@@ -157,6 +158,27 @@ def test_inversion_vectorised_and_tiny(paper):
     A = amplitude_from_torque(law, A_tau)
     assert A.shape == A_tau.shape
     np.testing.assert_allclose(law.torque(A), A_tau, rtol=1e-13, atol=0)
+
+
+@settings(max_examples=60, deadline=None)
+@given(c=st.floats(1e-200, 1e200), p=st.sampled_from([1, 3, 5]), start=st.sampled_from(["root", "bracket"]))
+def test_increasing_root_against_the_closed_form(c, p, start):
+    # x^p = c over 400 decades (the root correctly rounded by mpmath); from that root
+    # itself, Newton's step is below its last bit, which is convergence: at most two
+    # evaluations, not a bisection away
+    with mp.workdps(40):
+        root = float(mp.root(mp.mpf(c), p))
+    calls = []
+
+    def f(x, i):
+        calls.append(x.size)
+        return x**p - c
+
+    lo, hi = np.array([root / 4]), np.array([root * 3])
+    x = increasing_root(f, lambda x, i: p * x ** (p - 1), lo, hi, np.array([root]) if start == "root" else np.sqrt(lo) * np.sqrt(hi))
+    assert x[0] == pytest.approx(root, rel=4 * np.finfo(float).eps)
+    if start == "root":
+        assert len(calls) <= 2
 
 
 def test_inversion_rejects_unreachable_torque(paper):
