@@ -34,16 +34,17 @@ VENV_STAMP := $(VENV)/installed.stamp
 # (pipeline/forkserver.py; NSEA_FORKSERVER=0: a fresh interpreter each).
 RUN := $(PY) -I -S pipeline/forkserver.py
 VIEWER_STAMP := $(VENV)/viewer.stamp
-# pip's resolver and its byte-compiling of every installed module took
-# 53 s of a fresh clone's set-up; uv installs the same pinned wheels
-# (byte-identical binaries) in 15 s, and Python compiles a module when it is
-# first imported. pip itself takes over where uv cannot be had.
+# pip took 53 s of a fresh clone's set-up; uv installs the same pinned
+# wheels (byte-identical binaries) and byte-compiles them on both cores in
+# 21 s. The byte-compiling matters: with PYTHONDONTWRITEBYTECODE set, an
+# uncompiled .venv made every process compile SymPy and SciPy anew (import
+# 2.5 -> 9.8 s). pip itself takes over where uv cannot be had.
 UV_VERSION := 0.13.8
 EXTRAS := .[test]
 EXTRAS_VIEWER := .[test,viewer]
 define install
 $(PY) -m pip install --quiet --disable-pip-version-check uv==$(UV_VERSION) \
-  && $(VENV)/bin/uv pip install --quiet --python $(PY) -e '$(1)' \
+  && $(VENV)/bin/uv pip install --quiet --compile-bytecode --python $(PY) -e '$(1)' \
   || { echo "uv not available: installing with pip" >&2; $(PY) -m pip install --quiet --disable-pip-version-check -e '$(1)'; }
 endef
 
