@@ -20,6 +20,7 @@ import os
 import sys
 import tempfile
 import time
+from functools import lru_cache
 from pathlib import Path
 
 import numpy as np
@@ -140,11 +141,25 @@ def parse_args(names, argv=None, defaults=None):
 
 
 def read_columns(path):
-    """{header: ndarray} of a CSV written by ``csv_text``; a column whose every cell parses as a float is float."""
+    """{header: ndarray} of a CSV written by ``csv_text``; a column whose every cell parses as a float is float.
+
+    A figure stage reads the same large table for each of its panels: the
+    parsed file is kept for as long as it is unchanged on disk, and each
+    call gets its own copy of the columns.
+    """
+    st = os.stat(path)  # an atomic rewrite (write_atomic) is a new inode
+    columns = _parsed_columns(os.path.realpath(path), st.st_ino, st.st_mtime_ns, st.st_size)
+    return {name: values.copy() for name, values in columns.items()}
+
+
+@lru_cache(maxsize=16)
+def _parsed_columns(path, inode, mtime_ns, size):
+    with open(path, newline="", encoding="utf-8") as f:
+        rows = list(csv.reader(f))
     out = {}
-    for name, values in read_csv(path).items():
+    for name, values in zip(rows[0], zip(*rows[1:]) if len(rows) > 1 else [()] * len(rows[0])):
         try:
-            out[name] = np.array(values, dtype=float)
+            out[name] = np.fromiter(map(float, values), dtype=float, count=len(values))
         except ValueError:
             out[name] = np.array(values)
     return out

@@ -16,6 +16,7 @@ import sys
 import time
 from pathlib import Path
 
+import numpy as np
 import pytest
 from conftest import PAPER_TOML, REPO, edit_toml, make, make_env
 
@@ -347,6 +348,26 @@ def test_table2_compares_with_the_papers_values(reference):
             # the paper's stated method, the same for both models
             assert (r["gain_definition"], r["crossing_rule"], float(r["grid_step_Hz"])) == ("eq_gain_window", "first_below_after_peak", 1.0)
             assert (r["stiffness"], r["inversion"]) == (("df_maclaurin", "maclaurin") if model == "describing_function" else ("exact_law", "none"))
+
+
+def test_read_columns_reads_what_csv_text_wrote_and_each_rewrite(tmp_path):
+    # the parsed file is kept while unchanged: each reader gets its own copy, and a
+    # rewrite of the same size (a new inode, as write_atomic makes) is read afresh
+    from pipeline.stage import csv_text, read_columns, write_atomic
+
+    path = tmp_path / "t.csv"
+    x = np.array([0.1, -2.5e-300, np.inf, np.nan, 1 / 3])
+    write_atomic(path, csv_text({"x": x, "kind": ["a", "b", "c", "d", "e"], "n": np.arange(5)}))
+    first = read_columns(path)
+    np.testing.assert_array_equal(first["x"], x)
+    assert first["kind"].tolist() == list("abcde") and first["n"].dtype == float
+    first["x"][0] = 7.0
+    assert read_columns(path)["x"][0] == 0.1
+    write_atomic(path, csv_text({"x": x[::-1], "kind": list("edcba"), "n": np.arange(5)}))
+    np.testing.assert_array_equal(read_columns(path)["x"], x[::-1])
+    write_atomic(path, "x,kind\n")
+    empty = read_columns(path)
+    assert empty["x"].size == 0 and empty["x"].dtype == float
 
 
 def test_the_tree_is_clean_under_ruff():

@@ -57,10 +57,9 @@ def draw(params, results):
     ax_g.set_xlabel("reference frequency [Hz]")
     ax_g.set_ylabel(r"$\tau_{hb}/\tau_{ref}$ [dB]")
     handles = [
-        style.plt.Line2D([], [], color=st["color"], linestyle=st["linestyle"], marker=st["marker"], markersize=3, label=label)
-        for (ctrl, st), label in zip(CONTROLLERS.items(), ("scheduled on A", f"fixed at $\\pm${exp.control_fixed_design_Nm:g} N m"))
+        style.plt.Line2D([], [], color=st["color"], linestyle=st["linestyle"], marker=st["marker"], markersize=3, label=label) for (ctrl, st), label in zip(CONTROLLERS.items(), ("scheduled on A", f"fixed at ±{exp.control_fixed_design_Nm:g} N m"))
     ]
-    handles += [style.plt.Line2D([], [], color="0.3", marker="o", linestyle="", markersize=3, markerfacecolor=fill if fill else "0.3", label=f"$\\pm${a:g} N m") for a, fill in zip(shown, ("none", None))]
+    handles += [style.plt.Line2D([], [], color="0.3", marker="o", linestyle="", markersize=3, markerfacecolor=fill if fill else "0.3", label=f"±{a:g} N m") for a, fill in zip(shown, ("none", None))]
     ax_g.legend(handles=handles, loc="lower left", ncol=2, handlelength=1.6, columnspacing=0.8)
     _summary(ax_b, c, "bandwidth_3dB_Hz")
     ax_b.set_ylabel("-3 dB BW [Hz]")

@@ -73,7 +73,7 @@ def gain_figure(c, amplitudes, gain, limits, cross):
         sel = c["amplitude_Nm"] == a
         order = np.argsort(c["freq_Hz"][sel])
         f, g = c["freq_Hz"][sel][order], c[GAIN_COLUMNS[gain]][sel][order]
-        ax.plot(f, np.maximum(g, lo), color=colour, label=f"$\\pm${a:g}")
+        ax.plot(f, np.maximum(g, lo), color=colour, label=f"±{a:g}")
         if a in cross:
             ax.plot(cross[a], 0.0, "D", color=colour, markersize=3.5, markeredgecolor="k", markeredgewidth=0.4)
         if gain == "steady_state":

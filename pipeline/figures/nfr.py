@@ -109,7 +109,7 @@ def draw(params, results):
             if x.size:
                 ax.plot(x[0], 0.0, marker, color=GREEN, markersize=3.6, markeredgewidth=0.0, zorder=6)
         ax.axhline(0.0, color="k", linewidth=0.5)
-        ax.text(0.03, 0.95, f"({'abcdefghijklmnop'[i]}) $\\pm${a:g} N m", transform=ax.transAxes, ha="left", va="top")
+        ax.text(0.03, 0.95, f"({'abcdefghijklmnop'[i]}) ±{a:g} N m", transform=ax.transAxes, ha="left", va="top")
         ax.set_xlim(exp.sweep_freq_min_Hz, exp.sweep_freq_max_Hz)
         ax.set_ylim(-45, top)
     for ax in axes[len(amps) :]:

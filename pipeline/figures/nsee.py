@@ -48,7 +48,7 @@ def draw(params, results):
     F = op["spring_force_N"][-1]
     fig.legend(loc="outside upper center", ncol=1, frameon=False, handlelength=2.0)
     amp = params.experiment.torque_amplitudes_Nm[-1]
-    fig.supxlabel(rf"{n} springs; at $\theta$ = {theta:.3f} rad ($\pm${amp:g} N m):" + "\n" + rf"$l_s$ = {l_s:.1f} mm, $F_s$ = {F:.0f} N each", fontsize=style.TEXT_PT)
+    fig.supxlabel(rf"{n} springs; at $\theta$ = {theta:.3f} rad (±{amp:g} N m):" + "\n" + rf"$l_s$ = {l_s:.1f} mm, $F_s$ = {F:.0f} N each", fontsize=style.TEXT_PT)
     return {"nsee": fig}
 
 

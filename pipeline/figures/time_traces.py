@@ -65,7 +65,7 @@ def trace_figure(phys, df, gain, overlay):
         right.set_xticks(np.arange(P + 1))
         right.tick_params(labelleft=False)
         left.set_ylabel("torque [N m]")
-        left.text(0.0, 1.02, f"({PANELS[row]}) $\\pm${a:g} N m, {f:g} Hz", transform=left.transAxes, ha="left", va="bottom")
+        left.text(0.0, 1.02, f"({PANELS[row]}) ±{a:g} N m, {f:g} Hz", transform=left.transAxes, ha="left", va="bottom")
         right.text(1.0, 1.02, f"steady, from {end - P * T:.2f} s", transform=right.transAxes, ha="right", va="bottom")
     rows[-1][0].set_xlabel("time from rest [s]")
     rows[-1][1].set_xlabel("periods")
