@@ -198,6 +198,7 @@ def _preload():
         except ImportError:
             pass  # a stage that needs it says so itself
     _warm_matplotlib()
+    _warm_numba()
 
 
 def _warm_matplotlib():
@@ -219,6 +220,31 @@ def _warm_matplotlib():
         for fmt in ("pdf", "png"):
             fig.savefig(io.BytesIO(), format=fmt, dpi=50)
         plt.close(fig)
+
+
+def _warm_numba():
+    """Compile and run one small array loop, so that the children find numba's CPU target built.
+
+    Loading a stage's cached kernels first builds the target context, its
+    typing and lowering registries and the runtime, once per process:
+    about 0.8 s of each compiled stage. This kernel itself is not cached.
+    """
+    try:
+        import math
+
+        import numba
+        import numpy as np
+    except ImportError:
+        return
+
+    @numba.njit(cache=False)
+    def roots(x):
+        out = np.empty(x.size)
+        for i in range(x.size):
+            out[i] = math.sqrt(x[i])
+        return out
+
+    roots(np.arange(4.0))
 
 
 def _receive(conn):

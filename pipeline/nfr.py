@@ -293,17 +293,24 @@ def build(params, results):
     return {"folds.csv": folds_csv, "bandwidth.csv": stage.csv_text({k: np.array(v) for k, v in bw.items()}), "nfr.md": text}
 
 
-def stable_gain_at(branch, f, tol_hz=0.0):
-    """Gains [dB] of every stable piece of a branch at frequency f (interpolated).
+def sorted_stable_pieces(branch):
+    """(freq_Hz, gain_dB) of each of ``stable_pieces``, in increasing frequency: what ``stable_gain_at`` reads."""
+    out = []
+    for a, b in stable_pieces(branch):
+        fr, g = branch["freq_Hz"][a:b], branch["gain_dB"][a:b]
+        order = np.argsort(fr)
+        out.append((fr[order], g[order]))
+    return out
+
+
+def stable_gain_at(pieces, f, tol_hz=0.0):
+    """Gains [dB] of every stable piece (``sorted_stable_pieces``) of a branch at frequency f (interpolated).
 
     A piece that ends within ``tol_hz`` of f gives its end's gain: a step
     located to tol_hz of a fold may lie just past the branch's own fold.
     """
     out = []
-    for a, b in stable_pieces(branch):
-        fr, g = branch["freq_Hz"][a:b], branch["gain_dB"][a:b]
-        order = np.argsort(fr)
-        fr, g = fr[order], g[order]
+    for fr, g in pieces:
         at = min(max(f, fr[0]), fr[-1])
         if abs(at - f) <= tol_hz:
             out.append(float(np.interp(at, fr, g)))
@@ -311,7 +318,7 @@ def stable_gain_at(branch, f, tol_hz=0.0):
 
 
 def asymmetric_branch(asym, amplitude_Nm):
-    """The asymmetric families of one amplitude as a branch table for ``stable_gain_at``: a piece per family, its folds as folds."""
+    """The asymmetric families of one amplitude as a branch table for ``sorted_stable_pieces``: a piece per family, its folds as folds."""
     c = _select(asym, amplitude_Nm=amplitude_Nm)
     return dict(c, piece=c["family"], fold=np.where(c["point"] == "symmetry_breaking", "", c["point"]))
 
@@ -326,12 +333,11 @@ def settled_on_branches(branches, asym, a, freq_hz, gain_db, tol_hz):
         branch), "asymmetric" (of a stable asymmetric family) or "none",
         and the gap to the nearest stable state of that kind (NaN for "none").
     """
-    hb = _select(branches, method="multiharmonic", amplitude_Nm=a)
-    am = asymmetric_branch(asym, a)
+    tables = [(kind, sorted_stable_pieces(table) if table["freq_Hz"].size else []) for kind, table in (("symmetric", _select(branches, method="multiharmonic", amplitude_Nm=a)), ("asymmetric", asymmetric_branch(asym, a)))]
     kinds, gaps = [], []
     for f, g in zip(freq_hz, gain_db):
-        for kind, table, tol in (("symmetric", hb, tol_hz), ("asymmetric", am, tol_hz)):
-            near = stable_gain_at(table, f, tol) if table["freq_Hz"].size else []
+        for kind, pieces in tables:
+            near = stable_gain_at(pieces, f, tol_hz)
             gap = min((abs(g - x) for x in near), default=math.inf)
             if gap <= SETTLED_GAP_DB:
                 kinds.append(kind)
