@@ -412,13 +412,20 @@ class _Arc:
     def __init__(self, problem):
         self.p = problem
         self.scale = np.concatenate([np.full(2 * problem.harmonics, problem.x_ref), [problem.omega_ref]])
+        self._last = (None, None)  # (y's bytes, its residual and Jacobian)
 
     def jacobian(self, y):
+        # the tangent at a corrected point is the Jacobian the corrector's last
+        # (converged) iterate evaluated: kept, not assembled again
+        key = np.asarray(y, dtype=float).tobytes()
+        if key == self._last[0]:
+            return self._last[1]
         x, omega = y[:-1] * self.p.x_ref, y[-1] * self.p.omega_ref
         R, R_x, R_w = residual(self.p, x, omega)
         # residual in units of A_tau, derivatives by the scaled unknowns
         G = np.hstack([R_x * self.p.x_ref, R_w[:, None] * self.p.omega_ref]) / self.p.A_tau
-        return R / self.p.A_tau, G
+        self._last = (key, (R / self.p.A_tau, G))
+        return self._last[1]
 
     def tangent(self, y, previous):
         return arclength.tangent(self.jacobian, y, previous)
