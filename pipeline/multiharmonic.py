@@ -73,6 +73,10 @@ MAX_HARMONICS = 64
 FFT_HARMONICS = 64  # from this H up, the compiled residual sums by FFT: fewer operations than the direct sums from about here (make bench)
 SAMPLES_PER_ORDER = 8  # AFT time samples per harmonic order (2H of them per odd harmonic)
 CHECK_OVERSAMPLING = 4  # samples for the omitted-harmonic check, relative to the AFT's
+# H falls by one only where the harmonic it would leave omitted is below this
+# times HB_RTOL / 100 (_Continuation.adapt). On the paper's branches the orbit at
+# H - 1 has that omitted harmonic at 0.97 to 1.11 times its value at H (3409 falls).
+DROP_MARGIN = 1.25
 NEWTON_TOL = 1e-12  # corrector: scaled residual norm
 NEWTON_MAX_ITER = 12
 STEP_INITIAL, STEP_MIN, STEP_MAX = 1e-3, 1e-7, 2e-2  # arclength steps, scaled units
@@ -347,10 +351,15 @@ def omitted_harmonics(problem, X):
     ndarray, shape (n,)
         Relative to A_tau.
     """
+    return _torque_harmonics(problem, X)[0]
+
+
+def _torque_harmonics(problem, X):
+    """(omitted_harmonics, the torque's harmonic at the highest kept order over A_tau) of each row of X."""
     samples = CHECK_OVERSAMPLING * problem.samples
     F = np.abs(np.fft.rfft(_torque_series(problem, X, samples), axis=1)) * 2 / samples
     above = F[:, 2 * problem.harmonics + 1 :: 2] if problem.symmetric else F[:, problem.harmonics :]
-    return above.max(axis=1) / problem.A_tau
+    return above.max(axis=1) / problem.A_tau, F[:, problem.orders[-1]] / problem.A_tau
 
 
 def _torque_series(problem, X, samples):
@@ -504,7 +513,12 @@ class _Continuation:
 
     After each accepted point, H rises (by H/4, at least 1) while the
     omitted harmonics exceed HB_RTOL, and falls by one while they stay below
-    HB_RTOL / 100 (the margin keeps H from flickering).
+    HB_RTOL / 100 (the margin keeps H from flickering). A fall is not
+    tried where it would fail: the torque's harmonic at the highest kept
+    order, which falling leaves omitted, is above DROP_MARGIN times
+    HB_RTOL / 100 (the orbit at H - 1 changes it by the dropped
+    coefficient's own share only). Where that estimate errs, H stays one
+    higher than needed: the tolerance holds either way.
     """
 
     def __init__(self, base):
@@ -519,24 +533,28 @@ class _Continuation:
     def omitted(self, y, harmonics):
         return omitted_harmonic(self.arc(harmonics).p, y[:-1] * self.base.x_ref)
 
+    def _omitted_and_top(self, y, harmonics):
+        om, top = _torque_harmonics(self.arc(harmonics).p, y[None, :-1] * self.base.x_ref)
+        return float(om[0]), float(top[0])
+
     def adapt(self, y, t, harmonics):
         """(y, t, H, omitted) at the same arclength station with H adapted."""
-        om = self.omitted(y, harmonics)
+        om, top = self._omitted_and_top(y, harmonics)
         while om > HB_RTOL and harmonics < MAX_HARMONICS:
             H = min(harmonics + max(1, harmonics // 4), MAX_HARMONICS)
             y_H, t_H = self._move(y, t, H)
             if y_H is None:
                 break
             y, t, harmonics = y_H, t_H, H
-            om = self.omitted(y, harmonics)
-        while om < HB_RTOL / 100 and harmonics > MIN_HARMONICS:
+            om, top = self._omitted_and_top(y, harmonics)
+        while om < HB_RTOL / 100 and harmonics > MIN_HARMONICS and top <= DROP_MARGIN * HB_RTOL / 100:
             y_H, t_H = self._move(y, t, harmonics - 1)
             if y_H is None:
                 break
-            om_H = self.omitted(y_H, harmonics - 1)
+            om_H, top_H = self._omitted_and_top(y_H, harmonics - 1)
             if om_H > HB_RTOL / 100:
                 break
-            y, t, harmonics, om = y_H, t_H, harmonics - 1, om_H
+            y, t, harmonics, om, top = y_H, t_H, harmonics - 1, om_H, top_H
         return y, t, harmonics, om
 
     def _move(self, y, t, harmonics):

@@ -122,6 +122,25 @@ def test_harmonic_balance_residuals_and_truncation(hb15):
     assert b.omitted.max() <= mh.HB_RTOL
 
 
+def test_harmonic_count_falls_wherever_it_can(hb15):
+    # adapt does not try H - 1 where the harmonic that falling would leave omitted is
+    # above DROP_MARGIN * HB_RTOL / 100; at each such stored orbit, the orbit at H - 1
+    # (Newton at the same frequency) indeed leaves more than HB_RTOL / 100 omitted
+    b, _ = hb15
+    lim = mh.HB_RTOL / 100
+    skipped = []
+    for x, w, H in zip(b.coefficients, b.omega, b.harmonics):
+        p = replace(b.problem, harmonics=int(H))
+        om, top = (v[0] for v in mh._torque_harmonics(p, x[None, : 2 * H]))
+        if H > mh.MIN_HARMONICS and om < lim and top > mh.DROP_MARGIN * lim:
+            skipped.append((x, w, int(H)))
+    assert len(skipped) >= 20
+    for x, w, H in skipped[:: max(1, len(skipped) // 25)]:
+        lower = replace(b.problem, harmonics=H - 1)
+        x_lower = mh.solve_fixed_frequency(lower, x[: 2 * (H - 1)], w)
+        assert mh.omitted_harmonic(lower, x_lower) > lim, (w / 2 / np.pi, H)
+
+
 @pytest.mark.parametrize("harmonics", [3, 11, 40, mh.FFT_HARMONICS, 90])
 def test_compiled_aft_is_numpys(paper, jd, harmonics):
     # pipeline.balance_kernel.aft_residual (direct sums over the even orders;
