@@ -141,3 +141,28 @@ def test_no_report_prints_a_label_key(reference):
     for path in sorted((reference / "results").glob("*.md")) + sorted((reference / "paper_figs").glob("*.md")):
         found = label_ref.findall(path.read_text())
         assert found == [], (path.name, found[:5])
+
+
+@pytest.mark.parametrize("family, style_", [("DejaVu Sans", "normal"), ("DejaVu Sans", "oblique"), ("DejaVu Serif", "normal")])
+def test_embedded_fonts_are_matplotlibs_own_subsets(family, style_, monkeypatch):
+    # style deletes the layout tables as a font loads, before the subsetter reads
+    # them only to drop them: the subset embedded in a PDF is byte for byte the one
+    # matplotlib's subsetter makes from the whole font
+    from fontTools import subset
+    from matplotlib import font_manager, ft2font
+    from matplotlib.backends import _backend_pdf_ps
+
+    from pipeline.figures import style
+
+    path = font_manager.findfont(font_manager.FontProperties(family=family, style=style_), fallback_to_default=False)
+    face = ft2font.FT2Font(path)
+    glyphs = {face.get_char_index(ord(c)) for c in "0123456789.,-+()[] NmHzdBrads kgAVfi±θτ"}
+
+    def subset_bytes():
+        with _backend_pdf_ps.get_glyphs_subset(font_manager.FontPath(path, 0), glyphs) as s:
+            return _backend_pdf_ps.font_as_file(s.font).getvalue()
+
+    assert subset.load_font is style._load_font_without_layout
+    ours = subset_bytes()
+    monkeypatch.setattr(subset, "load_font", style._load_font)
+    assert ours == subset_bytes()

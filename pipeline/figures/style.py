@@ -49,8 +49,25 @@ RC = {
 plt.rcParams.update(RC)
 # The PDF places every glyph itself, so an embedded font's layout tables
 # (substitutions, positioning) are never read: the subsetter leaves them out,
-# which is most of its work per font and per PDF.
-subset.Options._drop_tables_default += ["GSUB", "GPOS", "GDEF"]
+# which is most of its work per font and per PDF. They are deleted as the font
+# is loaded, too: the subsetter reads them (to check their formats) before it
+# drops them, a third of what is left of its time.
+LAYOUT_TABLES = ("GSUB", "GPOS", "GDEF")
+subset.Options._drop_tables_default += list(LAYOUT_TABLES)
+_load_font = subset.load_font
+
+
+def _load_font_without_layout(font_file, options, *args, **kwargs):
+    font = _load_font(font_file, options, *args, **kwargs)
+    if "GPOS" in font and "kern" in font and not options.legacy_kern:
+        del font["kern"]  # as the subsetter does where GPOS holds the kerning
+    for tag in LAYOUT_TABLES:
+        if tag in font and tag in options.drop_tables:
+            del font[tag]
+    return font
+
+
+subset.load_font = _load_font_without_layout
 
 
 def log_frequency_axis(ax, f_min, f_max):
