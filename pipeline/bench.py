@@ -12,7 +12,9 @@
   in the same process: the sweep's DF cases in closed form against RK4,
   the compiled RK4 loop against numpy's batched RK4 on the stepped sweeps'
   lanes, the Floquet multipliers' Hill equation likewise, the balances'
-  compiled AFT residual and DF trapezoid against numpy's; at large H
+  compiled AFT residual and DF trapezoid against numpy's, the
+  continuation's harmonic-count rule and the DF balance's root starts
+  against the rules they replaced; at large H
   (the orbit families'), the residual's sums by FFT against the direct
   sums and theta(t) by inverse FFT against the basis product;
 - a stage's start-up and run through the fork server against a fresh
@@ -81,6 +83,7 @@ def main(argv=None):
     bench_kernel(params)
     bench_floquet(params)
     bench_balances(params)
+    bench_continuation(params)
     bench_large_balances(params, rng)
     bench_stage_start(argv_params(argv))
     return 0
@@ -89,7 +92,8 @@ def main(argv=None):
 def _line(stage, what, ours_s, n_ours, ref, ref_s, n_ref, diff, unit):
     """One stage's line: our time, the reference's, the ratio per case and the largest difference."""
     ratio = (ref_s / n_ref) / (ours_s / n_ours)
-    print(f"{stage}: {what}: {n_ours} cases in {ours_s:.3f} s; {ref} on {n_ref} in {ref_s:.3f} s; speed-up per case {ratio:.0f}x; largest difference {diff:.2e} {unit}")
+    speed_up = f"{ratio:.0f}x" if ratio >= 10 else f"{ratio:.2f}x"  # a rule's few-fold gain keeps its digits
+    print(f"{stage}: {what}: {n_ours} cases in {ours_s:.3f} s; {ref} on {n_ref} in {ref_s:.3f} s; speed-up per case {speed_up}; largest difference {diff:.2e} {unit}")
 
 
 def _sweep_cases(params, variants):
@@ -175,6 +179,34 @@ def bench_balances(params):
     ref, ref_s = _time(lambda: [describing_function_numeric(torque.torque, A[i : i + 8]) for i in range(0, A.size, 8)])
     diff = np.max(np.abs(np.concatenate(N) / np.concatenate(ref) - 1))
     _line("harmonic-balance branches", "exact law's DF by the trapezoid, compiled, in batches of 8", ours_s, A.size, "numpy's trapezoid (the previous code)", ref_s, A.size, diff, "relative")
+
+
+def bench_continuation(params):
+    """The continuation's rules against the ones they replaced, on the +-A_max branch: where H may fall, and where each DF-balance root starts."""
+    J, D = params.actuator.J_act, params.actuator.D_act
+    amplitude = max(params.experiment.torque_amplitudes_Nm)
+    band = (2 * np.pi * params.experiment.sweep_freq_min_Hz, 2 * np.pi * params.experiment.sweep_freq_max_Hz)
+    multiharmonic.branch(params.nsee, J, D, amplitude, *band)  # its kernels loaded: not timed
+    ours, ours_s = _time(lambda: multiharmonic.branch(params.nsee, J, D, amplitude, *band))
+    saved, multiharmonic.DROP_MARGIN = multiharmonic.DROP_MARGIN, np.inf
+    try:
+        ref, ref_s = _time(lambda: multiharmonic.branch(params.nsee, J, D, amplitude, *band))
+    finally:
+        multiharmonic.DROP_MARGIN = saved
+    same = ours.omega.shape == ref.omega.shape and np.array_equal(ours.harmonics, ref.harmonics)
+    diff = float(np.max(np.abs(ours.omega - ref.omega)) / (2 * np.pi)) if same else np.inf
+    _line("harmonic-balance branches", f"the +-{amplitude:g} N m branch, H falling only where the harmonic it drops allows", ours_s, ours.omega.size, "every fall tried (the previous rule)", ref_s, ref.omega.size, diff, "Hz")
+    law = first_harmonic.df_law(params.nsee, "exact")
+    first_harmonic.response_curve(law, J, D, amplitude)  # its kernels loaded: not timed
+    (curve, folds, _), ours_s = _time(lambda: first_harmonic.response_curve(law, J, D, amplitude))
+    along = first_harmonic._amplitudes_along
+    first_harmonic._amplitudes_along = lambda law, J, D, A_tau, phi: first_harmonic.amplitude_at_phase(law, J, D, A_tau, phi)
+    try:
+        (ref, ref_folds, _), ref_s = _time(lambda: first_harmonic.response_curve(law, J, D, amplitude))
+    finally:
+        first_harmonic._amplitudes_along = along
+    diff = float(np.max(np.abs(curve["A"] / ref["A"] - 1))) if curve["A"].shape == ref["A"].shape else np.inf
+    _line("harmonic-balance branches", f"the +-{amplitude:g} N m DF balance (exact law), each root started from its neighbours'", ours_s, curve["A"].size, "every root from its bracket (the previous start)", ref_s, ref["A"].size, diff, "relative")
 
 
 def bench_large_balances(params, rng):
