@@ -35,11 +35,17 @@ def survey_params(index, folder):
 
 @pytest.fixture(scope="session")
 def findings():
-    """{label: Finding} of every paper equation, derived once per session."""
-    from derivations.findings import all_findings
-    from derivations.symbols import paper_symbols
+    """{label: Finding} of every paper equation: the derivation stage's own findings.json.
 
-    return {f.label: f for f in all_findings(paper_symbols())}
+    pytest_sessionstart has made it up to date with derivations/ (it is the
+    params-free stage every build reads), so the tests judge the findings
+    the report prints, and SymPy's 12 s of proofs run once, not again per
+    worker.
+    """
+    from derivations.finding import loads
+    from pipeline.vocabulary import SHARED_FOLDER
+
+    return {f.label: f for f in loads((REPO / SHARED_FOLDER / "findings.json").read_text(encoding="utf-8"))}
 
 
 @pytest.fixture(scope="session")
