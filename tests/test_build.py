@@ -6,6 +6,7 @@ never touched and the tests can run in any order.
 
 import ast
 import csv
+import functools
 import json
 import os
 import re
@@ -269,6 +270,7 @@ def test_no_stage_imports_another_stage(imported_at_run_time):
         assert not others, f"{stage.path} imports the stage(s) {sorted(others)}"
 
 
+@functools.cache  # each module is read once, however many stages import it
 def _file_literals(path):
     """Names of results files (``x.csv``, ``.json``, ``.md``, ``.npy``, ``.rrd``) written as whole string literals in a module."""
     tree = ast.parse((REPO / path).read_text())
