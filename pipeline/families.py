@@ -67,10 +67,11 @@ def columns(fam):
     omitted = np.empty(omega.size)
     for h in np.unique(H):  # the points of one truncation at once
         omitted[H == h] = multiharmonic.omitted_harmonics(replace(p, harmonics=int(h)), X[H == h, : 2 * h])
+    gain, deflection, _ = multiharmonic.orbit_measures(p, X, stiffness=False)
     return dict(
         freq_Hz=input_freq_hz(fam),
-        gain_dB=20 * np.log10(multiharmonic.gain_rms(p, X)),
-        deflection_rad=multiharmonic.deflection_amplitude(p, X),
+        gain_dB=20 * np.log10(gain),
+        deflection_rad=deflection,
         mean_rad=np.zeros(omega.size) if p.symmetric else mean_deflection(X),
         stable=np.where((np.abs(critical) < 1) | (fam["point"] != ""), "true", "false"),
         point=fam["point"],

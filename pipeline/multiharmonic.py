@@ -619,6 +619,19 @@ def _deflection(arc, y):
     return float(deflection_amplitude(arc.p, y[None, :-1] * arc.p.x_ref)[0])
 
 
+def _beyond(arc, y, theta_limit):
+    """Whether max |theta(t)| of the scaled point y exceeds theta_limit [rad].
+
+    The sum of the harmonics' amplitudes bounds the maximum: where it lies
+    clearly below the limit (most points, far from the torque peak), the
+    answer needs no samples of the orbit.
+    """
+    x = y[:-1] * arc.p.x_ref
+    if np.sum(np.hypot(x[0::2], x[1::2])) * (1 + 1e-12) < theta_limit:
+        return False
+    return _deflection(arc, y) > theta_limit
+
+
 def _refine_limit(arc, y, t, step, theta_limit):
     """The point between y and y + step t (tangent t) whose deflection is theta_limit."""
 
@@ -673,7 +686,7 @@ def _piece(cont, start, omega_lo, omega_hi, theta_limit, avoid=None):
             if step < STEP_MIN:
                 return points, folds, "stalled"
             continue
-        if _deflection(arc, y_new) > theta_limit:
+        if _beyond(arc, y_new, theta_limit):
             y_l, t_l = _refined(lambda: _refine_limit(arc, y, t, step, theta_limit), (y, t))
             points.append((y_l, t_l, H, cont.omitted(y_l, H)))
             return points, folds, "torque_peak"
@@ -762,7 +775,7 @@ def follow(cont, start, omega_range, max_points, close_to=None, event=None, thet
                 step /= 4
                 continue
             return points, "rejoined"
-        if theta_limit is not None and _deflection(arc, y_new) > theta_limit:
+        if theta_limit is not None and _beyond(arc, y_new, theta_limit):
             y_l, t_l = _refined(lambda: _refine_limit(arc, y, t, step, theta_limit), (y, t))
             points.append((y_l, t_l, H, ""))
             return points, "torque_peak"
@@ -839,7 +852,7 @@ def branch(nsee, J, D, A_tau, omega_start, omega_end):
             continue
         if reached_top and _distance(start[0], traced[0][1][-1][0]) < JOIN_DISTANCE:
             break  # the top's orbit is the first piece's end: one piece covers the range
-        if _deflection(cont.arc(start[2]), start[0]) > theta_limit:
+        if _beyond(cont.arc(start[2]), start[0], theta_limit):
             failures.append(f"no start at {omega / (2 * np.pi):.6g} Hz ({side} end): the orbit there lies past the torque-peak deflection")
             continue
         # a second piece stops where it meets the first's end; where the first reached the top on another
@@ -922,19 +935,61 @@ def own_harmonics(X):
     return np.where(nonzero.any(axis=1), nonzero.shape[1] - np.argmax(nonzero[:, ::-1], axis=1), 1)
 
 
-def _per_harmonics(problem, X, evaluate):
+def _per_harmonics(problem, X, evaluate, outputs=1):
     """evaluate(problem at H, X's rows at H) for each row's own H, in X's row order.
 
     A row's orbit is the same at its own H as zero-padded to a larger one,
-    and sampling it at its own H's sample count costs less.
+    and sampling it at its own H's sample count costs less. ``evaluate``
+    returns one array, or ``outputs`` of them (then so does this, stacked).
     """
     X = np.atleast_2d(X)
-    out = np.empty(X.shape[0])
+    out = np.empty((outputs, X.shape[0]))
     own = own_harmonics(X)
     for h in np.unique(own):
         sel = own == h
-        out[sel] = evaluate(replace(problem, harmonics=int(h)), X[sel, : 2 * h])
+        out[:, sel] = evaluate(replace(problem, harmonics=int(h)), X[sel, : 2 * h])
+    return out[0] if outputs == 1 else out
+
+
+def _check_samples(p, X_h):
+    """theta(t) of each row on the oversampled grid the orbit's measures read."""
+    return time_samples(p, X_h, CHECK_OVERSAMPLING * p.samples)
+
+
+def _torque_rms(p, theta):
+    return np.sqrt(np.mean(law_samples(p.nsee, theta) ** 2, axis=1))
+
+
+def _stiffness_mean(p, theta):
+    return law_samples(p.nsee, theta, stiffness=True).mean(axis=1)
+
+
+def _peak(p, X_h, theta):
+    out = np.empty(X_h.shape[0])
+    balance_kernel.trig_peak(np.ascontiguousarray(X_h), np.ascontiguousarray(theta), p.orders.astype(float), out)
     return out
+
+
+def orbit_measures(problem, X, stiffness=True):
+    """(gain_rms, deflection_amplitude, mean_stiffness) of each row of X, from one set of samples of each orbit.
+
+    Parameters
+    ----------
+    stiffness : bool, optional
+        Whether to average k_ns too (else the third is None).
+
+    Returns
+    -------
+    (ndarray, ndarray, ndarray or None)
+        Each shape (n,): the gain (dimensionless), max |theta| [rad] and k_m [N m/rad].
+    """
+
+    def measures(p, X_h):
+        theta = _check_samples(p, X_h)
+        return (_torque_rms(p, theta), _peak(p, X_h, theta)) + ((_stiffness_mean(p, theta),) if stiffness else ())
+
+    out = _per_harmonics(problem, X, measures, outputs=3 if stiffness else 2)
+    return out[0] / (problem.A_tau / np.sqrt(2)), out[1], out[2] if stiffness else None
 
 
 def initial_state(problem, X, omega):
@@ -957,12 +1012,7 @@ def gain_rms(problem, X):
     ndarray, shape (n,)
         Dimensionless.
     """
-
-    def rms(p, X_h):
-        tau = law_samples(p.nsee, time_samples(p, X_h, CHECK_OVERSAMPLING * p.samples))
-        return np.sqrt(np.mean(tau**2, axis=1))
-
-    return _per_harmonics(problem, X, rms) / (problem.A_tau / np.sqrt(2))
+    return _per_harmonics(problem, X, lambda p, X_h: _torque_rms(p, _check_samples(p, X_h))) / (problem.A_tau / np.sqrt(2))
 
 
 def mean_stiffness(problem, X):
@@ -978,7 +1028,7 @@ def mean_stiffness(problem, X):
     ndarray, shape (n,)
         k_m [N m/rad].
     """
-    return _per_harmonics(problem, X, lambda p, X_h: law_samples(p.nsee, time_samples(p, X_h, CHECK_OVERSAMPLING * p.samples), stiffness=True).mean(axis=1))
+    return _per_harmonics(problem, X, lambda p, X_h: _stiffness_mean(p, _check_samples(p, X_h)))
 
 
 def deflection_amplitude(problem, X):
@@ -994,14 +1044,7 @@ def deflection_amplitude(problem, X):
     ndarray, shape (n,)
         [rad].
     """
-
-    def peak(p, X_h):
-        out = np.empty(X_h.shape[0])
-        theta = time_samples(p, X_h, CHECK_OVERSAMPLING * p.samples)
-        balance_kernel.trig_peak(np.ascontiguousarray(X_h), np.ascontiguousarray(theta), p.orders.astype(float), out)
-        return out
-
-    return _per_harmonics(problem, X, peak)
+    return _per_harmonics(problem, X, lambda p, X_h: _peak(p, X_h, _check_samples(p, X_h)))
 
 
 def critical_crossing(problem, X, omega):

@@ -212,21 +212,22 @@ def multiharmonic_rows(params, amplitude_Nm):
     # (a complex pair has modulus sqrt(exp(-D T / J)) < 1)
     critical = mu[np.arange(mu.shape[0]), np.argmax(np.abs(mu), axis=1)].real
     n = omega.size
+    gain, deflection, k_mean = multiharmonic.orbit_measures(problem, X)
     return (
         dict(
             method=np.full(n, "multiharmonic"),
             amplitude_Nm=np.full(n, float(amplitude_Nm)),
             piece=piece,
             freq_Hz=omega / (2 * np.pi),
-            gain_dB=20 * np.log10(multiharmonic.gain_rms(problem, X)),
-            deflection_rad=multiharmonic.deflection_amplitude(problem, X),
+            gain_dB=20 * np.log10(gain),
+            deflection_rad=deflection,
             stable=_stable(np.abs(critical) < 1, kind),
             fold=kind.astype(str),
             harmonics=H,
             residual=residual,
             omitted=omitted,
             critical_multiplier=critical,
-            mean_stiffness_Nm_per_rad=multiharmonic.mean_stiffness(problem, X),
+            mean_stiffness_Nm_per_rad=k_mean,
             status=multiharmonic.point_status(residual, omitted),
         ),
         rows,

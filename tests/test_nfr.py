@@ -181,6 +181,41 @@ def test_deflection_amplitude_is_the_orbits_maximum():
     assert np.all(mh.deflection_amplitude(p, X) >= dense)
 
 
+def test_orbit_measures_against_dense_samples(paper):
+    # gain, peak and mean stiffness of rows of several own harmonic counts, in row
+    # order, against 2^16 samples of each orbit by the plain sums (theta by cos and
+    # sin of each order, the NSEE's numpy laws): one set of samples serves the three
+    rng = np.random.default_rng(5)
+    X = rng.normal(size=(7, 12)) * 0.3 / np.arange(1, 13) ** 2
+    X[1, 4:] = X[4, 8:] = X[5, 2:] = 0.0  # own H 2, 4 and 1 among rows of H 6
+    p = mh.Problem(paper.nsee, 0.005, 0.1, 3.0, 6, 1.0, 1.0)
+    gain, peak, k_m = mh.orbit_measures(p, X)
+    t = 2 * np.pi * np.arange(2**16) / 2**16
+    k = np.arange(1, 12, 2)
+    theta = np.cos(t[:, None] * k) @ X[:, 0::2].T + np.sin(t[:, None] * k) @ X[:, 1::2].T
+    tau = paper.nsee.torque(theta)
+    np.testing.assert_allclose(gain, np.sqrt(np.mean(tau**2, axis=0)) / (3.0 / np.sqrt(2)), rtol=1e-12)
+    np.testing.assert_allclose(peak, np.abs(theta).max(axis=0), rtol=1e-8)
+    np.testing.assert_allclose(k_m, paper.nsee.stiffness(theta).mean(axis=0), rtol=1e-12)
+    assert mh.orbit_measures(p, X, stiffness=False)[2] is None
+
+
+def test_deflection_limit_test_is_the_peaks(paper):
+    # _beyond (the continuation's torque-peak test) answers as the peak itself, also
+    # where its bound, the sum of the amplitudes, is the peak (one harmonic) at the limit
+    rng = np.random.default_rng(6)
+    p = mh.Problem(paper.nsee, 0.005, 0.1, 3.0, 5, 1.0, 1.0)
+    arc = mh._Arc(p)
+    for _ in range(200):
+        y = np.r_[rng.normal(size=10) * 0.2 / np.arange(1, 11), 1.0]
+        peak = mh._deflection(arc, y)
+        for limit in (0.5 * peak, peak * (1 - 1e-13), peak, peak * (1 + 1e-13), 2 * peak, np.sum(np.hypot(y[:-1:2], y[1:-1:2]))):
+            assert mh._beyond(arc, y, limit) == (peak > limit)
+    single = np.r_[0.3, 0.4, np.zeros(8), 1.0]  # amplitude 0.5 exactly
+    for limit in (0.5 - 1e-12, 0.5, 0.5 + 1e-12):
+        assert mh._beyond(arc, single, limit) == (mh._deflection(arc, single) > limit)
+
+
 def test_harmonic_balance_folds_are_where_omega_turns(hb15):
     # a fold: the tangent has no omega component (d omega / d A_1 = 0), the
     # balance's Jacobian in the coefficients is singular (a saddle-node), and
