@@ -350,13 +350,9 @@ def response_curve(law, J, D, A_tau, phi=None):
     """
     if phi is None:
         phi = phase_grid(PHASE_POINTS)
-    A = _amplitudes_along(law, J, D, A_tau, phi)
-    ok = np.isfinite(A)
+    sampled, ok = _sampled_curve(law, J, D, A_tau, phi)
     limits = [_range_limit(law, J, D, A_tau, phi[i], phi[i + 1], "leaves" if ok[i] else "returns") for i in np.flatnonzero(ok[:-1] != ok[1:])]
-    piece = np.cumsum(np.concatenate([[0], ok[1:] & ~ok[:-1]]))[ok]
-    piece -= piece[0] if piece.size else 0
-    phi, A = phi[ok], A[ok]
-    omega = frequency(J, D, A_tau, A, phi)
+    phi, A, omega, piece = (sampled[k] for k in ("phi", "A", "omega", "piece"))
     curve = dict(
         phi=phi,
         A=A,
@@ -376,6 +372,15 @@ def response_curve(law, J, D, A_tau, phi=None):
         kind = "jump_down" if slope[i] > 0 else "jump_up"
         folds.append(Fold(kind, p, a, w, float(gain(law, A_tau, np.array([a]))[0])))
     return curve, folds, limits
+
+
+def _sampled_curve(law, J, D, A_tau, phi):
+    """({phi, A, omega, piece} at the phases inside the static range, which of ``phi`` those are): response_curve's samples alone."""
+    A = _amplitudes_along(law, J, D, A_tau, phi)
+    ok = np.isfinite(A)
+    piece = np.cumsum(np.concatenate([[0], ok[1:] & ~ok[:-1]]))[ok]
+    piece -= piece[0] if piece.size else 0
+    return dict(phi=phi[ok], A=A[ok], omega=frequency(J, D, A_tau, A[ok], phi[ok]), piece=piece), ok
 
 
 def _amplitude_between(law, J, D, A_tau, phi, phis, As):
@@ -674,7 +679,7 @@ def point_at_frequency(law, J, D, A_tau, omega, branch="low", phase_points=201):
         A [rad] and phi [rad].
     """
     grid = phase_grid(phase_points)
-    curve, _, _ = response_curve(law, J, D, A_tau, grid)
+    curve, _ = _sampled_curve(law, J, D, A_tau, grid)  # its folds and range limits are not needed here
     # the piece that holds the end of the curve the branch is connected to
     end = 0 if branch == "low" else -1
     connected = curve["phi"].size and curve["phi"][end] == grid[end]
