@@ -211,9 +211,11 @@ def _amplitudes_along(law, J, D, A_tau, phi, stride=16):
     coarse = np.unique(np.r_[np.arange(0, phi.size, stride), phi.size - 1]) if phi.size else np.arange(0)
     A_coarse = amplitude_at_phase(law, J, D, A_tau, phi[coarse])
     known = np.isfinite(A_coarse)
-    start = np.exp(np.interp(phi, phi[coarse][known], np.log(A_coarse[known]))) if known.sum() >= 2 else None
-    A = amplitude_at_phase(law, J, D, A_tau, phi, start)
-    A[coarse] = A_coarse
+    rest = np.ones(phi.size, dtype=bool)
+    rest[coarse] = False
+    start = np.exp(np.interp(phi[rest], phi[coarse][known], np.log(A_coarse[known]))) if known.sum() >= 2 else None
+    A = np.empty(phi.size)
+    A[coarse], A[rest] = A_coarse, amplitude_at_phase(law, J, D, A_tau, phi[rest], start)
     return A
 
 
