@@ -5,9 +5,10 @@
 - the batched numerical describing function against scipy's quad per case;
 - the full frequency sweep (physical and the paper's DF model, every params
   amplitude, the finest sweep grid, both gain definitions from one run)
-  with the compiled integrator and the DF closed form, against solve_ivp
-  (DOP853, rtol 1e-9) per case on a random sample of SWEEP_SAMPLE of those
-  cases;
+  with the compiled integrator, its steady states shot by Newton, and the
+  DF closed form, against waiting for the steady states (the previous
+  algorithm) and against solve_ivp (DOP853, rtol 1e-9) per case, run as
+  long as waiting ran, on a random sample of SWEEP_SAMPLE of those cases;
 - each algorithm a stage's speed now rests on against the one it replaced,
   in the same process: the sweep's DF cases in closed form against RK4,
   the compiled RK4 loop against numpy's batched RK4 on the stepped sweeps'
@@ -264,26 +265,42 @@ def bench_stage_start(params_path, runs=3):
 
 
 def bench_sweep(params, rng):
-    """The full sweep batched, against solve_ivp one case at a time."""
+    """The full sweep batched, with its steady states shot, against waiting for them and against solve_ivp one case at a time."""
     exp = params.experiment
     A_df, omega_df, N_df = _sweep_cases(params, [PAPER_DF])  # the physical model at the same cases first
     A_tau, omega = np.tile(A_df, 2), np.tile(omega_df, 2)
     N = np.concatenate([np.zeros(N_df.size), N_df])
     physical = np.arange(A_tau.size) < N_df.size
     amplitudes = len(exp.torque_amplitudes_Nm)
-    res, batch_s = _time(lambda: simulate(params.nsee, params.actuator, A_tau, omega, N, exp.settle_rtol, exp.settle_max_time_s, physical=physical))
+    run = functools.partial(simulate, params.nsee, params.actuator, A_tau, omega, N, exp.settle_rtol, exp.settle_max_time_s, physical=physical)
+    res, batch_s = _time(lambda: run(shoot=True))
+    waited, waited_s = _time(run)
+    both = res.settled & waited.settled & (res.steady_periods == waited.steady_periods)
+    diff = np.max(np.abs(20 * np.log10(res.gain_steady[both] / waited.gain_steady[both])), initial=0.0)
+    _line(
+        "frequency sweep",
+        f"steady states shot by Newton on the period map ({int(np.sum(res.settled & ~waited.settled))} settled that waiting left unsettled at {exp.settle_max_time_s:g} s)",
+        batch_s,
+        A_tau.size,
+        "waited for (the previous algorithm)",
+        waited_s,
+        A_tau.size,
+        diff,
+        "dB on the cases settled both ways",
+    )
     sample = rng.choice(A_tau.size, size=SWEEP_SAMPLE, replace=False)
 
     def reference_gains():
+        # solve_ivp from rest for as long as waiting integrated: what a per-case loop would run
         out = []
         for i in sample:
-            sol = reference.solve_case(params.nsee, params.actuator, A_tau[i], omega[i], None if physical[i] else N[i], res.periods[i], rtol=1e-9, atol=1e-12)
-            out.append(reference.gains(sol["boundary"], A_tau[i], omega[i], res.steady_periods[i]))
+            sol = reference.solve_case(params.nsee, params.actuator, A_tau[i], omega[i], None if physical[i] else N[i], waited.periods[i], rtol=1e-9, atol=1e-12)
+            out.append(reference.gains(sol["boundary"], A_tau[i], omega[i], waited.steady_periods[i]))
         return np.array(out)
 
     ref, loop_s = _time(reference_gains)
-    ours = np.column_stack([res.gain_window[sample], res.gain_steady[sample]])
-    diff = np.max(np.abs(20 * np.log10(ours) - 20 * np.log10(ref)))
+    steady = both[sample]  # the steady gain compared where both rules settled on the same period
+    diff = max(np.max(np.abs(20 * np.log10(res.gain_window[sample] / ref[:, 0]))), np.max(np.abs(20 * np.log10(res.gain_steady[sample][steady] / ref[steady, 1])), initial=0.0))
     per_batch, per_loop = batch_s / A_tau.size, loop_s / SWEEP_SAMPLE
     print(
         f"frequency sweep: {A_tau.size} cases ({amplitudes} amplitudes x {A_df.size // amplitudes} frequencies x 2 models) batched in "

@@ -276,7 +276,7 @@ def build(params, results):
         pieces,
         points,
         bifurcations,
-        _agreement(params, branches, asym, points, phs, drift)
+        _agreement(params, branches, asym, bifurcations, points, phs, drift)
         + _asymmetric(asym, asym_ranges, rows)
         + _subharmonics(subharmonics, sub_ranges, rows)
         + _over_every_family(rows, asym, subharmonics)
@@ -293,11 +293,31 @@ def build(params, results):
     return {"folds.csv": folds_csv, "bandwidth.csv": stage.csv_text({k: np.array(v) for k, v in bw.items()}), "nfr.md": text}
 
 
-def sorted_stable_pieces(branch):
-    """(freq_Hz, gain_dB) of each of ``stable_pieces``, in increasing frequency: what ``stable_gain_at`` reads."""
+def sorted_stable_pieces(branch, changes_hz=()):
+    """(freq_Hz, gain_dB) of each of ``stable_pieces``, in increasing frequency: what ``stable_gain_at`` reads.
+
+    ``changes_hz``: where the branch's stability changes between two of its
+    points (its located symmetry-breaking and period-doubling points,
+    bifurcations.csv). A piece whose end point neighbours an unstable point
+    across such a frequency reaches it, the gain interpolated between the
+    two: the stable orbits begin at the bifurcation, not at the first
+    stable point the continuation happened to step on.
+    """
+    changes = np.sort(np.asarray(changes_hz, dtype=float))
+    f_all, g_all, piece = branch["freq_Hz"], branch["gain_dB"], branch["piece"]
     out = []
     for a, b in stable_pieces(branch):
-        fr, g = branch["freq_Hz"][a:b], branch["gain_dB"][a:b]
+        fr, g = list(f_all[a:b]), list(g_all[a:b])
+        for end, beyond, at in ((a, a - 1, 0), (b - 1, b, len(fr))):
+            if not (0 <= beyond < f_all.size and piece[beyond] == piece[end] and branch["stable"][beyond] != "true"):
+                continue
+            lo, hi = sorted((f_all[end], f_all[beyond]))
+            inside = changes[(changes > lo) & (changes < hi)]
+            if inside.size == 1:
+                f_c = float(inside[0])
+                fr.insert(at, f_c)
+                g.insert(at, float(np.interp(f_c, [lo, hi], [g_all[end], g_all[beyond]] if f_all[end] < f_all[beyond] else [g_all[beyond], g_all[end]])))
+        fr, g = np.array(fr), np.array(g)
         order = np.argsort(fr)
         out.append((fr[order], g[order]))
     return out
@@ -323,8 +343,11 @@ def asymmetric_branch(asym, amplitude_Nm):
     return dict(c, piece=c["family"], fold=np.where(c["point"] == "symmetry_breaking", "", c["point"]))
 
 
-def settled_on_branches(branches, asym, a, freq_hz, gain_db, tol_hz):
+def settled_on_branches(branches, asym, bifurcations, a, freq_hz, gain_db, tol_hz):
     """Per settled period-1 state at amplitude a: which stable branch it lies on and its gap [dB] to it.
+
+    A state between a branch's last unstable and first stable point counts
+    from the located bifurcation between them on (``sorted_stable_pieces``).
 
     Returns
     -------
@@ -333,7 +356,11 @@ def settled_on_branches(branches, asym, a, freq_hz, gain_db, tol_hz):
         branch), "asymmetric" (of a stable asymmetric family) or "none",
         and the gap to the nearest stable state of that kind (NaN for "none").
     """
-    tables = [(kind, sorted_stable_pieces(table) if table["freq_Hz"].size else []) for kind, table in (("symmetric", _select(branches, method="multiharmonic", amplitude_Nm=a)), ("asymmetric", asymmetric_branch(asym, a)))]
+    changes = {
+        family: bifurcations["freq_Hz"][(bifurcations["amplitude_Nm"] == a) & (bifurcations["family"] == family) & np.isin(bifurcations["kind"], ("symmetry_breaking", "period_doubling")) & (bifurcations["status"] != "not_located")]
+        for family in ("symmetric", "asymmetric")
+    }
+    tables = [(kind, sorted_stable_pieces(table, changes[kind]) if table["freq_Hz"].size else []) for kind, table in (("symmetric", _select(branches, method="multiharmonic", amplitude_Nm=a)), ("asymmetric", asymmetric_branch(asym, a)))]
     kinds, gaps = [], []
     for f, g in zip(freq_hz, gain_db):
         for kind, pieces in tables:
@@ -352,15 +379,15 @@ def settled_on_branches(branches, asym, a, freq_hz, gain_db, tol_hz):
 SETTLED_GAP_DB = 0.2  # a settled time-domain state this close in gain to a stable branch lies on it
 
 
-def _agreement(params, branches, asym, points, phs, drift):
+def _agreement(params, branches, asym, bifurcations, points, phs, drift):
     """Lines: do the time-domain steady states agree with the harmonic balance, and why not where not."""
     exp = params.experiment
     L = [
         "## The time domain against the harmonic balance",
         "",
-        "Each stepped-sweep step and each from-rest run (finest grid) that settled on a period-1 orbit (its gain and its mean deflection repeat over three windows of its period, "
-        f"to stepped_sweep_settle_rtol = {exp.stepped_sweep_settle_rtol:g} and settle_rtol = {exp.settle_rtol:g}) against the stable branches of the harmonic balance at its "
-        f"frequency (or within the {exp.stepped_sweep_refine_Hz:g} Hz a sweep locates a fold to): the symmetric branch's, else an asymmetric family's (below); a state within {SETTLED_GAP_DB:g} dB of one lies on it. The gaps are the largest over the states on each. How many did not settle and why (`status` in `stepped_sweeps.csv` and `fa_phs.csv`: a `drifting` case's gain "
+        "Each stepped-sweep step and each from-rest run (finest grid) that settled on a period-1 orbit (a step: its gain and its mean deflection repeat over three windows of its period, "
+        f"to stepped_sweep_settle_rtol = {exp.stepped_sweep_settle_rtol:g}; a run: its state repeats after one period to settle_rtol = {exp.settle_rtol:g}, as the run reached it or as Newton on the period map solved for it once the run neared it, `shooting_periods` in `fa_phs.csv`) against the stable branches of the harmonic balance at its "
+        f"frequency (or within the {exp.stepped_sweep_refine_Hz:g} Hz a sweep locates a fold to; a branch's stable orbits begin at its located bifurcation, between two of its points): the symmetric branch's, else an asymmetric family's (below); a state within {SETTLED_GAP_DB:g} dB of one lies on it. The gaps are the largest over the states on each. How many did not settle and why (`status` in `stepped_sweeps.csv` and `fa_phs.csv`: a `drifting` case's gain "
         "repeats while its mean deflection still moves):",
         "",
         "| A_tau [N m] | settled steps: on symmetric / asymmetric / none | from rest: on symmetric / asymmetric / none | largest gap: symmetric / asymmetric [dB] | drifting | subharmonic | unsettled | past the torque peak | from rest: drifting / unsettled of the finest grid |",
@@ -373,7 +400,7 @@ def _agreement(params, branches, asym, points, phs, drift):
         cells, gaps = [], {"symmetric": [], "asymmetric": []}
         for table, gain, tol in ((st, "gain_dB", exp.stepped_sweep_refine_Hz), (rest, "gain_steady_dB", 1e-9 * exp.sweep_freq_max_Hz)):  # rounding: the range's ends
             on = (table["status"] == "settled") & (table["steady_periods"] == 1)
-            kinds, gap = settled_on_branches(branches, asym, a, table["freq_Hz"][on], table[gain][on], tol)
+            kinds, gap = settled_on_branches(branches, asym, bifurcations, a, table["freq_Hz"][on], table[gain][on], tol)
             cells.append(" / ".join(str(kinds.count(k)) for k in ("symmetric", "asymmetric", "none")))
             for k, g in zip(kinds, gap):
                 if k in gaps:

@@ -5,7 +5,9 @@ Entities read like the experiment: /<model>/A<amplitude>Nm/f<frequency>Hz/
 describing_function} (the paper's DF: eq. df at A from eq. nr; tau_act the
 physical run's only: the input is the same), a series each, on one
 ``sim_time`` timeline (a duration, s), each run from rest to its steady
-state. The trace cases come from results/phsresult.csv and dfsresult.csv;
+state (or, for a physical run that the sweep's shooting settled, to where
+its steady state was solved: pipeline.simulate's ``shoot``, as in
+fa_phs.csv). The trace cases come from results/phsresult.csv and dfsresult.csv;
 every case of the coarsest sweep grid is simulated here, sampled
 SAMPLES_PER_FASTEST_CYCLE times per cycle of the model's fastest natural
 frequency and at least SAMPLES_PER_INPUT_PERIOD times per input period, so
@@ -52,7 +54,7 @@ from pipeline.stage import atomic_path, parse_args, read_columns, read_csv
 from pipeline.vocabulary import MODELS, PAPER_DF, SWEEP_DIRECTIONS, SWEEP_TRACE_COLUMNS
 
 WRITES = {
-    "traces.rrd": "a rerun recording of every trace case and every case of the coarsest sweep grid, both models, from rest to steady state (each run's `torques` and `motion` entities, a series per signal and a row per sample: 4 samples per cycle of the fastest natural frequency, at least 8 per input period; the trace cases at the 100 per period of `phsresult.csv`; the input `tau_act` once per case, under the physical run), each with its metadata (gains by definition, status, period), the stepped sweeps, the steady-state branches of every family in 3D (`/steady_state`: frequency, amplitude, gain; stable and unstable runs, bifurcation points, settled runs from rest), the NSEE in motion, and a blueprint that opens on the paper's panels; `make view` opens it, `make test-viewer` checks it in headless Chromium. Deterministic in content (`rerun rrd compare --unordered`), not byte for byte",
+    "traces.rrd": "a rerun recording of every trace case and every case of the coarsest sweep grid, both models, from rest to steady state (a physical run settled by shooting, as in `fa_phs.csv`, to where its steady state was solved: metadata `shooting_periods`; each run's `torques` and `motion` entities, a series per signal and a row per sample: 4 samples per cycle of the fastest natural frequency, at least 8 per input period; the trace cases at the 100 per period of `phsresult.csv`; the input `tau_act` once per case, under the physical run), each with its metadata (gains by definition, status, period), the stepped sweeps, the steady-state branches of every family in 3D (`/steady_state`: frequency, amplitude, gain; stable and unstable runs, bifurcation points, settled runs from rest), the NSEE in motion, and a blueprint that opens on the paper's panels; `make view` opens it, `make test-viewer` checks it in headless Chromium. Deterministic in content (`rerun rrd compare --unordered`), not byte for byte",
 }
 READS = (
     "phsresult.csv",
@@ -160,7 +162,7 @@ def sweep_traces(params):
     A_tau = np.concatenate([np.repeat(amps, freqs.size), [a for a, _ in exp.trace_cases_Nm_Hz]])
     F = np.concatenate([np.tile(freqs, amps.size), [f for _, f in exp.trace_cases_Nm_Hz]])
     spp = samples_per_period(params, A_tau, F)
-    res = run_both_models(params, A_tau, F, np.concatenate([spp[m] for m in MODELS]))
+    res = run_both_models(params, A_tau, F, np.concatenate([spp[m] for m in MODELS]), shoot=True)
     status = case_status(res.settled, res.steady_periods, res.deflection_max, params.nsee.peak_deflection, res.drifting)
     traces, meta = {}, {}
     for i, trace in enumerate(res.traces):
@@ -178,6 +180,7 @@ def sweep_traces(params):
             "status": str(status[i]),
             "steady_period_input_periods": int(res.steady_periods[i]),
             "periods_simulated": int(res.periods[i]),
+            "shooting_periods": int(res.shooting_periods[i]),
             "samples_per_input_period": int(np.concatenate([spp[m] for m in MODELS])[i]),
         }
     return traces, meta

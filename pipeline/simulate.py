@@ -28,6 +28,8 @@ gain is then taken over those P periods. A case that has not settled by
 unsettled and is flagged (the slowest transient is the
 mean offset of a small, fast oscillation, restored only by the spring's
 cubic stiffness, which decays algebraically rather than exponentially).
+With ``shoot``, a case near a period-one steady state solves for it by
+Newton on the period map instead of waiting (pipeline.kernel).
 """
 
 from dataclasses import dataclass
@@ -77,6 +79,9 @@ class Result:
         repeats while the mean deflection still moves: a transient offset
         that the NSEE, stiffness-free at theta = 0, restores only
         algebraically. With settle_on="gain" such a case stops at once.
+    shooting_periods : ndarray of int
+        Periods integrated by the shooting's Newton steps (``shoot``),
+        beside the run's own ``periods``; 0 without shooting.
     """
 
     gain_window: np.ndarray
@@ -90,6 +95,7 @@ class Result:
     v_end: np.ndarray = None
     deflection_max: np.ndarray = None
     drifting: np.ndarray = None
+    shooting_periods: np.ndarray = None
 
 
 # What became of a time-domain case, most serious first (case_status).
@@ -165,7 +171,7 @@ def steps_per_period(omega, omega_natural, multiple_of=1):
     return np.maximum(M, 4 * multiple_of)
 
 
-def simulate(nsee, actuator, torque_amplitude_Nm, omega, stiffness, settle_rtol, max_time_s, *, physical, samples_per_period=None, initial_state=None, next_run=None, settle_on="state"):
+def simulate(nsee, actuator, torque_amplitude_Nm, omega, stiffness, settle_rtol, max_time_s, *, physical, samples_per_period=None, initial_state=None, next_run=None, settle_on="state", shoot=False):
     """Integrate every case until it settles. Implements Sec. IV-A/B.
 
     Parameters
@@ -207,6 +213,15 @@ def simulate(nsee, actuator, torque_amplitude_Nm, omega, stiffness, settle_rtol,
         windows of P periods, to ``settle_rtol``. The second ignores a slow
         drift that leaves the gain unchanged, and still waits for a state
         that is leaving a branch.
+    shoot : bool, optional
+        Solve for a period-one steady state rather than wait for it: once a
+        case's state moves by at most kernel.SHOOT_FROM of its range in a
+        period, Newton on the period map (with the map's own Jacobian)
+        finds its fixed point, which settles the case where it is stable
+        and the run's last states close in on it (pipeline.kernel). A trace
+        is the run's own up to there. The fixed point meets the settling test's criterion,
+        so the gains agree with waiting's to ``settle_rtol``; a case that
+        would have drifted or not settled by ``max_time_s`` may settle.
 
     Returns
     -------
@@ -256,7 +271,9 @@ def simulate(nsee, actuator, torque_amplitude_Nm, omega, stiffness, settle_rtol,
         periods_max = np.maximum(2, np.ceil(t_max[pending] / (Mc * hc)).astype(int) + 1)
         buffer = np.zeros((pending.size, int(np.max(periods_max * spp[pending])) if record else 0, len(kernel.SAMPLE_COLUMNS)))
         out_c, flags_c = np.full((pending.size, out.shape[1]), np.nan), np.zeros((pending.size, flags.shape[1]), dtype=np.int64)
-        kernel.run_cases(physical[pending], N[pending], A_tau[pending], Mc, hc, t_max[pending], theta[pending], v[pending], J, D, law, settle_on == "gain", float(settle_rtol), every, t_start[pending], buffer, out_c, flags_c, numba.get_num_threads())
+        kernel.run_cases(
+            physical[pending], N[pending], A_tau[pending], Mc, hc, t_max[pending], theta[pending], v[pending], J, D, law, settle_on == "gain", float(settle_rtol), bool(shoot), every, t_start[pending], buffer, out_c, flags_c, numba.get_num_threads()
+        )
         out[pending], flags[pending] = out_c, flags_c
         again = []
         for c, i in enumerate(pending):
@@ -282,10 +299,10 @@ def simulate(nsee, actuator, torque_amplitude_Nm, omega, stiffness, settle_rtol,
         traces = [dict(zip(kernel.SAMPLE_COLUMNS, np.concatenate(blocks).T)) for blocks in samples]
     gain_window, gain_steady, theta_end, v_end, deflection_max = out.T
     steady_periods, periods_done, drifting = flags[:, 0], flags[:, 1], flags[:, 2].astype(bool)
-    return Result(gain_window, gain_steady, steady_periods > 0, steady_periods, periods_done, M, traces, theta_end, v_end, deflection_max, drifting)
+    return Result(gain_window, gain_steady, steady_periods > 0, steady_periods, periods_done, M, traces, theta_end, v_end, deflection_max, drifting, flags[:, 4])
 
 
-def run_both_models(params, torque_amplitude_Nm, freq_hz, samples_per_period):
+def run_both_models(params, torque_amplitude_Nm, freq_hz, samples_per_period, shoot=False):
     """Traces of the physical and the paper's DF model for every (A_tau, f) pair.
 
     Returns
@@ -300,6 +317,9 @@ def run_both_models(params, torque_amplitude_Nm, freq_hz, samples_per_period):
         The cases [N m], [Hz].
     samples_per_period : int or array_like
         Trace samples per input period (per case, both models in turn).
+    shoot : bool, optional
+        ``simulate``'s: the physical runs solve for their steady states
+        once near them, each trace ending there.
     """
     A_tau, f = np.asarray(torque_amplitude_Nm, dtype=float), np.asarray(freq_hz, dtype=float)
     exp = params.experiment
@@ -313,4 +333,5 @@ def run_both_models(params, torque_amplitude_Nm, freq_hz, samples_per_period):
         exp.settle_max_time_s,
         physical=np.arange(2 * A_tau.size) < A_tau.size,
         samples_per_period=samples_per_period,
+        shoot=shoot,
     )

@@ -9,7 +9,11 @@ and the case's ``status`` (pipeline.simulate.CASE_STATUSES: settled,
 subharmonic, unsettled, or beyond the NSEE's torque peak). The DF model is run for every DF stiffness and
 inversion of pipeline.describing (the paper's is df_maclaurin with the
 maclaurin inversion). All cases are one batch of pipeline.simulate;
-frequencies shared by several grids are simulated once.
+frequencies shared by several grids are simulated once. A physical case
+near a period-one steady state solves for it by Newton on the period map
+rather than waiting (pipeline.simulate's ``shoot``): the steady state the
+run was closing in on, reached where waiting would have taken longer than
+``settle_max_time_s``.
 
 Writes ``fa_phs.csv`` and ``fa_dfs.csv``.
 """
@@ -26,7 +30,7 @@ WRITES = {
     (
         "fa_phs.csv",
         "fa_dfs.csv",
-    ): "frequency responses from rest, per grid, amplitude and frequency: `gain_eq_dB` (eq. (21) over [T, 2T]), `gain_steady_dB` (over the settled steady state), `settled`, `steady_periods` (1 = at the input period, 2-4 = subharmonic), `periods` simulated, `deflection_max_rad` (over the steady state) and `status` (`settled`, `subharmonic`, `unsettled`, `drifting`: the gain repeats but the mean deflection still moves, a transient offset the NSEE restores only slowly, or `beyond_torque_peak`: the deflection passes the NSEE's torque-peak deflection); the DF file once per DF stiffness (`df_maclaurin` = eq. (20), `df_exact` = numerical DF of eq. (8), `secant` = tau(A)/A) and inversion (`maclaurin` = eq. (22), `exact`)",
+    ): "frequency responses from rest, per grid, amplitude and frequency: `gain_eq_dB` (eq. (21) over [T, 2T]), `gain_steady_dB` (over the settled steady state), `settled`, `steady_periods` (1 = at the input period, 2-4 = subharmonic), `periods` simulated from rest, `shooting_periods` (periods integrated by the Newton steps that solve for a period-one steady state once the run nears one, pipeline.simulate's shoot; 0 for the DF model, solved in closed form), `deflection_max_rad` (over the steady state) and `status` (`settled`, `subharmonic`, `unsettled`, `drifting`: the gain repeats but the mean deflection still moves, a transient offset the NSEE restores only slowly, or `beyond_torque_peak`: the deflection passes the NSEE's torque-peak deflection); the DF file once per DF stiffness (`df_maclaurin` = eq. (20), `df_exact` = numerical DF of eq. (8), `secant` = tau(A)/A) and inversion (`maclaurin` = eq. (22), `exact`)",
 }
 READS = ()
 
@@ -58,6 +62,7 @@ def run_sweep(params):
         exp.settle_rtol,
         exp.settle_max_time_s,
         physical=np.repeat([model == "physical" for model, _, _ in blocks], n),
+        shoot=True,
     )
     out = []
     for b, (model, stiffness, inversion) in enumerate(blocks):
@@ -75,6 +80,7 @@ def run_sweep(params):
                 settled=res.settled[sl],
                 steady_periods=res.steady_periods[sl],
                 periods=res.periods[sl],
+                shooting_periods=res.shooting_periods[sl],
                 deflection_max=res.deflection_max[sl],
                 status=case_status(res.settled[sl], res.steady_periods[sl], res.deflection_max[sl], nsee.peak_deflection, res.drifting[sl]),
             )
@@ -85,7 +91,7 @@ def run_sweep(params):
 def _rows(block, freqs, members):
     """Long-format columns for one variant: every grid, amplitude, frequency."""
     n_f = freqs.size
-    cols = {k: [] for k in ("grid_step_Hz", "amplitude_Nm", "freq_Hz", "gain_eq_dB", "gain_steady_dB", "settled", "steady_periods", "periods", "deflection_max_rad", "status", "N")}
+    cols = {k: [] for k in ("grid_step_Hz", "amplitude_Nm", "freq_Hz", "gain_eq_dB", "gain_steady_dB", "settled", "steady_periods", "periods", "shooting_periods", "deflection_max_rad", "status", "N")}
     for step, idx in members.items():
         for a_i in range(block["amplitude_Nm"].size // n_f):
             rows = a_i * n_f + idx
@@ -97,6 +103,7 @@ def _rows(block, freqs, members):
             cols["settled"].append(np.where(block["settled"][rows], "true", "false"))
             cols["steady_periods"].append(block["steady_periods"][rows])
             cols["periods"].append(block["periods"][rows])
+            cols["shooting_periods"].append(block["shooting_periods"][rows])
             cols["deflection_max_rad"].append(block["deflection_max"][rows])
             cols["status"].append(block["status"][rows])
             cols["N"].append(block["N"][rows])

@@ -134,8 +134,12 @@ def test_asymmetric_families_of_the_paper_actuator(reference):
     assert set(c["status"]) == {"ok"} and np.max(c["residual"]) < 1e-10
 
 
-def _stable_states(table):
-    """(freq, gain, deflection) of each run of consecutive stable points of a branch table; a fold ends one run and begins the next."""
+def _stable_states(table, changes_hz=()):
+    """(freq, gain, deflection) of each run of consecutive stable points of a branch table; a fold ends one run and begins the next.
+
+    A run next to an unstable point of its piece reaches a stability change (a located bifurcation) that lies
+    between the two, its gain and deflection interpolated there.
+    """
     piece = table["piece"] if "piece" in table else table["family"]
     fold = table["fold"] if "fold" in table else np.where(np.isin(table["point"], ("jump_down", "jump_up")), table["point"], "")
     runs, run = [], []
@@ -149,7 +153,18 @@ def _stable_states(table):
                 runs.append(run)
                 run = [i]
     runs.append(run)
-    return [tuple(table[k][r] for k in ("freq_Hz", "gain_dB", "deflection_rad")) for r in runs if len(r) >= 2]
+    out = []
+    for r in (r for r in runs if len(r) >= 2):
+        cols = [list(table[k][r]) for k in ("freq_Hz", "gain_dB", "deflection_rad")]
+        for end, nb in ((r[0], r[0] - 1), (r[-1], r[-1] + 1)):
+            if 0 <= nb < table["freq_Hz"].size and piece[nb] == piece[end] and table["stable"][nb] != "true":
+                f0, f1 = table["freq_Hz"][end], table["freq_Hz"][nb]
+                for fc in (c for c in changes_hz if min(f0, f1) < c < max(f0, f1)):
+                    w = (fc - f0) / (f1 - f0)
+                    for col, k in zip(cols, ("freq_Hz", "gain_dB", "deflection_rad")):
+                        col.append(fc if k == "freq_Hz" else (1 - w) * table[k][end] + w * table[k][nb])
+        out.append(tuple(np.array(c) for c in cols))
+    return out
 
 
 def _on_a_stable_run(runs, f, gain, deflection):
@@ -164,9 +179,12 @@ def _on_a_stable_run(runs, f, gain, deflection):
 def test_every_settled_period_one_state_lies_on_a_stable_branch(reference):
     # every stepped-sweep step and from-rest run that settled on a period-1 orbit: on a stable symmetric
     # branch or a stable asymmetric family at its frequency, within 0.2 dB in gain and 2 % in max |theta|
-    # (a step within the sweep's 0.01 Hz fold location of a branch's end counts at that end)
+    # (a step within the sweep's 0.01 Hz fold location of a branch's end counts at that end; a run's stable
+    # orbits begin at the located bifurcation, between two of the continuation's points)
     br = read_columns(reference / "results" / "nfr_branches.csv")
     asym = read_columns(reference / "results" / "asymmetric.csv")
+    bif = read_columns(reference / "results" / "bifurcations.csv")
+    changes = (bif["status"] != "not_located") & np.isin(bif["kind"], ("symmetry_breaking", "period_doubling"))
     on_asymmetric = 0
     for name, gain in (("stepped_sweeps.csv", "gain_dB"), ("fa_phs.csv", "gain_steady_dB")):
         st = read_columns(reference / "results" / name)
@@ -175,7 +193,8 @@ def test_every_settled_period_one_state_lies_on_a_stable_branch(reference):
         for a in np.unique(st["amplitude_Nm"][settled]):
             hb = {k: v[(br["method"] == "multiharmonic") & (br["amplitude_Nm"] == a)] for k, v in br.items()}
             am = {k: v[asym["amplitude_Nm"] == a] for k, v in asym.items()}
-            sym_runs, asym_runs = _stable_states(hb), _stable_states(am)
+            sym_runs = _stable_states(hb, bif["freq_Hz"][changes & (bif["family"] == "symmetric") & (bif["amplitude_Nm"] == a)])
+            asym_runs = _stable_states(am, bif["freq_Hz"][changes & (bif["family"] == "asymmetric") & (bif["amplitude_Nm"] == a)])
             for i in settled[st["amplitude_Nm"][settled] == a]:
                 f, g, d = st["freq_Hz"][i], st[gain][i], st["deflection_max_rad"][i]
                 if any(_on_a_stable_run(sym_runs, f + df, g, d) for df in (0.0, -0.01, 0.01)):

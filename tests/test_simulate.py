@@ -200,3 +200,105 @@ def test_the_compiled_loop_takes_numpys_rk4_steps_bit_for_bit(paper):
     theta, v = reference.rk4_fixed_steps(paper.nsee, paper.actuator, A, omega, res.steps_per_period, periods)
     np.testing.assert_array_equal(res.theta_end, theta)
     np.testing.assert_array_equal(res.v_end, v)
+
+
+# Shooting (simulate's shoot): runs the waiting rule left drifting at 1 N m, 30 Hz, or unsettled at 5 s
+# (3 N m, 5 Hz on an asymmetric orbit; 5 N m, 7.3 Hz beside a symmetry-breaking point, multiplier near 1),
+# and an ordinary one.
+SHOT = [(1.0, 30.0), (3.0, 5.0), (5.0, 7.3), (9.0, 12.0)]
+
+
+@pytest.fixture(scope="module")
+def shot(paper):
+    A = np.array([a for a, _ in SHOT])
+    omega = 2 * np.pi * np.array([f for _, f in SHOT])
+    return A, omega, simulate(paper.nsee, paper.actuator, A, omega, None, 1e-6, 5.0, physical=True, shoot=True)
+
+
+def test_a_shot_steady_state_is_a_periodic_orbit_of_the_exact_model(paper, shot):
+    # solve_ivp (DOP853, rtol 1e-10) started on the fixed point returns to it after one period, to the
+    # integrator's accuracy, with the shot gain
+    A, omega, res = shot
+    assert res.settled.all() and (res.steady_periods == 1).all() and (res.shooting_periods > 0).all()
+    assert not res.drifting.any()
+    for i in range(A.size):
+        sol = reference.solve_case(paper.nsee, paper.actuator, A[i], omega[i], None, 1, initial_state=(res.theta_end[i], res.v_end[i]), samples_per_period=400)
+        theta, v, q = sol["boundary"][-1]
+        trace = sol["trace"]
+        assert abs(theta - res.theta_end[i]) <= 1e-5 * np.max(np.abs(trace["theta_rad"]))
+        assert abs(v - res.v_end[i]) <= 1e-5 * np.max(np.abs(trace["omega_rad_per_s"]))
+        gain = np.sqrt(2 * q * omega[i] / (2 * np.pi)) / A[i]
+        assert db(res.gain_steady[i]) == pytest.approx(db(gain), abs=1e-4)
+        assert res.deflection_max[i] == pytest.approx(np.max(np.abs(trace["theta_rad"])), rel=1e-3)
+
+
+def test_a_shot_steady_state_is_where_the_run_goes(paper, shot):
+    # waited for long enough (60 s), each run settles where the shooting put it, with the same gain
+    A, omega, res = shot
+    late = simulate(paper.nsee, paper.actuator, A, omega, None, 1e-6, 60.0, physical=True)
+    assert late.settled.all()
+    np.testing.assert_allclose(db(late.gain_steady), db(res.gain_steady), atol=1e-4)
+    assert np.all(late.periods > res.periods + res.shooting_periods)
+    np.testing.assert_allclose(late.theta_end, res.theta_end, atol=1e-4 * np.max(late.deflection_max))
+
+
+def test_a_run_cycling_on_a_subharmonic_is_not_shot_onto_a_period_one_orbit(paper):
+    # +-15 N m at 30 Hz: from rest the run settles on a 1/3 subharmonic, while a stable period-1 orbit
+    # coexists (started on the harmonic balance's orbit, the run stays on it): shooting must not put the
+    # run on an attractor it is not going to
+    from pipeline import multiharmonic as mh
+
+    w = np.full(1, 2 * np.pi * 30.0)
+    b = mh.branch(paper.nsee, paper.actuator.J_act, paper.actuator.D_act, 15.0, 2 * np.pi * 29.0, w[0])
+    theta0, v0 = mh.initial_state(b.problem, b.coefficients[-1:], b.omega[-1:])
+    on_orbit = simulate(paper.nsee, paper.actuator, np.full(1, 15.0), w, None, 1e-6, 5.0, physical=True, initial_state=(theta0, v0), shoot=True)
+    assert on_orbit.settled[0] and on_orbit.steady_periods[0] == 1
+    from_rest = simulate(paper.nsee, paper.actuator, np.full(1, 15.0), w, None, 1e-6, 5.0, physical=True, shoot=True)
+    assert from_rest.steady_periods[0] == 3
+
+
+def test_a_shot_run_records_its_own_trace_up_to_the_shot(paper, shot):
+    # with traces, shooting leaves the run's own trajectory as it was, bit for bit, and ends it where
+    # the steady state was solved; the waiting run goes on from there
+    A, omega, _ = shot
+    shot_run = simulate(paper.nsee, paper.actuator, A, omega, None, 1e-6, 5.0, physical=True, samples_per_period=20, shoot=True)
+    waited = simulate(paper.nsee, paper.actuator, A, omega, None, 1e-6, 5.0, physical=True, samples_per_period=20)
+    assert shot_run.settled.all() and np.all(shot_run.periods < waited.periods)
+    for i in range(A.size):
+        mine, theirs = shot_run.traces[i], waited.traces[i]
+        n = mine["t_s"].size
+        assert n == 20 * shot_run.periods[i] + 1
+        for key in mine:
+            np.testing.assert_array_equal(mine[key], theirs[key][:n])
+
+
+def _history(states):
+    """kernel._run_case's period-end history (newest first) of states given oldest first."""
+    states = np.array(states, dtype=float)[::-1]
+    return np.ascontiguousarray(states[:, 0]), np.ascontiguousarray(states[:, 1])
+
+
+def test_the_approach_test_reads_the_multipliers_coordinates():
+    # kernel._approaches on histories x_k - x* = M^k x_0 and on ones that do not close in on x* = (1, 2)
+    from pipeline.kernel import MAX_SUBHARMONIC, _approaches
+
+    def run(M, x0, n=MAX_SUBHARMONIC + 1):
+        xs = [np.asarray(x0, dtype=float)]
+        for _ in range(n - 1):
+            xs.append(M @ xs[-1])
+        return [x + [1.0, 2.0] for x in xs]
+
+    def approaches(states, M):
+        return _approaches(*_history(states), 1.0, 2.0, M[0, 0], M[0, 1], M[1, 0], M[1, 1], 1.0, 1.0)
+
+    c, s = np.cos(2.0), np.sin(2.0)
+    spiral = 0.95 * np.array([[c, -s], [s, c]])
+    shear = np.array([[0.9, 5.0], [0.0, 0.8]])  # non-normal: the plain distance grows for a while
+    assert approaches(run(spiral, [0.3, 0.0]), spiral)
+    xs = run(shear, [0.0, 0.1])
+    assert np.abs(xs[1] - [1, 2]).max() > np.abs(xs[0] - [1, 2]).max() and approaches(xs, shear)
+    assert approaches(run(np.diag([0.99, 0.2]), [0.2, 0.1]), np.diag([0.99, 0.2]))
+    third = np.array([[np.cos(2 * np.pi / 3), -np.sin(2 * np.pi / 3)], [np.sin(2 * np.pi / 3), np.cos(2 * np.pi / 3)]])
+    assert not approaches(run(third, [0.3, 0.0]), spiral)  # a 3-cycle around x*, whatever x*'s multipliers
+    assert not approaches(run(spiral / 0.9, [0.01, 0.0]), spiral)  # moving away
+    assert not approaches(run(spiral, [0.3, 0.0])[::-1], spiral)
