@@ -175,7 +175,20 @@ def _stage_torque(theta, physical, N, law, jac):
 
 
 @njit(cache=True)
-def _period(theta, v, q, qm, physical, N, law, A_tau, M, h, J, D, jac, every, c, samples, n_samples, t_offset, steps_before):
+def _forcing(A_tau, M):
+    """A_tau sin at each step's start, midpoint and end (M, 3): the same every period, so taken once per case."""
+    dphi = 2 * np.pi / M
+    force = np.empty((M, 3))
+    for count in range(M):
+        phase = dphi * count
+        force[count, 0] = A_tau * math.sin(phase)
+        force[count, 1] = A_tau * math.sin(phase + 0.5 * dphi)
+        force[count, 2] = A_tau * math.sin(phase + dphi)
+    return force
+
+
+@njit(cache=True)
+def _period(theta, v, q, qm, physical, N, law, A_tau, force, M, h, J, D, jac, every, c, samples, n_samples, t_offset, steps_before):
     """One input period of RK4 from (theta, v) at forcing phase 0 (pipeline.rk4.rk4_step's stages).
 
     With ``jac``, the same steps linearised alongside: the period map's
@@ -189,10 +202,7 @@ def _period(theta, v, q, qm, physical, N, law, A_tau, M, h, J, D, jac, every, c,
     # the perturbations of the two unit starts (d theta, d v), as columns
     p00, p01, p10, p11 = 1.0, 0.0, 0.0, 1.0
     for count in range(M):
-        phase = dphi * count
-        f0 = A_tau * math.sin(phase)
-        f5 = A_tau * math.sin(phase + 0.5 * dphi)
-        f1 = A_tau * math.sin(phase + dphi)
+        f0, f5, f1 = force[count, 0], force[count, 1], force[count, 2]
         # rk4.rk4_step's stages: the state (theta, v) and the integrands tau^2, theta
         t1, k1 = _stage_torque(theta, physical, N, law, jac)
         a1 = (f0 - D * v - t1) / J
@@ -233,7 +243,7 @@ def _scaled(a, b, r_a, r_b):
 
 
 @njit(cache=True)
-def _shoot(theta0, v0, F0, G0, m00, m01, m10, m11, r_theta, r_v, physical, N, law, A_tau, M, h, J, D, rtol, samples):
+def _shoot(theta0, v0, F0, G0, m00, m01, m10, m11, r_theta, r_v, physical, N, law, A_tau, force, M, h, J, D, rtol, samples):
     """Newton on the period map from the run's state x0 = (theta0, v0), given phi_T(x0) - x0 = (F0, G0) and its monodromy.
 
     Sec. IV's steady state solved, not waited for: x* with phi_T(x*) = x*,
@@ -260,7 +270,7 @@ def _shoot(theta0, v0, F0, G0, m00, m01, m10, m11, r_theta, r_v, physical, N, la
         if _scaled(theta + d_theta - theta0, v + d_v - v0, r_theta, r_v) > SHOOT_REACH:
             return False, it, theta, v, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
         theta, v = theta + d_theta, v + d_v
-        th1, v1, q, qm, r_theta, r_v, _, m00, m01, m10, m11 = _period(theta, v, 0.0, 0.0, physical, N, law, A_tau, M, h, J, D, True, 0, 0, samples, 0, 0.0, 0)
+        th1, v1, q, qm, r_theta, r_v, _, m00, m01, m10, m11 = _period(theta, v, 0.0, 0.0, physical, N, law, A_tau, force, M, h, J, D, True, 0, 0, samples, 0, 0.0, 0)
         F, G = th1 - theta, v1 - v
         new = _scaled(F, G, r_theta, r_v)
         if not new < residual:
@@ -334,10 +344,11 @@ def _run_case(c, physical, N, A_tau, M, h, t_max, theta0, v0, J, D, law, on_gain
     period = 0
     Tj = M * h
     next_try = MIN_PERIODS - 1  # the window [T, 2T] first
+    force = _forcing(A_tau, M)
     shot = 0  # periods integrated by the shooting's Newton steps
     while True:
         jac = shoot and period >= next_try and _scaled(h_theta[0] - h_theta[1], h_v[0] - h_v[1], r_theta[0], r_v[0]) <= SHOOT_FROM
-        theta, v, q, qm, theta_range, v_range, n_samples, m00, m01, m10, m11 = _period(theta, v, q, qm, physical, N, law, A_tau, M, h, J, D, jac, every, c, samples, n_samples, t_offset, period * M)
+        theta, v, q, qm, theta_range, v_range, n_samples, m00, m01, m10, m11 = _period(theta, v, q, qm, physical, N, law, A_tau, force, M, h, J, D, jac, every, c, samples, n_samples, t_offset, period * M)
         period += 1
         for k in range(H, 0, -1):
             h_theta[k], h_v[k] = h_theta[k - 1], h_v[k - 1]
@@ -350,7 +361,7 @@ def _run_case(c, physical, N, A_tau, M, h, t_max, theta0, v0, J, D, law, on_gain
             out[c, 0] = math.sqrt(2 * (h_q[0] - h_q[1]) / Tj) / A_tau
         P_found, drifts, stop = _settle(period, h_theta, h_v, h_q, h_m, r_theta, r_v, Tj, A_tau, M * h, t_max, on_gain, rtol)
         if jac and not stop:
-            found, extra, th_s, v_s, q_s, r_s, rv_s, s00, s01, s10, s11 = _shoot(h_theta[1], h_v[1], theta - h_theta[1], v - h_v[1], m00, m01, m10, m11, theta_range, v_range, physical, N, law, A_tau, M, h, J, D, rtol, samples)
+            found, extra, th_s, v_s, q_s, r_s, rv_s, s00, s01, s10, s11 = _shoot(h_theta[1], h_v[1], theta - h_theta[1], v - h_v[1], m00, m01, m10, m11, theta_range, v_range, physical, N, law, A_tau, force, M, h, J, D, rtol, samples)
             if found and _approaches(h_theta, h_v, th_s, v_s, s00, s01, s10, s11, r_s, rv_s):
                 out[c, 1] = math.sqrt(2 * q_s / Tj) / A_tau
                 out[c, 2], out[c, 3], out[c, 4] = th_s, v_s, r_s
