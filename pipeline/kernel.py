@@ -399,7 +399,7 @@ def run_cases(physical, N, A_tau, M, h, t_max, theta0, v0, J, D, law, on_gain, r
         settle_on="gain" of pipeline.simulate.simulate (else the state).
     rtol : float
         Settling tolerance.
-    shoot : bool
+    shoot : ndarray of bool, shape (n,)
         Solve for a period-one steady state by Newton once the run is near
         one (``_shoot``), rather than wait for it; the trace samples are the
         run's own, up to where it was shot.
@@ -425,7 +425,7 @@ def run_cases(physical, N, A_tau, M, h, t_max, theta0, v0, J, D, law, on_gain, r
     for t in prange(threads):
         # case c on thread c mod threads: neighbouring cases (similar frequencies, similar cost) spread over the threads
         for c in range(t, n, threads):
-            _run_case(c, physical[c], N[c], A_tau[c], M[c], h[c], t_max[c], theta0[c], v0[c], J, D, law, on_gain, rtol, shoot, every[c], t_offset[c], samples, out, flags)
+            _run_case(c, physical[c], N[c], A_tau[c], M[c], h[c], t_max[c], theta0[c], v0[c], J, D, law, on_gain, rtol, shoot[c], every[c], t_offset[c], samples, out, flags)
     return out, flags
 
 

@@ -162,7 +162,8 @@ def sweep_traces(params):
     A_tau = np.concatenate([np.repeat(amps, freqs.size), [a for a, _ in exp.trace_cases_Nm_Hz]])
     F = np.concatenate([np.tile(freqs, amps.size), [f for _, f in exp.trace_cases_Nm_Hz]])
     spp = samples_per_period(params, A_tau, F)
-    res = run_both_models(params, A_tau, F, np.concatenate([spp[m] for m in MODELS]), shoot=True)
+    # the grid's runs as the sweep ran them (shot); a trace case's as phsresult.csv's trace, which it describes
+    res = run_both_models(params, A_tau, F, np.concatenate([spp[m] for m in MODELS]), shoot=np.arange(A_tau.size) < amps.size * freqs.size)
     status = case_status(res.settled, res.steady_periods, res.deflection_max, params.nsee.peak_deflection, res.drifting)
     traces, meta = {}, {}
     for i, trace in enumerate(res.traces):

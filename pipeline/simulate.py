@@ -213,7 +213,7 @@ def simulate(nsee, actuator, torque_amplitude_Nm, omega, stiffness, settle_rtol,
         windows of P periods, to ``settle_rtol``. The second ignores a slow
         drift that leaves the gain unchanged, and still waits for a state
         that is leaving a branch.
-    shoot : bool, optional
+    shoot : bool or array_like of bool, shape (n,), optional
         Solve for a period-one steady state rather than wait for it: once a
         case's state moves by at most kernel.SHOOT_FROM of its range in a
         period, Newton on the period map (with the map's own Jacobian)
@@ -231,6 +231,7 @@ def simulate(nsee, actuator, torque_amplitude_Nm, omega, stiffness, settle_rtol,
     omega = np.asarray(omega, dtype=float).copy()
     n = A_tau.size
     physical = np.broadcast_to(np.asarray(physical, dtype=bool), (n,))
+    shoot = np.broadcast_to(np.asarray(shoot, dtype=bool), (n,))
     N = np.zeros(n) if stiffness is None else np.broadcast_to(np.asarray(stiffness, dtype=float), (n,))
     if np.any(~physical & ~np.isfinite(N)):
         raise ValueError("simulate: a describing-function case needs a finite stiffness N")
@@ -272,7 +273,26 @@ def simulate(nsee, actuator, torque_amplitude_Nm, omega, stiffness, settle_rtol,
         buffer = np.zeros((pending.size, int(np.max(periods_max * spp[pending])) if record else 0, len(kernel.SAMPLE_COLUMNS)))
         out_c, flags_c = np.full((pending.size, out.shape[1]), np.nan), np.zeros((pending.size, flags.shape[1]), dtype=np.int64)
         kernel.run_cases(
-            physical[pending], N[pending], A_tau[pending], Mc, hc, t_max[pending], theta[pending], v[pending], J, D, law, settle_on == "gain", float(settle_rtol), bool(shoot), every, t_start[pending], buffer, out_c, flags_c, numba.get_num_threads()
+            physical[pending],
+            N[pending],
+            A_tau[pending],
+            Mc,
+            hc,
+            t_max[pending],
+            theta[pending],
+            v[pending],
+            J,
+            D,
+            law,
+            settle_on == "gain",
+            float(settle_rtol),
+            shoot[pending],
+            every,
+            t_start[pending],
+            buffer,
+            out_c,
+            flags_c,
+            numba.get_num_threads(),
         )
         out[pending], flags[pending] = out_c, flags_c
         again = []
@@ -317,9 +337,9 @@ def run_both_models(params, torque_amplitude_Nm, freq_hz, samples_per_period, sh
         The cases [N m], [Hz].
     samples_per_period : int or array_like
         Trace samples per input period (per case, both models in turn).
-    shoot : bool, optional
-        ``simulate``'s: the physical runs solve for their steady states
-        once near them, each trace ending there.
+    shoot : bool or array_like of bool, shape (n,), optional
+        ``simulate``'s, per (A_tau, f) pair: its physical run solves for its
+        steady state once near it, its trace ending there.
     """
     A_tau, f = np.asarray(torque_amplitude_Nm, dtype=float), np.asarray(freq_hz, dtype=float)
     exp = params.experiment
@@ -333,5 +353,5 @@ def run_both_models(params, torque_amplitude_Nm, freq_hz, samples_per_period, sh
         exp.settle_max_time_s,
         physical=np.arange(2 * A_tau.size) < A_tau.size,
         samples_per_period=samples_per_period,
-        shoot=shoot,
+        shoot=np.tile(np.broadcast_to(np.asarray(shoot, dtype=bool), A_tau.shape), 2),
     )
