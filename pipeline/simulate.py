@@ -339,7 +339,8 @@ def run_both_models(params, torque_amplitude_Nm, freq_hz, samples_per_period, sh
         Trace samples per input period (per case, both models in turn).
     shoot : bool or array_like of bool, shape (n,), optional
         ``simulate``'s, per (A_tau, f) pair: its physical run solves for its
-        steady state once near it, its trace ending there.
+        steady state once near it, its trace ending there (the DF runs wait
+        for theirs, as the sweep's closed form does).
     """
     A_tau, f = np.asarray(torque_amplitude_Nm, dtype=float), np.asarray(freq_hz, dtype=float)
     exp = params.experiment
@@ -353,5 +354,5 @@ def run_both_models(params, torque_amplitude_Nm, freq_hz, samples_per_period, sh
         exp.settle_max_time_s,
         physical=np.arange(2 * A_tau.size) < A_tau.size,
         samples_per_period=samples_per_period,
-        shoot=np.tile(np.broadcast_to(np.asarray(shoot, dtype=bool), A_tau.shape), 2),
+        shoot=np.concatenate([np.broadcast_to(np.asarray(shoot, dtype=bool), A_tau.shape), np.zeros(A_tau.size, dtype=bool)]),  # the DF runs wait, as the sweep's closed form does
     )
