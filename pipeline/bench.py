@@ -12,7 +12,8 @@
 - each algorithm a stage's speed now rests on against the one it replaced,
   in the same process: the sweep's DF cases in closed form against RK4,
   the compiled RK4 loop against numpy's batched RK4 on the stepped sweeps'
-  lanes, the Floquet multipliers' Hill equation likewise, the balances'
+  lanes, the Floquet multipliers' Hill equation likewise, the bifurcation
+  check's shooting by the Fortran DOP853 against solve_ivp's, the balances'
   compiled AFT residual and DF trapezoid against numpy's, the
   continuation's harmonic-count rule and the DF balance's root starts
   against the rules they replaced; at large H
@@ -33,7 +34,7 @@ import numpy as np
 from scipy.integrate import quad
 from scipy.optimize import brentq
 
-from pipeline import first_harmonic, multiharmonic, reference
+from pipeline import first_harmonic, multiharmonic, reference, shooting
 from pipeline.describing import amplitude_from_torque, describing_function_numeric, df_stiffness
 from pipeline.params import load_or_exit, sweep_frequencies_hz
 from pipeline.rk4 import rk4_step
@@ -83,6 +84,7 @@ def main(argv=None):
     bench_df_closed_form(params)
     bench_kernel(params)
     bench_floquet(params)
+    bench_shooting(params)
     bench_balances(params)
     bench_continuation(params)
     bench_large_balances(params, rng)
@@ -161,6 +163,27 @@ def bench_floquet(params):
     ref, ref_s = _time(numpy_hill)
     diff = np.max(np.abs(np.sort_complex(ours) - np.sort_complex(ref)))
     _line("harmonic-balance branches", f"Floquet multipliers of the +-{amplitude:g} N m branch", ours_s, omega.size, "numpy's batched RK4 of Hill's equation (the previous algorithm)", ref_s, omega.size, diff, "")
+
+
+def bench_shooting(params):
+    """The bifurcation check's shooting (pipeline.shooting: Hairer's DOP853, its loop in Fortran) against solve_ivp's DOP853 (the previous code)."""
+    J, D = params.actuator.J_act, params.actuator.D_act
+    amplitude = max(params.experiment.torque_amplitudes_Nm)
+    b = multiharmonic.branch(params.nsee, J, D, amplitude, 2 * np.pi * params.experiment.sweep_freq_min_Hz, 2 * np.pi * params.experiment.sweep_freq_max_Hz)
+    pick = np.unique(np.linspace(0, b.omega.size - 1, 20).astype(int))
+    starts = [(float(t[0]), float(v[0]), b.omega[i]) for i in pick for t, v in [multiharmonic.initial_state(b.problem, b.coefficients[i : i + 1], b.omega[i : i + 1])]]
+
+    def shoot_all():
+        return [shooting.monodromy(params.nsee, J, D, amplitude, w, t, v)[0] for t, v, w in starts]
+
+    ours, ours_s = _time(shoot_all)
+    saved, shooting.MAX_STEPS = shooting.MAX_STEPS, 1  # the Fortran loop gives up at once: solve_ivp's DOP853 answers
+    try:
+        ref, ref_s = _time(shoot_all)
+    finally:
+        shooting.MAX_STEPS = saved
+    diff = max(np.abs(a - c).max() for a, c in zip(ours, ref))
+    _line("bifurcations", f"shooting's monodromy on {len(starts)} orbits of the +-{amplitude:g} N m branch, DOP853 in Fortran (scipy.integrate.ode)", ours_s, len(starts), "solve_ivp's DOP853 (the previous code)", ref_s, len(starts), diff, "")
 
 
 def bench_balances(params):

@@ -8,7 +8,7 @@ symmetry-breaking points (asymmetric_orbits.json) and of the subharmonic
 families (subharmonic_orbits.json, over their nu input periods), the critical multiplier of the harmonic balance (RK4
 on Hill's equation along the balance's orbit, pipeline.multiharmonic)
 against the one by shooting (the exact model and its variational equation
-by solve_ivp, pipeline.shooting), and how well the balance's orbit closes
+by DOP853, pipeline.shooting), and how well the balance's orbit closes
 in the exact model over one period. They agree where the two multipliers
 differ by at most MULTIPLIER_ATOL.
 
@@ -20,7 +20,7 @@ import numpy as np
 from pipeline import families, multiharmonic, shooting, stage
 
 WRITES = {
-    "bifurcations.csv": "beyond the paper: every bifurcation point of the multi-harmonic branches, the asymmetric and the subharmonic families (`family`: `symmetric`, `asymmetric`, `subharmonic_1_nu`; `kind`: `jump_down`, `jump_up` folds; `symmetry_breaking`, `period_doubling` where the critical Floquet multiplier crosses +1 or -1 away from a fold), per amplitude: `freq_Hz`, `harmonics`, the critical multiplier by the harmonic balance (`multiplier_hb`, RK4 on Hill's equation) and by shooting (`multiplier_shooting`, solve_ivp DOP853 at rtol 1e-11 on the exact model and its variational equation), their `difference`, the balance orbit's `closure` in the exact model after one period (relative), and `status` (`agree`: within 1e-5; `disagree`; `not_located`: the crossing could not be refined, the nearer branch point is given)",
+    "bifurcations.csv": "beyond the paper: every bifurcation point of the multi-harmonic branches, the asymmetric and the subharmonic families (`family`: `symmetric`, `asymmetric`, `subharmonic_1_nu`; `kind`: `jump_down`, `jump_up` folds; `symmetry_breaking`, `period_doubling` where the critical Floquet multiplier crosses +1 or -1 away from a fold), per amplitude: `freq_Hz`, `harmonics`, the critical multiplier by the harmonic balance (`multiplier_hb`, RK4 on Hill's equation) and by shooting (`multiplier_shooting`, DOP853 at rtol 1e-11 on the exact model and its variational equation), their `difference`, the balance orbit's `closure` in the exact model after one period (relative), and `status` (`agree`: within 1e-5; `disagree`; `not_located`: the crossing could not be refined, the nearer branch point is given)",
 }
 READS = ("nfr_orbits.json", "asymmetric_orbits.json", "subharmonic_orbits.json")
 

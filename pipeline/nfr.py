@@ -685,7 +685,7 @@ def _bifurcation_check(b):
         return "- bifurcations.csv: no bifurcation point on any multi-harmonic branch."
     kinds = ", ".join(f"{int(np.sum(b['kind'] == k))} {k}" for k in sorted(set(b["kind"])))
     states = ", ".join(f"{int(np.sum(b['status'] == k))} {k}" for k in sorted(set(b["status"])))
-    return f"- bifurcations.csv: {b['kind'].size} bifurcation points ({kinds}); the critical Floquet multiplier by shooting (solve_ivp on the exact model) against the harmonic balance's: {states}, largest difference {np.max(np.abs(b['difference'])):.1e} (tolerance 1e-5); the balance's orbits close in the exact model to {np.max(b['closure']):.1e}."
+    return f"- bifurcations.csv: {b['kind'].size} bifurcation points ({kinds}); the critical Floquet multiplier by shooting (DOP853 on the exact model) against the harmonic balance's: {states}, largest difference {np.max(np.abs(b['difference'])):.1e} (tolerance 1e-5); the balance's orbits close in the exact model to {np.max(b['closure']):.1e}."
 
 
 def _onset(folds, curves):

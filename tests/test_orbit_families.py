@@ -3,7 +3,7 @@
 The balance over every harmonic against the half-wave symmetric one where
 the orbit is symmetric; branch switching at the symmetry-breaking points
 (the null vector); the symmetry that maps a family onto its mirror image;
-an asymmetric orbit against shooting with solve_ivp (closure and
+an asymmetric orbit against shooting with DOP853 (closure and
 multipliers); every settled time-domain steady state of the paper's
 actuator against the stable branches, by gain and by deflection; and, on a
 survey actuator whose asymmetric family doubles its period, the 1:2 family
@@ -288,7 +288,7 @@ def test_the_one_two_family_is_born_and_ends_at_period_doublings(doubling):
 
 
 def test_a_one_two_orbit_closes_after_two_periods_with_its_multipliers(doubling):
-    # shooting over two input periods (solve_ivp, rtol 1e-11): the balance's 1:2 orbit closes, its multipliers agree
+    # shooting over two input periods (DOP853, rtol 1e-11): the balance's 1:2 orbit closes, its multipliers agree
     pa, _, sub, _ = doubling
     p, X, Omega = sub["problem"], sub["coefficients"], sub["omega"]
     i = X.shape[0] // 2

@@ -98,7 +98,7 @@ def test_continuous_bandwidths_meet_the_params_amplitudes_readings(reference):
 
 def test_shooting_and_harmonic_balance_agree_at_every_bifurcation(reference):
     # bifurcations.csv: at each fold and symmetry-breaking point of the paper's actuator, the critical
-    # multiplier by solve_ivp on the exact model (pipeline.shooting) within 1e-5 of the balance's, and
+    # multiplier by DOP853 on the exact model (pipeline.shooting) within 1e-5 of the balance's, and
     # +1 to that tolerance (a bifurcation, not a point near one)
     c = read_columns(reference / "results" / "bifurcations.csv")
     assert {"jump_down", "jump_up", "symmetry_breaking"} <= set(c["kind"])
@@ -144,3 +144,21 @@ def test_every_settled_subharmonic_run_lies_on_the_stable_subharmonic_family(ref
     row = np.flatnonzero((ranges["amplitude_Nm"] == amplitude) & (ranges["nu"] == 3))
     assert row.size == 1 and ranges["status"][row[0]] == "found"
     assert ranges["stable_from_Hz"][row[0]] <= f_runs.min() and f_runs.max() <= ranges["stable_to_Hz"][row[0]]
+
+
+def test_shooting_is_solve_ivps_dop853_to_its_tolerance(paper):
+    # pipeline.shooting runs Hairer's DOP853 (scipy.integrate.ode); the same method by solve_ivp, at the same
+    # tolerances, on orbits along the +-15 N m branch: the same monodromy and end state to 1e-8
+    from scipy.integrate import solve_ivp
+
+    from pipeline import balance_kernel, shooting
+
+    J, D = paper.actuator.J_act, paper.actuator.D_act
+    b = mh.branch(paper.nsee, J, D, 15.0, 2 * np.pi * 5.0, 2 * np.pi * 30.0)
+    law = balance_kernel.compiled_law(paper.nsee)
+    for i in np.linspace(0, b.omega.size - 1, 6).astype(int):
+        theta0, v0 = (float(c[0]) for c in mh.initial_state(b.problem, b.coefficients[i : i + 1], b.omega[i : i + 1]))
+        M, end = shooting.monodromy(paper.nsee, J, D, 15.0, b.omega[i], theta0, v0)
+        y = solve_ivp(lambda t, y: balance_kernel.variational_rhs(t, y, 15.0, b.omega[i], J, D, law), (0, 2 * np.pi / b.omega[i]), [theta0, v0, 1, 0, 0, 1], method="DOP853", rtol=shooting.RTOL, atol=shooting.ATOL).y[:, -1]
+        assert np.abs(M - y[2:].reshape(2, 2)).max() <= 1e-8 * max(1.0, np.abs(M).max())
+        assert np.abs(end - y[:2]).max() <= 1e-8 * max(abs(theta0), abs(v0))
