@@ -30,7 +30,7 @@ _IMPORTED_AT_RUN_TIME = r"""
 import importlib, json, os, sys
 import matplotlib
 matplotlib.use("agg")
-import matplotlib.pyplot, numpy, scipy.integrate, scipy.optimize, sympy, mpmath, control, rerun
+import matplotlib.pyplot, numpy, scipy.integrate, scipy.optimize, sympy, mpmath, control, rerun, numba
 repo, found = sys.argv[1], sys.argv[2]
 sys.path.insert(0, repo)
 running = 0
