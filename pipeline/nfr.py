@@ -308,15 +308,15 @@ def sorted_stable_pieces(branch, changes_hz=()):
     out = []
     for a, b in stable_pieces(branch):
         fr, g = list(f_all[a:b]), list(g_all[a:b])
-        for end, beyond, at in ((a, a - 1, 0), (b - 1, b, len(fr))):
+        for end, beyond in ((a, a - 1), (b - 1, b)):
             if not (0 <= beyond < f_all.size and piece[beyond] == piece[end] and branch["stable"][beyond] != "true"):
                 continue
-            lo, hi = sorted((f_all[end], f_all[beyond]))
-            inside = changes[(changes > lo) & (changes < hi)]
+            f0, f1 = f_all[end], f_all[beyond]
+            inside = changes[(changes > min(f0, f1)) & (changes < max(f0, f1))]
             if inside.size == 1:
-                f_c = float(inside[0])
-                fr.insert(at, f_c)
-                g.insert(at, float(np.interp(f_c, [lo, hi], [g_all[end], g_all[beyond]] if f_all[end] < f_all[beyond] else [g_all[beyond], g_all[end]])))
+                w = (inside[0] - f0) / (f1 - f0)
+                fr.append(float(inside[0]))
+                g.append(float(g_all[end] + w * (g_all[beyond] - g_all[end])))
         fr, g = np.array(fr), np.array(g)
         order = np.argsort(fr)
         out.append((fr[order], g[order]))
