@@ -5,8 +5,9 @@ Every Make recipe runs ``$(RUN) -m pipeline.<stage> ARGS``: this file, on
 milliseconds). It hands its argv, working folder, environment and its
 stdin, stdout and stderr to a fork server over a Unix socket, and the server
 forks a child that runs the stage in them. The server imported numpy,
-SciPy, matplotlib, SymPy, numba and python-control once (PRELOAD: about a
-second of the 1-2 s each stage process spent importing them); it never
+SciPy, matplotlib and numba once (PRELOAD: about a second of the 1-2 s
+each stage process spent importing them), and hides them from the garbage
+collector (gc.freeze); it never
 imports a module of this repository, so every child imports the stage's
 current code afresh. A child is the stage, as ``python -m`` runs it: its
 output is written where make expects it, it exits with the stage's status
@@ -27,6 +28,7 @@ becomes ``python -m`` itself (exec), with the same result.
 """
 
 import array
+import gc
 import hashlib
 import json
 import os
@@ -38,26 +40,22 @@ import sys
 
 IDLE_S = 15.0  # a server with no request for this long leaves
 START_TIMEOUT_S = 10.0  # a client waits this long for a server it started
-# Imported once by the server: what the stages import from outside the
-# repository, except rerun (its import starts threads, which a fork does not carry).
+# Imported once by the server: what more than one stage imports from outside
+# the repository, except rerun (its import starts threads, which a fork does
+# not carry). A library only one stage imports (SymPy and mpmath: the
+# derivations; python-control: the controller) is left to that stage: loaded
+# here, it would be loaded once all the same, and every stage would wait for it
+# (1.3 s at the start of each build).
 PRELOAD = (
     "numpy",
-    "scipy.linalg",
     "scipy.optimize",
     "scipy.integrate",
-    "scipy.interpolate",
-    "scipy.special",
-    "scipy.signal",
-    "scipy.stats",
     "matplotlib",
     "matplotlib.pyplot",
     "matplotlib.backends.backend_agg",
     "matplotlib.backends.backend_pdf",
     "fontTools.subset",
-    "sympy",
-    "mpmath",
     "numba",
-    "control",
 )
 _KEY_VARIABLES = ("PYTHON", "NUMBA_", "OPENBLAS_", "OMP_", "MKL_", "MPL", "MATPLOTLIB", "LC_", "LANG")
 _FDS = 3  # stdin, stdout, stderr
@@ -199,6 +197,11 @@ def _preload():
             pass  # a stage that needs it says so itself
     _warm_matplotlib()
     _warm_numba()
+    # What is loaded now lives as long as every child: out of the collector's
+    # sight. A child's full collection walked these 250 000 objects and wrote
+    # to each one's page (copied on write), 0.2 s each; a figure stage ran one
+    # or two of them.
+    gc.freeze()
 
 
 def _warm_matplotlib():
