@@ -172,3 +172,14 @@ def small_run(tmp_path_factory):
 
     root = once_per_run(tmp_path_factory, "small", build)
     return root / "small.toml", root / "out", (root / "make.stdout").read_text()
+
+
+def pytest_collection_finish(session):
+    """Hide what collection imported (SymPy, numba, matplotlib, the tests' modules) from the garbage collector.
+
+    It lives until the session ends, so a full collection need not walk it,
+    as pipeline/forkserver.py does for the stages it forks.
+    """
+    import gc
+
+    gc.freeze()

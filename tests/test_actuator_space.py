@@ -13,6 +13,7 @@ does not depend on the params, only its numbers do).
 
 import contextlib
 import functools
+import gc
 import io
 import multiprocessing
 import re
@@ -110,6 +111,9 @@ def _run_builds(builds, workers=2):
         return 1 + max((chain(j) for j in waiting[i]), default=0)
 
     done, running = set(), {}
+    # what the workers inherit, hidden from their garbage collector (as pipeline/forkserver.py does)
+    gc.collect()
+    gc.freeze()
     with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("fork")) as pool:
         while len(done) < len(tasks):
             ready = sorted((i for i in range(len(tasks)) if i not in done and i not in running.values() and needs[i] <= done), key=lambda i: (-chain(i), i))
