@@ -30,6 +30,9 @@ from pipeline.vocabulary import GAIN_DEFINITIONS  # noqa: E402
 # (tests/legibility.py).
 COLUMN_IN = 205 / 72
 PNG_DPI = 300
+# zlib's level 3, not PIL's default 6: on these line plots the files are 4 %
+# larger and their encoding takes 43 % less time (76 -> 43 ms for phsresult.png)
+PNG_COMPRESSION = 3
 TEXT_PT = 7  # the smallest text: ticks, legends, annotations
 LABEL_PT = 7.5  # axis labels
 RC = {
@@ -132,7 +135,7 @@ def save(fig, figs, stem):
     figs = Path(figs)
     _save(fig, figs / f"{stem}.pdf", metadata={"CreationDate": None, "ModDate": None, "Producer": None, "Creator": None})
     fig.set_layout_engine("none")
-    _save(fig, figs / f"{stem}.png", dpi=PNG_DPI, metadata={"Software": None})
+    _save(fig, figs / f"{stem}.png", dpi=PNG_DPI, metadata={"Software": None}, pil_kwargs={"compress_level": PNG_COMPRESSION})
     plt.close(fig)
     return [f"{stem}.pdf", f"{stem}.png"]
 
