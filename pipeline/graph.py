@@ -123,11 +123,21 @@ def _module_files(name):
     return [str(p.relative_to(REPO)) for p in found if p.is_file()]
 
 
+def _statements(body):
+    """Every statement of ``body``, and of the blocks inside them: an import is a statement, so no expression is entered."""
+    for node in body:
+        yield node
+        for block in ("body", "orelse", "finalbody", "handlers", "cases"):
+            inner = getattr(node, block, None)
+            if isinstance(inner, list):
+                yield from _statements(inner)
+
+
 @cache
 def _direct_imports(path):
     """The repository files the import statements of ``path`` name (with their packages' __init__.py)."""
     found = set()
-    for node in ast.walk(_tree(path)):
+    for node in _statements(_tree(path).body):
         if isinstance(node, ast.Import):
             names = [a.name for a in node.names]
         elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
