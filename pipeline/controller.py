@@ -27,13 +27,14 @@ CONTROL_MIN_TIME_S), by RK4 (pipeline.kernel). Over the last period: the closed-
 gain and phase of the first harmonic of tau_hb, and the RMS tracking error
 relative to RMS(tau_ref). The -3 dB bandwidth is where the gain first falls
 below -3 dB (interpolated in log frequency); the stability margins are
-python-control's of the loop C P at the frozen A of each amplitude.
+those of the loop C P at the frozen A of each amplitude, from the roots of
+its crossover polynomials (``stability_margins``; python-control's
+margins are the tests' oracle).
 
 Writes ``controller.csv`` (per amplitude and controller) and
 ``controller_response.csv`` (the closed-loop frequency responses).
 """
 
-import control
 import numba
 import numpy as np
 
@@ -65,12 +66,33 @@ def pid_gains(N, J, D, omega_c, zeta):
 def stability_margins(N, J, D, gains):
     """(gain margin [dB], phase margin [deg]) of the frozen loop L(s) = C(s) P(s, A); inf if none.
 
-    python-control's margins of the loop: over its crossings, the gain margin
-    nearest instability and the smallest phase margin.
+    L(i w) = num / den with num = N (Ki - Kd w^2 + i Kp w) and den =
+    i w (N - J w^2 + i D w). In x = w^2, |L| = 1 where the cubic
+    |num|^2 - |den|^2 vanishes, and L is real (w > 0) where the quadratic
+    Im(num conj(den)) / (-N w) does; a positive real root x is a crossover
+    at w = sqrt(x). Over its crossings, as python-control's
+    stability_margins picks them (the tests' oracle): the gain margin
+    nearest instability (smallest |log|L||, over the phase crossovers
+    where L < 0) and the phase margin of smallest magnitude.
     """
-    Kp, Ki, Kd = gains
-    gm, pm, *_ = control.stability_margins(control.tf([Kd, Kp, Ki], [1, 0]) * control.tf([N], [J, D, N]))
-    return (20 * np.log10(gm) if np.isfinite(gm) else np.inf), (pm if np.isfinite(pm) else np.inf)
+    Kp, Ki, Kd = (float(g) for g in gains)
+    gain_crossovers = np.sqrt(_positive_real_roots([-(J**2), (N * Kd) ** 2 - D**2 + 2 * N * J, N**2 * (Kp**2 - 2 * Ki * Kd - 1), (N * Ki) ** 2]))
+    phase_crossovers = np.sqrt(_positive_real_roots([Kd * J, Kp * D - Ki * J - Kd * N, Ki * N]))
+
+    def loop(w):
+        return N * (Ki - Kd * w**2 + 1j * Kp * w) / (1j * w * (N - J * w**2 + 1j * D * w))
+
+    L = loop(phase_crossovers)
+    gm = -20 * np.log10(np.abs(L[L.real < 0]))
+    pm = np.remainder(np.degrees(np.angle(loop(gain_crossovers))), 360.0) - 180.0
+    return (float(gm[np.argmin(np.abs(gm))]) if gm.size else np.inf), (float(pm[np.argmin(np.abs(pm))]) if pm.size else np.inf)
+
+
+def _positive_real_roots(coefficients):
+    """The positive real roots of the polynomial (highest power first; leading zeros dropped)."""
+    c = np.trim_zeros(np.asarray(coefficients, dtype=float), "f")
+    r = np.roots(c) if c.size > 1 else np.zeros(0)
+    return np.sort(r.real[(np.abs(r.imag) <= 1e-9 * np.maximum(np.abs(r), 1.0)) & (r.real > 0)])
 
 
 def closed_loop(nsee, J, D, amplitude, omega, gains):

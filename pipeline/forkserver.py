@@ -43,9 +43,8 @@ START_TIMEOUT_S = 10.0  # a client waits this long for a server it started
 # Imported once by the server: what more than one stage imports from outside
 # the repository, except rerun (its import starts threads, which a fork does
 # not carry). A library only one stage imports (SymPy and mpmath: the
-# derivations; python-control: the controller) is left to that stage: loaded
-# here, it would be loaded once all the same, and every stage would wait for it
-# (1.3 s at the start of each build).
+# derivations) is left to that stage: loaded here, it would be loaded once all
+# the same, and every stage would wait for it.
 PRELOAD = (
     "numpy",
     "scipy.optimize",

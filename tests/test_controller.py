@@ -22,41 +22,35 @@ def test_pole_placement_puts_every_frozen_loop_at_the_design_poles(paper):
         np.testing.assert_allclose(np.sort_complex(poles), np.sort_complex(expected), rtol=1e-8)
 
 
-def _margins_by_polynomial_roots(N, J, D, gains):
-    """The loop's margins from the exact roots of two real polynomials in omega.
-
-    L(i w) = num(i w) / den(i w), num = N (Kd s^2 + Kp s + Ki), den = s (J s^2 + D s + N):
-    |L| = 1 where |num|^2 - |den|^2 = 0, and L is real where Im(num conj(den)) = 0.
-    """
+def _control_margins(N, J, D, gains):
+    """python-control's (gain margin [dB], phase margin [deg]) of the loop C P: the oracle."""
     Kp, Ki, Kd = gains
-    num, den = np.polymul([N], [Kd, Kp, Ki]), np.polymul([1, 0], [J, D, N])
+    gm, pm, *_ = control.stability_margins(control.tf([Kd, Kp, Ki], [1, 0]) * control.tf([N], [J, D, N]))
+    return (20 * np.log10(gm) if np.isfinite(gm) else np.inf), (pm if np.isfinite(pm) else np.inf)
 
-    def in_w(c):  # p(i w) as real and imaginary polynomials in w
-        n = len(c) - 1
-        z = np.array([ck * 1j ** (n - k) for k, ck in enumerate(c)])
-        return z.real, z.imag
 
-    (Pn, Qn), (Pd, Qd) = in_w(num), in_w(den)
-    L = lambda w: np.polyval(num, 1j * w) / np.polyval(den, 1j * w)  # noqa: E731
-
-    def positive_roots(p):
-        r = np.roots(np.trim_zeros(p, "f"))
-        return [x.real for x in r if abs(x.imag) < 1e-9 * max(1.0, abs(x)) and x.real > 0]
-
-    crossovers = positive_roots(np.polysub(np.polyadd(np.polymul(Pn, Pn), np.polymul(Qn, Qn)), np.polyadd(np.polymul(Pd, Pd), np.polymul(Qd, Qd))))
-    pms = [(np.degrees(np.angle(L(w))) + 360) % 360 - 180 for w in crossovers]  # 180 + angle, in (-180, 180]
-    phase_crossings = [w for w in positive_roots(np.polysub(np.polymul(Qn, Pd), np.polymul(Pn, Qd))) if L(w).real < 0]
-    gms = [-20 * np.log10(abs(L(w))) for w in phase_crossings]
-    return (min(gms, key=abs) if gms else np.inf), (min(pms) if pms else np.inf)
+def _check_margins(paper, N, gains):
+    J, D = paper.actuator.J_act, paper.actuator.D_act
+    gm, pm = _control_margins(N, J, D, gains)
+    ours = controller.stability_margins(N, J, D, gains)
+    assert ours[1] == (np.inf if not np.isfinite(pm) else pytest.approx(pm, rel=1e-6, abs=1e-9))
+    assert ours[0] == (np.inf if not np.isfinite(gm) else pytest.approx(gm, abs=1e-6))
 
 
 @pytest.mark.parametrize("N, gains", [(6.14897, (68.3395, 5445.91, 0.351595)), (36.6, (10.638, 914.08, 0.059014)), (6.14897, (10.638, 914.08, 0.059014)), (6.0, (-0.5, 400.0, 0.0))])
-def test_margins_against_the_roots_of_the_loop_polynomials(paper, N, gains):
+def test_margins_match_python_control(paper, N, gains):
+    _check_margins(paper, N, gains)
+
+
+def test_margins_match_python_control_over_designs_and_their_detuning(paper):
+    # loops designed at one stiffness and run at another (the fixed-gain controller's case), over bandwidths and damping
     J, D = paper.actuator.J_act, paper.actuator.D_act
-    gm, pm = _margins_by_polynomial_roots(N, J, D, gains)
-    ours = controller.stability_margins(N, J, D, gains)
-    assert ours[1] == (np.inf if not np.isfinite(pm) else pytest.approx(pm, rel=1e-6))
-    assert ours[0] == (np.inf if not np.isfinite(gm) else pytest.approx(gm, abs=1e-6))
+    for f_c in (5.0, 30.0, 120.0):
+        for zeta in (0.4, 0.7, 1.2):
+            for N_design in (2.0, 20.0, 300.0):
+                gains = controller.pid_gains(N_design, J, D, 2 * np.pi * f_c, zeta)
+                for N in (1.0, 6.0, 36.6, 400.0):
+                    _check_margins(paper, N, gains)
 
 
 def test_closed_loop_on_the_exact_model_matches_solve_ivp(paper):
