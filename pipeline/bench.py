@@ -18,7 +18,9 @@
   continuation's harmonic-count rule and the DF balance's root starts
   against the rules they replaced; at large H
   (the orbit families'), the residual's sums by FFT against the direct
-  sums and theta(t) by inverse FFT against the basis product;
+  sums and theta(t) by inverse FFT against the basis product; the
+  controller's stability margins from its crossover polynomials against
+  python-control's;
 - a stage's start-up and run through the fork server against a fresh
   interpreter (pipeline/forkserver.py);
 and prints one line each, with the measured ratio and the largest
@@ -88,6 +90,7 @@ def main(argv=None):
     bench_balances(params)
     bench_continuation(params)
     bench_large_balances(params, rng)
+    bench_margins(params)
     bench_stage_start(argv_params(argv))
     return 0
 
@@ -262,6 +265,36 @@ def bench_large_balances(params, rng):
 
 def argv_params(argv):
     return parse_args(("PARAMS",), argv, defaults={"PARAMS": "params/paper.toml"}).params
+
+
+def bench_margins(params):
+    """The controller's stability margins from its crossover polynomials (pipeline.controller) against python-control's (the previous algorithm).
+
+    The loops: every gain set of the scheduling grid, each run at every
+    stiffness of the grid (the fixed-gain controller's detuning).
+    """
+    import control
+
+    from pipeline import controller
+    from pipeline.describing import scheduling_grid
+
+    J, D, exp = params.actuator.J_act, params.actuator.D_act, params.experiment
+    _, N_grid = scheduling_grid(params.nsee, exp.torque_amplitudes_Nm)
+    K = controller.pid_gains(N_grid, J, D, 2 * np.pi * exp.control_bandwidth_Hz, exp.control_damping)
+    loops = [(N, tuple(float(k[j]) for k in K)) for N in N_grid for j in range(N_grid.size)]
+
+    def theirs(N, gains):
+        Kp, Ki, Kd = gains
+        gm, pm, *_ = control.stability_margins(control.tf([Kd, Kp, Ki], [1, 0]) * control.tf([N], [J, D, N]))
+        return (20 * np.log10(gm) if np.isfinite(gm) else np.inf), (pm if np.isfinite(pm) else np.inf)
+
+    ours, ours_s = _time(lambda: [controller.stability_margins(N, J, D, g) for N, g in loops])
+    ref, ref_s = _time(lambda: [theirs(N, g) for N, g in loops])
+    a, b = np.array(ours), np.array(ref)
+    finite = np.isfinite(a)
+    # where one found a crossing the other did not, they differ without bound
+    diff = np.inf if np.any(finite != np.isfinite(b)) else float(np.max(np.abs(a[finite] - b[finite]), initial=0.0))
+    _line("controller", "stability margins of the frozen loops", ours_s, len(loops), "python-control's stability_margins (the previous algorithm)", ref_s, len(loops), diff, "dB or deg")
 
 
 def bench_stage_start(params_path, runs=3):
