@@ -16,7 +16,7 @@ passes SIGINT, SIGTERM, SIGHUP and SIGQUIT on, and a child whose client
 is gone is interrupted).
 
 The first client starts the server (in its own session, its own output
-to /dev/null); it leaves after IDLE_S without a request. A server serves
+to /dev/null); it leaves after IDLE_S (5 minutes) without a request. A server serves
 one Python, one copy of this file, one working folder and one setting of
 the variables that change what a library does at import
 (``_KEY_VARIABLES``): another of any of them starts another server. It
@@ -31,6 +31,7 @@ import array
 import gc
 import hashlib
 import json
+import math
 import os
 import select
 import signal
@@ -38,7 +39,10 @@ import socket
 import struct
 import sys
 
-IDLE_S = 15.0  # a server with no request for this long leaves
+# A server with no request for this long leaves: it outlives a build by long
+# enough for the next one, a designer's edit of the params later, to find it
+# ready (NSEA_FORKSERVER_IDLE_S: another number of seconds).
+IDLE_S = 300.0
 START_TIMEOUT_S = 10.0  # a client waits this long for a server it started
 # Imported once by the server: what more than one stage imports from outside
 # the repository, except rerun (its import starts threads, which a fork does
@@ -59,6 +63,20 @@ PRELOAD = (
 _KEY_VARIABLES = ("PYTHON", "NUMBA_", "OPENBLAS_", "OMP_", "MKL_", "MPL", "MATPLOTLIB", "LC_", "LANG")
 _FDS = 3  # stdin, stdout, stderr
 _FORWARDED = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT)
+
+
+def idle_seconds(environ=os.environ):
+    """NSEA_FORKSERVER_IDLE_S as seconds, IDLE_S where it is unset; ValueError naming it where it is not a number of seconds > 0."""
+    text = environ.get("NSEA_FORKSERVER_IDLE_S")
+    if text is None:
+        return IDLE_S
+    try:
+        value = float(text)
+    except ValueError:
+        value = math.nan
+    if not (0 < value < math.inf):
+        raise ValueError(f"NSEA_FORKSERVER_IDLE_S = {text!r}: not a number of seconds > 0")
+    return value
 
 
 def _environment_files():
@@ -138,6 +156,11 @@ def client(module, args):
     """Run ``python -m module args`` through the fork server; never returns."""
     if sys.platform != "linux" or os.environ.get("NSEA_FORKSERVER", "1") == "0":
         _exec_directly(module, args)
+    try:
+        idle_seconds()
+    except ValueError as bad:
+        sys.stderr.write(f"{module}: {bad}\n")
+        sys.exit(2)
     child, pending = None, []
 
     def forward(signum, frame):  # to the stage once it runs; until then, held
@@ -360,7 +383,7 @@ def _supervise(conn, fds, request):
 
 
 def serve(name):
-    """Listen on the abstract socket ``name``, import PRELOAD, and fork a handler per request until IDLE_S passes without one."""
+    """Listen on the abstract socket ``name``, import PRELOAD, and fork a handler per request until ``idle_seconds()`` pass without one."""
     sys.path[0] = os.getcwd()  # not this file's folder: the repository's modules are the children's to import
     listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
     try:
@@ -370,7 +393,7 @@ def serve(name):
     listener.listen(64)
     _preload()
     signal.signal(signal.SIGCHLD, signal.SIG_IGN)  # handlers are reaped by the kernel
-    listener.settimeout(IDLE_S)
+    listener.settimeout(idle_seconds())
     uid = os.getuid()
     while True:
         try:

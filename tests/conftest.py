@@ -17,6 +17,8 @@ os.environ.setdefault("NUMBA_THREADING_LAYER", "forksafe")
 # two stages at once, and a second thread each would only contend for the cores.
 os.environ.setdefault("OPENBLAS_NUM_THREADS", "1")
 os.environ.setdefault("OMP_NUM_THREADS", "1")
+# The fork servers the tests' builds start (one per repository copy) leave soon after them.
+os.environ.setdefault("NSEA_FORKSERVER_IDLE_S", "15")
 
 from pipeline import params as params_mod  # noqa: E402
 

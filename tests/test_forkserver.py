@@ -42,6 +42,14 @@ def test_a_failing_stage_keeps_its_status_and_its_one_line(tmp_path):
     assert [p for p in tmp_path.iterdir() if p != bad] == []
 
 
+def test_a_bad_idle_time_is_one_line_and_status_2(tmp_path):
+    env = dict(os.environ, NSEA_FORKSERVER="1", NSEA_FORKSERVER_IDLE_S="soon")
+    proc = subprocess.run([str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", "pipeline.laws", str(PAPER_TOML), str(tmp_path)], cwd=REPO, capture_output=True, text=True, env=env)
+    assert proc.returncode == 2 and proc.stdout == ""
+    assert proc.stderr == "pipeline.laws: NSEA_FORKSERVER_IDLE_S = 'soon': not a number of seconds > 0\n", proc.stderr
+    assert list(tmp_path.iterdir()) == []
+
+
 def test_the_server_imports_no_module_of_the_repository():
     # what it preloads is third-party only: a child imports the stage's code from disk
     code = (
