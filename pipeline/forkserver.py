@@ -3,22 +3,22 @@
 Every Make recipe runs ``$(RUN) -m pipeline.<stage> ARGS``: this file, on
 .venv's Python with ``-I -S`` (the standard library only, which starts in
 milliseconds). It hands its argv, working folder, environment and its
-stdin, stdout and stderr to a fork server over a Unix socket, and the server
-forks a child that runs the stage in them. The server imported numpy,
-SciPy, matplotlib and numba once (PRELOAD: about a second of the 1-2 s
-each stage process spent importing them), and hides them from the garbage
-collector (gc.freeze); it never
-imports a module of this repository, so every child imports the stage's
-current code afresh. A child is the stage, as ``python -m`` runs it: its
-output is written where make expects it, it exits with the stage's status
-(or dies of the same signal), and a Ctrl-C to make reaches it (the client
-passes SIGINT, SIGTERM, SIGHUP and SIGQUIT on, and a child whose client
-is gone is interrupted).
+stdin, stdout and stderr to a fork server over a Unix socket, and the
+server forks a child that runs the stage in them. The server imported
+numpy, SciPy, matplotlib and numba once (PRELOAD: about a second of the
+1-2 s each stage process spent importing them), and hides them from the
+garbage collector (gc.freeze); it never imports a module of this
+repository, so every child imports the stage's current code afresh. A
+child is the stage, as ``python -m`` runs it: its output is written where
+make expects it, it exits with the stage's status (or dies of the same
+signal), and a Ctrl-C to make reaches it (the client passes SIGINT,
+SIGTERM, SIGHUP and SIGQUIT on, and a child whose client is gone is
+interrupted).
 
-The first client starts the server (in its own session, its own output
-to /dev/null); it leaves after IDLE_S (5 minutes) without a request. A server serves
-one Python, one copy of this file, one working folder and one setting of
-the variables that change what a library does at import
+The first client starts the server (in its own session, its own output to
+/dev/null); it leaves after IDLE_S (5 minutes) without a request. A server
+serves one Python, one copy of this file, one working folder and one
+setting of the variables that change what a library does at import
 (``_KEY_VARIABLES``): another of any of them starts another server. It
 takes requests from its own user only (SO_PEERCRED).
 
