@@ -32,7 +32,11 @@ VENV_STAMP := $(VENV)/installed.stamp
 # A stage runs as `$(PY) -m pipeline.<stage>` would, forked from a process
 # that has imported numpy, SciPy, matplotlib and the rest once
 # (pipeline/forkserver.py; NSEA_FORKSERVER=0: a fresh interpreter each).
-RUN := $(PY) -I -S pipeline/forkserver.py
+# Its compiled kernels take one thread (unless NUMBA_NUM_THREADS says how
+# many): -j runs the stages side by side, and a kernel's second thread only
+# contended with the other stage (make all, alternating: 19.2-20.6 s with
+# two, 18.0-19.7 s with one; byte-identical results).
+RUN := NUMBA_NUM_THREADS=$${NUMBA_NUM_THREADS:-1} $(PY) -I -S pipeline/forkserver.py
 VIEWER_STAMP := $(VENV)/viewer.stamp
 # pip took 53 s of a fresh clone's set-up; uv installs the same pinned
 # wheels (byte-identical binaries) and byte-compiles them on both cores in
