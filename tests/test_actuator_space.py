@@ -56,8 +56,12 @@ def _params_text(case):
 def _commands(params_path, out):
     """(module, argv) of every stage `make all` would run, in its order."""
     lines = make("-n", "all", f"PARAMS={params_path}", f"OUT={out}").stdout.splitlines()
-    found = [re.match(r"^\S+/python (?:.* )?-m ((?:pipeline|derivations)\.\S+) (.*)$", line) for line in lines]
-    return [(m.group(1), m.group(2).split()) for m in found if m]
+    # a recipe line: variable assignments (the kernels' thread count), then .venv's python ... -m module args
+    found = [re.match(r"^(?:\w+=\S* )*\S+/python (?:.* )?-m ((?:pipeline|derivations)\.\S+) (.*)$", line) for line in lines]
+    commands = [(m.group(1), m.group(2).split()) for m in found if m]
+    # every stage, or the builds would pass with nothing built
+    assert {s.module for s in graph.stages() if s.folder != "shared"} <= {c[0] for c in commands}, lines
+    return commands
 
 
 def _run_stage(module, args):
