@@ -140,16 +140,10 @@ def _settle(p, h_theta, h_v, h_q, h_m, r_theta, r_v, Tj, A_tau, Mh, t_max, on_ga
 
 @njit(cache=True, inline="always")
 def _torque_stiffness(theta, physical, N, law):
-    # (tau, d tau / d theta): the torque operation for operation as _torque, the stiffness from its sines and root
+    # (tau, d tau / d theta): eq. (tns) and eq. (kns) of the physical model, N theta and N of the DF model
     if not physical:
         return N * theta, N
-    s = math.sin(theta / 2)
-    s2 = s * s
-    l_s = math.sqrt(law[1] + law[2] * s2)
-    sn = math.sin(theta)
-    tau = law[0] * s2 * sn / (l_s * (l_s + law[3]))
-    stretch = law[2] * s2 / (l_s + law[3])
-    return tau, law[4] * (math.cos(theta) * stretch / l_s + law[5] * (sn * sn) / (l_s * l_s * l_s))
+    return _exact_torque(theta, law), _exact_stiffness(theta, law)
 
 
 @njit(cache=True, inline="always")
