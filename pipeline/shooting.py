@@ -5,8 +5,8 @@ the exact model J theta'' + D theta' + tau_ns(theta) = A_tau sin(omega t)
 (eq. tns) and its variational equation J d'' + D d' + k_ns(theta) d = 0
 (eq. kns) integrated together over one period from the orbit's initial
 state, by DOP853 at tight tolerance (Hairer's code, scipy.integrate.ode),
-rather than RK4 on Hill's
-equation along the harmonic-balance orbit (pipeline.multiharmonic). It
+rather than RK4 on Hill's equation along the harmonic-balance orbit
+(pipeline.multiharmonic). It
 also says whether the orbit closes: how periodic the harmonic balance's
 orbit is in the exact model.
 """

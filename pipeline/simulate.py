@@ -219,9 +219,10 @@ def simulate(nsee, actuator, torque_amplitude_Nm, omega, stiffness, settle_rtol,
         period, Newton on the period map (with the map's own Jacobian)
         finds its fixed point, which settles the case where it is stable
         and the run's last states close in on it (pipeline.kernel). A trace
-        is the run's own up to there. The fixed point meets the settling test's criterion,
-        so the gains agree with waiting's to ``settle_rtol``; a case that
-        would have drifted or not settled by ``max_time_s`` may settle.
+        is the run's own up to there. The fixed point meets the settling
+        test's criterion, so the gains agree with waiting's to
+        ``settle_rtol``; a case that would have drifted or not settled by
+        ``max_time_s`` may settle.
 
     Returns
     -------
