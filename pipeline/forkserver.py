@@ -206,24 +206,28 @@ def client(module, args):
 # -- the server ----------------------------------------------------------
 
 
-def _preload():
+def _preload(between=lambda: None):
+    """Import PRELOAD and warm matplotlib and numba up, calling ``between()`` before each step and after the last."""
     import importlib
 
-    import matplotlib
+    def use_agg():
+        import matplotlib
 
-    matplotlib.use("agg")  # as pipeline.figures.style does; pyplot then needs no display
-    for name in PRELOAD:
+        matplotlib.use("agg")  # as pipeline.figures.style does; pyplot then needs no display
+
+    steps = [use_agg] + [lambda name=name: importlib.import_module(name) for name in PRELOAD] + [_warm_matplotlib, _warm_numba]
+    for step in steps:
+        between()
         try:
-            importlib.import_module(name)
+            step()
         except ImportError:
             pass  # a stage that needs it says so itself
-    _warm_matplotlib()
-    _warm_numba()
     # What is loaded now lives as long as every child: out of the collector's
     # sight. A child's full collection walked these 250 000 objects and wrote
     # to each one's page (copied on write), 0.2 s each; a figure stage ran one
     # or two of them.
     gc.freeze()
+    between()
 
 
 def _warm_matplotlib():
@@ -382,8 +386,34 @@ def _supervise(conn, fds, request):
             os.kill(child, signal.SIGINT)
 
 
+def _handle(listener, conn, uid):
+    """Take one client's request from ``listener`` and fork its handler (_supervise); the handler's pid, or None."""
+    conn.settimeout(None)
+    peer_uid = struct.unpack("3i", conn.getsockopt(socket.SOL_SOCKET, socket.SO_PEERCRED, struct.calcsize("3i")))[1]
+    received = _receive(conn) if peer_uid == uid else None
+    if received is None:
+        conn.close()
+        return None
+    sys.stdout.flush()
+    sys.stderr.flush()
+    handler = os.fork()
+    if handler == 0:
+        listener.close()  # a handler left behind must not hold the name
+        _supervise(conn, received[1], received[0])
+    conn.close()
+    for fd in received[1]:
+        os.close(fd)
+    return handler
+
+
 def serve(name):
-    """Listen on the abstract socket ``name``, import PRELOAD, and fork a handler per request until ``idle_seconds()`` pass without one."""
+    """Listen on the abstract socket ``name``, import PRELOAD, and fork a handler per request until ``idle_seconds()`` pass without one.
+
+    A request that comes while the preload runs is forked at once from what
+    is loaded so far, if a core is free for it (the preload keeps one busy):
+    a cold build's first stages would otherwise leave a core idle for the
+    two seconds the preload takes.
+    """
     sys.path[0] = os.getcwd()  # not this file's folder: the repository's modules are the children's to import
     listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
     try:
@@ -391,32 +421,35 @@ def serve(name):
     except OSError:
         return  # another server has it
     listener.listen(64)
-    _preload()
-    signal.signal(signal.SIGCHLD, signal.SIG_IGN)  # handlers are reaped by the kernel
-    listener.settimeout(idle_seconds())
     uid = os.getuid()
+    early = set()  # the handlers forked during the preload, until they end
+    spare_cores = len(os.sched_getaffinity(0)) - 1
+
+    def serve_early():
+        for pid in list(early):
+            if os.waitpid(pid, os.WNOHANG)[0]:
+                early.discard(pid)
+        while len(early) < spare_cores and select.select([listener], [], [], 0)[0]:
+            gc.freeze()  # as after the preload: what is loaded so far is not the child's to collect
+            conn, _ = listener.accept()
+            handler = _handle(listener, conn, uid)
+            if handler is not None:
+                early.add(handler)
+
+    _preload(serve_early)
+    signal.signal(signal.SIGCHLD, signal.SIG_IGN)  # handlers are reaped by the kernel from now on
+    for pid in early:  # and those that ended before, here
+        try:
+            os.waitpid(pid, os.WNOHANG)
+        except ChildProcessError:
+            pass
+    listener.settimeout(idle_seconds())
     while True:
         try:
             conn, _ = listener.accept()
         except TimeoutError:
             return
-        conn.settimeout(None)
-        peer_uid = struct.unpack("3i", conn.getsockopt(socket.SOL_SOCKET, socket.SO_PEERCRED, struct.calcsize("3i")))[1]
-        if peer_uid != uid:
-            conn.close()
-            continue
-        received = _receive(conn)
-        if received is None:
-            conn.close()
-            continue
-        sys.stdout.flush()
-        sys.stderr.flush()
-        if os.fork() == 0:
-            listener.close()
-            _supervise(conn, received[1], received[0])
-        conn.close()
-        for fd in received[1]:
-            os.close(fd)
+        _handle(listener, conn, uid)
 
 
 def main(argv):

@@ -59,10 +59,29 @@ def test_the_server_imports_no_module_of_the_repository():
     assert proc.stdout.split() == ["[]", "True", "True"]
 
 
+def test_stages_requested_while_the_server_starts_write_what_python_m_writes(tmp_path):
+    # a server of its own, asked for three stages at once while it imports:
+    # those a spare core takes are forked from what it has loaded so far, the
+    # others wait for the preload; each writes what python -m writes
+    env = dict(os.environ, NSEA_FORKSERVER="1", PYTHONNSEATESTKEY=str(tmp_path))
+    outs = [tmp_path / f"run{k}" for k in range(3)]
+    for out in outs:
+        out.mkdir()
+    procs = [subprocess.Popen([str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", "pipeline.laws", str(PAPER_TOML), str(out)], cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for out in outs]
+    errors = [proc.communicate(timeout=120)[1] for proc in procs]
+    assert [proc.returncode for proc in procs] == [0, 0, 0] and errors == ["", "", ""], errors
+    direct = tmp_path / "direct"
+    direct.mkdir()
+    assert _run("pipeline.laws", [PAPER_TOML, direct], forkserver=False).returncode == 0
+    expected = {p.name: p.read_bytes() for p in sorted(direct.iterdir())}
+    assert expected and all({p.name: p.read_bytes() for p in sorted(out.iterdir())} == expected for out in outs)
+
+
 def test_ctrl_c_while_the_server_starts_stops_the_stage(tmp_path):
     # a server of its own (a variable of the key set), interrupted while it
-    # imports: the signal is held, passed on once the stage can take it, and
-    # the stage stops as python -m would, writing nothing
+    # imports: the signal reaches the stage (held until the stage can take
+    # it, if it has not begun), and the stage stops as python -m would,
+    # writing nothing
     env = dict(os.environ, NSEA_FORKSERVER="1", PYTHONNSEATESTKEY=str(tmp_path))
     proc = subprocess.Popen([str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", "pipeline.nfr_branches", str(PAPER_TOML), str(tmp_path)], cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
     time.sleep(1.0)  # the server is still importing
