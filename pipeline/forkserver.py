@@ -3,20 +3,21 @@
 Every Make recipe runs ``$(RUN) -m pipeline.<stage> ARGS``: this file, on
 .venv's Python with ``-I -S`` (the standard library only, which starts in
 milliseconds). It hands its argv, working folder, environment and its
-stdin, stdout and stderr to a fork server over a Unix socket, and the
-server forks a child that runs the stage in them. The server imported
-numpy, SciPy, matplotlib and numba once (PRELOAD: about a second of the
-1-2 s each stage process spent importing them), and hides them from the
-garbage collector (gc.freeze); it never imports a module of this
-repository, so every child imports the stage's current code afresh. A
-child is the stage, as ``python -m`` runs it: its output is written where
-make expects it, it exits with the stage's status (or dies of the same
-signal), and a Ctrl-C to make reaches it (the client passes SIGINT,
-SIGTERM, SIGHUP and SIGQUIT on, and a child whose client is gone is
-interrupted).
+stdin, stdout and stderr to a fork server over a Unix socket; the server
+forks a child that runs the stage in them and, as its parent, tells the
+client its exit status. The server imported numpy, SciPy, matplotlib and
+numba once (PRELOAD: about a second of the 1-2 s each stage process spent
+importing them), and hides them from the garbage collector (gc.freeze);
+it never imports a module of this repository, so every child imports the
+stage's current code afresh. A child is the stage, as ``python -m`` runs
+it: its output is written where make expects it, it exits with the
+stage's status (or dies of the same signal), and a Ctrl-C to make reaches
+it (the client passes SIGINT, SIGTERM, SIGHUP and SIGQUIT on, and a child
+whose client is gone is interrupted).
 
 The first client starts the server (in its own session, its own output to
-/dev/null); it leaves after IDLE_S (5 minutes) without a request. A server
+/dev/null); it leaves once IDLE_S (5 minutes) pass with no stage running
+and no request. A server
 serves one Python, one copy of this file, one working folder and one
 setting of the variables that change what a library does at import
 (``_KEY_VARIABLES``): another of any of them starts another server. It
@@ -29,8 +30,7 @@ becomes ``python -m`` itself (exec), with the same result.
 
 import array
 import gc
-import hashlib
-import json
+import marshal
 import math
 import os
 import select
@@ -38,6 +38,18 @@ import signal
 import socket
 import struct
 import sys
+
+# The client runs once per stage, and what it imports is most of its time:
+# the request goes as marshal (built in; client and server are one Python),
+# not json (re, enum: 10 ms), and the digest comes from the built-in SHA-256,
+# not OpenSSL's (3 ms).
+try:
+    from _sha256 import sha256  # Python 3.11
+except ImportError:
+    try:
+        from _sha2 import sha256  # 3.12 on
+    except ImportError:
+        from hashlib import sha256
 
 # A server with no request for this long leaves: it outlives a build by long
 # enough for the next one, a designer's edit of the params later, to find it
@@ -92,7 +104,7 @@ def address(environ=os.environ, cwd=None):
     for path in _environment_files():
         stamp.append(os.stat(path).st_mtime_ns if os.path.exists(path) else None)
     stamp.append(sorted((k, v) for k, v in environ.items() if k.startswith(_KEY_VARIABLES)))
-    return "\0nsea-forkserver-" + hashlib.sha256(repr(stamp).encode()).hexdigest()[:24]
+    return "\0nsea-forkserver-" + sha256(repr(stamp).encode()).hexdigest()[:24]
 
 
 # -- the client ----------------------------------------------------------
@@ -180,7 +192,7 @@ def client(module, args):
         _die_of(pending[0])
     if sock is None:
         _exec_directly(module, args)
-    request = json.dumps({"argv": [module, *args], "cwd": os.getcwd(), "env": dict(os.environ)}).encode()
+    request = marshal.dumps({"argv": [module, *args], "cwd": os.getcwd(), "env": dict(os.environ)})
     try:
         sock.sendmsg([struct.pack("!Q", len(request)), request], [(socket.SOL_SOCKET, socket.SCM_RIGHTS, array.array("i", range(_FDS)))])
         reply = _recv_exact(sock, 9)
@@ -288,7 +300,7 @@ def _receive(conn):
     else:
         return None
     body = _recv_exact(conn, struct.unpack("!Q", head)[0])
-    return (json.loads(body), fds) if body is not None and len(fds) == _FDS else None
+    return (marshal.loads(body), fds) if body is not None and len(fds) == _FDS else None
 
 
 def _become_stage(request, fds, ready):
@@ -349,65 +361,113 @@ def _exit(code, interrupted):
     os._exit(code)
 
 
-def _supervise(conn, fds, request):
-    """In the forked handler: fork the stage, tell the client its pid, and its status when it ends."""
-    signal.signal(signal.SIGCHLD, signal.SIG_DFL)
-    ready_r, ready_w = os.pipe()
-    child = os.fork()
-    if child == 0:
-        conn.close()
+class _Stages:
+    """The server's stages while they run: each one's client, and how its end is seen.
+
+    The server forks each stage itself and is its parent: it tells the
+    client the stage's pid, then its exit status, which only a parent can
+    wait for; a stage whose client is gone (killed) is interrupted as Ctrl-C
+    would. With no pidfd (Linux before 5.3), the ends are polled.
+    """
+
+    POLL_S = 0.05
+
+    def __init__(self, listener):
+        self.listener = listener
+        self.uid = os.getuid()
+        self.clients = {}  # pid -> its client's connection, None once the client is gone
+        self.pidfds = {}  # pidfd -> pid
+
+    def __len__(self):
+        return len(self.clients)
+
+    def _fork(self, conn, request, fds, freeze):
+        sys.stdout.flush()
+        sys.stderr.flush()
+        if freeze:
+            gc.freeze()  # what is loaded so far is not the child's to collect (as after the preload)
+        ready_r, ready_w = os.pipe()
+        child = os.fork()
+        if child == 0:
+            os.close(ready_r)
+            self.listener.close()  # a stage left behind must not hold the name
+            for other in self.clients.values():
+                if other is not None:
+                    other.close()
+            for pidfd in self.pidfds:
+                os.close(pidfd)
+            conn.close()
+            _become_stage(request, fds, ready_w)
+        os.close(ready_w)
+        for fd in fds:
+            os.close(fd)
+        os.read(ready_r, 1)  # its handlers are set (or it is gone): the client may pass signals on from now
         os.close(ready_r)
-        _become_stage(request, fds, ready_w)
-    os.close(ready_w)
-    for fd in fds:
-        os.close(fd)
-    os.read(ready_r, 1)  # its handlers are set (or it is gone): the client may pass signals on from now
-    os.close(ready_r)
-    try:
-        conn.sendall(b"P" + struct.pack("!q", child))
-    except OSError:
-        pass  # the client is gone: the loop below sees it
-    try:
-        pidfd = os.pidfd_open(child)  # Linux 5.3 on
-    except OSError:
-        pidfd = None
-    watching = [conn] + ([pidfd] if pidfd is not None else [])
-    while True:
-        ready, _, _ = select.select(watching, [], [], None if pidfd is not None else 0.05)
-        ended, status = os.waitpid(child, os.WNOHANG if pidfd is None or pidfd not in ready else 0)
-        if ended:
+        try:
+            conn.sendall(b"P" + struct.pack("!q", child))
+        except OSError:
+            conn.close()  # the client is gone
+            conn = None
+            os.kill(child, signal.SIGINT)
+        self.clients[child] = conn
+        try:
+            self.pidfds[os.pidfd_open(child)] = child
+        except (AttributeError, OSError):
+            pass  # polled
+
+    def _accept(self, freeze):
+        conn, _ = self.listener.accept()
+        conn.settimeout(None)
+        peer_uid = struct.unpack("3i", conn.getsockopt(socket.SOL_SOCKET, socket.SO_PEERCRED, struct.calcsize("3i")))[1]
+        try:
+            received = _receive(conn) if peer_uid == self.uid else None
+        except OSError:  # the client left before it asked
+            received = None
+        if received is None:
+            conn.close()
+        else:
+            self._fork(conn, received[0], received[1], freeze)
+
+    def _end(self, pid, status):
+        conn = self.clients.pop(pid)
+        if conn is not None:
             try:
                 conn.sendall(b"S" + struct.pack("!i", status))
             except OSError:
                 pass
-            os._exit(0)
-        if conn in ready and not conn.recv(1):  # the client is gone (killed): interrupt the stage as Ctrl-C would
-            watching.remove(conn)
-            os.kill(child, signal.SIGINT)
+            conn.close()
 
-
-def _handle(listener, conn, uid):
-    """Take one client's request from ``listener`` and fork its handler (_supervise); the handler's pid, or None."""
-    conn.settimeout(None)
-    peer_uid = struct.unpack("3i", conn.getsockopt(socket.SOL_SOCKET, socket.SO_PEERCRED, struct.calcsize("3i")))[1]
-    received = _receive(conn) if peer_uid == uid else None
-    if received is None:
-        conn.close()
-        return None
-    sys.stdout.flush()
-    sys.stderr.flush()
-    handler = os.fork()
-    if handler == 0:
-        listener.close()  # a handler left behind must not hold the name
-        _supervise(conn, received[1], received[0])
-    conn.close()
-    for fd in received[1]:
-        os.close(fd)
-    return handler
+    def poll(self, timeout, accept=True, freeze=False):
+        """Wait up to ``timeout`` s (None: without end) for a request, a stage's end or a client's leaving, and act on what came; whether anything did."""
+        conns = {conn: pid for pid, conn in self.clients.items() if conn is not None}
+        polled = len(self.pidfds) < len(self.clients)
+        if polled and (timeout is None or timeout > self.POLL_S):
+            timeout = self.POLL_S
+        watched = ([self.listener] if accept else []) + list(conns) + list(self.pidfds)
+        ready = select.select(watched, [], [], timeout)[0]
+        for r in ready:
+            if r is self.listener:
+                self._accept(freeze)
+            elif r in conns:
+                if not r.recv(1):  # the client is gone (killed): interrupt the stage as Ctrl-C would
+                    r.close()
+                    self.clients[conns[r]] = None
+                    os.kill(conns[r], signal.SIGINT)
+            else:
+                pid = self.pidfds.pop(r)
+                os.close(r)
+                self._end(pid, os.waitpid(pid, 0)[1])
+        if polled:
+            for pid in [p for p in self.clients if p not in self.pidfds.values()]:
+                ended, status = os.waitpid(pid, os.WNOHANG)
+                if ended:
+                    self._end(pid, status)
+                    ready.append(pid)
+        return bool(ready)
 
 
 def serve(name):
-    """Listen on the abstract socket ``name``, import PRELOAD, and fork a handler per request until ``idle_seconds()`` pass without one.
+    """Listen on the abstract socket ``name``, import PRELOAD, and fork a stage per request until ``idle_seconds()`` pass with none running or asked for.
 
     A request that comes while the preload runs is forked at once from what
     is loaded so far, if a core is free for it (the preload keeps one busy):
@@ -421,35 +481,12 @@ def serve(name):
     except OSError:
         return  # another server has it
     listener.listen(64)
-    uid = os.getuid()
-    early = set()  # the handlers forked during the preload, until they end
+    stages = _Stages(listener)
     spare_cores = len(os.sched_getaffinity(0)) - 1
-
-    def serve_early():
-        for pid in list(early):
-            if os.waitpid(pid, os.WNOHANG)[0]:
-                early.discard(pid)
-        while len(early) < spare_cores and select.select([listener], [], [], 0)[0]:
-            gc.freeze()  # as after the preload: what is loaded so far is not the child's to collect
-            conn, _ = listener.accept()
-            handler = _handle(listener, conn, uid)
-            if handler is not None:
-                early.add(handler)
-
-    _preload(serve_early)
-    signal.signal(signal.SIGCHLD, signal.SIG_IGN)  # handlers are reaped by the kernel from now on
-    for pid in early:  # and those that ended before, here
-        try:
-            os.waitpid(pid, os.WNOHANG)
-        except ChildProcessError:
-            pass
-    listener.settimeout(idle_seconds())
-    while True:
-        try:
-            conn, _ = listener.accept()
-        except TimeoutError:
-            return
-        _handle(listener, conn, uid)
+    _preload(lambda: stages.poll(0, accept=len(stages) < spare_cores, freeze=True))
+    idle = idle_seconds()
+    while stages.poll(None if len(stages) else idle) or len(stages):
+        pass
 
 
 def main(argv):

@@ -89,3 +89,26 @@ def test_ctrl_c_while_the_server_starts_stops_the_stage(tmp_path):
     _, err = proc.communicate(timeout=120)
     assert proc.returncode == -signal.SIGINT and "KeyboardInterrupt" in err, err[-500:]
     assert list(tmp_path.iterdir()) == []
+
+
+def test_a_stage_whose_client_is_killed_is_interrupted_and_reaped(tmp_path):
+    # the server is the stage's parent: it sees the client's connection close,
+    # interrupts the stage as Ctrl-C would, and waits for it (no zombie left)
+    (tmp_path / "sleeper.py").write_text(
+        "import os, pathlib, sys, time\nout = pathlib.Path(sys.argv[1])\n(out / 'started').write_text(str(os.getpid()))\ntry:\n    time.sleep(60)\nexcept KeyboardInterrupt:\n    (out / 'interrupted').write_text('')\n    raise\n"
+    )
+    env = dict(os.environ, NSEA_FORKSERVER="1")
+    proc = subprocess.Popen([str(PY), "-I", "-S", str(REPO / "pipeline" / "forkserver.py"), "-m", "sleeper", str(tmp_path)], cwd=tmp_path, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+
+    def wait_for(condition, seconds):
+        deadline = time.monotonic() + seconds
+        while not condition() and time.monotonic() < deadline:
+            time.sleep(0.02)
+        return condition()
+
+    assert wait_for(lambda: (tmp_path / "started").exists() and (tmp_path / "started").read_text(), 60)
+    pid = int((tmp_path / "started").read_text())
+    proc.kill()
+    proc.wait()
+    assert wait_for(lambda: (tmp_path / "interrupted").exists(), 10)
+    assert wait_for(lambda: not os.path.exists(f"/proc/{pid}"), 10)
