@@ -17,11 +17,10 @@ whose client is gone is interrupted).
 
 The first client starts the server (in its own session, its own output to
 /dev/null); it leaves once IDLE_S (5 minutes) pass with no stage running
-and no request. A server
-serves one Python, one copy of this file, one working folder and one
-setting of the variables that change what a library does at import
-(``_KEY_VARIABLES``): another of any of them starts another server. It
-takes requests from its own user only (SO_PEERCRED).
+and no request. A server serves one Python, one copy of this file, one
+working folder and one setting of the variables that change what a
+library does at import (``_KEY_VARIABLES``): another of any of them starts
+another server. It takes requests from its own user only (SO_PEERCRED).
 
 Where a server cannot be used (not Linux, whose abstract socket names it
 takes; ``NSEA_FORKSERVER=0``; or one that would not start), the client
