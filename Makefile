@@ -57,10 +57,21 @@ endef
 # and its prerequisites are the modules it imports. Written on the system
 # Python (stdlib only) whenever a module changes, or one is added to the
 # folders pipeline/graph.py's SOURCES reads.
+SOURCES := $(wildcard pipeline/*.py pipeline/params/*.py pipeline/figures/*.py derivations/*.py)
 GRAPH := build/graph.mk
-$(GRAPH): pipeline/graph.py pipeline/vocabulary.py $(wildcard pipeline/*.py pipeline/params/*.py pipeline/figures/*.py derivations/*.py)
+$(GRAPH): pipeline/graph.py pipeline/vocabulary.py $(SOURCES)
 	@mkdir -p $(@D)
 	@$(PYTHON3) -m pipeline.graph > $@.tmp && mv $@.tmp $@
+
+# The modules byte-compiled (into their __pycache__), as the venv's are, and
+# for the same reason: where PYTHONDONTWRITEBYTECODE is set, as on this
+# machine, no import writes them, and every stage compiled the modules it
+# imports from source (10-60 ms a stage; 1 core-s of a build). Every stage
+# waits for this (order-only); it recompiles only what changed.
+BYTECODE := build/bytecode.stamp
+$(BYTECODE): $(SOURCES) | $(VENV_STAMP)
+	@mkdir -p $(@D)
+	@$(PY) -m compileall -q pipeline derivations && touch $@
 include $(GRAPH)
 
 .PHONY: all test bench clean help view test-viewer

@@ -80,7 +80,7 @@ def test_touching_params_rebuilds_exactly_its_dependents(reference, tmp_path):
     future = time.time() + 5
     os.utime(params, (future, future))
     rebuilt = make("-n", "all", f"PARAMS={params}", f"OUT={out}").stdout
-    ran = sorted(re.findall(r"-m ([\w.]+)", rebuilt))
+    ran = sorted(re.findall(r"forkserver\.py -m ([\w.]+)", rebuilt))
     assert [m for m in ran if not m.startswith("pipeline.figures.")] == STAGES
     # every figure stage depends on the params file too
     assert [m for m in ran if m.startswith("pipeline.figures.")] == FIGURE_STAGES

@@ -197,8 +197,8 @@ def test_a_new_figure_is_one_new_module_and_nothing_else(reference, tmp_path):
         assert proc.returncode == 0, proc.stdout + proc.stderr
         return proc.stdout
 
-    # it runs, and so do the stages that list every module (the indexes, the report); nothing else
-    assert sorted(re.findall(r"-m ([\w.]+)", run("-n", "all"))) == ["pipeline.figures.hello", "pipeline.figures.index", "pipeline.figures.report", "pipeline.index"]
+    # it runs, and so do the stages that list every module (the indexes, the report); no other stage
+    assert sorted(re.findall(r"forkserver\.py -m ([\w.]+)", run("-n", "all"))) == ["pipeline.figures.hello", "pipeline.figures.index", "pipeline.figures.report", "pipeline.index"]
     run("-j2", "all")
     figs = out / "paper_figs"
     assert (figs / "hello.png").stat().st_size > 0 and (figs / "hello.pdf").stat().st_size > 0
