@@ -58,10 +58,12 @@ endef
 # Python (stdlib only) whenever a module changes, or one is added to the
 # folders pipeline/graph.py's SOURCES reads.
 SOURCES := $(wildcard pipeline/*.py pipeline/params/*.py pipeline/figures/*.py derivations/*.py)
+# With them, what it read of each module (build/graph_cache.json), which the
+# stages that list every stage read instead of parsing the modules again.
 GRAPH := build/graph.mk
-$(GRAPH): pipeline/graph.py pipeline/vocabulary.py $(SOURCES)
+$(GRAPH) build/graph_cache.json &: pipeline/graph.py pipeline/vocabulary.py $(SOURCES)
 	@mkdir -p $(@D)
-	@$(PYTHON3) -m pipeline.graph > $@.tmp && mv $@.tmp $@
+	@$(PYTHON3) -m pipeline.graph > $(GRAPH).tmp && mv $(GRAPH).tmp $(GRAPH)
 
 # The modules byte-compiled (into their __pycache__), as the venv's are, and
 # for the same reason: where PYTHONDONTWRITEBYTECODE is set, as on this

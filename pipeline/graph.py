@@ -42,6 +42,8 @@ lists (``stages()``).
 """
 
 import ast
+import hashlib
+import json
 import sys
 from dataclasses import dataclass
 from functools import cache
@@ -95,24 +97,84 @@ class Stage:
     @property
     def summary(self):
         """Its module docstring's first paragraph, on one line."""
-        return " ".join(ast.get_docstring(_tree(self.path)).split("\n\n")[0].split())
+        return " ".join(_module(self.path).docstring.split("\n\n")[0].split())
+
+
+@dataclass(frozen=True)
+class _Module:
+    """What the graph reads of a module: its docstring, its literal declarations (as their repr) and the names its import statements import."""
+
+    docstring: str
+    declarations: str
+    imports: tuple
+
+
+def _read(path):
+    """_Module of the source ``text`` of ``path``, from its syntax tree."""
+    tree = ast.parse((REPO / path).read_text(encoding="utf-8"), filename=path)
+    found = {}
+    for node in tree.body:
+        if isinstance(node, ast.Assign) and len(node.targets) == 1 and isinstance(node.targets[0], ast.Name):
+            try:
+                found[node.targets[0].id] = ast.literal_eval(node.value)
+            except ValueError:
+                continue
+    names = []
+    for node in _statements(tree.body):
+        if isinstance(node, ast.Import):
+            names += [a.name for a in node.names]
+        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            names += [node.module] + [f"{node.module}.{a.name}" for a in node.names]
+    return _Module(ast.get_docstring(tree) or "", repr(found), tuple(names))
+
+
+# Parsing the 84 modules' syntax trees took 0.3 s of each stage that lists
+# every stage (the two indexes, the report): ``python -m pipeline.graph``
+# keeps what it read of each module here, under the SHA-256 of its bytes, and
+# a module whose bytes have another hash is parsed again.
+CACHE = REPO / "build" / "graph_cache.json"
 
 
 @cache
-def _tree(path):
-    return ast.parse((REPO / path).read_text(encoding="utf-8"), filename=path)
+def _cached():
+    try:
+        return json.loads(CACHE.read_text(encoding="utf-8"))
+    except (OSError, ValueError):
+        return {}
+
+
+def _digest(path):
+    return hashlib.sha256((REPO / path).read_bytes()).hexdigest()
+
+
+@cache
+def _module(path):
+    entry = _cached().get(path)
+    if entry is not None and entry[0] == _digest(path):
+        return _Module(entry[1], entry[2], tuple(entry[3]))
+    return _read(path)
+
+
+def write_cache(target=CACHE):
+    """Write what was read of every module (sources()) to ``target``, atomically."""
+    entries = {}
+    for path in sources():
+        m = _module(path)
+        entries[path] = [_digest(path), m.docstring, m.declarations, list(m.imports)]
+    target.parent.mkdir(parents=True, exist_ok=True)
+    tmp = target.with_name(f".{target.name}.tmp")
+    tmp.write_text(json.dumps(entries, indent=0, sort_keys=True) + "\n", encoding="utf-8")
+    tmp.replace(target)
+
+
+@cache
+def _declarations(path):
+    return ast.literal_eval(_module(path).declarations)
 
 
 def declarations(path):
     """{NAME: value} of the module's top-level assignments of literals (``ast.literal_eval``)."""
-    out = {}
-    for node in _tree(path).body:
-        if isinstance(node, ast.Assign) and len(node.targets) == 1 and isinstance(node.targets[0], ast.Name):
-            try:
-                out[node.targets[0].id] = ast.literal_eval(node.value)
-            except ValueError:
-                continue
-    return out
+    return dict(_declarations(path))
 
 
 def _module_files(name):
@@ -137,15 +199,8 @@ def _statements(body):
 def _direct_imports(path):
     """The repository files the import statements of ``path`` name (with their packages' __init__.py)."""
     found = set()
-    for node in _statements(_tree(path).body):
-        if isinstance(node, ast.Import):
-            names = [a.name for a in node.names]
-        elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
-            names = [node.module] + [f"{node.module}.{a.name}" for a in node.names]
-        else:
-            continue
-        for name in names:
-            found.update(_module_files(name))
+    for name in _module(path).imports:
+        found.update(_module_files(name))
     return found
 
 
@@ -323,3 +378,4 @@ def makefile():
 
 if __name__ == "__main__":
     sys.stdout.write(makefile())
+    write_cache()

@@ -119,6 +119,33 @@ def test_each_stage_declares_the_files_it_names():
         assert set(stage.reads) <= named, f"{stage.path} declares it reads {sorted(set(stage.reads) - named)} but never names them"
 
 
+def test_the_graph_cache_holds_what_parsing_reads(tmp_path):
+    # build/graph_cache.json as python -m pipeline.graph writes it: each
+    # module's entry is what parsing it reads, under its bytes' hash
+    target = tmp_path / "graph_cache.json"
+    graph.write_cache(target)
+    entries = json.loads(target.read_text())
+    assert sorted(entries) == graph.sources()
+    for path, (digest, docstring, declarations, imports) in entries.items():
+        assert digest == graph._digest(path) and graph._Module(docstring, declarations, tuple(imports)) == graph._read(path), path
+
+
+def test_a_module_whose_bytes_changed_is_parsed_not_read_from_the_cache(tmp_path, monkeypatch):
+    fresh, changed = "pipeline/laws.py", "pipeline/sweep.py"
+    cache = tmp_path / "graph_cache.json"
+    cache.write_text(json.dumps({fresh: [graph._digest(fresh), "from the cache", "{}", []], changed: ["0" * 64, "stale", "{}", []]}))
+    monkeypatch.setattr(graph, "CACHE", cache)
+    cached = (graph._cached, graph._module, graph._declarations)
+    for f in cached:
+        f.cache_clear()
+    try:
+        assert graph._module(fresh).docstring == "from the cache"
+        assert graph._module(changed) == graph._read(changed) and graph._module(changed).docstring != "stale"
+    finally:
+        for f in cached:
+            f.cache_clear()
+
+
 @pytest.mark.parametrize("module", [s.module for s in graph.stages()] + ["pipeline.view", "pipeline.inverse_design", "pipeline.params", "pipeline.bench"])
 @pytest.mark.filterwarnings("ignore:.*found in sys.modules after import of package:RuntimeWarning")  # runpy, on a module other tests imported
 def test_every_entry_point_has_help(module, monkeypatch, capsys):
