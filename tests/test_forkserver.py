@@ -78,12 +78,22 @@ def test_stages_requested_while_the_server_starts_write_what_python_m_writes(tmp
 
 
 def test_ctrl_c_while_the_server_starts_stops_the_stage(tmp_path):
-    # a server of its own (a variable of the key set), interrupted while it
-    # imports: the signal reaches the stage (held until the stage can take
-    # it, if it has not begun), and the stage stops as python -m would,
-    # writing nothing
+    # a server of its own (a variable of the key set) on one core, so that
+    # the request waits for the preload (no spare core to start it early),
+    # interrupted while it imports: the signal is held, passed on once the
+    # stage can take it, and the stage stops as python -m would, writing
+    # nothing
     env = dict(os.environ, NSEA_FORKSERVER="1", PYTHONNSEATESTKEY=str(tmp_path))
-    proc = subprocess.Popen([str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", "pipeline.nfr_branches", str(PAPER_TOML), str(tmp_path)], cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    one_core = {min(os.sched_getaffinity(0))}
+    proc = subprocess.Popen(
+        [str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", "pipeline.nfr_branches", str(PAPER_TOML), str(tmp_path)],
+        cwd=REPO,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
+        preexec_fn=lambda: os.sched_setaffinity(0, one_core),
+    )
     time.sleep(1.0)  # the server is still importing
     proc.send_signal(signal.SIGINT)
     _, err = proc.communicate(timeout=120)
