@@ -307,17 +307,27 @@ def bench_stage_start(params_path, runs=3):
     python = sys.executable
     forkserver = Path(__file__).with_name("forkserver.py")
     times, outputs = {}, {}
+    # Every run on one core, and a server of its own (a key variable): one
+    # that has a core to spare starts a request that comes during its preload
+    # at once, from what it has loaded so far, and the first timed runs would
+    # then time a server still importing. On one core the untimed first run
+    # waits for the whole preload.
+    one_core = {min(os.sched_getaffinity(0))}
     with tempfile.TemporaryDirectory() as tmp:
         for mode in ("1", "0"):
-            env = dict(os.environ, NSEA_FORKSERVER=mode)
+            env = dict(os.environ, NSEA_FORKSERVER=mode, PYTHONNSEABENCH=tmp, NSEA_FORKSERVER_IDLE_S="30")
             out = Path(tmp) / mode
             out.mkdir()
             command = [python, "-I", "-S", str(forkserver), "-m", "pipeline.laws", str(params_path), str(out)]
-            subprocess.run(command, env=env, capture_output=True, check=True)  # the server starts (and imports) once: not timed
-            _, times[mode] = _time(lambda command=command, env=env: [subprocess.run(command, env=env, capture_output=True, check=True) for _ in range(runs)])
+
+            def run(command=command, env=env):
+                subprocess.run(command, env=env, capture_output=True, check=True, preexec_fn=lambda: os.sched_setaffinity(0, one_core))
+
+            run()  # the server starts (and imports) once: not timed
+            _, times[mode] = _time(lambda run=run: [run() for _ in range(runs)])
             outputs[mode] = {f.name: f.read_bytes() for f in sorted(out.iterdir())}
     same = "identical outputs" if outputs["1"] == outputs["0"] else "OUTPUTS DIFFER"
-    print(f"every stage: start-up and run of pipeline.laws through the fork server: {runs} runs in {times['1']:.2f} s; a fresh interpreter each on {runs} in {times['0']:.2f} s; speed-up per run {times['0'] / times['1']:.1f}x; {same}")
+    print(f"every stage: start-up and run of pipeline.laws through the fork server (one core): {runs} runs in {times['1']:.2f} s; a fresh interpreter each on {runs} in {times['0']:.2f} s; speed-up per run {times['0'] / times['1']:.1f}x; {same}")
 
 
 def bench_sweep(params, rng):
