@@ -5,6 +5,8 @@ points, with mpmath's tanh-sinh quadrature of the integral as defined, at
 40 working digits.
 """
 
+import json
+
 import mpmath as mp
 import sympy as sp
 
@@ -27,25 +29,41 @@ def _integrands(alpha, A):
     }
 
 
-def quadrature_rows(S, points):
+def closed_forms(S):
+    """{name: closed form} of the integrals whose value the quadrature is compared with: params-free SymPy work.
+
+    derivations.findings writes them once for every params file
+    (``dumps_closed_forms``); derivations.report reads them back.
+    """
+    closed_b = residues.integrals(S)
+    return {"int b11": closed_b["b11"], "int b12": closed_b["b12"], "b1 / (n k_s beta)": describing.b1_closed_form(S) / (S.n * S.k_s * S.beta)}
+
+
+def dumps_closed_forms(forms):
+    """JSON text of ``closed_forms``: each as sympy.srepr."""
+    return json.dumps({name: sp.srepr(expr) for name, expr in forms.items()}, indent=1) + "\n"
+
+
+def loads_closed_forms(text):
+    """The closed forms of a ``dumps_closed_forms`` text (SymPy may hold a product in its canonical order, not the one it was derived in)."""
+    return {name: sp.sympify(code) for name, code in json.loads(text).items()}
+
+
+def quadrature_rows(S, points, closed=None):
     """Closed forms against quadrature at each (alpha, A) in ``points``.
+
+    ``closed``: ``closed_forms(S)``, derived here if not given.
 
     Returns
     -------
     list of (name, alpha, A, closed, quadrature, abs difference), mpf values
     """
-    closed_b = residues.integrals(S)
-    b1 = describing.b1_closed_form(S) / (S.n * S.k_s * S.beta)
+    closed = closed_forms(S) if closed is None else closed
     rows = []
     with mp.workdps(DIGITS):
         for alpha, A in points:
             alpha, A = mp.mpf(alpha), mp.mpf(A)
             at = {S.alpha: sp.Float(alpha, DIGITS), S.A: sp.Float(A, DIGITS)}
-            closed = {
-                "int b11": closed_b["b11"],
-                "int b12": closed_b["b12"],
-                "b1 / (n k_s beta)": b1,
-            }
             for name, (f, value) in _integrands(alpha, A).items():
                 if value is None:
                     value = mp.mpf(str(sp.N(closed[name].subs(at), DIGITS)))

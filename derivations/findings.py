@@ -2,18 +2,22 @@
 
 Runs every derivation module's findings() in paper order (the SymPy work:
 each labelled equation re-derived, its printed form compared, the
-identities proven) and records them in ``findings.json``. Nothing here
+identities proven) and records them in ``findings.json``, with the closed
+forms the report's quadrature cross-checks evaluate. Nothing here
 depends on the params file, so the stage declares SHARED: one copy, in
 SHARED_FOLDER, serves every OUT, and a new params file does not rerun it;
 derivations.report adds the params actuator's numbers.
 """
 
-from derivations import describing, fourier, geometry, linear_sea, maclaurin, residues
+from derivations import crosscheck, describing, fourier, geometry, linear_sea, maclaurin, residues
 from derivations.finding import dumps
 from derivations.symbols import paper_symbols
 from pipeline import stage
 
-WRITES = {"findings.json": "every labelled equation's Finding (printed and derived forms, verdict, detail, the identities proven), in paper order: the params-free part of derivations.md"}
+WRITES = {
+    "findings.json": "every labelled equation's Finding (printed and derived forms, verdict, detail, the identities proven), in paper order: the params-free part of derivations.md",
+    "closed_forms.json": "the closed forms of Sec. III's integrals that derivations.md's quadrature cross-checks evaluate (int b11, int b12, b1 / (n k_s beta)), as SymPy srepr",
+}
 READS = ()
 SHARED = True
 
@@ -37,7 +41,8 @@ def all_findings(S):
 
 
 def build():
-    return {"findings.json": dumps(all_findings(paper_symbols()))}
+    S = paper_symbols()
+    return {"findings.json": dumps(all_findings(S)), "closed_forms.json": crosscheck.dumps_closed_forms(crosscheck.closed_forms(S))}
 
 
 if __name__ == "__main__":

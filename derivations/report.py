@@ -1,12 +1,14 @@
 """Stage: the reviewer's verification of the paper, as Markdown and LaTeX.
 
-Reads every equation's Finding from ``findings.json`` (derivations.findings:
-SymPy's work, done once for every params file), then writes ``derivations.md``, its
-LaTeX twin ``derivations.tex`` and ``derivations.json`` (each equation's
-label, title, verdict and kind, for the claims stage): the errata first, then each labelled
-equation in paper order with the printed form, SymPy's result, the verdict
-and the identities it rests on, then the numbers that depend on the params
-file (the Maclaurin law's error over the design range, the design claim of
+Reads every equation's Finding from ``findings.json``, and the closed
+forms its quadrature cross-checks evaluate from ``closed_forms.json``
+(derivations.findings: SymPy's work, done once for every params file),
+then writes ``derivations.md``, its LaTeX twin ``derivations.tex`` and
+``derivations.json`` (each equation's label, title, verdict and kind, for
+the claims stage): the errata first, then each labelled equation in paper
+order with the printed form, SymPy's result, the verdict and the
+identities it rests on, then the numbers that depend on the params file
+(the Maclaurin law's error over the design range, the design claim of
 Sec. IV-A) and the quadrature cross-checks.
 """
 
@@ -29,11 +31,11 @@ WRITES = {
         "derivations.json",
     ): "SymPy's verification of every labelled equation of Secs. II-IV: errata first, then each equation's printed form, derived form, verdict and proven identities, the Maclaurin law's error over the design range and the quadrature cross-checks; the `.json` lists each equation's label, title, verdict, kind, detail and printed and corrected forms (REPORT.md renders the errata from it)",
 }
-READS = ("findings.json",)
+READS = ("findings.json", "closed_forms.json")
 
 
-def params_numbers(S, params):
-    """Numbers of the params actuator, computed from the printed laws in mpmath."""
+def params_numbers(S, params, closed=None):
+    """Numbers of the params actuator, computed from the printed laws in mpmath; ``closed``: crosscheck.closed_forms, derived if not given."""
     nsee = params.nsee
     values = {S.n: nsee.n_springs, S.k_s: nsee.k_s, S.R: nsee.R, S.r: nsee.r}
     tau_max = max(params.experiment.torque_amplitudes_Nm)
@@ -42,7 +44,7 @@ def params_numbers(S, params):
         f_sat = mp.sqrt(tau_max / theta_d / params.actuator.J_act) / (2 * mp.pi)  # eqs. (kdes), (wsat)
     alpha = 2 * (nsee.R - nsee.r) ** 2 / (nsee.R * nsee.r)
     points = [(alpha, 0.1), (alpha, float(theta_d)), (1, 3)]
-    return dict(tau_max=tau_max, theta_d=theta_d, rows=rows, worst=worst, f_sat=f_sat, quad=crosscheck.quadrature_rows(S, points))
+    return dict(tau_max=tau_max, theta_d=theta_d, rows=rows, worst=worst, f_sat=f_sat, quad=crosscheck.quadrature_rows(S, points, closed))
 
 
 def _n(x, digits=6):
@@ -188,9 +190,9 @@ def latex(findings, numbers, params, claim):
     return "\n".join(out) + "\n"
 
 
-def render(findings, params):
-    """{filename: text} of the report on ``findings`` for ``params``."""
-    numbers = params_numbers(paper_symbols(), params)
+def render(findings, params, closed=None):
+    """{filename: text} of the report on ``findings`` for ``params``; ``closed`` as params_numbers takes it."""
+    numbers = params_numbers(paper_symbols(), params, closed)
     claim = PAPER["design_claim"]
     return {
         "derivations.md": markdown(findings, numbers, params, claim),
@@ -200,7 +202,8 @@ def render(findings, params):
 
 
 def build(params, results):
-    return render(loads(stage.shared_path("findings.json").read_text(encoding="utf-8")), params)
+    findings = loads(stage.shared_path("findings.json").read_text(encoding="utf-8"))
+    return render(findings, params, crosscheck.loads_closed_forms(stage.shared_path("closed_forms.json").read_text(encoding="utf-8")))
 
 
 if __name__ == "__main__":

@@ -3,11 +3,14 @@
 import re
 
 import pytest
+import sympy as sp
 from conftest import REPO
 
+from derivations import crosscheck, report
 from derivations import findings as findings_mod
-from derivations import report
 from derivations.finding import DISCREPANCY, UNPROVEN, dumps, loads
+from derivations.symbols import paper_symbols
+from pipeline.vocabulary import SHARED_FOLDER
 
 PAPER_TEX = REPO.parent / "shared" / "paper" / "nsea_describing_function.tex"
 ERRATA = {"wsat", "kdes", "mac", "fe", "f1", "f2", "lpv"}
@@ -22,6 +25,23 @@ def test_findings_json_keeps_every_finding_whole(findings):
     # derivations.report renders from findings.json, written once for every params file:
     # what it reads back is what SymPy found, field for field
     assert loads(dumps(list(findings.values()))) == list(findings.values())
+
+
+def test_closed_forms_json_holds_the_derived_closed_forms():
+    # derivations.report evaluates the closed forms the params-free stage wrote
+    # (closed_forms.json) instead of deriving them again: each is the derived
+    # one, their difference simplifying to 0
+    S = paper_symbols()
+    derived = crosscheck.closed_forms(S)
+    shared = crosscheck.loads_closed_forms((REPO / SHARED_FOLDER / "closed_forms.json").read_text(encoding="utf-8"))
+    assert list(shared) == list(derived) == ["int b11", "int b12", "b1 / (n k_s beta)"]
+    for name in derived:
+        assert sp.simplify(shared[name] - derived[name]) == 0, name
+
+
+def test_the_report_from_the_shared_closed_forms_is_the_derived_ones(built, findings, paper):
+    shared = crosscheck.loads_closed_forms((REPO / SHARED_FOLDER / "closed_forms.json").read_text(encoding="utf-8"))
+    assert report.render(list(findings.values()), paper, shared) == built
 
 
 def test_every_step_is_proven(findings):
