@@ -166,3 +166,22 @@ def test_embedded_fonts_are_matplotlibs_own_subsets(family, style_, monkeypatch)
     ours = subset_bytes()
     monkeypatch.setattr(subset, "load_font", style._load_font)
     assert ours == subset_bytes()
+
+
+def test_a_pdf_embeds_each_font_once():
+    # with matplotlib's default ps.fonttype (3) its PDF backend cut each font
+    # at 256 characters: the minus sign of a tick label and a Greek letter each
+    # made a second subset of the font they are set in
+    import io
+
+    from pipeline.figures import style
+
+    fig = style.figure(1.5)
+    ax = fig.add_subplot()
+    ax.plot([-2, 2], [-1, 1])
+    ax.set_xlabel(r"deflection $\theta$ [rad], torque $\tau$ [N m], ±1")
+    buffer = io.BytesIO()
+    fig.savefig(buffer, format="pdf")
+    style.plt.close(fig)
+    subsets = set(re.findall(rb"/BaseFont /([A-Z]{6})\+([\w-]+)", buffer.getvalue()))  # a Type 0 font and its CID font name it alike
+    assert sorted(name for _, name in subsets) == [b"DejaVuSans", b"DejaVuSans-Oblique"], subsets

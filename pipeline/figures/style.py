@@ -47,6 +47,12 @@ RC = {
     "grid.linewidth": 0.4,
     "grid.alpha": 0.5,
     "pdf.fonttype": 42,
+    # matplotlib 3.11's PDF backend sizes its font subsets by ps.fonttype:
+    # at its default, 3, a font is cut at 256 characters, and a figure whose
+    # text uses one above U+00FF (the minus sign, a Greek letter) embedded
+    # that font twice, each subset decompiling the whole font file (40 % of
+    # the figures' font embedding). We write no PostScript.
+    "ps.fonttype": 42,
     "savefig.bbox": "standard",
 }
 plt.rcParams.update(RC)
