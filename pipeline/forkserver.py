@@ -59,17 +59,19 @@ START_TIMEOUT_S = 10.0  # a client waits this long for a server it started
 # the repository, except rerun (its import starts threads, which a fork does
 # not carry). A library only one stage imports (SymPy and mpmath: the
 # derivations) is left to that stage: loaded here, it would be loaded once all
-# the same, and every stage would wait for it.
+# the same, and every stage would wait for it. The numerical libraries come
+# first: a cold build's first stages compute, and one started during the
+# preload (serve) finds them loaded, and numba warm, a second sooner.
 PRELOAD = (
     "numpy",
     "scipy.optimize",
     "scipy.integrate",
+    "numba",
     "matplotlib",
     "matplotlib.pyplot",
     "matplotlib.backends.backend_agg",
     "matplotlib.backends.backend_pdf",
     "fontTools.subset",
-    "numba",
 )
 _KEY_VARIABLES = ("PYTHON", "NUMBA_", "OPENBLAS_", "OMP_", "MKL_", "MPL", "MATPLOTLIB", "LC_", "LANG")
 _FDS = 3  # stdin, stdout, stderr
@@ -218,15 +220,20 @@ def client(module, args):
 
 
 def _preload(between=lambda: None):
-    """Import PRELOAD and warm matplotlib and numba up, calling ``between()`` before each step and after the last."""
+    """Import PRELOAD, warming numba up after its import and matplotlib at the end, calling ``between()`` before each step and after the last."""
     import importlib
 
-    def use_agg():
-        import matplotlib
+    def load(name):
+        module = importlib.import_module(name)
+        if name == "matplotlib":
+            module.use("agg")  # as pipeline.figures.style does; pyplot then needs no display
 
-        matplotlib.use("agg")  # as pipeline.figures.style does; pyplot then needs no display
-
-    steps = [use_agg] + [lambda name=name: importlib.import_module(name) for name in PRELOAD] + [_warm_matplotlib, _warm_numba]
+    steps = []
+    for name in PRELOAD:
+        steps.append(lambda name=name: load(name))
+        if name == "numba":
+            steps.append(_warm_numba)
+    steps.append(_warm_matplotlib)
     for step in steps:
         between()
         try:
