@@ -185,3 +185,34 @@ def test_a_pdf_embeds_each_font_once():
     style.plt.close(fig)
     subsets = set(re.findall(rb"/BaseFont /([A-Z]{6})\+([\w-]+)", buffer.getvalue()))  # a Type 0 font and its CID font name it alike
     assert sorted(name for _, name in subsets) == [b"DejaVuSans", b"DejaVuSans-Oblique"], subsets
+
+
+def test_the_layout_run_once_is_the_one_savefig_makes(tmp_path):
+    # style.save runs the constrained layout itself (lay_out), on a PDF
+    # canvas, instead of inside savefig's first draw of the figure: the files
+    # are byte for byte those savefig writes when it lays the figure out
+    from pipeline.figures import style
+
+    def drawn():
+        fig = style.figure(2.4)
+        top, bottom = fig.subplots(2, 1)
+        top.plot([1, 10], [-3, 2], label=r"$\tau_{hb}$, physical")
+        top.set_ylabel(r"gain $|\tau_{hb}/\tau_{act}|$ [dB]")
+        style.log_frequency_axis(bottom, 1, 100)
+        bottom.set_xlabel("frequency [Hz]")
+        fig.legend(loc="outside upper center", ncol=2)
+        style.panel_labels([top, bottom])
+        return fig
+
+    ours = tmp_path / "ours"
+    ours.mkdir()
+    style.save(drawn(), ours, "f")
+    theirs = tmp_path / "theirs"
+    theirs.mkdir()
+    fig = drawn()
+    fig.savefig(theirs / "f.pdf", **style.PDF_SAVE)  # laid out by savefig, with its engine
+    fig.set_layout_engine(None)
+    fig.savefig(theirs / "f.png", **style.PNG_SAVE)
+    style.plt.close(fig)
+    for name in ("f.pdf", "f.png"):
+        assert (ours / name).read_bytes() == (theirs / name).read_bytes(), name

@@ -18,6 +18,7 @@ matplotlib.use("agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
 from fontTools import subset  # noqa: E402
+from matplotlib.backends.backend_pdf import FigureCanvasPdf  # noqa: E402
 
 from pipeline import STARTED, graph  # noqa: E402
 from pipeline.numbering import eq, fig_number, panel, table_number  # noqa: E402, F401  (the figures' names for them)
@@ -122,6 +123,11 @@ def by_gain_definition(results, model, stem, draw_one):
     return figures
 
 
+# savefig's arguments: no timestamps, no software stamps (byte-reproducible)
+PDF_SAVE = {"metadata": {"CreationDate": None, "ModDate": None, "Producer": None, "Creator": None}}
+PNG_SAVE = {"dpi": PNG_DPI, "metadata": {"Software": None}, "pil_kwargs": {"compress_level": PNG_COMPRESSION}}
+
+
 def _save(fig, path, **kwargs):
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format=path.suffix[1:], **kwargs)
@@ -133,18 +139,40 @@ def _copy_saved(figs, saved_stem, stem):
         write_output(Path(figs) / f"{stem}.{ext}", (Path(figs) / f"{saved_stem}.{ext}").read_bytes())
 
 
+def lay_out(fig):
+    """Run the figure's layout engine once, as savefig runs it for a PDF, and keep that layout (no engine left).
+
+    savefig runs the engine inside a first draw of the whole figure, its
+    renderer disabled: a pass over every artist that only the layout needs.
+    Run here on a PDF canvas, which measures the text as that savefig does,
+    the layout is the same (the files are byte-identical) without that pass:
+    9-12 % of the figure stages' time.
+    """
+    engine = fig.get_layout_engine()
+    if engine is None:
+        return
+    dpi, canvas = fig.dpi, fig.canvas
+    FigureCanvasPdf(fig)  # the figure's canvas while the engine runs
+    try:
+        engine.execute(fig)
+    finally:
+        fig.dpi = dpi  # the PDF canvas sets 72
+        fig.set_canvas(canvas)
+    # No engine at all, not "none" (a placeholder): savefig would otherwise
+    # draw the figure a first time, its renderer disabled, for an engine that
+    # does nothing.
+    fig.set_layout_engine(None)
+
+
 def save(fig, figs, stem):
     """Write stem.pdf and stem.png into ``figs``; return their names.
 
-    The layout is computed once, for the PDF, and the PNG keeps it.
+    The layout is computed once (``lay_out``), as for the PDF, and the PNG keeps it.
     """
     figs = Path(figs)
-    _save(fig, figs / f"{stem}.pdf", metadata={"CreationDate": None, "ModDate": None, "Producer": None, "Creator": None})
-    # No engine at all, not "none" (a placeholder): savefig would otherwise
-    # draw the figure a first time, its renderer disabled, for an engine that
-    # does nothing: 5-8 % of a figure stage. The pixels are the same.
-    fig.set_layout_engine(None)
-    _save(fig, figs / f"{stem}.png", dpi=PNG_DPI, metadata={"Software": None}, pil_kwargs={"compress_level": PNG_COMPRESSION})
+    lay_out(fig)
+    _save(fig, figs / f"{stem}.pdf", **PDF_SAVE)
+    _save(fig, figs / f"{stem}.png", **PNG_SAVE)
     plt.close(fig)
     return [f"{stem}.pdf", f"{stem}.png"]
 
