@@ -97,7 +97,8 @@ def csv_text(columns):
     lengths = {len(c) for c in cols}
     if len(lengths) != 1:
         raise ValueError(f"columns of unequal length: { {n: len(c) for n, c in zip(names, cols)} }")
-    cells = [[format_float(x) if c.dtype.kind == "f" else str(x) for x in c] for c in cols]
+    # as format_float and str would, cell by cell, on the columns' Python values (tolist): numpy's scalars cost more per cell than the text
+    cells = [list(map(repr, c.astype(float).tolist())) if c.dtype.kind == "f" else list(map(str, c.tolist())) for c in cols]
     lines = [",".join(names)] + [",".join(row) for row in zip(*cells)]
     return "\n".join(lines) + "\n"
 
