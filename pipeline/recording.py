@@ -441,7 +441,8 @@ def write(params, results, path):
         traces.update({key: trace for key, trace in sweep.items() if key not in traces})  # a trace case keeps its finer sampling
         for (model, a, f), trace in traces.items():
             path_ = case_path(model, a, f)
-            rec.log(path_, rr.AnyValues(**meta[(model, a, f)]), static=True)
+            # each value as a list of one: rerun converts a list to arrow at once, and a bare scalar only after a failed try (0.29 -> 0.16 s for the 640)
+            rec.log(path_, rr.AnyValues(**{k: [v] for k, v in meta[(model, a, f)].items()}), static=True)
             # the input is the same for both models: the physical run's tau_act shows it
             _send_run(rec, path_, trace, list(SIGNALS) if model == "physical" else DF_SIGNALS, model)
         for (a, f), trace in phys.items():
