@@ -50,9 +50,10 @@ except ImportError:
     except ImportError:
         from hashlib import sha256
 
-# A server with no request for this long leaves: it outlives a build by long
-# enough for the next one, a designer's edit of the params later, to find it
-# ready (NSEA_FORKSERVER_IDLE_S: another number of seconds).
+# A server with no stage running and no request for this long leaves: it
+# outlives a build by long enough for the next one, a designer's edit of the
+# params later, to find it ready (NSEA_FORKSERVER_IDLE_S: another number of
+# seconds).
 IDLE_S = 300.0
 START_TIMEOUT_S = 10.0  # a client waits this long for a server it started
 # Imported once by the server: what more than one stage imports from outside
