@@ -456,6 +456,8 @@ class _Stages:
             if r is self.listener:
                 self._accept(freeze)
             elif r in conns:
+                if self.clients.get(conns[r]) is not r:
+                    continue  # its stage ended earlier in this round, and _end closed it
                 if not r.recv(1):  # the client is gone (killed): interrupt the stage as Ctrl-C would
                     r.close()
                     self.clients[conns[r]] = None

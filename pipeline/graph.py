@@ -110,7 +110,7 @@ class _Module:
 
 
 def _read(path):
-    """_Module of the source ``text`` of ``path``, from its syntax tree."""
+    """_Module of the module at ``path``, from its syntax tree."""
     tree = ast.parse((REPO / path).read_text(encoding="utf-8"), filename=path)
     found = {}
     for node in tree.body:
@@ -143,6 +143,7 @@ def _cached():
         return {}
 
 
+@cache
 def _digest(path):
     return hashlib.sha256((REPO / path).read_bytes()).hexdigest()
 
