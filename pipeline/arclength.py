@@ -6,7 +6,9 @@ from a predictor y_pred by Newton on the residual bordered with the
 arclength condition t . (y - y_pred) = 0, and the unit tangent solves the
 Jacobian bordered with the previous tangent (which fixes its orientation).
 Used by pipeline.multiharmonic (in omega) and pipeline.two_parameter (in
-the (A_tau, omega) plane).
+the (A_tau, omega) plane); pipeline.balance_kernel.arclength_correct is
+this corrector compiled, for the multi-harmonic balance of the NSEE's own
+law.
 """
 
 import numpy as np

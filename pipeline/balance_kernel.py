@@ -278,6 +278,73 @@ def assemble(x, omega, F, scale, C, S, orders, step, J, D, A_tau, forcing_index,
 
 
 @njit(cache=True)
+def arclength_correct(y_pred, t, x_ref, omega_ref, E, CS, orders, step, J, D, A_tau, forcing_index, law, hold_b0, tol, max_iter, F, G):
+    """pipeline.arclength.correct on the compiled balance (aft_residual), in the scaled unknowns of pipeline.multiharmonic._Arc.
+
+    Newton from y_pred on R(y) / A_tau = 0 bordered with t . (y - y_pred) = 0,
+    y = (x / x_ref, omega / omega_ref): the same steps as the Python
+    corrector on _Arc.jacobian (the same products and quotients, numpy's
+    norm as sqrt(dot), the bordered system by LAPACK's gesv), without
+    numpy's cost per call on each iteration's small arrays.
+
+    Parameters
+    ----------
+    y_pred, t : ndarray, shape (2H + 1,)
+        The predictor and the tangent the step was taken along.
+    x_ref, omega_ref : float
+        The scales of the coefficients [rad] and of omega [rad/s].
+    E, CS, orders, step, J, D, A_tau, forcing_index, law
+        As aft_residual.
+    hold_b0 : bool
+        b_0's row is b_0 = 0 (pipeline.multiharmonic._hold_b0): every
+        order, not the odd ones only.
+    tol : float
+        Norm of the bordered residual that counts as converged.
+    max_iter : int
+        Newton iterations at most.
+    F, G : ndarray, shapes (2H,) and (2H, 2H + 1)
+        Filled with the scaled residual and its Jacobian at the last
+        iterate evaluated (_Arc.jacobian's, at the converged point).
+
+    Returns
+    -------
+    (ndarray, int, int)
+        The last iterate, the iterations taken, and the outcome: 0
+        converged, 1 a non-finite residual, 2 no convergence in max_iter
+        (pipeline.arclength.correct returns None for 1, 2 and a singular
+        system, which gesv raises as LinAlgError).
+    """
+    n = y_pred.size - 1
+    y = y_pred.copy()
+    x = np.empty(n)
+    R, R_x, R_w = np.empty(n), np.empty((n, n)), np.empty(n)
+    bordered, rhs = np.empty((n + 1, n + 1)), np.empty(n + 1)
+    for it in range(1, max_iter + 1):
+        for i in range(n):
+            x[i] = y[i] * x_ref
+        aft_residual(x, y[n] * omega_ref, E, CS, orders, step, J, D, A_tau, forcing_index, law, R, R_x, R_w)
+        if hold_b0:
+            R[1], R_w[1] = x[1], 0.0
+            R_x[1, :] = 0.0
+            R_x[1, 1] = 1.0
+        for i in range(n):
+            F[i] = R[i] / A_tau
+            for j in range(n):
+                G[i, j] = R_x[i, j] * x_ref / A_tau
+            G[i, n] = R_w[i] * omega_ref / A_tau
+        rhs[:n] = F
+        rhs[n] = np.dot(t, y - y_pred)
+        if not np.all(np.isfinite(rhs)):
+            return y, it, 1
+        if np.sqrt(np.dot(rhs, rhs)) <= tol:
+            return y, it, 0
+        bordered[:n, :] = G
+        bordered[n, :] = t
+        y = y - np.linalg.solve(bordered, rhs)
+    return y, max_iter, 2
+
+
+@njit(cache=True)
 def exact_law_samples(theta, law, stiffness, out):
     """tau_ns (eq. tns) or k_ns (eq. kns) at every element of theta.
 

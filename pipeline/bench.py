@@ -36,7 +36,7 @@ import numpy as np
 from scipy.integrate import quad
 from scipy.optimize import brentq
 
-from pipeline import first_harmonic, multiharmonic, reference, shooting
+from pipeline import arclength, first_harmonic, multiharmonic, reference, shooting
 from pipeline.describing import amplitude_from_torque, describing_function_numeric, df_stiffness
 from pipeline.params import load_or_exit, sweep_frequencies_hz
 from pipeline.rk4 import rk4_step
@@ -223,6 +223,22 @@ def bench_continuation(params):
     same = ours.omega.shape == ref.omega.shape and np.array_equal(ours.harmonics, ref.harmonics)
     diff = float(np.max(np.abs(ours.omega - ref.omega)) / (2 * np.pi)) if same else np.inf
     _line("harmonic-balance branches", f"the +-{amplitude:g} N m branch, H falling only where the harmonic it drops allows", ours_s, ours.omega.size, "every fall tried (the previous rule)", ref_s, ref.omega.size, diff, "Hz")
+    amplitudes = params.experiment.torque_amplitudes_Nm
+
+    def every_branch():
+        return [multiharmonic.branch(params.nsee, J, D, a, *band) for a in amplitudes]
+
+    ours, ours_s = _time(every_branch)
+    compiled = multiharmonic._Arc.correct
+    multiharmonic._Arc.correct = lambda arc, y_pred, t: arclength.correct(arc.jacobian, y_pred, t, multiharmonic.NEWTON_TOL, multiharmonic.NEWTON_MAX_ITER)
+    try:
+        ref, ref_s = _time(every_branch)
+    finally:
+        multiharmonic._Arc.correct = compiled
+    same = all(a.omega.shape == b.omega.shape and np.array_equal(a.harmonics, b.harmonics) for a, b in zip(ours, ref))
+    diff = max(float(np.max(np.abs(a.omega - b.omega))) for a, b in zip(ours, ref)) / (2 * np.pi) if same else np.inf
+    n_ours, n_ref = sum(b.omega.size for b in ours), sum(b.omega.size for b in ref)
+    _line("harmonic-balance branches", f"the {len(amplitudes)} amplitudes' branches, the corrector compiled", ours_s, n_ours, "arclength.correct in numpy steps (the previous code)", ref_s, n_ref, diff, "Hz")
     law = first_harmonic.df_law(params.nsee, "exact")
     first_harmonic.response_curve(law, J, D, amplitude)  # its kernels loaded: not timed
     (curve, folds, _), ours_s = _time(lambda: first_harmonic.response_curve(law, J, D, amplitude))

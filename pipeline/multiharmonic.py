@@ -440,8 +440,28 @@ class _Arc:
         return arclength.tangent(self.jacobian, y, previous)
 
     def correct(self, y_pred, t):
-        """Newton on R(y) = 0, t . (y - y_pred) = 0; (y, iterations) or (None, n)."""
-        return arclength.correct(self.jacobian, y_pred, t, NEWTON_TOL, NEWTON_MAX_ITER)
+        """Newton on R(y) = 0, t . (y - y_pred) = 0; (y, iterations) or (None, n).
+
+        Compiled where the residual is (balance_kernel.arclength_correct,
+        the same steps): the corrector is most of a continuation's time,
+        and numpy's cost per call most of the corrector's.
+        """
+        p = self.p
+        law = balance_kernel.compiled_law(p.nsee)
+        if law is None or p.harmonics >= FFT_HARMONICS:
+            return arclength.correct(self.jacobian, y_pred, t, NEWTON_TOL, NEWTON_MAX_ITER)
+        n = 2 * p.harmonics
+        E, CS = _aft_tables(p.harmonics, p.samples, p.symmetric)
+        F, G = np.empty(n), np.empty((n, n + 1))
+        y_pred, t = np.ascontiguousarray(y_pred, dtype=float), np.ascontiguousarray(t, dtype=float)
+        try:
+            y, its, outcome = balance_kernel.arclength_correct(y_pred, t, p.x_ref, p.omega_ref, E, CS, p.orders, 2 if p.symmetric else 1, p.J, p.D, p.A_tau, p.forcing_index, law, not p.symmetric, NEWTON_TOL, NEWTON_MAX_ITER, F, G)
+        except np.linalg.LinAlgError:  # a singular bordered system, as arclength.correct
+            return None, NEWTON_MAX_ITER
+        if outcome != 0:
+            return None, its
+        self._last = (y.tobytes(), (F, G))  # the tangent's Jacobian, as jacobian(y) keeps it
+        return y, its
 
 
 # How a piece of a branch ends (Branch.ends).

@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 from conftest import survey_params
 
+from pipeline import arclength, shooting
 from pipeline import first_harmonic as fh
 from pipeline import multiharmonic as mh
-from pipeline import shooting
 from pipeline.linear_sea import transfer_function
 from pipeline.nsee import TorqueLaw
 from pipeline.simulate import simulate
@@ -165,6 +165,59 @@ def test_compiled_aft_is_numpys(paper, jd, harmonics):
     dense = 2.0 / E.shape[0] * E.T @ (k[:, None] * E)
     dense[1], dense[1, 1] = 0.0, 1.0  # b_0's row holds b_0 = 0
     np.testing.assert_allclose(mh.residual(full, x, 0.0)[1], dense, rtol=0, atol=1e-13 * np.abs(dense).max())
+
+
+def _python_corrector(arc, y_pred, t):
+    # pipeline.arclength's Newton on the Jacobian _Arc assembles in numpy steps
+    return arclength.correct(arc.jacobian, y_pred, t, mh.NEWTON_TOL, mh.NEWTON_MAX_ITER)
+
+
+@pytest.mark.parametrize("variant", ["odd", "1:3", "every order", "every order 1:2"])
+def test_compiled_corrector_takes_the_arclength_newtons_steps(hb15, variant):
+    # _Arc.correct (balance_kernel.arclength_correct) against arclength.correct on
+    # _Arc.jacobian, from predictors along stored orbits' tangents: the same
+    # point to rounding, in as many iterations, and the Jacobian it keeps for the
+    # tangent is the one jacobian(y) assembles; a predictor too far to converge
+    # fails both ways
+    b, _ = hb15
+    changes = {"odd": {}, "1:3": {"forcing_order": 3}, "every order": {"symmetric": False}, "every order 1:2": {"symmetric": False, "forcing_order": 2}}[variant]
+    converged = 0
+    for i in range(0, b.omega.size, max(1, b.omega.size // 12)):
+        H = int(b.harmonics[i])
+        p = replace(b.problem, harmonics=H, **changes)
+        x = b.coefficients[i, : 2 * H]
+        if changes:  # an orbit of this problem: Newton from the odd one at its frequency
+            x = mh._resize(np.concatenate([x / p.x_ref, [0.0]]), H)[:-1] * p.x_ref
+            try:
+                x = mh.solve_fixed_frequency(p, x, b.omega[i])
+            except (RuntimeError, np.linalg.LinAlgError):
+                continue
+        python, compiled = mh._Arc(p), mh._Arc(p)
+        y = np.concatenate([x / p.x_ref, [b.omega[i] / p.omega_ref]])
+        direction = np.zeros(y.size)
+        direction[-1] = 1.0
+        t = python.tangent(y, direction)
+        for step in (1e-3, 2e-2):
+            y_py, its_py = _python_corrector(python, y + step * t, t)
+            y_c, its_c = compiled.correct(y + step * t, t)
+            assert (y_py is None) == (y_c is None), (variant, i, step)
+            if y_py is None:
+                continue
+            converged += 1
+            assert its_c == its_py
+            np.testing.assert_allclose(y_c, y_py, rtol=0, atol=1e-12 * np.abs(y_py).max())
+            kept = compiled._last[1]
+            fresh = mh._Arc(p).jacobian(y_c)
+            for a, c in zip(kept, fresh):
+                np.testing.assert_array_equal(a, c)
+    assert converged >= 8
+    p = replace(b.problem, harmonics=int(b.harmonics[0]), **changes)
+    y = np.concatenate([b.coefficients[0, : 2 * p.harmonics] / p.x_ref, [b.omega[0] / p.omega_ref]])
+    far = np.concatenate([10 * y[:-1], y[-1:]])  # ten times the orbit, its a_1 held by the border
+    t = np.zeros(y.size)
+    t[0] = 1.0
+    assert _python_corrector(mh._Arc(p), far, t) == (None, mh.NEWTON_MAX_ITER)
+    assert mh._Arc(p).correct(far, t) == (None, mh.NEWTON_MAX_ITER)
 
 
 def test_deflection_amplitude_is_the_orbits_maximum():
