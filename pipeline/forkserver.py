@@ -62,8 +62,11 @@ START_TIMEOUT_S = 10.0  # a client waits this long for a server it started
 # derivations) is left to that stage: loaded here, it would be loaded once all
 # the same, and every stage would wait for it. The numerical libraries come
 # first: a cold build's first stages compute, and one started during the
-# preload (serve) finds them loaded, and numba warm, a second sooner.
+# preload (serve) finds them loaded, and numba warm, a second sooner. The
+# standard library comes with them, but for tomllib: every stage reads its
+# params file (2 ms a stage).
 PRELOAD = (
+    "tomllib",
     "numpy",
     "scipy.optimize",
     "scipy.integrate",
