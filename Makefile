@@ -124,5 +124,8 @@ $(VENV_STAMP): pyproject.toml
 	$(call install,$(EXTRAS))
 	touch $@
 
-$(RES) $(FIGS) $(SHARED):
+# A stage makes the folder it writes into. As a job of its own, ahead of every
+# stage, a new OUT's folder let -j start the stages out of the lists' order
+# (the figures first, each importing matplotlib while the fork server did).
+$(FIGS):
 	@mkdir -p $@

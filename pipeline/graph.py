@@ -370,7 +370,7 @@ def makefile():
         args = SHARED_FOLDER if s.folder == "shared" else "$(PARAMS) $(RES)" + (" $(FIGS)" if s.folder == "paper_figs" else "")
         lines += [
             f"# {s.summary}",
-            f"{targets} &: {' '.join(prereqs)} | $(VENV_STAMP) $(BYTECODE) {out}",
+            f"{targets} &: {' '.join(prereqs)} | $(VENV_STAMP) $(BYTECODE)",
             f"\t@$(RUN) -m {s.module} {args}",
             "",
         ]

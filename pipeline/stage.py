@@ -220,6 +220,7 @@ def main(build, argv=None):
     declared = declared_writes(build)
     if declared is not None:
         check_outputs(build.__globals__["__file__"], outputs, declared)
+    outdir.mkdir(parents=True, exist_ok=True)
     for name, text in outputs.items():
         write_output(outdir / name, text)
     written = ", ".join(str(outdir / name) for name in outputs)

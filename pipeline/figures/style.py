@@ -191,6 +191,7 @@ def main(draw, argv=None):
     names = [f"{stem}.{ext}" for stem, item in items.items() if not isinstance(item, str) for ext in ("pdf", "png")] + [name for name, item in items.items() if isinstance(item, str)]
     path = draw.__globals__["__file__"]  # the defining module, however it was run (python -m, runpy)
     check_outputs(path, names, graph.declared_outputs(path))
+    figs.mkdir(parents=True, exist_ok=True)
     saved = {}  # id(figure) -> the stem it was written as
     for key, item in items.items():
         if isinstance(item, str):
