@@ -56,6 +56,9 @@ except ImportError:
 # seconds).
 IDLE_S = 300.0
 START_TIMEOUT_S = 10.0  # a client waits this long for a server it started
+# The figures' matplotlib style, relative to the repository (the server's
+# folder): the warm-up figure is drawn in it (_warm_matplotlib).
+STYLE_FILE = os.path.join("pipeline", "figures", "paper.mplstyle")
 # Imported once by the server: what more than one stage imports from outside
 # the repository, except rerun (its import starts threads, which a fork does
 # not carry). A library only one stage imports (SymPy and mpmath: the
@@ -253,23 +256,30 @@ def _preload(between=lambda: None):
 
 
 def _warm_matplotlib():
-    """Draw and save one small figure, text and mathtext in it, so that the children find matplotlib's lazy parts built.
+    """Draw and save one small figure in the figures' style, text and mathtext in it, so that the children find matplotlib's lazy parts built.
 
     The mathtext grammar, the fonts and fontTools' table readers are built
     on a first use and cached; each figure stage would otherwise build them
-    again. Nothing of this figure is kept, and rcParams are not touched.
+    again. Drawn in STYLE_FILE (the repository's data, not its code), the
+    fonts are looked up at the sizes the figures use: the font caches are
+    keyed by size. Nothing of this figure is kept, and rcParams are left as
+    they were.
     """
     import io
 
     import matplotlib.pyplot as plt
 
-    with plt.rc_context({"pdf.fonttype": 42}):
-        fig, ax = plt.subplots(figsize=(2, 1.5), layout="constrained")
-        ax.plot([0, 1], [0, 1], label=r"$\theta_\mathrm{s}$")
+    style = STYLE_FILE if os.path.exists(STYLE_FILE) else {"pdf.fonttype": 42}
+    with plt.style.context(style):
+        fig, (ax, log) = plt.subplots(1, 2, figsize=(2.8, 1.5), layout="constrained")
+        ax.plot([0, 1], [0, -1], label=r"$\tau_{hb}$, $\theta_s$")
         ax.set_xlabel(r"frequency $f$ [Hz]")
-        ax.legend()
-        for fmt in ("pdf", "png"):
-            fig.savefig(io.BytesIO(), format=fmt, dpi=50)
+        ax.set_ylabel("torque [N m]")
+        ax.text(0, 0, "(a)", fontweight="bold")
+        ax.legend(title=r"$\pm A_\tau$ [N m]")
+        log.loglog([1, 100], [1e-2, 1])
+        fig.savefig(io.BytesIO(), format="pdf")
+        fig.savefig(io.BytesIO(), format="png", dpi=300)  # the figures' PNG_DPI: text is measured per dpi
         plt.close(fig)
 
 

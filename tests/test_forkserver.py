@@ -59,6 +59,25 @@ def test_the_server_imports_no_module_of_the_repository():
     assert proc.stdout.split() == ["[]", "True", "True"]
 
 
+def test_the_warm_up_is_drawn_in_the_figures_style_and_leaves_rcparams_as_they_were():
+    # a figure stage applies the style file and finds its fonts already looked
+    # up at the style's sizes (the lookup is keyed by size); the server's own
+    # rcParams are matplotlib's
+    code = (
+        "import runpy; ns = runpy.run_path('pipeline/forkserver.py'); ns['_preload']()\n"
+        "import matplotlib, matplotlib.pyplot as plt; from matplotlib import font_manager as fm\n"
+        "changed = sorted(k for k, v in matplotlib.rc_params().items() if matplotlib.rcParams[k] != v and k != 'backend_fallback')\n"
+        "plt.style.use(ns['STYLE_FILE'])\n"
+        "hits = []\n"
+        "for size in (plt.rcParams['font.size'], plt.rcParams['axes.labelsize']):\n"
+        "    before = fm.FontManager._findfont_cached.cache_info().hits; fm.findfont(fm.FontProperties(size=size))\n"
+        "    hits.append(fm.FontManager._findfont_cached.cache_info().hits - before)\n"
+        "print(changed, hits)"
+    )
+    proc = subprocess.run([str(PY), "-c", code], cwd=REPO, capture_output=True, text=True, check=True)
+    assert proc.stdout.split() == ["[]", "[1,", "1]"], proc.stdout
+
+
 def test_stages_requested_while_the_server_starts_write_what_python_m_writes(tmp_path):
     # a server of its own, asked for three stages at once while it imports:
     # those a spare core takes are forked from what it has loaded so far, the

@@ -27,36 +27,17 @@ from pipeline.stage import atomic_path, check_outputs, parse_args, read_columns,
 from pipeline.vocabulary import GAIN_DEFINITIONS  # noqa: E402
 
 # Every figure is drawn at the width the paper includes it at (width=205pt),
-# so that its text sizes are the printed ones: none below 7 pt
-# (tests/legibility.py).
+# so that its text sizes are the printed ones (STYLE_FILE).
 COLUMN_IN = 205 / 72
 PNG_DPI = 300
 # zlib's level 3, not PIL's default 6: on these line plots the files are 4 %
 # larger and their encoding takes 43 % less time (76 -> 43 ms for phsresult.png)
 PNG_COMPRESSION = 3
-TEXT_PT = 7  # the smallest text: ticks, legends, annotations
-LABEL_PT = 7.5  # axis labels
-RC = {
-    "font.size": TEXT_PT,
-    "axes.labelsize": LABEL_PT,
-    "axes.titlesize": LABEL_PT,
-    "legend.fontsize": TEXT_PT,
-    "xtick.labelsize": TEXT_PT,
-    "ytick.labelsize": TEXT_PT,
-    "lines.linewidth": 1.0,
-    "axes.grid": True,
-    "grid.linewidth": 0.4,
-    "grid.alpha": 0.5,
-    "pdf.fonttype": 42,
-    # matplotlib 3.11's PDF backend sizes its font subsets by ps.fonttype:
-    # at its default, 3, a font is cut at 256 characters, and a figure whose
-    # text uses one above U+00FF (the minus sign, a Greek letter) embedded
-    # that font twice, each subset decompiling the whole font file (40 % of
-    # the figures' font embedding). We write no PostScript.
-    "ps.fonttype": 42,
-    "savefig.bbox": "standard",
-}
-plt.rcParams.update(RC)
+DATA = ("pipeline/figures/paper.mplstyle",)  # read here (pipeline.graph: every figure stage depends on it)
+STYLE_FILE = Path(__file__).resolve().parents[2] / DATA[0]
+plt.style.use(STYLE_FILE)
+TEXT_PT = plt.rcParams["font.size"]  # the smallest text: ticks, legends, annotations
+LABEL_PT = plt.rcParams["axes.labelsize"]  # axis labels
 # The PDF places every glyph itself, so an embedded font's layout tables
 # (substitutions, positioning) are never read: the subsetter leaves them out,
 # which is most of its work per font and per PDF. They are deleted as the font
