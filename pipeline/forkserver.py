@@ -79,6 +79,7 @@ PRELOAD = (
     "matplotlib.backends.backend_agg",
     "matplotlib.backends.backend_pdf",
     "fontTools.subset",
+    "pypdfium2",
 )
 _KEY_VARIABLES = ("PYTHON", "NUMBA_", "OPENBLAS_", "OMP_", "MKL_", "MPL", "MATPLOTLIB", "LC_", "LANG")
 _FDS = 3  # stdin, stdout, stderr
@@ -262,8 +263,8 @@ def _warm_matplotlib():
     on a first use and cached; each figure stage would otherwise build them
     again. Drawn in STYLE_FILE (the repository's data, not its code), the
     fonts are looked up at the sizes the figures use: the font caches are
-    keyed by size. Nothing of this figure is kept, and rcParams are left as
-    they were.
+    keyed by size. Its PDF is rendered to a PNG, as the figures' are.
+    Nothing of this figure is kept, and rcParams are left as they were.
     """
     import io
 
@@ -278,9 +279,16 @@ def _warm_matplotlib():
         ax.text(0, 0, "(a)", fontweight="bold")
         ax.legend(title=r"$\pm A_\tau$ [N m]")
         log.loglog([1, 100], [1e-2, 1])
-        fig.savefig(io.BytesIO(), format="pdf")
-        fig.savefig(io.BytesIO(), format="png", dpi=300)  # the figures' PNG_DPI: text is measured per dpi
+        pdf = io.BytesIO()
+        fig.savefig(pdf, format="pdf")
         plt.close(fig)
+    try:  # and rendered, as a figure's PNG is (pipeline.figures.style.png_of_pdf)
+        import pypdfium2
+    except ImportError:
+        return
+    document = pypdfium2.PdfDocument(pdf.getvalue())
+    document[0].render(scale=300 / 72).to_pil().save(io.BytesIO(), format="png")
+    document.close()
 
 
 def _warm_numba():

@@ -187,32 +187,62 @@ def test_a_pdf_embeds_each_font_once():
     assert sorted(name for _, name in subsets) == [b"DejaVuSans", b"DejaVuSans-Oblique"], subsets
 
 
+def _two_panels(style):
+    fig = style.figure(2.4)
+    top, bottom = fig.subplots(2, 1)
+    top.plot([1, 10], [-3, 2], label=r"$\tau_{hb}$, physical")
+    top.set_ylabel(r"gain $|\tau_{hb}/\tau_{act}|$ [dB]")
+    style.log_frequency_axis(bottom, 1, 100)
+    bottom.set_xlabel("frequency [Hz]")
+    fig.legend(loc="outside upper center", ncol=2)
+    style.panel_labels([top, bottom])
+    return fig
+
+
 def test_the_layout_run_once_is_the_one_savefig_makes(tmp_path):
     # style.save runs the constrained layout itself (lay_out), on a PDF
-    # canvas, instead of inside savefig's first draw of the figure: the files
-    # are byte for byte those savefig writes when it lays the figure out
+    # canvas, instead of inside savefig's first draw of the figure: the PDF is
+    # byte for byte the one savefig writes when it lays the figure out
     from pipeline.figures import style
 
-    def drawn():
-        fig = style.figure(2.4)
-        top, bottom = fig.subplots(2, 1)
-        top.plot([1, 10], [-3, 2], label=r"$\tau_{hb}$, physical")
-        top.set_ylabel(r"gain $|\tau_{hb}/\tau_{act}|$ [dB]")
-        style.log_frequency_axis(bottom, 1, 100)
-        bottom.set_xlabel("frequency [Hz]")
-        fig.legend(loc="outside upper center", ncol=2)
-        style.panel_labels([top, bottom])
-        return fig
-
-    ours = tmp_path / "ours"
-    ours.mkdir()
-    style.save(drawn(), ours, "f")
-    theirs = tmp_path / "theirs"
-    theirs.mkdir()
-    fig = drawn()
-    fig.savefig(theirs / "f.pdf", **style.PDF_SAVE)  # laid out by savefig, with its engine
-    fig.set_layout_engine(None)
-    fig.savefig(theirs / "f.png", **style.PNG_SAVE)
+    style.save(_two_panels(style), tmp_path, "f")
+    fig = _two_panels(style)
+    fig.savefig(tmp_path / "theirs.pdf", **style.PDF_SAVE)  # laid out by savefig, with its engine
     style.plt.close(fig)
-    for name in ("f.pdf", "f.png"):
-        assert (ours / name).read_bytes() == (theirs / name).read_bytes(), name
+    assert (tmp_path / "f.pdf").read_bytes() == (tmp_path / "theirs.pdf").read_bytes()
+
+
+def test_a_png_is_its_pdf_rendered_and_shows_what_matplotlib_draws(tmp_path):
+    # style.save's PNG is the PDF rasterised (PDFium) at PNG_DPI: the page's
+    # size at that scale, and the picture matplotlib's own renderer (Agg) draws
+    # of the same layout. The two measure text apart (a legend's box differs
+    # by a pixel or two), so they are compared over 16 x 16 pixel blocks: two
+    # different figures of fa_phs's kind differ by 5 grey levels there, the
+    # paper's figures and their Agg drawings by at most 2.2
+    import numpy as np
+    import pypdfium2
+    from PIL import Image
+
+    from pipeline.figures import style
+
+    style.save(_two_panels(style), tmp_path, "f")
+    png = Image.open(tmp_path / "f.png")
+    document = pypdfium2.PdfDocument((tmp_path / "f.pdf").read_bytes())
+    width_pt, height_pt = document[0].get_size()
+    document.close()
+    assert abs(png.size[0] - width_pt * style.PNG_DPI / 72) <= 1 and abs(png.size[1] - height_pt * style.PNG_DPI / 72) <= 1, png.size
+    assert tuple(round(d) for d in png.info["dpi"]) == (style.PNG_DPI, style.PNG_DPI)
+    fig = _two_panels(style)
+    style.lay_out(fig)
+    fig.savefig(tmp_path / "agg.png", dpi=style.PNG_DPI)
+    style.plt.close(fig)
+
+    def blocks(image, shape, k=16):
+        a = np.asarray(image.convert("L"), dtype=float)[: shape[0] // k * k, : shape[1] // k * k]
+        return a.reshape(shape[0] // k, k, shape[1] // k, k).mean(axis=(1, 3))
+
+    agg = Image.open(tmp_path / "agg.png")
+    shape = (min(png.size[1], agg.size[1]), min(png.size[0], agg.size[0]))
+    ours, theirs = blocks(png, shape), blocks(agg, shape)
+    assert np.abs(ours - theirs).mean() < 3.0, np.abs(ours - theirs).mean()
+    assert theirs.min() < 200  # there is a drawing to compare

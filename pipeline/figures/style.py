@@ -4,11 +4,12 @@ A figure module declares the label it draws and the results it reads
 (pipeline.graph), defines ``draw(params, results) -> {stem: Figure}`` and
 ends with ``style.main(draw)``; it is run as
 ``python -m pipeline.figures.NAME PARAMS RESULTS FIGS`` and writes each
-figure as FIGS/stem.pdf (vector) and FIGS/stem.png (PNG_DPI), atomically
+figure as FIGS/stem.pdf (vector) and FIGS/stem.png (that PDF rendered at PNG_DPI), atomically
 and byte-reproducibly (no timestamps, no software stamps). It only reads
 results/: no figure runs a solver.
 """
 
+import io
 import time
 from pathlib import Path
 
@@ -17,6 +18,7 @@ import matplotlib
 matplotlib.use("agg")
 import matplotlib.pyplot as plt  # noqa: E402
 import numpy as np  # noqa: E402
+import pypdfium2  # noqa: E402
 from fontTools import subset  # noqa: E402
 from matplotlib.backends.backend_pdf import FigureCanvasPdf  # noqa: E402
 
@@ -106,12 +108,28 @@ def by_gain_definition(results, model, stem, draw_one):
 
 # savefig's arguments: no timestamps, no software stamps (byte-reproducible)
 PDF_SAVE = {"metadata": {"CreationDate": None, "ModDate": None, "Producer": None, "Creator": None}}
-PNG_SAVE = {"dpi": PNG_DPI, "metadata": {"Software": None}, "pil_kwargs": {"compress_level": PNG_COMPRESSION}}
 
 
 def _save(fig, path, **kwargs):
     with atomic_path(path) as tmp:
         fig.savefig(tmp, format=path.suffix[1:], **kwargs)
+
+
+def png_of_pdf(pdf_bytes):
+    """The PNG of a one-page PDF, rendered at PNG_DPI by PDFium (no metadata beyond its dpi).
+
+    The PNG is the PDF rasterised, so that it shows what the PDF shows.
+    matplotlib's Agg would draw the whole figure a second time: a quarter of
+    the figure stages' time, ten times what PDFium takes for the same page.
+    """
+    document = pypdfium2.PdfDocument(pdf_bytes)
+    try:
+        image = document[0].render(scale=PNG_DPI / 72).to_pil()
+    finally:
+        document.close()
+    out = io.BytesIO()
+    image.save(out, format="png", dpi=(PNG_DPI, PNG_DPI), compress_level=PNG_COMPRESSION)
+    return out.getvalue()
 
 
 def _copy_saved(figs, saved_stem, stem):
@@ -148,12 +166,12 @@ def lay_out(fig):
 def save(fig, figs, stem):
     """Write stem.pdf and stem.png into ``figs``; return their names.
 
-    The layout is computed once (``lay_out``), as for the PDF, and the PNG keeps it.
+    The layout is computed once (``lay_out``); the PNG is the PDF rendered (``png_of_pdf``).
     """
     figs = Path(figs)
     lay_out(fig)
     _save(fig, figs / f"{stem}.pdf", **PDF_SAVE)
-    _save(fig, figs / f"{stem}.png", **PNG_SAVE)
+    write_output(figs / f"{stem}.png", png_of_pdf((figs / f"{stem}.pdf").read_bytes()))
     plt.close(fig)
     return [f"{stem}.pdf", f"{stem}.png"]
 
