@@ -20,7 +20,8 @@
   (the orbit families'), the residual's sums by FFT against the direct
   sums and theta(t) by inverse FFT against the basis product; the
   controller's stability margins from its crossover polynomials against
-  python-control's;
+  python-control's; a figure's PNG rendered from its PDF against the
+  figure drawn again by Agg;
 - a stage's start-up and run through the fork server against a fresh
   interpreter (pipeline/forkserver.py);
 and prints one line each, with the measured ratio and the largest
@@ -90,6 +91,7 @@ def main(argv=None):
     bench_balances(params)
     bench_continuation(params)
     bench_large_balances(params, rng)
+    bench_png()
     bench_margins(params)
     bench_stage_start(argv_params(argv))
     return 0
@@ -250,6 +252,36 @@ def bench_continuation(params):
         first_harmonic._amplitudes_along = along
     diff = float(np.max(np.abs(curve["A"] / ref["A"] - 1))) if curve["A"].shape == ref["A"].shape else np.inf
     _line("harmonic-balance branches", f"the +-{amplitude:g} N m DF balance (exact law), each root started from its neighbours'", ours_s, curve["A"].size, "every root from its bracket (the previous start)", ref_s, ref["A"].size, diff, "relative")
+
+
+def bench_png(runs=5):
+    """The figures' PNG: a figure's PDF rendered by PDFium (pipeline.figures.style.png_of_pdf) against the figure drawn again by Agg (the previous code), on four panels of long traces."""
+    import io
+
+    from pipeline.figures import style
+
+    rng = np.random.default_rng(5)
+    fig = style.figure(4.6)
+    t = np.linspace(0.0, 2.0, 4000)
+    for k, ax in enumerate(fig.subplots(4, 1)):
+        ax.plot(t, np.sin(2 * np.pi * (k + 1) * t) + 0.05 * rng.standard_normal(t.size), label=rf"$\tau_{{hb}}$, case {k + 1}")
+        ax.plot(t, np.sin(2 * np.pi * (k + 1) * t), color="0.55", linewidth=0.8)
+        ax.set_ylabel("torque [N m]")
+    fig.legend(loc="outside upper center", ncol=2)
+    style.lay_out(fig)
+    pdf = io.BytesIO()
+    fig.savefig(pdf, format="pdf", **style.PDF_SAVE)
+
+    def agg():
+        out = io.BytesIO()
+        fig.savefig(out, format="png", dpi=style.PNG_DPI, pil_kwargs={"compress_level": style.PNG_COMPRESSION})
+        return out.getvalue()
+
+    style.png_of_pdf(pdf.getvalue()), agg()  # first uses: not timed
+    ours, ours_s = _time(lambda: [style.png_of_pdf(pdf.getvalue()) for _ in range(runs)])
+    ref, ref_s = _time(lambda: [agg() for _ in range(runs)])
+    style.plt.close(fig)
+    _line("figures", "a four-panel figure's PNG, its PDF rendered (PDFium)", ours_s, runs, "the figure drawn again by Agg (the previous code)", ref_s, runs, style.block_difference(ours[0], ref[0]), "grey levels over 16-pixel blocks")
 
 
 def bench_large_balances(params, rng):

@@ -74,11 +74,11 @@ def _run_stage(module, args):
 
     from pipeline.figures import style
 
-    def check(fig, path, **kwargs):
-        if path.suffix == ".pdf":  # drawn first: where style.save lays the figure out
-            (path.parent / f"{path.stem}.legibility.txt").write_text("".join(f"{path.stem}: {p}\n" for p in legibility.problems(fig)))
+    def check(fig, path, **kwargs):  # style.save's PDF, laid out
+        (path.parent / f"{path.stem}.legibility.txt").write_text("".join(f"{path.stem}: {p}\n" for p in legibility.problems(fig)))
 
     style._save = check
+    style._save_png = lambda *_: None  # the PNG renders the PDF, which is not saved
     style._copy_saved = lambda *_: None  # a figure under a second name: checked once, nothing saved to copy
     for d in args[1:]:
         Path(d).mkdir(parents=True, exist_ok=True)

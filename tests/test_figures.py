@@ -1,5 +1,6 @@
 """The paper's figures and tables in paper_figs/ (issue: every label, drawn from results/)."""
 
+import io
 import json
 import re
 import struct
@@ -219,7 +220,6 @@ def test_a_png_is_its_pdf_rendered_and_shows_what_matplotlib_draws(tmp_path):
     # by a pixel or two), so they are compared over 16 x 16 pixel blocks: two
     # different figures of fa_phs's kind differ by 5 grey levels there, the
     # paper's figures and their Agg drawings by at most 2.2
-    import numpy as np
     import pypdfium2
     from PIL import Image
 
@@ -234,15 +234,11 @@ def test_a_png_is_its_pdf_rendered_and_shows_what_matplotlib_draws(tmp_path):
     assert tuple(round(d) for d in png.info["dpi"]) == (style.PNG_DPI, style.PNG_DPI)
     fig = _two_panels(style)
     style.lay_out(fig)
-    fig.savefig(tmp_path / "agg.png", dpi=style.PNG_DPI)
+    agg = io.BytesIO()
+    fig.savefig(agg, format="png", dpi=style.PNG_DPI)
     style.plt.close(fig)
-
-    def blocks(image, shape, k=16):
-        a = np.asarray(image.convert("L"), dtype=float)[: shape[0] // k * k, : shape[1] // k * k]
-        return a.reshape(shape[0] // k, k, shape[1] // k, k).mean(axis=(1, 3))
-
-    agg = Image.open(tmp_path / "agg.png")
-    shape = (min(png.size[1], agg.size[1]), min(png.size[0], agg.size[0]))
-    ours, theirs = blocks(png, shape), blocks(agg, shape)
-    assert np.abs(ours - theirs).mean() < 3.0, np.abs(ours - theirs).mean()
-    assert theirs.min() < 200  # there is a drawing to compare
+    ours = (tmp_path / "f.png").read_bytes()
+    assert style.block_difference(ours, agg.getvalue()) < 3.0, style.block_difference(ours, agg.getvalue())
+    blank = io.BytesIO()
+    Image.new("L", png.size, 255).save(blank, format="png")
+    assert style.block_difference(blank.getvalue(), agg.getvalue()) > 3.0  # a picture unlike it is told apart

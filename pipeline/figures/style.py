@@ -132,6 +132,25 @@ def png_of_pdf(pdf_bytes):
     return out.getvalue()
 
 
+def _save_png(pdf, png):
+    write_output(png, png_of_pdf(pdf.read_bytes()))
+
+
+def block_difference(png_a, png_b, block=16):
+    """The mean absolute grey difference [0-255] of two PNGs over ``block`` x ``block`` pixel blocks, over their common top-left area.
+
+    How far two renderings of one figure differ: PDFium's and Agg's measure
+    text apart (a legend's box moves by a pixel or two), which whole blocks
+    average out and a different picture does not.
+    """
+    from PIL import Image
+
+    a, b = (np.asarray(Image.open(io.BytesIO(p)).convert("L"), dtype=float) for p in (png_a, png_b))
+    rows, cols = (min(a.shape[i], b.shape[i]) // block for i in (0, 1))
+    a, b = (x[: rows * block, : cols * block].reshape(rows, block, cols, block).mean(axis=(1, 3)) for x in (a, b))
+    return float(np.abs(a - b).mean())
+
+
 def _copy_saved(figs, saved_stem, stem):
     """Write stem.pdf and stem.png as copies of the saved_stem files that ``save`` wrote."""
     for ext in ("pdf", "png"):
@@ -171,7 +190,7 @@ def save(fig, figs, stem):
     figs = Path(figs)
     lay_out(fig)
     _save(fig, figs / f"{stem}.pdf", **PDF_SAVE)
-    write_output(figs / f"{stem}.png", png_of_pdf((figs / f"{stem}.pdf").read_bytes()))
+    _save_png(figs / f"{stem}.pdf", figs / f"{stem}.png")
     plt.close(fig)
     return [f"{stem}.pdf", f"{stem}.png"]
 
