@@ -27,21 +27,21 @@ takes; ``NSEA_FORKSERVER=0``; or one that would not start), the client
 becomes ``python -m`` itself (exec), with the same result.
 """
 
-import array
+import _signal as signal
+import _socket as socket
+import _struct as struct
 import gc
 import marshal
 import math
 import os
 import select
-import signal
-import socket
-import struct
 import sys
 
 # The client runs once per stage, and what it imports is most of its time:
-# the request goes as marshal (built in; client and server are one Python),
-# not json (re, enum: 10 ms), and the digest comes from the built-in SHA-256,
-# not OpenSSL's (3 ms).
+# the C modules _socket, _signal and _struct, not their Python wrappers
+# (enum, selectors, collections: 24 -> 16 ms a client), the request as marshal
+# (built in; client and server are one Python), not json (re, enum: 10 ms),
+# and the digest from the built-in SHA-256, not OpenSSL's (3 ms).
 try:
     from _sha256 import sha256  # Python 3.11
 except ImportError:
@@ -83,6 +83,7 @@ PRELOAD = (
 )
 _KEY_VARIABLES = ("PYTHON", "NUMBA_", "OPENBLAS_", "OMP_", "MKL_", "MPL", "MATPLOTLIB", "LC_", "LANG")
 _FDS = 3  # stdin, stdout, stderr
+_FD_SIZE = struct.calcsize("i")  # a file descriptor in SCM_RIGHTS
 _FORWARDED = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT)
 
 
@@ -203,7 +204,7 @@ def client(module, args):
         _exec_directly(module, args)
     request = marshal.dumps({"argv": [module, *args], "cwd": os.getcwd(), "env": dict(os.environ)})
     try:
-        sock.sendmsg([struct.pack("!Q", len(request)), request], [(socket.SOL_SOCKET, socket.SCM_RIGHTS, array.array("i", range(_FDS)))])
+        sock.sendmsg([struct.pack("!Q", len(request)), request], [(socket.SOL_SOCKET, socket.SCM_RIGHTS, struct.pack(f"{_FDS}i", *range(_FDS)))])
         reply = _recv_exact(sock, 9)
     except OSError:
         reply = None
@@ -318,12 +319,12 @@ def _warm_numba():
 
 def _receive(conn):
     """(request, fds) of one client, or None."""
-    head, fds, _, _ = conn.recvmsg(8, socket.CMSG_SPACE(_FDS * array.array("i").itemsize))
+    head, fds, _, _ = conn.recvmsg(8, socket.CMSG_SPACE(_FDS * _FD_SIZE))
     if len(head) < 8:
         return None
     for level, kind, data in fds:
         if level == socket.SOL_SOCKET and kind == socket.SCM_RIGHTS:
-            fds = list(array.array("i", data[: len(data) - len(data) % array.array("i").itemsize]))
+            fds = list(struct.unpack(f"{len(data) // _FD_SIZE}i", data[: len(data) - len(data) % _FD_SIZE]))
             break
     else:
         return None
@@ -444,7 +445,8 @@ class _Stages:
             pass  # polled
 
     def _accept(self, freeze):
-        conn, _ = self.listener.accept()
+        fd, _ = self.listener._accept()
+        conn = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM, 0, fd)
         conn.settimeout(None)
         peer_uid = struct.unpack("3i", conn.getsockopt(socket.SOL_SOCKET, socket.SO_PEERCRED, struct.calcsize("3i")))[1]
         try:
