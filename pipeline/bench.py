@@ -37,7 +37,7 @@ import numpy as np
 from scipy.integrate import quad
 from scipy.optimize import brentq
 
-from pipeline import arclength, first_harmonic, multiharmonic, reference, shooting
+from pipeline import first_harmonic, multiharmonic, reference, shooting
 from pipeline.describing import amplitude_from_torque, describing_function_numeric, df_stiffness
 from pipeline.params import load_or_exit, sweep_frequencies_hz
 from pipeline.rk4 import rk4_step
@@ -210,6 +210,12 @@ def bench_balances(params):
     _line("harmonic-balance branches", "exact law's DF by the trapezoid, compiled, in batches of 8", ours_s, A.size, "numpy's trapezoid (the previous code)", ref_s, A.size, diff, "relative")
 
 
+def _branch_difference(ours, ref):
+    """The largest frequency difference [Hz] between two lists of branches, point for point; inf where their points or H differ."""
+    same = all(a.omega.shape == b.omega.shape and np.array_equal(a.harmonics, b.harmonics) for a, b in zip(ours, ref))
+    return max(float(np.max(np.abs(a.omega - b.omega))) for a, b in zip(ours, ref)) / (2 * np.pi) if same else np.inf
+
+
 def bench_continuation(params):
     """The continuation's rules against the ones they replaced, on the +-A_max branch: where H may fall, and where each DF-balance root starts."""
     J, D = params.actuator.J_act, params.actuator.D_act
@@ -222,9 +228,9 @@ def bench_continuation(params):
         ref, ref_s = _time(lambda: multiharmonic.branch(params.nsee, J, D, amplitude, *band))
     finally:
         multiharmonic.DROP_MARGIN = saved
-    same = ours.omega.shape == ref.omega.shape and np.array_equal(ours.harmonics, ref.harmonics)
-    diff = float(np.max(np.abs(ours.omega - ref.omega)) / (2 * np.pi)) if same else np.inf
-    _line("harmonic-balance branches", f"the +-{amplitude:g} N m branch, H falling only where the harmonic it drops allows", ours_s, ours.omega.size, "every fall tried (the previous rule)", ref_s, ref.omega.size, diff, "Hz")
+    _line(
+        "harmonic-balance branches", f"the +-{amplitude:g} N m branch, H falling only where the harmonic it drops allows", ours_s, ours.omega.size, "every fall tried (the previous rule)", ref_s, ref.omega.size, _branch_difference([ours], [ref]), "Hz"
+    )
     amplitudes = params.experiment.torque_amplitudes_Nm
 
     def every_branch():
@@ -232,15 +238,13 @@ def bench_continuation(params):
 
     ours, ours_s = _time(every_branch)
     compiled = multiharmonic._Arc.correct
-    multiharmonic._Arc.correct = lambda arc, y_pred, t: arclength.correct(arc.jacobian, y_pred, t, multiharmonic.NEWTON_TOL, multiharmonic.NEWTON_MAX_ITER)
+    multiharmonic._Arc.correct = multiharmonic._Arc.correct_numpy
     try:
         ref, ref_s = _time(every_branch)
     finally:
         multiharmonic._Arc.correct = compiled
-    same = all(a.omega.shape == b.omega.shape and np.array_equal(a.harmonics, b.harmonics) for a, b in zip(ours, ref))
-    diff = max(float(np.max(np.abs(a.omega - b.omega))) for a, b in zip(ours, ref)) / (2 * np.pi) if same else np.inf
     n_ours, n_ref = sum(b.omega.size for b in ours), sum(b.omega.size for b in ref)
-    _line("harmonic-balance branches", f"the {len(amplitudes)} amplitudes' branches, the corrector compiled", ours_s, n_ours, "arclength.correct in numpy steps (the previous code)", ref_s, n_ref, diff, "Hz")
+    _line("harmonic-balance branches", f"the {len(amplitudes)} amplitudes' branches, the corrector compiled", ours_s, n_ours, "arclength.correct in numpy steps (the previous code)", ref_s, n_ref, _branch_difference(ours, ref), "Hz")
     law = first_harmonic.df_law(params.nsee, "exact")
     first_harmonic.response_curve(law, J, D, amplitude)  # its kernels loaded: not timed
     (curve, folds, _), ours_s = _time(lambda: first_harmonic.response_curve(law, J, D, amplitude))

@@ -449,7 +449,7 @@ class _Arc:
         p = self.p
         law = balance_kernel.compiled_law(p.nsee)
         if law is None or p.harmonics >= FFT_HARMONICS:
-            return arclength.correct(self.jacobian, y_pred, t, NEWTON_TOL, NEWTON_MAX_ITER)
+            return self.correct_numpy(y_pred, t)
         n = 2 * p.harmonics
         E, CS = _aft_tables(p.harmonics, p.samples, p.symmetric)
         F, G = np.empty(n), np.empty((n, n + 1))
@@ -462,6 +462,10 @@ class _Arc:
             return None, its
         self._last = (y.tobytes(), (F, G))  # the tangent's Jacobian, as jacobian(y) keeps it
         return y, its
+
+    def correct_numpy(self, y_pred, t):
+        """``correct`` by arclength.correct on ``jacobian``: any law, any H (the compiled corrector's reference)."""
+        return arclength.correct(self.jacobian, y_pred, t, NEWTON_TOL, NEWTON_MAX_ITER)
 
 
 # How a piece of a branch ends (Branch.ends).

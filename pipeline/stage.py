@@ -203,6 +203,11 @@ def main_shared(build, argv=None):
     outdir = Path(parse_args(("OUTDIR",), argv).outdir)
     outputs = build()
     check_outputs(build.__globals__["__file__"], outputs, declared_writes(build))
+    _write_all(outdir, outputs)
+
+
+def _write_all(outdir, outputs):
+    """Write each of {name: text} into ``outdir`` (made if missing) atomically, and report the stage's one line."""
     outdir.mkdir(parents=True, exist_ok=True)
     for name, text in outputs.items():
         write_output(outdir / name, text)
@@ -220,8 +225,4 @@ def main(build, argv=None):
     declared = declared_writes(build)
     if declared is not None:
         check_outputs(build.__globals__["__file__"], outputs, declared)
-    outdir.mkdir(parents=True, exist_ok=True)
-    for name, text in outputs.items():
-        write_output(outdir / name, text)
-    written = ", ".join(str(outdir / name) for name in outputs)
-    print(f"wrote {written} in {time.perf_counter() - STARTED:.2f} s")
+    _write_all(outdir, outputs)

@@ -12,9 +12,9 @@ import numpy as np
 import pytest
 from conftest import survey_params
 
-from pipeline import arclength, shooting
 from pipeline import first_harmonic as fh
 from pipeline import multiharmonic as mh
+from pipeline import shooting
 from pipeline.linear_sea import transfer_function
 from pipeline.nsee import TorqueLaw
 from pipeline.simulate import simulate
@@ -167,11 +167,6 @@ def test_compiled_aft_is_numpys(paper, jd, harmonics):
     np.testing.assert_allclose(mh.residual(full, x, 0.0)[1], dense, rtol=0, atol=1e-13 * np.abs(dense).max())
 
 
-def _python_corrector(arc, y_pred, t):
-    # pipeline.arclength's Newton on the Jacobian _Arc assembles in numpy steps
-    return arclength.correct(arc.jacobian, y_pred, t, mh.NEWTON_TOL, mh.NEWTON_MAX_ITER)
-
-
 @pytest.mark.parametrize("variant", ["odd", "1:3", "every order", "every order 1:2"])
 def test_compiled_corrector_takes_the_arclength_newtons_steps(hb15, variant):
     # _Arc.correct (balance_kernel.arclength_correct) against arclength.correct on
@@ -198,7 +193,7 @@ def test_compiled_corrector_takes_the_arclength_newtons_steps(hb15, variant):
         direction[-1] = 1.0
         t = python.tangent(y, direction)
         for step in (1e-3, 2e-2):
-            y_py, its_py = _python_corrector(python, y + step * t, t)
+            y_py, its_py = python.correct_numpy(y + step * t, t)
             y_c, its_c = compiled.correct(y + step * t, t)
             assert (y_py is None) == (y_c is None), (variant, i, step)
             if y_py is None:
@@ -216,7 +211,7 @@ def test_compiled_corrector_takes_the_arclength_newtons_steps(hb15, variant):
     far = np.concatenate([10 * y[:-1], y[-1:]])  # ten times the orbit, its a_1 held by the border
     t = np.zeros(y.size)
     t[0] = 1.0
-    assert _python_corrector(mh._Arc(p), far, t) == (None, mh.NEWTON_MAX_ITER)
+    assert mh._Arc(p).correct_numpy(far, t) == (None, mh.NEWTON_MAX_ITER)
     assert mh._Arc(p).correct(far, t) == (None, mh.NEWTON_MAX_ITER)
 
 
