@@ -54,7 +54,7 @@ from scipy.optimize import brentq, minimize_scalar
 
 from pipeline import balance_kernel
 from pipeline.describing import DF_MAX_POINTS, DF_POINTS, DF_RTOL, describing_function_maclaurin, describing_function_numeric
-from pipeline.roots import increasing_root
+from pipeline.roots import bracketed_root, increasing_root
 
 PHASE_POINTS = 1201  # samples of phi in (0, pi) that bracket the folds
 END_POINTS = 24  # extra phases towards each end (phase_grid)
@@ -368,7 +368,9 @@ def response_curve(law, J, D, A_tau, phi=None):
     folds = []
     turns = (np.sign(slope[:-1]) * np.sign(slope[1:]) < 0) & (piece[:-1] == piece[1:])
     for i in np.flatnonzero(turns):
-        p = brentq(lambda x: float(_domega_dphi(law, J, D, A_tau, np.array([x]), _amplitude_between(law, J, D, A_tau, x, phi[i : i + 2], A[i : i + 2]))[0]), phi[i], phi[i + 1], xtol=FOLD_XTOL)
+        p = bracketed_root(lambda x: float(_domega_dphi(law, J, D, A_tau, np.array([x]), _amplitude_between(law, J, D, A_tau, x, phi[i : i + 2], A[i : i + 2]))[0]), phi[i], phi[i + 1], FOLD_XTOL)
+        if p is None:  # the root leaves the static range between the samples: the fold to the phase grid's step
+            p = phi[i + int(abs(slope[i + 1]) < abs(slope[i]))]
         a = float(_amplitude_between(law, J, D, A_tau, p, phi[i : i + 2], A[i : i + 2])[0])
         w = float(frequency(J, D, A_tau, a, p))
         kind = "jump_down" if slope[i] > 0 else "jump_up"
@@ -469,7 +471,7 @@ def fold_curve(law, J, D, A_grid):
         or "minus", or "junction" where they meet) along the curve, cusps inserted where refined; empty
         arrays where no A carries a fold.
     """
-    A = np.asarray(A_grid, dtype=float)
+    A = _with_hidden_gaps(law, J, D, np.asarray(A_grid, dtype=float))
     roots = fold_roots(law, J, D, A)
     finite = {k: np.isfinite(roots[f"{k}_A_tau"]) for k in ("minus", "plus")}
     junction = _junction(law, J, D, A, finite["minus"] & finite["plus"])
@@ -487,7 +489,9 @@ def fold_curve(law, J, D, A_grid):
     if a.size < 3:
         return dict(A=a, omega=omega, A_tau=A_tau, kind=np.full(a.size, "jump_down"), root=side)
     turns = [i for i in range(1, a.size - 1) if (A_tau[i] - A_tau[i - 1]) * (A_tau[i + 1] - A_tau[i]) < 0 and side[i - 1] == side[i + 1]]
-    cusp_points = [_refine_cusp(law, J, D, side[i], *sorted((a[i - 1], a[i + 1])), A_tau[i] < A_tau[i - 1]) for i in turns]
+    refined = [_refine_cusp(law, J, D, side[i], *sorted((a[i - 1], a[i + 1])), A_tau[i] < A_tau[i - 1]) for i in turns]
+    # a cusp that cannot be refined stays at its sample
+    cusp_points = [(a[i], A_tau[i], omega[i]) if np.isnan(c[0]) else c for i, c in zip(turns, refined)]
     # the main cusp is the least A_tau of any: after it (towards larger A on the "plus" root) the
     # resonance's jump-down folds, before it the jump-up ones; kinds alternate at every further turn
     kinds = np.empty(a.size, dtype=object)
@@ -498,6 +502,26 @@ def fold_curve(law, J, D, A_grid):
     for i, (ac, tc, wc) in sorted(zip(turns, cusp_points), reverse=True):
         a, A_tau, omega, kinds, side = np.insert(a, i, ac), np.insert(A_tau, i, tc), np.insert(omega, i, wc), np.insert(kinds, i, "cusp"), np.insert(side, i, side[i])
     return dict(A=a, omega=omega, A_tau=A_tau, kind=kinds.astype(str), root=side)
+
+
+def _with_hidden_gaps(law, J, D, A):
+    """A, with a point added inside each gap of the fold roots that lies between two samples.
+
+    The discriminant is smooth in A. Where it dips below 0 between samples
+    that are both above it, the roots have a gap that no sample shows, and
+    a curve drawn through those samples would join two different pieces of
+    it. Each interior local minimum of the sampled discriminant is refined
+    (bounded Brent); a negative minimum puts its A into the grid, where the
+    roots are NaN and the runs of fold_curve stop.
+    """
+    disc = fold_roots(law, J, D, A)["discriminant"]
+    dips = np.flatnonzero((disc[1:-1] > 0) & (disc[1:-1] <= disc[:-2]) & (disc[1:-1] <= disc[2:])) + 1
+    inside = []
+    for i in dips:
+        m = minimize_scalar(lambda x: float(fold_roots(law, J, D, np.array([x]))["discriminant"][0]), bounds=(A[i - 1], A[i + 1]), method="bounded", options={"xatol": 1e-13})
+        if m.fun < 0:
+            inside.append(m.x)
+    return np.sort(np.concatenate([A, inside])) if inside else A
 
 
 def _junction(law, J, D, A, both):
@@ -525,7 +549,10 @@ def _refine_cusp(law, J, D, side, lo, hi, minimum):
 
     sign = 1.0 if minimum else -1.0
     x = minimize_scalar(lambda x: sign * a_tau(x), bounds=(lo, hi), method="bounded", options={"xatol": 1e-13}).x
-    return x, a_tau(x), float(fold_roots(law, J, D, np.array([x]))[f"{side}_omega"][0])
+    w = float(fold_roots(law, J, D, np.array([x]))[f"{side}_omega"][0])
+    if not np.isfinite(a_tau(x) + w):  # the root has a gap between lo and hi (omega^2 <= 0 there): no cusp to refine
+        return np.nan, np.nan, np.nan
+    return x, a_tau(x), w
 
 
 def cusps(law, J, D, A_grid):
@@ -582,10 +609,9 @@ def _fold_omega_at(law, J, D, A_tau, c, i, j):
 
     # a step to the junction lies on the other point's root (both roots meet there)
     side = c["root"][j] if c["root"][i] == "junction" else c["root"][i]
-    lo, hi = sorted((c["A"][i], c["A"][j]))
-    if np.sign(on(side)(lo)) * np.sign(on(side)(hi)) > 0:
+    x = bracketed_root(on(side), *sorted((c["A"][i], c["A"][j])), FOLD_XTOL)
+    if x is None:  # the root does not reach A_tau between the points, or has a gap there
         return np.nan
-    x = brentq(on(side), lo, hi, xtol=FOLD_XTOL)
     return float(fold_roots(law, J, D, np.array([x]))[f"{side}_omega"][0])
 
 
@@ -693,6 +719,8 @@ def point_at_frequency(law, J, D, A_tau, omega, branch="low", phase_points=201):
     i = crossings[0] if branch == "low" else crossings[-1]
     As = curve["A"][on][i : i + 2]
     phi = phase_at_frequency(law, J, D, A_tau, omega, phis[i], phis[i + 1], As)
+    if phi is None:
+        raise ValueError(f"the {branch}-frequency branch of the balance at A_tau = {A_tau!r} N m leaves A <= {law.A_max!r} rad between the phases that bracket omega = {omega!r} rad/s")
     return float(_amplitude_between(law, J, D, A_tau, phi, phis[i : i + 2], As)[0]), phi
 
 
@@ -709,8 +737,9 @@ def phase_at_frequency(law, J, D, A_tau, omega, phi_a, phi_b, A_ab=None):
 
     Returns
     -------
-    float
-        phi [rad].
+    float or None
+        phi [rad]; None where the balance leaves the static range inside
+        the bracket, so that omega has no root Brent can trust there.
     """
 
     def gap(phi):
@@ -720,4 +749,4 @@ def phase_at_frequency(law, J, D, A_tau, omega, phi_a, phi_b, A_ab=None):
             A = _amplitude_between(law, J, D, A_tau, phi, np.array([phi_a, phi_b]), np.asarray(A_ab, dtype=float))
         return float(frequency(J, D, A_tau, A, phi)[0]) - omega
 
-    return brentq(gap, phi_a, phi_b, xtol=FOLD_XTOL)
+    return bracketed_root(gap, phi_a, phi_b, FOLD_XTOL)

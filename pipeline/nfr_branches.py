@@ -129,6 +129,8 @@ def first_harmonic_rows(params, law_name, amplitude_Nm):
     omega = first_harmonic.frequency(J, D, amplitude_Nm, A, phi)
     cross = [(i, w) for w in (2 * np.pi * exp.sweep_freq_min_Hz, 2 * np.pi * exp.sweep_freq_max_Hz) for i in np.flatnonzero((np.sign(omega[:-1] - w) != np.sign(omega[1:] - w)) & (segment[:-1] == segment[1:]))]
     at = [first_harmonic.phase_at_frequency(law, J, D, amplitude_Nm, w, phi[i], phi[i + 1], A[i : i + 2]) for i, w in cross]
+    # a crossing whose bracket leaves the static range is not inserted: the piece ends at its last sample inside the range
+    cross, at = [c for c, p in zip(cross, at) if p is not None], [p for p in at if p is not None]
     A_at = first_harmonic.amplitude_at_phase(law, J, D, amplitude_Nm, np.array(at))
     phi, A, kind, segment = _along_curve((phi, A, kind, segment), _points(at, A_at, [""] * len(at), [segment[i] for i, _ in cross]))
     omega = first_harmonic.frequency(J, D, amplitude_Nm, A, phi)
