@@ -6,7 +6,10 @@ branches off there, by branch switching and continuation over every
 harmonic (pipeline.branch_switching), with its Floquet stability, its folds and
 where it returns to the symmetric orbits. A family that ends on another
 symmetry-breaking point of the same amplitude (within
-branch_switching.REJOIN_RTOL of its frequency) accounts for that one too: no second family starts there. Each
+branch_switching.REJOIN_RTOL of its frequency) accounts for that one too: no second family starts there.
+At most the params' continuation.max_families_per_amplitude families are
+continued per amplitude (branch_switching.from_points says which); the
+points left are rows of status ``capped``. Each
 family stands for two orbits, mirror images under
 theta(t) -> -theta(t + T/2), with the same gain, deflection and
 multipliers and opposite means.
@@ -26,7 +29,7 @@ from pipeline import branch_switching, families, stage
 
 WRITES = {
     "asymmetric.csv": "beyond the paper: the asymmetric orbit families (without half-wave symmetry: a mean and even harmonics), one per `family` of an amplitude, each standing for two mirror-image orbits; in order from the symmetry-breaking point it is born at: `freq_Hz`, `gain_dB` (RMS over the orbit), `deflection_rad` (max |theta|), `mean_rad` (the mean deflection of one of the two; the other's is its negative), `stable` (Floquet; true at the family's ends on the symmetric orbits and at a fold), `point` (`symmetry_breaking` at those ends, `jump_down`/`jump_up` at a fold), `harmonics` (orders 0 .. H-1), `critical_multiplier`, `residual` and `omitted` over A_tau, and `status` (`ok`, `truncated`, `residual` as in nfr_branches.csv)",
-    "asymmetric_ranges.csv": "beyond the paper: per asymmetric family, the frequency of the symmetry-breaking point it is born at (`born_Hz`) and where it ends (`ends_Hz`, `end`: `rejoined` on another symmetry-breaking point; `crossed`: back on the symmetric orbits away from every one found; `range_end`, `torque_peak`, `stalled`, `points`: how its continuation stopped), its lowest and highest frequency (`from_Hz`, `to_Hz`), how many runs of stable points it has (`stable_runs`; nfr.md lists them) and the lowest and highest frequency of its stable points (`stable_from_Hz`, `stable_to_Hz`), `rejoin_gap_Hz` (the extrapolated crossing's distance from the nearest symmetry-breaking point, where it returned to the symmetric orbits), and `status` (`found`; `not_started`: branch switching failed, `note` says why)",
+    "asymmetric_ranges.csv": "beyond the paper: per asymmetric family, the frequency of the symmetry-breaking point it is born at (`born_Hz`) and where it ends (`ends_Hz`, `end`: `rejoined` on another symmetry-breaking point; `crossed`: back on the symmetric orbits away from every one found; `range_end`, `torque_peak`, `stalled`, `points`: how its continuation stopped), its lowest and highest frequency (`from_Hz`, `to_Hz`), how many runs of stable points it has (`stable_runs`; nfr.md lists them) and the lowest and highest frequency of its stable points (`stable_from_Hz`, `stable_to_Hz`), `rejoin_gap_Hz` (the extrapolated crossing's distance from the nearest symmetry-breaking point, where it returned to the symmetric orbits), and `status` (`found`; `not_started`: branch switching failed, `note` says why; `capped`: not continued, the amplitude had continuation.max_families_per_amplitude families already)",
     "asymmetric_orbits.json": "beyond the paper: the amplitudes searched (`amplitudes_Nm`) and the bifurcation points of the asymmetric families (folds; multiplier crossings of -1, period doubling, or +1 away from a fold), with their coefficients over every order, for the shooting check in bifurcations.csv",
 }
 READS = ("nfr_orbits.json",)
@@ -47,10 +50,13 @@ def build(params, results):
     for r in orbits["bifurcation_points"]:
         if r["kind"] == "symmetry_breaking" and r["located"]:
             by_amplitude.setdefault(r["amplitude_Nm"], []).append(families.from_record(params, r))
+    cap = params.continuation.max_families_per_amplitude
     for a, starts in sorted(by_amplitude.items()):
-        for i, fam in branch_switching.from_points(starts, "symmetry_breaking", omega_range, params.nsee.peak_deflection):
+        for i, fam in branch_switching.from_points(starts, "symmetry_breaking", omega_range, params.nsee.peak_deflection, cap):
             row = dict(born_Hz=starts[i][2] / (2 * np.pi))
-            if isinstance(fam, str):
+            if fam is None:
+                tables.add(dict(amplitude_Nm=a), dict(row, status="capped", note=families.capped_note(cap)))
+            elif isinstance(fam, str):
                 tables.add(dict(amplitude_Nm=a), dict(row, status="not_started", note=fam))
             else:
                 tables.add(dict(amplitude_Nm=a), dict(row, ends_Hz=families.input_freq_hz(fam)[-1], end=fam["end"], rejoin_gap_Hz=fam["rejoin_gap"] / (2 * np.pi)), fam)

@@ -51,10 +51,11 @@ from dataclasses import replace
 import numpy as np
 
 from pipeline import multiharmonic as mh
+from pipeline.budget import FAMILY_POINTS
 
 SWITCH_STEP = 1e-2  # scaled arclength from the bifurcation point to the first new orbit
 NULL_RTOL = 1e-4  # the Jacobian's least singular value, relative to its next, at a switching point
-MAX_POINTS = 3000
+MAX_POINTS = FAMILY_POINTS
 REJOIN_RTOL = 1e-5  # |extrapolated crossing - partner| / partner frequency: the family ends on that bifurcation point
 NEW_PARITY = {"symmetry_breaking": 0, "period_doubling": 1}
 
@@ -216,8 +217,14 @@ def family(full, z, omega, parity, omega_range, theta_limit, partners=(), kind="
 EMBED = {"symmetry_breaking": lambda problem, x, omega: (*embed_symmetric(problem, x), omega), "period_doubling": embed_doubled}
 
 
-def from_points(starts, kind, omega_range, theta_limit):
+def from_points(starts, kind, omega_range, theta_limit, limit=None):
     """The families born at the bifurcation points of one kind on one old family; a family that ends on another point accounts for it.
+
+    With ``limit``, at most that many starts are tried (a start whose
+    switching fails counts: it cost its work). Where there are more starts
+    than that, they are tried from the highest frequency down (nearest the
+    primary resonance), else in their own order; every start neither tried
+    nor reached is yielded with None.
 
     Parameters
     ----------
@@ -229,18 +236,26 @@ def from_points(starts, kind, omega_range, theta_limit):
         The input frequency range [rad/s].
     theta_limit : float
         The torque-peak deflection [rad].
+    limit : int, optional
+        Most starts tried (pipeline.params.Continuation); None: every one.
 
     Yields
     ------
-    (int, dict or str)
-        The start's index and its family, or why switching failed; the
-        starts another family ended on are skipped.
+    (int, dict or str or None)
+        The start's index and its family, or why switching failed, or None
+        where the limit left it untried; the starts another family ended on
+        are skipped.
     """
     embedded = [EMBED[kind](*s) for s in starts]
-    reached = set()
-    for i, (full, z, w) in enumerate(embedded):
+    reached, tried = set(), 0
+    for i in try_order([s[2] for s in starts], limit):
         if i in reached:
             continue
+        if limit is not None and tried >= limit:
+            yield i, None
+            continue
+        tried += 1
+        full, z, w = embedded[i]
         others = [j for j in range(len(starts)) if j != i]
         base_range = tuple(w_r / full.forcing_order for w_r in omega_range)
         try:
@@ -251,6 +266,21 @@ def from_points(starts, kind, omega_range, theta_limit):
         if fam["partner"] is not None:
             reached.add(others[fam["partner"]])
         yield i, fam
+
+
+def try_order(omega, limit):
+    """Indices of the starts in the order from_points tries them (its docstring).
+
+    Parameters
+    ----------
+    omega : sequence of float
+        Each start's frequency.
+    limit : int or None
+    """
+    n = len(omega)
+    if limit is None or n <= limit:
+        return list(range(n))
+    return sorted(range(n), key=lambda j: (-omega[j], j))
 
 
 def _crossing(full, a, b, parity):

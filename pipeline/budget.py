@@ -9,6 +9,14 @@ max(t, 2/f) max(f, f_n) (two input periods at least: eq. (gain)'s window).
 The budgets below bound the worst case, in which no case settles before
 its time limit; pipeline.params rejects a file over any of them with one
 line naming the key to change. README ("Build budget") states the rule.
+
+The harmonic balance finds its work as it goes: every bifurcation point
+of the symmetric orbit and of the families born there can start another
+family. Its price is capped rather than predicted: at most
+``max_families_per_amplitude`` families of each kind per amplitude (the
+params file's [continuation] table, FAMILIES_PER_AMPLITUDE by default),
+each of at most FAMILY_POINTS continuation points, and the points of all
+of them together are held to a budget like the time domain's.
 """
 
 import numpy as np
@@ -22,7 +30,14 @@ BUDGETS = {
     "stepped_trace_periods": 1e6,  # input periods of all stepped sweeps, kept as traces
     "trace_periods": 5e4,  # input periods of one trace case
     "slowest_ratio": 2e3,  # fastest motion / lowest sweep frequency: harmonics and Floquet steps there
+    "family_points": 6e5,  # continuation points of every family born at a bifurcation, all amplitudes
 }
+# Families continued per amplitude and kind of bifurcation, unless [continuation] says otherwise.
+FAMILIES_PER_AMPLITUDE = 4
+# Continuation points per family (pipeline.branch_switching, and each direction of pipeline.subharmonic).
+FAMILY_POINTS = 3000
+# Kinds of bifurcation that start families: symmetry breaking (asymmetric), period doubling (1:2).
+FAMILY_KINDS = 2
 # Dwells a stepped sweep may add while it locates its jumps (bisection to the fine step).
 LOCATED_JUMPS = 4
 # An up-sweep that ends drifting is continued at the top frequency for this many
@@ -39,7 +54,7 @@ def sweep_models():
     return 1 + len(DF_STIFFNESS) * len(INVERSIONS)
 
 
-def costs(nsee, J_act, experiment, sweep_freqs_hz, stepped_freqs_hz):
+def costs(nsee, J_act, experiment, sweep_freqs_hz, stepped_freqs_hz, continuation):
     """Worst-case costs of a build, keyed as BUDGETS.
 
     Parameters
@@ -52,6 +67,7 @@ def costs(nsee, J_act, experiment, sweep_freqs_hz, stepped_freqs_hz):
         Every distinct frequency of the sweep grids [Hz].
     stepped_freqs_hz : ndarray
         The stepped sweeps' coarse frequencies [Hz].
+    continuation : pipeline.params.Continuation
     """
     exp = experiment
     f_n = np.sqrt(nsee.max_stiffness / J_act) / (2 * np.pi)
@@ -72,13 +88,14 @@ def costs(nsee, J_act, experiment, sweep_freqs_hz, stepped_freqs_hz):
         "stepped_trace_periods": 2 * amps * float(stepped_periods),
         "trace_periods": max(max(exp.settle_max_time_s * f, 2.0) for _, f in exp.trace_cases_Nm_Hz),
         "slowest_ratio": float(max(f_n, exp.sweep_freq_max_Hz) / exp.sweep_freq_min_Hz),
+        "family_points": amps * FAMILY_KINDS * continuation.max_families_per_amplitude * FAMILY_POINTS,
     }
 
 
-def check(nsee, J_act, experiment, sweep_freqs_hz, stepped_freqs_hz):
+def check(nsee, J_act, experiment, sweep_freqs_hz, stepped_freqs_hz, continuation):
     """Raise OverBudget, naming the key to change, if a cost exceeds BUDGETS."""
     exp = experiment
-    c = costs(nsee, J_act, exp, sweep_freqs_hz, stepped_freqs_hz)
+    c = costs(nsee, J_act, exp, sweep_freqs_hz, stepped_freqs_hz, continuation)
     over = {k: v for k, v in c.items() if v > BUDGETS[k]}
     if not over:
         return c
@@ -94,6 +111,11 @@ def check(nsee, J_act, experiment, sweep_freqs_hz, stepped_freqs_hz):
     if k in ("stepped_cycles", "stepped_trace_periods"):
         what = "cycles of its fastest motion along one stepped sweep" if k == "stepped_cycles" else "input periods of stepped-sweep traces"
         raise OverBudget(f"experiment.stepped_sweep_dwell_max_s = {exp.stepped_sweep_dwell_max_s!r}: up to {c[k]:.3g} {what}, {over_by} (lower it, or raise experiment.stepped_sweep_step_Hz)")
+    if k == "family_points":
+        raise OverBudget(
+            f"continuation.max_families_per_amplitude = {continuation.max_families_per_amplitude!r}: with {len(exp.torque_amplitudes_Nm)} torque amplitudes the orbit families could take"
+            f" {c[k]:.3g} continuation points, {over_by} (lower it, or sweep fewer amplitudes)"
+        )
     if k == "trace_periods":
         i = int(np.argmax([f for _, f in exp.trace_cases_Nm_Hz]))
         raise OverBudget(f"experiment.trace_cases_Nm_Hz[{i}] = {list(exp.trace_cases_Nm_Hz[i])!r}: with settle_max_time_s = {exp.settle_max_time_s!r} it could record {c[k]:.3g} input periods, {over_by} (lower settle_max_time_s)")

@@ -34,6 +34,11 @@ def from_record(params, record):
     return problem, np.array(record["coefficients"]), 2 * np.pi * record["freq_Hz"] / nu
 
 
+def capped_note(cap):
+    """The ``note`` of a bifurcation point whose family the params' cap left uncontinued."""
+    return f"not continued: continuation.max_families_per_amplitude = {cap} families at this amplitude were"
+
+
 def mean_deflection(X):
     """The orbit's mean deflection a_0 [rad] (its asymmetry), per row of a balance over every order."""
     return np.atleast_2d(X)[:, 0]

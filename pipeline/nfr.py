@@ -279,7 +279,7 @@ def build(params, results):
         _agreement(params, branches, asym, bifurcations, points, phs, drift)
         + _asymmetric(asym, asym_ranges, rows)
         + _subharmonics(subharmonics, sub_ranges, rows)
-        + _over_every_family(rows, asym, subharmonics)
+        + _over_every_family(rows, asym, subharmonics, asym_ranges, sub_ranges)
         + _onset(fold_curves, bandwidth_curves)
         + _backbones(backbones),
     )
@@ -578,6 +578,8 @@ def _asymmetric(points, ranges, rows):
     guaranteed = {r["a"]: r["bw"]["multiharmonic"][0][0] for r in rows}
     for i in range(ranges["family"].size):
         a, k = ranges["amplitude_Nm"][i], ranges["family"][i]
+        if ranges["status"][i] == "capped":
+            continue
         if ranges["status"][i] != "found":
             L.append(f"| {a:g} | {int(k)} | {_fmt(ranges['born_Hz'][i])} | not started: {ranges['note'][i]} | | | | | |")
             continue
@@ -597,6 +599,22 @@ def _asymmetric(points, ranges, rows):
     return L + [
         "",
         "`rejoined`: the family returns to the symmetric orbits on another of their symmetry-breaking points (the gap is between that point and the crossing extrapolated from the family's last two orbits on the pitchfork's parabola).",
+        "",
+        *capped_sentence(ranges, "symmetry-breaking"),
+    ]
+
+
+def capped_sentence(ranges, kind):
+    """The sentence on a ranges table's ``capped`` rows: how many points per amplitude were not continued, and the key to raise; none if there are none."""
+    capped = ranges["status"] == "capped"
+    if not capped.any():
+        return []
+    per = "; ".join(
+        f"+-{a:g} N m: {int(np.sum(capped & (ranges['amplitude_Nm'] == a)))} from {_fmt(ranges['born_Hz'][capped & (ranges['amplitude_Nm'] == a)].min())} to {_fmt(ranges['born_Hz'][capped & (ranges['amplitude_Nm'] == a)].max())} Hz"
+        for a in np.unique(ranges["amplitude_Nm"][capped])
+    )
+    return [
+        f"Not continued ({int(capped.sum())} {kind} points, status `capped`): the build budget continues at most `continuation.max_families_per_amplitude` families per amplitude, those born nearest the primary resonance first ({per}). The families they would start are not searched: raise the key in the params file's `[continuation]` table to search them.",
         "",
     ]
 
@@ -630,9 +648,15 @@ def every_family(row, asym, subharmonics):
     return (float(low.min()), "lowered") if low.size else (g, "holds")
 
 
-def _over_every_family(rows, asym, subharmonics):
+def _over_every_family(rows, asym, subharmonics, asym_ranges, sub_ranges):
     """The verdict: does the guaranteed bandwidth hold over every family found, amplitude by amplitude."""
     L = ["## Over every family found", ""] + _family_checks(asym, subharmonics) + [""]
+    capped = int(np.sum(asym_ranges["status"] == "capped") + np.sum(sub_ranges["status"] == "capped"))
+    if capped:
+        L += [
+            f"The verdict below covers the families continued: {capped} bifurcation points were left uncontinued by `continuation.max_families_per_amplitude` (status `capped`, above), and their families could lower the guaranteed bandwidth where this does not say so.",
+            "",
+        ]
     lowered = []
     for r in rows:
         f, status = every_family(r, asym, subharmonics)
@@ -668,6 +692,8 @@ def _subharmonics(points, ranges, rows):
         if np.isfinite(ranges["born_Hz"][i]):
             origin += f" at {_fmt(ranges['born_Hz'][i])}"
         rest = f"{_fmt(ranges['from_rest_from_Hz'][i])}-{_fmt(ranges['from_rest_to_Hz'][i])}" if np.isfinite(ranges["from_rest_from_Hz"][i]) else "none"
+        if status == "capped":
+            continue
         if status != "found":
             L.append(f"| {a:g} | {nu} | {int(ranges['family'][i])} | {origin} | not started: {ranges['note'][i]} | | {rest} | | |")
             continue
@@ -676,6 +702,7 @@ def _subharmonics(points, ranges, rows):
         "",
         "A stable subharmonic state with a gain below 0 dB under the guaranteed bandwidth would lower it; the last column counts them. `rejoined`: the 1:2 family returns to the orbit it doubled at another period-doubling point; `closed`: an isola, bounded by its folds.",
         "",
+        *capped_sentence(ranges, "period-doubling"),
     ]
 
 

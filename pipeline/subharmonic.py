@@ -32,11 +32,12 @@ from dataclasses import replace
 import numpy as np
 
 from pipeline import multiharmonic as mh
+from pipeline.budget import FAMILY_POINTS
 from pipeline.describing import amplitude_from_torque
 from pipeline.simulate import simulate
 
 SAMPLES_PER_PERIOD = 64  # of the time-domain run, per input period
-MAX_POINTS = 3000  # continuation points per direction
+MAX_POINTS = FAMILY_POINTS  # continuation points per direction
 
 
 def _problem(params, A_tau, nu, harmonics):

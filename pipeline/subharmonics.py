@@ -6,7 +6,10 @@ Two sources, per torque amplitude:
   symmetric orbit or of an asymmetric family passes -1 (nfr_orbits.json,
   asymmetric_orbits.json), the 1:2 family born there, by branch switching
   onto the balance at half the input frequency (pipeline.branch_switching),
-  continued until it returns to the orbit it doubled;
+  continued until it returns to the orbit it doubled; at most the params'
+  continuation.max_families_per_amplitude of them per amplitude, over
+  every orbit doubled in turn (branch_switching.from_points says which),
+  the points left being rows of status ``capped``;
 - **from rest**: for each nu > 1 at which runs from rest settle on an orbit
   repeating after nu input periods (fa_phs.csv, ``steady_periods``) and
   that no family above already covers, the family through such a run, by
@@ -31,7 +34,7 @@ from pipeline import branch_switching, families, stage, subharmonic
 
 WRITES = {
     "subharmonics.csv": "beyond the paper: the 1:nu subharmonic families of the exact model (`nu`: the orbit repeats after nu input periods; `family` numbers those of one amplitude and nu), per amplitude: in order along the family, the input frequency `freq_Hz`, the steady-state gain `gain_dB` (RMS over the orbit), `deflection_rad`, `mean_rad` (a_0; 0 for a half-wave symmetric orbit), `stable` (Floquet multipliers over nu T; true at a fold and at the period-doubling points a family is born at), `point` (`jump_down`/`jump_up` at a fold, `period_doubling` at those points), `harmonics` (multiples of omega/nu: odd ones for odd nu, every one for even nu), `critical_multiplier`, `residual` and `omitted` over A_tau, and `status` (`ok`, `truncated`, `residual` as in nfr_branches.csv)",
-    "subharmonic_ranges.csv": "beyond the paper: per amplitude, nu and `family`, its `origin` (`period_doubling` of the `symmetric` orbit or of `asymmetric` family k, born at `born_Hz`; `from_rest`: through a settled from-rest run), its existence range (`from_Hz`, `to_Hz`: its lowest and highest point), how many runs of stable points it has (`stable_runs`; nfr.md lists them) and the lowest and highest frequency of its stable points (`stable_from_Hz`, `stable_to_Hz`), how many from-rest runs of the finest grid settle on it (`from_rest_runs`) and their range (`from_rest_from_Hz`, `from_rest_to_Hz`), how the continuation ended (`ends`: `rejoined` on another period-doubling point, `closed` (an isola), `range_end`, ...) and `status` (`found`; `not_started`: the start did not converge, `note` says why)",
+    "subharmonic_ranges.csv": "beyond the paper: per amplitude, nu and `family`, its `origin` (`period_doubling` of the `symmetric` orbit or of `asymmetric` family k, born at `born_Hz`; `from_rest`: through a settled from-rest run), its existence range (`from_Hz`, `to_Hz`: its lowest and highest point), how many runs of stable points it has (`stable_runs`; nfr.md lists them) and the lowest and highest frequency of its stable points (`stable_from_Hz`, `stable_to_Hz`), how many from-rest runs of the finest grid settle on it (`from_rest_runs`) and their range (`from_rest_from_Hz`, `from_rest_to_Hz`), how the continuation ended (`ends`: `rejoined` on another period-doubling point, `closed` (an isola), `range_end`, ...) and `status` (`found`; `not_started`: the start did not converge, `note` says why; `capped`: a period-doubling point not continued, the amplitude had continuation.max_families_per_amplitude such families already)",
     "subharmonic_orbits.json": "beyond the paper: the amplitudes searched (`amplitudes_Nm`) and the bifurcation points of the subharmonic families (folds, multiplier crossings away from them), with their coefficients at the base frequency omega/nu, for the shooting check in bifurcations.csv",
 }
 READS = ("fa_phs.csv", "nfr_orbits.json", "asymmetric_orbits.json")
@@ -72,9 +75,16 @@ def build(params, results):
     tables = families.Tables(POINT_COLUMNS, RANGE_COLUMNS, RANGE_DEFAULTS)
     runs = _runs(phs)
     covered = {}  # (amplitude, nu): [(from_Hz, to_Hz)] of the families found
+    cap = params.continuation.max_families_per_amplitude
+    left = {}  # amplitude: families it may still start at period doublings
     for (a, origin), starts in sorted(_doubling_starts(params, symmetric, asymmetric).items()):
-        for i, fam in branch_switching.from_points(starts, "period_doubling", omega_range, params.nsee.peak_deflection):
+        left.setdefault(a, cap)
+        for i, fam in branch_switching.from_points(starts, "period_doubling", omega_range, params.nsee.peak_deflection, left[a]):
             row = dict(origin=f"period_doubling {origin}", born_Hz=starts[i][0].forcing_order * starts[i][2] / (2 * np.pi))
+            if fam is None:
+                tables.add(dict(amplitude_Nm=a, nu=2 * starts[i][0].forcing_order), dict(row, status="capped", note=families.capped_note(cap)))
+                continue
+            left[a] -= 1
             if isinstance(fam, str):
                 tables.add(dict(amplitude_Nm=a, nu=2 * starts[i][0].forcing_order), dict(row, status="not_started", note=fam))
                 continue

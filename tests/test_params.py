@@ -97,6 +97,29 @@ def test_unknown_table_is_named():
         parse(TEXT + "\n[motor]\nKt = 1\n")
 
 
+@pytest.mark.parametrize(
+    "table, message",
+    [
+        ("max_families_per_amplitude = 0", r"continuation\.max_families_per_amplitude = 0 must be a positive integer"),
+        ("max_families_per_amplitude = 2.5", r"continuation\.max_families_per_amplitude = 2\.5 must be a positive integer"),
+        ("max_points = 9", r"unknown key continuation\.max_points = 9"),
+        # 8 amplitudes x 2 kinds x 100 families x 3000 points: over the continuation's budget, and the key named
+        ("max_families_per_amplitude = 100", r"continuation\.max_families_per_amplitude = 100: with 8 torque amplitudes the orbit families could take 4\.8e\+06 continuation points, above the build budget of 6e\+05"),
+    ],
+)
+def test_bad_continuation_cap_is_named(table, message):
+    # the optional [continuation] table is checked like every other (issue 32)
+    with pytest.raises(ParamsError, match=message):
+        parse(TEXT + f"\n[continuation]\n{table}\n", source="bad.toml")
+
+
+def test_continuation_caps_default_and_can_be_raised():
+    from pipeline import budget
+
+    assert parse(TEXT).continuation.max_families_per_amplitude == budget.FAMILIES_PER_AMPLITUDE
+    assert parse(TEXT + "\n[continuation]\nmax_families_per_amplitude = 9\n").continuation.max_families_per_amplitude == 9
+
+
 def test_missing_table_is_named():
     head, rest = TEXT.split("[actuator]")
     _, tail = rest.split("[nsee]")
@@ -144,7 +167,7 @@ def test_budget_prices_the_worst_case(paper):
     exp = paper.experiment
     f = all_sweep_frequencies_hz(exp)[0]
     f_n = (paper.nsee.max_stiffness / paper.actuator.J_act) ** 0.5 / (2 * 3.141592653589793)
-    c = budget.costs(paper.nsee, paper.actuator.J_act, exp, f, sweep_frequencies_hz(exp, exp.stepped_sweep_step_Hz))
+    c = budget.costs(paper.nsee, paper.actuator.J_act, exp, f, sweep_frequencies_hz(exp, exp.stepped_sweep_step_Hz), paper.continuation)
     assert c["sweep_cases"] == 8 * 391 * 7
     assert c["sweep_cycles"] == pytest.approx(8 * 7 * sum(exp.settle_max_time_s * max(x, f_n) for x in f), rel=1e-12)
     assert c["trace_periods"] == 5 * 12
@@ -159,7 +182,7 @@ def test_readme_states_the_budget_as_the_code_has_it(paper):
     from pipeline.params import all_sweep_frequencies_hz
 
     exp = paper.experiment
-    costs = budget.costs(paper.nsee, paper.actuator.J_act, exp, all_sweep_frequencies_hz(exp)[0], sweep_frequencies_hz(exp, exp.stepped_sweep_step_Hz))
+    costs = budget.costs(paper.nsee, paper.actuator.J_act, exp, all_sweep_frequencies_hz(exp)[0], sweep_frequencies_hz(exp, exp.stepped_sweep_step_Hz), paper.continuation)
     section = (REPO / "README.md").read_text().split("### Build budget", 1)[1]
     rows = re.findall(r"^\| [^|]+ \| ([0-9.e+]+) \| ([0-9.e+]+) \| `(\w+)` \|$", section, re.M)
     assert [float(r[0]) for r in rows] == [budget.BUDGETS[k] for k in budget.BUDGETS]

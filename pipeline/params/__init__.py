@@ -5,7 +5,9 @@ is SI (m, N/m). Any problem raises ParamsError whose message is one line
 naming the file, the key and the offending value.
 
 A file is also priced before anything runs (pipeline.budget): one whose
-worst-case cost exceeds a budget is rejected the same way.
+worst-case cost exceeds a budget is rejected the same way. The optional
+table [continuation] sets the caps of the harmonic-balance work, whose
+defaults pipeline.budget holds.
 
 ``python -m pipeline.params FILE`` checks a file, prints it in SI and the
 frequencies that matter for it (pipeline/params/__main__.py).
@@ -100,6 +102,22 @@ class Experiment:
 
 
 @dataclass(frozen=True)
+class Continuation:
+    """Caps of the harmonic-balance work (the optional table [continuation]).
+
+    Attributes
+    ----------
+    max_families_per_amplitude : int
+        Orbit families continued per torque amplitude from the bifurcation
+        points of each kind (asymmetric families from symmetry breaking,
+        1:2 families from period doubling); the points beyond it are
+        recorded with status ``capped`` in the families' ranges tables.
+    """
+
+    max_families_per_amplitude: int = budget.FAMILIES_PER_AMPLITUDE
+
+
+@dataclass(frozen=True)
 class Params:
     """A validated params file, in SI units."""
 
@@ -107,6 +125,7 @@ class Params:
     actuator: Actuator
     nsee: NSEE
     experiment: Experiment
+    continuation: Continuation = Continuation()
 
 
 def _is_number(v):
@@ -184,12 +203,28 @@ SCHEMA = {
 }
 
 
+# Tables a params file may leave out, and how each key is checked; a missing key takes its Continuation default.
+OPTIONAL = {
+    "continuation": {
+        "max_families_per_amplitude": _check_count,
+    },
+}
+
+
 def _check_tables(raw):
-    """Check the key set against SCHEMA; return the checked values."""
+    """Check the key set against SCHEMA and OPTIONAL; return the checked values."""
     for table in raw:
-        if table not in SCHEMA:
-            raise ParamsError(f"unknown table [{table}]; expected {', '.join(f'[{t}]' for t in SCHEMA)}")
+        if table not in SCHEMA and table not in OPTIONAL:
+            raise ParamsError(f"unknown table [{table}]; expected {', '.join(f'[{t}]' for t in SCHEMA)} and optionally {', '.join(f'[{t}]' for t in OPTIONAL)}")
     values = {}
+    for table, keys in OPTIONAL.items():
+        given = raw.get(table, {})
+        if not isinstance(given, dict):
+            raise ParamsError(f"{table} = {given!r} must be a table [{table}]")
+        for key in given:
+            if key not in keys:
+                raise ParamsError(f"unknown key {table}.{key} = {given[key]!r}")
+            values[f"{table}.{key}"] = keys[key](f"{table}.{key}", given[key])
     for table, keys in SCHEMA.items():
         if table not in raw:
             raise ParamsError(f"missing table [{table}]")
@@ -307,11 +342,12 @@ def parse(text, source="<params>"):
     # the experiment's keys are its fields, in SI already: SCHEMA lists them once
     experiment = Experiment(**{key: v[f"experiment.{key}"] for key in SCHEMA["experiment"]} | {"torque_amplitudes_Nm": amplitudes})
     actuator = Actuator(J_act=v["actuator.J_act_kgm2"], D_act=v["actuator.D_act_Nm_s_per_rad"])
+    continuation = Continuation(**{key: v[f"continuation.{key}"] for key in OPTIONAL["continuation"] if f"continuation.{key}" in v})
     try:
-        budget.check(nsee, actuator.J_act, experiment, all_sweep_frequencies_hz(experiment)[0], sweep_frequencies_hz(experiment, experiment.stepped_sweep_step_Hz))
+        budget.check(nsee, actuator.J_act, experiment, all_sweep_frequencies_hz(experiment)[0], sweep_frequencies_hz(experiment, experiment.stepped_sweep_step_Hz), continuation)
     except budget.OverBudget as err:
         raise ParamsError(f"{source}: {err}") from None
-    return Params(source=source, actuator=actuator, nsee=nsee, experiment=experiment)
+    return Params(source=source, actuator=actuator, nsee=nsee, experiment=experiment, continuation=continuation)
 
 
 def load(path):
