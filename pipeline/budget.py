@@ -38,6 +38,10 @@ FAMILIES_PER_AMPLITUDE = 4
 FAMILY_POINTS = 3000
 # Kinds of bifurcation that start families: symmetry breaking (asymmetric), period doubling (1:2).
 FAMILY_KINDS = 2
+# The stated bound: no accepted file's build should take more than this times the paper's.
+# Not provable from the params (the primary branches' work is found as it goes): the widened
+# survey checks it (tests/actuator_space.py build).
+BUILD_MULTIPLE = 3.0
 # Dwells a stepped sweep may add while it locates its jumps (bisection to the fine step).
 LOCATED_JUMPS = 4
 # An up-sweep that ends drifting is continued at the top frequency for this many

@@ -101,8 +101,26 @@ def balance_folds(branch, pieces, f_min, f_max):
     Jump-down is the fold of highest gain, jump-up the next fold along the
     branch. Where the branch reaches the torque-peak deflection, the main
     resonance's folds lie past the static range; where it leaves the sweep
-    range and comes back, its fold lies outside it.
+    range and comes back, its fold lies outside it: a multi-harmonic piece
+    runs on between its ends at the range's, so a fold it passes outside
+    the range is "below_range" or "above_range" too, not a value.
     """
+    down, up = _balance_folds(branch, pieces, f_min, f_max)
+    return _inside(down, f_min, f_max), _inside(up, f_min, f_max)
+
+
+def _inside(value, f_min, f_max):
+    """A (Hz, status) pair, its "found" value outside [f_min, f_max] turned into where it lies."""
+    x, status = value
+    if status == "found" and x < f_min:
+        return math.nan, "below_range"
+    if status == "found" and x > f_max:
+        return math.nan, "above_range"
+    return value
+
+
+def _balance_folds(branch, pieces, f_min, f_max):
+    """balance_folds, its folds wherever the branch's points lie."""
     if not branch["freq_Hz"].size:
         return (math.nan, "not_found"), (math.nan, "not_found")
     if _limits(pieces).size:

@@ -40,7 +40,7 @@ from pipeline.stage import read_csv
 from pipeline.stepped_sweep import START_STATES
 from pipeline.vocabulary import POINT_STATUSES
 
-IN_PROCESS = [f"regression:{name}" for name in actuator_space.REGRESSION if name != actuator_space.SMALL_BUILD]
+IN_PROCESS = [f"regression:{name}" for name in actuator_space.REGRESSION if name != actuator_space.SMALL_BUILD and name not in actuator_space.ISSUE_FILES]
 IN_PROCESS += [f"survey:a{i:02d}" for i in actuator_space.DRAWN_IN_TESTS]
 CASES = [f"regression:{actuator_space.SMALL_BUILD} (make)"] + IN_PROCESS
 
@@ -129,14 +129,13 @@ def _run_builds(builds, workers=2):
                 done.add(running.pop(future))
 
 
-@pytest.fixture(scope="module")
-def in_process(tmp_path_factory, findings):
-    """{case: (params, results, figs)} of every in-process build."""
+def build_in_process(cases, tmp_path_factory, findings):
+    """{case: (params, results, figs)} of every in-process build of ``cases``."""
     from derivations import report
     from pipeline import stage
 
     jobs, out = [], {}
-    for case in IN_PROCESS:
+    for case in cases:
         root = tmp_path_factory.mktemp(case.replace(":", "_"))
         path = root / "params.toml"
         path.write_text(_params_text(case))
@@ -152,6 +151,11 @@ def in_process(tmp_path_factory, findings):
     return out
 
 
+@pytest.fixture(scope="module")
+def in_process(tmp_path_factory, findings):
+    return build_in_process(IN_PROCESS, tmp_path_factory, findings)
+
+
 @pytest.fixture(scope="module", params=CASES)
 def built(request, small):
     if request.param.endswith("(make)"):
@@ -164,6 +168,18 @@ def test_the_stored_list_is_the_seeded_draw():
     # the list the survey and these tests use is what the generator draws from SEED
     assert actuator_space.stored() == actuator_space.survey()
     assert len(actuator_space.stored()) == actuator_space.COUNT
+
+
+def test_the_stored_params_files_are_the_seeded_draw():
+    # the widened survey (issue 32): tests/data/params_space/ is what the generator draws, each file accepted
+    texts, _ = actuator_space.params_survey()
+    assert actuator_space.stored_params() == texts
+    assert len(texts) == actuator_space.PARAMS_COUNT
+    drawn = [params_mod.parse(t) for t in texts]
+    # it spans the experiment block, not only the actuator: 1 to 9 amplitudes, ranges from 1-2 Hz to 80 Hz
+    assert {len(p.experiment.torque_amplitudes_Nm) for p in drawn} >= {1, 9}
+    assert min(p.experiment.sweep_freq_min_Hz for p in drawn) == 1 and max(p.experiment.sweep_freq_max_Hz for p in drawn) > 60
+    assert {len(p.experiment.sweep_freq_steps_Hz) for p in drawn} == {1, 2}
 
 
 def test_every_figure_is_legible(built):
@@ -271,6 +287,31 @@ def test_time_domain_statuses_match_their_columns(built):
     s = _columns(results / "stepped_sweeps.csv")
     assert set(s["start"]) <= set(START_STATES)
     assert np.all((s["start"] == "previous_step") == (s["step"].astype(int) > 1))
+
+
+def test_families_beyond_the_cap_are_recorded_not_dropped(built):
+    # issue 32: at most max_families_per_amplitude families per amplitude and kind are tried, from the highest-frequency
+    # bifurcation point down; every point left is a `capped` row, born below every point tried, and nfr.md says so
+    params, results, _ = built
+    cap = params.continuation.max_families_per_amplitude
+    asym, sub = _columns(results / "asymmetric_ranges.csv"), _columns(results / "subharmonic_ranges.csv")
+    doubled = np.char.startswith(sub["origin"].astype(str), "period_doubling")
+    groups = [(asym, asym["amplitude_Nm"] == a) for a in set(asym["amplitude_Nm"])]
+    groups += [(sub, doubled & (sub["amplitude_Nm"] == a) & (sub["origin"] == o)) for a, o in set(zip(sub["amplitude_Nm"][doubled], sub["origin"][doubled]))]
+    capped_any = False
+    for table, rows in groups:
+        tried, capped = rows & (table["status"] != "capped"), rows & (table["status"] == "capped")
+        assert tried.sum() <= cap
+        if capped.any():
+            capped_any = True
+            if tried.any():  # none is, where the amplitude's earlier orbits took every family
+                assert _floats(table["born_Hz"][capped]).max() < _floats(table["born_Hz"][tried]).min()
+    for a in set(sub["amplitude_Nm"]):  # the cap holds per amplitude across the orbits doubled too
+        assert np.sum(doubled & (sub["amplitude_Nm"] == a) & (sub["status"] != "capped")) <= cap
+    nfr = (results / "nfr.md").read_text()
+    assert capped_any == ("status `capped`" in nfr)
+    if "many_families" in params.source:
+        assert capped_any  # the case exists to meet the cap
 
 
 def test_reports_have_no_bare_nan(built):
@@ -387,6 +428,40 @@ def test_df_balance_folds_and_limits_hold_over_the_space():
         for x in limits:
             h = law.N(np.array([x.A]))[0] * x.A - top * np.cos(x.phi) - act.J_act * (top * np.sin(x.phi) / act.D_act) ** 2 / x.A
             assert x.A == law.A_max and abs(h) <= 1e-9 * top
+
+    check()
+
+
+def test_df_fold_curves_and_their_folds_hold_over_the_space():
+    # the fold_curves stage's DF part never raises (issue 32): along each root's run the sampled discriminant stays
+    # >= 0 (no gap bridged), and every fold folds_at gives at the stage's amplitudes is a fold of the branch there
+    from hypothesis import example, given, settings
+
+    from pipeline import first_harmonic as fh
+    from pipeline import fold_curves
+    from pipeline.nsee import NSEE
+    from pipeline.params import Actuator
+
+    gap = actuator_space.REGRESSION["fold_gap"][1]
+    gap_nsee = NSEE(gap["n_springs"], gap["k_s_N_per_mm"] * 1e3, gap["R_mm"] * 1e-3, gap["r_mm"] * 1e-3)
+
+    @settings(max_examples=4, deadline=None)
+    @given(_space())
+    @example((Actuator(gap["J_act_kgm2"], gap["D_act_Nm_s_per_rad"]), gap_nsee, gap["torque_amplitudes_Nm"][-1]))
+    def check(case):
+        act, nsee, top = case
+        for name in ("maclaurin", "exact"):
+            law = fh.df_law(nsee, name)
+            c = fh.fold_curve(law, act.J_act, act.D_act, np.geomspace(1e-3, 1.0, fold_curves.DF_FOLD_POINTS) * law.A_max)
+            same = (c["root"][:-1] == c["root"][1:]) & (c["kind"][:-1] != "cusp") & (c["kind"][1:] != "cusp")
+            for i in np.flatnonzero(same):
+                assert fh.fold_roots(law, act.J_act, act.D_act, np.linspace(c["A"][i], c["A"][i + 1], 50))["discriminant"].min() >= 0
+            for A_tau in np.geomspace(fold_curves.GRID_FROM, 1.0, 12) * top:
+                folds = None
+                for kind, omega in zip(("jump_down", "jump_up"), fh.folds_at(law, act.J_act, act.D_act, A_tau, c)):
+                    if np.isfinite(omega):
+                        folds = folds or fh.response_curve(law, act.J_act, act.D_act, A_tau, fh.phase_grid(2001))[1]
+                        assert min(abs(f.omega / omega - 1) for f in folds if f.kind == kind) < 1e-6, (name, A_tau, kind)
 
     check()
 

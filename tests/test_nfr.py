@@ -471,3 +471,21 @@ def test_nfr_md_answers_the_steady_state_question(reference):
     assert "## The time domain against the harmonic balance" in text
     assert "a drifting gain is a transient's, not a second steady state" in text
     assert "every stable symmetric period-1 steady state" in text and "## Over every family found" in text
+
+
+def test_a_fold_the_branch_passes_outside_the_range_is_where_it_lies():
+    # issue 32's params survey (p09: 14-42 Hz): a multi-harmonic piece runs from one end of the range to the other,
+    # but dips to a jump-up fold at 10 Hz on the way; that fold is "below_range", not a value outside the range
+    from pipeline.nfr import balance_folds
+
+    branch = dict(
+        freq_Hz=np.array([14.0, 19.9, 10.05, 42.0]),
+        gain_dB=np.array([0.0, 9.0, -1.0, -20.0]),
+        fold=np.array(["", "jump_down", "jump_up", ""]),
+    )
+    pieces = dict(piece=np.array([0]), from_end=np.array(["range_end"]), to_end=np.array(["range_end"]), from_Hz=np.array([14.0]), to_Hz=np.array([42.0]))
+    down, up = balance_folds(branch, pieces, 14.0, 42.0)
+    assert down == (19.9, "found")
+    assert np.isnan(up[0]) and up[1] == "below_range"
+    # inside the range it is a value
+    assert balance_folds(dict(branch, freq_Hz=np.array([10.0, 19.9, 15.0, 42.0])), dict(pieces, from_Hz=np.array([10.0])), 10.0, 42.0)[1] == (15.0, "found")

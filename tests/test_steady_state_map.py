@@ -52,6 +52,49 @@ def test_df_hysteresis_begins_at_the_cusp(paper, jd, law_name):
 
 
 @pytest.fixture(scope="module")
+def fold_gap():
+    # issue 32's long-bar actuator: the exact DF's fold roots have a gap near A = 1.36 rad, narrower than the grid's step
+    import actuator_space
+
+    from pipeline import fold_curves, params
+
+    p = params.parse(actuator_space.issue_toml_text("fold_gap"))
+    law = fh.df_law(p.nsee, "exact")
+    # the fold_curves stage's sampling of A, where the gap falls between two samples
+    return law, (p.actuator.J_act, p.actuator.D_act), np.geomspace(1e-3, 1.0, fold_curves.DF_FOLD_POINTS) * law.A_max
+
+
+def test_df_fold_curve_does_not_bridge_a_gap_between_samples(fold_gap):
+    # along each root's run, the discriminant sampled 200 times between neighbours (independently of the
+    # code's refinement) stays >= 0: the curve joins no two pieces across a gap
+    law, jd, grid = fold_gap
+    c = fh.fold_curve(law, *jd, grid)
+    for i in range(c["A"].size - 1):
+        if c["root"][i] != c["root"][i + 1] or c["kind"][i] == "cusp" or c["kind"][i + 1] == "cusp":
+            continue
+        between = np.linspace(c["A"][i], c["A"][i + 1], 200)
+        assert fh.fold_roots(law, *jd, between)["discriminant"].min() >= 0, (c["A"][i], c["A"][i + 1])
+
+
+def test_df_folds_at_every_amplitude_are_the_branchs_or_none(fold_gap):
+    # fold_curves' torque amplitudes: folds_at never raises, and each fold it gives is one response_curve finds along
+    # the branch at that amplitude (Brent on the phase, a second route)
+    from pipeline import fold_curves
+
+    law, jd, grid = fold_gap
+    c = fh.fold_curve(law, *jd, grid)
+    found = 0
+    for A_tau in np.geomspace(fold_curves.GRID_FROM, 1.0, fold_curves.GRID_POINTS) * 4.42:
+        down, up = fh.folds_at(law, *jd, A_tau, c)
+        _, folds, _ = fh.response_curve(law, *jd, A_tau)
+        for kind, omega in (("jump_down", down), ("jump_up", up)):
+            if np.isfinite(omega):
+                found += 1
+                assert min(abs(f.omega / omega - 1) for f in folds if f.kind == kind) < 1e-6, (A_tau, kind)
+    assert found > 30
+
+
+@pytest.fixture(scope="module")
 def fold15(paper, jd):
     b = mh.branch(paper.nsee, *jd, 15.0, 2 * np.pi * 1.0, 2 * np.pi * 40.0)
     f = max((f for f in b.folds if f["kind"] == "jump_down"), key=lambda f: f["omega"])
