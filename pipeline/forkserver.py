@@ -20,35 +20,39 @@ The first client starts the server (in its own session, its own output to
 and no request. A server serves one Python, one copy of this file, one
 working folder and one setting of the variables that change what a
 library does at import (``_KEY_VARIABLES``): another of any of them starts
-another server. It takes requests from its own user only (SO_PEERCRED).
+another server.
 
-Where a server cannot be used (not Linux, whose abstract socket names it
-takes; ``NSEA_FORKSERVER=0``; or one that would not start), the client
+The protocol, and who may use it:
+
+1. The socket is a file in a folder only its user can enter
+   (``socket_folder``: $XDG_RUNTIME_DIR/nsea-forkserver, else
+   /tmp/nsea-forkserver-UID); either side uses the folder only if it is a
+   real folder of its own user with no access for anyone else.
+2. The client connects and reads the server's credentials (SO_PEERCRED):
+   another user's listener gets nothing, and the stage runs in the client.
+3. The client sends its argv, folder and environment (marshal) and its
+   stdin, stdout and stderr (SCM_RIGHTS); the server reads the client's
+   credentials first and serves its own user only.
+4. The server forks the stage and answers "P" and its pid, then "S" and
+   its wait status; the client exits with that status.
+
+Where a server cannot be used (not Linux; ``NSEA_FORKSERVER=0``; no private
+folder; another user's listener; or one that would not start), the client
 becomes ``python -m`` itself (exec), with the same result.
 """
 
-import _signal as signal
-import _socket as socket
-import _struct as struct
+import fcntl
 import gc
+import hashlib
 import marshal
 import math
 import os
 import select
+import signal
+import socket
+import stat
+import struct
 import sys
-
-# The client runs once per stage, and what it imports is most of its time:
-# the C modules _socket, _signal and _struct, not their Python wrappers
-# (enum, selectors, collections: 24 -> 16 ms a client), the request as marshal
-# (built in; client and server are one Python), not json (re, enum: 10 ms),
-# and the digest from the built-in SHA-256, not OpenSSL's (3 ms).
-try:
-    from _sha256 import sha256  # Python 3.11
-except ImportError:
-    try:
-        from _sha2 import sha256  # 3.12 on
-    except ImportError:
-        from hashlib import sha256
 
 # A server with no stage running and no request for this long leaves: it
 # outlives a build by long enough for the next one, a designer's edit of the
@@ -85,6 +89,11 @@ _KEY_VARIABLES = ("PYTHON", "NUMBA_", "OPENBLAS_", "OMP_", "MKL_", "MPL", "MATPL
 _FDS = 3  # stdin, stdout, stderr
 _FD_SIZE = struct.calcsize("i")  # a file descriptor in SCM_RIGHTS
 _FORWARDED = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT)
+_SUN_PATH = 108  # bytes of a Unix socket's path, its terminating NUL included (Linux)
+
+
+class Impostor(Exception):
+    """The socket's listener is another user's process."""
 
 
 def idle_seconds(environ=os.environ):
@@ -107,14 +116,50 @@ def _environment_files():
     return os.path.join(venv, "lib", f"python{sys.version_info[0]}.{sys.version_info[1]}", "site-packages"), os.path.join(venv, "pyvenv.cfg")
 
 
+def socket_folder(environ=os.environ):
+    """The folder of this user's sockets, made if need be; None unless it is a real folder of this user's that no one else may enter.
+
+    $XDG_RUNTIME_DIR/nsea-forkserver where that variable holds an absolute
+    path, else /tmp/nsea-forkserver-UID. A folder someone else made there,
+    or opened to others, or a symbolic link, is refused, not repaired.
+    """
+    base = environ.get("XDG_RUNTIME_DIR", "")
+    folder = os.path.join(base, "nsea-forkserver") if os.path.isabs(base) else f"/tmp/nsea-forkserver-{os.getuid()}"
+    try:
+        os.mkdir(folder, 0o700)
+    except FileExistsError:
+        pass
+    except OSError:
+        return None
+    try:
+        st = os.lstat(folder)
+    except OSError:
+        return None
+    if not stat.S_ISDIR(st.st_mode) or st.st_uid != os.getuid() or st.st_mode & 0o077:
+        return None
+    return folder
+
+
 def address(environ=os.environ, cwd=None):
-    """The server's abstract socket name for this Python, this file, ``cwd`` and ``environ``'s import-time variables."""
+    """The server's socket path for this Python, this file, ``cwd`` and ``environ``'s import-time variables, or None (no private folder).
+
+    A file in ``socket_folder``, named by a digest of what a server serves.
+    """
+    folder = socket_folder(environ)
+    if folder is None:
+        return None
     here = os.path.realpath(__file__)
     stamp = [os.path.realpath(sys.executable), here, os.stat(here).st_mtime_ns, os.path.realpath(cwd or os.getcwd()), os.getuid()]
     for path in _environment_files():
         stamp.append(os.stat(path).st_mtime_ns if os.path.exists(path) else None)
     stamp.append(sorted((k, v) for k, v in environ.items() if k.startswith(_KEY_VARIABLES)))
-    return "\0nsea-forkserver-" + sha256(repr(stamp).encode()).hexdigest()[:24]
+    path = os.path.join(folder, hashlib.sha256(repr(stamp).encode()).hexdigest()[:24] + ".sock")
+    return path if len(os.fsencode(path)) < _SUN_PATH else None
+
+
+def peer_uid(sock):
+    """The user id of the process at the other end of the Unix socket ``sock`` (SO_PEERCRED)."""
+    return struct.unpack("3i", sock.getsockopt(socket.SOL_SOCKET, socket.SO_PEERCRED, struct.calcsize("3i")))[1]
 
 
 # -- the client ----------------------------------------------------------
@@ -124,23 +169,28 @@ def _exec_directly(module, args):
     os.execv(sys.executable, [sys.executable, "-m", module, *args])
 
 
-def _connect(name):
+def _connect(path):
+    """A connection to the server at ``path``, or None; Impostor if another user listens there."""
     sock = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
     try:
-        sock.connect(name)
+        sock.connect(path)
+        uid = peer_uid(sock)
     except OSError:
         sock.close()
         return None
+    if uid != os.getuid():
+        sock.close()
+        raise Impostor(f"{path} is served by uid {uid}, not this user's {os.getuid()}")
     return sock
 
 
-def _start_server(name):
-    """Start a server for ``name`` and connect to it, or None."""
+def _start_server(path):
+    """Start a server at ``path`` and connect to it, or None."""
     import subprocess
     import time
 
     server = subprocess.Popen(
-        [sys.executable, os.path.realpath(__file__), "--serve", name[1:]],
+        [sys.executable, os.path.realpath(__file__), "--serve", path],
         stdin=subprocess.DEVNULL,
         stdout=subprocess.DEVNULL,
         stderr=subprocess.DEVNULL,
@@ -149,11 +199,11 @@ def _start_server(name):
     )
     deadline = time.monotonic() + START_TIMEOUT_S
     while time.monotonic() < deadline:  # it listens before it imports: the wait is short
-        sock = _connect(name)
+        sock = _connect(path)
         if sock is not None:
             return sock
-        if server.poll() is not None:  # it could not listen: another server has the name, or none can be had here
-            return _connect(name)
+        if server.poll() is not None:  # it could not listen: another server has the path, or none can be had here
+            return _connect(path)
         time.sleep(0.005)
     return None
 
@@ -196,8 +246,12 @@ def client(module, args):
 
     for s in _FORWARDED:
         signal.signal(s, forward)
-    name = address()
-    sock = _connect(name) or _start_server(name)
+    path = address()
+    try:
+        sock = None if path is None else _connect(path) or _start_server(path)
+    except Impostor as who:  # nothing is sent to it: the stage runs here
+        sys.stderr.write(f"{module}: not using the fork server: {who}\n")
+        sock = None
     if pending:  # interrupted before the stage began
         _die_of(pending[0])
     if sock is None:
@@ -337,6 +391,11 @@ def _become_stage(request, fds, ready):
 
     ``ready`` is written to once its signal handlers are set: a signal that
     came while the interpreter was still leaving fork() would be lost.
+
+    Returns
+    -------
+    (int, bool)
+        The exit code, and whether a KeyboardInterrupt ended the stage.
     """
     import runpy
 
@@ -365,27 +424,79 @@ def _become_stage(request, fds, ready):
     except BaseException as error:
         sys.excepthook(type(error), error, error.__traceback__)
         interrupted, code = isinstance(error, KeyboardInterrupt), 1
-    _exit(code, interrupted)
+    _leave_as_the_interpreter_does()
+    return code, interrupted
 
 
-def _exit(code, interrupted):
-    """Leave as the interpreter does (threads joined, atexit run, files flushed), without tearing down every module imported.
+def _leave_as_the_interpreter_does():
+    """Join the stage's threads and run its exit functions, as the interpreter does before it finalises.
 
-    Finalising an interpreter that holds SymPy, matplotlib and numba takes
-    longer than many stages run; the kernel frees the memory at once.
+    Finalising itself (tearing down every module imported) is skipped: for
+    an interpreter that holds SymPy, matplotlib and numba it takes longer
+    than many stages run, and the kernel frees the memory at once.
     """
-    import atexit
     import threading
 
-    threading._shutdown()
-    atexit._run_exitfuncs()
+    main = threading.main_thread()
+    for thread in threading.enumerate():
+        if thread is not main and not thread.daemon:
+            thread.join()
+    EXIT_FUNCTIONS.run()
     for f in (sys.stdout, sys.stderr):
         try:
             f.flush()
         except (OSError, ValueError):
             pass
-    if interrupted:  # die of SIGINT, as python does on an uncaught KeyboardInterrupt
-        signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
+class _ExitFunctions:
+    """The functions registered with atexit in the server and its stages, so that a forked stage runs them as an exiting interpreter would.
+
+    The interpreter runs them only while it finalises, which a forked stage
+    skips, and atexit has no public call that runs them. So ``install``
+    (the server's first step, before it imports a library) wraps
+    atexit.register and atexit.unregister to keep a list of them too;
+    ``run`` calls them, the last registered first, reporting an exception
+    and going on, as atexit does.
+    """
+
+    def __init__(self):
+        self.calls = []
+        self._atexit = None
+
+    def install(self):
+        import atexit
+
+        self._atexit = (atexit, atexit.register, atexit.unregister)
+        atexit.register, atexit.unregister = self.register, self.unregister
+
+    def register(self, func, *args, **kwargs):
+        self.calls.append((func, args, kwargs))
+        return self._atexit[1](func, *args, **kwargs)
+
+    def unregister(self, func):
+        self.calls = [c for c in self.calls if c[0] != func]
+        return self._atexit[2](func)
+
+    def run(self):
+        import traceback
+
+        while self.calls:
+            func, args, kwargs = self.calls.pop()
+            try:
+                func(*args, **kwargs)
+            except BaseException:
+                sys.stderr.write(f"Exception ignored in atexit callback {func!r}:\n")
+                traceback.print_exc()
+
+
+EXIT_FUNCTIONS = _ExitFunctions()
+
+
+def _die(code, interrupted):
+    """End the forked child: of SIGINT where a KeyboardInterrupt ended the stage (as python does), else with ``code``."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)  # from here a Ctrl-C ends the child at once
+    if interrupted:
         os.kill(os.getpid(), signal.SIGINT)
     os._exit(code)
 
@@ -418,15 +529,7 @@ class _Stages:
         ready_r, ready_w = os.pipe()
         child = os.fork()
         if child == 0:
-            os.close(ready_r)
-            self.listener.close()  # a stage left behind must not hold the name
-            for other in self.clients.values():
-                if other is not None:
-                    other.close()
-            for pidfd in self.pidfds:
-                os.close(pidfd)
-            conn.close()
-            _become_stage(request, fds, ready_w)
+            self._child(conn, request, fds, ready_r, ready_w)
         os.close(ready_w)
         for fd in fds:
             os.close(fd)
@@ -444,13 +547,39 @@ class _Stages:
         except (AttributeError, OSError):
             pass  # polled
 
-    def _accept(self, freeze):
-        fd, _ = self.listener._accept()
-        conn = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM, 0, fd)
-        conn.settimeout(None)
-        peer_uid = struct.unpack("3i", conn.getsockopt(socket.SOL_SOCKET, socket.SO_PEERCRED, struct.calcsize("3i")))[1]
+    def _child(self, conn, request, fds, ready_r, ready_w):
+        """The forked child, every step in one try that ends in os._exit: it never returns into the server's loop."""
+        code, interrupted = 1, False
         try:
-            received = _receive(conn) if peer_uid == self.uid else None
+            os.close(ready_r)
+            self.listener.close()  # a stage left behind must not hold the socket
+            for other in self.clients.values():
+                if other is not None:
+                    other.close()
+            for pidfd in self.pidfds:
+                os.close(pidfd)
+            conn.close()
+            code, interrupted = _become_stage(request, fds, ready_w)
+        except BaseException as error:  # a Ctrl-C before the stage ran ends it as python's does
+            interrupted = isinstance(error, KeyboardInterrupt)
+            try:
+                sys.excepthook(type(error), error, error.__traceback__)
+                sys.stderr.flush()
+            except BaseException:
+                pass
+        finally:
+            try:
+                _die(code, interrupted)
+            finally:
+                os._exit(1)  # a signal that came before _die could take it
+
+    def _accept(self, freeze):
+        try:
+            conn, _ = self.listener.accept()
+        except OSError:  # the client left before it was accepted
+            return
+        try:
+            received = _receive(conn) if peer_uid(conn) == self.uid else None
         except OSError:  # the client left before it asked
             received = None
         if received is None:
@@ -498,27 +627,83 @@ class _Stages:
         return bool(ready)
 
 
-def serve(name):
-    """Listen on the abstract socket ``name``, import PRELOAD, and fork a stage per request until ``idle_seconds()`` pass with none running or asked for.
+def _lock(path):
+    """The open lock file of the socket folder that holds ``path``, locked (flock, exclusive): one for all its servers."""
+    lock = os.open(os.path.join(os.path.dirname(path), "lock"), os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o600)
+    fcntl.flock(lock, fcntl.LOCK_EX)
+    return lock
+
+
+def _listen(path):
+    """(a socket listening at ``path``, its socket file's inode), or None where a live server has it.
+
+    Under the folder's lock, so that two servers starting at once do not
+    both take it: a socket file no server answers on (one that died) is
+    removed first.
+    """
+    lock = _lock(path)
+    try:
+        probe = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+        try:
+            probe.connect(path)
+            return None  # a live server
+        except FileNotFoundError:
+            pass
+        except OSError:
+            os.unlink(path)  # a socket file of a server that is gone
+        finally:
+            probe.close()
+        listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+        listener.bind(path)
+        listener.listen(64)
+        return listener, os.stat(path).st_ino
+    finally:
+        os.close(lock)
+
+
+def _unlisten(listener, path, inode):
+    """Close the listener and remove its socket file (``inode``), unless another server's has taken the path since."""
+    lock = _lock(path)
+    try:
+        listener.close()
+        try:
+            if os.stat(path).st_ino == inode:
+                os.unlink(path)
+        except FileNotFoundError:
+            pass
+    finally:
+        os.close(lock)
+
+
+def serve(path):
+    """Listen at the socket ``path``, import PRELOAD, and fork a stage per request until ``idle_seconds()`` pass with none running or asked for.
 
     A request that comes while the preload runs is forked at once from what
     is loaded so far, if a core is free for it (the preload keeps one busy):
     a cold build's first stages would otherwise leave a core idle for the
     two seconds the preload takes.
     """
+    EXIT_FUNCTIONS.install()
     sys.path[0] = os.getcwd()  # not this file's folder: the repository's modules are the children's to import
-    listener = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+    folder = os.path.dirname(path)
+    if socket_folder() != folder:
+        return  # not this user's private folder
     try:
-        listener.bind("\0" + name)
+        listening = _listen(path)
     except OSError:
+        return
+    if listening is None:
         return  # another server has it
-    listener.listen(64)
-    stages = _Stages(listener)
-    spare_cores = len(os.sched_getaffinity(0)) - 1
-    _preload(lambda: stages.poll(0, accept=len(stages) < spare_cores, freeze=True))
-    idle = idle_seconds()
-    while stages.poll(None if len(stages) else idle) or len(stages):
-        pass
+    listener, inode = listening
+    try:
+        stages = _Stages(listener)
+        spare_cores = len(os.sched_getaffinity(0)) - 1
+        _preload(lambda: stages.poll(0, accept=len(stages) < spare_cores, freeze=True))
+        idle = idle_seconds()
+        while stages.poll(None if len(stages) else idle) or len(stages):
+            pass
+    finally:
+        _unlisten(listener, path, inode)
 
 
 def main(argv):

@@ -11,6 +11,7 @@ import signal
 import subprocess
 import time
 
+import pytest
 from conftest import PAPER_TOML, REPO, edit_toml
 
 PY = REPO / ".venv" / "bin" / "python"
@@ -141,3 +142,191 @@ def test_a_stage_whose_client_is_killed_is_interrupted_and_reaped(tmp_path):
     proc.wait()
     assert wait_for(lambda: (tmp_path / "interrupted").exists(), 10)
     assert wait_for(lambda: not os.path.exists(f"/proc/{pid}"), 10)
+
+
+# -- who may use it (issue 31): a private folder, and the peer's credentials on both sides ------------------
+
+
+def _address(env):
+    """The socket path the client will look at under ``env`` (run as the client runs: .venv's Python, -I -S, the repository's folder)."""
+    code = "import runpy; print(runpy.run_path('pipeline/forkserver.py')['address']())"
+    return subprocess.run([str(PY), "-I", "-S", "-c", code], cwd=REPO, capture_output=True, text=True, env=env, check=True).stdout.strip()
+
+
+def _as_nobody_listen(path, report):
+    """Fork a process that becomes user nobody and listens at ``path``; what each connection sends it goes to ``report``. Returns its pid."""
+    import pwd
+    import socket
+
+    nobody = pwd.getpwnam("nobody")
+    ready_r, ready_w = os.pipe()
+    pid = os.fork()
+    if pid == 0:  # the other user: listens, and writes down every byte and file descriptor it is given
+        try:
+            os.close(ready_r)
+            os.setgid(nobody.pw_gid)
+            os.setuid(nobody.pw_uid)
+            s = socket.socket(socket.AF_UNIX, socket.SOCK_STREAM)
+            s.bind(str(path))
+            s.listen(8)
+            os.write(ready_w, b"r")
+            s.settimeout(30)
+            while True:
+                conn, _ = s.accept()
+                conn.settimeout(5)
+                data, fds, _, _ = conn.recvmsg(1 << 16, socket.CMSG_SPACE(64))
+                with open(report, "a") as f:
+                    f.write(f"connection: {len(data)} bytes, {len(fds)} ancillary\n")
+                conn.close()
+        finally:
+            os._exit(0)
+    os.close(ready_w)
+    assert os.read(ready_r, 1) == b"r"
+    os.close(ready_r)
+    return pid
+
+
+def _stage_env(runtime):
+    """The environment of a client whose socket folder is under ``runtime`` (its own server: a key variable of its own)."""
+    return dict(os.environ, NSEA_FORKSERVER="1", XDG_RUNTIME_DIR=str(runtime), PYTHONNSEATESTKEY=str(runtime))
+
+
+@pytest.fixture
+def shared_tmp():
+    """A folder under /tmp that user nobody may enter (pytest's own are root's alone), removed afterwards."""
+    import shutil
+    import tempfile
+    from pathlib import Path
+
+    folder = Path(tempfile.mkdtemp(prefix="nsea-test-"))
+    os.chmod(folder, 0o755)
+    yield folder
+    shutil.rmtree(folder, ignore_errors=True)
+
+
+root_only = pytest.mark.skipif(os.geteuid() != 0, reason="needs root, to listen as another user (as CI runs)")
+
+
+@root_only
+def test_another_users_listener_at_the_socket_gets_nothing(tmp_path, shared_tmp):
+    # nobody's listener, moved (by root) to the very path the client will connect to: the client reads its
+    # credentials, refuses it before sending anything, and runs the stage itself, writing what python -m writes
+    import pwd
+
+    env = _stage_env(shared_tmp / "runtime")
+    (shared_tmp / "runtime").mkdir(mode=0o700)
+    path = _address(env)
+    assert path.startswith(str(shared_tmp / "runtime" / "nsea-forkserver"))
+    attic = shared_tmp / "attic"
+    attic.mkdir()
+    os.chown(attic, pwd.getpwnam("nobody").pw_uid, -1)
+    report = attic / "report"
+    report.touch()
+    os.chmod(report, 0o666)
+    pid = _as_nobody_listen(attic / "s.sock", report)
+    try:
+        os.rename(attic / "s.sock", path)
+        out = tmp_path / "out"
+        out.mkdir()
+        proc = subprocess.run([str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", "pipeline.laws", str(PAPER_TOML), str(out)], cwd=REPO, capture_output=True, text=True, env=env)
+    finally:
+        os.kill(pid, signal.SIGKILL)
+        os.waitpid(pid, 0)
+    assert proc.returncode == 0 and "not using the fork server" in proc.stderr and "uid" in proc.stderr, proc.stderr
+    assert report.read_text() in ("", "connection: 0 bytes, 0 ancillary\n")  # it saw a connection at most, and nothing on it
+    direct = tmp_path / "direct"
+    direct.mkdir()
+    assert _run("pipeline.laws", [PAPER_TOML, direct], forkserver=False).returncode == 0
+    assert {p.name: p.read_bytes() for p in out.iterdir()} == {p.name: p.read_bytes() for p in direct.iterdir()}
+
+
+@root_only
+def test_a_socket_folder_of_another_user_is_not_used(tmp_path, shared_tmp):
+    # the folder the client would use, made first by nobody (and opened to all), nobody listening in it: the
+    # client uses no folder it does not own alone, connects to nothing there, and runs the stage itself
+    import pwd
+
+    env = _stage_env(shared_tmp)
+    folder = shared_tmp / "nsea-forkserver"
+    folder.mkdir()
+    os.chmod(folder, 0o777)
+    os.chown(folder, pwd.getpwnam("nobody").pw_uid, -1)
+    report = shared_tmp / "report"
+    report.touch()
+    os.chmod(report, 0o666)
+    pid = _as_nobody_listen(folder / "bait.sock", report)
+    try:
+        out = tmp_path / "out"
+        out.mkdir()
+        proc = subprocess.run([str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", "pipeline.laws", str(PAPER_TOML), str(out)], cwd=REPO, capture_output=True, text=True, env=env)
+    finally:
+        os.kill(pid, signal.SIGKILL)
+        os.waitpid(pid, 0)
+    assert proc.returncode == 0 and proc.stderr == "", proc.stderr
+    assert report.read_text() == ""
+    assert sorted(p.name for p in folder.iterdir()) == ["bait.sock"]  # nothing of ours was put there
+    assert sorted(p.name for p in out.iterdir()) == ["dfaccuracy.csv", "nseechara.csv"]
+
+
+def test_a_socket_folder_others_may_enter_is_refused(tmp_path, shared_tmp):
+    # the user's own folder, but opened to the group: refused, not repaired, and the stage runs in the client
+    env = _stage_env(shared_tmp)
+    folder = shared_tmp / "nsea-forkserver"
+    folder.mkdir()
+    os.chmod(folder, 0o700)
+    assert _address(env).startswith(str(folder))  # as it should be, it is used
+    os.chmod(folder, 0o750)
+    assert _address(env) == "None"
+    out = tmp_path / "out"
+    out.mkdir()
+    proc = subprocess.run([str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", "pipeline.laws", str(PAPER_TOML), str(out)], cwd=REPO, capture_output=True, text=True, env=env)
+    assert proc.returncode == 0 and proc.stderr == "", proc.stderr
+    assert list(folder.iterdir()) == []
+    assert os.stat(folder).st_mode & 0o777 == 0o750
+
+
+def test_the_server_lives_in_a_private_folder_and_leaves_no_socket(tmp_path, shared_tmp):
+    # a server of its own: its socket is a file in a mode-0700 folder of this user's, removed when it idles out
+    env = dict(_stage_env(shared_tmp), NSEA_FORKSERVER_IDLE_S="1")
+    out = tmp_path / "out"
+    out.mkdir()
+    proc = subprocess.run([str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", "pipeline.laws", str(PAPER_TOML), str(out)], cwd=REPO, capture_output=True, text=True, env=env)
+    assert proc.returncode == 0 and proc.stderr == "", proc.stderr
+    folder = shared_tmp / "nsea-forkserver"
+    st = os.lstat(folder)
+    assert st.st_uid == os.getuid() and st.st_mode & 0o777 == 0o700
+    path = _address(env)
+    assert os.path.dirname(path) == str(folder) and os.path.exists(path)
+    deadline = time.monotonic() + 30
+    while os.path.exists(path) and time.monotonic() < deadline:
+        time.sleep(0.1)
+    assert not os.path.exists(path)
+
+
+def test_no_name_of_cpythons_private_api_is_used():
+    # no module of the tree imports a private stdlib module (_socket, _sha256 ...) or reaches a private name of
+    # a stdlib module (threading._shutdown, atexit._run_exitfuncs ...); os._exit is os's documented API
+    import ast
+    import sys
+
+    found = []
+    for path in sorted([*REPO.glob("pipeline/**/*.py"), *REPO.glob("derivations/*.py"), *REPO.glob("tests/*.py")]):
+        tree = ast.parse(path.read_text())
+        stdlib = set()
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Import):
+                for a in node.names:
+                    top = a.name.split(".")[0]
+                    if top.startswith("_") and top.lstrip("_") and top in sys.stdlib_module_names:
+                        found.append(f"{path.name}: import {a.name}")
+                    if top in sys.stdlib_module_names:
+                        stdlib.add(a.asname or top)
+            elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+                top = node.module.split(".")[0]
+                if top in sys.stdlib_module_names and (top.startswith("_") or any(a.name.startswith("_") for a in node.names)):
+                    found.append(f"{path.name}: from {node.module} import ...")
+        for node in ast.walk(tree):
+            if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and node.value.id in stdlib:
+                if node.attr.startswith("_") and not (node.attr.startswith("__") and node.attr.endswith("__")) and (node.value.id, node.attr) != ("os", "_exit"):
+                    found.append(f"{path.name}:{node.lineno}: {node.value.id}.{node.attr}")
+    assert found == []
