@@ -33,16 +33,14 @@ VENV_STAMP := $(VENV)/installed.stamp
 # that has imported numpy, SciPy, matplotlib and the rest once
 # (pipeline/forkserver.py; NSEA_FORKSERVER=0: a fresh interpreter each).
 # Its compiled kernels take one thread (unless NUMBA_NUM_THREADS says how
-# many): -j runs the stages side by side, and a kernel's second thread only
-# contended with the other stage (make all, alternating: 19.2-20.6 s with
-# two, 18.0-19.7 s with one; byte-identical results).
+# many): -j runs the stages side by side, so a kernel's second thread would
+# only contend with the other stage.
 RUN := NUMBA_NUM_THREADS=$${NUMBA_NUM_THREADS:-1} $(PY) -I -S pipeline/forkserver.py
 VIEWER_STAMP := $(VENV)/viewer.stamp
-# pip took 53 s of a fresh clone's set-up; uv installs the same pinned
-# wheels (byte-identical binaries) and byte-compiles them on both cores in
-# 21 s. The byte-compiling matters: with PYTHONDONTWRITEBYTECODE set, an
-# uncompiled .venv made every process compile SymPy and SciPy anew (import
-# 2.5 -> 9.8 s). pip itself takes over where uv cannot be had.
+# uv installs the same pinned wheels as pip, faster, and byte-compiles them:
+# where PYTHONDONTWRITEBYTECODE is set, an uncompiled .venv would make every
+# process compile SymPy and SciPy anew. pip itself takes over where uv
+# cannot be had.
 UV_VERSION := 0.13.8
 EXTRAS := .[test]
 EXTRAS_VIEWER := .[test,viewer]
@@ -67,9 +65,9 @@ $(GRAPH) build/graph_cache.json &: pipeline/graph.py pipeline/vocabulary.py $(SO
 
 # The modules byte-compiled (into their __pycache__), as the venv's are, and
 # for the same reason: where PYTHONDONTWRITEBYTECODE is set, as on this
-# machine, no import writes them, and every stage compiled the modules it
-# imports from source (10-60 ms a stage; 1 core-s of a build). Every stage
-# waits for this (order-only); it recompiles only what changed.
+# machine, no import writes them, and every stage would compile the modules
+# it imports from source. Every stage waits for this (order-only); it
+# recompiles only what changed.
 BYTECODE := build/bytecode.stamp
 $(BYTECODE): $(SOURCES) | $(VENV_STAMP)
 	@mkdir -p $(@D)

@@ -36,7 +36,11 @@ def closed_forms(S):
     (``dumps_closed_forms``); derivations.report reads them back.
     """
     closed_b = residues.integrals(S)
-    return {"int b11": closed_b["b11"], "int b12": closed_b["b12"], "b1 / (n k_s beta)": describing.b1_closed_form(S) / (S.n * S.k_s * S.beta)}
+    return {
+        "int b11": closed_b["b11"],
+        "int b12": closed_b["b12"],
+        "b1 / (n k_s beta)": describing.b1_closed_form(S) / (S.n * S.k_s * S.beta),
+    }
 
 
 def dumps_closed_forms(forms):

@@ -16,7 +16,9 @@ def b1_closed_form(S):
     integral = residues.integrals(S)
     root = sp.sqrt(S.alpha + S.A**2)
     sin2 = sp.integrate(sp.sin(S.phi) ** 2, (S.phi, -sp.pi, sp.pi))
-    braces = S.A * sin2 - 2 * sp.pi * S.alpha / S.A + S.alpha**2 * (integral["b11"] + integral["b12"]) / (2 * S.A * root)
+    braces = (
+        S.A * sin2 - 2 * sp.pi * S.alpha / S.A + S.alpha**2 * (integral["b11"] + integral["b12"]) / (2 * S.A * root)
+    )
     return S.n * S.k_s * S.beta / sp.pi * braces
 
 
@@ -47,7 +49,9 @@ def findings(S):
     large_ok = sp.limit(printed_df(S), A, sp.oo) == c
 
     theta_i, A_tau = sp.symbols("theta_i A_tau", positive=True)
-    printed_nr = theta_i - (fourier.mac_law(S, theta_i) - A_tau) * (alpha + theta_i**2) ** 2 / (c * (3 * alpha + theta_i**2) * theta_i**2)
+    printed_nr = theta_i - (fourier.mac_law(S, theta_i) - A_tau) * (alpha + theta_i**2) ** 2 / (
+        c * (3 * alpha + theta_i**2) * theta_i**2
+    )
     nr_ok = is_zero(newton_step(S, theta_i, A_tau) - printed_nr)
 
     N = sp.Symbol("N_tau", positive=True)
@@ -102,6 +106,9 @@ def findings(S):
             "k_sea -> N_tau(A), and N_tau already carries the stiffness n k_s beta [N m/rad]; the printed "
             f"form equals it only for K = {', '.join(map(sp.sstr, K_solutions))}.",
             corrected=r"G(s, A) = \frac{N_\tau(A)}{J_{act}s^2 + D_{act}s + N_\tau(A)}",
-            checks=(("printed form with K = 1 equals the derived one", lpv_with_K_1), ("K = 1 is the only solution", K_solutions == [1])),
+            checks=(
+                ("printed form with K = 1 equals the derived one", lpv_with_K_1),
+                ("K = 1 is the only solution", K_solutions == [1]),
+            ),
         ),
     ]

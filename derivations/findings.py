@@ -42,7 +42,10 @@ def all_findings(S):
 
 def build():
     S = paper_symbols()
-    return {"findings.json": dumps(all_findings(S)), "closed_forms.json": crosscheck.dumps_closed_forms(crosscheck.closed_forms(S))}
+    return {
+        "findings.json": dumps(all_findings(S)),
+        "closed_forms.json": crosscheck.dumps_closed_forms(crosscheck.closed_forms(S)),
+    }
 
 
 if __name__ == "__main__":

@@ -68,7 +68,9 @@ def findings(S):
     # a_1 = 0 for ANY memoryless law: phi -> pi - phi flips the integrand
     # (sin is unchanged, cos changes sign) over a full period.
     a1_any_law = is_zero(f(A * sp.sin(sp.pi - phi)) * sp.cos(sp.pi - phi) + f(A * sp.sin(phi)) * sp.cos(phi))
-    a1_printed = S.n * S.k_s * S.beta / sp.pi * (A * sp.sin(phi)) ** 3 * sp.cos(phi) / (S.alpha + (A * sp.sin(phi)) ** 2)
+    a1_printed = (
+        S.n * S.k_s * S.beta / sp.pi * (A * sp.sin(phi)) ** 3 * sp.cos(phi) / (S.alpha + (A * sp.sin(phi)) ** 2)
+    )
     a1_integrand_ok = is_zero(a1_printed - law(A * sp.sin(phi)) * sp.cos(phi) / sp.pi)
     a1_integral = sp.integrate(law(A * sp.sin(phi)) * sp.cos(phi), (phi, -sp.pi, sp.pi))
 
@@ -82,7 +84,10 @@ def findings(S):
     ends_ok = is_zero(G.subs(x, sp.sin(sp.pi)) - G.subs(x, sp.sin(-sp.pi)))
 
     b1_ok = b1_decomposition_holds(S)
-    b1_first_line = is_zero(law(A * sp.sin(phi)) * sp.sin(phi) - S.n * S.k_s * S.beta * (A * sp.sin(phi)) ** 4 / A / (S.alpha + (A * sp.sin(phi)) ** 2))
+    b1_first_line = is_zero(
+        law(A * sp.sin(phi)) * sp.sin(phi)
+        - S.n * S.k_s * S.beta * (A * sp.sin(phi)) ** 4 / A / (S.alpha + (A * sp.sin(phi)) ** 2)
+    )
 
     return [
         Finding(

@@ -119,6 +119,9 @@ def findings(S):
             sp.latex(stiffness_closed_form(S)),
             verdict_of(k_ok),
             "Differentiating eq. (tns), with d l_s/d theta = R r sin(theta)/l_s. k_ns(0) = 0: the element has zero stiffness at zero deflection.",
-            checks=(("d tau_ns/d theta = closed form", k_ok), ("k_ns(0) = 0", is_zero(stiffness_closed_form(S).subs(S.theta, 0).subs(R_gt_r)))),
+            checks=(
+                ("d tau_ns/d theta = closed form", k_ok),
+                ("k_ns(0) = 0", is_zero(stiffness_closed_form(S).subs(S.theta, 0).subs(R_gt_r))),
+            ),
         ),
     ]

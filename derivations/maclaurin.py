@@ -83,7 +83,10 @@ def theta5_coefficients(S):
     -n k_s R^3 r^3 / (4 (R - r)^4).
     """
     d = S.R - S.r
-    return (-S.n * S.k_s * S.R**2 * S.r**2 * (S.R**2 + S.R * S.r + S.r**2) / (8 * d**4), -S.n * S.k_s * S.R**3 * S.r**3 / (4 * d**4))
+    return (
+        -S.n * S.k_s * S.R**2 * S.r**2 * (S.R**2 + S.R * S.r + S.r**2) / (8 * d**4),
+        -S.n * S.k_s * S.R**3 * S.r**3 / (4 * d**4),
+    )
 
 
 def findings(S):
@@ -102,7 +105,9 @@ def findings(S):
     # the theta^5 coefficients as stated (series taken with R = r + d)
     t5_exact, t5_mac = (c.subs(S.R, S.r + S.d) for c in theta5_coefficients(S))
     t3 = S.n * S.k_s * S.R**2 * S.r**2 / (2 * (S.R - S.r) ** 2)
-    coefficients_ok = is_zero(exact[5] - t5_exact) and is_zero(approx[5] - t5_mac) and is_zero(exact[3] - t3.subs(S.R, S.r + S.d))
+    coefficients_ok = (
+        is_zero(exact[5] - t5_exact) and is_zero(approx[5] - t5_mac) and is_zero(exact[3] - t3.subs(S.R, S.r + S.d))
+    )
     return [
         Finding(
             "mac",
@@ -172,7 +177,12 @@ def design_range_errors(S, values, tau_max, points=200):
         j = next(k for k, t in enumerate(grid) if tau(t) >= tau_max)
         theta_d = mp.findroot(lambda t: tau(t) - tau_max, (grid[j - 1], grid[j]), solver="anderson")
         err = lambda t: mac(t) / tau(t) - 1  # noqa: E731
-        marks = sorted({*(theta_d * k / 4 for k in (1, 2, 3, 4)), *(mp.mpf("0.05") * k for k in range(1, int(mp.ceil(theta_d / 0.05)) + 1))})
+        marks = sorted(
+            {
+                *(theta_d * k / 4 for k in (1, 2, 3, 4)),
+                *(mp.mpf("0.05") * k for k in range(1, int(mp.ceil(theta_d / 0.05)) + 1)),
+            }
+        )
         rows = [(t, err(t)) for t in marks]
         grid = [theta_d * (k + 1) / points for k in range(points)]
         worst = max(((t, err(t)) for t in grid), key=lambda row: abs(row[1]))

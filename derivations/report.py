@@ -44,7 +44,14 @@ def params_numbers(S, params, closed=None):
         f_sat = mp.sqrt(tau_max / theta_d / params.actuator.J_act) / (2 * mp.pi)  # eqs. (kdes), (wsat)
     alpha = 2 * (nsee.R - nsee.r) ** 2 / (nsee.R * nsee.r)
     points = [(alpha, 0.1), (alpha, float(theta_d)), (1, 3)]
-    return dict(tau_max=tau_max, theta_d=theta_d, rows=rows, worst=worst, f_sat=f_sat, quad=crosscheck.quadrature_rows(S, points, closed))
+    return dict(
+        tau_max=tau_max,
+        theta_d=theta_d,
+        rows=rows,
+        worst=worst,
+        f_sat=f_sat,
+        quad=crosscheck.quadrature_rows(S, points, closed),
+    )
 
 
 def _n(x, digits=6):
@@ -53,14 +60,31 @@ def _n(x, digits=6):
 
 def _tex_text(text):
     """Escape plain text for LaTeX."""
-    for a, b in (("\\", r"\textbackslash{}"), ("_", r"\_"), ("^", r"\^{}"), ("%", r"\%"), ("&", r"\&"), ("#", r"\#"), ("~", r"\~{}"), ("$", r"\$")):
+    for a, b in (
+        ("\\", r"\textbackslash{}"),
+        ("_", r"\_"),
+        ("^", r"\^{}"),
+        ("%", r"\%"),
+        ("&", r"\&"),
+        ("#", r"\#"),
+        ("~", r"\~{}"),
+        ("$", r"\$"),
+    ):
         text = text.replace(a, b)
     return text
 
 
 def _record(f):
     """What derivations.json keeps of a finding: enough for a report to print it."""
-    return {"label": f.label, "title": f.title, "verdict": f.verdict, "kind": f.kind, "detail": f.detail, "printed": f.printed, "corrected": f.corrected}
+    return {
+        "label": f.label,
+        "title": f.title,
+        "verdict": f.verdict,
+        "kind": f.kind,
+        "detail": f.detail,
+        "printed": f.printed,
+        "corrected": f.corrected,
+    }
 
 
 def markdown(findings, numbers, params, claim):
@@ -111,7 +135,10 @@ def markdown(findings, numbers, params, claim):
         "| integral | alpha | A [rad] | closed form | quadrature | difference |",
         "|---|---|---|---|---|---|",
     ]
-    out += [f"| {name} | {_n(a)} | {_n(A)} | {_n(c, 15)} | {_n(q, 15)} | {_n(d, 2)} |" for name, a, A, c, q, d in numbers["quad"]]
+    out += [
+        f"| {name} | {_n(a)} | {_n(A)} | {_n(c, 15)} | {_n(q, 15)} | {_n(d, 2)} |"
+        for name, a, A, c, q, d in numbers["quad"]
+    ]
     return "\n".join(out) + "\n"
 
 
@@ -125,7 +152,10 @@ def _md_design_range(numbers):
         "| theta [rad] | (tau_mac - tau_ns)/tau_ns |",
         "|---|---|",
     ]
-    lines += [f"| {_n(t)} | {_n(100 * e, 4)} %{' (beyond theta_d)' if t > numbers['theta_d'] else ''} |" for t, e in numbers["rows"]]
+    lines += [
+        f"| {_n(t)} | {_n(100 * e, 4)} %{' (beyond theta_d)' if t > numbers['theta_d'] else ''} |"
+        for t, e in numbers["rows"]
+    ]
     return lines + [""]
 
 
@@ -147,7 +177,9 @@ def latex(findings, numbers, params, claim):
         r"\usepackage{amsmath,amssymb,booktabs}",
         r"\begin{document}",
         r"\section*{Verification of the paper's mathematics}",
-        _tex_text(f"Hirao et al., Frequency Domain Analysis of Nonlinear Series Elastic Actuator via Describing Function, ROBIO 2023, Secs. II-IV, re-derived with SymPy {sp.__version__} (params: {params.source})."),
+        _tex_text(
+            f"Hirao et al., Frequency Domain Analysis of Nonlinear Series Elastic Actuator via Describing Function, ROBIO 2023, Secs. II-IV, re-derived with SymPy {sp.__version__} (params: {params.source})."
+        ),
         rf"\subsection*{{Errata ({len(errata)})}}",
         r"\begin{enumerate}",
     ]
@@ -157,7 +189,14 @@ def latex(findings, numbers, params, claim):
             r"Printed: \[ " + f.printed + r" \]",
             r"Corrected: \[ " + f.corrected + r" \]",
         ]
-    out += [r"\end{enumerate}", r"\subsection*{Summary}", r"\begin{tabular}{lll}", r"\toprule", r"eq. & what & verdict \\", r"\midrule"]
+    out += [
+        r"\end{enumerate}",
+        r"\subsection*{Summary}",
+        r"\begin{tabular}{lll}",
+        r"\toprule",
+        r"eq. & what & verdict \\",
+        r"\midrule",
+    ]
     out += [rf"({_tex_text(f.label)}) & {_tex_text(f.title)} & {_tex_text(f.verdict)} \\" for f in findings]
     out += [r"\bottomrule", r"\end{tabular}", r"\subsection*{Equations, in paper order}"]
     for f in findings:
@@ -170,12 +209,21 @@ def latex(findings, numbers, params, claim):
         if f.corrected:
             out.append(r"Corrected: \[ " + f.corrected + r" \]")
         if f.checks:
-            out += [r"\begin{itemize}"] + [rf"\item {'proven' if ok else 'NOT proven'}: {_tex_text(name)}" for name, ok in f.checks] + [r"\end{itemize}"]
+            out += (
+                [r"\begin{itemize}"]
+                + [rf"\item {'proven' if ok else 'NOT proven'}: {_tex_text(name)}" for name, ok in f.checks]
+                + [r"\end{itemize}"]
+            )
         if f.label in ("mac", "kdes"):
             block = _md_design_range(numbers) if f.label == "mac" else _md_design_claim(numbers, claim)
             out += [_tex_text(line) for line in block if not line.startswith("|")]
             if f.label == "mac":
-                out += [r"\begin{tabular}{ll}", r"\toprule", r"$\theta$ [rad] & $(\tau_{mac} - \tau_{ns})/\tau_{ns}$ \\", r"\midrule"]
+                out += [
+                    r"\begin{tabular}{ll}",
+                    r"\toprule",
+                    r"$\theta$ [rad] & $(\tau_{mac} - \tau_{ns})/\tau_{ns}$ \\",
+                    r"\midrule",
+                ]
                 out += [rf"{_n(t)} & {_n(100 * e, 4)}\,\% \\" for t, e in numbers["rows"]]
                 out += [r"\bottomrule", r"\end{tabular}"]
     out += [
@@ -185,7 +233,10 @@ def latex(findings, numbers, params, claim):
         r"integral & $\alpha$ & $A$ & closed form & quadrature & difference \\",
         r"\midrule",
     ]
-    out += [rf"{_tex_text(name)} & {_n(a)} & {_n(A)} & {_n(c, 15)} & {_n(q, 15)} & {_n(d, 2)} \\" for name, a, A, c, q, d in numbers["quad"]]
+    out += [
+        rf"{_tex_text(name)} & {_n(a)} & {_n(A)} & {_n(c, 15)} & {_n(q, 15)} & {_n(d, 2)} \\"
+        for name, a, A, c, q, d in numbers["quad"]
+    ]
     out += [r"\bottomrule", r"\end{tabular}", r"\end{document}"]
     return "\n".join(out) + "\n"
 
@@ -197,13 +248,18 @@ def render(findings, params, closed=None):
     return {
         "derivations.md": markdown(findings, numbers, params, claim),
         "derivations.tex": latex(findings, numbers, params, claim),
-        "derivations.json": json.dumps({"params": params.source, "findings": [_record(f) for f in findings]}, indent=1) + "\n",
+        "derivations.json": json.dumps({"params": params.source, "findings": [_record(f) for f in findings]}, indent=1)
+        + "\n",
     }
 
 
 def build(params, results):
     findings = loads(stage.shared_path("findings.json").read_text(encoding="utf-8"))
-    return render(findings, params, crosscheck.loads_closed_forms(stage.shared_path("closed_forms.json").read_text(encoding="utf-8")))
+    return render(
+        findings,
+        params,
+        crosscheck.loads_closed_forms(stage.shared_path("closed_forms.json").read_text(encoding="utf-8")),
+    )
 
 
 if __name__ == "__main__":

@@ -79,7 +79,11 @@ def findings(S):
         # |p_out| = c + sqrt(c^2 - 1) > 1: with u = alpha/A^2, c - 1 = u/(sqrt(1+u)+1) > 0
         outside = sp.sqrt(1 + u) + sp.sqrt(u)
         margin = u / (sp.sqrt(1 + u) + 1) + sp.sqrt(u)  # = outside - 1, a sum of positive terms
-        outside_ok = is_zero(sp.Abs(p_out.subs(alpha, u * A**2)) - outside) and is_zero(margin - (outside - 1)) and margin.is_positive is True
+        outside_ok = (
+            is_zero(sp.Abs(p_out.subs(alpha, u * A**2)) - outside)
+            and is_zero(margin - (outside - 1))
+            and margin.is_positive is True
+        )
         res_sympy = sp.radsimp(sp.residue(f, z, p_in))
         res_limit = residue_by_limit(S, f, p_in, p_out)
         contour = 2 * sp.pi * sp.I * res_limit
@@ -143,7 +147,8 @@ def findings(S):
             Finding(
                 lab,
                 f"contour integral of {lab} by the residue theorem",
-                rf"\oint {lab[0]}_{lab[1]}(z) dz = 2\pi i \,\mathrm{{Res}}({lab[0]}_{lab[1]}, p_{lab[1]}) = \lim_{{z \to p_{lab[1]}}} (z - p_{lab[1]}) {lab[0]}_{lab[1]}(z) = " + sp.latex(res["printed_value"]),
+                rf"\oint {lab[0]}_{lab[1]}(z) dz = 2\pi i \,\mathrm{{Res}}({lab[0]}_{lab[1]}, p_{lab[1]}) = \lim_{{z \to p_{lab[1]}}} (z - p_{lab[1]}) {lab[0]}_{lab[1]}(z) = "
+                + sp.latex(res["printed_value"]),
                 rf"\mathrm{{Res}}({lab[0]}_{lab[1]}, p_{lab[1]}) = \lim_{{z \to p_{lab[1]}}} (z - p_{lab[1]}) {lab[0]}_{lab[1]}(z) = "
                 + sp.latex(res["residue"])
                 + rf",\quad \oint {lab[0]}_{lab[1]} dz = 2\pi i\,\mathrm{{Res}} = "
@@ -156,8 +161,11 @@ def findings(S):
                 f"The pole p = {sp.sstr(res['p_in'])} and the final value are right. Exactly one pole lies "
                 "inside the unit circle for every alpha, A > 0: the two roots multiply to 1 (Vieta) and the "
                 "outer one has modulus sqrt(1 + u) + sqrt(u) > 1, u = alpha/A^2 > 0; neither lies on the "
-                "circle. The integral " + ("of b11 is -(1/A)" if lab == "f1" else "of b12 is (1/A)") + f" times this: {sp.sstr(res['integral'])}.",
-                corrected=rf"\oint {lab[0]}_{lab[1]}(z) dz = 2\pi i \lim_{{z \to p_{lab[1]}}} (z - p_{lab[1]}) {lab[0]}_{lab[1]}(z) = " + sp.latex(res["printed_value"]),
+                "circle. The integral "
+                + ("of b11 is -(1/A)" if lab == "f1" else "of b12 is (1/A)")
+                + f" times this: {sp.sstr(res['integral'])}.",
+                corrected=rf"\oint {lab[0]}_{lab[1]}(z) dz = 2\pi i \lim_{{z \to p_{lab[1]}}} (z - p_{lab[1]}) {lab[0]}_{lab[1]}(z) = "
+                + sp.latex(res["printed_value"]),
                 checks=(
                     ("printed pole is the root inside the unit circle", res["pole_ok"]),
                     ("exactly one root inside the unit circle for all alpha, A > 0", res["one_inside"]),

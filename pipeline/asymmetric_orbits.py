@@ -34,11 +34,50 @@ WRITES = {
 }
 READS = ("nfr_orbits.json",)
 
-POINT_COLUMNS = ("amplitude_Nm", "family", "freq_Hz", "gain_dB", "deflection_rad", "mean_rad", "stable", "point", "harmonics", "critical_multiplier", "residual", "omitted", "status")
-RANGE_COLUMNS = ("amplitude_Nm", "family", "born_Hz", "ends_Hz", "end", "from_Hz", "to_Hz", "stable_runs", "stable_from_Hz", "stable_to_Hz", "rejoin_gap_Hz", "status", "note")
+POINT_COLUMNS = (
+    "amplitude_Nm",
+    "family",
+    "freq_Hz",
+    "gain_dB",
+    "deflection_rad",
+    "mean_rad",
+    "stable",
+    "point",
+    "harmonics",
+    "critical_multiplier",
+    "residual",
+    "omitted",
+    "status",
+)
+RANGE_COLUMNS = (
+    "amplitude_Nm",
+    "family",
+    "born_Hz",
+    "ends_Hz",
+    "end",
+    "from_Hz",
+    "to_Hz",
+    "stable_runs",
+    "stable_from_Hz",
+    "stable_to_Hz",
+    "rejoin_gap_Hz",
+    "status",
+    "note",
+)
 
 
-RANGE_DEFAULTS = dict(ends_Hz=np.nan, end="", from_Hz=np.nan, to_Hz=np.nan, stable_runs=0, stable_from_Hz=np.nan, stable_to_Hz=np.nan, rejoin_gap_Hz=np.nan, status="found", note="")
+RANGE_DEFAULTS = dict(
+    ends_Hz=np.nan,
+    end="",
+    from_Hz=np.nan,
+    to_Hz=np.nan,
+    stable_runs=0,
+    stable_from_Hz=np.nan,
+    stable_to_Hz=np.nan,
+    rejoin_gap_Hz=np.nan,
+    status="found",
+    note="",
+)
 
 
 def build(params, results):
@@ -52,14 +91,25 @@ def build(params, results):
             by_amplitude.setdefault(r["amplitude_Nm"], []).append(families.from_record(params, r))
     cap = params.continuation.max_families_per_amplitude
     for a, starts in sorted(by_amplitude.items()):
-        for i, fam in branch_switching.from_points(starts, "symmetry_breaking", omega_range, params.nsee.peak_deflection, cap):
+        for i, fam in branch_switching.from_points(
+            starts, "symmetry_breaking", omega_range, params.nsee.peak_deflection, cap
+        ):
             row = dict(born_Hz=starts[i][2] / (2 * np.pi))
             if fam is None:
                 tables.add(dict(amplitude_Nm=a), dict(row, status="capped", note=families.capped_note(cap)))
             elif isinstance(fam, str):
                 tables.add(dict(amplitude_Nm=a), dict(row, status="not_started", note=fam))
             else:
-                tables.add(dict(amplitude_Nm=a), dict(row, ends_Hz=families.input_freq_hz(fam)[-1], end=fam["end"], rejoin_gap_Hz=fam["rejoin_gap"] / (2 * np.pi)), fam)
+                tables.add(
+                    dict(amplitude_Nm=a),
+                    dict(
+                        row,
+                        ends_Hz=families.input_freq_hz(fam)[-1],
+                        end=fam["end"],
+                        rejoin_gap_Hz=fam["rejoin_gap"] / (2 * np.pi),
+                    ),
+                    fam,
+                )
     return tables.texts(*WRITES, exp.torque_amplitudes_Nm)
 
 

@@ -278,7 +278,9 @@ def assemble(x, omega, F, scale, C, S, orders, step, J, D, A_tau, forcing_index,
 
 
 @njit(cache=True)
-def arclength_correct(y_pred, t, x_ref, omega_ref, E, CS, orders, step, J, D, A_tau, forcing_index, law, hold_b0, tol, max_iter, F, G):
+def arclength_correct(
+    y_pred, t, x_ref, omega_ref, E, CS, orders, step, J, D, A_tau, forcing_index, law, hold_b0, tol, max_iter, F, G
+):
     """pipeline.arclength.correct on the compiled balance (aft_residual), in the scaled unknowns of pipeline.multiharmonic._Arc.
 
     Newton from y_pred on R(y) / A_tau = 0 bordered with t . (y - y_pred) = 0,

@@ -59,7 +59,9 @@ def _time(fn):
 
 def _report(name, batch_s, loop_s, diff, unit):
     per_batch, per_loop = batch_s / BATCH, loop_s / LOOP
-    print(f"{name}: {BATCH} cases batched in {batch_s:.3f} s ({per_batch * 1e6:.2f} us/case); {LOOP} cases looped in {loop_s:.3f} s ({per_loop * 1e6:.1f} us/case); speed-up per case {per_loop / per_batch:.0f}x; largest difference {diff:.2e} {unit}")
+    print(
+        f"{name}: {BATCH} cases batched in {batch_s:.3f} s ({per_batch * 1e6:.2f} us/case); {LOOP} cases looped in {loop_s:.3f} s ({per_loop * 1e6:.1f} us/case); speed-up per case {per_loop / per_batch:.0f}x; largest difference {diff:.2e} {unit}"
+    )
 
 
 def main(argv=None):
@@ -70,18 +72,24 @@ def main(argv=None):
     sample = A_tau[:LOOP]
 
     theta, batch_s = _time(lambda: amplitude_from_torque(law, A_tau))
-    ref, loop_s = _time(lambda: np.array([brentq(lambda x, a=a: law.torque(x) - a, 0.0, law.theta_max, xtol=1e-15) for a in sample]))
+    ref, loop_s = _time(
+        lambda: np.array([brentq(lambda x, a=a: law.torque(x) - a, 0.0, law.theta_max, xtol=1e-15) for a in sample])
+    )
     _report("amplitude inversion (eq. nr)", batch_s, loop_s, np.max(np.abs(theta[:LOOP] - ref)), "rad")
 
     N, batch_s = _time(lambda: describing_function_numeric(law.torque, theta))
 
     def quad_df(a):
-        return 2 / (np.pi * a) * quad(lambda p: law.torque(a * np.sin(p)) * np.sin(p), 0, np.pi, epsabs=0, epsrel=1e-13)[0]
+        return (
+            2 / (np.pi * a) * quad(lambda p: law.torque(a * np.sin(p)) * np.sin(p), 0, np.pi, epsabs=0, epsrel=1e-13)[0]
+        )
 
     ref, loop_s = _time(lambda: np.array([quad_df(a) for a in theta[:LOOP]]))
     _report("numerical DF of eq. (tns)", batch_s, loop_s, np.max(np.abs(N[:LOOP] / ref - 1)), "relative")
     # the compiled kernels load (or, on a fresh clone, compile) once per process: not part of any line below
-    _, load_s = _time(lambda: simulate(params.nsee, params.actuator, np.ones(1), np.full(1, 60.0), None, 1e-6, 0.2, physical=True))
+    _, load_s = _time(
+        lambda: simulate(params.nsee, params.actuator, np.ones(1), np.full(1, 60.0), None, 1e-6, 0.2, physical=True)
+    )
     print(f"compiled kernels (pipeline.kernel): loaded in {load_s:.2f} s, once per process")
     bench_sweep(params, rng)
     bench_df_closed_form(params)
@@ -101,7 +109,9 @@ def _line(stage, what, ours_s, n_ours, ref, ref_s, n_ref, diff, unit):
     """One stage's line: our time, the reference's, the ratio per case and the largest difference."""
     ratio = (ref_s / n_ref) / (ours_s / n_ours)
     speed_up = f"{ratio:.0f}x" if ratio >= 10 else f"{ratio:.2f}x"  # a rule's few-fold gain keeps its digits
-    print(f"{stage}: {what}: {n_ours} cases in {ours_s:.3f} s; {ref} on {n_ref} in {ref_s:.3f} s; speed-up per case {speed_up}; largest difference {diff:.2e} {unit}")
+    print(
+        f"{stage}: {what}: {n_ours} cases in {ours_s:.3f} s; {ref} on {n_ref} in {ref_s:.3f} s; speed-up per case {speed_up}; largest difference {diff:.2e} {unit}"
+    )
 
 
 def _sweep_cases(params, variants):
@@ -119,11 +129,17 @@ def bench_df_closed_form(params):
     """The sweep's DF cases in closed form (pipeline.linear_response) against RK4 (the algorithm it replaced)."""
     exp = params.experiment
     A_tau, omega, N = _sweep_cases(params, [(s, i) for s in DF_STIFFNESS for i in INVERSIONS])
-    run = functools.partial(simulate, params.nsee, params.actuator, A_tau, omega, N, exp.settle_rtol, exp.settle_max_time_s, physical=False)
+    run = functools.partial(
+        simulate, params.nsee, params.actuator, A_tau, omega, N, exp.settle_rtol, exp.settle_max_time_s, physical=False
+    )
     ours, ours_s = _time(run)
     ref, ref_s = _time(lambda: run(samples_per_period=1))  # with traces: the compiled RK4 of every case
-    diff = max(np.max(np.abs(20 * np.log10(getattr(ours, g) / getattr(ref, g)))) for g in ("gain_window", "gain_steady"))
-    _line("sweep", "DF model in closed form", ours_s, A_tau.size, "RK4 (compiled kernel)", ref_s, A_tau.size, diff, "dB")
+    diff = max(
+        np.max(np.abs(20 * np.log10(getattr(ours, g) / getattr(ref, g)))) for g in ("gain_window", "gain_steady")
+    )
+    _line(
+        "sweep", "DF model in closed form", ours_s, A_tau.size, "RK4 (compiled kernel)", ref_s, A_tau.size, diff, "dB"
+    )
 
 
 def bench_kernel(params):
@@ -133,19 +149,48 @@ def bench_kernel(params):
     omega = 2 * np.pi * np.linspace(exp.sweep_freq_min_Hz, exp.sweep_freq_max_Hz, amps.size)
     periods = KERNEL_PERIODS
     # a never-met tolerance: every lane runs exactly to its time limit, KERNEL_PERIODS periods
-    ours, ours_s = _time(lambda: simulate(params.nsee, params.actuator, amps, omega, None, 0.0, (periods - 0.5) * 2 * np.pi / omega, physical=True, samples_per_period=1))
+    ours, ours_s = _time(
+        lambda: simulate(
+            params.nsee,
+            params.actuator,
+            amps,
+            omega,
+            None,
+            0.0,
+            (periods - 0.5) * 2 * np.pi / omega,
+            physical=True,
+            samples_per_period=1,
+        )
+    )
     M = ours.steps_per_period
 
     (theta, v), ref_s = _time(lambda: reference.rk4_fixed_steps(params.nsee, params.actuator, amps, omega, M, periods))
     diff = max(np.max(np.abs(ours.theta_end - theta)), np.max(np.abs(ours.v_end - v)) / np.max(np.abs(v)))
-    _line("stepped sweeps", f"RK4 of {amps.size} lanes over {periods} periods", ours_s, amps.size, "numpy's batched RK4 (the previous algorithm)", ref_s, amps.size, diff, "rad (state, relative for theta')")
+    _line(
+        "stepped sweeps",
+        f"RK4 of {amps.size} lanes over {periods} periods",
+        ours_s,
+        amps.size,
+        "numpy's batched RK4 (the previous algorithm)",
+        ref_s,
+        amps.size,
+        diff,
+        "rad (state, relative for theta')",
+    )
 
 
 def bench_floquet(params):
     """The Floquet multipliers' Hill equation compiled (pipeline.kernel) against numpy's batched RK4 of it."""
     J, D = params.actuator.J_act, params.actuator.D_act
     amplitude = max(params.experiment.torque_amplitudes_Nm)
-    b = multiharmonic.branch(params.nsee, J, D, amplitude, 2 * np.pi * params.experiment.sweep_freq_min_Hz, 2 * np.pi * params.experiment.sweep_freq_max_Hz)
+    b = multiharmonic.branch(
+        params.nsee,
+        J,
+        D,
+        amplitude,
+        2 * np.pi * params.experiment.sweep_freq_min_Hz,
+        2 * np.pi * params.experiment.sweep_freq_max_Hz,
+    )
     X, omega = b.coefficients, b.omega
     ours, ours_s = _time(lambda: multiharmonic.floquet_multipliers(b.problem, X, omega))
 
@@ -162,21 +207,44 @@ def bench_floquet(params):
             for n in range(m):
                 stiffness = {0.0: k[:, 2 * n], 0.5: k[:, 2 * n + 1], 1.0: k[:, 2 * n + 2]}
                 (d, v), _ = rk4_step(lambda s, dd, vv, st=stiffness: (vv, -(D * vv + st[s] * dd) / J), (d, v), h)
-            mu[sel] = np.linalg.eigvals(np.stack([np.stack([d[0], d[1]], axis=-1), np.stack([v[0], v[1]], axis=-1)], axis=1))
+            mu[sel] = np.linalg.eigvals(
+                np.stack([np.stack([d[0], d[1]], axis=-1), np.stack([v[0], v[1]], axis=-1)], axis=1)
+            )
         return mu
 
     ref, ref_s = _time(numpy_hill)
     diff = np.max(np.abs(np.sort_complex(ours) - np.sort_complex(ref)))
-    _line("harmonic-balance branches", f"Floquet multipliers of the +-{amplitude:g} N m branch", ours_s, omega.size, "numpy's batched RK4 of Hill's equation (the previous algorithm)", ref_s, omega.size, diff, "")
+    _line(
+        "harmonic-balance branches",
+        f"Floquet multipliers of the +-{amplitude:g} N m branch",
+        ours_s,
+        omega.size,
+        "numpy's batched RK4 of Hill's equation (the previous algorithm)",
+        ref_s,
+        omega.size,
+        diff,
+        "",
+    )
 
 
 def bench_shooting(params):
     """The bifurcation check's shooting (pipeline.shooting: Hairer's DOP853, its loop in Fortran) against solve_ivp's DOP853 (the previous code)."""
     J, D = params.actuator.J_act, params.actuator.D_act
     amplitude = max(params.experiment.torque_amplitudes_Nm)
-    b = multiharmonic.branch(params.nsee, J, D, amplitude, 2 * np.pi * params.experiment.sweep_freq_min_Hz, 2 * np.pi * params.experiment.sweep_freq_max_Hz)
+    b = multiharmonic.branch(
+        params.nsee,
+        J,
+        D,
+        amplitude,
+        2 * np.pi * params.experiment.sweep_freq_min_Hz,
+        2 * np.pi * params.experiment.sweep_freq_max_Hz,
+    )
     pick = np.unique(np.linspace(0, b.omega.size - 1, 20).astype(int))
-    starts = [(float(t[0]), float(v[0]), b.omega[i]) for i in pick for t, v in [multiharmonic.initial_state(b.problem, b.coefficients[i : i + 1], b.omega[i : i + 1])]]
+    starts = [
+        (float(t[0]), float(v[0]), b.omega[i])
+        for i in pick
+        for t, v in [multiharmonic.initial_state(b.problem, b.coefficients[i : i + 1], b.omega[i : i + 1])]
+    ]
 
     def shoot_all():
         return [shooting.monodromy(params.nsee, J, D, amplitude, w, t, v)[0] for t, v, w in starts]
@@ -188,26 +256,65 @@ def bench_shooting(params):
     finally:
         shooting.MAX_STEPS = saved
     diff = max(np.abs(a - c).max() for a, c in zip(ours, ref))
-    _line("bifurcations", f"shooting's monodromy on {len(starts)} orbits of the +-{amplitude:g} N m branch, DOP853 in Fortran (scipy.integrate.ode)", ours_s, len(starts), "solve_ivp's DOP853 (the previous code)", ref_s, len(starts), diff, "")
+    _line(
+        "bifurcations",
+        f"shooting's monodromy on {len(starts)} orbits of the +-{amplitude:g} N m branch, DOP853 in Fortran (scipy.integrate.ode)",
+        ours_s,
+        len(starts),
+        "solve_ivp's DOP853 (the previous code)",
+        ref_s,
+        len(starts),
+        diff,
+        "",
+    )
 
 
 def bench_balances(params):
     """The balances' compiled loops (pipeline.balance_kernel) against the numpy versions they replaced, on the +-A_max branch's orbits."""
     J, D = params.actuator.J_act, params.actuator.D_act
     amplitude = max(params.experiment.torque_amplitudes_Nm)
-    b = multiharmonic.branch(params.nsee, J, D, amplitude, 2 * np.pi * params.experiment.sweep_freq_min_Hz, 2 * np.pi * params.experiment.sweep_freq_max_Hz)
-    points = [(replace(b.problem, harmonics=int(h)), x[: 2 * h], w) for h, x, w in zip(b.harmonics, b.coefficients, b.omega)]
+    b = multiharmonic.branch(
+        params.nsee,
+        J,
+        D,
+        amplitude,
+        2 * np.pi * params.experiment.sweep_freq_min_Hz,
+        2 * np.pi * params.experiment.sweep_freq_max_Hz,
+    )
+    points = [
+        (replace(b.problem, harmonics=int(h)), x[: 2 * h], w) for h, x, w in zip(b.harmonics, b.coefficients, b.omega)
+    ]
     ours, ours_s = _time(lambda: [multiharmonic.residual(p, x, w) for p, x, w in points])
     ref, ref_s = _time(lambda: [multiharmonic.residual_numpy(p, x, w) for p, x, w in points])
     diff = max(np.max(np.abs(a[1] - c[1])) / np.max(np.abs(c[1])) for a, c in zip(ours, ref))
-    _line("harmonic-balance branches", "AFT residual and Jacobian, compiled", ours_s, len(points), "numpy's AFT (the previous code)", ref_s, len(points), diff, "relative")
+    _line(
+        "harmonic-balance branches",
+        "AFT residual and Jacobian, compiled",
+        ours_s,
+        len(points),
+        "numpy's AFT (the previous code)",
+        ref_s,
+        len(points),
+        diff,
+        "relative",
+    )
     law = first_harmonic.df_law(params.nsee, "exact")
     A = np.geomspace(1e-3, 1.0, BATCH // 10) * law.A_max
     torque = params.nsee.law("exact")
     N, ours_s = _time(lambda: [law.N(A[i : i + 8]) for i in range(0, A.size, 8)])  # the root finders' small batches
     ref, ref_s = _time(lambda: [describing_function_numeric(torque.torque, A[i : i + 8]) for i in range(0, A.size, 8)])
     diff = np.max(np.abs(np.concatenate(N) / np.concatenate(ref) - 1))
-    _line("harmonic-balance branches", "exact law's DF by the trapezoid, compiled, in batches of 8", ours_s, A.size, "numpy's trapezoid (the previous code)", ref_s, A.size, diff, "relative")
+    _line(
+        "harmonic-balance branches",
+        "exact law's DF by the trapezoid, compiled, in batches of 8",
+        ours_s,
+        A.size,
+        "numpy's trapezoid (the previous code)",
+        ref_s,
+        A.size,
+        diff,
+        "relative",
+    )
 
 
 def _branch_difference(ours, ref):
@@ -229,7 +336,15 @@ def bench_continuation(params):
     finally:
         multiharmonic.DROP_MARGIN = saved
     _line(
-        "harmonic-balance branches", f"the +-{amplitude:g} N m branch, H falling only where the harmonic it drops allows", ours_s, ours.omega.size, "every fall tried (the previous rule)", ref_s, ref.omega.size, _branch_difference([ours], [ref]), "Hz"
+        "harmonic-balance branches",
+        f"the +-{amplitude:g} N m branch, H falling only where the harmonic it drops allows",
+        ours_s,
+        ours.omega.size,
+        "every fall tried (the previous rule)",
+        ref_s,
+        ref.omega.size,
+        _branch_difference([ours], [ref]),
+        "Hz",
     )
     amplitudes = params.experiment.torque_amplitudes_Nm
 
@@ -244,18 +359,40 @@ def bench_continuation(params):
     finally:
         multiharmonic._Arc.correct = compiled
     n_ours, n_ref = sum(b.omega.size for b in ours), sum(b.omega.size for b in ref)
-    _line("harmonic-balance branches", f"the {len(amplitudes)} amplitudes' branches, the corrector compiled", ours_s, n_ours, "arclength.correct in numpy steps (the previous code)", ref_s, n_ref, _branch_difference(ours, ref), "Hz")
+    _line(
+        "harmonic-balance branches",
+        f"the {len(amplitudes)} amplitudes' branches, the corrector compiled",
+        ours_s,
+        n_ours,
+        "arclength.correct in numpy steps (the previous code)",
+        ref_s,
+        n_ref,
+        _branch_difference(ours, ref),
+        "Hz",
+    )
     law = first_harmonic.df_law(params.nsee, "exact")
     first_harmonic.response_curve(law, J, D, amplitude)  # its kernels loaded: not timed
     (curve, folds, _), ours_s = _time(lambda: first_harmonic.response_curve(law, J, D, amplitude))
     along = first_harmonic._amplitudes_along
-    first_harmonic._amplitudes_along = lambda law, J, D, A_tau, phi: first_harmonic.amplitude_at_phase(law, J, D, A_tau, phi)
+    first_harmonic._amplitudes_along = lambda law, J, D, A_tau, phi: first_harmonic.amplitude_at_phase(
+        law, J, D, A_tau, phi
+    )
     try:
         (ref, ref_folds, _), ref_s = _time(lambda: first_harmonic.response_curve(law, J, D, amplitude))
     finally:
         first_harmonic._amplitudes_along = along
     diff = float(np.max(np.abs(curve["A"] / ref["A"] - 1))) if curve["A"].shape == ref["A"].shape else np.inf
-    _line("harmonic-balance branches", f"the +-{amplitude:g} N m DF balance (exact law), each root started from its neighbours'", ours_s, curve["A"].size, "every root from its bracket (the previous start)", ref_s, ref["A"].size, diff, "relative")
+    _line(
+        "harmonic-balance branches",
+        f"the +-{amplitude:g} N m DF balance (exact law), each root started from its neighbours'",
+        ours_s,
+        curve["A"].size,
+        "every root from its bracket (the previous start)",
+        ref_s,
+        ref["A"].size,
+        diff,
+        "relative",
+    )
 
 
 def bench_png(runs=5):
@@ -268,7 +405,11 @@ def bench_png(runs=5):
     fig = style.figure(4.6)
     t = np.linspace(0.0, 2.0, 4000)
     for k, ax in enumerate(fig.subplots(4, 1)):
-        ax.plot(t, np.sin(2 * np.pi * (k + 1) * t) + 0.05 * rng.standard_normal(t.size), label=rf"$\tau_{{hb}}$, case {k + 1}")
+        ax.plot(
+            t,
+            np.sin(2 * np.pi * (k + 1) * t) + 0.05 * rng.standard_normal(t.size),
+            label=rf"$\tau_{{hb}}$, case {k + 1}",
+        )
         ax.plot(t, np.sin(2 * np.pi * (k + 1) * t), color="0.55", linewidth=0.8)
         ax.set_ylabel("torque [N m]")
     fig.legend(loc="outside upper center", ncol=2)
@@ -285,7 +426,17 @@ def bench_png(runs=5):
     ours, ours_s = _time(lambda: [style.png_of_pdf(pdf.getvalue()) for _ in range(runs)])
     ref, ref_s = _time(lambda: [agg() for _ in range(runs)])
     style.plt.close(fig)
-    _line("figures", "a four-panel figure's PNG, its PDF rendered (PDFium)", ours_s, runs, "the figure drawn again by Agg (the previous code)", ref_s, runs, style.block_difference(ours[0], ref[0]), "grey levels over 16-pixel blocks")
+    _line(
+        "figures",
+        "a four-panel figure's PNG, its PDF rendered (PDFium)",
+        ours_s,
+        runs,
+        "the figure drawn again by Agg (the previous code)",
+        ref_s,
+        runs,
+        style.block_difference(ours[0], ref[0]),
+        "grey levels over 16-pixel blocks",
+    )
 
 
 def bench_large_balances(params, rng):
@@ -293,7 +444,9 @@ def bench_large_balances(params, rng):
     J, D = params.actuator.J_act, params.actuator.D_act
     cases = 40
     for harmonics, symmetric in ((128, True), (200, False)):
-        p = multiharmonic.Problem(params.nsee, J, D, max(params.experiment.torque_amplitudes_Nm), harmonics, 1.0, 1.0, symmetric=symmetric)
+        p = multiharmonic.Problem(
+            params.nsee, J, D, max(params.experiment.torque_amplitudes_Nm), harmonics, 1.0, 1.0, symmetric=symmetric
+        )
         X = rng.normal(size=(cases, 2 * harmonics)) * 0.02 / np.arange(1, 2 * harmonics + 1)
         omega = 2 * np.pi * params.experiment.sweep_freq_min_Hz
         multiharmonic.residual(p, X[0], omega)  # loaded once (its kernels, its tables): not timed
@@ -307,12 +460,32 @@ def bench_large_balances(params, rng):
             multiharmonic.FFT_HARMONICS = saved
         diff = max(np.max(np.abs(a[1] - c[1])) / np.max(np.abs(c[1])) for a, c in zip(ours, ref))
         kind = "half-wave symmetric" if symmetric else "every order"
-        _line("orbit families", f"AFT residual and Jacobian by FFT, H = {harmonics} ({kind})", ours_s, cases, "the direct sums (the previous code)", ref_s, cases, diff, "relative")
+        _line(
+            "orbit families",
+            f"AFT residual and Jacobian by FFT, H = {harmonics} ({kind})",
+            ours_s,
+            cases,
+            "the direct sums (the previous code)",
+            ref_s,
+            cases,
+            diff,
+            "relative",
+        )
         samples = multiharmonic.CHECK_OVERSAMPLING * p.samples
         theta, ours_s = _time(lambda p=p, X=X: multiharmonic.time_samples(p, X, samples))
         E = p.basis(samples)  # built once beforehand: the comparison leaves out the basis the previous code built
         ref, ref_s = _time(lambda X=X, E=E: X @ E.T)
-        _line("orbit families", f"theta(t) on {samples} samples by inverse FFT, H = {harmonics}", ours_s, cases, "the basis product (the previous code)", ref_s, cases, float(np.max(np.abs(theta - ref))), "rad")
+        _line(
+            "orbit families",
+            f"theta(t) on {samples} samples by inverse FFT, H = {harmonics}",
+            ours_s,
+            cases,
+            "the basis product (the previous code)",
+            ref_s,
+            cases,
+            float(np.max(np.abs(theta - ref))),
+            "rad",
+        )
 
 
 def argv_params(argv):
@@ -346,7 +519,17 @@ def bench_margins(params):
     finite = np.isfinite(a)
     # where one found a crossing the other did not, they differ without bound
     diff = np.inf if np.any(finite != np.isfinite(b)) else float(np.max(np.abs(a[finite] - b[finite]), initial=0.0))
-    _line("controller", "stability margins of the frozen loops", ours_s, len(loops), "python-control's stability_margins (the previous algorithm)", ref_s, len(loops), diff, "dB or deg")
+    _line(
+        "controller",
+        "stability margins of the frozen loops",
+        ours_s,
+        len(loops),
+        "python-control's stability_margins (the previous algorithm)",
+        ref_s,
+        len(loops),
+        diff,
+        "dB or deg",
+    )
 
 
 def bench_stage_start(params_path, runs=3):
@@ -373,13 +556,21 @@ def bench_stage_start(params_path, runs=3):
             command = [python, "-I", "-S", str(forkserver), "-m", "pipeline.laws", str(params_path), str(out)]
 
             def run(command=command, env=env):
-                subprocess.run(command, env=env, capture_output=True, check=True, preexec_fn=lambda: os.sched_setaffinity(0, one_core))
+                subprocess.run(
+                    command,
+                    env=env,
+                    capture_output=True,
+                    check=True,
+                    preexec_fn=lambda: os.sched_setaffinity(0, one_core),
+                )
 
             run()  # the server starts (and imports) once: not timed
             _, times[mode] = _time(lambda run=run: [run() for _ in range(runs)])
             outputs[mode] = {f.name: f.read_bytes() for f in sorted(out.iterdir())}
     same = "identical outputs" if outputs["1"] == outputs["0"] else "OUTPUTS DIFFER"
-    print(f"every stage: start-up and run of pipeline.laws through the fork server (one core): {runs} runs in {times['1']:.2f} s; a fresh interpreter each on {runs} in {times['0']:.2f} s; speed-up per run {times['0'] / times['1']:.1f}x; {same}")
+    print(
+        f"every stage: start-up and run of pipeline.laws through the fork server (one core): {runs} runs in {times['1']:.2f} s; a fresh interpreter each on {runs} in {times['0']:.2f} s; speed-up per run {times['0'] / times['1']:.1f}x; {same}"
+    )
 
 
 def bench_sweep(params, rng):
@@ -390,7 +581,17 @@ def bench_sweep(params, rng):
     N = np.concatenate([np.zeros(N_df.size), N_df])
     physical = np.arange(A_tau.size) < N_df.size
     amplitudes = len(exp.torque_amplitudes_Nm)
-    run = functools.partial(simulate, params.nsee, params.actuator, A_tau, omega, N, exp.settle_rtol, exp.settle_max_time_s, physical=physical)
+    run = functools.partial(
+        simulate,
+        params.nsee,
+        params.actuator,
+        A_tau,
+        omega,
+        N,
+        exp.settle_rtol,
+        exp.settle_max_time_s,
+        physical=physical,
+    )
     res, batch_s = _time(lambda: run(shoot=True))
     waited, waited_s = _time(run)
     both = res.settled & waited.settled & (res.steady_periods == waited.steady_periods)
@@ -412,13 +613,25 @@ def bench_sweep(params, rng):
         # solve_ivp from rest for as long as waiting integrated: what a per-case loop would run
         out = []
         for i in sample:
-            sol = reference.solve_case(params.nsee, params.actuator, A_tau[i], omega[i], None if physical[i] else N[i], waited.periods[i], rtol=1e-9, atol=1e-12)
+            sol = reference.solve_case(
+                params.nsee,
+                params.actuator,
+                A_tau[i],
+                omega[i],
+                None if physical[i] else N[i],
+                waited.periods[i],
+                rtol=1e-9,
+                atol=1e-12,
+            )
             out.append(reference.gains(sol["boundary"], A_tau[i], omega[i], waited.steady_periods[i]))
         return np.array(out)
 
     ref, loop_s = _time(reference_gains)
     steady = both[sample]  # the steady gain compared where both rules settled on the same period
-    diff = max(np.max(np.abs(20 * np.log10(res.gain_window[sample] / ref[:, 0]))), np.max(np.abs(20 * np.log10(res.gain_steady[sample][steady] / ref[steady, 1])), initial=0.0))
+    diff = max(
+        np.max(np.abs(20 * np.log10(res.gain_window[sample] / ref[:, 0]))),
+        np.max(np.abs(20 * np.log10(res.gain_steady[sample][steady] / ref[steady, 1])), initial=0.0),
+    )
     per_batch, per_loop = batch_s / A_tau.size, loop_s / SWEEP_SAMPLE
     print(
         f"frequency sweep: {A_tau.size} cases ({amplitudes} amplitudes x {A_df.size // amplitudes} frequencies x 2 models) batched in "

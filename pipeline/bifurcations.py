@@ -25,7 +25,18 @@ WRITES = {
 READS = ("nfr_orbits.json", "asymmetric_orbits.json", "subharmonic_orbits.json")
 
 MULTIPLIER_ATOL = 1e-5  # |mu_hb - mu_shooting| where the two agree
-COLUMNS = ("amplitude_Nm", "family", "kind", "freq_Hz", "harmonics", "multiplier_hb", "multiplier_shooting", "difference", "closure", "status")
+COLUMNS = (
+    "amplitude_Nm",
+    "family",
+    "kind",
+    "freq_Hz",
+    "harmonics",
+    "multiplier_hb",
+    "multiplier_shooting",
+    "difference",
+    "closure",
+    "status",
+)
 
 
 def family_name(point):
@@ -46,12 +57,27 @@ def check(params, point):
     closure = float(np.hypot(end[0] - theta0, (end[1] - v0) / Omega) / size)
     difference = shot - point["multiplier"]
     status = "not_located" if not point["located"] else ("agree" if abs(difference) <= MULTIPLIER_ATOL else "disagree")
-    return (point["amplitude_Nm"], family_name(point), point["kind"], point["freq_Hz"], point["harmonics"], point["multiplier"], shot, difference, closure, status)
+    return (
+        point["amplitude_Nm"],
+        family_name(point),
+        point["kind"],
+        point["freq_Hz"],
+        point["harmonics"],
+        point["multiplier"],
+        shot,
+        difference,
+        closure,
+        status,
+    )
 
 
 def build(params, results):
     rows = [check(params, p) for orbits in stage.read_inputs(results, *READS) for p in orbits["bifurcation_points"]]
-    table = {k: np.array([r[i] for r in rows]) for i, k in enumerate(COLUMNS)} if rows else {k: np.zeros(0) for k in COLUMNS}
+    table = (
+        {k: np.array([r[i] for r in rows]) for i, k in enumerate(COLUMNS)}
+        if rows
+        else {k: np.zeros(0) for k in COLUMNS}
+    )
     return {"bifurcations.csv": stage.csv_text(table)}
 
 

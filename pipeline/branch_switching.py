@@ -87,7 +87,9 @@ def embed_doubled(problem, x, omega):
     (multiharmonic.Problem, ndarray, float)
     """
     H = 2 * (int(problem.orders[-1]) + 1)
-    full = replace(problem, harmonics=H, symmetric=False, forcing_order=2 * problem.forcing_order, omega_ref=problem.omega_ref / 2)
+    full = replace(
+        problem, harmonics=H, symmetric=False, forcing_order=2 * problem.forcing_order, omega_ref=problem.omega_ref / 2
+    )
     z = np.zeros(2 * H)
     at = 2 * (2 * problem.orders)
     z[at], z[at + 1] = x[0::2], x[1::2]
@@ -123,10 +125,14 @@ def switch(full, z, omega, parity):
     """
     _, R_x, _ = mh.residual(full, z, omega)
     _, s, Vt = np.linalg.svd(R_x)
-    ratio = float(s[-1] / s[-2])  # the null direction against the next: the largest grows with the orders' J k^2 omega^2
+    ratio = float(
+        s[-1] / s[-2]
+    )  # the null direction against the next: the largest grows with the orders' J k^2 omega^2
     phi = Vt[-1]
     if ratio > NULL_RTOL or np.linalg.norm(part(full, phi, parity)) < 1 - NULL_RTOL:
-        raise RuntimeError(f"no null vector in the new orders at {omega / (2 * np.pi):.6g} Hz (singular value ratio {ratio:.3g})")
+        raise RuntimeError(
+            f"no null vector in the new orders at {omega / (2 * np.pi):.6g} Hz (singular value ratio {ratio:.3g})"
+        )
     # which of the mirror pair is followed: the one whose largest new coefficient
     # is positive (the SVD's sign is rounding's to choose)
     new = part(full, phi, parity)
@@ -186,7 +192,9 @@ def family(full, z, omega, parity, omega_range, theta_limit, partners=(), kind="
         from the nearest partner [rad/s]; NaN where it did not return).
     """
     cont, start, ratio = switch(full, z, omega, parity)
-    points, end = mh.follow(cont, start, omega_range, MAX_POINTS, event=_sign_event(full, parity), theta_limit=theta_limit)
+    points, end = mh.follow(
+        cont, start, omega_range, MAX_POINTS, event=_sign_event(full, parity), theta_limit=theta_limit
+    )
     rows = [(z, omega, full.harmonics, kind)]
     rows += [(p[0][:-1] * full.x_ref, p[0][-1] * full.omega_ref, p[2], p[3]) for p in points]
     out = dict(end=end, null_ratio=ratio, partner=None, rejoin_gap=np.nan)
@@ -214,7 +222,10 @@ def family(full, z, omega, parity, omega_range, theta_limit, partners=(), kind="
     )
 
 
-EMBED = {"symmetry_breaking": lambda problem, x, omega: (*embed_symmetric(problem, x), omega), "period_doubling": embed_doubled}
+EMBED = {
+    "symmetry_breaking": lambda problem, x, omega: (*embed_symmetric(problem, x), omega),
+    "period_doubling": embed_doubled,
+}
 
 
 def from_points(starts, kind, omega_range, theta_limit, limit=None):

@@ -83,8 +83,12 @@ def costs(nsee, J_act, experiment, sweep_freqs_hz, stepped_freqs_hz, continuatio
     refine_dwells = LOCATED_JUMPS * (np.log2(exp.stepped_sweep_step_Hz / exp.stepped_sweep_refine_Hz) + 1)
     dwell = exp.stepped_sweep_dwell_max_s
     # a located jump dwells near the top of the range, at the costliest frequency
-    stepped = cycles(dwell, stepped_freqs_hz).sum() + (refine_dwells + DRIFT_CHECK_DWELLS) * cycles(dwell, stepped_freqs_hz[-1])
-    stepped_periods = np.maximum(dwell * stepped_freqs_hz, 2).sum() + refine_dwells * max(dwell * stepped_freqs_hz[-1], 2)
+    stepped = cycles(dwell, stepped_freqs_hz).sum() + (refine_dwells + DRIFT_CHECK_DWELLS) * cycles(
+        dwell, stepped_freqs_hz[-1]
+    )
+    stepped_periods = np.maximum(dwell * stepped_freqs_hz, 2).sum() + refine_dwells * max(
+        dwell * stepped_freqs_hz[-1], 2
+    )
     return {
         "sweep_cases": amps * sweep_freqs_hz.size * sweep_models(),
         "sweep_cycles": amps * sweep_models() * cycles(exp.settle_max_time_s, sweep_freqs_hz).sum(),
@@ -111,10 +115,18 @@ def check(nsee, J_act, experiment, sweep_freqs_hz, stepped_freqs_hz, continuatio
             f" gives {sweep_freqs_hz.size} frequencies per amplitude and model, {c[k]:.3g} sweep cases, {over_by} (coarsen the grid or narrow the range)"
         )
     if k == "sweep_cycles":
-        raise OverBudget(f"experiment.settle_max_time_s = {exp.settle_max_time_s!r}: the frequency sweeps could simulate {c[k]:.3g} cycles of their fastest motion, {over_by} (lower it, or sweep fewer frequencies)")
+        raise OverBudget(
+            f"experiment.settle_max_time_s = {exp.settle_max_time_s!r}: the frequency sweeps could simulate {c[k]:.3g} cycles of their fastest motion, {over_by} (lower it, or sweep fewer frequencies)"
+        )
     if k in ("stepped_cycles", "stepped_trace_periods"):
-        what = "cycles of its fastest motion along one stepped sweep" if k == "stepped_cycles" else "input periods of stepped-sweep traces"
-        raise OverBudget(f"experiment.stepped_sweep_dwell_max_s = {exp.stepped_sweep_dwell_max_s!r}: up to {c[k]:.3g} {what}, {over_by} (lower it, or raise experiment.stepped_sweep_step_Hz)")
+        what = (
+            "cycles of its fastest motion along one stepped sweep"
+            if k == "stepped_cycles"
+            else "input periods of stepped-sweep traces"
+        )
+        raise OverBudget(
+            f"experiment.stepped_sweep_dwell_max_s = {exp.stepped_sweep_dwell_max_s!r}: up to {c[k]:.3g} {what}, {over_by} (lower it, or raise experiment.stepped_sweep_step_Hz)"
+        )
     if k == "family_points":
         raise OverBudget(
             f"continuation.max_families_per_amplitude = {continuation.max_families_per_amplitude!r}: with {len(exp.torque_amplitudes_Nm)} torque amplitudes the orbit families could take"
@@ -122,7 +134,9 @@ def check(nsee, J_act, experiment, sweep_freqs_hz, stepped_freqs_hz, continuatio
         )
     if k == "trace_periods":
         i = int(np.argmax([f for _, f in exp.trace_cases_Nm_Hz]))
-        raise OverBudget(f"experiment.trace_cases_Nm_Hz[{i}] = {list(exp.trace_cases_Nm_Hz[i])!r}: with settle_max_time_s = {exp.settle_max_time_s!r} it could record {c[k]:.3g} input periods, {over_by} (lower settle_max_time_s)")
+        raise OverBudget(
+            f"experiment.trace_cases_Nm_Hz[{i}] = {list(exp.trace_cases_Nm_Hz[i])!r}: with settle_max_time_s = {exp.settle_max_time_s!r} it could record {c[k]:.3g} input periods, {over_by} (lower settle_max_time_s)"
+        )
     raise OverBudget(
         f"experiment.sweep_freq_min_Hz = {exp.sweep_freq_min_Hz!r}: the fastest motion is {c[k]:.3g} times faster, {over_by};"
         " the harmonic balance and its Floquet multipliers resolve it at every period of the lowest frequency (raise sweep_freq_min_Hz)"

@@ -27,13 +27,29 @@ from pipeline.vocabulary import GAIN_COLUMNS, PAPER_DF
 WRITES = {
     "claims.json": "every claim of the paper's text: verdict (reproduced, partly, not reproduced, not testable), evidence, condition and test; the like-for-like Table II sentence; the headline numbers of the beyond-the-paper results. `paper_figs/REPORT.md` renders it",
 }
-READS = ("operating_points.csv", "nseechara.csv", "phsresult.csv", "dfsresult.csv", "table2.csv", "fa_phs.csv", "fa_dfs.csv", "bandwidth.csv", "folds.csv", "dfaccuracy.csv", "controller.csv", "derivations.json")
+READS = (
+    "operating_points.csv",
+    "nseechara.csv",
+    "phsresult.csv",
+    "dfsresult.csv",
+    "table2.csv",
+    "fa_phs.csv",
+    "fa_dfs.csv",
+    "bandwidth.csv",
+    "folds.csv",
+    "dfaccuracy.csv",
+    "controller.csv",
+    "derivations.json",
+)
 
 VERDICTS = ("reproduced", "partly", "not reproduced", "not testable")
 CENTRE_TOLERANCE = 0.2  # "follows the centre": DF amplitude within 20 % of the physical first harmonic
 SUDDEN_DROP_DB = 10.0  # "immediately dropped": more than this across the crossing in one grid step
 NO_DROP_DB = 1.0  # "no sudden drop": less than this
-GAINS = {"eq_gain_window": (GAIN_COLUMNS["eq_gain_window"], "eq. (gain) over [T, 2T] from rest"), "steady_state": (GAIN_COLUMNS["steady_state"], "the steady state")}
+GAINS = {
+    "eq_gain_window": (GAIN_COLUMNS["eq_gain_window"], "eq. (gain) over [T, 2T] from rest"),
+    "steady_state": (GAIN_COLUMNS["steady_state"], "the steady state"),
+}
 
 
 def claim(label, quote, verdict, evidence, condition, test):
@@ -79,7 +95,14 @@ def design_claim(op, paper, steady):
     quote = f"It was designed to achieve a saturation frequency of more than {c['saturation_freq_more_than_Hz']:g} Hz at torque amplitude of +-{c['torque_amplitude_Nm']:g} Nm from {eq('wsat')} and {eq('kdes')}, {eq('tns')} and Table I."
     at = op["amplitude_Nm"] == c["torque_amplitude_Nm"]
     if not at.any():
-        return claim("tab:phypara", quote, "not testable", f"the params amplitudes do not include +-{c['torque_amplitude_Nm']:g} N m", "the claim is about Table I's actuator", "")
+        return claim(
+            "tab:phypara",
+            quote,
+            "not testable",
+            f"the params amplitudes do not include +-{c['torque_amplitude_Nm']:g} N m",
+            "the claim is about Table I's actuator",
+            "",
+        )
     f = {k: float(op[f"{k}_sat_freq_Hz"][at][0]) for k in ("secant", "df_maclaurin", "tangent")}
     limit = c["saturation_freq_more_than_Hz"]
     g = steady.get(c["torque_amplitude_Nm"], (np.nan, ""))
@@ -114,7 +137,16 @@ def trace_claims(params, phys, dfs):
     a_case, b_case = cases.get((hi, low_f)), cases.get((lo, low_f))
     quote = "Comparing (a) and (b), higher frequency oscillation occurred with larger torque amplitude."
     if a_case is None or b_case is None or hi == lo:
-        out.append(claim("fig:phsresult", quote, "not testable", "the params have no pair of trace cases at two amplitudes and one frequency", "", ""))
+        out.append(
+            claim(
+                "fig:phsresult",
+                quote,
+                "not testable",
+                "the params have no pair of trace cases at two amplitudes and one frequency",
+                "",
+                "",
+            )
+        )
     else:
         (fa, ra), (fb, rb) = ringing(a_case), ringing(b_case)
         out.append(
@@ -130,10 +162,30 @@ def trace_claims(params, phys, dfs):
 
     c_case, d_case = cases.get((hi, high_f)), cases.get((lo, high_f))
     quote_c = "In (c), the output torque has a delay at the beginning of the period but still catches up at the peak of input torque."
-    quote_d = f"However, the actuator couldn't keep up with +-{lo:g} Nm input torque amplitude at the same frequency (d)."
+    quote_d = (
+        f"However, the actuator couldn't keep up with +-{lo:g} Nm input torque amplitude at the same frequency (d)."
+    )
     if c_case is None or d_case is None:
-        out.append(claim("fig:phsresult", quote_c, "not testable", "no trace case at the larger amplitude and the higher frequency", "", ""))
-        out.append(claim("fig:phsresult", quote_d, "not testable", "no trace case at the smaller amplitude and the higher frequency", "", ""))
+        out.append(
+            claim(
+                "fig:phsresult",
+                quote_c,
+                "not testable",
+                "no trace case at the larger amplitude and the higher frequency",
+                "",
+                "",
+            )
+        )
+        out.append(
+            claim(
+                "fig:phsresult",
+                quote_d,
+                "not testable",
+                "no trace case at the smaller amplitude and the higher frequency",
+                "",
+                "",
+            )
+        )
         return out, cases, low_f
     s = _steady(c_case)
     n = s["t_s"].size
@@ -162,7 +214,12 @@ def trace_claims(params, phys, dfs):
     pd = float(np.max(np.abs(_steady(d_case)["tau_hb_Nm"])) / lo)
     out.append(
         claim(
-            "fig:phsresult", quote_d, "reproduced" if pd < 1.0 else "not reproduced", f"steady-state peak of tau_hb is {pd:.3f} x the input peak at +-{lo:g} N m, {high_f:g} Hz", "the steady state of panel (d)", "the output's peak below the input's"
+            "fig:phsresult",
+            quote_d,
+            "reproduced" if pd < 1.0 else "not reproduced",
+            f"steady-state peak of tau_hb is {pd:.3f} x the input peak at +-{lo:g} N m, {high_f:g} Hz",
+            "the steady state of panel (d)",
+            "the output's peak below the input's",
         )
     )
     return out, cases, low_f
@@ -188,8 +245,11 @@ def centre_claim(cases, dfs, low_f):
         "fig:dfsresult",
         quote,
         verdict,
-        "DF output amplitude / first harmonic of the physical output (steady state): " + ", ".join(f"{r:.2f} at +-{a:g} N m {f:g} Hz" for a, f, r in rows),
-        f"holds at {low_f:g} Hz ({sum(low)} of {len(low)} panels), where the physical output rings around a slow sinusoid" if low and all(low) and not all(ok) else "every panel",
+        "DF output amplitude / first harmonic of the physical output (steady state): "
+        + ", ".join(f"{r:.2f} at +-{a:g} N m {f:g} Hz" for a, f, r in rows),
+        f"holds at {low_f:g} Hz ({sum(low)} of {len(low)} panels), where the physical output rings around a slow sinusoid"
+        if low and all(low) and not all(ok)
+        else "every panel",
         f"every panel within {100 * CENTRE_TOLERANCE:.0f} % of the physical output's first harmonic",
     )
 
@@ -224,7 +284,14 @@ def sweep_claims(params, fa_p, fa_d):
 
     rising = {g: bool(np.all(np.diff(measured["physical", g][0]) > 0)) for g in GAINS}
     out.append(
-        claim("fig:fa_phs", "As we mentioned, the saturation frequency varies through the torque amplitude.", verdict_of(rising), "0 dB crossing, " + text("physical", 0, "Hz"), _which(rising), "the 0 dB crossing rises with every amplitude step")
+        claim(
+            "fig:fa_phs",
+            "As we mentioned, the saturation frequency varies through the torque amplitude.",
+            verdict_of(rising),
+            "0 dB crossing, " + text("physical", 0, "Hz"),
+            _which(rising),
+            "the 0 dB crossing rises with every amplitude step",
+        )
     )
     sudden = {g: bool(np.all(measured["physical", g][1] > SUDDEN_DROP_DB)) for g in GAINS}
     out.append(
@@ -243,7 +310,8 @@ def sweep_claims(params, fa_p, fa_d):
             "fig:fa_dfs",
             f"Compared to {fig_number('fa_phs')}, the gain has no sudden drop after natural frequency because of approximation.",
             verdict_of(smooth),
-            "drop across the 0 dB crossing within one step of the finest grid, the paper's DF, " + text("describing_function", 1, "dB", 2),
+            "drop across the 0 dB crossing within one step of the finest grid, the paper's DF, "
+            + text("describing_function", 1, "dB", 2),
             _which(smooth),
             f"a drop of less than {NO_DROP_DB:g} dB at every amplitude",
         )
@@ -286,7 +354,9 @@ def derivation_claims(deriv):
             f"From {eq('fe2')} - {eq('f2')}, tau_ns could be represented by using describing function N_tau(A) as {eq('df')}.",
             "reproduced" if next(f["verdict"] for f in deriv if f["label"] == "df") == "exact" else "not reproduced",
             f"SymPy re-derives every step of Secs. II-III: {verdicts.count('exact')} exact, {verdicts.count('approximation')} approximation(s), "
-            f"{len(errata)} errata (" + ", ".join(f"eq. ({f['label']}): {f['kind']}" for f in errata) + "); eq. (df) itself is exact for the law of eq. (mac)",
+            f"{len(errata)} errata ("
+            + ", ".join(f"eq. ({f['label']}): {f['kind']}" for f in errata)
+            + "); eq. (df) itself is exact for the law of eq. (mac)",
             "for eq. (mac)'s law; results/derivations.md",
             "each step proven by SymPy identities",
         )
@@ -350,11 +420,24 @@ def beyond(params, results):
 
 def build(params, results):
     paper = PAPER
-    op, chara, phys, dfs, t2, fa_p, fa_d, bw = stage.read_inputs(results, "operating_points.csv", "nseechara.csv", "phsresult.csv", "dfsresult.csv", "table2.csv", "fa_phs.csv", "fa_dfs.csv", "bandwidth.csv")
+    op, chara, phys, dfs, t2, fa_p, fa_d, bw = stage.read_inputs(
+        results,
+        "operating_points.csv",
+        "nseechara.csv",
+        "phsresult.csv",
+        "dfsresult.csv",
+        "table2.csv",
+        "fa_phs.csv",
+        "fa_dfs.csv",
+        "bandwidth.csv",
+    )
     deriv = json.loads((results / "derivations.json").read_text())["findings"]
     amps = np.array(params.experiment.torque_amplitudes_Nm)
     hb = bw["method"] == "multiharmonic"
-    steady = {float(a): (float(g), s) for a, g, s in zip(bw["amplitude_Nm"][hb], bw["guaranteed_Hz"][hb], bw["guaranteed_status"][hb])}
+    steady = {
+        float(a): (float(g), s)
+        for a, g, s in zip(bw["amplitude_Nm"][hb], bw["guaranteed_Hz"][hb], bw["guaranteed_status"][hb])
+    }
 
     claims = derivation_claims(deriv)
     dk = np.diff(chara["k_exact_Nm_per_rad"])
@@ -385,7 +468,13 @@ def build(params, results):
             "",
         )
     )
-    doc = {"params": params.source, "claims": claims, "table2_sentence": table2["evidence"], "table2_verdict": table2["verdict"], "beyond": beyond(params, results)}
+    doc = {
+        "params": params.source,
+        "claims": claims,
+        "table2_sentence": table2["evidence"],
+        "table2_verdict": table2["verdict"],
+        "beyond": beyond(params, results),
+    }
     return {"claims.json": json.dumps(doc, indent=1) + "\n"}
 
 

@@ -76,7 +76,11 @@ def stability_margins(N, J, D, gains):
     where L < 0) and the phase margin of smallest magnitude.
     """
     Kp, Ki, Kd = (float(g) for g in gains)
-    gain_crossovers = np.sqrt(_positive_real_roots([-(J**2), (N * Kd) ** 2 - D**2 + 2 * N * J, N**2 * (Kp**2 - 2 * Ki * Kd - 1), (N * Ki) ** 2]))
+    gain_crossovers = np.sqrt(
+        _positive_real_roots(
+            [-(J**2), (N * Kd) ** 2 - D**2 + 2 * N * J, N**2 * (Kp**2 - 2 * Ki * Kd - 1), (N * Ki) ** 2]
+        )
+    )
     phase_crossovers = np.sqrt(_positive_real_roots([Kd * J, Kp * D - Ki * J - Kd * N, Ki * N]))
 
     def loop(w):
@@ -85,7 +89,9 @@ def stability_margins(N, J, D, gains):
     L = loop(phase_crossovers)
     gm = -20 * np.log10(np.abs(L[L.real < 0]))
     pm = np.remainder(np.degrees(np.angle(loop(gain_crossovers))), 360.0) - 180.0
-    return (float(gm[np.argmin(np.abs(gm))]) if gm.size else np.inf), (float(pm[np.argmin(np.abs(pm))]) if pm.size else np.inf)
+    return (float(gm[np.argmin(np.abs(gm))]) if gm.size else np.inf), (
+        float(pm[np.argmin(np.abs(pm))]) if pm.size else np.inf
+    )
 
 
 def _positive_real_roots(coefficients):
@@ -119,7 +125,21 @@ def closed_loop(nsee, J, D, amplitude, omega, gains):
         omega_ref[i] = max(omega_ref[i], np.max(np.abs(poles)))
     M = np.ceil(omega_ref * T / RAD_PER_STEP).astype(int)
     sums = np.empty((n, 4))  # the RK4 loop (pipeline.kernel): last period's sums of each case's M * periods steps
-    kernel.closed_loop_cases(amplitude, omega, Kp, Ki, Kd, M, T / M, M * periods, J, D, kernel.law_constants(nsee), sums, numba.get_num_threads())
+    kernel.closed_loop_cases(
+        amplitude,
+        omega,
+        Kp,
+        Ki,
+        Kd,
+        M,
+        T / M,
+        M * periods,
+        J,
+        D,
+        kernel.law_constants(nsee),
+        sums,
+        numba.get_num_threads(),
+    )
     c_acc, s_acc, e_acc, r_acc = sums.T
     # rectangle sums over the last period: exact for the periodic steady state's harmonics;
     # a closed loop that diverged is NaN there: recorded by build(), not warned about
@@ -159,7 +179,9 @@ def build(params):
     A_amp = amplitude_from_torque(law, amps)
     scheduled = [np.interp(A_amp, A_grid, k) for k in K_grid]
     A_fix = amplitude_from_torque(law, np.array([exp.control_fixed_design_Nm]))
-    fixed = [np.full(amps.size, float(k[0])) for k in pid_gains(describing_function_maclaurin(nsee, A_fix), J, D, w_c, zeta)]
+    fixed = [
+        np.full(amps.size, float(k[0])) for k in pid_gains(describing_function_maclaurin(nsee, A_fix), J, D, w_c, zeta)
+    ]
     f = np.geomspace(0.2 * exp.control_bandwidth_Hz, 3 * exp.control_bandwidth_Hz, RESPONSE_POINTS)
     f = np.unique(np.concatenate([f, [exp.control_tracking_freq_Hz]]))
     cases_a = np.tile(np.repeat(amps, f.size), 2)
@@ -176,17 +198,50 @@ def build(params):
         "rms_error_rel": err,
     }
     N_amp = describing_function_maclaurin(nsee, A_amp)
-    summary = {k: [] for k in ("amplitude_Nm", "controller", "A_rad", "Kp", "Ki_per_s", "Kd_s", "bandwidth_3dB_Hz", "bandwidth_status", "rms_error_rel", "tracking_freq_Hz", "gain_margin_dB", "phase_margin_deg", "closed_loop")}
+    summary = {
+        k: []
+        for k in (
+            "amplitude_Nm",
+            "controller",
+            "A_rad",
+            "Kp",
+            "Ki_per_s",
+            "Kd_s",
+            "bandwidth_3dB_Hz",
+            "bandwidth_status",
+            "rms_error_rel",
+            "tracking_freq_Hz",
+            "gain_margin_dB",
+            "phase_margin_deg",
+            "closed_loop",
+        )
+    }
     for c, K in zip(CONTROLLERS, (scheduled, fixed)):
         for i, a in enumerate(amps):
             sel = (ctrl == c) & (cases_a == a)
             at = sel & np.isclose(cases_f, exp.control_tracking_freq_Hz)
             gm, pm = stability_margins(N_amp[i], J, D, tuple(k[i] for k in K))
             finite = bool(np.all(np.isfinite(g[sel]) & np.isfinite(err[sel])))
-            row = (a, c, A_amp[i], K[0][i], K[1][i], K[2][i], *bandwidth_3db(cases_f[sel], g[sel]), float(err[at][0]), exp.control_tracking_freq_Hz, gm, pm, "bounded" if finite else "diverged")
+            row = (
+                a,
+                c,
+                A_amp[i],
+                K[0][i],
+                K[1][i],
+                K[2][i],
+                *bandwidth_3db(cases_f[sel], g[sel]),
+                float(err[at][0]),
+                exp.control_tracking_freq_Hz,
+                gm,
+                pm,
+                "bounded" if finite else "diverged",
+            )
             for key, value in zip(summary, row):
                 summary[key].append(value)
-    return {"controller.csv": stage.csv_text({k: np.array(v) for k, v in summary.items()}), "controller_response.csv": stage.csv_text(response)}
+    return {
+        "controller.csv": stage.csv_text({k: np.array(v) for k, v in summary.items()}),
+        "controller_response.csv": stage.csv_text(response),
+    }
 
 
 if __name__ == "__main__":

@@ -125,7 +125,10 @@ def agreement_verdict(physical_hz, df_hz, amplitudes_nm, how):
     ok = np.isfinite(gap)
     tol = CLAIMED_AGREEMENT_HZ
     if not ok.any():
-        return "not testable", f"Under the paper's stated method for both models ({how}) no amplitude has both crossings inside the sweep range, so the claim that they agree within +-{tol:g} Hz cannot be tested here."
+        return (
+            "not testable",
+            f"Under the paper's stated method for both models ({how}) no amplitude has both crossings inside the sweep range, so the claim that they agree within +-{tol:g} Hz cannot be tested here.",
+        )
     within = int(np.sum(gap[ok] <= tol))
     worst = int(np.argmax(np.where(ok, gap, -np.inf)))
     verdict = "reproduced" if within == ok.sum() else ("partly" if within else "not reproduced")

@@ -137,7 +137,9 @@ def _finite(tau, A):
     bad = ~np.isfinite(tau)
     if np.any(bad):
         where = float(np.broadcast_to(A[..., None], tau.shape)[bad].flat[0])
-        raise ValueError(f"the torque law is not finite on [-A, A] for A = {where!r} rad: the numerical describing function needs a bounded law")
+        raise ValueError(
+            f"the torque law is not finite on [-A, A] for A = {where!r} rad: the numerical describing function needs a bounded law"
+        )
     return tau
 
 
@@ -163,7 +165,9 @@ def _piecewise_df(torque, A, kinks, rtol):
         if np.all(np.abs(N - N_coarse) <= rtol * np.abs(N)):
             return N.reshape(A.shape)
         N_coarse = N
-    raise RuntimeError(f"numerical describing function did not converge with {m} Gauss-Legendre nodes per piece: the law is not smooth between the kinks given")
+    raise RuntimeError(
+        f"numerical describing function did not converge with {m} Gauss-Legendre nodes per piece: the law is not smooth between the kinks given"
+    )
 
 
 def _adaptive_df(torque, A):
@@ -175,7 +179,9 @@ def _adaptive_df(torque, A):
 
     integral, error = quad_vec(f, 0.0, np.pi / 2, epsabs=0.0, epsrel=DF_ADAPTIVE_RTOL, norm="max", limit=10000)
     if not error <= 10 * DF_ADAPTIVE_RTOL * np.max(np.abs(integral)):
-        raise RuntimeError(f"numerical describing function did not converge (adaptive quadrature error {error:.2g}): the law is not piecewise smooth and bounded on [-A, A]")
+        raise RuntimeError(
+            f"numerical describing function did not converge (adaptive quadrature error {error:.2g}): the law is not piecewise smooth and bounded on [-A, A]"
+        )
     return 4.0 / (np.pi * A) * integral
 
 
@@ -251,7 +257,9 @@ def amplitude_from_torque(law, A_tau, table_points=TABLE_POINTS):
     tau_tab = law.torque(theta_tab)
     bad = ~((A_tau >= 0) & (A_tau <= tau_tab[-1]))
     if np.any(bad):
-        raise ValueError(f"torque amplitude {A_tau[bad].flat[0]!r} N m is outside [0, {tau_tab[-1]!r}] N m, the static range of the {law.name} law")
+        raise ValueError(
+            f"torque amplitude {A_tau[bad].flat[0]!r} N m is outside [0, {tau_tab[-1]!r}] N m, the static range of the {law.name} law"
+        )
     hi_idx = np.clip(np.searchsorted(tau_tab, A_tau), 1, table_points - 1)
     lo, hi = theta_tab[hi_idx - 1], theta_tab[hi_idx]
     nearer_lo = (A_tau - tau_tab[hi_idx - 1]) <= (tau_tab[hi_idx] - A_tau)

@@ -30,7 +30,17 @@ def from_record(params, record):
     nsee, a, nu = params.nsee, record["amplitude_Nm"], record.get("nu", 1)
     x_ref = float(amplitude_from_torque(nsee.law("exact"), a))
     omega_ref = 2 * np.pi * params.experiment.sweep_freq_max_Hz / nu
-    problem = multiharmonic.Problem(nsee, params.actuator.J_act, params.actuator.D_act, a, record["harmonics"], x_ref, omega_ref, forcing_order=nu, symmetric=record.get("symmetric", True))
+    problem = multiharmonic.Problem(
+        nsee,
+        params.actuator.J_act,
+        params.actuator.D_act,
+        a,
+        record["harmonics"],
+        x_ref,
+        omega_ref,
+        forcing_order=nu,
+        symmetric=record.get("symmetric", True),
+    )
     return problem, np.array(record["coefficients"]), 2 * np.pi * record["freq_Hz"] / nu
 
 
@@ -68,7 +78,15 @@ def columns(fam):
     mu = multiharmonic.floquet_multipliers(p, X, omega)
     critical = mu[np.arange(mu.shape[0]), np.argmax(np.abs(mu), axis=1)].real
     H = fam["harmonics"]
-    residual = np.array([np.linalg.norm(multiharmonic.residual(replace(p, harmonics=int(h)), x[: 2 * h], w)[0]) for h, x, w in zip(H, X, omega)]) / p.A_tau
+    residual = (
+        np.array(
+            [
+                np.linalg.norm(multiharmonic.residual(replace(p, harmonics=int(h)), x[: 2 * h], w)[0])
+                for h, x, w in zip(H, X, omega)
+            ]
+        )
+        / p.A_tau
+    )
     omitted = np.empty(omega.size)
     for h in np.unique(H):  # the points of one truncation at once
         omitted[H == h] = multiharmonic.omitted_harmonics(replace(p, harmonics=int(h)), X[H == h, : 2 * h])
@@ -98,7 +116,16 @@ def records(fam, cols, **fields):
     inner = ~np.isin(fam["point"], ENDS)
     folds = np.where(np.isin(fam["point"], FOLDS), fam["point"], "")[inner]
     X, omega, H = fam["coefficients"][inner], fam["omega"][inner], fam["harmonics"][inner]
-    return multiharmonic.bifurcation_records(fam["problem"], X, omega, H, folds, np.zeros(folds.size, dtype=int), cols["critical_multiplier"][inner], **fields)
+    return multiharmonic.bifurcation_records(
+        fam["problem"],
+        X,
+        omega,
+        H,
+        folds,
+        np.zeros(folds.size, dtype=int),
+        cols["critical_multiplier"][inner],
+        **fields,
+    )
 
 
 def stable_runs(freq_hz, stable):
@@ -108,7 +135,9 @@ def stable_runs(freq_hz, stable):
     unstable ones) bounds runs rather than making one.
     """
     edges = np.flatnonzero(np.diff(np.concatenate([[0], stable.astype(int), [0]])))
-    return [(float(freq_hz[i:j].min()), float(freq_hz[i:j].max())) for i, j in zip(edges[0::2], edges[1::2]) if j - i >= 2]
+    return [
+        (float(freq_hz[i:j].min()), float(freq_hz[i:j].max())) for i, j in zip(edges[0::2], edges[1::2]) if j - i >= 2
+    ]
 
 
 class Tables:
@@ -158,7 +187,9 @@ class Tables:
             if stable.any():
                 row.update(stable_from_Hz=f[stable].min(), stable_to_Hz=f[stable].max())
             n = f.size
-            for key, v in dict({name: np.full(n, value) for name, value in keys.items()}, family=np.full(n, k), **cols).items():
+            for key, v in dict(
+                {name: np.full(n, value) for name, value in keys.items()}, family=np.full(n, k), **cols
+            ).items():
                 self.points[key] += list(v)
             self.records += records(fam, cols, family=k)
         for key in self.range_columns:
@@ -167,5 +198,16 @@ class Tables:
 
     def texts(self, points_name, ranges_name, records_name, amplitudes_Nm):
         """{file name: text} of the two tables (CSV) and the records (JSON, with the amplitudes searched)."""
-        csv = {name: stage.csv_text({k: np.array(v) for k, v in table.items()}) for name, table in ((points_name, self.points), (ranges_name, self.ranges))}
-        return dict(csv, **{records_name: json.dumps(dict(amplitudes_Nm=list(map(float, amplitudes_Nm)), bifurcation_points=self.records), indent=1) + "\n"})
+        csv = {
+            name: stage.csv_text({k: np.array(v) for k, v in table.items()})
+            for name, table in ((points_name, self.points), (ranges_name, self.ranges))
+        }
+        return dict(
+            csv,
+            **{
+                records_name: json.dumps(
+                    dict(amplitudes_Nm=list(map(float, amplitudes_Nm)), bifurcation_points=self.records), indent=1
+                )
+                + "\n"
+            },
+        )

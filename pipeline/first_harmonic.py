@@ -53,7 +53,13 @@ import numpy as np
 from scipy.optimize import brentq, minimize_scalar
 
 from pipeline import balance_kernel
-from pipeline.describing import DF_MAX_POINTS, DF_POINTS, DF_RTOL, describing_function_maclaurin, describing_function_numeric
+from pipeline.describing import (
+    DF_MAX_POINTS,
+    DF_POINTS,
+    DF_RTOL,
+    describing_function_maclaurin,
+    describing_function_numeric,
+)
 from pipeline.roots import bracketed_root, increasing_root
 
 PHASE_POINTS = 1201  # samples of phi in (0, pi) that bracket the folds
@@ -108,14 +114,28 @@ def df_law(nsee, law_name):
 
     def slope(A):
         if compiled:
-            which = balance_kernel.EXACT_STIFFNESS_MOMENT if law_name == "exact" else balance_kernel.MACLAURIN_STIFFNESS_MOMENT
+            which = (
+                balance_kernel.EXACT_STIFFNESS_MOMENT
+                if law_name == "exact"
+                else balance_kernel.MACLAURIN_STIFFNESS_MOMENT
+            )
             return _compiled_df(nsee, which, lambda th: torque_law.stiffness(th) * th, A)
         return describing_function_numeric(lambda th: torque_law.stiffness(th) * th, A)
 
     if law_name == "maclaurin":
-        return DFLaw("df_maclaurin", lambda A: describing_function_maclaurin(nsee, np.asarray(A, dtype=float)), slope, torque_law.theta_max)
+        return DFLaw(
+            "df_maclaurin",
+            lambda A: describing_function_maclaurin(nsee, np.asarray(A, dtype=float)),
+            slope,
+            torque_law.theta_max,
+        )
     if compiled:
-        return DFLaw("df_exact", lambda A: _compiled_df(nsee, balance_kernel.EXACT_TORQUE, torque_law.torque, A), slope, torque_law.theta_max)
+        return DFLaw(
+            "df_exact",
+            lambda A: _compiled_df(nsee, balance_kernel.EXACT_TORQUE, torque_law.torque, A),
+            slope,
+            torque_law.theta_max,
+        )
     return DFLaw("df_exact", lambda A: describing_function_numeric(torque_law.torque, A), slope, torque_law.theta_max)
 
 
@@ -129,7 +149,9 @@ def _compiled_df(nsee, integrand, law, A):
     if np.any(~(flat > 0)):
         raise ValueError(f"describing function needs A > 0, got min A = {flat.min()!r}")
     N, status = np.empty(flat.size), np.empty(flat.size, dtype=np.int64)
-    balance_kernel.df_trapezoid(flat, integrand, balance_kernel.compiled_law(nsee), nsee.alpha, DF_POINTS, DF_RTOL, _SINES, N, status)
+    balance_kernel.df_trapezoid(
+        flat, integrand, balance_kernel.compiled_law(nsee), nsee.alpha, DF_POINTS, DF_RTOL, _SINES, N, status
+    )
     if np.any(status):  # not finite, or not converged: numpy's rule says so, or goes on to adaptive quadrature
         N[status != 0] = describing_function_numeric(law, flat[status != 0])
     return N.reshape(A.shape)
@@ -178,7 +200,9 @@ def amplitude_at_phase(law, J, D, A_tau, phi, A_start=None):
         NaN where the root lies above law.A_max.
     """
     phi = np.asarray(phi, dtype=float)
-    start = np.full(phi.shape, np.nan) if A_start is None else np.broadcast_to(np.asarray(A_start, dtype=float), phi.shape)
+    start = (
+        np.full(phi.shape, np.nan) if A_start is None else np.broadcast_to(np.asarray(A_start, dtype=float), phi.shape)
+    )
     c = A_tau * np.cos(phi)
     d = J * (A_tau * np.sin(phi) / D) ** 2
 
@@ -353,7 +377,10 @@ def response_curve(law, J, D, A_tau, phi=None):
     if phi is None:
         phi = phase_grid(PHASE_POINTS)
     sampled, ok = _sampled_curve(law, J, D, A_tau, phi)
-    limits = [_range_limit(law, J, D, A_tau, phi[i], phi[i + 1], "leaves" if ok[i] else "returns") for i in np.flatnonzero(ok[:-1] != ok[1:])]
+    limits = [
+        _range_limit(law, J, D, A_tau, phi[i], phi[i + 1], "leaves" if ok[i] else "returns")
+        for i in np.flatnonzero(ok[:-1] != ok[1:])
+    ]
     phi, A, omega, piece = (sampled[k] for k in ("phi", "A", "omega", "piece"))
     curve = dict(
         phi=phi,
@@ -368,7 +395,21 @@ def response_curve(law, J, D, A_tau, phi=None):
     folds = []
     turns = (np.sign(slope[:-1]) * np.sign(slope[1:]) < 0) & (piece[:-1] == piece[1:])
     for i in np.flatnonzero(turns):
-        p = bracketed_root(lambda x: float(_domega_dphi(law, J, D, A_tau, np.array([x]), _amplitude_between(law, J, D, A_tau, x, phi[i : i + 2], A[i : i + 2]))[0]), phi[i], phi[i + 1], FOLD_XTOL)
+        p = bracketed_root(
+            lambda x: float(
+                _domega_dphi(
+                    law,
+                    J,
+                    D,
+                    A_tau,
+                    np.array([x]),
+                    _amplitude_between(law, J, D, A_tau, x, phi[i : i + 2], A[i : i + 2]),
+                )[0]
+            ),
+            phi[i],
+            phi[i + 1],
+            FOLD_XTOL,
+        )
         if p is None:  # the root leaves the static range between the samples: the fold to the phase grid's step
             p = phi[i + int(abs(slope[i + 1]) < abs(slope[i]))]
         a = float(_amplitude_between(law, J, D, A_tau, p, phi[i : i + 2], A[i : i + 2])[0])
@@ -483,12 +524,18 @@ def fold_curve(law, J, D, A_grid):
             end = both[0] + (np.argmin(ok[both[0] :]) if not ok[both[0] :].all() else ok.size - both[0])
             run[both[0] : end] = True
     a = np.concatenate([A[minus][::-1], junction[:1], A[plus]])
-    side = np.concatenate([np.full(minus.sum(), "minus"), np.full(junction[:1].size, "junction"), np.full(plus.sum(), "plus")])
+    side = np.concatenate(
+        [np.full(minus.sum(), "minus"), np.full(junction[:1].size, "junction"), np.full(plus.sum(), "plus")]
+    )
     A_tau = np.concatenate([roots["minus_A_tau"][minus][::-1], junction[1:2], roots["plus_A_tau"][plus]])
     omega = np.concatenate([roots["minus_omega"][minus][::-1], junction[2:], roots["plus_omega"][plus]])
     if a.size < 3:
         return dict(A=a, omega=omega, A_tau=A_tau, kind=np.full(a.size, "jump_down"), root=side)
-    turns = [i for i in range(1, a.size - 1) if (A_tau[i] - A_tau[i - 1]) * (A_tau[i + 1] - A_tau[i]) < 0 and side[i - 1] == side[i + 1]]
+    turns = [
+        i
+        for i in range(1, a.size - 1)
+        if (A_tau[i] - A_tau[i - 1]) * (A_tau[i + 1] - A_tau[i]) < 0 and side[i - 1] == side[i + 1]
+    ]
     refined = [_refine_cusp(law, J, D, side[i], *sorted((a[i - 1], a[i + 1])), A_tau[i] < A_tau[i - 1]) for i in turns]
     # a cusp that cannot be refined stays at its sample
     cusp_points = [(a[i], A_tau[i], omega[i]) if np.isnan(c[0]) else c for i, c in zip(turns, refined)]
@@ -500,7 +547,13 @@ def fold_curve(law, J, D, A_grid):
     for k in range(len(edges) - 1):
         kinds[edges[k] : edges[k + 1]] = "jump_down" if (k - main) % 2 == 0 else "jump_up"
     for i, (ac, tc, wc) in sorted(zip(turns, cusp_points), reverse=True):
-        a, A_tau, omega, kinds, side = np.insert(a, i, ac), np.insert(A_tau, i, tc), np.insert(omega, i, wc), np.insert(kinds, i, "cusp"), np.insert(side, i, side[i])
+        a, A_tau, omega, kinds, side = (
+            np.insert(a, i, ac),
+            np.insert(A_tau, i, tc),
+            np.insert(omega, i, wc),
+            np.insert(kinds, i, "cusp"),
+            np.insert(side, i, side[i]),
+        )
     return dict(A=a, omega=omega, A_tau=A_tau, kind=kinds.astype(str), root=side)
 
 
@@ -518,7 +571,12 @@ def _with_hidden_gaps(law, J, D, A):
     dips = np.flatnonzero((disc[1:-1] > 0) & (disc[1:-1] <= disc[:-2]) & (disc[1:-1] <= disc[2:])) + 1
     inside = []
     for i in dips:
-        m = minimize_scalar(lambda x: float(fold_roots(law, J, D, np.array([x]))["discriminant"][0]), bounds=(A[i - 1], A[i + 1]), method="bounded", options={"xatol": 1e-13})
+        m = minimize_scalar(
+            lambda x: float(fold_roots(law, J, D, np.array([x]))["discriminant"][0]),
+            bounds=(A[i - 1], A[i + 1]),
+            method="bounded",
+            options={"xatol": 1e-13},
+        )
         if m.fun < 0:
             inside.append(m.x)
     return np.sort(np.concatenate([A, inside])) if inside else A
@@ -637,7 +695,15 @@ def zero_db_point(law, J, D, A_tau):
         hi *= 2
     if law.N(np.array([hi]))[0] * hi < A_tau:
         return None
-    A_T = float(increasing_root(lambda x, i: law.N(x) * x - A_tau, lambda x, i: law.slope(x), np.array([0.0]), np.array([hi]), np.array([0.5 * hi]))[0])
+    A_T = float(
+        increasing_root(
+            lambda x, i: law.N(x) * x - A_tau,
+            lambda x, i: law.slope(x),
+            np.array([0.0]),
+            np.array([hi]),
+            np.array([0.5 * hi]),
+        )[0]
+    )
     k = J * A_tau / (D**2 * A_T)
     if k < 0.5:
         return None
@@ -715,12 +781,16 @@ def point_at_frequency(law, J, D, A_tau, omega, branch="low", phase_points=201):
     phis, above = curve["phi"][on], curve["omega"][on] > omega
     crossings = np.flatnonzero(above[:-1] != above[1:])
     if not crossings.size:
-        raise ValueError(f"the {branch}-frequency branch of the balance at A_tau = {A_tau!r} N m does not reach omega = {omega!r} rad/s within A <= {law.A_max!r} rad")
+        raise ValueError(
+            f"the {branch}-frequency branch of the balance at A_tau = {A_tau!r} N m does not reach omega = {omega!r} rad/s within A <= {law.A_max!r} rad"
+        )
     i = crossings[0] if branch == "low" else crossings[-1]
     As = curve["A"][on][i : i + 2]
     phi = phase_at_frequency(law, J, D, A_tau, omega, phis[i], phis[i + 1], As)
     if phi is None:
-        raise ValueError(f"the {branch}-frequency branch of the balance at A_tau = {A_tau!r} N m leaves A <= {law.A_max!r} rad between the phases that bracket omega = {omega!r} rad/s")
+        raise ValueError(
+            f"the {branch}-frequency branch of the balance at A_tau = {A_tau!r} N m leaves A <= {law.A_max!r} rad between the phases that bracket omega = {omega!r} rad/s"
+        )
     return float(_amplitude_between(law, J, D, A_tau, phi, phis[i : i + 2], As)[0]), phi
 
 

@@ -47,7 +47,10 @@ def _df_rows(params, law, c):
     keep = c["A_tau"] <= A_max
     kind, A_tau, omega, A = c["kind"][keep], c["A_tau"][keep], c["omega"][keep], c["A"][keep]
     residual = np.abs(first_harmonic.residual(law, J, D, A_tau, A, omega))
-    rows = [(law.name, k, t, w / (2 * np.pi), a, 1, r, np.nan, "ok" if r <= RESIDUAL_TOL else "residual") for k, t, w, a, r in zip(kind, A_tau, omega, A, residual)]
+    rows = [
+        (law.name, k, t, w / (2 * np.pi), a, 1, r, np.nan, "ok" if r <= RESIDUAL_TOL else "residual")
+        for k, t, w, a, r in zip(kind, A_tau, omega, A, residual)
+    ]
     return rows or [(law.name, "no_fold", np.nan, np.nan, np.nan, 1, np.nan, np.nan, "no_fold")]
 
 
@@ -79,7 +82,9 @@ def _problem(params, point):
     """The multi-harmonic Problem of a record of nfr_orbits.json (scaled as multiharmonic.branch scales)."""
     nsee, J, D = params.nsee, params.actuator.J_act, params.actuator.D_act
     x_ref = float(amplitude_from_torque(nsee.law("exact"), point["amplitude_Nm"]))
-    return multiharmonic.Problem(nsee, J, D, point["amplitude_Nm"], point["harmonics"], x_ref, 2 * np.pi * params.experiment.sweep_freq_max_Hz)
+    return multiharmonic.Problem(
+        nsee, J, D, point["amplitude_Nm"], point["harmonics"], x_ref, 2 * np.pi * params.experiment.sweep_freq_max_Hz
+    )
 
 
 def _trace(system, y, A_max, omega_max):
@@ -110,7 +115,15 @@ def _mh_curves(params, orbits):
     top = [p for p in orbits["zero_db_points"] if p["amplitude_Nm"] == a_start]
     if top:
         system = two_parameter.ZeroDbSystem(_problem(params, top[0]))
-        y0 = two_parameter.polish(system, np.concatenate([np.array(top[0]["coefficients"]) / system.p.x_ref, [2 * np.pi * top[0]["freq_Hz"] / system.p.omega_ref, 1.0]]))
+        y0 = two_parameter.polish(
+            system,
+            np.concatenate(
+                [
+                    np.array(top[0]["coefficients"]) / system.p.x_ref,
+                    [2 * np.pi * top[0]["freq_Hz"] / system.p.omega_ref, 1.0],
+                ]
+            ),
+        )
         zero = None if y0 is None else (system, *_trace(system, y0, A_max, omega_max))
     # off the 0 dB curve: below its turn the gain never rises above 1 and falls back; with no curve
     # at all, the largest amplitude's branch has no 0 dB crossing inside the sweep range, or it did not start
@@ -141,7 +154,19 @@ def _mh_rows(folds):
         omitted = multiharmonic.omitted_harmonic(q, x)
         kind = "cusp" if i in turns else kinds[sum(t < i for t in turns) % 2]
         status = "ok" if omitted <= multiharmonic.HB_RTOL else "truncated"
-        rows.append(("multiharmonic", kind, a, w / (2 * np.pi), float(multiharmonic.deflection_amplitude(p, x[None])[0]), p.harmonics, residual, omitted, status))
+        rows.append(
+            (
+                "multiharmonic",
+                kind,
+                a,
+                w / (2 * np.pi),
+                float(multiharmonic.deflection_amplitude(p, x[None])[0]),
+                p.harmonics,
+                residual,
+                omitted,
+                status,
+            )
+        )
     return rows
 
 
@@ -183,7 +208,9 @@ def _mh_bandwidths(folds, zero, off, grid):
         if folds is not None:
             d, u = _on_curve(fsys, fpts, *down_run, a), _on_curve(fsys, fpts, *up_run, a)
         w_up, w_down = (None, None) if d is None or u is None else (fsys.point(u)[1], fsys.point(d)[1])
-        if w_up is None or not w_up <= w0 <= w_down:  # the fold curve followed is not the one whose band holds this 0 dB point
+        if (
+            w_up is None or not w_up <= w0 <= w_down
+        ):  # the fold curve followed is not the one whose band holds this 0 dB point
             out.append((np.nan, np.nan, w0, "false", "no_fold_curve"))
             continue
         out.append((w_up, w_down, w0, "false", "found"))
@@ -216,7 +243,17 @@ def build(params, results):
     df_laws = {law.name: law for law in (first_harmonic.df_law(nsee, name) for name in ("maclaurin", "exact"))}
     df_curves = {name: first_harmonic.fold_curve(law, J, D, _df_amplitudes(law)) for name, law in df_laws.items()}
     rows = [r for name, law in df_laws.items() for r in _df_rows(params, law, df_curves[name])] + _mh_rows(folds)
-    names = ("method", "kind", "amplitude_Nm", "freq_Hz", "deflection_rad", "harmonics", "residual", "omitted", "status")
+    names = (
+        "method",
+        "kind",
+        "amplitude_Nm",
+        "freq_Hz",
+        "deflection_rad",
+        "harmonics",
+        "residual",
+        "omitted",
+        "status",
+    )
     fold_csv = stage.csv_text({k: np.array([r[i] for r in rows]) for i, k in enumerate(names)})
 
     grid = np.concatenate([np.geomspace(GRID_FROM, 1.0, GRID_POINTS) * amps.max(), amps])
@@ -224,14 +261,35 @@ def build(params, results):
     order = np.argsort(grid, kind="stable")
     grid, point = grid[order], point[order]
     hz = 1 / (2 * np.pi)
-    table = {k: [] for k in ("method", "point", "amplitude_Nm", "guaranteed_Hz", "guaranteed_status", "best_case_Hz", "best_case_status", "zero_db_Hz", "zero_db_status", "zero_db_stable")}
+    table = {
+        k: []
+        for k in (
+            "method",
+            "point",
+            "amplitude_Nm",
+            "guaranteed_Hz",
+            "guaranteed_status",
+            "best_case_Hz",
+            "best_case_status",
+            "zero_db_Hz",
+            "zero_db_status",
+            "zero_db_stable",
+        )
+    }
     for method in BRANCH_METHODS:
-        values = _mh_bandwidths(folds, zero, off, grid) if method == "multiharmonic" else [_df_bandwidths(df_laws[method], J, D, a, df_curves[method]) for a in grid]
+        values = (
+            _mh_bandwidths(folds, zero, off, grid)
+            if method == "multiharmonic"
+            else [_df_bandwidths(df_laws[method], J, D, a, df_curves[method]) for a in grid]
+        )
         for a, pt, (g, b, z, stable, status) in zip(grid, point, values):
             zero_status = "found" if np.isfinite(z) else status
             for k, v in zip(table, (method, pt, a, g * hz, status, b * hz, status, z * hz, zero_status, stable)):
                 table[k].append(v)
-    return {"fold_curves.csv": fold_csv, "bandwidth_curves.csv": stage.csv_text({k: np.array(v) for k, v in table.items()})}
+    return {
+        "fold_curves.csv": fold_csv,
+        "bandwidth_curves.csv": stage.csv_text({k: np.array(v) for k, v in table.items()}),
+    }
 
 
 if __name__ == "__main__":

@@ -6,8 +6,8 @@ milliseconds). It hands its argv, working folder, environment and its
 stdin, stdout and stderr to a fork server over a Unix socket; the server
 forks a child that runs the stage in them and, as its parent, tells the
 client its exit status. The server imported numpy, SciPy, matplotlib and
-numba once (PRELOAD: about a second of the 1-2 s each stage process spent
-importing them), and hides them from the garbage collector (gc.freeze);
+numba once (PRELOAD: most of what a fresh stage process spends its time
+on), and hides them from the garbage collector (gc.freeze);
 it never imports a module of this repository, so every child imports the
 stage's current code afresh. A child is the stage, as ``python -m`` runs
 it: its output is written where make expects it, it exits with the
@@ -69,9 +69,8 @@ STYLE_FILE = os.path.join("pipeline", "figures", "paper.mplstyle")
 # derivations) is left to that stage: loaded here, it would be loaded once all
 # the same, and every stage would wait for it. The numerical libraries come
 # first: a cold build's first stages compute, and one started during the
-# preload (serve) finds them loaded, and numba warm, a second sooner. The
-# standard library comes with them, but for tomllib: every stage reads its
-# params file (2 ms a stage).
+# preload (serve) finds them loaded, and numba warm, sooner. The standard
+# library comes with them, but for tomllib: every stage reads its params file.
 PRELOAD = (
     "tomllib",
     "numpy",
@@ -113,7 +112,9 @@ def idle_seconds(environ=os.environ):
 def _environment_files():
     """The venv's site-packages folder and pyvenv.cfg: what a reinstall changes (sys.prefix is the base Python's under -S)."""
     venv = os.path.dirname(os.path.dirname(os.path.abspath(sys.executable)))
-    return os.path.join(venv, "lib", f"python{sys.version_info[0]}.{sys.version_info[1]}", "site-packages"), os.path.join(venv, "pyvenv.cfg")
+    return os.path.join(
+        venv, "lib", f"python{sys.version_info[0]}.{sys.version_info[1]}", "site-packages"
+    ), os.path.join(venv, "pyvenv.cfg")
 
 
 def socket_folder(environ=os.environ):
@@ -149,7 +150,13 @@ def address(environ=os.environ, cwd=None):
     if folder is None:
         return None
     here = os.path.realpath(__file__)
-    stamp = [os.path.realpath(sys.executable), here, os.stat(here).st_mtime_ns, os.path.realpath(cwd or os.getcwd()), os.getuid()]
+    stamp = [
+        os.path.realpath(sys.executable),
+        here,
+        os.stat(here).st_mtime_ns,
+        os.path.realpath(cwd or os.getcwd()),
+        os.getuid(),
+    ]
     for path in _environment_files():
         stamp.append(os.stat(path).st_mtime_ns if os.path.exists(path) else None)
     stamp.append(sorted((k, v) for k, v in environ.items() if k.startswith(_KEY_VARIABLES)))
@@ -258,7 +265,10 @@ def client(module, args):
         _exec_directly(module, args)
     request = marshal.dumps({"argv": [module, *args], "cwd": os.getcwd(), "env": dict(os.environ)})
     try:
-        sock.sendmsg([struct.pack("!Q", len(request)), request], [(socket.SOL_SOCKET, socket.SCM_RIGHTS, struct.pack(f"{_FDS}i", *range(_FDS)))])
+        sock.sendmsg(
+            [struct.pack("!Q", len(request)), request],
+            [(socket.SOL_SOCKET, socket.SCM_RIGHTS, struct.pack(f"{_FDS}i", *range(_FDS)))],
+        )
         reply = _recv_exact(sock, 9)
     except OSError:
         reply = None
@@ -304,9 +314,8 @@ def _preload(between=lambda: None):
         except ImportError:
             pass  # a stage that needs it says so itself
     # What is loaded now lives as long as every child: out of the collector's
-    # sight. A child's full collection walked these 250 000 objects and wrote
-    # to each one's page (copied on write), 0.2 s each; a figure stage ran one
-    # or two of them.
+    # sight, or a child's full collection would walk every object of it and
+    # write to each one's page (copied on write).
     gc.freeze()
     between()
 
@@ -351,7 +360,7 @@ def _warm_numba():
 
     Loading a stage's cached kernels first builds the target context, its
     typing and lowering registries and the runtime, once per process:
-    about 0.8 s of each compiled stage. This kernel itself is not cached.
+    otherwise paid by each compiled stage. This kernel itself is not cached.
     """
     try:
         import math

@@ -148,7 +148,13 @@ def harmonic_balance_backbone(nsee, J, A):
     """
     A = np.asarray(A, dtype=float)
     base = mh.Problem(nsee, J, 0.0, 0.0, mh.MIN_HARMONICS, 1.0, 1.0)
-    out = dict(omega=np.full(A.size, np.nan), harmonics=np.zeros(A.size, dtype=int), residual=np.full(A.size, np.nan), omitted=np.full(A.size, np.nan), status=np.full(A.size, "not_converged", dtype=object))
+    out = dict(
+        omega=np.full(A.size, np.nan),
+        harmonics=np.zeros(A.size, dtype=int),
+        residual=np.full(A.size, np.nan),
+        omitted=np.full(A.size, np.nan),
+        status=np.full(A.size, "not_converged", dtype=object),
+    )
     a, omega, H = None, None, mh.MIN_HARMONICS
     for i, amp in enumerate(A):
         if a is None:  # the DF's orbit: a_1 = A at sqrt(N(A) / J)
@@ -167,7 +173,12 @@ def harmonic_balance_backbone(nsee, J, A):
             x[0::2] = a
             omitted = mh.omitted_harmonic(replace(problem, A_tau=J * omega**2 * abs(a[0])), x)
             if omitted <= mh.HB_RTOL or H >= mh.MAX_HARMONICS:
-                out["omega"][i], out["harmonics"][i], out["residual"][i], out["omitted"][i] = omega, H, residual, omitted
+                out["omega"][i], out["harmonics"][i], out["residual"][i], out["omitted"][i] = (
+                    omega,
+                    H,
+                    residual,
+                    omitted,
+                )
                 out["status"][i] = "ok" if omitted <= mh.HB_RTOL else "truncated"
                 break
             H = min(H + max(1, H // 4), mh.MAX_HARMONICS)

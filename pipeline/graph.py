@@ -128,10 +128,10 @@ def _read(path):
     return _Module(ast.get_docstring(tree) or "", repr(found), tuple(names))
 
 
-# Parsing the 84 modules' syntax trees took 0.3 s of each stage that lists
-# every stage (the two indexes, the report): ``python -m pipeline.graph``
-# keeps what it read of each module here, under the SHA-256 of its bytes, and
-# a module whose bytes have another hash is parsed again.
+# Parsing every module's syntax tree again in each stage that lists every
+# stage (the two indexes, the report) is wasted work: ``python -m
+# pipeline.graph`` keeps what it read of each module here, under the SHA-256
+# of its bytes, and a module whose bytes have another hash is parsed again.
 CACHE = REPO / "build" / "graph_cache.json"
 
 
@@ -248,7 +248,11 @@ def _writes(path, d):
     if figures:
         return figures, {f.files: f.about for f in figures}, tuple(dict.fromkeys(r for f in figures for r in f.reads))
     if "WRITES" in d:
-        return (), {(k,) if isinstance(k, str) else tuple(k): v for k, v in d["WRITES"].items()}, tuple(d.get("READS", ()))
+        return (
+            (),
+            {(k,) if isinstance(k, str) else tuple(k): v for k, v in d["WRITES"].items()},
+            tuple(d.get("READS", ())),
+        )
     return (), {}, ()
 
 
@@ -341,7 +345,16 @@ def readme(folder, intro, outro):
         if s.folder != folder:
             continue
         if s.figures:
-            found += [(f.label, s.path, f.files, (f"beyond the paper (`{f.label}`): " if f.label.startswith("beyond:") else f"`{f.label}`: ") + f.about) for f in s.figures]
+            found += [
+                (
+                    f.label,
+                    s.path,
+                    f.files,
+                    (f"beyond the paper (`{f.label}`): " if f.label.startswith("beyond:") else f"`{f.label}`: ")
+                    + f.about,
+                )
+                for f in s.figures
+            ]
         else:
             found += [("", s.path, group, about) for group, about in s.writes.items()]
     rows = [f"| {_names(files)} | `{path}` | {about} |" for _, path, files, about in sorted(found, key=rank)]
@@ -356,7 +369,11 @@ FOLDER_VARIABLE = {"results": "$(RES)", "paper_figs": "$(FIGS)", "shared": SHARE
 def makefile():
     """The rules of every stage, and the lists RESULTS and PAPER_FIGS, as Make text."""
     check()
-    lines = ["# Written by pipeline/graph.py from the stage modules' declarations; do not edit.", "", f"SHARED := {SHARED_FOLDER}"]
+    lines = [
+        "# Written by pipeline/graph.py from the stage modules' declarations; do not edit.",
+        "",
+        f"SHARED := {SHARED_FOLDER}",
+    ]
     for folder, var in (("results", "RESULTS"), ("paper_figs", "PAPER_FIGS")):
         files = [f"{FOLDER_VARIABLE[folder]}/{n}" for s in stages() if s.folder == folder for n in s.outputs]
         lines.append(f"{var} := " + " ".join(files))
@@ -367,7 +384,11 @@ def makefile():
         targets = " ".join(f"{out}/{n}" for n in s.outputs)
         reads = [f"{SHARED_FOLDER if n in shared else '$(RES)'}/{n}" for n in s.reads]
         prereqs = [s.path, *s.imports, *s.data, *reads] + ([] if s.folder == "shared" else ["$(PARAMS)"])
-        args = SHARED_FOLDER if s.folder == "shared" else "$(PARAMS) $(RES)" + (" $(FIGS)" if s.folder == "paper_figs" else "")
+        args = (
+            SHARED_FOLDER
+            if s.folder == "shared"
+            else "$(PARAMS) $(RES)" + (" $(FIGS)" if s.folder == "paper_figs" else "")
+        )
         lines += [
             f"# {s.summary}",
             f"{targets} &: {' '.join(prereqs)} | $(VENV_STAMP) $(BYTECODE)",

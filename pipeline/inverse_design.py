@@ -139,7 +139,14 @@ def search(req, J, D, grid=5, keep=3):
             continue
         span = [(req.R[1] - req.R[0]) / grid, (req.r[1] - req.r[0]) / grid]
         simplex = np.array([[R, r], [R - span[0] / 2, r], [R, r - span[1] / 2]])
-        res = minimize(_objective, [R, r], args=(req, J, D), method="Nelder-Mead", bounds=[req.R, req.r], options=dict(initial_simplex=simplex, xatol=1e-4, fatol=1e-6, maxfev=60))
+        res = minimize(
+            _objective,
+            [R, r],
+            args=(req, J, D),
+            method="Nelder-Mead",
+            bounds=[req.R, req.r],
+            options=dict(initial_simplex=simplex, xatol=1e-4, fatol=1e-6, maxfev=60),
+        )
         R_o, r_o = res.x if np.isfinite(res.fun) and res.fun <= value else (R, r)
         K_mac = smallest_scale(R_o, r_o, req, J, D)
         K = smallest_scale(R_o, r_o, req, J, D, "exact", bracket=(0.8 * K_mac, 1.25 * K_mac), points=401)
@@ -147,7 +154,9 @@ def search(req, J, D, grid=5, keep=3):
     found.sort(key=lambda d: (d.compliance, d.n_springs))
     unique = []
     for d in found:
-        if not any(abs(d.R - u.R) < DISTINCT_M and abs(d.r - u.r) < DISTINCT_M and d.n_springs == u.n_springs for u in unique):
+        if not any(
+            abs(d.R - u.R) < DISTINCT_M and abs(d.r - u.r) < DISTINCT_M and d.n_springs == u.n_springs for u in unique
+        ):
             unique.append(d)
     return unique
 
@@ -174,7 +183,12 @@ def _springs(K, R, r, req, J, D):
 
 def params_text(base_text, design):
     """The base params file with its [nsee] values replaced by the design's."""
-    values = {"n_springs": str(int(design.n_springs)), "k_s_N_per_mm": repr(float(design.k_s / N_PER_MM)), "R_mm": repr(float(design.R / MM)), "r_mm": repr(float(design.r / MM))}
+    values = {
+        "n_springs": str(int(design.n_springs)),
+        "k_s_N_per_mm": repr(float(design.k_s / N_PER_MM)),
+        "R_mm": repr(float(design.R / MM)),
+        "r_mm": repr(float(design.r / MM)),
+    }
     text = base_text
     for key, value in values.items():
         text, count = re.subn(rf"(?m)^({key}\s*=\s*)[^#\n]*?(\s*(#.*)?)$", rf"\g<1>{value}\g<2>", text)
@@ -204,8 +218,16 @@ def _parser():
     )
     p.add_argument("base", help="params file giving J_act, D_act and the experiment settings")
     p.add_argument("--torque", required=True, metavar="MIN:MAX", help="torque amplitude range [N m]")
-    p.add_argument("--target", required=True, action="append", metavar="A_TAU:F", help="guaranteed bandwidth of at least F [Hz] at torque amplitude A_TAU [N m]; repeatable")
-    p.add_argument("--max-deflection-rad", required=True, type=float, help="largest static deflection at the largest torque [rad]")
+    p.add_argument(
+        "--target",
+        required=True,
+        action="append",
+        metavar="A_TAU:F",
+        help="guaranteed bandwidth of at least F [Hz] at torque amplitude A_TAU [N m]; repeatable",
+    )
+    p.add_argument(
+        "--max-deflection-rad", required=True, type=float, help="largest static deflection at the largest torque [rad]"
+    )
     p.add_argument("--n", default="1:8", metavar="LO:HI", help="number of springs (default 1:8)")
     p.add_argument("--k-s", default="1:200", metavar="LO:HI", help="spring rate [N/mm] (default 1:200)")
     p.add_argument("--R", default="20:150", metavar="LO:HI", help="long bar [mm] (default 20:150)")
@@ -267,10 +289,14 @@ def main(argv=None):
     if not designs:
         print("no design meets the requirements within the bounds", file=sys.stderr)
         return 1
-    print(f"{'rank':>4} {'n':>3} {'k_s [N/mm]':>11} {'R [mm]':>8} {'r [mm]':>8} {'N_tau(tau_min) [N m/rad]':>25} {'theta(tau_max) [rad]':>21}  guaranteed bandwidth [Hz]")
+    print(
+        f"{'rank':>4} {'n':>3} {'k_s [N/mm]':>11} {'R [mm]':>8} {'r [mm]':>8} {'N_tau(tau_min) [N m/rad]':>25} {'theta(tau_max) [rad]':>21}  guaranteed bandwidth [Hz]"
+    )
     for i, d in enumerate(designs[: args.top], 1):
         bw = ", ".join(f"{b:.2f} at {a:g} N m" for b, (a, _) in zip(d.bandwidth_hz, req.targets))
-        print(f"{i:>4} {d.n_springs:>3} {d.k_s / N_PER_MM:>11.4f} {d.R / MM:>8.3f} {d.r / MM:>8.3f} {d.compliance:>25.4f} {d.deflection:>21.4f}  {bw}")
+        print(
+            f"{i:>4} {d.n_springs:>3} {d.k_s / N_PER_MM:>11.4f} {d.R / MM:>8.3f} {d.r / MM:>8.3f} {d.compliance:>25.4f} {d.deflection:>21.4f}  {bw}"
+        )
     if args.out:
         text = params_text(base_text, designs[0])
         parse(text, source=args.out)  # the file it writes is a valid params file

@@ -75,7 +75,16 @@ def law_constants(nsee):
         SI, each formed as pipeline.nsee forms it.
     """
     R, r = nsee.R, nsee.r
-    return np.array([4 * nsee.n_springs * nsee.k_s * (R * r) ** 2, (R - r) ** 2, 4 * R * r, R - r, nsee.torque_scale, (R - r) * R * r])
+    return np.array(
+        [
+            4 * nsee.n_springs * nsee.k_s * (R * r) ** 2,
+            (R - r) ** 2,
+            4 * R * r,
+            R - r,
+            nsee.torque_scale,
+            (R - r) * R * r,
+        ]
+    )
 
 
 @njit(cache=True, inline="always")
@@ -108,7 +117,9 @@ def _settle(p, h_theta, h_v, h_q, h_m, r_theta, r_v, Tj, A_tau, Mh, t_max, on_ga
     """(P found, drifting, stop) of one case at the end of its p-th period (simulate._settle_test)."""
     changes = np.empty(MAX_SUBHARMONIC)
     for P in range(1, MAX_SUBHARMONIC + 1):
-        changes[P - 1] = _nan_max(abs(h_theta[0] - h_theta[P]) / _range_max(r_theta, P), abs(h_v[0] - h_v[P]) / _range_max(r_v, P))
+        changes[P - 1] = _nan_max(
+            abs(h_theta[0] - h_theta[P]) / _range_max(r_theta, P), abs(h_v[0] - h_v[P]) / _range_max(r_v, P)
+        )
     one_period = changes[0]
     timed_out = p >= 2 and p * Tj >= t_max
     energy_change0, drift0 = 0.0, 0.0
@@ -182,7 +193,28 @@ def _forcing(A_tau, M):
 
 
 @njit(cache=True)
-def _period(theta, v, q, qm, physical, N, law, A_tau, force, M, h, J, D, jac, every, c, samples, n_samples, t_offset, steps_before):
+def _period(
+    theta,
+    v,
+    q,
+    qm,
+    physical,
+    N,
+    law,
+    A_tau,
+    force,
+    M,
+    h,
+    J,
+    D,
+    jac,
+    every,
+    c,
+    samples,
+    n_samples,
+    t_offset,
+    steps_before,
+):
     """One input period of RK4 from (theta, v) at forcing phase 0 (pipeline.rk4.rk4_step's stages).
 
     With ``jac``, the same steps linearised alongside: the period map's
@@ -237,7 +269,9 @@ def _scaled(a, b, r_a, r_b):
 
 
 @njit(cache=True)
-def _shoot(theta0, v0, F0, G0, m00, m01, m10, m11, r_theta, r_v, physical, N, law, A_tau, force, M, h, J, D, rtol, samples):
+def _shoot(
+    theta0, v0, F0, G0, m00, m01, m10, m11, r_theta, r_v, physical, N, law, A_tau, force, M, h, J, D, rtol, samples
+):
     """Newton on the period map from the run's state x0 = (theta0, v0), given phi_T(x0) - x0 = (F0, G0) and its monodromy.
 
     Sec. IV's steady state solved, not waited for: x* with phi_T(x*) = x*,
@@ -264,7 +298,9 @@ def _shoot(theta0, v0, F0, G0, m00, m01, m10, m11, r_theta, r_v, physical, N, la
         if _scaled(theta + d_theta - theta0, v + d_v - v0, r_theta, r_v) > SHOOT_REACH:
             return False, it, theta, v, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 0.0
         theta, v = theta + d_theta, v + d_v
-        th1, v1, q, qm, r_theta, r_v, _, m00, m01, m10, m11 = _period(theta, v, 0.0, 0.0, physical, N, law, A_tau, force, M, h, J, D, True, 0, 0, samples, 0, 0.0, 0)
+        th1, v1, q, qm, r_theta, r_v, _, m00, m01, m10, m11 = _period(
+            theta, v, 0.0, 0.0, physical, N, law, A_tau, force, M, h, J, D, True, 0, 0, samples, 0, 0.0, 0
+        )
         F, G = th1 - theta, v1 - v
         new = _scaled(F, G, r_theta, r_v)
         if not new < residual:
@@ -323,7 +359,28 @@ def _approaches(h_theta, h_v, theta_s, v_s, m00, m01, m10, m11, r_theta, r_v):
 
 
 @njit(cache=True)
-def _run_case(c, physical, N, A_tau, M, h, t_max, theta0, v0, J, D, law, on_gain, rtol, shoot, every, t_offset, samples, out, flags):
+def _run_case(
+    c,
+    physical,
+    N,
+    A_tau,
+    M,
+    h,
+    t_max,
+    theta0,
+    v0,
+    J,
+    D,
+    law,
+    on_gain,
+    rtol,
+    shoot,
+    every,
+    t_offset,
+    samples,
+    out,
+    flags,
+):
     """Case c from (theta0, v0) until its settling test (or, with ``shoot``, its shooting) stops it; outcomes into out[c], flags[c]."""
     H = MAX_SUBHARMONIC
     h_theta = np.full(H + 1, np.nan)
@@ -341,8 +398,33 @@ def _run_case(c, physical, N, A_tau, M, h, t_max, theta0, v0, J, D, law, on_gain
     force = _forcing(A_tau, M)
     shot = 0  # periods integrated by the shooting's Newton steps
     while True:
-        jac = shoot and period >= next_try and _scaled(h_theta[0] - h_theta[1], h_v[0] - h_v[1], r_theta[0], r_v[0]) <= SHOOT_FROM
-        theta, v, q, qm, theta_range, v_range, n_samples, m00, m01, m10, m11 = _period(theta, v, q, qm, physical, N, law, A_tau, force, M, h, J, D, jac, every, c, samples, n_samples, t_offset, period * M)
+        jac = (
+            shoot
+            and period >= next_try
+            and _scaled(h_theta[0] - h_theta[1], h_v[0] - h_v[1], r_theta[0], r_v[0]) <= SHOOT_FROM
+        )
+        theta, v, q, qm, theta_range, v_range, n_samples, m00, m01, m10, m11 = _period(
+            theta,
+            v,
+            q,
+            qm,
+            physical,
+            N,
+            law,
+            A_tau,
+            force,
+            M,
+            h,
+            J,
+            D,
+            jac,
+            every,
+            c,
+            samples,
+            n_samples,
+            t_offset,
+            period * M,
+        )
         period += 1
         for k in range(H, 0, -1):
             h_theta[k], h_v[k] = h_theta[k - 1], h_v[k - 1]
@@ -353,13 +435,43 @@ def _run_case(c, physical, N, A_tau, M, h, t_max, theta0, v0, J, D, law, on_gain
         h_theta[0], h_v[0], h_q[0], h_m[0], r_theta[0], r_v[0] = theta, v, q, qm, theta_range, v_range
         if period == 2:
             out[c, 0] = math.sqrt(2 * (h_q[0] - h_q[1]) / Tj) / A_tau
-        P_found, drifts, stop = _settle(period, h_theta, h_v, h_q, h_m, r_theta, r_v, Tj, A_tau, M * h, t_max, on_gain, rtol)
+        P_found, drifts, stop = _settle(
+            period, h_theta, h_v, h_q, h_m, r_theta, r_v, Tj, A_tau, M * h, t_max, on_gain, rtol
+        )
         if jac and not stop:
-            found, extra, th_s, v_s, q_s, r_s, rv_s, s00, s01, s10, s11 = _shoot(h_theta[1], h_v[1], theta - h_theta[1], v - h_v[1], m00, m01, m10, m11, theta_range, v_range, physical, N, law, A_tau, force, M, h, J, D, rtol, samples)
+            found, extra, th_s, v_s, q_s, r_s, rv_s, s00, s01, s10, s11 = _shoot(
+                h_theta[1],
+                h_v[1],
+                theta - h_theta[1],
+                v - h_v[1],
+                m00,
+                m01,
+                m10,
+                m11,
+                theta_range,
+                v_range,
+                physical,
+                N,
+                law,
+                A_tau,
+                force,
+                M,
+                h,
+                J,
+                D,
+                rtol,
+                samples,
+            )
             if found and _approaches(h_theta, h_v, th_s, v_s, s00, s01, s10, s11, r_s, rv_s):
                 out[c, 1] = math.sqrt(2 * q_s / Tj) / A_tau
                 out[c, 2], out[c, 3], out[c, 4] = th_s, v_s, r_s
-                flags[c, 0], flags[c, 1], flags[c, 2], flags[c, 3], flags[c, 4] = 1, period, False, n_samples, shot + extra
+                flags[c, 0], flags[c, 1], flags[c, 2], flags[c, 3], flags[c, 4] = (
+                    1,
+                    period,
+                    False,
+                    n_samples,
+                    shot + extra,
+                )
                 return
             shot += extra
             next_try = period + max(SHOOT_WAIT, period // 2)
@@ -373,7 +485,28 @@ def _run_case(c, physical, N, A_tau, M, h, t_max, theta0, v0, J, D, law, on_gain
 
 
 @njit(cache=True, parallel=True)
-def run_cases(physical, N, A_tau, M, h, t_max, theta0, v0, J, D, law, on_gain, rtol, shoot, every, t_offset, samples, out, flags, threads):
+def run_cases(
+    physical,
+    N,
+    A_tau,
+    M,
+    h,
+    t_max,
+    theta0,
+    v0,
+    J,
+    D,
+    law,
+    on_gain,
+    rtol,
+    shoot,
+    every,
+    t_offset,
+    samples,
+    out,
+    flags,
+    threads,
+):
     """Run every case until it stops; the cases split across the cores.
 
     Parameters
@@ -419,7 +552,28 @@ def run_cases(physical, N, A_tau, M, h, t_max, theta0, v0, J, D, law, on_gain, r
     for t in prange(threads):
         # case c on thread c mod threads: neighbouring cases (similar frequencies, similar cost) spread over the threads
         for c in range(t, n, threads):
-            _run_case(c, physical[c], N[c], A_tau[c], M[c], h[c], t_max[c], theta0[c], v0[c], J, D, law, on_gain, rtol, shoot[c], every[c], t_offset[c], samples, out, flags)
+            _run_case(
+                c,
+                physical[c],
+                N[c],
+                A_tau[c],
+                M[c],
+                h[c],
+                t_max[c],
+                theta0[c],
+                v0[c],
+                J,
+                D,
+                law,
+                on_gain,
+                rtol,
+                shoot[c],
+                every[c],
+                t_offset[c],
+                samples,
+                out,
+                flags,
+            )
     return out, flags
 
 

@@ -46,7 +46,11 @@ def _free(t, mu, delta2):
     grow = np.expm1(np.where(over, 2 * root * t, 0.0))
     with np.errstate(invalid="ignore", divide="ignore"):
         c = np.where(over, 1 + 0.5 * grow, np.cos(x))
-        s = np.where(over, 0.5 * grow / np.where(over, root, 1.0), np.where(root > 0, np.sin(x) / np.where(root > 0, root, 1.0), t))
+        s = np.where(
+            over,
+            0.5 * grow / np.where(over, root, 1.0),
+            np.where(root > 0, np.sin(x) / np.where(root > 0, root, 1.0), t),
+        )
     return slow * c, slow * s
 
 
@@ -151,7 +155,9 @@ def from_state(J, D, N, A_tau, omega, theta0, v0, M, t_max, settle_rtol):
         gain_steady=np.sqrt(2 * steady / Tj) / A_tau,
         theta_end=theta_end,
         v_end=v_end,
-        deflection_max=np.maximum(amplitude, deflection_max),  # the steady amplitude is the exact maximum of the settled part
+        deflection_max=np.maximum(
+            amplitude, deflection_max
+        ),  # the steady amplitude is the exact maximum of the settled part
         steady_periods=np.where(settled, 1, 0),
         periods=periods,
     )

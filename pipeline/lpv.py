@@ -54,7 +54,14 @@ def build(params):
     doc = {
         "model": "eq. (lpv): G(s, A) = N_tau(A) / (J_act s^2 + D_act s + N_tau(A)); N_tau of eq. (df), A of eq. (nr)",
         "params": params.source,
-        "units": {"state": ["theta [rad]", "theta_dot [rad/s]"], "input": "tau_act [N m]", "output": "tau_hb [N m]", "A_rad": "rad", "N_Nm_per_rad": "N m/rad", "time": "s"},
+        "units": {
+            "state": ["theta [rad]", "theta_dot [rad/s]"],
+            "input": "tau_act [N m]",
+            "output": "tau_hb [N m]",
+            "A_rad": "rad",
+            "N_Nm_per_rad": "N m/rad",
+            "time": "s",
+        },
         "J_act_kgm2": J,
         "D_act_Nm_s_per_rad": D,
         "points": points,

@@ -74,8 +74,8 @@ FFT_HARMONICS = 64  # from this H up, the compiled residual sums by FFT: fewer o
 SAMPLES_PER_ORDER = 8  # AFT time samples per harmonic order (2H of them per odd harmonic)
 CHECK_OVERSAMPLING = 4  # samples for the omitted-harmonic check, relative to the AFT's
 # H falls by one only where the harmonic it would leave omitted is below this
-# times HB_RTOL / 100 (_Continuation.adapt). On the paper's branches the orbit at
-# H - 1 has that omitted harmonic at 0.97 to 1.11 times its value at H (3409 falls).
+# times HB_RTOL / 100 (_Continuation.adapt): the orbit at H - 1 has that omitted
+# harmonic close to, not exactly at, its value at H, and the margin covers the gap.
 DROP_MARGIN = 1.25
 NEWTON_TOL = 1e-12  # corrector: scaled residual norm
 NEWTON_MAX_ITER = 12
@@ -192,7 +192,22 @@ def residual(problem, x, omega):
     step = 2 if problem.symmetric else 1
     if problem.harmonics < FFT_HARMONICS:
         E, CS = _aft_tables(problem.harmonics, problem.samples, problem.symmetric)
-        balance_kernel.aft_residual(x, float(omega), E, CS, problem.orders, step, problem.J, problem.D, problem.A_tau, problem.forcing_index, law, R, R_x, R_w)
+        balance_kernel.aft_residual(
+            x,
+            float(omega),
+            E,
+            CS,
+            problem.orders,
+            step,
+            problem.J,
+            problem.D,
+            problem.A_tau,
+            problem.forcing_index,
+            law,
+            R,
+            R_x,
+            R_w,
+        )
     else:  # the same sums by FFT: O(N log N) instead of O(N H)
         theta = time_samples(problem, x, problem.samples)[0]
         tau, k = law_samples(problem.nsee, theta), law_samples(problem.nsee, theta, stiffness=True)
@@ -200,7 +215,23 @@ def residual(problem, x, omega):
         F = np.empty(n)  # the kernel's unnormalised sums of tau
         F[0::2], F[1::2] = Ct[problem.orders] * problem.samples, St[problem.orders] * problem.samples
         m = np.arange(0, 2 * problem.orders[-1] + 1, step)
-        balance_kernel.assemble(x, float(omega), F, 2.0 / problem.samples, np.ascontiguousarray(C[m]), np.ascontiguousarray(S[m]), problem.orders, step, problem.J, problem.D, problem.A_tau, problem.forcing_index, R, R_x, R_w)
+        balance_kernel.assemble(
+            x,
+            float(omega),
+            F,
+            2.0 / problem.samples,
+            np.ascontiguousarray(C[m]),
+            np.ascontiguousarray(S[m]),
+            problem.orders,
+            step,
+            problem.J,
+            problem.D,
+            problem.A_tau,
+            problem.forcing_index,
+            R,
+            R_x,
+            R_w,
+        )
     if not problem.symmetric:
         _hold_b0(x, R, R_x, R_w)
     return R, R_x, R_w
@@ -455,7 +486,26 @@ class _Arc:
         F, G = np.empty(n), np.empty((n, n + 1))
         y_pred, t = np.ascontiguousarray(y_pred, dtype=float), np.ascontiguousarray(t, dtype=float)
         try:
-            y, its, outcome = balance_kernel.arclength_correct(y_pred, t, p.x_ref, p.omega_ref, E, CS, p.orders, 2 if p.symmetric else 1, p.J, p.D, p.A_tau, p.forcing_index, law, not p.symmetric, NEWTON_TOL, NEWTON_MAX_ITER, F, G)
+            y, its, outcome = balance_kernel.arclength_correct(
+                y_pred,
+                t,
+                p.x_ref,
+                p.omega_ref,
+                E,
+                CS,
+                p.orders,
+                2 if p.symmetric else 1,
+                p.J,
+                p.D,
+                p.A_tau,
+                p.forcing_index,
+                law,
+                not p.symmetric,
+                NEWTON_TOL,
+                NEWTON_MAX_ITER,
+                F,
+                G,
+            )
         except np.linalg.LinAlgError:  # a singular bordered system, as arclength.correct
             return None, NEWTON_MAX_ITER
         if outcome != 0:
@@ -722,7 +772,16 @@ def _piece(cont, start, omega_lo, omega_hi, theta_limit, avoid=None):
         if np.sign(t_new[-1]) != np.sign(t[-1]):
             y_f, t_f = _refined(lambda: _refine_fold(arc, y, t), (y_new, t_new))
             kind = "jump_down" if t[-1] > 0 else "jump_up"  # a local maximum of omega, or a minimum
-            folds.append(dict(kind=kind, omega=y_f[-1] * omega_ref, coefficients=y_f[:-1] * cont.base.x_ref, harmonics=H, tangent_omega=t_f[-1], index=len(points) - 1))
+            folds.append(
+                dict(
+                    kind=kind,
+                    omega=y_f[-1] * omega_ref,
+                    coefficients=y_f[:-1] * cont.base.x_ref,
+                    harmonics=H,
+                    tangent_omega=t_f[-1],
+                    index=len(points) - 1,
+                )
+            )
         y, t, H, om = cont.adapt(y_new, t_new, H)
         points.append((y, t, H, om))
         step = min(step * (1.5 if its <= 3 else 1.0), STEP_MAX)
@@ -877,7 +936,9 @@ def branch(nsee, J, D, A_tau, omega_start, omega_end):
         if reached_top and _distance(start[0], traced[0][1][-1][0]) < JOIN_DISTANCE:
             break  # the top's orbit is the first piece's end: one piece covers the range
         if _beyond(cont.arc(start[2]), start[0], theta_limit):
-            failures.append(f"no start at {omega / (2 * np.pi):.6g} Hz ({side} end): the orbit there lies past the torque-peak deflection")
+            failures.append(
+                f"no start at {omega / (2 * np.pi):.6g} Hz ({side} end): the orbit there lies past the torque-peak deflection"
+            )
             continue
         # a second piece stops where it meets the first's end; where the first reached the top on another
         # orbit (the resonant one, its fold above the range), the second is the branch under that fold
@@ -895,10 +956,20 @@ def _assemble(cont, traced, failures):
         n = len(points)
         if side == "high":  # traversed downwards: reverse it, and its tangents
             points = [(y, -t, H, om) for y, t, H, om in reversed(points)]
-            piece_folds = [dict(f, tangent_omega=-f["tangent_omega"], index=n - 2 - f["index"]) for f in reversed(piece_folds)]
+            piece_folds = [
+                dict(f, tangent_omega=-f["tangent_omega"], index=n - 2 - f["index"]) for f in reversed(piece_folds)
+            ]
         for f in piece_folds:
             folds.append(dict(f, index=f["index"] + len(rows)))
-        ends.append(dict(piece=k, start=side, start_omega=float(points[0 if side == "low" else -1][0][-1] * base.omega_ref), end_omega=float(points[-1 if side == "low" else 0][0][-1] * base.omega_ref), status=status))
+        ends.append(
+            dict(
+                piece=k,
+                start=side,
+                start_omega=float(points[0 if side == "low" else -1][0][-1] * base.omega_ref),
+                end_omega=float(points[-1 if side == "low" else 0][0][-1] * base.omega_ref),
+                status=status,
+            )
+        )
         rows += [(p, k) for p in points]
     H_max = max([p[2] for p, _ in rows], default=MIN_HARMONICS)
     pad = np.zeros(2 * H_max)
@@ -1036,7 +1107,9 @@ def gain_rms(problem, X):
     ndarray, shape (n,)
         Dimensionless.
     """
-    return _per_harmonics(problem, X, lambda p, X_h: _torque_rms(p, _check_samples(p, X_h))) / (problem.A_tau / np.sqrt(2))
+    return _per_harmonics(problem, X, lambda p, X_h: _torque_rms(p, _check_samples(p, X_h))) / (
+        problem.A_tau / np.sqrt(2)
+    )
 
 
 def mean_stiffness(problem, X):
@@ -1147,11 +1220,21 @@ def bifurcation_records(problem, X, omega, H, kind, piece, critical, **fields):
     common = dict(amplitude_Nm=float(problem.A_tau), symmetric=problem.symmetric, nu=nu, **fields)
 
     def record(kind_i, w, h, x, mu, located):
-        return dict(common, kind=kind_i, freq_Hz=float(nu * w / (2 * np.pi)), harmonics=int(h), coefficients=np.asarray(x)[: 2 * h].tolist(), multiplier=float(np.real(mu)), located=located)
+        return dict(
+            common,
+            kind=kind_i,
+            freq_Hz=float(nu * w / (2 * np.pi)),
+            harmonics=int(h),
+            coefficients=np.asarray(x)[: 2 * h].tolist(),
+            multiplier=float(np.real(mu)),
+            located=located,
+        )
 
     out = [record(str(kind[i]), omega[i], H[i], X[i], critical[i], True) for i in np.flatnonzero(kind != "")]
     size = np.abs(critical) - 1
-    for i in np.flatnonzero((size[:-1] * size[1:] < 0) & (kind[:-1] == "") & (kind[1:] == "") & (piece[:-1] == piece[1:])):
+    for i in np.flatnonzero(
+        (size[:-1] * size[1:] < 0) & (kind[:-1] == "") & (kind[1:] == "") & (piece[:-1] == piece[1:])
+    ):
         h = int(max(H[i], H[i + 1]))
         try:
             w, x, mu = critical_crossing(replace(problem, harmonics=h), X[i : i + 2, : 2 * h], omega[i : i + 2])

@@ -139,7 +139,10 @@ def _balance_folds(branch, pieces, f_min, f_max):
     after = [i for i in rows if i > top]
     if after and branch["fold"][after[0]] == "jump_up":
         return (float(branch["freq_Hz"][top]), "found"), (float(branch["freq_Hz"][after[0]]), "found")
-    return (float(branch["freq_Hz"][top]), "found"), (math.nan, "below_range" if outside == "below_range" else "none_in_range")
+    return (float(branch["freq_Hz"][top]), "found"), (
+        math.nan,
+        "below_range" if outside == "below_range" else "none_in_range",
+    )
 
 
 def sweep_jump(jumps, amplitude, direction):
@@ -149,7 +152,11 @@ def sweep_jump(jumps, amplitude, direction):
         return math.nan, "none_in_range"
     sign = -1 if direction == "up" else 1  # up-sweeps fall off, down-sweeps jump up
     hits = np.flatnonzero(sign * (j["to_dB"] - j["from_dB"]) > 0)
-    return (float(0.5 * (j["from_Hz"][hits[0]] + j["to_Hz"][hits[0]])), "found") if hits.size else (math.nan, "none_in_range")
+    return (
+        (float(0.5 * (j["from_Hz"][hits[0]] + j["to_Hz"][hits[0]])), "found")
+        if hits.size
+        else (math.nan, "none_in_range")
+    )
 
 
 def from_rest_jump(phs, amplitude):
@@ -228,7 +235,9 @@ def branch_bandwidths(branch, pieces, f_min, f_max):
 
     def qualified(value):
         x, status = value
-        reached = limits.size and (status == "above_range" or (status == "found" and limits[0] <= x + BANDWIDTH_STEP_HZ))
+        reached = limits.size and (
+            status == "above_range" or (status == "found" and limits[0] <= x + BANDWIDTH_STEP_HZ)
+        )
         return (x, "torque_peak") if reached else value
 
     return qualified(guaranteed), qualified(best)
@@ -249,20 +258,46 @@ def _cell(value, exp, digits=2):
         return f"> {exp.sweep_freq_max_Hz:g}"
     if status == "below_range":
         return f"< {exp.sweep_freq_min_Hz:g}"
-    return {"none_in_range": "none", "not_applicable": "", "not_found": "not found", "no_stable_state": "no stable state"}[status]
+    return {
+        "none_in_range": "none",
+        "not_applicable": "",
+        "not_found": "not found",
+        "no_stable_state": "no stable state",
+    }[status]
 
 
 def build(params, results):
     exp = params.experiment
     amps = exp.torque_amplitudes_Nm
     f_min, f_max = exp.sweep_freq_min_Hz, exp.sweep_freq_max_Hz
-    branches, pieces, points, jumps, drift, phs, dfs, table2, backbones, fold_curves, bandwidth_curves, bifurcations, subharmonics, sub_ranges, asym, asym_ranges = stage.read_inputs(results, *READS)
+    (
+        branches,
+        pieces,
+        points,
+        jumps,
+        drift,
+        phs,
+        dfs,
+        table2,
+        backbones,
+        fold_curves,
+        bandwidth_curves,
+        bifurcations,
+        subharmonics,
+        sub_ranges,
+        asym,
+        asym_ranges,
+    ) = stage.read_inputs(results, *READS)
 
-    folds = {k: [] for k in ("amplitude_Nm", "method", "jump_down_Hz", "jump_down_status", "jump_up_Hz", "jump_up_status")}
+    folds = {
+        k: [] for k in ("amplitude_Nm", "method", "jump_down_Hz", "jump_down_status", "jump_up_Hz", "jump_up_status")
+    }
     found = {}
     for a in amps:
         for m in BRANCH_METHODS:
-            found[a, m] = balance_folds(_select(branches, method=m, amplitude_Nm=a), _select(pieces, method=m, amplitude_Nm=a), f_min, f_max)
+            found[a, m] = balance_folds(
+                _select(branches, method=m, amplitude_Nm=a), _select(pieces, method=m, amplitude_Nm=a), f_min, f_max
+            )
         na = (math.nan, "not_applicable")
         found[a, "sweep_up"] = (sweep_jump(jumps, a, "up"), na)
         found[a, "sweep_down"] = (na, sweep_jump(jumps, a, "down"))
@@ -275,13 +310,20 @@ def build(params, results):
 
     # the paper's static-A DF model (eq. df at A from eq. nr): its steady state is eq. (lpv)
     fine = dfs["grid_step_Hz"] == dfs["grid_step_Hz"].min()
-    paper_df = {k: v[fine & (dfs["stiffness"] == PAPER_DF[0]) & (dfs["inversion"] == PAPER_DF[1])] for k, v in dfs.items()}
+    paper_df = {
+        k: v[fine & (dfs["stiffness"] == PAPER_DF[0]) & (dfs["inversion"] == PAPER_DF[1])] for k, v in dfs.items()
+    }
     rows = []
     for a in amps:
         c = _select(paper_df, amplitude_Nm=a)
         order = np.argsort(c["freq_Hz"])
         static = zero_crossing(c["freq_Hz"][order], c["gain_steady_dB"][order], "interpolated")
-        bw = {m: branch_bandwidths(_select(branches, method=m, amplitude_Nm=a), _select(pieces, method=m, amplitude_Nm=a), f_min, f_max) for m in BRANCH_METHODS}
+        bw = {
+            m: branch_bandwidths(
+                _select(branches, method=m, amplitude_Nm=a), _select(pieces, method=m, amplitude_Nm=a), f_min, f_max
+            )
+            for m in BRANCH_METHODS
+        }
         t2 = _select(table2, amplitude_Nm=a)
         paper = {m: float(t2["paper_Hz"][t2["model"] == m][0]) for m in ("physical", "describing_function")}
         rows.append(dict(a=a, static=static, bw=bw, paper=paper))
@@ -301,14 +343,30 @@ def build(params, results):
         + _onset(fold_curves, bandwidth_curves)
         + _backbones(backbones),
     )
-    bw = {k: [] for k in ("amplitude_Nm", "method", "guaranteed_Hz", "guaranteed_status", "best_case_Hz", "best_case_status", "every_family_Hz", "every_family_status")}
+    bw = {
+        k: []
+        for k in (
+            "amplitude_Nm",
+            "method",
+            "guaranteed_Hz",
+            "guaranteed_status",
+            "best_case_Hz",
+            "best_case_status",
+            "every_family_Hz",
+            "every_family_status",
+        )
+    }
     for r in rows:
         for m in BRANCH_METHODS:
             (g, g_s), (b, b_s) = r["bw"][m]
             every = every_family(r, asym, subharmonics) if m == "multiharmonic" else (math.nan, "not_applicable")
             for k, v in zip(bw, (r["a"], m, g, g_s, b, b_s, *every)):
                 bw[k].append(v)
-    return {"folds.csv": folds_csv, "bandwidth.csv": stage.csv_text({k: np.array(v) for k, v in bw.items()}), "nfr.md": text}
+    return {
+        "folds.csv": folds_csv,
+        "bandwidth.csv": stage.csv_text({k: np.array(v) for k, v in bw.items()}),
+        "nfr.md": text,
+    }
 
 
 def sorted_stable_pieces(branch, changes_hz=()):
@@ -375,10 +433,21 @@ def settled_on_branches(branches, asym, bifurcations, a, freq_hz, gain_db, tol_h
         and the gap to the nearest stable state of that kind (NaN for "none").
     """
     changes = {
-        family: bifurcations["freq_Hz"][(bifurcations["amplitude_Nm"] == a) & (bifurcations["family"] == family) & np.isin(bifurcations["kind"], ("symmetry_breaking", "period_doubling")) & (bifurcations["status"] != "not_located")]
+        family: bifurcations["freq_Hz"][
+            (bifurcations["amplitude_Nm"] == a)
+            & (bifurcations["family"] == family)
+            & np.isin(bifurcations["kind"], ("symmetry_breaking", "period_doubling"))
+            & (bifurcations["status"] != "not_located")
+        ]
         for family in ("symmetric", "asymmetric")
     }
-    tables = [(kind, sorted_stable_pieces(table, changes[kind]) if table["freq_Hz"].size else []) for kind, table in (("symmetric", _select(branches, method="multiharmonic", amplitude_Nm=a)), ("asymmetric", asymmetric_branch(asym, a)))]
+    tables = [
+        (kind, sorted_stable_pieces(table, changes[kind]) if table["freq_Hz"].size else [])
+        for kind, table in (
+            ("symmetric", _select(branches, method="multiharmonic", amplitude_Nm=a)),
+            ("asymmetric", asymmetric_branch(asym, a)),
+        )
+    ]
     kinds, gaps = [], []
     for f, g in zip(freq_hz, gain_db):
         for kind, pieces in tables:
@@ -416,16 +485,25 @@ def _agreement(params, branches, asym, bifurcations, points, phs, drift):
         st = _select(points, amplitude_Nm=a)
         rest = _select({k: v[fine] for k, v in phs.items()}, amplitude_Nm=a)
         cells, gaps = [], {"symmetric": [], "asymmetric": []}
-        for table, gain, tol in ((st, "gain_dB", exp.stepped_sweep_refine_Hz), (rest, "gain_steady_dB", 1e-9 * exp.sweep_freq_max_Hz)):  # rounding: the range's ends
+        for table, gain, tol in (
+            (st, "gain_dB", exp.stepped_sweep_refine_Hz),
+            (rest, "gain_steady_dB", 1e-9 * exp.sweep_freq_max_Hz),
+        ):  # rounding: the range's ends
             on = (table["status"] == "settled") & (table["steady_periods"] == 1)
-            kinds, gap = settled_on_branches(branches, asym, bifurcations, a, table["freq_Hz"][on], table[gain][on], tol)
+            kinds, gap = settled_on_branches(
+                branches, asym, bifurcations, a, table["freq_Hz"][on], table[gain][on], tol
+            )
             cells.append(" / ".join(str(kinds.count(k)) for k in ("symmetric", "asymmetric", "none")))
             for k, g in zip(kinds, gap):
                 if k in gaps:
                     gaps[k].append(g)
-        counts = [int(np.sum(st["status"] == k)) for k in ("drifting", "subharmonic", "unsettled", "beyond_torque_peak")]
+        counts = [
+            int(np.sum(st["status"] == k)) for k in ("drifting", "subharmonic", "unsettled", "beyond_torque_peak")
+        ]
         worst = " / ".join(_fmt(max(v), 3) if v else "-" for v in gaps.values())
-        L.append(f"| {a:g} | {cells[0]} | {cells[1]} | {worst} | {counts[0]} | {counts[1]} | {counts[2]} | {counts[3]} | {int(np.sum(rest['status'] == 'drifting'))} / {int(np.sum(rest['status'] == 'unsettled'))} of {rest['status'].size} |")
+        L.append(
+            f"| {a:g} | {cells[0]} | {cells[1]} | {worst} | {counts[0]} | {counts[1]} | {counts[2]} | {counts[3]} | {int(np.sum(rest['status'] == 'drifting'))} / {int(np.sum(rest['status'] == 'unsettled'))} of {rest['status'].size} |"
+        )
     L.append("")
     # the orbits the harmonic balance does not follow, where the from-rest runs settle on them
     other = []
@@ -434,9 +512,16 @@ def _agreement(params, branches, asym, bifurcations, points, phs, drift):
         sub = rest["status"] == "subharmonic"
         for P in sorted(set(rest["steady_periods"][sub].astype(int))):
             f = np.sort(rest["freq_Hz"][sub & (rest["steady_periods"] == P)])
-            other.append(f"+-{a:g} N m: {f.size} frequencies within {f[0]:.1f}-{f[-1]:.1f} Hz repeat after {P} input periods")
+            other.append(
+                f"+-{a:g} N m: {f.size} frequencies within {f[0]:.1f}-{f[-1]:.1f} Hz repeat after {P} input periods"
+            )
     if other:
-        L += ["Orbits that repeat after more than one input period, where the from-rest runs settle on them: " + "; ".join(other) + ". Their families are continued under Subharmonic families below.", ""]
+        L += [
+            "Orbits that repeat after more than one input period, where the from-rest runs settle on them: "
+            + "; ".join(other)
+            + ". Their families are continued under Subharmonic families below.",
+            "",
+        ]
     if drift["t_s"].size:
         a, f = float(drift["amplitude_Nm"][0]), float(drift["freq_Hz"][0])
         t, m, g = drift["t_s"], np.abs(drift["mean_rad"]), drift["gain_dB"]
@@ -487,7 +572,9 @@ def report(params, amps, found, rows, branches, pieces, points, bifurcations, ag
         down, up = found[a, "multiharmonic"]
         band = f"{_cell(up, exp)}-{_cell(down, exp)}" if down[1] == "found" or up[1] == "found" else _cell(down, exp)
         gx, bx = r["bw"]["df_exact"]
-        L.append(f"| {a:g} | {_fmt(r['paper']['physical'], 0)} | {_fmt(r['paper']['describing_function'], 0)} | {_cell(_crossing_cell(r['static']), exp)} | **{_cell(g, exp)}** | {_cell(b, exp)} | {band} | {_cell(gx, exp)} / {_cell(bx, exp)} |")
+        L.append(
+            f"| {a:g} | {_fmt(r['paper']['physical'], 0)} | {_fmt(r['paper']['describing_function'], 0)} | {_cell(_crossing_cell(r['static']), exp)} | **{_cell(g, exp)}** | {_cell(b, exp)} | {band} | {_cell(gx, exp)} / {_cell(bx, exp)} |"
+        )
     g_all = np.array([r["bw"]["multiharmonic"][0][0] for r in rows])
     b_all = np.array([r["bw"]["multiharmonic"][1][0] for r in rows])
     static = np.array([r["static"][0] for r in rows])
@@ -515,11 +602,21 @@ def report(params, amps, found, rows, branches, pieces, points, bifurcations, ag
         L.append(f"| {a:g} | " + " | ".join(cells) + " |")
     ref_d = np.array([found[a, "multiharmonic"][0][0] for a in amps])
     ref_u = np.array([found[a, "multiharmonic"][1][0] for a in amps])
-    L += ["", "Deviation from the multi-harmonic balance's folds [Hz] (min to max over the amplitudes where both are found):", ""]
+    L += [
+        "",
+        "Deviation from the multi-harmonic balance's folds [Hz] (min to max over the amplitudes where both are found):",
+        "",
+    ]
     for m, (d, u) in {
-        "df_maclaurin": ([found[a, "df_maclaurin"][0][0] for a in amps], [found[a, "df_maclaurin"][1][0] for a in amps]),
+        "df_maclaurin": (
+            [found[a, "df_maclaurin"][0][0] for a in amps],
+            [found[a, "df_maclaurin"][1][0] for a in amps],
+        ),
         "df_exact": ([found[a, "df_exact"][0][0] for a in amps], [found[a, "df_exact"][1][0] for a in amps]),
-        "sweep_up / sweep_down": ([found[a, "sweep_up"][0][0] for a in amps], [found[a, "sweep_down"][1][0] for a in amps]),
+        "sweep_up / sweep_down": (
+            [found[a, "sweep_up"][0][0] for a in amps],
+            [found[a, "sweep_down"][1][0] for a in amps],
+        ),
         "from_rest": ([found[a, "from_rest"][0][0] for a in amps], [math.nan] * len(amps)),
     }.items():
         L.append(f"- {m}: jump-down {_span(np.array(d) - ref_d)}, jump-up {_span(np.array(u) - ref_u)}")
@@ -543,7 +640,11 @@ def report(params, amps, found, rows, branches, pieces, points, bifurcations, ag
         if extra:
             line += f"; further folds at {', '.join(_fmt(f) for f in extra)} Hz: hysteresis loops of their own away from the main resonance, where the response's higher harmonics resonate"
         for lo, hi, mu in unstable:
-            kind = "symmetry-breaking: the orbit with half-wave symmetry gives way to one with a mean offset and even harmonics" if mu > 0 else "period doubling"
+            kind = (
+                "symmetry-breaking: the orbit with half-wave symmetry gives way to one with a mean offset and even harmonics"
+                if mu > 0
+                else "period doubling"
+            )
             line += f"; unstable without a fold over {_fmt(lo)}-{_fmt(hi)} Hz (a Floquet multiplier up to {mu:+.2f}: {kind})"
         L.append(line + ".")
     L += [
@@ -557,17 +658,25 @@ def report(params, amps, found, rows, branches, pieces, points, bifurcations, ag
         c = _select(branches, method=m)
         counts = ", ".join(f"{int(np.sum(c['status'] == k))} {k}" for k in POINT_STATUSES if np.any(c["status"] == k))
         worst = f", largest residual {np.nanmax(c['residual']):.2e} (relative to A_tau)" if c["residual"].size else ""
-        omitted = f", largest omitted harmonic {np.nanmax(c['omitted']):.2e} A_tau" if m == "multiharmonic" and c["omitted"].size else ""
+        omitted = (
+            f", largest omitted harmonic {np.nanmax(c['omitted']):.2e} A_tau"
+            if m == "multiharmonic" and c["omitted"].size
+            else ""
+        )
         L.append(f"- {m}: {c['freq_Hz'].size} branch points ({counts or 'none'}){worst}{omitted}.")
     L.append(_bifurcation_check(bifurcations))
     settled = points["settled"] == "true"
-    states = ", ".join(f"{int(np.sum(points['status'] == k))} {k}" for k in CASE_STATUSES if np.any(points["status"] == k))
+    states = ", ".join(
+        f"{int(np.sum(points['status'] == k))} {k}" for k in CASE_STATUSES if np.any(points["status"] == k)
+    )
     L.append(
         f"- stepped sweeps: {points['freq_Hz'].size} steps ({states}); {int(settled.sum())} with a gain settled to stepped_sweep_settle_rtol = {exp.stepped_sweep_settle_rtol:g}, the others stopped at the dwell limit ({exp.stepped_sweep_dwell_max_s:g} s)."
     )
     rest = int(np.sum(points["start"] == "rest"))
     if rest:
-        L.append(f"- {rest} stepped sweeps started from rest: the DF balance's branch does not reach their first frequency inside the static range.")
+        L.append(
+            f"- {rest} stepped sweeps started from rest: the DF balance's branch does not reach their first frequency inside the static range."
+        )
     return "\n".join(L) + "\n"
 
 
@@ -586,7 +695,10 @@ def _asymmetric(points, ranges, rows):
     """The section on the asymmetric families (asymmetric.csv, asymmetric_ranges.csv)."""
     L = ["## Asymmetric families", ""]
     if not ranges["family"].size:
-        return L + ["The symmetric orbit has no symmetry-breaking point at any amplitude: no asymmetric family is born.", ""]
+        return L + [
+            "The symmetric orbit has no symmetry-breaking point at any amplitude: no asymmetric family is born.",
+            "",
+        ]
     L += [
         "Where a real Floquet multiplier of the symmetric orbit passes +1 away from a fold, orbits without its half-wave symmetry are born: a mean deflection and even harmonics. Each family is switched onto at its symmetry-breaking point (the null vector of the balance over every harmonic, in the even orders) and continued with its Floquet stability (`asymmetric.csv`) until it returns to the symmetric orbits. A family stands for two orbits, mirror images under theta(t) -> -theta(t + T/2), with the same gain and opposite means. Frequencies in Hz:",
         "",
@@ -599,7 +711,9 @@ def _asymmetric(points, ranges, rows):
         if ranges["status"][i] == "capped":
             continue
         if ranges["status"][i] != "found":
-            L.append(f"| {a:g} | {int(k)} | {_fmt(ranges['born_Hz'][i])} | not started: {ranges['note'][i]} | | | | | |")
+            L.append(
+                f"| {a:g} | {int(k)} | {_fmt(ranges['born_Hz'][i])} | not started: {ranges['note'][i]} | | | | | |"
+            )
             continue
         on = (points["amplitude_Nm"] == a) & (points["family"] == k)
         stable = on & (points["stable"] == "true")
@@ -643,7 +757,9 @@ def _family_checks(asym, subharmonics):
     for name, table in (("asymmetric.csv", asym), ("subharmonics.csv", subharmonics)):
         if not table["status"].size:
             continue
-        counts = ", ".join(f"{int(np.sum(table['status'] == k))} {k}" for k in POINT_STATUSES if np.any(table["status"] == k))
+        counts = ", ".join(
+            f"{int(np.sum(table['status'] == k))} {k}" for k in POINT_STATUSES if np.any(table["status"] == k)
+        )
         L.append(
             f"- {name}: {table['status'].size} points ({counts}), largest residual {np.max(table['residual']):.1e} and omitted harmonic {np.max(table['omitted']):.1e} (relative to A_tau; `truncated`: above {HB_RTOL:g} at the largest harmonic count)."
         )
@@ -661,7 +777,12 @@ def every_family(row, asym, subharmonics):
     (g, status), _ = row["bw"]["multiharmonic"]
     if status != "found":
         return g, status
-    low = [table["freq_Hz"][(table["amplitude_Nm"] == row["a"]) & (table["stable"] == "true") & _under_guaranteed(table, g)] for table in (asym, subharmonics)]
+    low = [
+        table["freq_Hz"][
+            (table["amplitude_Nm"] == row["a"]) & (table["stable"] == "true") & _under_guaranteed(table, g)
+        ]
+        for table in (asym, subharmonics)
+    ]
     low = np.concatenate(low)
     return (float(low.min()), "lowered") if low.size else (g, "holds")
 
@@ -679,9 +800,16 @@ def _over_every_family(rows, asym, subharmonics, asym_ranges, sub_ranges):
     for r in rows:
         f, status = every_family(r, asym, subharmonics)
         if status == "lowered":
-            lowered.append(f"+-{r['a']:g} N m: a stable asymmetric or subharmonic state below 0 dB from {_fmt(f)} Hz, under the guaranteed {_fmt(r['bw']['multiharmonic'][0][0])} Hz")
+            lowered.append(
+                f"+-{r['a']:g} N m: a stable asymmetric or subharmonic state below 0 dB from {_fmt(f)} Hz, under the guaranteed {_fmt(r['bw']['multiharmonic'][0][0])} Hz"
+            )
     if lowered:
-        return L + ["The guaranteed bandwidth does not hold over every family found (`every_family_Hz` in `bandwidth.csv`): " + "; ".join(lowered) + ". Up to those frequencies it does.", ""]
+        return L + [
+            "The guaranteed bandwidth does not hold over every family found (`every_family_Hz` in `bandwidth.csv`): "
+            + "; ".join(lowered)
+            + ". Up to those frequencies it does.",
+            "",
+        ]
     return L + [
         "No stable asymmetric or subharmonic state found has a gain below 0 dB under the guaranteed bandwidth, at any amplitude: the guaranteed bandwidth holds over every orbit family found (the symmetric orbit, the asymmetric families and the subharmonic families of `subharmonic_ranges.csv`). Families no time-domain run reaches and no bifurcation of these leads to are not searched.",
         "",
@@ -692,7 +820,10 @@ def _subharmonics(points, ranges, rows):
     """The section on the subharmonic families (subharmonics.csv, subharmonic_ranges.csv), and whether they move the guaranteed bandwidth."""
     L = ["## Subharmonic families", ""]
     if not ranges["nu"].size:
-        return L + ["No orbit family doubles its period, and no run from rest settles on a subharmonic orbit: no subharmonic family was continued.", ""]
+        return L + [
+            "No orbit family doubles its period, and no run from rest settles on a subharmonic orbit: no subharmonic family was continued.",
+            "",
+        ]
     L += [
         "The 1:nu families, orbits repeating after nu input periods, by harmonic balance of the exact model at the base frequency omega/nu, continued in frequency through their folds, with their Floquet stability (`subharmonics.csv`): the 1:2 families born where a multiplier of the symmetric orbit or of an asymmetric family passes -1 (branch switching, as at the symmetry-breaking points), and the families through the runs from rest that settle on a subharmonic orbit no such family covers. Frequencies in Hz:",
         "",
@@ -706,16 +837,26 @@ def _subharmonics(points, ranges, rows):
         stable = on & (points["stable"] == "true")
         below = int(np.sum(stable & _under_guaranteed(points, guaranteed.get(a, math.nan))))
         status = ranges["status"][i]
-        origin = ranges["origin"][i].replace("period_doubling", "period doubling of the").replace("from_rest", "from rest")
+        origin = (
+            ranges["origin"][i].replace("period_doubling", "period doubling of the").replace("from_rest", "from rest")
+        )
         if np.isfinite(ranges["born_Hz"][i]):
             origin += f" at {_fmt(ranges['born_Hz'][i])}"
-        rest = f"{_fmt(ranges['from_rest_from_Hz'][i])}-{_fmt(ranges['from_rest_to_Hz'][i])}" if np.isfinite(ranges["from_rest_from_Hz"][i]) else "none"
+        rest = (
+            f"{_fmt(ranges['from_rest_from_Hz'][i])}-{_fmt(ranges['from_rest_to_Hz'][i])}"
+            if np.isfinite(ranges["from_rest_from_Hz"][i])
+            else "none"
+        )
         if status == "capped":
             continue
         if status != "found":
-            L.append(f"| {a:g} | {nu} | {int(ranges['family'][i])} | {origin} | not started: {ranges['note'][i]} | | {rest} | | |")
+            L.append(
+                f"| {a:g} | {nu} | {int(ranges['family'][i])} | {origin} | not started: {ranges['note'][i]} | | {rest} | | |"
+            )
             continue
-        L.append(f"| {a:g} | {nu} | {int(ranges['family'][i])} | {origin} | {_fmt(ranges['from_Hz'][i])}-{_fmt(ranges['to_Hz'][i])} | {_stable_runs(points, on)} | {rest} | {ranges['ends'][i]} | {below} |")
+        L.append(
+            f"| {a:g} | {nu} | {int(ranges['family'][i])} | {origin} | {_fmt(ranges['from_Hz'][i])}-{_fmt(ranges['to_Hz'][i])} | {_stable_runs(points, on)} | {rest} | {ranges['ends'][i]} | {below} |"
+        )
     return L + [
         "",
         "A stable subharmonic state with a gain below 0 dB under the guaranteed bandwidth would lower it; the last column counts them. `rejoined`: the 1:2 family returns to the orbit it doubled at another period-doubling point; `closed`: an isola, bounded by its folds.",
@@ -756,7 +897,11 @@ def _onset(folds, curves):
             L.append(f"| {m} | {c['amplitude_Nm'][i]:.4g} | {c['freq_Hz'][i]:.3f} | {onset} | {_fmt(band)} |")
         else:
             L.append(f"| {m} | none found ({', '.join(sorted(set(c['status'])))}) | | {onset} | {_fmt(band)} |")
-    return L + ["", "Below the 0 dB onset the gain never rises above 0 dB and falls back (`no_crossing`), or the crossing was not traced there (`above_range`, `not_traced`: `bandwidth_curves.csv`'s statuses).", ""]
+    return L + [
+        "",
+        "Below the 0 dB onset the gain never rises above 0 dB and falls back (`no_crossing`), or the crossing was not traced there (`above_range`, `not_traced`: `bandwidth_curves.csv`'s statuses).",
+        "",
+    ]
 
 
 def _backbones(bb):
@@ -784,8 +929,14 @@ def _backbones(bb):
         "|---|---|---|---|---|---|",
     ]
     for i in np.flatnonzero(bb["point"] == "params"):
-        off = f"{100 * (paper_df[i] / exact[i] - 1):+.1f} %" if ok[i] else f"not computed ({bb['status'][i]}, {bb['exact_status'][i]})"
-        L.append(f"| {bb['static_torque_Nm'][i]:.3g} | {bb['deflection_rad'][i]:.4f} | {paper_df[i]:.2f} | {df[i]:.2f} | {exact[i]:.2f} | {off} |")
+        off = (
+            f"{100 * (paper_df[i] / exact[i] - 1):+.1f} %"
+            if ok[i]
+            else f"not computed ({bb['status'][i]}, {bb['exact_status'][i]})"
+        )
+        L.append(
+            f"| {bb['static_torque_Nm'][i]:.3g} | {bb['deflection_rad'][i]:.4f} | {paper_df[i]:.2f} | {df[i]:.2f} | {exact[i]:.2f} | {off} |"
+        )
     return L + [""]
 
 
@@ -824,17 +975,28 @@ def _outside(params, amps, found, rows, pieces):
         for label, (x, status) in zip(("jump-down fold", "jump-up fold"), found[a, "multiharmonic"]):
             if status == "none_in_range":
                 df = found[a, "df_exact"][0 if label.startswith("jump-down") else 1]
-                hint = f" (the DF balance of the exact law puts it {STATUSES[df[1]]})" if df[1] in ("above_range", "below_range") else ""
+                hint = (
+                    f" (the DF balance of the exact law puts it {STATUSES[df[1]]})"
+                    if df[1] in ("above_range", "below_range")
+                    else ""
+                )
                 says.append(f"the harmonic balance has no {label} inside the sweep range{hint}")
         static = rows[amps.index(a)]["static"]
         if static[1] != "found":
-            says.append(f"the paper's static-A DF has no 0 dB crossing in the sweep range ({static[1].replace('_', ' ')})")
+            says.append(
+                f"the paper's static-A DF has no 0 dB crossing in the sweep range ({static[1].replace('_', ' ')})"
+            )
         if says:
             lines.append(f"- +-{a:g} N m: " + "; ".join(says) + ".")
     if not lines:
         return []
     return (
-        ["## Outside the computed range", "", "What the sweep range and the NSEE's static range leave out, per amplitude, and what to change (`python -m pipeline.params FILE` prints where the DF balance puts the folds and the 0 dB point):", ""]
+        [
+            "## Outside the computed range",
+            "",
+            "What the sweep range and the NSEE's static range leave out, per amplitude, and what to change (`python -m pipeline.params FILE` prints where the DF balance puts the folds and the 0 dB point):",
+            "",
+        ]
         + lines
         + [""]
     )
@@ -853,14 +1015,22 @@ def _comparison(params, amps, found, rows, branches):
     sweeps = gap("sweep_up", 0), gap("sweep_down", 1)
     text = []
     if exact >= 0:
-        text.append(f"The one-harmonic balance with the exact law's DF puts every fold found by both within {exact:.2f} Hz of the multi-harmonic balance's.")
+        text.append(
+            f"The one-harmonic balance with the exact law's DF puts every fold found by both within {exact:.2f} Hz of the multi-harmonic balance's."
+        )
     with_fold = [a for a in amps if found[a, "df_maclaurin"][0][1] == "found" and ref[a][0][1] == "found"]
     if with_fold:
         top = with_fold[-1]
         mac = _select(branches, method="df_maclaurin", amplitude_Nm=top)
         at = mac["fold"] == "jump_down"
         A_fold = float(mac["deflection_rad"][at][np.argmax(mac["gain_dB"][at])])
-        ratio = float(describing_function(params.nsee, A_fold, "maclaurin") / describing_function(params.nsee, np.array([A_fold]), "exact")[0]) - 1
+        ratio = (
+            float(
+                describing_function(params.nsee, A_fold, "maclaurin")
+                / describing_function(params.nsee, np.array([A_fold]), "exact")[0]
+            )
+            - 1
+        )
         text.append(
             f"With the Maclaurin law's closed-form DF (eq. df) the jump-down fold is {found[top, 'df_maclaurin'][0][0] - ref[top][0][0]:+.2f} Hz off at +-{top:g} N m: its resonant branch reaches A = {A_fold:.3f} rad there, where N_tau of eq. (df) differs from the exact law's DF by {100 * ratio:+.1f} % (`paper_figs/dfaccuracy`)."
         )
@@ -871,7 +1041,9 @@ def _comparison(params, amps, found, rows, branches):
     banded = [a for a in amps if ref[a][0][1] == ref[a][1][1] == "found"]
     if banded:
         inside_rest = sum(ref[a][1][0] <= found[a, "from_rest"][0][0] <= ref[a][0][0] for a in banded)
-        text.append(f"From rest, the steady state falls off the resonant branch inside the hysteresis band at {inside_rest} of the {len(banded)} amplitudes with both folds in range.")
+        text.append(
+            f"From rest, the steady state falls off the resonant branch inside the hysteresis band at {inside_rest} of the {len(banded)} amplitudes with both folds in range."
+        )
         paper = {a: r["paper"]["physical"] for a, r in zip(amps, rows)}
         if all(np.isfinite(paper[a]) for a in banded):
             inside_paper = sum(ref[a][1][0] <= paper[a] <= ref[a][0][0] for a in banded)

@@ -56,7 +56,22 @@ WRITES = {
 }
 READS = ()
 
-COLUMNS = ("method", "amplitude_Nm", "piece", "freq_Hz", "gain_dB", "deflection_rad", "stable", "fold", "harmonics", "residual", "omitted", "critical_multiplier", "mean_stiffness_Nm_per_rad", "status")
+COLUMNS = (
+    "method",
+    "amplitude_Nm",
+    "piece",
+    "freq_Hz",
+    "gain_dB",
+    "deflection_rad",
+    "stable",
+    "fold",
+    "harmonics",
+    "residual",
+    "omitted",
+    "critical_multiplier",
+    "mean_stiffness_Nm_per_rad",
+    "status",
+)
 PIECE_COLUMNS = ("amplitude_Nm", "method", "piece", "points", "from_Hz", "from_end", "to_Hz", "to_end", "note")
 # A point meets its tolerances ("ok"), or says which it misses.
 RESIDUAL_TOL = multiharmonic.RESIDUAL_TOL
@@ -108,7 +123,12 @@ def _along_curve(*parts):
 
 
 def _points(phi, A, kind, segment):
-    return np.asarray(phi, dtype=float), np.asarray(A, dtype=float), np.asarray(kind, dtype=object), np.asarray(segment, dtype=int)
+    return (
+        np.asarray(phi, dtype=float),
+        np.asarray(A, dtype=float),
+        np.asarray(kind, dtype=object),
+        np.asarray(segment, dtype=int),
+    )
 
 
 def first_harmonic_rows(params, law_name, amplitude_Nm):
@@ -127,12 +147,21 @@ def first_harmonic_rows(params, law_name, amplitude_Nm):
     )
     # the points where the curve crosses an end of the sweep range, so that its pieces end there
     omega = first_harmonic.frequency(J, D, amplitude_Nm, A, phi)
-    cross = [(i, w) for w in (2 * np.pi * exp.sweep_freq_min_Hz, 2 * np.pi * exp.sweep_freq_max_Hz) for i in np.flatnonzero((np.sign(omega[:-1] - w) != np.sign(omega[1:] - w)) & (segment[:-1] == segment[1:]))]
-    at = [first_harmonic.phase_at_frequency(law, J, D, amplitude_Nm, w, phi[i], phi[i + 1], A[i : i + 2]) for i, w in cross]
+    cross = [
+        (i, w)
+        for w in (2 * np.pi * exp.sweep_freq_min_Hz, 2 * np.pi * exp.sweep_freq_max_Hz)
+        for i in np.flatnonzero((np.sign(omega[:-1] - w) != np.sign(omega[1:] - w)) & (segment[:-1] == segment[1:]))
+    ]
+    at = [
+        first_harmonic.phase_at_frequency(law, J, D, amplitude_Nm, w, phi[i], phi[i + 1], A[i : i + 2])
+        for i, w in cross
+    ]
     # a crossing whose bracket leaves the static range is not inserted: the piece ends at its last sample inside the range
     cross, at = [c for c, p in zip(cross, at) if p is not None], [p for p in at if p is not None]
     A_at = first_harmonic.amplitude_at_phase(law, J, D, amplitude_Nm, np.array(at))
-    phi, A, kind, segment = _along_curve((phi, A, kind, segment), _points(at, A_at, [""] * len(at), [segment[i] for i, _ in cross]))
+    phi, A, kind, segment = _along_curve(
+        (phi, A, kind, segment), _points(at, A_at, [""] * len(at), [segment[i] for i, _ in cross])
+    )
     omega = first_harmonic.frequency(J, D, amplitude_Nm, A, phi)
     f = omega / (2 * np.pi)
     # each segment of the curve ends where it meets the static range's end, or runs off to omega -> 0 or inf
@@ -140,7 +169,9 @@ def first_harmonic_rows(params, law_name, amplitude_Nm):
     ends = [["range_end", "range_end"] for _ in range(n_seg)]
     for x, s in zip(limits, limit_piece):
         ends[s][1 if x.kind == "leaves" else 0] = "torque_peak"
-    piece, rows = pieces_table(float(amplitude_Nm), law.name, f, segment, ends, exp.sweep_freq_min_Hz, exp.sweep_freq_max_Hz)
+    piece, rows = pieces_table(
+        float(amplitude_Nm), law.name, f, segment, ends, exp.sweep_freq_min_Hz, exp.sweep_freq_max_Hz
+    )
     keep = piece >= 0
     A, omega, kind, piece = A[keep], omega[keep], kind[keep], piece[keep]
     n = A.size
@@ -160,7 +191,9 @@ def first_harmonic_rows(params, law_name, amplitude_Nm):
         critical_multiplier=np.full(n, np.nan),
         mean_stiffness_Nm_per_rad=np.full(n, np.nan),
         status=multiharmonic.point_status(res, np.zeros(n)),
-    ), rows or [_not_found(amplitude_Nm, law.name, "no point of the balance lies inside the sweep range and the static range")]
+    ), rows or [
+        _not_found(amplitude_Nm, law.name, "no point of the balance lies inside the sweep range and the static range")
+    ]
 
 
 def _stable(criterion, fold):
@@ -182,7 +215,9 @@ def multiharmonic_rows(params, amplitude_Nm):
     """Columns of the multi-harmonic branch, along the curve, folds inserted."""
     J, D = params.actuator.J_act, params.actuator.D_act
     exp = params.experiment
-    b = multiharmonic.branch(params.nsee, J, D, amplitude_Nm, 2 * np.pi * exp.sweep_freq_min_Hz, 2 * np.pi * exp.sweep_freq_max_Hz)
+    b = multiharmonic.branch(
+        params.nsee, J, D, amplitude_Nm, 2 * np.pi * exp.sweep_freq_min_Hz, 2 * np.pi * exp.sweep_freq_max_Hz
+    )
     note = "; ".join(b.failures)
     X, omega = list(b.coefficients), list(b.omega)
     H, kind, segment = list(b.harmonics), [""] * len(X), list(b.piece)
@@ -193,7 +228,11 @@ def multiharmonic_rows(params, amplitude_Nm):
         H.insert(at, f["harmonics"])
         kind.insert(at, f["kind"])
         segment.insert(at, segment[at - 1])
-    X, omega, segment = np.array(X).reshape(len(X), b.coefficients.shape[1]), np.array(omega), np.array(segment, dtype=int)
+    X, omega, segment = (
+        np.array(X).reshape(len(X), b.coefficients.shape[1]),
+        np.array(omega),
+        np.array(segment, dtype=int),
+    )
     problem = b.problem
     # how each traced piece ends: at a frequency end of the range, or where the continuation stopped
     ends = [["range_end", e["status"]] if e["start"] == "low" else [e["status"], "range_end"] for e in b.ends]
@@ -205,7 +244,15 @@ def multiharmonic_rows(params, amplitude_Nm):
     X, omega, segment, piece = X[keep], omega[keep], segment[keep], piece[keep]
     H, kind = np.array(H, dtype=int)[keep], np.array(kind, dtype=object)[keep]
     # each point at its own truncation: the solver's residual, and what it leaves out
-    residual = np.array([np.linalg.norm(multiharmonic.residual(replace(problem, harmonics=int(h)), x[: 2 * h], w)[0]) for h, x, w in zip(H, X, omega)]) / amplitude_Nm
+    residual = (
+        np.array(
+            [
+                np.linalg.norm(multiharmonic.residual(replace(problem, harmonics=int(h)), x[: 2 * h], w)[0])
+                for h, x, w in zip(H, X, omega)
+            ]
+        )
+        / amplitude_Nm
+    )
     omitted = np.empty(H.size)
     for h in np.unique(H):
         omitted[H == h] = multiharmonic.omitted_harmonics(replace(problem, harmonics=int(h)), X[H == h, : 2 * h])
@@ -233,7 +280,10 @@ def multiharmonic_rows(params, amplitude_Nm):
             status=multiharmonic.point_status(residual, omitted),
         ),
         rows,
-        dict(bifurcation_points=multiharmonic.bifurcation_records(problem, X, omega, H, kind, piece, critical), zero_db_points=zero_db_points(problem, amplitude_Nm, X, omega, H)),
+        dict(
+            bifurcation_points=multiharmonic.bifurcation_records(problem, X, omega, H, kind, piece, critical),
+            zero_db_points=zero_db_points(problem, amplitude_Nm, X, omega, H),
+        ),
     )
 
 
@@ -252,25 +302,44 @@ def zero_db_points(problem, amplitude_Nm, X, omega, H):
         return []
     k = cross[-1]
     h = int(max(H[k], H[k + 1]))
-    return [dict(amplitude_Nm=float(amplitude_Nm), freq_Hz=float(omega[i] / (2 * np.pi)), harmonics=h, coefficients=X[i, : 2 * h].tolist()) for i in (k, k + 1)]
+    return [
+        dict(
+            amplitude_Nm=float(amplitude_Nm),
+            freq_Hz=float(omega[i] / (2 * np.pi)),
+            harmonics=h,
+            coefficients=X[i, : 2 * h].tolist(),
+        )
+        for i in (k, k + 1)
+    ]
 
 
 def build(params):
     parts, pieces, orbits = [], [], dict(bifurcation_points=[], zero_db_points=[])
     for a in params.experiment.torque_amplitudes_Nm:
         columns, rows, points = multiharmonic_rows(params, a)
-        for c, r in (first_harmonic_rows(params, "maclaurin", a), first_harmonic_rows(params, "exact", a), (columns, rows)):
+        for c, r in (
+            first_harmonic_rows(params, "maclaurin", a),
+            first_harmonic_rows(params, "exact", a),
+            (columns, rows),
+        ):
             parts.append(c)
             pieces += r
         for key in orbits:
             orbits[key] += points[key]
     columns = {k: np.concatenate([p[k] for p in parts]) for k in COLUMNS}
-    table = {k: np.array([r[i] for r in pieces], dtype=float if k in ("amplitude_Nm", "from_Hz", "to_Hz") else object) for i, k in enumerate(PIECE_COLUMNS)}
+    table = {
+        k: np.array([r[i] for r in pieces], dtype=float if k in ("amplitude_Nm", "from_Hz", "to_Hz") else object)
+        for i, k in enumerate(PIECE_COLUMNS)
+    }
     for k in ("piece", "points"):
         table[k] = table[k].astype(int)
     for k in ("method", "from_end", "to_end", "note"):
         table[k] = table[k].astype(str)
-    return {"nfr_branches.csv": stage.csv_text(columns), "nfr_pieces.csv": stage.csv_text(table), "nfr_orbits.json": json.dumps(orbits, indent=1) + "\n"}
+    return {
+        "nfr_branches.csv": stage.csv_text(columns),
+        "nfr_pieces.csv": stage.csv_text(table),
+        "nfr_orbits.json": json.dumps(orbits, indent=1) + "\n",
+    }
 
 
 if __name__ == "__main__":

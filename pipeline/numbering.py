@@ -76,5 +76,7 @@ def render(text):
     as they are ("eq. of motion", "Fig. 3").
     """
     text = _EQ_LIST.sub(_equations, text)
-    text = _FIG_LIST.sub(lambda m: f"{m.group(1)} {_FIG_ONE.sub(lambda i: fig_number(i.group(1))[len('Fig. ') :], m.group(2))}", text)
+    text = _FIG_LIST.sub(
+        lambda m: f"{m.group(1)} {_FIG_ONE.sub(lambda i: fig_number(i.group(1))[len('Fig. ') :], m.group(2))}", text
+    )
     return _LATEX_LABEL.sub(lambda m: printed(m.group(1)) if printed(m.group(1)) != m.group(1) else m.group(0), text)

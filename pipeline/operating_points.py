@@ -96,7 +96,10 @@ def design_chart(params):
 
 
 def build(params):
-    return {"operating_points.csv": stage.csv_text(operating_points(params)), "design_chart.csv": stage.csv_text(design_chart(params))}
+    return {
+        "operating_points.csv": stage.csv_text(operating_points(params)),
+        "design_chart.csv": stage.csv_text(design_chart(params)),
+    }
 
 
 if __name__ == "__main__":

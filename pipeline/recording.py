@@ -122,7 +122,9 @@ def _cases(table):
     out = {}
     for case in np.unique(table["case"]):
         sel = table["case"] == case
-        out[(float(table["amplitude_Nm"][sel][0]), float(table["freq_Hz"][sel][0]))] = {k: v[sel] for k, v in table.items()}
+        out[(float(table["amplitude_Nm"][sel][0]), float(table["freq_Hz"][sel][0]))] = {
+            k: v[sel] for k, v in table.items()
+        }
     return out
 
 
@@ -145,10 +147,19 @@ def samples_per_period(params, amplitude_Nm, freq_hz):
     J = params.actuator.J_act
     physical = fastest_natural_frequency(params.nsee, J) / (2 * np.pi)
     df = np.sqrt(df_stiffness(params.nsee, amplitude_Nm, *PAPER_DF) / J) / (2 * np.pi)
-    rate = {"physical": np.maximum(freq_hz, physical), "describing_function": np.maximum(freq_hz, df)}  # fastest cycles per second
-    worst = sum(np.maximum(SAMPLES_PER_INPUT_PERIOD * freq_hz, SAMPLES_PER_FASTEST_CYCLE * r).sum() for r in rate.values()) * params.experiment.settle_max_time_s
+    rate = {
+        "physical": np.maximum(freq_hz, physical),
+        "describing_function": np.maximum(freq_hz, df),
+    }  # fastest cycles per second
+    worst = (
+        sum(np.maximum(SAMPLES_PER_INPUT_PERIOD * freq_hz, SAMPLES_PER_FASTEST_CYCLE * r).sum() for r in rate.values())
+        * params.experiment.settle_max_time_s
+    )
     scale = min(1.0, SAMPLE_BUDGET / worst)
-    return {m: np.maximum(SAMPLES_PER_INPUT_PERIOD, np.ceil(scale * SAMPLES_PER_FASTEST_CYCLE * r / freq_hz)).astype(int) for m, r in rate.items()}
+    return {
+        m: np.maximum(SAMPLES_PER_INPUT_PERIOD, np.ceil(scale * SAMPLES_PER_FASTEST_CYCLE * r / freq_hz)).astype(int)
+        for m, r in rate.items()
+    }
 
 
 def sweep_traces(params):
@@ -163,7 +174,9 @@ def sweep_traces(params):
     F = np.concatenate([np.tile(freqs, amps.size), [f for _, f in exp.trace_cases_Nm_Hz]])
     spp = samples_per_period(params, A_tau, F)
     # the grid's runs as the sweep ran them (shot); a trace case's as phsresult.csv's trace, which it describes
-    res = run_both_models(params, A_tau, F, np.concatenate([spp[m] for m in MODELS]), shoot=np.arange(A_tau.size) < amps.size * freqs.size)
+    res = run_both_models(
+        params, A_tau, F, np.concatenate([spp[m] for m in MODELS]), shoot=np.arange(A_tau.size) < amps.size * freqs.size
+    )
     status = case_status(res.settled, res.steady_periods, res.deflection_max, params.nsee.peak_deflection, res.drifting)
     traces, meta = {}, {}
     for i, trace in enumerate(res.traces):
@@ -171,7 +184,9 @@ def sweep_traces(params):
         key = (model, float(A_tau[j]), float(F[j]))
         traces[key] = trace
         meta[key] = {
-            "model": f"physical (exact law, eq. {eq('tns')})" if model == "physical" else f"describing function (eq. {eq('df')} at A from eq. {eq('nr')})",
+            "model": f"physical (exact law, eq. {eq('tns')})"
+            if model == "physical"
+            else f"describing function (eq. {eq('df')} at A from eq. {eq('nr')})",
             "torque_amplitude_Nm": float(A_tau[j]),
             "input_frequency_Hz": float(F[j]),
             "input_period_s": 1.0 / float(F[j]),
@@ -207,13 +222,27 @@ def _send_run(rec, path, trace, signals, model, steps=()):
         names = [f"{x} [N m]" if x == "tau_act" else f"{x} {label} [{UNITS[x]}]" for x in mine]
         colours = [COLOURS["tau_act"] if x == "tau_act" else COLOURS[model] for x in mine]
         rec.log(f"{path}/{group}", rr.SeriesLines(names=names, colors=colours), static=True)
-        rec.send_columns(f"{path}/{group}", indexes=[t], columns=rr.Scalars.columns(scalars=np.column_stack([trace[SIGNALS[x]] for x in mine])))
+        rec.send_columns(
+            f"{path}/{group}",
+            indexes=[t],
+            columns=rr.Scalars.columns(scalars=np.column_stack([trace[SIGNALS[x]] for x in mine])),
+        )
     for name, column, label_ in steps:
         value = trace[column]
         keep = np.r_[True, value[1:] != value[:-1]]  # where it changes
         keep[-1] = True  # and the last sample: the line runs to the end
-        rec.log(f"{path}/{name}", rr.SeriesLines(names=label_, colors=COLOURS["tau_act"], interpolation_mode=rr.components.InterpolationMode.StepAfter), static=True)
-        rec.send_columns(f"{path}/{name}", indexes=[rr.TimeColumn(TIMELINE, duration=trace["t_s"][keep])], columns=rr.Scalars.columns(scalars=value[keep]))
+        rec.log(
+            f"{path}/{name}",
+            rr.SeriesLines(
+                names=label_, colors=COLOURS["tau_act"], interpolation_mode=rr.components.InterpolationMode.StepAfter
+            ),
+            static=True,
+        )
+        rec.send_columns(
+            f"{path}/{name}",
+            indexes=[rr.TimeColumn(TIMELINE, duration=trace["t_s"][keep])],
+            columns=rr.Scalars.columns(scalars=value[keep]),
+        )
 
 
 def _send_stepped(rec, params, rows):
@@ -223,7 +252,14 @@ def _send_stepped(rec, params, rows):
         for d, direction in enumerate(SWEEP_DIRECTIONS):
             lane = rows[rows[:, 0] == 2 * i + d]
             trace = {name: lane[:, col[name]] for name in SWEEP_TRACE_COLUMNS}
-            _send_run(rec, stepped_path(a, direction), trace, list(SIGNALS), "physical", steps=[("freq_Hz", "freq_Hz", "input frequency [Hz]")])
+            _send_run(
+                rec,
+                stepped_path(a, direction),
+                trace,
+                list(SIGNALS),
+                "physical",
+                steps=[("freq_Hz", "freq_Hz", "input frequency [Hz]")],
+            )
 
 
 def stable_runs(stable, piece):
@@ -263,27 +299,47 @@ def _send_steady_states(rec, params, results):
                 steady_state_path(family, a, int(nu)),
                 rr.LineStrips3D(
                     [xyz[i:j] for i, j, _ in runs],
-                    colors=np.array([FAMILY_COLOURS[family] if ok else UNSTABLE_COLOUR for _, _, ok in runs], dtype=np.uint32),
+                    colors=np.array(
+                        [FAMILY_COLOURS[family] if ok else UNSTABLE_COLOUR for _, _, ok in runs], dtype=np.uint32
+                    ),
                     radii=[rr.Radius.ui_points(2.0 if ok else 1.0) for _, _, ok in runs],
                 ),
                 static=True,
             )
     exp = params.experiment
     amps = np.asarray(exp.torque_amplitudes_Nm, dtype=float)
-    rec.log(f"{STEADY}/zero_dB", rr.LineStrips3D([[[exp.sweep_freq_min_Hz, a, 0.0], [exp.sweep_freq_max_Hz, a, 0.0]] for a in amps], colors=ZERO_DB_COLOUR, radii=rr.Radius.ui_points(0.5)), static=True)
+    rec.log(
+        f"{STEADY}/zero_dB",
+        rr.LineStrips3D(
+            [[[exp.sweep_freq_min_Hz, a, 0.0], [exp.sweep_freq_max_Hz, a, 0.0]] for a in amps],
+            colors=ZERO_DB_COLOUR,
+            radii=rr.Radius.ui_points(0.5),
+        ),
+        static=True,
+    )
     b = read_columns(results / "bifurcations.csv")
     gains = _gain_at(tables, b)
     bif = {k: v[np.isfinite(gains)] for k, v in b.items()}
     rec.log(
         f"{STEADY}/bifurcations",
-        rr.Points3D(np.stack([bif["freq_Hz"], bif["amplitude_Nm"], gains[np.isfinite(gains)]], axis=-1), colors=POINT_COLOUR, radii=rr.Radius.ui_points(4.0), labels=[f"{k} ({fam})" for k, fam in zip(bif["kind"], bif["family"])], show_labels=False),
+        rr.Points3D(
+            np.stack([bif["freq_Hz"], bif["amplitude_Nm"], gains[np.isfinite(gains)]], axis=-1),
+            colors=POINT_COLOUR,
+            radii=rr.Radius.ui_points(4.0),
+            labels=[f"{k} ({fam})" for k, fam in zip(bif["kind"], bif["family"])],
+            show_labels=False,
+        ),
         static=True,
     )
     phs = read_columns(results / "fa_phs.csv")
     fine = (phs["grid_step_Hz"] == phs["grid_step_Hz"].min()) & (phs["status"] == "settled")
     rec.log(
         f"{STEADY}/from_rest",
-        rr.Points3D(np.stack([phs["freq_Hz"][fine], phs["amplitude_Nm"][fine], phs["gain_steady_dB"][fine]], axis=-1), colors=REST_COLOUR, radii=rr.Radius.ui_points(2.5)),
+        rr.Points3D(
+            np.stack([phs["freq_Hz"][fine], phs["amplitude_Nm"][fine], phs["gain_steady_dB"][fine]], axis=-1),
+            colors=REST_COLOUR,
+            radii=rr.Radius.ui_points(2.5),
+        ),
         static=True,
     )
 
@@ -325,11 +381,21 @@ def _send_mechanism(rec, path, nsee, trace):
     tips_r = np.stack([r * np.cos(ang), r * np.sin(ang)], axis=-1)  # (rows, n, 2)
     t = rr.TimeColumn(TIMELINE, duration=trace["t_s"])
     bars = np.stack([np.zeros_like(tips_r), tips_r], axis=2).reshape(rows * n, 2, 2)
-    rec.send_columns(f"{path}/bar_r", indexes=[t], columns=rr.LineStrips2D.columns(strips=bars, colors=np.full(rows * n, 0xFF7F0EFF, dtype=np.uint32)).partition([n] * rows))
+    rec.send_columns(
+        f"{path}/bar_r",
+        indexes=[t],
+        columns=rr.LineStrips2D.columns(strips=bars, colors=np.full(rows * n, 0xFF7F0EFF, dtype=np.uint32)).partition(
+            [n] * rows
+        ),
+    )
     springs = np.stack([tips_r, np.broadcast_to(tips_R, tips_r.shape)], axis=2).reshape(rows * n, 2, 2)
     force = np.repeat(nsee.spring_force(theta), n)
     colours = _tension_colours(force, nsee.spring_force(nsee.peak_deflection))
-    rec.send_columns(f"{path}/springs", indexes=[t], columns=rr.LineStrips2D.columns(strips=springs, colors=colours).partition([n] * rows))
+    rec.send_columns(
+        f"{path}/springs",
+        indexes=[t],
+        columns=rr.LineStrips2D.columns(strips=springs, colors=colours).partition([n] * rows),
+    )
 
 
 def _documents(params, results):
@@ -345,7 +411,10 @@ def _documents(params, results):
         "| A_tau [N m] | A (eq. nr) [rad] | N_tau(A), eq. (df) [N m/rad] |",
         "|---|---|---|",
     ]
-    lines += [f"| {a} | {float(x):.6g} | {float(nv):.6g} |" for a, x, nv in zip(op["amplitude_Nm"], op["A_maclaurin_rad"], op["N_maclaurin_Nm_per_rad"])]
+    lines += [
+        f"| {a} | {float(x):.6g} | {float(nv):.6g} |"
+        for a, x, nv in zip(op["amplitude_Nm"], op["A_maclaurin_rad"], op["N_maclaurin_Nm_per_rad"])
+    ]
     table2 = (results / "table2.md").read_text()  # the whole report: the view scrolls
     return "\n".join(lines) + "\n", table2
 
@@ -359,7 +428,9 @@ def panel_title(k, amplitude_Nm, freq_hz):
 def _whole_run(end_s):
     """A view's visible range: the whole run from rest, wherever the time cursor is."""
     start = rrb.TimeRangeBoundary(0, kind="absolute")
-    return rrb.VisibleTimeRange(TIMELINE, start=start, end=rrb.TimeRangeBoundary(int(round(end_s * 1e9)), kind="absolute"))
+    return rrb.VisibleTimeRange(
+        TIMELINE, start=start, end=rrb.TimeRangeBoundary(int(round(end_s * 1e9)), kind="absolute")
+    )
 
 
 def blueprint(trace_cases, run_end_s, amplitudes, sweep_end_s, frame_mm, steady_bounds=None):
@@ -389,7 +460,12 @@ def blueprint(trace_cases, run_end_s, amplitudes, sweep_end_s, frame_mm, steady_
                 visual_bounds=rrb.VisualBounds2D(x_range=[-frame_mm, frame_mm], y_range=[-frame_mm, frame_mm]),
             )
         )
-    paper = rrb.Horizontal(rrb.Grid(*plots), rrb.Vertical(rrb.Tabs(*mechanisms), rrb.TextDocumentView(origin="/table2", name="Table II")), column_shares=[3, 2], name="paper's traces")
+    paper = rrb.Horizontal(
+        rrb.Grid(*plots),
+        rrb.Vertical(rrb.Tabs(*mechanisms), rrb.TextDocumentView(origin="/table2", name="Table II")),
+        column_shares=[3, 2],
+        name="paper's traces",
+    )
     sweeps = [
         rrb.TimeSeriesView(
             name=f"+-{a:g} N m, sweep {d}",
@@ -400,16 +476,36 @@ def blueprint(trace_cases, run_end_s, amplitudes, sweep_end_s, frame_mm, steady_
         for a in amplitudes
         for d in SWEEP_DIRECTIONS
     ]
-    stepped = rrb.Horizontal(rrb.Grid(*sweeps, grid_columns=2), rrb.TextDocumentView(origin="/nfr", name="nfr.md"), column_shares=[3, 2], name="stepped sweeps")
+    stepped = rrb.Horizontal(
+        rrb.Grid(*sweeps, grid_columns=2),
+        rrb.TextDocumentView(origin="/nfr", name="nfr.md"),
+        column_shares=[3, 2],
+        name="stepped sweeps",
+    )
     tabs = [paper, stepped]
     if steady_bounds is not None:
         (f_lo, f_hi), a_max, (g_lo, g_hi) = steady_bounds
         target = [(f_lo + f_hi) / 2, a_max / 2, (g_lo + g_hi) / 2]
-        eye = rrb.EyeControls3D(position=[target[0], -2.5 * max(f_hi - f_lo, a_max), target[2] + (g_hi - g_lo)], look_target=target, eye_up=[0.0, 0.0, 1.0])
-        view = rrb.Spatial3DView(origin=STEADY, name="steady states: frequency [Hz], A_tau [N m], gain [dB]", eye_controls=eye)
-        tabs.append(rrb.Horizontal(view, rrb.TextDocumentView(origin=f"{STEADY}_legend", name="legend"), column_shares=[3, 1], name="steady states"))
+        eye = rrb.EyeControls3D(
+            position=[target[0], -2.5 * max(f_hi - f_lo, a_max), target[2] + (g_hi - g_lo)],
+            look_target=target,
+            eye_up=[0.0, 0.0, 1.0],
+        )
+        view = rrb.Spatial3DView(
+            origin=STEADY, name="steady states: frequency [Hz], A_tau [N m], gain [dB]", eye_controls=eye
+        )
+        tabs.append(
+            rrb.Horizontal(
+                view,
+                rrb.TextDocumentView(origin=f"{STEADY}_legend", name="legend"),
+                column_shares=[3, 1],
+                name="steady states",
+            )
+        )
     span_ns = int(round(max(run_end_s) * 1e9))
-    time_panel = rrb.TimePanel(timeline=TIMELINE, play_state="paused", time_selection=rrb.components.AbsoluteTimeRange(0, span_ns))
+    time_panel = rrb.TimePanel(
+        timeline=TIMELINE, play_state="paused", time_selection=rrb.components.AbsoluteTimeRange(0, span_ns)
+    )
     return rrb.Blueprint(rrb.Tabs(*tabs), time_panel, collapse_panels=False)
 
 
@@ -423,30 +519,54 @@ def write(params, results, path):
     frame_mm = 1.15 * max(params.nsee.R, params.nsee.r) * 1e3
     rec_id = uuid.uuid5(uuid.NAMESPACE_URL, f"{APPLICATION_ID}/{Path(params.source).read_text()}")
     # no time-driven batching: the chunks, like the content, do not depend on timing
-    rec = rr.RecordingStream(APPLICATION_ID, recording_id=rec_id, send_properties=False, batcher_config=rr.ChunkBatcherConfig.NEVER())
+    rec = rr.RecordingStream(
+        APPLICATION_ID, recording_id=rec_id, send_properties=False, batcher_config=rr.ChunkBatcherConfig.NEVER()
+    )
     with atomic_path(path) as tmp:
         stepped = np.load(results / "stepped_sweep_traces.npy").astype(float)
         sweep_end_s = float(stepped[:, 1 + SWEEP_TRACE_COLUMNS.index("t_s")].max())
         gains = read_columns(results / "nfr_branches.csv")["gain_dB"]
-        bounds = ((exp.sweep_freq_min_Hz, exp.sweep_freq_max_Hz), float(max(exp.torque_amplitudes_Nm)), (float(np.min(gains, initial=0.0)), float(np.max(gains, initial=0.0))))
-        rec.save(tmp, default_blueprint=blueprint(exp.trace_cases_Nm_Hz, run_end_s, exp.torque_amplitudes_Nm, sweep_end_s, frame_mm, bounds))
+        bounds = (
+            (exp.sweep_freq_min_Hz, exp.sweep_freq_max_Hz),
+            float(max(exp.torque_amplitudes_Nm)),
+            (float(np.min(gains, initial=0.0)), float(np.max(gains, initial=0.0))),
+        )
+        rec.save(
+            tmp,
+            default_blueprint=blueprint(
+                exp.trace_cases_Nm_Hz, run_end_s, exp.torque_amplitudes_Nm, sweep_end_s, frame_mm, bounds
+            ),
+        )
         params_doc, table2_doc = _documents(params, results)
         rec.log("/params", rr.TextDocument(params_doc, media_type=rr.MediaType.MARKDOWN), static=True)
         rec.log("/table2", rr.TextDocument(table2_doc, media_type=rr.MediaType.MARKDOWN), static=True)
-        rec.log("/nfr", rr.TextDocument((results / "nfr.md").read_text(), media_type=rr.MediaType.MARKDOWN), static=True)
+        rec.log(
+            "/nfr", rr.TextDocument((results / "nfr.md").read_text(), media_type=rr.MediaType.MARKDOWN), static=True
+        )
         _send_stepped(rec, params, stepped)
         _send_steady_states(rec, params, results)
         rec.log(f"{STEADY}_legend", rr.TextDocument(STEADY_LEGEND, media_type=rr.MediaType.MARKDOWN), static=True)
-        traces = {(model, a, f): trace for model, cases in (("physical", phys), ("describing_function", dfs)) for (a, f), trace in cases.items()}
-        traces.update({key: trace for key, trace in sweep.items() if key not in traces})  # a trace case keeps its finer sampling
+        traces = {
+            (model, a, f): trace
+            for model, cases in (("physical", phys), ("describing_function", dfs))
+            for (a, f), trace in cases.items()
+        }
+        traces.update(
+            {key: trace for key, trace in sweep.items() if key not in traces}
+        )  # a trace case keeps its finer sampling
         for (model, a, f), trace in traces.items():
             path_ = case_path(model, a, f)
-            # each value as a list of one: rerun converts a list to arrow at once, and a bare scalar only after a failed try (0.29 -> 0.16 s for the 640)
+            # each value as a list of one: rerun converts a list to arrow at once, and a bare scalar only after a failed try
             rec.log(path_, rr.AnyValues(**{k: [v] for k, v in meta[(model, a, f)].items()}), static=True)
             # the input is the same for both models: the physical run's tau_act shows it
             _send_run(rec, path_, trace, list(SIGNALS) if model == "physical" else DF_SIGNALS, model)
         for (a, f), trace in phys.items():
-            _send_mechanism(rec, f"/mechanism{case_path('', a, f)[1:]}", params.nsee, {k: v[::MECHANISM_EVERY] for k, v in trace.items()})
+            _send_mechanism(
+                rec,
+                f"/mechanism{case_path('', a, f)[1:]}",
+                params.nsee,
+                {k: v[::MECHANISM_EVERY] for k, v in trace.items()},
+            )
         rec.flush()
         rec.disconnect()
 

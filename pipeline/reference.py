@@ -10,7 +10,18 @@ from scipy.integrate import solve_ivp
 from pipeline.rk4 import rk4_step
 
 
-def solve_case(nsee, actuator, amplitude_Nm, omega, stiffness, periods, rtol=1e-10, atol=1e-12, samples_per_period=None, initial_state=(0.0, 0.0)):
+def solve_case(
+    nsee,
+    actuator,
+    amplitude_Nm,
+    omega,
+    stiffness,
+    periods,
+    rtol=1e-10,
+    atol=1e-12,
+    samples_per_period=None,
+    initial_state=(0.0, 0.0),
+):
     """Integrate one case over ``periods`` input periods with DOP853.
 
     Parameters
@@ -45,7 +56,15 @@ def solve_case(nsee, actuator, amplitude_Nm, omega, stiffness, periods, rtol=1e-
         tau = law(y[0])
         return [y[1], (amplitude_Nm * np.sin(omega * t) - D * y[1] - tau) / J, tau * tau]
 
-    sol = solve_ivp(rhs, (0.0, periods * T), [float(initial_state[0]), float(initial_state[1]), 0.0], method="DOP853", rtol=rtol, atol=atol, dense_output=True)
+    sol = solve_ivp(
+        rhs,
+        (0.0, periods * T),
+        [float(initial_state[0]), float(initial_state[1]), 0.0],
+        method="DOP853",
+        rtol=rtol,
+        atol=atol,
+        dense_output=True,
+    )
     out = {"boundary": sol.sol(T * np.arange(periods + 1)).T}
     if samples_per_period:
         t = T * np.arange(periods * samples_per_period + 1) / samples_per_period

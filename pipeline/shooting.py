@@ -59,7 +59,7 @@ def monodromy(nsee, J, D, A_tau, omega, theta0, v0, periods=1):
             return [v, a, p21, p22, -(k * p11 + D * p21) / J, -(k * p12 + D * p22) / J]
 
     T, start = periods * 2 * np.pi / omega, [theta0, v0, 1.0, 0.0, 0.0, 1.0]
-    # the method of solve_ivp's DOP853 with its step loop in Fortran: about 5x faster per orbit, the same to 1e-11
+    # the method of solve_ivp's DOP853 with its step loop in Fortran (make bench: the ratio per orbit), the same to 1e-11
     solver = ode(rhs).set_integrator("dop853", rtol=RTOL, atol=ATOL, nsteps=MAX_STEPS)
     solver.set_initial_value(start, 0.0)
     with warnings.catch_warnings():

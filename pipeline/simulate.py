@@ -171,7 +171,22 @@ def steps_per_period(omega, omega_natural, multiple_of=1):
     return np.maximum(M, 4 * multiple_of)
 
 
-def simulate(nsee, actuator, torque_amplitude_Nm, omega, stiffness, settle_rtol, max_time_s, *, physical, samples_per_period=None, initial_state=None, next_run=None, settle_on="state", shoot=False):
+def simulate(
+    nsee,
+    actuator,
+    torque_amplitude_Nm,
+    omega,
+    stiffness,
+    settle_rtol,
+    max_time_s,
+    *,
+    physical,
+    samples_per_period=None,
+    initial_state=None,
+    next_run=None,
+    settle_on="state",
+    shoot=False,
+):
     """Integrate every case until it settles. Implements Sec. IV-A/B.
 
     Parameters
@@ -260,7 +275,9 @@ def simulate(nsee, actuator, torque_amplitude_Nm, omega, stiffness, settle_rtol,
     if not record and next_run is None and not physical.all():
         # the DF cases are linear: their whole run in closed form
         df = np.flatnonzero(~physical)
-        cf = linear_response.from_state(J, D, N[df], A_tau[df], omega[df], theta[df], v[df], M[df], t_max[df], settle_rtol)
+        cf = linear_response.from_state(
+            J, D, N[df], A_tau[df], omega[df], theta[df], v[df], M[df], t_max[df], settle_rtol
+        )
         out[df] = np.column_stack([cf[k] for k in kernel.OUTCOME_COLUMNS])
         flags[df, 0], flags[df, 1] = cf["steady_periods"], cf["periods"]
         pending = np.flatnonzero(physical)
@@ -271,8 +288,13 @@ def simulate(nsee, actuator, torque_amplitude_Nm, omega, stiffness, settle_rtol,
         hc = 2 * np.pi / omega[pending] / Mc
         every = Mc // spp[pending] if record else np.zeros(pending.size, dtype=int)
         periods_max = np.maximum(2, np.ceil(t_max[pending] / (Mc * hc)).astype(int) + 1)
-        buffer = np.zeros((pending.size, int(np.max(periods_max * spp[pending])) if record else 0, len(kernel.SAMPLE_COLUMNS)))
-        out_c, flags_c = np.full((pending.size, out.shape[1]), np.nan), np.zeros((pending.size, flags.shape[1]), dtype=np.int64)
+        buffer = np.zeros(
+            (pending.size, int(np.max(periods_max * spp[pending])) if record else 0, len(kernel.SAMPLE_COLUMNS))
+        )
+        out_c, flags_c = (
+            np.full((pending.size, out.shape[1]), np.nan),
+            np.zeros((pending.size, flags.shape[1]), dtype=np.int64),
+        )
         kernel.run_cases(
             physical[pending],
             N[pending],
@@ -302,7 +324,16 @@ def simulate(nsee, actuator, torque_amplitude_Nm, omega, stiffness, settle_rtol,
                 samples[i].append(buffer[c, : flags_c[c, 3]])
             if next_run is None:
                 continue
-            outcome = dict(gain_steady=out_c[c, 1], settled=flags_c[c, 0] > 0, steady_periods=flags_c[c, 0], periods=flags_c[c, 1], theta=out_c[c, 2], v=out_c[c, 3], deflection_max=out_c[c, 4], drifting=bool(flags_c[c, 2]))
+            outcome = dict(
+                gain_steady=out_c[c, 1],
+                settled=flags_c[c, 0] > 0,
+                steady_periods=flags_c[c, 0],
+                periods=flags_c[c, 1],
+                theta=out_c[c, 2],
+                v=out_c[c, 3],
+                deflection_max=out_c[c, 4],
+                drifting=bool(flags_c[c, 2]),
+            )
             nxt = next_run(i, outcome)
             if nxt is None:
                 continue
@@ -320,7 +351,20 @@ def simulate(nsee, actuator, torque_amplitude_Nm, omega, stiffness, settle_rtol,
         traces = [dict(zip(kernel.SAMPLE_COLUMNS, np.concatenate(blocks).T)) for blocks in samples]
     gain_window, gain_steady, theta_end, v_end, deflection_max = out.T
     steady_periods, periods_done, drifting = flags[:, 0], flags[:, 1], flags[:, 2].astype(bool)
-    return Result(gain_window, gain_steady, steady_periods > 0, steady_periods, periods_done, M, traces, theta_end, v_end, deflection_max, drifting, flags[:, 4])
+    return Result(
+        gain_window,
+        gain_steady,
+        steady_periods > 0,
+        steady_periods,
+        periods_done,
+        M,
+        traces,
+        theta_end,
+        v_end,
+        deflection_max,
+        drifting,
+        flags[:, 4],
+    )
 
 
 def run_both_models(params, torque_amplitude_Nm, freq_hz, samples_per_period, shoot=False):
@@ -355,5 +399,7 @@ def run_both_models(params, torque_amplitude_Nm, freq_hz, samples_per_period, sh
         exp.settle_max_time_s,
         physical=np.arange(2 * A_tau.size) < A_tau.size,
         samples_per_period=samples_per_period,
-        shoot=np.concatenate([np.broadcast_to(np.asarray(shoot, dtype=bool), A_tau.shape), np.zeros(A_tau.size, dtype=bool)]),  # the DF runs wait, as the sweep's closed form does
+        shoot=np.concatenate(
+            [np.broadcast_to(np.asarray(shoot, dtype=bool), A_tau.shape), np.zeros(A_tau.size, dtype=bool)]
+        ),  # the DF runs wait, as the sweep's closed form does
     )

@@ -98,7 +98,9 @@ def csv_text(columns):
     if len(lengths) != 1:
         raise ValueError(f"columns of unequal length: { {n: len(c) for n, c in zip(names, cols)} }")
     # as format_float and str would, cell by cell, on the columns' Python values (tolist): numpy's scalars cost more per cell than the text
-    cells = [list(map(repr, c.astype(float).tolist())) if c.dtype.kind == "f" else list(map(str, c.tolist())) for c in cols]
+    cells = [
+        list(map(repr, c.astype(float).tolist())) if c.dtype.kind == "f" else list(map(str, c.tolist())) for c in cols
+    ]
     lines = [",".join(names)] + [",".join(row) for row in zip(*cells)]
     return "\n".join(lines) + "\n"
 
@@ -135,7 +137,13 @@ def parse_args(names, argv=None, defaults=None):
     defaults = defaults or {}
     for name in names:
         if name in defaults:
-            parser.add_argument(name.lower(), metavar=name, nargs="?", default=defaults[name], help=f"{ARGUMENTS[name]} (default {defaults[name]})")
+            parser.add_argument(
+                name.lower(),
+                metavar=name,
+                nargs="?",
+                default=defaults[name],
+                help=f"{ARGUMENTS[name]} (default {defaults[name]})",
+            )
         else:
             parser.add_argument(name.lower(), metavar=name, help=ARGUMENTS[name])
     return parser.parse_args(sys.argv[1:] if argv is None else argv)

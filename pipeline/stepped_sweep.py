@@ -91,7 +91,11 @@ class _Lane:
         return self.j + self.sign * max(1, abs(self.rejected - self.j) // 2)
 
 
-START_STATES = {"df_balance": "the DF balance of the exact law at the first frequency", "rest": "rest: the DF balance's branch does not reach the first frequency inside the static range", "previous_step": "the previous step's final state"}
+START_STATES = {
+    "df_balance": "the DF balance of the exact law at the first frequency",
+    "rest": "rest: the DF balance's branch does not reach the first frequency inside the static range",
+    "previous_step": "the previous step's final state",
+}
 
 
 def start_state(params, amplitude_Nm, freq_hz, direction):
@@ -107,7 +111,9 @@ def start_state(params, amplitude_Nm, freq_hz, direction):
     law = first_harmonic.df_law(params.nsee, "exact")
     omega = 2 * np.pi * freq_hz
     try:
-        A, phi = first_harmonic.point_at_frequency(law, J, D, amplitude_Nm, omega, "low" if direction == "up" else "high")
+        A, phi = first_harmonic.point_at_frequency(
+            law, J, D, amplitude_Nm, omega, "low" if direction == "up" else "high"
+        )
     except ValueError:
         return 0.0, 0.0, "rest"
     # theta = A sin(omega t - phi)
@@ -154,7 +160,23 @@ def stepped_sweeps(params, samples_per_period=None):
             theta0, v0, start = start_state(params, a, f0, direction)
             lanes.append(_Lane(a, direction, j0, j1, sign, theta0, v0))
             starts.append(start)
-    points = {k: [] for k in ("amplitude_Nm", "direction", "step", "freq_Hz", "gain_dB", "settled", "steady_periods", "dwell_s", "locating", "start", "deflection_max_rad", "status")}
+    points = {
+        k: []
+        for k in (
+            "amplitude_Nm",
+            "direction",
+            "step",
+            "freq_Hz",
+            "gain_dB",
+            "settled",
+            "steady_periods",
+            "dwell_s",
+            "locating",
+            "start",
+            "deflection_max_rad",
+            "status",
+        )
+    }
     jumps = {k: [] for k in ("amplitude_Nm", "direction", "from_Hz", "to_Hz", "from_dB", "to_dB")}
     trying = [lane.j for lane in lanes]  # the frequency each lane is running, in fine steps
 
@@ -169,13 +191,36 @@ def stepped_sweeps(params, samples_per_period=None):
             trying[i] = lane.target(ratio)
             return 2 * np.pi * freq[trying[i]], exp.stepped_sweep_dwell_max_s, lane.theta, lane.v, False
         if jumped:
-            for key, value in zip(jumps, (lane.amplitude_Nm, lane.direction, freq[lane.j], freq[target], lane.gain_dB, g)):
+            for key, value in zip(
+                jumps, (lane.amplitude_Nm, lane.direction, freq[lane.j], freq[target], lane.gain_dB, g)
+            ):
                 jumps[key].append(value)
         dwell = outcome["periods"] / freq[target]
         lane.steps += 1
-        status = str(case_status(outcome["settled"], outcome["steady_periods"], outcome["deflection_max"], params.nsee.peak_deflection, outcome["drifting"]))
+        status = str(
+            case_status(
+                outcome["settled"],
+                outcome["steady_periods"],
+                outcome["deflection_max"],
+                params.nsee.peak_deflection,
+                outcome["drifting"],
+            )
+        )
         start = starts[i] if lane.steps == 1 else "previous_step"
-        row = (lane.amplitude_Nm, lane.direction, lane.steps, freq[target], g, bool(outcome["settled"]), int(outcome["steady_periods"]), dwell, lane.rejected is not None, start, outcome["deflection_max"], status)
+        row = (
+            lane.amplitude_Nm,
+            lane.direction,
+            lane.steps,
+            freq[target],
+            g,
+            bool(outcome["settled"]),
+            int(outcome["steady_periods"]),
+            dwell,
+            lane.rejected is not None,
+            start,
+            outcome["deflection_max"],
+            status,
+        )
         for key, value in zip(points, row):
             points[key].append(value)
         lane.j, lane.gain_dB = target, g
@@ -206,12 +251,20 @@ def stepped_sweeps(params, samples_per_period=None):
         traces = {}
         for lane, trace in zip(lanes, res.traces):
             # each sample's input frequency, from the accepted steps' dwell times
-            mine = [k for k in range(len(points["freq_Hz"])) if points["amplitude_Nm"][k] == lane.amplitude_Nm and points["direction"][k] == lane.direction]
+            mine = [
+                k
+                for k in range(len(points["freq_Hz"]))
+                if points["amplitude_Nm"][k] == lane.amplitude_Nm and points["direction"][k] == lane.direction
+            ]
             ends = np.cumsum([points["dwell_s"][k] for k in mine])
             step = np.minimum(np.searchsorted(ends, trace["t_s"], side="left"), len(mine) - 1)
-            traces[(lane.amplitude_Nm, lane.direction)] = dict(trace, freq_Hz=np.array([points["freq_Hz"][k] for k in mine])[step])
+            traces[(lane.amplitude_Nm, lane.direction)] = dict(
+                trace, freq_Hz=np.array([points["freq_Hz"][k] for k in mine])[step]
+            )
     # in sweep order: by amplitude, up before down, step
-    rank = np.lexsort((points["step"], [SWEEP_DIRECTIONS.index(d) for d in points["direction"]], points["amplitude_Nm"]))
+    rank = np.lexsort(
+        (points["step"], [SWEEP_DIRECTIONS.index(d) for d in points["direction"]], points["amplitude_Nm"])
+    )
     points = {k: np.array(v)[rank] for k, v in points.items()}
     jumps = {k: np.array(v) for k, v in jumps.items()}
     # likewise, each sweep's jumps in the order it meets them (lanes finish their runs in any order)
@@ -280,8 +333,12 @@ def traces_array(params, traces):
     for i, a in enumerate(params.experiment.torque_amplitudes_Nm):
         for d, direction in enumerate(SWEEP_DIRECTIONS):
             tr = traces[(a, direction)]
-            keep = slice(None, None, RUN_SAMPLES_PER_PERIOD // TRACE_SAMPLES_PER_PERIOD)  # each run starts on a period end: the kept samples stay evenly spaced
-            blocks.append(np.column_stack([np.full(tr["t_s"][keep].size, 2 * i + d)] + [tr[k][keep] for k in SWEEP_TRACE_COLUMNS]))
+            keep = slice(
+                None, None, RUN_SAMPLES_PER_PERIOD // TRACE_SAMPLES_PER_PERIOD
+            )  # each run starts on a period end: the kept samples stay evenly spaced
+            blocks.append(
+                np.column_stack([np.full(tr["t_s"][keep].size, 2 * i + d)] + [tr[k][keep] for k in SWEEP_TRACE_COLUMNS])
+            )
     return np.concatenate(blocks).astype(np.float32)
 
 

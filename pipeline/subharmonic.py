@@ -43,7 +43,17 @@ MAX_POINTS = FAMILY_POINTS  # continuation points per direction
 def _problem(params, A_tau, nu, harmonics):
     nsee, J, D = params.nsee, params.actuator.J_act, params.actuator.D_act
     x_ref = float(amplitude_from_torque(nsee.law("exact"), A_tau))
-    return mh.Problem(nsee, J, D, A_tau, harmonics, x_ref, 2 * np.pi * params.experiment.sweep_freq_max_Hz / nu, forcing_order=nu, symmetric=nu % 2 == 1)
+    return mh.Problem(
+        nsee,
+        J,
+        D,
+        A_tau,
+        harmonics,
+        x_ref,
+        2 * np.pi * params.experiment.sweep_freq_max_Hz / nu,
+        forcing_order=nu,
+        symmetric=nu % 2 == 1,
+    )
 
 
 def from_time_domain(params, A_tau, freq_hz, nu):
@@ -59,7 +69,17 @@ def from_time_domain(params, A_tau, freq_hz, nu):
     """
     exp = params.experiment
     omega = 2 * np.pi * freq_hz
-    run = simulate(params.nsee, params.actuator, np.array([A_tau]), np.array([omega]), None, exp.settle_rtol, exp.settle_max_time_s, physical=True, samples_per_period=SAMPLES_PER_PERIOD)
+    run = simulate(
+        params.nsee,
+        params.actuator,
+        np.array([A_tau]),
+        np.array([omega]),
+        None,
+        exp.settle_rtol,
+        exp.settle_max_time_s,
+        physical=True,
+        samples_per_period=SAMPLES_PER_PERIOD,
+    )
     if run.steady_periods[0] != nu:
         return None
     trace = run.traces[0]

@@ -39,9 +39,41 @@ WRITES = {
 }
 READS = ("fa_phs.csv", "nfr_orbits.json", "asymmetric_orbits.json")
 
-POINT_COLUMNS = ("amplitude_Nm", "nu", "family", "freq_Hz", "gain_dB", "deflection_rad", "mean_rad", "stable", "point", "harmonics", "critical_multiplier", "residual", "omitted", "status")
+POINT_COLUMNS = (
+    "amplitude_Nm",
+    "nu",
+    "family",
+    "freq_Hz",
+    "gain_dB",
+    "deflection_rad",
+    "mean_rad",
+    "stable",
+    "point",
+    "harmonics",
+    "critical_multiplier",
+    "residual",
+    "omitted",
+    "status",
+)
 MAX_FAMILIES = 4  # from-rest starts per amplitude and nu
-RANGE_COLUMNS = ("amplitude_Nm", "nu", "family", "origin", "born_Hz", "from_Hz", "to_Hz", "stable_runs", "stable_from_Hz", "stable_to_Hz", "from_rest_runs", "from_rest_from_Hz", "from_rest_to_Hz", "ends", "status", "note")
+RANGE_COLUMNS = (
+    "amplitude_Nm",
+    "nu",
+    "family",
+    "origin",
+    "born_Hz",
+    "from_Hz",
+    "to_Hz",
+    "stable_runs",
+    "stable_from_Hz",
+    "stable_to_Hz",
+    "from_rest_runs",
+    "from_rest_from_Hz",
+    "from_rest_to_Hz",
+    "ends",
+    "status",
+    "note",
+)
 
 
 def _runs(phs):
@@ -50,7 +82,9 @@ def _runs(phs):
     out = {}
     for a, nu in sorted(set(zip(phs["amplitude_Nm"][fine], phs["steady_periods"][fine]))):
         if nu >= 2:
-            out[float(a), int(nu)] = np.sort(phs["freq_Hz"][fine & (phs["amplitude_Nm"] == a) & (phs["steady_periods"] == nu)])
+            out[float(a), int(nu)] = np.sort(
+                phs["freq_Hz"][fine & (phs["amplitude_Nm"] == a) & (phs["steady_periods"] == nu)]
+            )
     return out
 
 
@@ -65,7 +99,20 @@ def _doubling_starts(params, symmetric, asymmetric):
     return out
 
 
-RANGE_DEFAULTS = dict(born_Hz=np.nan, from_Hz=np.nan, to_Hz=np.nan, stable_runs=0, stable_from_Hz=np.nan, stable_to_Hz=np.nan, from_rest_runs=0, from_rest_from_Hz=np.nan, from_rest_to_Hz=np.nan, ends="", status="found", note="")
+RANGE_DEFAULTS = dict(
+    born_Hz=np.nan,
+    from_Hz=np.nan,
+    to_Hz=np.nan,
+    stable_runs=0,
+    stable_from_Hz=np.nan,
+    stable_to_Hz=np.nan,
+    from_rest_runs=0,
+    from_rest_from_Hz=np.nan,
+    from_rest_to_Hz=np.nan,
+    ends="",
+    status="found",
+    note="",
+)
 
 
 def build(params, results):
@@ -79,20 +126,33 @@ def build(params, results):
     left = {}  # amplitude: families it may still start at period doublings
     for (a, origin), starts in sorted(_doubling_starts(params, symmetric, asymmetric).items()):
         left.setdefault(a, cap)
-        for i, fam in branch_switching.from_points(starts, "period_doubling", omega_range, params.nsee.peak_deflection, left[a]):
-            row = dict(origin=f"period_doubling {origin}", born_Hz=starts[i][0].forcing_order * starts[i][2] / (2 * np.pi))
+        for i, fam in branch_switching.from_points(
+            starts, "period_doubling", omega_range, params.nsee.peak_deflection, left[a]
+        ):
+            row = dict(
+                origin=f"period_doubling {origin}", born_Hz=starts[i][0].forcing_order * starts[i][2] / (2 * np.pi)
+            )
             if fam is None:
-                tables.add(dict(amplitude_Nm=a, nu=2 * starts[i][0].forcing_order), dict(row, status="capped", note=families.capped_note(cap)))
+                tables.add(
+                    dict(amplitude_Nm=a, nu=2 * starts[i][0].forcing_order),
+                    dict(row, status="capped", note=families.capped_note(cap)),
+                )
                 continue
             left[a] -= 1
             if isinstance(fam, str):
-                tables.add(dict(amplitude_Nm=a, nu=2 * starts[i][0].forcing_order), dict(row, status="not_started", note=fam))
+                tables.add(
+                    dict(amplitude_Nm=a, nu=2 * starts[i][0].forcing_order), dict(row, status="not_started", note=fam)
+                )
                 continue
             nu = fam["problem"].forcing_order
             on = runs.get((a, nu), np.zeros(0))
             f = families.input_freq_hz(fam)
             mine = on[(on >= f.min() - 1e-9) & (on <= f.max() + 1e-9)]
-            row.update(ends=fam["end"], from_rest_runs=mine.size, **(dict(from_rest_from_Hz=mine.min(), from_rest_to_Hz=mine.max()) if mine.size else {}))
+            row.update(
+                ends=fam["end"],
+                from_rest_runs=mine.size,
+                **(dict(from_rest_from_Hz=mine.min(), from_rest_to_Hz=mine.max()) if mine.size else {}),
+            )
             row = tables.add(dict(amplitude_Nm=a, nu=nu), row, fam)
             covered.setdefault((a, nu), []).append((row["from_Hz"], row["to_Hz"]))
     for (a, nu), rest in runs.items():
@@ -105,13 +165,33 @@ def build(params, results):
             on = todo == f0
             start = subharmonic.from_time_domain(params, a, f0, nu)
             if start is None:
-                tables.add(dict(amplitude_Nm=a, nu=nu), dict(origin="from_rest", status="not_started", note=f"the balance did not converge from the run at {f0:g} Hz", from_rest_runs=1, from_rest_from_Hz=f0, from_rest_to_Hz=f0))
+                tables.add(
+                    dict(amplitude_Nm=a, nu=nu),
+                    dict(
+                        origin="from_rest",
+                        status="not_started",
+                        note=f"the balance did not converge from the run at {f0:g} Hz",
+                        from_rest_runs=1,
+                        from_rest_from_Hz=f0,
+                        from_rest_to_Hz=f0,
+                    ),
+                )
             else:
                 problem, x, Omega = start
                 fam = subharmonic.family(problem, x, Omega, tuple(w / nu for w in omega_range))
                 f = families.input_freq_hz(fam)
                 on |= (todo >= f.min() - 1e-9) & (todo <= f.max() + 1e-9)
-                tables.add(dict(amplitude_Nm=a, nu=nu), dict(origin="from_rest", ends="/".join(fam["ends"]), from_rest_runs=int(on.sum()), from_rest_from_Hz=todo[on].min(), from_rest_to_Hz=todo[on].max()), fam)
+                tables.add(
+                    dict(amplitude_Nm=a, nu=nu),
+                    dict(
+                        origin="from_rest",
+                        ends="/".join(fam["ends"]),
+                        from_rest_runs=int(on.sum()),
+                        from_rest_from_Hz=todo[on].min(),
+                        from_rest_to_Hz=todo[on].max(),
+                    ),
+                    fam,
+                )
             todo = todo[~on]
     return tables.texts(*WRITES, exp.torque_amplitudes_Nm)
 

@@ -37,7 +37,9 @@ READS = ()
 
 def variants():
     """(model, stiffness, inversion) of every swept model, physical first."""
-    return [("physical", "exact_law", "none")] + [("describing_function", s, i) for s in DF_STIFFNESS for i in INVERSIONS]
+    return [("physical", "exact_law", "none")] + [
+        ("describing_function", s, i) for s in DF_STIFFNESS for i in INVERSIONS
+    ]
 
 
 def run_sweep(params):
@@ -82,7 +84,13 @@ def run_sweep(params):
                 periods=res.periods[sl],
                 shooting_periods=res.shooting_periods[sl],
                 deflection_max=res.deflection_max[sl],
-                status=case_status(res.settled[sl], res.steady_periods[sl], res.deflection_max[sl], nsee.peak_deflection, res.drifting[sl]),
+                status=case_status(
+                    res.settled[sl],
+                    res.steady_periods[sl],
+                    res.deflection_max[sl],
+                    nsee.peak_deflection,
+                    res.drifting[sl],
+                ),
             )
         )
     return out, freqs, members
@@ -91,7 +99,23 @@ def run_sweep(params):
 def _rows(block, freqs, members):
     """Long-format columns for one variant: every grid, amplitude, frequency."""
     n_f = freqs.size
-    cols = {k: [] for k in ("grid_step_Hz", "amplitude_Nm", "freq_Hz", "gain_eq_dB", "gain_steady_dB", "settled", "steady_periods", "periods", "shooting_periods", "deflection_max_rad", "status", "N")}
+    cols = {
+        k: []
+        for k in (
+            "grid_step_Hz",
+            "amplitude_Nm",
+            "freq_Hz",
+            "gain_eq_dB",
+            "gain_steady_dB",
+            "settled",
+            "steady_periods",
+            "periods",
+            "shooting_periods",
+            "deflection_max_rad",
+            "status",
+            "N",
+        )
+    }
     for step, idx in members.items():
         for a_i in range(block["amplitude_Nm"].size // n_f):
             rows = a_i * n_f + idx

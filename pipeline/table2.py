@@ -56,7 +56,10 @@ def interpretations(phs, dfs, amplitudes):
     pairs = sorted(set(zip(dfs["stiffness"], dfs["inversion"])))
     sources += [("describing_function", s, i, dfs) for s, i in pairs]
     # the numeric columns parsed once per table, not once per variant
-    numbers = {id(t): {k: t[k].astype(float) for k in ("freq_Hz", "grid_step_Hz", "amplitude_Nm", *GAIN_COLUMNS.values())} for t in (phs, dfs)}
+    numbers = {
+        id(t): {k: t[k].astype(float) for k in ("freq_Hz", "grid_step_Hz", "amplitude_Nm", *GAIN_COLUMNS.values())}
+        for t in (phs, dfs)
+    }
     for model, stiffness, inversion, table in sources:
         num = numbers[id(table)]
         base = np.ones(table["freq_Hz"].size, dtype=bool)
@@ -101,7 +104,12 @@ def deviations(freqs, paper):
 def _preference(v):
     # Among equally close variants prefer the paper's own choices.
     paper_df = (v["stiffness"], v["inversion"]) == PAPER_DF or v["model"] == "physical"
-    return (not paper_df, v["gain_definition"] != "eq_gain_window", v["grid_step_Hz"] != 1.0, RULES.index(v["crossing_rule"]))
+    return (
+        not paper_df,
+        v["gain_definition"] != "eq_gain_window",
+        v["grid_step_Hz"] != 1.0,
+        RULES.index(v["crossing_rule"]),
+    )
 
 
 def best_variant(variants, model, paper):
@@ -113,7 +121,14 @@ def best_variant(variants, model, paper):
 def headline_variant(variants, model):
     """The variant of ``model`` under the paper's stated method (HEADLINE, coarsest grid, paper's DF)."""
     coarsest = max(v["grid_step_Hz"] for v in variants)
-    return next(v for v in variants if v["model"] == model and v["grid_step_Hz"] == coarsest and all(v[k] == x for k, x in HEADLINE.items()) and (model == "physical" or (v["stiffness"], v["inversion"]) == PAPER_DF))
+    return next(
+        v
+        for v in variants
+        if v["model"] == model
+        and v["grid_step_Hz"] == coarsest
+        and all(v[k] == x for k, x in HEADLINE.items())
+        and (model == "physical" or (v["stiffness"], v["inversion"]) == PAPER_DF)
+    )
 
 
 def describe(v):
@@ -138,7 +153,24 @@ def build(params, results):
     same_amps = paper_amps.size == amps.size and np.allclose(paper_amps, amps)
     cmp = {m: np.array(p, dtype=float) if same_amps else np.full(amps.size, np.nan) for m, p in paper_of.items()}
 
-    inter = {k: [] for k in ("model", "stiffness", "inversion", "gain_definition", "grid_step_Hz", "crossing_rule", "amplitude_Nm", "paper_Hz", "reproduced_Hz", "status", "difference_Hz", "variant_max_abs_dev_Hz", "variant_rms_dev_Hz")}
+    inter = {
+        k: []
+        for k in (
+            "model",
+            "stiffness",
+            "inversion",
+            "gain_definition",
+            "grid_step_Hz",
+            "crossing_rule",
+            "amplitude_Nm",
+            "paper_Hz",
+            "reproduced_Hz",
+            "status",
+            "difference_Hz",
+            "variant_max_abs_dev_Hz",
+            "variant_rms_dev_Hz",
+        )
+    }
     for v in variants:
         worst, rms = deviations(v["freqs"], cmp[v["model"]])
         for i, a in enumerate(amps):
@@ -153,7 +185,22 @@ def build(params, results):
             inter["variant_max_abs_dev_Hz"].append(worst)
             inter["variant_rms_dev_Hz"].append(rms)
 
-    table = {k: [] for k in ("amplitude_Nm", "model", "paper_Hz", "reproduced_Hz", "status", "difference_Hz", "stiffness", "inversion", "gain_definition", "grid_step_Hz", "crossing_rule")}
+    table = {
+        k: []
+        for k in (
+            "amplitude_Nm",
+            "model",
+            "paper_Hz",
+            "reproduced_Hz",
+            "status",
+            "difference_Hz",
+            "stiffness",
+            "inversion",
+            "gain_definition",
+            "grid_step_Hz",
+            "crossing_rule",
+        )
+    }
     chosen = {}
     for model in ("physical", "describing_function"):
         v = headline_variant(variants, model)
@@ -225,7 +272,12 @@ def like_for_like(variants, amps):
 def report(params, phs, variants, chosen, cmp, amps, same_amps):
     """table2.md: Table II by the paper's stated method, its verdict, and the sensitivity to the definition."""
     amp_head = " | ".join(f"+-{a:g}" for a in amps)
-    verdict, sentence = agreement_verdict(chosen["physical"]["freqs"], chosen["describing_function"]["freqs"], amps, stated_method(chosen["physical"]["grid_step_Hz"]))
+    verdict, sentence = agreement_verdict(
+        chosen["physical"]["freqs"],
+        chosen["describing_function"]["freqs"],
+        amps,
+        stated_method(chosen["physical"]["grid_step_Hz"]),
+    )
     lines = [
         "# Table II: zero-crossing frequencies, and what they mean",
         "",
@@ -247,7 +299,9 @@ def report(params, phs, variants, chosen, cmp, amps, same_amps):
     if same_amps:
         for model in ("physical", "describing_function"):
             worst, rms = deviations(chosen[model]["freqs"], cmp[model])
-            lines.append(f"- {model}: the reproduction by the stated method is {_fmt(worst, 2)} Hz from the paper's row at worst (RMS {_fmt(rms, 2)} Hz).")
+            lines.append(
+                f"- {model}: the reproduction by the stated method is {_fmt(worst, 2)} Hz from the paper's row at worst (RMS {_fmt(rms, 2)} Hz)."
+            )
     else:
         lines.append("- The params amplitudes differ from the paper's, so the paper's rows do not apply (n/a).")
     lines += _outside(params, chosen, amps)
@@ -262,7 +316,11 @@ def report(params, phs, variants, chosen, cmp, amps, same_amps):
             f"Like for like, every gain definition, grid and rule applied to both models: the paper's DF misses the physical crossings by "
             f"{min(x['gap'] for x in paper_df):.1f}-{max(x['gap'] for x in paper_df):.1f} Hz at worst over the amplitudes; the best describing-function variant "
             f"(`{best['stiffness']}`, inversion `{best['inversion']}`, {best['gain_definition']}, {best['grid_step_Hz']:g} Hz grid, {best['crossing_rule']}) by {best['gap']:.1f} Hz"
-            + (f"; the secant stiffness tau(A)/A, which is not a describing function, by {min(x['gap'] for x in secant):.1f} Hz at best." if secant else ".")
+            + (
+                f"; the secant stiffness tau(A)/A, which is not a describing function, by {min(x['gap'] for x in secant):.1f} Hz at best."
+                if secant
+                else "."
+            )
         )
     if same_amps:
         df_all = [v for v in variants if v["model"] == "describing_function"]
@@ -293,26 +351,49 @@ def report(params, phs, variants, chosen, cmp, amps, same_amps):
         if v["model"] == "describing_function" and (v["stiffness"], v["inversion"]) != PAPER_DF:
             continue
         worst, rms = deviations(v["freqs"], cmp[v["model"]])
-        lines.append(f"| {v['model']} | {v['gain_definition']} | {v['grid_step_Hz']:g} | {v['crossing_rule']} | {_fmt(worst, 2)} | {_fmt(rms, 2)} | {_list(v['freqs'])} |")
+        lines.append(
+            f"| {v['model']} | {v['gain_definition']} | {v['grid_step_Hz']:g} | {v['crossing_rule']} | {_fmt(worst, 2)} | {_fmt(rms, 2)} | {_list(v['freqs'])} |"
+        )
     coarsest = max(v["grid_step_Hz"] for v in variants)
-    lines += ["", f"DF stiffness and inversion (eq. gain window, {coarsest:g} Hz grid, first frequency below 0 dB after the peak):", "", "| stiffness | inversion | max | RMS | reproduced |", "|---|---|---|---|---|"]
+    lines += [
+        "",
+        f"DF stiffness and inversion (eq. gain window, {coarsest:g} Hz grid, first frequency below 0 dB after the peak):",
+        "",
+        "| stiffness | inversion | max | RMS | reproduced |",
+        "|---|---|---|---|---|",
+    ]
     for v in variants:
-        if v["model"] == "describing_function" and v["gain_definition"] == "eq_gain_window" and v["grid_step_Hz"] == coarsest and v["crossing_rule"] == "first_below_after_peak":
+        if (
+            v["model"] == "describing_function"
+            and v["gain_definition"] == "eq_gain_window"
+            and v["grid_step_Hz"] == coarsest
+            and v["crossing_rule"] == "first_below_after_peak"
+        ):
             worst, rms = deviations(v["freqs"], cmp["describing_function"])
-            lines.append(f"| {v['stiffness']} | {v['inversion']} | {_fmt(worst, 2)} | {_fmt(rms, 2)} | {_list(v['freqs'])} |")
+            lines.append(
+                f"| {v['stiffness']} | {v['inversion']} | {_fmt(worst, 2)} | {_fmt(rms, 2)} | {_list(v['freqs'])} |"
+            )
     lines += ["", "## What explains the differences", ""] + _physics(phs, amps)
     return "\n".join(lines) + "\n"
 
 
 def _outside(params, chosen, amps):
     """Lines saying, in words, which crossings the sweep range does not hold."""
-    rows = [(model, a, status) for model in ("physical", "describing_function") for a, status in zip(amps, chosen[model]["statuses"])]
+    rows = [
+        (model, a, status)
+        for model in ("physical", "describing_function")
+        for a, status in zip(amps, chosen[model]["statuses"])
+    ]
     return markdown.crossings_outside(rows, params.experiment)
 
 
 def _summary(variants, cmp, model, **match):
     """(max, RMS) deviation ranges over the variants of ``model`` matching ``match``."""
-    devs = [deviations(v["freqs"], cmp[model]) for v in variants if v["model"] == model and all(v[k] == x for k, x in match.items())]
+    devs = [
+        deviations(v["freqs"], cmp[model])
+        for v in variants
+        if v["model"] == model and all(v[k] == x for k, x in match.items())
+    ]
     finite = [d for d in devs if np.isfinite(d[0])]
     return (min(d[0] for d in finite), max(d[0] for d in finite)) if finite else (math.nan, math.nan)
 
@@ -321,7 +402,9 @@ def _verdict(variants, cmp):
     """The measured answer to "which definition did the paper use", in words."""
     lo_w, hi_w = _summary(variants, cmp, "physical", gain_definition="eq_gain_window")
     lo_s, hi_s = _summary(variants, cmp, "physical", gain_definition="steady_state")
-    paper_df = [v for v in variants if v["model"] == "describing_function" and (v["stiffness"], v["inversion"]) == PAPER_DF]
+    paper_df = [
+        v for v in variants if v["model"] == "describing_function" and (v["stiffness"], v["inversion"]) == PAPER_DF
+    ]
     lo_pw, hi_pw = _summary(paper_df, cmp, "describing_function", gain_definition="eq_gain_window")
     lo_ps, hi_ps = _summary(paper_df, cmp, "describing_function", gain_definition="steady_state")
 
@@ -329,7 +412,13 @@ def _verdict(variants, cmp):
         return a if lo_a < lo_b else b if lo_b < lo_a else "neither"
 
     def crossing(rows, gain):
-        v = next(x for x in rows if x["gain_definition"] == gain and x["grid_step_Hz"] == max(y["grid_step_Hz"] for y in rows) and x["crossing_rule"] == "interpolated")
+        v = next(
+            x
+            for x in rows
+            if x["gain_definition"] == gain
+            and x["grid_step_Hz"] == max(y["grid_step_Hz"] for y in rows)
+            and x["crossing_rule"] == "interpolated"
+        )
         return v["freqs"]
 
     phys_better = closer(lo_w, lo_s, "the eq. (gain) window", "the steady state")
@@ -376,7 +465,9 @@ def _physics(phs, amps):
         fc = zero_crossing_frequency(f, gs, "interpolated")
         near = np.abs(f - fc) <= 3 if np.isfinite(fc) else np.zeros(f.size, dtype=bool)
         gap = float(np.max(np.abs(gw - gs)[near])) if near.any() else math.nan
-        lines.append(f"| {a:g} | {-drops[j]:.1f} | {f[j]:.1f}-{f[j + 1]:.1f} | {_fmt(gap, 2)} | {int(np.sum(P > 1))} | {int(np.sum(~settled))} |")
+        lines.append(
+            f"| {a:g} | {-drops[j]:.1f} | {f[j]:.1f}-{f[j + 1]:.1f} | {_fmt(gap, 2)} | {int(np.sum(P > 1))} | {int(np.sum(~settled))} |"
+        )
         jump_at_crossing += bool(np.isfinite(fc) and f[j] <= fc <= f[j + 1])
     lines += [
         "",

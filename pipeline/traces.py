@@ -15,7 +15,10 @@ from pipeline import stage
 from pipeline.simulate import run_both_models
 
 WRITES = {
-    ("phsresult.csv", "dfsresult.csv"): "the trace cases of the params file from rest to steady state, physical and paper-DF model: t, tau_act, tau_hb, theta, theta-dot",
+    (
+        "phsresult.csv",
+        "dfsresult.csv",
+    ): "the trace cases of the params file from rest to steady state, physical and paper-DF model: t, tau_act, tau_hb, theta, theta-dot",
 }
 READS = ()
 

@@ -105,10 +105,20 @@ def serve_web(rerun, rrd, bind, web_port, grpc_port, stderr=None):
     """Start rerun's web viewer and gRPC server on ``bind``; the running process, or None with a reason."""
     for port in (web_port, grpc_port):
         if not _port_free(bind, port):
-            return None, f"port {port} on {bind} is in use (another viewer?); choose others with WEB_PORT=... GRPC_PORT=..."
+            return (
+                None,
+                f"port {port} on {bind} is in use (another viewer?); choose others with WEB_PORT=... GRPC_PORT=...",
+            )
     cmd = [rerun, "--serve-web", str(rrd), "--bind", bind, "--web-viewer-port", str(web_port), "--port", str(grpc_port)]
     # a session of its own: the rerun entry point is a wrapper around the viewer binary, and stop() ends both
-    proc = _running(subprocess.Popen(cmd, stdout=subprocess.DEVNULL, stderr=stderr if stderr is not None else subprocess.DEVNULL, start_new_session=True))
+    proc = _running(
+        subprocess.Popen(
+            cmd,
+            stdout=subprocess.DEVNULL,
+            stderr=stderr if stderr is not None else subprocess.DEVNULL,
+            start_new_session=True,
+        )
+    )
     try:
         listening = _wait_listening(proc, web_port, SERVE_START_S)
     except BaseException:  # stopped while it starts: it goes with us
@@ -136,7 +146,15 @@ def stop(proc, grace_s=5.0):
 
 def _native(rerun, rrd, bind):
     """Run the native viewer; None once it was up and closed, else why it could not start."""
-    proc = _running(subprocess.Popen([rerun, str(rrd), "--bind", bind, "--port", "auto"], stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True, start_new_session=True))
+    proc = _running(
+        subprocess.Popen(
+            [rerun, str(rrd), "--bind", bind, "--port", "auto"],
+            stdout=subprocess.DEVNULL,
+            stderr=subprocess.PIPE,
+            text=True,
+            start_new_session=True,
+        )
+    )
     try:
         proc.wait(NATIVE_START_S)
     except subprocess.TimeoutExpired:
@@ -156,9 +174,13 @@ def main(argv=None):
     parser = argparse.ArgumentParser(prog="python -m pipeline.view", description=__doc__.split("\n\n")[0])
     parser.add_argument("recording", type=Path, help="the .rrd file, e.g. results/traces.rrd")
     parser.add_argument("--web", action="store_true", help="serve the web viewer even where a display exists")
-    parser.add_argument("--bind", default=LOCALHOST, help=f"address to listen on (default {LOCALHOST}: this machine only)")
+    parser.add_argument(
+        "--bind", default=LOCALHOST, help=f"address to listen on (default {LOCALHOST}: this machine only)"
+    )
     parser.add_argument("--web-port", type=int, default=9090, help="HTTP port of the web viewer (default 9090)")
-    parser.add_argument("--grpc-port", type=int, default=9876, help="port the web viewer streams the recording from (default 9876)")
+    parser.add_argument(
+        "--grpc-port", type=int, default=9876, help="port the web viewer streams the recording from (default 9876)"
+    )
     args = parser.parse_args(argv)
     # a SIGTERM (a supervisor, a test) unwinds like Ctrl-C, so that no viewer outlives us
     signal.signal(signal.SIGTERM, _on_sigterm)
@@ -186,7 +208,9 @@ def main(argv=None):
         if args.bind == LOCALHOST:
             print(f"From another machine, forward both ports first: {ssh_forward(args.web_port, args.grpc_port)}")
         else:
-            print(f"Listening on {args.bind}: anyone who reaches this machine on ports {args.web_port} and {args.grpc_port} can see the recording.")
+            print(
+                f"Listening on {args.bind}: anyone who reaches this machine on ports {args.web_port} and {args.grpc_port} can see the recording."
+            )
         sys.stdout.flush()
         return proc.wait()
     except KeyboardInterrupt:

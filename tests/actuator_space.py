@@ -113,22 +113,54 @@ def _issue_actuator(name, amplitudes_Nm):
 REGRESSION = {
     "torque_peak": (
         "the resonance at the top amplitude drives the deflection past the torque peak: the DF balance's root left the static range and the fold search crashed",
-        dict(J_act_kgm2=0.01061, D_act_Nm_s_per_rad=0.04546, n_springs=2, k_s_N_per_mm=12.37, R_mm=72.25, r_mm=29.76, torque_amplitudes_Nm=[0.364, 1.457, 3.644]),
+        dict(
+            J_act_kgm2=0.01061,
+            D_act_Nm_s_per_rad=0.04546,
+            n_springs=2,
+            k_s_N_per_mm=12.37,
+            R_mm=72.25,
+            r_mm=29.76,
+            torque_amplitudes_Nm=[0.364, 1.457, 3.644],
+        ),
         {},
     ),
     "no_low_start": (
         "close bars (r = 0.83 R) and light damping: the harmonic balance did not converge at the bottom of the range (1 Hz), under superharmonic folds",
-        dict(J_act_kgm2=0.009468, D_act_Nm_s_per_rad=0.04274, n_springs=5, k_s_N_per_mm=31.69, R_mm=118.5, r_mm=98.19, torque_amplitudes_Nm=[4.0]),
+        dict(
+            J_act_kgm2=0.009468,
+            D_act_Nm_s_per_rad=0.04274,
+            n_springs=5,
+            k_s_N_per_mm=31.69,
+            R_mm=118.5,
+            r_mm=98.19,
+            torque_amplitudes_Nm=[4.0],
+        ),
         dict(sweep_freq_min_Hz="1", sweep_freq_max_Hz="9", stepped_sweep_step_Hz="2", control_tracking_freq_Hz="5"),
     ),
     "no_fold": (
         "stiff and light (f_n 125 Hz): no fold and no 0 dB crossing inside 1-40 Hz at the larger amplitudes, so every fold and crossing search met an empty range",
-        dict(J_act_kgm2=0.001205, D_act_Nm_s_per_rad=0.1136, n_springs=7, k_s_N_per_mm=37.61, R_mm=60.81, r_mm=46.33, torque_amplitudes_Nm=[4.0, 16.0, 40.0]),
+        dict(
+            J_act_kgm2=0.001205,
+            D_act_Nm_s_per_rad=0.1136,
+            n_springs=7,
+            k_s_N_per_mm=37.61,
+            R_mm=60.81,
+            r_mm=46.33,
+            torque_amplitudes_Nm=[4.0, 16.0, 40.0],
+        ),
         {},
     ),
     "overdamped": (
         "heavily damped (survey a00): the gain is below 0 dB from the first frequency at every amplitude",
-        dict(J_act_kgm2=0.00212, D_act_Nm_s_per_rad=0.2597, n_springs=2, k_s_N_per_mm=14.86, R_mm=67.99, r_mm=29.02, torque_amplitudes_Nm=[0.8322, 3.329, 8.322]),
+        dict(
+            J_act_kgm2=0.00212,
+            D_act_Nm_s_per_rad=0.2597,
+            n_springs=2,
+            k_s_N_per_mm=14.86,
+            R_mm=67.99,
+            r_mm=29.02,
+            torque_amplitudes_Nm=[0.8322, 3.329, 8.322],
+        ),
         {},
     ),
     # issue 32's two files (ISSUE_FILES), each on a smaller experiment that still meets what broke
@@ -282,16 +314,25 @@ def build_survey(out):
     out.mkdir(parents=True, exist_ok=True)
     for name in ISSUE_FILES:
         (out / f"{name}.toml").write_text(issue_toml_text(name))
-    builds = [("paper", PAPER_TOML)] + [(name, out / f"{name}.toml") for name in ISSUE_FILES] + [(p.stem, p) for p in sorted(PARAMS_DIR.glob("p*.toml"))]
+    builds = (
+        [("paper", PAPER_TOML)]
+        + [(name, out / f"{name}.toml") for name in ISSUE_FILES]
+        + [(p.stem, p) for p in sorted(PARAMS_DIR.glob("p*.toml"))]
+    )
     times, failed = {}, []
     for name, path in builds:
         t0 = time.perf_counter()
-        proc = subprocess.run(["make", "-k", "all", f"PARAMS={path}", f"OUT={out / name}"], cwd=REPO, capture_output=True, text=True)
+        proc = subprocess.run(
+            ["make", "-k", "all", f"PARAMS={path}", f"OUT={out / name}"], cwd=REPO, capture_output=True, text=True
+        )
         times[name] = time.perf_counter() - t0
         (out / f"{name}.log").write_text(proc.stdout + proc.stderr)
         if proc.returncode:
             failed.append(name)
-        print(f"{name}: {'failed' if proc.returncode else 'built'} in {times[name]:.1f} s ({times[name] / times['paper']:.2f} x the paper's)", flush=True)
+        print(
+            f"{name}: {'failed' if proc.returncode else 'built'} in {times[name]:.1f} s ({times[name] / times['paper']:.2f} x the paper's)",
+            flush=True,
+        )
     from pipeline.budget import BUILD_MULTIPLE
 
     slowest = max((n for n in times if n != "paper"), key=times.get)
@@ -337,8 +378,14 @@ def toml_text(actuator, **experiment):
     text = PAPER_TOML.read_text()
     amps = actuator["torque_amplitudes_Nm"]
     for key in FIELDS:
-        text = set_key(text, key, repr(actuator[key]) if key != "torque_amplitudes_Nm" else "[" + ", ".join(repr(x) for x in amps) + "]")
-    text = set_key(text, "trace_cases_Nm_Hz", f"[[{amps[-1]!r}, 2], [{amps[0]!r}, 2], [{amps[-1]!r}, 12], [{amps[0]!r}, 12]]")
+        text = set_key(
+            text,
+            key,
+            repr(actuator[key]) if key != "torque_amplitudes_Nm" else "[" + ", ".join(repr(x) for x in amps) + "]",
+        )
+    text = set_key(
+        text, "trace_cases_Nm_Hz", f"[[{amps[-1]!r}, 2], [{amps[0]!r}, 2], [{amps[-1]!r}, 12], [{amps[0]!r}, 12]]"
+    )
     text = set_key(text, "control_fixed_design_Nm", repr(amps[-1]))
     for key, value in experiment.items():
         text = set_key(text, key, value)

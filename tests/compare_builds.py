@@ -45,13 +45,17 @@ def compare(before, after):
     """Lines describing every difference between the builds in folders ``before`` and ``after``."""
     lines = []
     for folder in ("results", "paper_figs"):
-        names = sorted({p.relative_to(b / folder) for b in (before, after) for p in (b / folder).rglob("*") if p.is_file()})
+        names = sorted(
+            {p.relative_to(b / folder) for b in (before, after) for p in (b / folder).rglob("*") if p.is_file()}
+        )
         for name in names:
             a, b = before / folder / name, after / folder / name
             if not a.exists() or not b.exists():
                 lines.append(f"{folder}/{name}: only in {'after' if b.exists() else 'before'}")
             elif a.suffix == ".rrd":
-                proc = subprocess.run([str(RERUN), "rrd", "compare", "--unordered", str(a), str(b)], capture_output=True, text=True)
+                proc = subprocess.run(
+                    [str(RERUN), "rrd", "compare", "--unordered", str(a), str(b)], capture_output=True, text=True
+                )
                 if proc.returncode != 0:
                     lines.append(f"{folder}/{name}: recordings differ")
             elif a.read_bytes() != b.read_bytes():

@@ -88,7 +88,9 @@ def make_env():
 
 def make(*args, check=True):
     """Run make in the repository; fail with its output unless ``check`` is off."""
-    proc = subprocess.run(["make", "--no-print-directory", "-C", str(REPO), *args], capture_output=True, text=True, env=make_env())
+    proc = subprocess.run(
+        ["make", "--no-print-directory", "-C", str(REPO), *args], capture_output=True, text=True, env=make_env()
+    )
     if check and proc.returncode != 0:
         raise AssertionError(f"make {' '.join(args)} failed ({proc.returncode}):\n{proc.stdout}\n{proc.stderr}")
     return proc

@@ -59,7 +59,11 @@ def problems(fig):
         if bb.x0 < box.x0 - 1 or bb.y0 < box.y0 - 1 or bb.x1 > box.x1 + 1 or bb.y1 > box.y1 + 1:
             found.append(f"cut at the figure's edge: {text!r}")
         clip = t.get_clip_box()
-        if t.get_clip_on() and clip is not None and (bb.x0 < clip.x0 - 1 or bb.x1 > clip.x1 + 1 or bb.y0 < clip.y0 - 1 or bb.y1 > clip.y1 + 1):
+        if (
+            t.get_clip_on()
+            and clip is not None
+            and (bb.x0 < clip.x0 - 1 or bb.x1 > clip.x1 + 1 or bb.y0 < clip.y0 - 1 or bb.y1 > clip.y1 + 1)
+        ):
             found.append(f"clipped by its axes: {text!r}")
         if id(t) not in tick_labels:
             annotations.append((t, bb, text))
@@ -75,4 +79,7 @@ def widest_legend_fits(fig):
     fig.canvas.draw()
     renderer = fig.canvas.get_renderer()
     legends = [lg for ax in fig.axes for lg in ([ax.get_legend()] if ax.get_legend() else [])] + list(fig.legends)
-    return all(fig.bbox.contains(*lg.get_window_extent(renderer).p0) and fig.bbox.contains(*lg.get_window_extent(renderer).p1) for lg in legends)
+    return all(
+        fig.bbox.contains(*lg.get_window_extent(renderer).p0) and fig.bbox.contains(*lg.get_window_extent(renderer).p1)
+        for lg in legends
+    )

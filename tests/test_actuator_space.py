@@ -40,7 +40,11 @@ from pipeline.stage import read_csv
 from pipeline.stepped_sweep import START_STATES
 from pipeline.vocabulary import POINT_STATUSES
 
-IN_PROCESS = [f"regression:{name}" for name in actuator_space.REGRESSION if name != actuator_space.SMALL_BUILD and name not in actuator_space.ISSUE_FILES]
+IN_PROCESS = [
+    f"regression:{name}"
+    for name in actuator_space.REGRESSION
+    if name != actuator_space.SMALL_BUILD and name not in actuator_space.ISSUE_FILES
+]
 IN_PROCESS += [f"survey:a{i:02d}" for i in actuator_space.DRAWN_IN_TESTS]
 CASES = [f"regression:{actuator_space.SMALL_BUILD} (make)"] + IN_PROCESS
 
@@ -57,7 +61,9 @@ def _commands(params_path, out):
     """(module, argv) of every stage `make all` would run, in its order."""
     lines = make("-n", "all", f"PARAMS={params_path}", f"OUT={out}").stdout.splitlines()
     # a recipe line: variable assignments (the kernels' thread count), then .venv's python ... -m module args
-    found = [re.match(r"^(?:\w+=\S* )*\S+/python (?:.* )?-m ((?:pipeline|derivations)\.\S+) (.*)$", line) for line in lines]
+    found = [
+        re.match(r"^(?:\w+=\S* )*\S+/python (?:.* )?-m ((?:pipeline|derivations)\.\S+) (.*)$", line) for line in lines
+    ]
     commands = [(m.group(1), m.group(2).split()) for m in found if m]
     # every stage, or the builds would pass with nothing built
     assert {s.module for s in graph.stages() if s.folder != "shared"} <= {c[0] for c in commands}, lines
@@ -75,7 +81,9 @@ def _run_stage(module, args):
     from pipeline.figures import style
 
     def check(fig, path, **kwargs):  # style.save's PDF, laid out
-        (path.parent / f"{path.stem}.legibility.txt").write_text("".join(f"{path.stem}: {p}\n" for p in legibility.problems(fig)))
+        (path.parent / f"{path.stem}.legibility.txt").write_text(
+            "".join(f"{path.stem}: {p}\n" for p in legibility.problems(fig))
+        )
 
     style._save = check
     style._save_png = lambda *_: None  # the PNG renders the PDF, which is not saved
@@ -86,7 +94,9 @@ def _run_stage(module, args):
     try:
         with contextlib.redirect_stdout(io.StringIO()), warnings.catch_warnings():
             # the module runs afresh as __main__ beside its imported copy, as intended
-            warnings.filterwarnings("ignore", message=".*found in sys.modules after import of package", category=RuntimeWarning)
+            warnings.filterwarnings(
+                "ignore", message=".*found in sys.modules after import of package", category=RuntimeWarning
+            )
             runpy.run_module(module, run_name="__main__", alter_sys=False)
     except SystemExit as done:
         if done.code not in (0, None):
@@ -106,7 +116,12 @@ def _run_builds(builds, workers=2):
     """
     stages = {s.module: s for s in graph.stages()}
     tasks = [(b, module, args) for b, commands in enumerate(builds) for module, args in commands]
-    writes = {(b, name): i for i, (b, module, _) in enumerate(tasks) if stages[module].folder == "results" for name in stages[module].outputs}
+    writes = {
+        (b, name): i
+        for i, (b, module, _) in enumerate(tasks)
+        if stages[module].folder == "results"
+        for name in stages[module].outputs
+    }
     needs = [{writes[b, name] for name in stages[module].reads if (b, name) in writes} for b, module, _ in tasks]
     waiting = [[j for j, n in enumerate(needs) if i in n] for i in range(len(tasks))]
 
@@ -120,7 +135,10 @@ def _run_builds(builds, workers=2):
     gc.freeze()
     with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("fork")) as pool:
         while len(done) < len(tasks):
-            ready = sorted((i for i in range(len(tasks)) if i not in done and i not in running.values() and needs[i] <= done), key=lambda i: (-chain(i), i))
+            ready = sorted(
+                (i for i in range(len(tasks)) if i not in done and i not in running.values() and needs[i] <= done),
+                key=lambda i: (-chain(i), i),
+            )
             for i in ready[: workers - len(running)]:
                 running[pool.submit(_run_stage, *tasks[i][1:])] = i
             finished, _ = wait(running, return_when=FIRST_COMPLETED)
@@ -145,7 +163,9 @@ def build_in_process(cases, tmp_path_factory, findings):
             Path(args[1]).mkdir(parents=True, exist_ok=True)
             with contextlib.redirect_stdout(io.StringIO()):
                 stage.main(lambda p: report.render(list(findings.values()), p), args)
-        jobs.append([c for c in commands if c[0] not in ("derivations.report", "derivations.findings")])  # SymPy's findings: the session's
+        jobs.append(
+            [c for c in commands if c[0] not in ("derivations.report", "derivations.findings")]
+        )  # SymPy's findings: the session's
         out[case] = (params_mod.load(path), root / "out" / "results", root / "out" / "paper_figs")
     _run_builds(jobs)
     return out
@@ -178,7 +198,10 @@ def test_the_stored_params_files_are_the_seeded_draw():
     drawn = [params_mod.parse(t) for t in texts]
     # it spans the experiment block, not only the actuator: 1 to 9 amplitudes, ranges from 1-2 Hz to 80 Hz
     assert {len(p.experiment.torque_amplitudes_Nm) for p in drawn} >= {1, 9}
-    assert min(p.experiment.sweep_freq_min_Hz for p in drawn) == 1 and max(p.experiment.sweep_freq_max_Hz for p in drawn) > 60
+    assert (
+        min(p.experiment.sweep_freq_min_Hz for p in drawn) == 1
+        and max(p.experiment.sweep_freq_max_Hz for p in drawn) > 60
+    )
     assert {len(p.experiment.sweep_freq_steps_Hz) for p in drawn} == {1, 2}
 
 
@@ -240,7 +263,10 @@ def test_folds_and_bandwidths_carry_a_status_for_every_gap(built):
     params, results, _ = built
     exp = params.experiment
     folds, bw = _columns(results / "folds.csv"), _columns(results / "bandwidth.csv")
-    for table, pairs in ((folds, (("jump_down_Hz", "jump_down_status"), ("jump_up_Hz", "jump_up_status"))), (bw, (("guaranteed_Hz", "guaranteed_status"), ("best_case_Hz", "best_case_status")))):
+    for table, pairs in (
+        (folds, (("jump_down_Hz", "jump_down_status"), ("jump_up_Hz", "jump_up_status"))),
+        (bw, (("guaranteed_Hz", "guaranteed_status"), ("best_case_Hz", "best_case_status"))),
+    ):
         for value, status in pairs:
             x, s = _floats(table[value]), table[status]
             assert set(s) <= set(STATUSES)
@@ -263,10 +289,19 @@ def test_table2_says_why_a_crossing_is_missing(built):
     md = (results / "table2.md").read_text()
     # REPORT.md's Table II: no published value for this actuator, and every missing crossing says why
     side = (figs / "REPORT.md").read_text().split("## Table II, side by side", 1)[1].split("\n## ", 1)[0]
-    rows = {line.split(" | ")[0].strip("| "): [c.strip() for c in line.strip("|").split("|")[1:]] for line in side.splitlines() if ", paper |" in line or ", reproduced |" in line}
+    rows = {
+        line.split(" | ")[0].strip("| "): [c.strip() for c in line.strip("|").split("|")[1:]]
+        for line in side.splitlines()
+        if ", paper |" in line or ", reproduced |" in line
+    }
     assert all(set(cells) == {"n/a"} for name, cells in rows.items() if name.endswith("paper")), rows
     words = {s.replace("_", " ") for s in CROSSING_STATUSES if s != "found"}
-    assert all(c in words or re.fullmatch(r"\d+\.\d", c) for name, cells in rows.items() if name.endswith("reproduced") for c in cells), rows
+    assert all(
+        c in words or re.fullmatch(r"\d+\.\d", c)
+        for name, cells in rows.items()
+        if name.endswith("reproduced")
+        for c in cells
+    ), rows
     if np.any(t2["status"] == "above_range"):
         assert f"no 0 dB crossing up to {params.experiment.sweep_freq_max_Hz:g} Hz" in md
         assert "no 0 dB crossing up to" in (figs / "REPORT.md").read_text()
@@ -297,7 +332,10 @@ def test_families_beyond_the_cap_are_recorded_not_dropped(built):
     asym, sub = _columns(results / "asymmetric_ranges.csv"), _columns(results / "subharmonic_ranges.csv")
     doubled = np.char.startswith(sub["origin"].astype(str), "period_doubling")
     groups = [(asym, asym["amplitude_Nm"] == a) for a in set(asym["amplitude_Nm"])]
-    groups += [(sub, doubled & (sub["amplitude_Nm"] == a) & (sub["origin"] == o)) for a, o in set(zip(sub["amplitude_Nm"][doubled], sub["origin"][doubled]))]
+    groups += [
+        (sub, doubled & (sub["amplitude_Nm"] == a) & (sub["origin"] == o))
+        for a, o in set(zip(sub["amplitude_Nm"][doubled], sub["origin"][doubled]))
+    ]
     capped_any = False
     for table, rows in groups:
         tried, capped = rows & (table["status"] != "capped"), rows & (table["status"] == "capped")
@@ -316,14 +354,26 @@ def test_families_beyond_the_cap_are_recorded_not_dropped(built):
 
 def test_reports_have_no_bare_nan(built):
     _, results, figs = built
-    for text in ((results / "nfr.md").read_text(), (results / "table2.md").read_text(), (figs / "REPORT.md").read_text()):
+    for text in (
+        (results / "nfr.md").read_text(),
+        (results / "table2.md").read_text(),
+        (figs / "REPORT.md").read_text(),
+    ):
         assert not re.search(r"\bnan\b", text, re.I)
 
 
 def test_no_csv_has_an_unexplained_nan(built):
     # a NaN is either a column that does not apply to the row's method, or has a status beside it
     _, results, _ = built
-    explained = {"omitted", "critical_multiplier", "mean_stiffness_Nm_per_rad", "paper_Hz", "difference_Hz", "variant_max_abs_dev_Hz", "variant_rms_dev_Hz"}
+    explained = {
+        "omitted",
+        "critical_multiplier",
+        "mean_stiffness_Nm_per_rad",
+        "paper_Hz",
+        "difference_Hz",
+        "variant_max_abs_dev_Hz",
+        "variant_rms_dev_Hz",
+    }
     statuses = {
         "jump_down_Hz": "jump_down_status",
         "jump_up_Hz": "jump_up_status",
@@ -338,7 +388,9 @@ def test_no_csv_has_an_unexplained_nan(built):
         "zero_db_Hz": "zero_db_status",
         "freq_exact_Hz": "exact_status",
         **dict.fromkeys(("freq_hb_Hz", "hb_residual", "hb_omitted"), "status"),  # backbones.csv
-        **dict.fromkeys(("amplitude_Nm", "freq_Hz", "deflection_rad", "residual"), "status"),  # fold_curves.csv's no_fold rows
+        **dict.fromkeys(
+            ("amplitude_Nm", "freq_Hz", "deflection_rad", "residual"), "status"
+        ),  # fold_curves.csv's no_fold rows
         # the families' ranges: no stable point, no from-rest run on it, not born at a bifurcation, not rejoined
         **dict.fromkeys(("stable_from_Hz", "stable_to_Hz"), "stable_runs"),
         **dict.fromkeys(("from_rest_from_Hz", "from_rest_to_Hz"), "from_rest_runs"),
@@ -382,7 +434,16 @@ def _space():
         return Actuator(J, D), nsee, min(top * nsee.max_static_torque, actuator_space.TOP_MAX_NM)
 
     log = lambda lo, hi: st.floats(np.log(lo), np.log(hi)).map(np.exp)  # noqa: E731
-    return st.builds(build, log(1e-3, 2e-2), log(0.02, 0.3), st.integers(2, 8), st.floats(5, 60), st.floats(40, 120), st.floats(0.3, 0.85), st.floats(0.005, 0.4))
+    return st.builds(
+        build,
+        log(1e-3, 2e-2),
+        log(0.02, 0.3),
+        st.integers(2, 8),
+        st.floats(5, 60),
+        st.floats(40, 120),
+        st.floats(0.3, 0.85),
+        st.floats(0.005, 0.4),
+    )
 
 
 def test_inversion_round_trips_over_the_space():
@@ -426,7 +487,11 @@ def test_df_balance_folds_and_limits_hold_over_the_space():
             assert abs(slope).max() < 1e-3 * scale  # d omega / d phi passes through 0
             assert np.sign(slope[0]) != np.sign(slope[1])
         for x in limits:
-            h = law.N(np.array([x.A]))[0] * x.A - top * np.cos(x.phi) - act.J_act * (top * np.sin(x.phi) / act.D_act) ** 2 / x.A
+            h = (
+                law.N(np.array([x.A]))[0] * x.A
+                - top * np.cos(x.phi)
+                - act.J_act * (top * np.sin(x.phi) / act.D_act) ** 2 / x.A
+            )
             assert x.A == law.A_max and abs(h) <= 1e-9 * top
 
     check()
@@ -452,16 +517,27 @@ def test_df_fold_curves_and_their_folds_hold_over_the_space():
         act, nsee, top = case
         for name in ("maclaurin", "exact"):
             law = fh.df_law(nsee, name)
-            c = fh.fold_curve(law, act.J_act, act.D_act, np.geomspace(1e-3, 1.0, fold_curves.DF_FOLD_POINTS) * law.A_max)
+            c = fh.fold_curve(
+                law, act.J_act, act.D_act, np.geomspace(1e-3, 1.0, fold_curves.DF_FOLD_POINTS) * law.A_max
+            )
             same = (c["root"][:-1] == c["root"][1:]) & (c["kind"][:-1] != "cusp") & (c["kind"][1:] != "cusp")
             for i in np.flatnonzero(same):
-                assert fh.fold_roots(law, act.J_act, act.D_act, np.linspace(c["A"][i], c["A"][i + 1], 50))["discriminant"].min() >= 0
+                assert (
+                    fh.fold_roots(law, act.J_act, act.D_act, np.linspace(c["A"][i], c["A"][i + 1], 50))[
+                        "discriminant"
+                    ].min()
+                    >= 0
+                )
             for A_tau in np.geomspace(fold_curves.GRID_FROM, 1.0, 12) * top:
                 folds = None
                 for kind, omega in zip(("jump_down", "jump_up"), fh.folds_at(law, act.J_act, act.D_act, A_tau, c)):
                     if np.isfinite(omega):
                         folds = folds or fh.response_curve(law, act.J_act, act.D_act, A_tau, fh.phase_grid(2001))[1]
-                        assert min(abs(f.omega / omega - 1) for f in folds if f.kind == kind) < 1e-6, (name, A_tau, kind)
+                        assert min(abs(f.omega / omega - 1) for f in folds if f.kind == kind) < 1e-6, (
+                            name,
+                            A_tau,
+                            kind,
+                        )
 
     check()
 

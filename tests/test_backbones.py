@@ -34,7 +34,9 @@ def test_quadrature_tends_to_the_cubic_oscillator(nj):
     nsee, J = nj
     A = np.array([1e-4, 1e-3]) * np.sqrt(nsee.alpha)
     # the next term of the law is O(theta^2 / alpha) relative
-    np.testing.assert_allclose(fr.exact_frequency(nsee, J, A), _cubic_limit(nsee, J, A), rtol=3 * (A / np.sqrt(nsee.alpha)).max() ** 2)
+    np.testing.assert_allclose(
+        fr.exact_frequency(nsee, J, A), _cubic_limit(nsee, J, A), rtol=3 * (A / np.sqrt(nsee.alpha)).max() ** 2
+    )
 
 
 def test_quadrature_is_the_simulated_period(nj):
@@ -47,7 +49,15 @@ def test_quadrature_is_the_simulated_period(nj):
             return y[1]
 
         turn.direction = 1.0  # theta' rising through 0: at theta = -A
-        sol = solve_ivp(lambda t, y: [y[1], -nsee.torque(y[0]) / J], (0, 2 * np.pi / omega), [A, 0.0], method="DOP853", rtol=1e-12, atol=1e-14, events=turn)
+        sol = solve_ivp(
+            lambda t, y: [y[1], -nsee.torque(y[0]) / J],
+            (0, 2 * np.pi / omega),
+            [A, 0.0],
+            method="DOP853",
+            rtol=1e-12,
+            atol=1e-14,
+            events=turn,
+        )
         half = sol.t_events[0][0]
         assert half == pytest.approx(np.pi / omega, rel=1e-9)
         assert sol.y_events[0][0][0] == pytest.approx(-A, rel=1e-9)
@@ -77,4 +87,6 @@ def test_backbones_csv_is_consistent(reference, paper):
     assert set(c["status"]) == {"ok"}
     assert c["deflection_rad"][-1] == pytest.approx(paper.nsee.peak_deflection, rel=1e-12)
     np.testing.assert_allclose(c["freq_hb_Hz"], c["freq_exact_Hz"], rtol=1e-8)
-    assert np.all(np.diff(c["freq_exact_Hz"][: c["freq_exact_Hz"].argmax() + 1]) > 0)  # hardening, then the softening before the peak
+    assert np.all(
+        np.diff(c["freq_exact_Hz"][: c["freq_exact_Hz"].argmax() + 1]) > 0
+    )  # hardening, then the softening before the peak

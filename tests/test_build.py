@@ -33,14 +33,22 @@ def tree(out):
     A rerun recording carries random chunk ids: it stands in by its name,
     and same_recordings() compares its content.
     """
-    return {str(p.relative_to(out)): b"rrd" if p.suffix == ".rrd" else p.read_bytes() for p in sorted(Path(out).rglob("*")) if p.is_file()}
+    return {
+        str(p.relative_to(out)): b"rrd" if p.suffix == ".rrd" else p.read_bytes()
+        for p in sorted(Path(out).rglob("*"))
+        if p.is_file()
+    }
 
 
 def same_recordings(a, b):
     """Whether every .rrd under a has the same content under b (rerun rrd compare)."""
     for p in sorted(Path(a).rglob("*.rrd")):
         other = Path(b) / p.relative_to(a)
-        proc = subprocess.run([str(REPO / ".venv" / "bin" / "rerun"), "rrd", "compare", "--unordered", str(p), str(other)], capture_output=True, text=True)
+        proc = subprocess.run(
+            [str(REPO / ".venv" / "bin" / "rerun"), "rrd", "compare", "--unordered", str(p), str(other)],
+            capture_output=True,
+            text=True,
+        )
         if proc.returncode != 0:
             return False
     return True
@@ -189,7 +197,11 @@ def test_table2_physical_row_is_the_stated_rule_applied_to_the_sweep(reference):
     sweep = list(csv.DictReader((reference / "results" / "fa_phs.csv").open()))
     rows = [r for r in csv.DictReader((reference / "results" / "table2.csv").open()) if r["model"] == "physical"]
     for r in rows:
-        points = sorted((float(s["freq_Hz"]), float(s["gain_eq_dB"])) for s in sweep if float(s["grid_step_Hz"]) == 1.0 and s["amplitude_Nm"] == r["amplitude_Nm"])
+        points = sorted(
+            (float(s["freq_Hz"]), float(s["gain_eq_dB"]))
+            for s in sweep
+            if float(s["grid_step_Hz"]) == 1.0 and s["amplitude_Nm"] == r["amplitude_Nm"]
+        )
         peak = max(range(len(points)), key=lambda i: points[i][1])
         below = [f for f, g in points[peak + 1 :] if g < 0]
         if points[peak][1] < 0:
@@ -213,8 +225,14 @@ def test_table2_compares_with_the_papers_values(reference):
         assert [float(r["paper_Hz"]) for r in mine] == paper[key]
         for r in mine:
             # the paper's stated method, the same for both models
-            assert (r["gain_definition"], r["crossing_rule"], float(r["grid_step_Hz"])) == ("eq_gain_window", "first_below_after_peak", 1.0)
-            assert (r["stiffness"], r["inversion"]) == (("df_maclaurin", "maclaurin") if model == "describing_function" else ("exact_law", "none"))
+            assert (r["gain_definition"], r["crossing_rule"], float(r["grid_step_Hz"])) == (
+                "eq_gain_window",
+                "first_below_after_peak",
+                1.0,
+            )
+            assert (r["stiffness"], r["inversion"]) == (
+                ("df_maclaurin", "maclaurin") if model == "describing_function" else ("exact_law", "none")
+            )
 
 
 def test_read_columns_reads_what_csv_text_wrote_and_each_rewrite(tmp_path):

@@ -58,7 +58,13 @@ def imported_at_run_time(tmp_path_factory):
     """{stage module: repository files it imports when it runs}."""
     modules = [s.module for s in graph.stages()]
     folder = tmp_path_factory.mktemp("imported")
-    proc = subprocess.run([str(REPO / ".venv" / "bin" / "python"), "-c", _IMPORTED_AT_RUN_TIME, str(REPO), str(folder), *modules], capture_output=True, text=True, timeout=300, cwd=REPO)
+    proc = subprocess.run(
+        [str(REPO / ".venv" / "bin" / "python"), "-c", _IMPORTED_AT_RUN_TIME, str(REPO), str(folder), *modules],
+        capture_output=True,
+        text=True,
+        timeout=300,
+        cwd=REPO,
+    )
     assert proc.returncode == 0, proc.stderr[-2000:]
     found = dict(json.loads(p.read_text()) for p in folder.iterdir())
     assert sorted(found) == sorted(modules), proc.stderr[-2000:]
@@ -80,7 +86,11 @@ def _make_rules(out):
 def test_every_stage_depends_on_every_module_it_imports_at_run_time(imported_at_run_time):
     rules = _make_rules("OUTDIR")
     for stage in graph.stages():
-        target = f"{SHARED_FOLDER}/{stage.outputs[0]}" if stage.folder == "shared" else f"OUTDIR/{stage.folder}/{stage.outputs[0]}"
+        target = (
+            f"{SHARED_FOLDER}/{stage.outputs[0]}"
+            if stage.folder == "shared"
+            else f"OUTDIR/{stage.folder}/{stage.outputs[0]}"
+        )
         assert target in rules, f"no Make rule writes {target}"
         prereqs = set(rules[target][0])
         missing = set(imported_at_run_time[stage.module]) - prereqs
@@ -88,7 +98,9 @@ def test_every_stage_depends_on_every_module_it_imports_at_run_time(imported_at_
         assert stage.path in prereqs, target
         # a params-free stage does not depend on the params file; every other one does
         assert ("params/paper.toml" in prereqs) == (stage.folder != "shared"), target
-        assert {f"{SHARED_FOLDER}/{n}" if n in SHARED else f"OUTDIR/results/{n}" for n in stage.reads} <= prereqs, target
+        assert {f"{SHARED_FOLDER}/{n}" if n in SHARED else f"OUTDIR/results/{n}" for n in stage.reads} <= prereqs, (
+            target
+        )
         if "pipeline/paper.py" in imported_at_run_time[stage.module]:
             assert "data/paper.toml" in prereqs, target
 
@@ -105,8 +117,19 @@ def test_no_stage_imports_another_stage(imported_at_run_time):
 def _file_literals(path):
     """Names of results files (``x.csv``, ``.json``, ``.md``, ``.npy``, ``.rrd``) written as whole string literals in a module."""
     tree = ast.parse((REPO / path).read_text())
-    docstrings = {id(n.body[0].value) for n in ast.walk(tree) if isinstance(n, (ast.Module, ast.FunctionDef, ast.ClassDef)) and n.body and isinstance(n.body[0], ast.Expr)}
-    return {n.value for n in ast.walk(tree) if isinstance(n, ast.Constant) and isinstance(n.value, str) and id(n) not in docstrings and re.fullmatch(r"[\w.]+\.(csv|json|md|npy|rrd)", n.value)}
+    docstrings = {
+        id(n.body[0].value)
+        for n in ast.walk(tree)
+        if isinstance(n, (ast.Module, ast.FunctionDef, ast.ClassDef)) and n.body and isinstance(n.body[0], ast.Expr)
+    }
+    return {
+        n.value
+        for n in ast.walk(tree)
+        if isinstance(n, ast.Constant)
+        and isinstance(n.value, str)
+        and id(n) not in docstrings
+        and re.fullmatch(r"[\w.]+\.(csv|json|md|npy|rrd)", n.value)
+    }
 
 
 def test_each_stage_declares_the_files_it_names():
@@ -114,9 +137,13 @@ def test_each_stage_declares_the_files_it_names():
     # a file it declares it reads is named in it or in a helper it imports (no stale declarations)
     for stage in graph.stages():
         own = _file_literals(stage.path)
-        assert own <= set(stage.reads) | set(stage.outputs), f"{stage.path} names {sorted(own - set(stage.reads) - set(stage.outputs))} but does not declare them"
+        assert own <= set(stage.reads) | set(stage.outputs), (
+            f"{stage.path} names {sorted(own - set(stage.reads) - set(stage.outputs))} but does not declare them"
+        )
         named = own.union(*(_file_literals(p) for p in stage.imports))
-        assert set(stage.reads) <= named, f"{stage.path} declares it reads {sorted(set(stage.reads) - named)} but never names them"
+        assert set(stage.reads) <= named, (
+            f"{stage.path} declares it reads {sorted(set(stage.reads) - named)} but never names them"
+        )
 
 
 def test_the_graph_cache_holds_what_parsing_reads(tmp_path):
@@ -127,13 +154,17 @@ def test_the_graph_cache_holds_what_parsing_reads(tmp_path):
     entries = json.loads(target.read_text())
     assert sorted(entries) == graph.sources()
     for path, (digest, docstring, declarations, imports) in entries.items():
-        assert digest == graph._digest(path) and graph._Module(docstring, declarations, tuple(imports)) == graph._read(path), path
+        assert digest == graph._digest(path) and graph._Module(docstring, declarations, tuple(imports)) == graph._read(
+            path
+        ), path
 
 
 def test_a_module_whose_bytes_changed_is_parsed_not_read_from_the_cache(tmp_path, monkeypatch):
     fresh, changed = "pipeline/laws.py", "pipeline/sweep.py"
     cache = tmp_path / "graph_cache.json"
-    cache.write_text(json.dumps({fresh: [graph._digest(fresh), "from the cache", "{}", []], changed: ["0" * 64, "stale", "{}", []]}))
+    cache.write_text(
+        json.dumps({fresh: [graph._digest(fresh), "from the cache", "{}", []], changed: ["0" * 64, "stale", "{}", []]})
+    )
     monkeypatch.setattr(graph, "CACHE", cache)
     cached = (graph._cached, graph._module, graph._declarations)
     for f in cached:
@@ -146,8 +177,14 @@ def test_a_module_whose_bytes_changed_is_parsed_not_read_from_the_cache(tmp_path
             f.cache_clear()
 
 
-@pytest.mark.parametrize("module", [s.module for s in graph.stages()] + ["pipeline.view", "pipeline.inverse_design", "pipeline.params", "pipeline.bench"])
-@pytest.mark.filterwarnings("ignore:.*found in sys.modules after import of package:RuntimeWarning")  # runpy, on a module other tests imported
+@pytest.mark.parametrize(
+    "module",
+    [s.module for s in graph.stages()]
+    + ["pipeline.view", "pipeline.inverse_design", "pipeline.params", "pipeline.bench"],
+)
+@pytest.mark.filterwarnings(
+    "ignore:.*found in sys.modules after import of package:RuntimeWarning"
+)  # runpy, on a module other tests imported
 def test_every_entry_point_has_help(module, monkeypatch, capsys):
     # argparse everywhere: --help names the command and says what it does
     import runpy
@@ -208,7 +245,13 @@ if __name__ == "__main__":
 def test_a_new_figure_is_one_new_module_and_nothing_else(reference, tmp_path):
     # a copy of the repository (same modification times) with one module added, and a copy of a finished build
     repo = tmp_path / "repo"
-    for name in subprocess.run(["git", "ls-files", "--cached", "--others", "--exclude-standard"], cwd=REPO, capture_output=True, text=True, check=True).stdout.split():
+    for name in subprocess.run(
+        ["git", "ls-files", "--cached", "--others", "--exclude-standard"],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout.split():
         if not (REPO / name).is_file():
             continue  # deleted in the working tree
         (repo / name).parent.mkdir(parents=True, exist_ok=True)
@@ -220,24 +263,56 @@ def test_a_new_figure_is_one_new_module_and_nothing_else(reference, tmp_path):
     shutil.copytree(reference, out)
 
     def run(*args):
-        proc = subprocess.run(["make", "--no-print-directory", "-C", str(repo), *args, f"OUT={out}"], capture_output=True, text=True, env=make_env())
+        proc = subprocess.run(
+            ["make", "--no-print-directory", "-C", str(repo), *args, f"OUT={out}"],
+            capture_output=True,
+            text=True,
+            env=make_env(),
+        )
         assert proc.returncode == 0, proc.stdout + proc.stderr
         return proc.stdout
 
     # it runs, and so do the stages that list every module (the indexes, the report); no other stage
-    assert sorted(re.findall(r"forkserver\.py -m ([\w.]+)", run("-n", "all"))) == ["pipeline.figures.hello", "pipeline.figures.index", "pipeline.figures.report", "pipeline.index"]
+    assert sorted(re.findall(r"forkserver\.py -m ([\w.]+)", run("-n", "all"))) == [
+        "pipeline.figures.hello",
+        "pipeline.figures.index",
+        "pipeline.figures.report",
+        "pipeline.index",
+    ]
     run("-j2", "all")
     figs = out / "paper_figs"
     assert (figs / "hello.png").stat().st_size > 0 and (figs / "hello.pdf").stat().st_size > 0
-    assert "## beyond:hello: The reproduced 0 dB crossings against torque amplitude." in (figs / "REPORT.md").read_text()
-    assert json.loads((figs / "manifest.json").read_text())["beyond:hello"] == {"files": ["hello.pdf", "hello.png"], "results": ["table2.csv"]}
-    assert "| `hello` (.pdf, .png) | `pipeline/figures/hello.py` | beyond the paper (`beyond:hello`): Table II's reproduced crossings, once more |" in (figs / "README.md").read_text()
+    assert (
+        "## beyond:hello: The reproduced 0 dB crossings against torque amplitude." in (figs / "REPORT.md").read_text()
+    )
+    assert json.loads((figs / "manifest.json").read_text())["beyond:hello"] == {
+        "files": ["hello.pdf", "hello.png"],
+        "results": ["table2.csv"],
+    }
+    assert (
+        "| `hello` (.pdf, .png) | `pipeline/figures/hello.py` | beyond the paper (`beyond:hello`): Table II's reproduced crossings, once more |"
+        in (figs / "README.md").read_text()
+    )
     assert run("-q", "all") == ""
 
 
 # The model and numerical core: the laws, the DF, roots, the integrator and
 # its step, the balances, the crossing rules, and the oracle they are tested on.
-NUMERICAL_CORE = ("nsee", "describing", "roots", "linear_sea", "rk4", "kernel", "balance_kernel", "linear_response", "simulate", "first_harmonic", "multiharmonic", "crossings", "reference")
+NUMERICAL_CORE = (
+    "nsee",
+    "describing",
+    "roots",
+    "linear_sea",
+    "rk4",
+    "kernel",
+    "balance_kernel",
+    "linear_response",
+    "simulate",
+    "first_harmonic",
+    "multiharmonic",
+    "crossings",
+    "reference",
+)
 
 
 def _sections(doc):
@@ -259,10 +334,18 @@ def test_the_numerical_cores_public_functions_have_numpydoc_sections(module):
     tree = ast.parse((REPO / "pipeline" / f"{module}.py").read_text())
     shared = _sections(ast.get_docstring(tree)).get("Shared parameters", "")
     functions = [n for n in tree.body if isinstance(n, ast.FunctionDef)]
-    functions += [f for c in tree.body if isinstance(c, ast.ClassDef) and not c.name.startswith("_") for f in c.body if isinstance(f, ast.FunctionDef)]
+    functions += [
+        f
+        for c in tree.body
+        if isinstance(c, ast.ClassDef) and not c.name.startswith("_")
+        for f in c.body
+        if isinstance(f, ast.FunctionDef)
+    ]
     missing = []
     for f in functions:
-        if f.name.startswith("_") or any(isinstance(d, ast.Name) and d.id in ("property", "cached_property") for d in f.decorator_list):
+        if f.name.startswith("_") or any(
+            isinstance(d, ast.Name) and d.id in ("property", "cached_property") for d in f.decorator_list
+        ):
             continue
         sections = _sections(ast.get_docstring(f))
         documented = sections.get("Parameters", "") + shared

@@ -37,7 +37,15 @@ def _check_margins(paper, N, gains):
     assert ours[0] == (np.inf if not np.isfinite(gm) else pytest.approx(gm, abs=1e-6))
 
 
-@pytest.mark.parametrize("N, gains", [(6.14897, (68.3395, 5445.91, 0.351595)), (36.6, (10.638, 914.08, 0.059014)), (6.14897, (10.638, 914.08, 0.059014)), (6.0, (-0.5, 400.0, 0.0))])
+@pytest.mark.parametrize(
+    "N, gains",
+    [
+        (6.14897, (68.3395, 5445.91, 0.351595)),
+        (36.6, (10.638, 914.08, 0.059014)),
+        (6.14897, (10.638, 914.08, 0.059014)),
+        (6.0, (-0.5, 400.0, 0.0)),
+    ],
+)
 def test_margins_match_python_control(paper, N, gains):
     _check_margins(paper, N, gains)
 

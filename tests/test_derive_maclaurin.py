@@ -49,7 +49,9 @@ def test_verdict_is_an_erratum_with_the_theta5_coefficients(findings):
     # the coefficients the erratum states, against SymPy's series, with R = r + d
     exact5, mac5 = (c.subs(S.R, S.r + S.d) for c in maclaurin.theta5_coefficients(S))
     R_gt_r = {S.R: S.r + S.d}
-    assert is_zero(sp.series(geometry.printed_torque(S).subs(R_gt_r), S.theta, 0, 7).removeO().coeff(S.theta, 5) - exact5)
+    assert is_zero(
+        sp.series(geometry.printed_torque(S).subs(R_gt_r), S.theta, 0, 7).removeO().coeff(S.theta, 5) - exact5
+    )
     assert is_zero(sp.series(maclaurin.printed_mac(S).subs(R_gt_r), S.theta, 0, 7).removeO().coeff(S.theta, 5) - mac5)
     # their ratio 2 R r / (R^2 + R r + r^2) < 1: R^2 - R r + r^2 > 0
     assert is_zero(sp.cancel(mac5 / exact5) - (2 * S.R * S.r / (S.R**2 + S.R * S.r + S.r**2)).subs(R_gt_r))

@@ -33,7 +33,10 @@ def test_one_pole_inside_unit_circle(name, printed_pole):
 
 @pytest.mark.parametrize(
     "name, residue, printed_value",
-    [("f1", sp.I * A / sp.sqrt(alpha), -2 * sp.pi * A / sp.sqrt(alpha)), ("f2", -sp.I * A / sp.sqrt(alpha), 2 * sp.pi * A / sp.sqrt(alpha))],
+    [
+        ("f1", sp.I * A / sp.sqrt(alpha), -2 * sp.pi * A / sp.sqrt(alpha)),
+        ("f2", -sp.I * A / sp.sqrt(alpha), 2 * sp.pi * A / sp.sqrt(alpha)),
+    ],
 )
 def test_residue_and_erratum(findings, name, residue, printed_value):
     # eqs. (f1), (f2): 2 pi i Res = printed value, but lim (z - p) f = Res, not 2 pi i Res

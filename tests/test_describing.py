@@ -92,8 +92,12 @@ def test_compiled_df_and_slope_are_numpys_trapezoid(nsee, frac):
     A = frac * nsee.peak_deflection * np.array([1e-3, 0.1, 0.5, 1.0])
     for name in ("exact", "maclaurin"):
         law, torque_law = first_harmonic.df_law(nsee, name), nsee.law(name)
-        np.testing.assert_allclose(law.slope(A), describing_function_numeric(lambda th: torque_law.stiffness(th) * th, A), rtol=1e-13, atol=0)
-    np.testing.assert_allclose(first_harmonic.df_law(nsee, "exact").N(A), describing_function_numeric(nsee.torque, A), rtol=1e-13, atol=0)
+        np.testing.assert_allclose(
+            law.slope(A), describing_function_numeric(lambda th: torque_law.stiffness(th) * th, A), rtol=1e-13, atol=0
+        )
+    np.testing.assert_allclose(
+        first_harmonic.df_law(nsee, "exact").N(A), describing_function_numeric(nsee.torque, A), rtol=1e-13, atol=0
+    )
 
 
 def test_compiled_slope_is_the_derivative_of_the_first_harmonic(paper):
@@ -101,7 +105,14 @@ def test_compiled_slope_is_the_derivative_of_the_first_harmonic(paper):
     # under the integral: T'(A) = (4/pi) int_0^{pi/2} k(A sin p) sin^2 p dp
     law = first_harmonic.df_law(paper.nsee, "exact")
     A = np.array([0.01, 0.2, 0.5, 0.9]) * paper.nsee.peak_deflection
-    expected = [4 / np.pi * quad(lambda p, a=a: paper.nsee.stiffness(a * np.sin(p)) * np.sin(p) ** 2, 0, np.pi / 2, epsabs=0, epsrel=1e-13)[0] for a in A]
+    expected = [
+        4
+        / np.pi
+        * quad(
+            lambda p, a=a: paper.nsee.stiffness(a * np.sin(p)) * np.sin(p) ** 2, 0, np.pi / 2, epsabs=0, epsrel=1e-13
+        )[0]
+        for a in A
+    ]
     np.testing.assert_allclose(law.slope(A), expected, rtol=1e-11)
 
 
@@ -111,8 +122,13 @@ def test_numeric_df_near_singular_geometry():
     nsee = NSEE(4, 32e3, 0.070, 0.0699)
     A = [1e-4, 1e-2, 0.5, 2.0]
     with mp.workdps(30):
-        expected = [mp.quad(lambda p: printed_tns(nsee, a * mp.sin(p)) * mp.sin(p), mp.linspace(-mp.pi, mp.pi, 9)) / (mp.pi * a) for a in A]
-    np.testing.assert_allclose(describing_function_numeric(nsee.torque, np.array(A)), np.array(expected, dtype=float), rtol=1e-10)
+        expected = [
+            mp.quad(lambda p: printed_tns(nsee, a * mp.sin(p)) * mp.sin(p), mp.linspace(-mp.pi, mp.pi, 9)) / (mp.pi * a)
+            for a in A
+        ]
+    np.testing.assert_allclose(
+        describing_function_numeric(nsee.torque, np.array(A)), np.array(expected, dtype=float), rtol=1e-10
+    )
 
 
 def test_numeric_df_rejects_non_positive_amplitude(paper):
@@ -175,7 +191,9 @@ def test_increasing_root_against_the_closed_form(c, p, start):
         return x**p - c
 
     lo, hi = np.array([root / 4]), np.array([root * 3])
-    x = increasing_root(f, lambda x, i: p * x ** (p - 1), lo, hi, np.array([root]) if start == "root" else np.sqrt(lo) * np.sqrt(hi))
+    x = increasing_root(
+        f, lambda x, i: p * x ** (p - 1), lo, hi, np.array([root]) if start == "root" else np.sqrt(lo) * np.sqrt(hi)
+    )
     assert x[0] == pytest.approx(root, rel=4 * np.finfo(float).eps)
     if start == "root":
         assert len(calls) <= 2
@@ -210,7 +228,9 @@ def test_saturation_against_python_control():
     k, d = 3.0, 0.4
     sat = ct.saturation_nonlinearity(d)
     expected = np.array([k * sat.describing_function(a) for a in KINKED_A])
-    np.testing.assert_allclose(describing_function_numeric(_saturation(k, d), KINKED_A, kinks=[d]), expected, rtol=1e-13)
+    np.testing.assert_allclose(
+        describing_function_numeric(_saturation(k, d), KINKED_A, kinks=[d]), expected, rtol=1e-13
+    )
     np.testing.assert_allclose(expected, _saturation_df(k, d, KINKED_A), rtol=1e-14)
 
 
@@ -224,7 +244,12 @@ def test_undeclared_kink_falls_back_to_adaptive_quadrature():
 def test_dead_zone_end_stop_and_preload():
     k, d = 2.0, 0.3
     dead_zone = lambda x: k * (x - np.clip(x, -d, d))  # noqa: E731
-    np.testing.assert_allclose(describing_function_numeric(dead_zone, KINKED_A, kinks=[d]), k - _saturation_df(k, d, KINKED_A), rtol=1e-12, atol=1e-15)
+    np.testing.assert_allclose(
+        describing_function_numeric(dead_zone, KINKED_A, kinks=[d]),
+        k - _saturation_df(k, d, KINKED_A),
+        rtol=1e-12,
+        atol=1e-15,
+    )
     # an end stop: a stiffer spring k2 engages beyond theta_s
     k1, k2, theta_s = 5.0, 40.0, 0.6
     end_stop = lambda x: k1 * x + k2 * (x - np.clip(x, -theta_s, theta_s))  # noqa: E731
@@ -234,7 +259,9 @@ def test_dead_zone_end_stop_and_preload():
     # a preloaded spring, a jump at theta = 0: N = k + 4 F0 / (pi A)
     F0 = 0.25
     preload = lambda x: k * x + F0 * np.sign(x)  # noqa: E731
-    np.testing.assert_allclose(describing_function_numeric(preload, KINKED_A), k + 4 * F0 / (np.pi * KINKED_A), rtol=1e-8)
+    np.testing.assert_allclose(
+        describing_function_numeric(preload, KINKED_A), k + 4 * F0 / (np.pi * KINKED_A), rtol=1e-8
+    )
 
 
 def test_numeric_df_names_a_law_it_cannot_integrate():
@@ -254,8 +281,22 @@ def test_dfaccuracy_csv_against_quadrature_of_the_printed_laws(paper, reference)
     for i in range(0, x_all.size, 20):
         x = x_all[i]
         tau, tau_m = float(printed_tns(nsee, x)), float(printed_mac(nsee, x))
-        N = quad(lambda p: float(printed_tns(nsee, x * np.sin(p))) * np.sin(p), -np.pi, np.pi, epsabs=0, epsrel=1e-12, limit=200)[0] / (np.pi * x)
-        N_m = quad(lambda p: float(printed_mac(nsee, x * np.sin(p))) * np.sin(p), -np.pi, np.pi, epsabs=0, epsrel=1e-12, limit=200)[0] / (np.pi * x)
+        N = quad(
+            lambda p: float(printed_tns(nsee, x * np.sin(p))) * np.sin(p),
+            -np.pi,
+            np.pi,
+            epsabs=0,
+            epsrel=1e-12,
+            limit=200,
+        )[0] / (np.pi * x)
+        N_m = quad(
+            lambda p: float(printed_mac(nsee, x * np.sin(p))) * np.sin(p),
+            -np.pi,
+            np.pi,
+            epsabs=0,
+            epsrel=1e-12,
+            limit=200,
+        )[0] / (np.pi * x)
         assert float(c["tau_exact_Nm"][i]) == pytest.approx(tau, rel=1e-12)
         assert float(c["tau_maclaurin_Nm"][i]) == pytest.approx(tau_m, rel=1e-12)
         assert float(c["N_exact_Nm_per_rad"][i]) == pytest.approx(N, rel=1e-9)

@@ -50,17 +50,27 @@ def test_lpv_grid_covers_the_params_amplitudes_and_schedules_by_eq_nr(reference,
     for a in own:
         assert np.min(np.abs(np.array(A) - a)) == 0.0  # each amplitude's own A is a grid point
     s = doc["schedule"]
-    np.testing.assert_allclose(s["A_rad"], amplitude_from_torque(paper.nsee.law(PAPER_DF[1]), np.array(s["amplitude_Nm"])), rtol=1e-15)
+    np.testing.assert_allclose(
+        s["A_rad"], amplitude_from_torque(paper.nsee.law(PAPER_DF[1]), np.array(s["amplitude_Nm"])), rtol=1e-15
+    )
     np.testing.assert_allclose(s["params_N_Nm_per_rad"], df_stiffness(paper.nsee, amps, *PAPER_DF), rtol=1e-15)
 
 
 def test_design_chart_agrees_with_the_operating_points(reference):
-    c = {k: np.array(v, dtype=float) for k, v in read_csv(reference / "results" / "design_chart.csv").items() if not k.endswith("_status")}
+    c = {
+        k: np.array(v, dtype=float)
+        for k, v in read_csv(reference / "results" / "design_chart.csv").items()
+        if not k.endswith("_status")
+    }
     op = {k: np.array(v, dtype=float) for k, v in read_csv(reference / "results" / "operating_points.csv").items()}
     # at the largest amplitude the secant is the linear spring of eq. (kdes), and
     # every model's frequency is the operating point's
     assert c["secant_sat_freq_Hz"][-1] == pytest.approx(c["linear_spring_sat_freq_Hz"][-1], rel=1e-14)
-    for col, op_col in (("df_paper_sat_freq_Hz", "df_maclaurin_sat_freq_Hz"), ("df_exact_sat_freq_Hz", "df_exact_sat_freq_Hz"), ("secant_sat_freq_Hz", "secant_sat_freq_Hz")):
+    for col, op_col in (
+        ("df_paper_sat_freq_Hz", "df_maclaurin_sat_freq_Hz"),
+        ("df_exact_sat_freq_Hz", "df_exact_sat_freq_Hz"),
+        ("secant_sat_freq_Hz", "secant_sat_freq_Hz"),
+    ):
         assert c[col][-1] == pytest.approx(op[op_col][-1], rel=1e-12)
     assert np.all(np.diff(c["secant_sat_freq_Hz"]) > 0)  # the NSEE stiffens with torque
 
@@ -80,14 +90,33 @@ def test_bandwidth_csv_matches_the_folds(reference):
 
 
 def test_design_cli_documents_itself():
-    out = subprocess.run([sys.executable, "-m", "pipeline.inverse_design", "--help"], cwd=REPO, capture_output=True, text=True, check=True).stdout
+    out = subprocess.run(
+        [sys.executable, "-m", "pipeline.inverse_design", "--help"],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        check=True,
+    ).stdout
     for flag in ("--torque", "--target", "--max-deflection-rad", "--n", "--k-s", "--R", "--r", "--catalogue", "--out"):
         assert flag in out
 
 
 def test_bad_design_input_is_one_line_and_status_2(tmp_path):
     proc = subprocess.run(
-        [sys.executable, "-m", "pipeline.inverse_design", str(REPO / "params" / "paper.toml"), "--torque", "15:1", "--target", "15:15", "--max-deflection-rad", "0.5", "--out", str(tmp_path / "d.toml")],
+        [
+            sys.executable,
+            "-m",
+            "pipeline.inverse_design",
+            str(REPO / "params" / "paper.toml"),
+            "--torque",
+            "15:1",
+            "--target",
+            "15:15",
+            "--max-deflection-rad",
+            "0.5",
+            "--out",
+            str(tmp_path / "d.toml"),
+        ],
         cwd=REPO,
         capture_output=True,
         text=True,
@@ -142,7 +171,17 @@ def test_a_design_for_the_papers_target_holds_in_simulation(tmp_path):
     # 14.8 Hz transmits more than the input; at 15.2 Hz the non-resonant one does not
     cases = [(f, how) for f in (14.8, 15.2) for how in ("rest", "up", "down")]
     starts = [(0.0, 0.0) if how == "rest" else start_state(p, 15.0, f, how)[:2] for f, how in cases]
-    res = simulate(p.nsee, p.actuator, np.full(6, 15.0), 2 * np.pi * np.array([f for f, _ in cases]), None, 1e-6, 10.0, physical=True, initial_state=tuple(np.array(starts).T))
+    res = simulate(
+        p.nsee,
+        p.actuator,
+        np.full(6, 15.0),
+        2 * np.pi * np.array([f for f, _ in cases]),
+        None,
+        1e-6,
+        10.0,
+        physical=True,
+        initial_state=tuple(np.array(starts).T),
+    )
     gains = dict(zip(cases, 20 * np.log10(res.gain_steady)))
     assert res.settled.all()
     assert all(gains[14.8, how] > 0 for how in ("rest", "up", "down"))
@@ -150,7 +189,9 @@ def test_a_design_for_the_papers_target_holds_in_simulation(tmp_path):
 
 
 def test_catalogue_rates_are_used_as_they_are():
-    req = inverse_design.Requirements(1.0, 15.0, ((15.0, 12.0),), 0.5, (4, 4), (1e3, 1e5), (0.07, 0.07), (0.04, 0.04), catalogue=(8e3, 16e3, 32e3))
+    req = inverse_design.Requirements(
+        1.0, 15.0, ((15.0, 12.0),), 0.5, (4, 4), (1e3, 1e5), (0.07, 0.07), (0.04, 0.04), catalogue=(8e3, 16e3, 32e3)
+    )
     found = inverse_design.search(req, 0.005, 0.1, grid=2, keep=1)
     assert found and all(d.k_s in req.catalogue for d in found)
 
@@ -164,8 +205,16 @@ def test_design_chart_zero_db_is_the_static_df_models_crossing(reference):
     c = read_csv(reference / "results" / "design_chart.csv")
     d = read_csv(reference / "results" / "fa_dfs.csv")
     step = min(float(x) for x in d["grid_step_Hz"])
-    rows = [i for i in range(len(d["freq_Hz"])) if float(d["grid_step_Hz"][i]) == step and float(d["amplitude_Nm"][i]) == float(c["amplitude_Nm"][-1]) and (d["stiffness"][i], d["inversion"][i]) == PAPER_DF]
+    rows = [
+        i
+        for i in range(len(d["freq_Hz"]))
+        if float(d["grid_step_Hz"][i]) == step
+        and float(d["amplitude_Nm"][i]) == float(c["amplitude_Nm"][-1])
+        and (d["stiffness"][i], d["inversion"][i]) == PAPER_DF
+    ]
     f = np.array([float(d["freq_Hz"][i]) for i in rows])
     g = np.array([float(d["gain_steady_dB"][i]) for i in rows])
     order = np.argsort(f)
-    assert zero_crossing_frequency(f[order], g[order], "interpolated") == pytest.approx(float(c["df_paper_zero_db_Hz"][-1]), abs=0.02)
+    assert zero_crossing_frequency(f[order], g[order], "interpolated") == pytest.approx(
+        float(c["df_paper_zero_db_Hz"][-1]), abs=0.02
+    )

@@ -43,7 +43,9 @@ class Duffing:
 
 def _theirs(eps, forcing):
     """algebraic-hbm's residual F(c, omega) and Jacobian dF/dc at order 2H - 1: eps x^3, forcing ``forcing`` sin(omega t) in its convention."""
-    ode = algebraic_hbm.ODE_2nd_Order_Poly_Coeffs(mass=J, damping=D, stiffness=K, monomials={3: eps}, excitation=(0.0, 0.0, forcing))
+    ode = algebraic_hbm.ODE_2nd_Order_Poly_Coeffs(
+        mass=J, damping=D, stiffness=K, monomials={3: eps}, excitation=(0.0, 0.0, forcing)
+    )
     hbm = algebraic_hbm.Algebraic_HBM(ODE=ode, order=2 * H - 1)
     hbm.generate_multivariate_polynomials()
     F, DF = hbm.compile()

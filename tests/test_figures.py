@@ -38,7 +38,10 @@ def test_every_manifest_file_is_a_valid_figure_or_table(reference, manifest):
                 assert data[:8] == b"\x89PNG\r\n\x1a\n", name
                 width = struct.unpack(">I", data[16:20])[0]
                 assert width >= PAPER_WIDTH_IN * PNG_DPI_MIN, (name, width)
-                assert abs(width - round(width / PAPER_WIDTH_IN / 10) * 10 * PAPER_WIDTH_IN) < 2, (name, width)  # 205 pt wide at a round dpi
+                assert abs(width - round(width / PAPER_WIDTH_IN / 10) * 10 * PAPER_WIDTH_IN) < 2, (
+                    name,
+                    width,
+                )  # 205 pt wide at a round dpi
         for result in entry["results"]:
             assert (reference / "results" / result).exists(), (label, result)
 
@@ -58,12 +61,31 @@ def test_tables_in_three_formats(reference):
 
 def test_report_checks_each_claim_and_lists_the_errata(reference):
     report = (reference / "paper_figs" / "REPORT.md").read_text()
-    positions = [report.index(f"## {numbering.printed(label)}:") for label in ("fig:sea", "fig:nsee", "fig:fbs", "fig:phs", "tab:phypara", "fig:nseechara", "fig:phsresult", "fig:fa_phs", "fig:dfsresult", "fig:fa_dfs", "tab:zcf")]
+    positions = [
+        report.index(f"## {numbering.printed(label)}:")
+        for label in (
+            "fig:sea",
+            "fig:nsee",
+            "fig:fbs",
+            "fig:phs",
+            "tab:phypara",
+            "fig:nseechara",
+            "fig:phsresult",
+            "fig:fa_phs",
+            "fig:dfsresult",
+            "fig:fa_dfs",
+            "tab:zcf",
+        )
+    ]
     assert positions == sorted(positions)
     assert report.count("- Paper:") >= 9
     verdicts = re.findall(r"^  - \*\*(reproduced|partly|not reproduced|not testable)\*\*: ", report, re.M)
     assert len(verdicts) == report.count("- Paper:")
-    assert "## Errata of the paper's mathematics" in report and f"eq. {numbering.eq('f1')}" in report and f"eq. {numbering.eq('mac')}" in report
+    assert (
+        "## Errata of the paper's mathematics" in report
+        and f"eq. {numbering.eq('f1')}" in report
+        and f"eq. {numbering.eq('mac')}" in report
+    )
 
 
 def test_report_opens_with_the_verdicts_and_the_like_for_like_table2_sentence(reference):
@@ -87,7 +109,18 @@ def test_figures_read_results_only(module):
     # plotting reads results/ and the params: no figure or report module reaches the
     # model's numerics (the params' NSEE comes with them, its laws are not called)
     path = REPO / "pipeline" / "figures" / module
-    allowed = {"pipeline/__init__.py", "pipeline/stage.py", "pipeline/graph.py", "pipeline/numbering.py", "pipeline/paper.py", "pipeline/vocabulary.py", "pipeline/markdown.py", "pipeline/params/__init__.py", "pipeline/budget.py", "pipeline/nsee.py"}
+    allowed = {
+        "pipeline/__init__.py",
+        "pipeline/stage.py",
+        "pipeline/graph.py",
+        "pipeline/numbering.py",
+        "pipeline/paper.py",
+        "pipeline/vocabulary.py",
+        "pipeline/markdown.py",
+        "pipeline/params/__init__.py",
+        "pipeline/budget.py",
+        "pipeline/nsee.py",
+    }
     reached = {p for p in graph.imports(f"pipeline/figures/{module}") if not p.startswith("pipeline/figures/")}
     assert reached <= allowed, sorted(reached - allowed)
     calls = re.findall(r"\.(torque|stiffness|spring_force|spring_length|law|tension)\(", path.read_text())
@@ -127,8 +160,13 @@ def test_the_numbering_is_the_papers():
 
 def test_reports_cite_the_printed_numbers():
     # the forms the reports write, and words that are no label left alone
-    assert numbering.render("eq. (tns) and eq. gain, (eq. nr), eqs. (kdes), (tns); eqs. wsat and kdes; eq. (fe2)-(f2)") == ("eq. (8) and eq. (21), (eq. (22)), eqs. (5), (8); eqs. (4) and (5); eq. (12)-(19)")
-    assert numbering.render("## fig:sea: see `fig:fa_phs`, Fig. nseechara and tab:zcf") == "## Fig. 1: see Fig. 7, Fig. 5 and Table II"
+    assert numbering.render(
+        "eq. (tns) and eq. gain, (eq. nr), eqs. (kdes), (tns); eqs. wsat and kdes; eq. (fe2)-(f2)"
+    ) == ("eq. (8) and eq. (21), (eq. (22)), eqs. (5), (8); eqs. (4) and (5); eq. (12)-(19)")
+    assert (
+        numbering.render("## fig:sea: see `fig:fa_phs`, Fig. nseechara and tab:zcf")
+        == "## Fig. 1: see Fig. 7, Fig. 5 and Table II"
+    )
     assert numbering.render("Figs. phsresult and dfsresult, Figs. phs, fbs") == "Figs. 6 and 8, Figs. 4, 3"
     assert [numbering.panel(k) for k in (0, 3, 25, 26)] == ["(a)", "(d)", "(z)", "(27)"]
     unchanged = "eq. of motion, eqs. (1)-(3), eq. dfx, Fig. 4, fa_phs_eq_gain_window.png, fig:unknown"
@@ -144,7 +182,9 @@ def test_no_report_prints_a_label_key(reference):
         assert found == [], (path.name, found[:5])
 
 
-@pytest.mark.parametrize("family, style_", [("DejaVu Sans", "normal"), ("DejaVu Sans", "oblique"), ("DejaVu Serif", "normal")])
+@pytest.mark.parametrize(
+    "family, style_", [("DejaVu Sans", "normal"), ("DejaVu Sans", "oblique"), ("DejaVu Serif", "normal")]
+)
 def test_embedded_fonts_are_matplotlibs_own_subsets(family, style_, monkeypatch):
     # style deletes the layout tables as a font loads, before the subsetter reads
     # them only to drop them: the subset embedded in a PDF is byte for byte the one
@@ -184,7 +224,9 @@ def test_a_pdf_embeds_each_font_once():
     buffer = io.BytesIO()
     fig.savefig(buffer, format="pdf")
     style.plt.close(fig)
-    subsets = set(re.findall(rb"/BaseFont /([A-Z]{6})\+([\w-]+)", buffer.getvalue()))  # a Type 0 font and its CID font name it alike
+    subsets = set(
+        re.findall(rb"/BaseFont /([A-Z]{6})\+([\w-]+)", buffer.getvalue())
+    )  # a Type 0 font and its CID font name it alike
     assert sorted(name for _, name in subsets) == [b"DejaVuSans", b"DejaVuSans-Oblique"], subsets
 
 
@@ -230,7 +272,9 @@ def test_a_png_is_its_pdf_rendered_and_shows_what_matplotlib_draws(tmp_path):
     document = pypdfium2.PdfDocument((tmp_path / "f.pdf").read_bytes())
     width_pt, height_pt = document[0].get_size()
     document.close()
-    assert abs(png.size[0] - width_pt * style.PNG_DPI / 72) <= 1 and abs(png.size[1] - height_pt * style.PNG_DPI / 72) <= 1, png.size
+    assert (
+        abs(png.size[0] - width_pt * style.PNG_DPI / 72) <= 1 and abs(png.size[1] - height_pt * style.PNG_DPI / 72) <= 1
+    ), png.size
     assert tuple(round(d) for d in png.info["dpi"]) == (style.PNG_DPI, style.PNG_DPI)
     fig = _two_panels(style)
     style.lay_out(fig)

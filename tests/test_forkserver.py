@@ -19,7 +19,13 @@ PY = REPO / ".venv" / "bin" / "python"
 
 def _run(stage, args, forkserver):
     env = dict(os.environ, NSEA_FORKSERVER="1" if forkserver else "0")
-    return subprocess.run([str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", stage, *map(str, args)], cwd=REPO, capture_output=True, text=True, env=env)
+    return subprocess.run(
+        [str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", stage, *map(str, args)],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        env=env,
+    )
 
 
 def test_a_stage_through_the_server_writes_what_python_m_writes(tmp_path):
@@ -45,7 +51,13 @@ def test_a_failing_stage_keeps_its_status_and_its_one_line(tmp_path):
 
 def test_a_bad_idle_time_is_one_line_and_status_2(tmp_path):
     env = dict(os.environ, NSEA_FORKSERVER="1", NSEA_FORKSERVER_IDLE_S="soon")
-    proc = subprocess.run([str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", "pipeline.laws", str(PAPER_TOML), str(tmp_path)], cwd=REPO, capture_output=True, text=True, env=env)
+    proc = subprocess.run(
+        [str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", "pipeline.laws", str(PAPER_TOML), str(tmp_path)],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        env=env,
+    )
     assert proc.returncode == 2 and proc.stdout == ""
     assert proc.stderr == "pipeline.laws: NSEA_FORKSERVER_IDLE_S = 'soon': not a number of seconds > 0\n", proc.stderr
     assert list(tmp_path.iterdir()) == []
@@ -53,9 +65,7 @@ def test_a_bad_idle_time_is_one_line_and_status_2(tmp_path):
 
 def test_the_server_imports_no_module_of_the_repository():
     # what it preloads is third-party only: a child imports the stage's code from disk
-    code = (
-        "import runpy, sys; ns = runpy.run_path('pipeline/forkserver.py'); ns['_preload'](); print(sorted(m for m in sys.modules if m.split('.')[0] in ('pipeline', 'derivations')), 'matplotlib.pyplot' in sys.modules, 'scipy.optimize' in sys.modules)"
-    )
+    code = "import runpy, sys; ns = runpy.run_path('pipeline/forkserver.py'); ns['_preload'](); print(sorted(m for m in sys.modules if m.split('.')[0] in ('pipeline', 'derivations')), 'matplotlib.pyplot' in sys.modules, 'scipy.optimize' in sys.modules)"
     proc = subprocess.run([str(PY), "-c", code], cwd=REPO, capture_output=True, text=True, check=True)
     assert proc.stdout.split() == ["[]", "True", "True"]
 
@@ -87,7 +97,17 @@ def test_stages_requested_while_the_server_starts_write_what_python_m_writes(tmp
     outs = [tmp_path / f"run{k}" for k in range(3)]
     for out in outs:
         out.mkdir()
-    procs = [subprocess.Popen([str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", "pipeline.laws", str(PAPER_TOML), str(out)], cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True) for out in outs]
+    procs = [
+        subprocess.Popen(
+            [str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", "pipeline.laws", str(PAPER_TOML), str(out)],
+            cwd=REPO,
+            env=env,
+            stdout=subprocess.PIPE,
+            stderr=subprocess.PIPE,
+            text=True,
+        )
+        for out in outs
+    ]
     errors = [proc.communicate(timeout=120)[1] for proc in procs]
     assert [proc.returncode for proc in procs] == [0, 0, 0] and errors == ["", "", ""], errors
     direct = tmp_path / "direct"
@@ -128,7 +148,13 @@ def test_a_stage_whose_client_is_killed_is_interrupted_and_reaped(tmp_path):
         "import os, pathlib, sys, time\nout = pathlib.Path(sys.argv[1])\n(out / 'started').write_text(str(os.getpid()))\ntry:\n    time.sleep(60)\nexcept KeyboardInterrupt:\n    (out / 'interrupted').write_text('')\n    raise\n"
     )
     env = dict(os.environ, NSEA_FORKSERVER="1")
-    proc = subprocess.Popen([str(PY), "-I", "-S", str(REPO / "pipeline" / "forkserver.py"), "-m", "sleeper", str(tmp_path)], cwd=tmp_path, env=env, stdout=subprocess.DEVNULL, stderr=subprocess.DEVNULL)
+    proc = subprocess.Popen(
+        [str(PY), "-I", "-S", str(REPO / "pipeline" / "forkserver.py"), "-m", "sleeper", str(tmp_path)],
+        cwd=tmp_path,
+        env=env,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.DEVNULL,
+    )
 
     def wait_for(condition, seconds):
         deadline = time.monotonic() + seconds
@@ -150,7 +176,9 @@ def test_a_stage_whose_client_is_killed_is_interrupted_and_reaped(tmp_path):
 def _address(env):
     """The socket path the client will look at under ``env`` (run as the client runs: .venv's Python, -I -S, the repository's folder)."""
     code = "import runpy; print(runpy.run_path('pipeline/forkserver.py')['address']())"
-    return subprocess.run([str(PY), "-I", "-S", "-c", code], cwd=REPO, capture_output=True, text=True, env=env, check=True).stdout.strip()
+    return subprocess.run(
+        [str(PY), "-I", "-S", "-c", code], cwd=REPO, capture_output=True, text=True, env=env, check=True
+    ).stdout.strip()
 
 
 def _as_nobody_listen(path, report):
@@ -228,12 +256,21 @@ def test_another_users_listener_at_the_socket_gets_nothing(tmp_path, shared_tmp)
         os.rename(attic / "s.sock", path)
         out = tmp_path / "out"
         out.mkdir()
-        proc = subprocess.run([str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", "pipeline.laws", str(PAPER_TOML), str(out)], cwd=REPO, capture_output=True, text=True, env=env)
+        proc = subprocess.run(
+            [str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", "pipeline.laws", str(PAPER_TOML), str(out)],
+            cwd=REPO,
+            capture_output=True,
+            text=True,
+            env=env,
+        )
     finally:
         os.kill(pid, signal.SIGKILL)
         os.waitpid(pid, 0)
     assert proc.returncode == 0 and "not using the fork server" in proc.stderr and "uid" in proc.stderr, proc.stderr
-    assert report.read_text() in ("", "connection: 0 bytes, 0 ancillary\n")  # it saw a connection at most, and nothing on it
+    assert report.read_text() in (
+        "",
+        "connection: 0 bytes, 0 ancillary\n",
+    )  # it saw a connection at most, and nothing on it
     direct = tmp_path / "direct"
     direct.mkdir()
     assert _run("pipeline.laws", [PAPER_TOML, direct], forkserver=False).returncode == 0
@@ -258,7 +295,13 @@ def test_a_socket_folder_of_another_user_is_not_used(tmp_path, shared_tmp):
     try:
         out = tmp_path / "out"
         out.mkdir()
-        proc = subprocess.run([str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", "pipeline.laws", str(PAPER_TOML), str(out)], cwd=REPO, capture_output=True, text=True, env=env)
+        proc = subprocess.run(
+            [str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", "pipeline.laws", str(PAPER_TOML), str(out)],
+            cwd=REPO,
+            capture_output=True,
+            text=True,
+            env=env,
+        )
     finally:
         os.kill(pid, signal.SIGKILL)
         os.waitpid(pid, 0)
@@ -279,7 +322,13 @@ def test_a_socket_folder_others_may_enter_is_refused(tmp_path, shared_tmp):
     assert _address(env) == "None"
     out = tmp_path / "out"
     out.mkdir()
-    proc = subprocess.run([str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", "pipeline.laws", str(PAPER_TOML), str(out)], cwd=REPO, capture_output=True, text=True, env=env)
+    proc = subprocess.run(
+        [str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", "pipeline.laws", str(PAPER_TOML), str(out)],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        env=env,
+    )
     assert proc.returncode == 0 and proc.stderr == "", proc.stderr
     assert list(folder.iterdir()) == []
     assert os.stat(folder).st_mode & 0o777 == 0o750
@@ -290,7 +339,13 @@ def test_the_server_lives_in_a_private_folder_and_leaves_no_socket(tmp_path, sha
     env = dict(_stage_env(shared_tmp), NSEA_FORKSERVER_IDLE_S="1")
     out = tmp_path / "out"
     out.mkdir()
-    proc = subprocess.run([str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", "pipeline.laws", str(PAPER_TOML), str(out)], cwd=REPO, capture_output=True, text=True, env=env)
+    proc = subprocess.run(
+        [str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", "pipeline.laws", str(PAPER_TOML), str(out)],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        env=env,
+    )
     assert proc.returncode == 0 and proc.stderr == "", proc.stderr
     folder = shared_tmp / "nsea-forkserver"
     st = os.lstat(folder)
@@ -323,10 +378,16 @@ def test_no_name_of_cpythons_private_api_is_used():
                         stdlib.add(a.asname or top)
             elif isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
                 top = node.module.split(".")[0]
-                if top in sys.stdlib_module_names and (top.startswith("_") or any(a.name.startswith("_") for a in node.names)):
+                if top in sys.stdlib_module_names and (
+                    top.startswith("_") or any(a.name.startswith("_") for a in node.names)
+                ):
                     found.append(f"{path.name}: from {node.module} import ...")
         for node in ast.walk(tree):
             if isinstance(node, ast.Attribute) and isinstance(node.value, ast.Name) and node.value.id in stdlib:
-                if node.attr.startswith("_") and not (node.attr.startswith("__") and node.attr.endswith("__")) and (node.value.id, node.attr) != ("os", "_exit"):
+                if (
+                    node.attr.startswith("_")
+                    and not (node.attr.startswith("__") and node.attr.endswith("__"))
+                    and (node.value.id, node.attr) != ("os", "_exit")
+                ):
                     found.append(f"{path.name}:{node.lineno}: {node.value.id}.{node.attr}")
     assert found == []

@@ -57,7 +57,12 @@ def test_df_folds_are_where_omega_turns(paper, jd, law):
         w = fh.frequency(*jd, 15.0, A, phi)
         assert abs((w[1] - w[0]) / (A[1] - A[0])) * f.A / f.omega < 1e-6, f
         # and omega is extremal there: a maximum at jump-down, a minimum at jump-up
-        side = fh.frequency(*jd, 15.0, fh.amplitude_at_phase(L, *jd, 15.0, np.array([f.phi - 1e-2, f.phi + 1e-2])), np.array([f.phi - 1e-2, f.phi + 1e-2]))
+        side = fh.frequency(
+            *jd,
+            15.0,
+            fh.amplitude_at_phase(L, *jd, 15.0, np.array([f.phi - 1e-2, f.phi + 1e-2])),
+            np.array([f.phi - 1e-2, f.phi + 1e-2]),
+        )
         assert np.all(side < f.omega) if f.kind == "jump_down" else np.all(side > f.omega)
 
 
@@ -103,7 +108,12 @@ def test_slow_flow_stability_matches_a_finite_difference_jacobian(paper, jd):
         u, v = -A * np.sin(phi), A * np.cos(phi)  # A sin(w t - phi)
         assert np.allclose(slow_flow(u, v, w), 0, atol=1e-10 * 15.0 / (J * w))  # an equilibrium
         h = 1e-6 * A
-        jac = np.column_stack([(slow_flow(u + h, v, w) - slow_flow(u - h, v, w)) / (2 * h), (slow_flow(u, v + h, w) - slow_flow(u, v - h, w)) / (2 * h)])
+        jac = np.column_stack(
+            [
+                (slow_flow(u + h, v, w) - slow_flow(u - h, v, w)) / (2 * h),
+                (slow_flow(u, v + h, w) - slow_flow(u, v - h, w)) / (2 * h),
+            ]
+        )
         stable = np.max(np.linalg.eigvals(jac).real) < 0
         det = fh.stability_determinant(L, J, D, np.array([A]), np.array([w]))[0]
         if abs(det) > 1e-6 * (J * w**2) ** 2:
@@ -150,7 +160,12 @@ def test_compiled_aft_is_numpys(paper, jd, harmonics):
     p = mh.Problem(paper.nsee, *jd, 15.0, harmonics, 0.3, 2 * np.pi * 40)
     x = rng.normal(size=2 * harmonics) * 0.4 / np.arange(1, 2 * harmonics + 1)
     # the input at the first harmonic, or at the third (a 1:3 orbit); over every order (the mean and even ones), the input at the first or the second (a 1:2 orbit)
-    for problem in (p, replace(p, forcing_order=3), replace(p, symmetric=False), replace(p, symmetric=False, forcing_order=2)):
+    for problem in (
+        p,
+        replace(p, forcing_order=3),
+        replace(p, symmetric=False),
+        replace(p, symmetric=False, forcing_order=2),
+    ):
         for omega in (2 * np.pi * 3.0, 2 * np.pi * 25.0):
             for fast, slow in zip(mh.residual(problem, x, omega), mh.residual_numpy(problem, x, omega)):
                 np.testing.assert_allclose(fast, slow, rtol=0, atol=1e-13 * np.abs(slow).max())
@@ -175,7 +190,12 @@ def test_compiled_corrector_takes_the_arclength_newtons_steps(hb15, variant):
     # tangent is the one jacobian(y) assembles; a predictor too far to converge
     # fails both ways
     b, _ = hb15
-    changes = {"odd": {}, "1:3": {"forcing_order": 3}, "every order": {"symmetric": False}, "every order 1:2": {"symmetric": False, "forcing_order": 2}}[variant]
+    changes = {
+        "odd": {},
+        "1:3": {"forcing_order": 3},
+        "every order": {"symmetric": False},
+        "every order 1:2": {"symmetric": False, "forcing_order": 2},
+    }[variant]
     converged = 0
     for i in range(0, b.omega.size, max(1, b.omega.size // 12)):
         H = int(b.harmonics[i])
@@ -257,7 +277,14 @@ def test_deflection_limit_test_is_the_peaks(paper):
     for _ in range(200):
         y = np.r_[rng.normal(size=10) * 0.2 / np.arange(1, 11), 1.0]
         peak = mh._deflection(arc, y)
-        for limit in (0.5 * peak, peak * (1 - 1e-13), peak, peak * (1 + 1e-13), 2 * peak, np.sum(np.hypot(y[:-1:2], y[1:-1:2]))):
+        for limit in (
+            0.5 * peak,
+            peak * (1 - 1e-13),
+            peak,
+            peak * (1 + 1e-13),
+            2 * peak,
+            np.sum(np.hypot(y[:-1:2], y[1:-1:2])),
+        ):
             assert mh._beyond(arc, y, limit) == (peak > limit)
     single = np.r_[0.3, 0.4, np.zeros(8), 1.0]  # amplitude 0.5 exactly
     for limit in (0.5 - 1e-12, 0.5, 0.5 + 1e-12):
@@ -302,7 +329,9 @@ def test_harmonic_balance_of_a_linear_spring_is_exact(jd):
     J, D = jd
     b = mh.branch(Linear(), J, D, 2.0, 2 * np.pi * 1.0, 2 * np.pi * 20.0)
     assert b.folds == [] and b.harmonics.max() == mh.MIN_HARMONICS
-    np.testing.assert_allclose(mh.gain_rms(b.problem, b.coefficients), np.abs(transfer_function(1j * b.omega, J, D, k)), rtol=1e-10)
+    np.testing.assert_allclose(
+        mh.gain_rms(b.problem, b.coefficients), np.abs(transfer_function(1j * b.omega, J, D, k)), rtol=1e-10
+    )
     mu = mh.floquet_multipliers(b.problem, b.coefficients, b.omega)
     lam = np.linalg.eigvals(np.array([[0.0, 1.0], [-k / J, -D / J]]))
     for m, w in zip(mu[::25], b.omega[::25]):
@@ -351,10 +380,27 @@ def test_stable_orbits_match_long_simulations(paper, hb15):
     # a few frequencies on each stable branch: the time simulation started on
     # the orbit (plus a nudge) stays on it; steady amplitude within 0.5 %
     b, mu = hb15
-    picks = [_pick(b, mu, 4.0, True), _pick(b, mu, 12.0, True), _pick(b, mu, 22.0, True, lower=False), _pick(b, mu, 22.0, True, lower=True), _pick(b, mu, 28.0, True)]
+    picks = [
+        _pick(b, mu, 4.0, True),
+        _pick(b, mu, 12.0, True),
+        _pick(b, mu, 22.0, True, lower=False),
+        _pick(b, mu, 22.0, True, lower=True),
+        _pick(b, mu, 28.0, True),
+    ]
     X, w = b.coefficients[picks], b.omega[picks]
     th0, v0 = mh.initial_state(b.problem, X, w)
-    res = simulate(paper.nsee, paper.actuator, np.full(len(picks), 15.0), w, None, 1e-9, 30.0, physical=True, samples_per_period=200, initial_state=(th0 * 1.001, v0))
+    res = simulate(
+        paper.nsee,
+        paper.actuator,
+        np.full(len(picks), 15.0),
+        w,
+        None,
+        1e-9,
+        30.0,
+        physical=True,
+        samples_per_period=200,
+        initial_state=(th0 * 1.001, v0),
+    )
     amp_hb = mh.deflection_amplitude(b.problem, X)
     for j, trace in enumerate(res.traces):
         last = np.abs(trace["theta_rad"][-201:-1]).max()
@@ -371,7 +417,18 @@ def test_unstable_orbits_are_left_by_the_simulation(paper, hb15):
     picks = [middle, broken]
     X, w = b.coefficients[picks], b.omega[picks]
     th0, v0 = mh.initial_state(b.problem, X, w)
-    res = simulate(paper.nsee, paper.actuator, np.full(2, 15.0), w, None, 1e-9, 30.0, physical=True, samples_per_period=200, initial_state=(th0 * (1 + 1e-4), v0))
+    res = simulate(
+        paper.nsee,
+        paper.actuator,
+        np.full(2, 15.0),
+        w,
+        None,
+        1e-9,
+        30.0,
+        physical=True,
+        samples_per_period=200,
+        initial_state=(th0 * (1 + 1e-4), v0),
+    )
     gains = mh.gain_rms(b.problem, X)
     # off the middle branch, onto the resonant or the non-resonant one
     assert abs(20 * np.log10(res.gain_steady[0] / gains[0])) > 1.0
@@ -390,8 +447,12 @@ def test_the_branch_under_a_fold_above_the_range_is_traced(tmp_path):
     assert [(e["start"], e["status"]) for e in b.ends] == [("low", "range_end"), ("high", "joined")]
     up = [f["omega"] / (2 * np.pi) for f in b.folds if f["kind"] == "jump_up"]
     assert len(up) == 1 and 25.0 < up[0] < 40.0
-    run = simulate(pa.nsee, pa.actuator, np.array([16.0]), np.array([2 * np.pi * 36.0]), None, 1e-9, 30.0, physical=True)
-    lower = (b.piece == 1) & (b.tangent_omega > 0)  # the lower branch of the second piece, from the jump-up fold to the top
+    run = simulate(
+        pa.nsee, pa.actuator, np.array([16.0]), np.array([2 * np.pi * 36.0]), None, 1e-9, 30.0, physical=True
+    )
+    lower = (b.piece == 1) & (
+        b.tangent_omega > 0
+    )  # the lower branch of the second piece, from the jump-up fold to the top
     at = np.flatnonzero(lower)[np.argmin(np.abs(b.omega[lower] - 2 * np.pi * 36.0))]
     x = mh.solve_fixed_frequency(b.problem, b.coefficients[at], 2 * np.pi * 36.0)
     assert mh.gain_rms(b.problem, x[None])[0] == pytest.approx(run.gain_steady[0], rel=1e-3)
@@ -406,7 +467,11 @@ def test_stepped_sweeps_jump_at_the_folds(reference):
     table = {(float(a), m): (float(d), float(u)) for a, m, d, _, u, _ in zip(*rows.values())}
     # the paper's actuator has both folds of every balance, and each sweep's jump, in the range
     for a, m, d, ds, u, us in zip(*rows.values()):
-        assert (ds, us) == ("found", "found") if m in ("df_maclaurin", "df_exact", "multiharmonic") else "found" in (ds, us), (a, m)
+        assert (
+            (ds, us) == ("found", "found")
+            if m in ("df_maclaurin", "df_exact", "multiharmonic")
+            else "found" in (ds, us)
+        ), (a, m)
     methods = {m for _, m in table}
     assert methods == {"df_maclaurin", "df_exact", "multiharmonic", "sweep_up", "sweep_down", "from_rest"}
     for a in sorted({a for a, _ in table}):
@@ -483,9 +548,17 @@ def test_a_fold_the_branch_passes_outside_the_range_is_where_it_lies():
         gain_dB=np.array([0.0, 9.0, -1.0, -20.0]),
         fold=np.array(["", "jump_down", "jump_up", ""]),
     )
-    pieces = dict(piece=np.array([0]), from_end=np.array(["range_end"]), to_end=np.array(["range_end"]), from_Hz=np.array([14.0]), to_Hz=np.array([42.0]))
+    pieces = dict(
+        piece=np.array([0]),
+        from_end=np.array(["range_end"]),
+        to_end=np.array(["range_end"]),
+        from_Hz=np.array([14.0]),
+        to_Hz=np.array([42.0]),
+    )
     down, up = balance_folds(branch, pieces, 14.0, 42.0)
     assert down == (19.9, "found")
     assert np.isnan(up[0]) and up[1] == "below_range"
     # inside the range it is a value
-    assert balance_folds(dict(branch, freq_Hz=np.array([10.0, 19.9, 15.0, 42.0])), dict(pieces, from_Hz=np.array([10.0])), 10.0, 42.0)[1] == (15.0, "found")
+    assert balance_folds(
+        dict(branch, freq_Hz=np.array([10.0, 19.9, 15.0, 42.0])), dict(pieces, from_Hz=np.array([10.0])), 10.0, 42.0
+    )[1] == (15.0, "found")

@@ -163,7 +163,13 @@ def test_nseechara_csv_is_eq_tns_and_eq_mac_over_the_design_range(paper, referen
     end = float(mp.findroot(lambda x: printed_tns(nsee, x) - max(paper.experiment.torque_amplitudes_Nm), 0.3))
     assert float(read_csv(reference / "results" / "nseechara.csv")["theta_rad"][-1]) == pytest.approx(end, rel=1e-9)
     assert theta[0] == 0.0 and np.all(np.diff(theta) > 0)
-    for x, tau, tau_m, k, k_m in zip(theta, *(c[n].astype(float) for n in ("tau_exact_Nm", "tau_maclaurin_Nm", "k_exact_Nm_per_rad", "k_maclaurin_Nm_per_rad"))):
+    for x, tau, tau_m, k, k_m in zip(
+        theta,
+        *(
+            c[n].astype(float)
+            for n in ("tau_exact_Nm", "tau_maclaurin_Nm", "k_exact_Nm_per_rad", "k_maclaurin_Nm_per_rad")
+        ),
+    ):
         assert tau == pytest.approx(float(printed_tns(nsee, x)), rel=1e-12, abs=1e-15)
         assert tau_m == pytest.approx(float(printed_mac(nsee, x)), rel=1e-12, abs=1e-15)
         assert k == pytest.approx(float(mp.diff(lambda y: printed_tns(nsee, y), x)), rel=1e-9, abs=1e-12)

@@ -28,7 +28,9 @@ from pipeline.stage import read_columns
 def breaking(reference, paper):
     """The symmetry-breaking points of +-15 N m, as (Problem, x, omega), in frequency order."""
     orbits = json.loads((reference / "results" / "nfr_orbits.json").read_text())
-    records = [r for r in orbits["bifurcation_points"] if r["kind"] == "symmetry_breaking" and r["amplitude_Nm"] == 15.0]
+    records = [
+        r for r in orbits["bifurcation_points"] if r["kind"] == "symmetry_breaking" and r["amplitude_Nm"] == 15.0
+    ]
     return [families.from_record(paper, r) for r in sorted(records, key=lambda r: r["freq_Hz"])]
 
 
@@ -37,7 +39,9 @@ def family15(paper, breaking):
     f_min, f_max = paper.experiment.sweep_freq_min_Hz, paper.experiment.sweep_freq_max_Hz
     full, z = bs.embed_symmetric(*breaking[0][:2])
     partners = [(bs.embed_symmetric(p, x)[1], w) for p, x, w in breaking[1:]]
-    return bs.family(full, z, breaking[0][2], 0, (2 * np.pi * f_min, 2 * np.pi * f_max), paper.nsee.peak_deflection, partners)
+    return bs.family(
+        full, z, breaking[0][2], 0, (2 * np.pi * f_min, 2 * np.pi * f_max), paper.nsee.peak_deflection, partners
+    )
 
 
 def test_full_balance_of_a_symmetric_orbit_is_the_symmetric_balance(breaking):
@@ -50,7 +54,9 @@ def test_full_balance_of_a_symmetric_orbit_is_the_symmetric_balance(breaking):
     R_sym, R_x_sym, _ = mh.residual(problem, x, omega)
     odd = 2 * problem.orders
     scale = np.abs(R_sym).max()
-    assert np.abs(R[odd] - R_sym[0::2]).max() <= 1e-10 * scale and np.abs(R[odd + 1] - R_sym[1::2]).max() <= 1e-10 * scale
+    assert (
+        np.abs(R[odd] - R_sym[0::2]).max() <= 1e-10 * scale and np.abs(R[odd + 1] - R_sym[1::2]).max() <= 1e-10 * scale
+    )
     assert np.abs(bs.part(full, R, 0)).max() <= 1e-12 * scale
     rows = np.concatenate([odd, odd + 1])
     cols = np.concatenate([np.arange(0, x.size, 2), np.arange(1, x.size, 2)])
@@ -97,7 +103,9 @@ def test_the_mirror_image_of_an_asymmetric_orbit_is_an_orbit(family15):
     assert np.linalg.norm(mh.residual(p, x, omega)[0]) <= 10 * mh.NEWTON_TOL * p.A_tau
     assert np.linalg.norm(mh.residual(p, mirror, omega)[0]) <= 10 * mh.NEWTON_TOL * p.A_tau
     assert mh.gain_rms(p, mirror[None])[0] == pytest.approx(mh.gain_rms(p, x[None])[0], rel=1e-12)
-    assert mh.deflection_amplitude(p, mirror[None])[0] == pytest.approx(mh.deflection_amplitude(p, x[None])[0], rel=1e-12)
+    assert mh.deflection_amplitude(p, mirror[None])[0] == pytest.approx(
+        mh.deflection_amplitude(p, x[None])[0], rel=1e-12
+    )
 
 
 def test_an_asymmetric_orbit_closes_in_the_exact_model_with_its_multipliers(paper, family15):
@@ -141,7 +149,11 @@ def _stable_states(table, changes_hz=()):
     between the two, its gain and deflection interpolated there.
     """
     piece = table["piece"] if "piece" in table else table["family"]
-    fold = table["fold"] if "fold" in table else np.where(np.isin(table["point"], ("jump_down", "jump_up")), table["point"], "")
+    fold = (
+        table["fold"]
+        if "fold" in table
+        else np.where(np.isin(table["point"], ("jump_down", "jump_up")), table["point"], "")
+    )
     runs, run = [], []
     for i in range(table["freq_Hz"].size):
         if run and (table["stable"][i] != "true" or piece[i] != piece[run[-1]]):
@@ -171,7 +183,10 @@ def _on_a_stable_run(runs, f, gain, deflection):
     for fr, g, d in runs:
         order = np.argsort(fr)
         if fr.min() - 1e-9 <= f <= fr.max() + 1e-9:
-            if abs(np.interp(f, fr[order], g[order]) - gain) < 0.2 and abs(np.interp(f, fr[order], d[order]) / deflection - 1) < 0.02:
+            if (
+                abs(np.interp(f, fr[order], g[order]) - gain) < 0.2
+                and abs(np.interp(f, fr[order], d[order]) / deflection - 1) < 0.02
+            ):
                 return True
     return False
 
@@ -193,8 +208,12 @@ def test_every_settled_period_one_state_lies_on_a_stable_branch(reference):
         for a in np.unique(st["amplitude_Nm"][settled]):
             hb = {k: v[(br["method"] == "multiharmonic") & (br["amplitude_Nm"] == a)] for k, v in br.items()}
             am = {k: v[asym["amplitude_Nm"] == a] for k, v in asym.items()}
-            sym_runs = _stable_states(hb, bif["freq_Hz"][changes & (bif["family"] == "symmetric") & (bif["amplitude_Nm"] == a)])
-            asym_runs = _stable_states(am, bif["freq_Hz"][changes & (bif["family"] == "asymmetric") & (bif["amplitude_Nm"] == a)])
+            sym_runs = _stable_states(
+                hb, bif["freq_Hz"][changes & (bif["family"] == "symmetric") & (bif["amplitude_Nm"] == a)]
+            )
+            asym_runs = _stable_states(
+                am, bif["freq_Hz"][changes & (bif["family"] == "asymmetric") & (bif["amplitude_Nm"] == a)]
+            )
             for i in settled[st["amplitude_Nm"][settled] == a]:
                 f, g, d = st["freq_Hz"][i], st[gain][i], st["deflection_max_rad"][i]
                 if any(_on_a_stable_run(sym_runs, f + df, g, d) for df in (0.0, -0.01, 0.01)):
@@ -216,7 +235,10 @@ def test_the_guaranteed_bandwidth_holds_over_every_family_of_the_paper_actuator(
         for a, g in zip(bw["amplitude_Nm"][hb], bw["guaranteed_Hz"][hb]):
             on = (c["amplitude_Nm"] == a) & (c["stable"] == "true") & (c["freq_Hz"] <= g)
             assert np.all(c["gain_dB"][on] >= 0), (name, a)
-    assert "the guaranteed bandwidth holds at 8 of them and is lowered at 0" in (reference / "paper_figs" / "REPORT.md").read_text()
+    assert (
+        "the guaranteed bandwidth holds at 8 of them and is lowered at 0"
+        in (reference / "paper_figs" / "REPORT.md").read_text()
+    )
 
 
 def test_a_settled_asymmetric_run_is_the_balance_at_its_frequency(reference, paper, family15):
@@ -225,7 +247,12 @@ def test_a_settled_asymmetric_run_is_the_balance_at_its_frequency(reference, pap
     phs = read_columns(reference / "results" / "fa_phs.csv")
     p, X, omega = family15["problem"], family15["coefficients"], family15["omega"]
     f_lo, f_hi = omega[[0, -1]] / (2 * np.pi)
-    runs = (phs["amplitude_Nm"] == 15.0) & (phs["status"] == "settled") & (phs["freq_Hz"] > f_lo + 0.05) & (phs["freq_Hz"] < f_hi - 0.05)
+    runs = (
+        (phs["amplitude_Nm"] == 15.0)
+        & (phs["status"] == "settled")
+        & (phs["freq_Hz"] > f_lo + 0.05)
+        & (phs["freq_Hz"] < f_hi - 0.05)
+    )
     assert runs.sum() >= 10
     for f, gain, d in zip(phs["freq_Hz"][runs], phs["gain_steady_dB"][runs], phs["deflection_max_rad"][runs]):
         i = int(np.argmin(np.abs(omega - 2 * np.pi * f)))
@@ -246,12 +273,18 @@ DOUBLING_AMPLITUDE = 40.0
 def doubling(tmp_path_factory):
     """(params, the asymmetric family that doubles its period, the 1:2 family born at its first doubling, the doublings)."""
     pa = survey_params(DOUBLING_ACTUATOR, tmp_path_factory.mktemp("doubling"))
-    pa = replace(pa, experiment=replace(pa.experiment, sweep_freq_min_Hz=12.5, sweep_freq_max_Hz=23.0))  # around the family
+    pa = replace(
+        pa, experiment=replace(pa.experiment, sweep_freq_min_Hz=12.5, sweep_freq_max_Hz=23.0)
+    )  # around the family
     _, _, orbits = nfr_branches.multiharmonic_rows(pa, DOUBLING_AMPLITUDE)
     sb = [families.from_record(pa, r) for r in orbits["bifurcation_points"] if r["kind"] == "symmetry_breaking"]
     omega_range = (2 * np.pi * 12.5, 2 * np.pi * 23.0)
     (_, asym), *_ = bs.from_points(sb, "symmetry_breaking", omega_range, pa.nsee.peak_deflection)
-    doublings = [families.from_record(pa, r) for r in families.records(asym, families.columns(asym)) if r["kind"] == "period_doubling"]
+    doublings = [
+        families.from_record(pa, r)
+        for r in families.records(asym, families.columns(asym))
+        if r["kind"] == "period_doubling"
+    ]
     (_, sub), *_ = bs.from_points(doublings, "period_doubling", omega_range, pa.nsee.peak_deflection)
     return pa, asym, sub, doublings
 
@@ -282,9 +315,13 @@ def test_the_one_two_family_is_born_and_ends_at_period_doublings(doubling):
     cols = families.columns(sub)
     assert set(cols["status"]) == {"ok"}
     f = cols["freq_Hz"]
-    assert f[0] == pytest.approx(2 * doublings[0][2] / (2 * np.pi) / 2, rel=1e-12) and f[-1] == pytest.approx(doublings[1][2] / (2 * np.pi), rel=1e-12)
+    assert f[0] == pytest.approx(2 * doublings[0][2] / (2 * np.pi) / 2, rel=1e-12) and f[-1] == pytest.approx(
+        doublings[1][2] / (2 * np.pi), rel=1e-12
+    )
     middle = len(f) // 2
-    assert np.linalg.norm(bs.part(sub["problem"], sub["coefficients"][middle], 1)) > 1e-3 * sub["problem"].x_ref  # a 1:2 orbit
+    assert (
+        np.linalg.norm(bs.part(sub["problem"], sub["coefficients"][middle], 1)) > 1e-3 * sub["problem"].x_ref
+    )  # a 1:2 orbit
 
 
 def test_a_one_two_orbit_closes_after_two_periods_with_its_multipliers(doubling):
@@ -306,7 +343,16 @@ def test_a_run_from_rest_settles_on_the_one_two_family(doubling):
     pa, _, sub, _ = doubling
     exp = pa.experiment
     f = 15.7
-    run = simulate(pa.nsee, pa.actuator, np.array([DOUBLING_AMPLITUDE]), np.array([2 * np.pi * f]), None, exp.settle_rtol, exp.settle_max_time_s, physical=True)
+    run = simulate(
+        pa.nsee,
+        pa.actuator,
+        np.array([DOUBLING_AMPLITUDE]),
+        np.array([2 * np.pi * f]),
+        None,
+        exp.settle_rtol,
+        exp.settle_max_time_s,
+        physical=True,
+    )
     assert run.steady_periods[0] == 2
     p, X, Omega = sub["problem"], sub["coefficients"], sub["omega"]
     stable = np.flatnonzero(families.columns(sub)["stable"] == "true")

@@ -71,9 +71,17 @@ BAD = [
     ("control_bandwidth_Hz", "1e6", "experiment.control_bandwidth_Hz = 1000000.0 must lie in"),
     # the build budget (pipeline.budget): a runaway file names the key to change
     ("settle_max_time_s", "1e9", "experiment.settle_max_time_s = 1000000000.0: the frequency sweeps could simulate"),
-    ("sweep_freq_max_Hz", "4000", "experiment.sweep_freq_steps_Hz = [1.0, 0.1] over 1..4000 Hz gives 39991 frequencies"),
+    (
+        "sweep_freq_max_Hz",
+        "4000",
+        "experiment.sweep_freq_steps_Hz = [1.0, 0.1] over 1..4000 Hz gives 39991 frequencies",
+    ),
     ("stepped_sweep_dwell_max_s", "1e5", "experiment.stepped_sweep_dwell_max_s = 100000.0: up to"),
-    ("trace_cases_Nm_Hz", "[[15, 39999]]", "experiment.trace_cases_Nm_Hz[0] = [15.0, 39999.0]: with settle_max_time_s = 5"),
+    (
+        "trace_cases_Nm_Hz",
+        "[[15, 39999]]",
+        "experiment.trace_cases_Nm_Hz[0] = [15.0, 39999.0]: with settle_max_time_s = 5",
+    ),
 ]
 
 
@@ -101,10 +109,16 @@ def test_unknown_table_is_named():
     "table, message",
     [
         ("max_families_per_amplitude = 0", r"continuation\.max_families_per_amplitude = 0 must be a positive integer"),
-        ("max_families_per_amplitude = 2.5", r"continuation\.max_families_per_amplitude = 2\.5 must be a positive integer"),
+        (
+            "max_families_per_amplitude = 2.5",
+            r"continuation\.max_families_per_amplitude = 2\.5 must be a positive integer",
+        ),
         ("max_points = 9", r"unknown key continuation\.max_points = 9"),
         # 8 amplitudes x 2 kinds x 100 families x 3000 points: over the continuation's budget, and the key named
-        ("max_families_per_amplitude = 100", r"continuation\.max_families_per_amplitude = 100: with 8 torque amplitudes the orbit families could take 4\.8e\+06 continuation points, above the build budget of 6e\+05"),
+        (
+            "max_families_per_amplitude = 100",
+            r"continuation\.max_families_per_amplitude = 100: with 8 torque amplitudes the orbit families could take 4\.8e\+06 continuation points, above the build budget of 6e\+05",
+        ),
     ],
 )
 def test_bad_continuation_cap_is_named(table, message):
@@ -117,7 +131,9 @@ def test_continuation_caps_default_and_can_be_raised():
     from pipeline import budget
 
     assert parse(TEXT).continuation.max_families_per_amplitude == budget.FAMILIES_PER_AMPLITUDE
-    assert parse(TEXT + "\n[continuation]\nmax_families_per_amplitude = 9\n").continuation.max_families_per_amplitude == 9
+    assert (
+        parse(TEXT + "\n[continuation]\nmax_families_per_amplitude = 9\n").continuation.max_families_per_amplitude == 9
+    )
 
 
 def test_missing_table_is_named():
@@ -155,7 +171,9 @@ def test_cli_exits_2_and_writes_nothing(tmp_path, module):
 def test_a_slow_bottom_of_the_range_is_over_budget():
     # 0.01 Hz under a 42 Hz natural frequency: 4e3 periods of the fastest motion per input period
     text = edit_toml(edit_toml(TEXT, "sweep_freq_min_Hz", "0.01"), "sweep_freq_max_Hz", "40.01")
-    with pytest.raises(ParamsError, match=r"experiment\.sweep_freq_min_Hz = 0\.01: the fastest motion is 4e\+03 times faster"):
+    with pytest.raises(
+        ParamsError, match=r"experiment\.sweep_freq_min_Hz = 0\.01: the fastest motion is 4e\+03 times faster"
+    ):
         parse(text, source="slow.toml")
 
 
@@ -167,7 +185,14 @@ def test_budget_prices_the_worst_case(paper):
     exp = paper.experiment
     f = all_sweep_frequencies_hz(exp)[0]
     f_n = (paper.nsee.max_stiffness / paper.actuator.J_act) ** 0.5 / (2 * 3.141592653589793)
-    c = budget.costs(paper.nsee, paper.actuator.J_act, exp, f, sweep_frequencies_hz(exp, exp.stepped_sweep_step_Hz), paper.continuation)
+    c = budget.costs(
+        paper.nsee,
+        paper.actuator.J_act,
+        exp,
+        f,
+        sweep_frequencies_hz(exp, exp.stepped_sweep_step_Hz),
+        paper.continuation,
+    )
     assert c["sweep_cases"] == 8 * 391 * 7
     assert c["sweep_cycles"] == pytest.approx(8 * 7 * sum(exp.settle_max_time_s * max(x, f_n) for x in f), rel=1e-12)
     assert c["trace_periods"] == 5 * 12
@@ -182,7 +207,14 @@ def test_readme_states_the_budget_as_the_code_has_it(paper):
     from pipeline.params import all_sweep_frequencies_hz
 
     exp = paper.experiment
-    costs = budget.costs(paper.nsee, paper.actuator.J_act, exp, all_sweep_frequencies_hz(exp)[0], sweep_frequencies_hz(exp, exp.stepped_sweep_step_Hz), paper.continuation)
+    costs = budget.costs(
+        paper.nsee,
+        paper.actuator.J_act,
+        exp,
+        all_sweep_frequencies_hz(exp)[0],
+        sweep_frequencies_hz(exp, exp.stepped_sweep_step_Hz),
+        paper.continuation,
+    )
     section = (REPO / "README.md").read_text().split("### Build budget", 1)[1]
     rows = re.findall(r"^\| [^|]+ \| ([0-9.e+]+) \| ([0-9.e+]+) \| `(\w+)` \|$", section, re.M)
     assert [float(r[0]) for r in rows] == [budget.BUDGETS[k] for k in budget.BUDGETS]
@@ -196,15 +228,23 @@ def test_readme_states_the_budget_as_the_code_has_it(paper):
 
 def test_cli_prints_the_frequencies_that_matter(tmp_path):
     # Table I: both folds and the 0 dB point inside 1-40 Hz at +-1 and +-15 N m, no warning
-    proc = subprocess.run([sys.executable, "-m", "pipeline.params", str(PAPER_TOML)], cwd=REPO, capture_output=True, text=True)
+    proc = subprocess.run(
+        [sys.executable, "-m", "pipeline.params", str(PAPER_TOML)], cwd=REPO, capture_output=True, text=True
+    )
     assert proc.returncode == 0 and proc.stderr == ""
     assert "+-1 N m: jump-down fold 8.494 Hz, jump-up fold 7.955 Hz, 0 dB point 8.041 Hz" in proc.stdout
     assert "+-15 N m: jump-down fold 25.57 Hz" in proc.stdout
     # a range that stops below the largest amplitude's resonance: warned, with the value to set, still exit 0
     short = tmp_path / "short.toml"
     short.write_text(edit_toml(edit_toml(TEXT, "sweep_freq_max_Hz", "20"), "control_tracking_freq_Hz", "5"))
-    proc = subprocess.run([sys.executable, "-m", "pipeline.params", str(short)], cwd=REPO, capture_output=True, text=True)
+    proc = subprocess.run(
+        [sys.executable, "-m", "pipeline.params", str(short)], cwd=REPO, capture_output=True, text=True
+    )
     assert proc.returncode == 0
     warned = proc.stderr.splitlines()
     assert warned and all(w.startswith(f"warning: {short}: ") for w in warned)
-    assert any("+-15 N m the jump-down fold, 25.57 Hz, lies above the sweep range: raise experiment.sweep_freq_max_Hz to at least 29" in w for w in warned)
+    assert any(
+        "+-15 N m the jump-down fold, 25.57 Hz, lies above the sweep range: raise experiment.sweep_freq_max_Hz to at least 29"
+        in w
+        for w in warned
+    )

@@ -8,7 +8,20 @@ from conftest import REPO
 from rerun.chunk import RrdReader
 
 from pipeline.params import sweep_frequencies_hz
-from pipeline.recording import DF_SIGNALS, FAMILY_COLOURS, GROUPS, READS, SAMPLES_PER_FASTEST_CYCLE, SAMPLES_PER_INPUT_PERIOD, SIGNALS, STEADY, case_path, series_path, steady_state_path, stepped_path
+from pipeline.recording import (
+    DF_SIGNALS,
+    FAMILY_COLOURS,
+    GROUPS,
+    READS,
+    SAMPLES_PER_FASTEST_CYCLE,
+    SAMPLES_PER_INPUT_PERIOD,
+    SIGNALS,
+    STEADY,
+    case_path,
+    series_path,
+    steady_state_path,
+    stepped_path,
+)
 from pipeline.stage import read_columns, read_csv
 from pipeline.vocabulary import SWEEP_DIRECTIONS, SWEEP_TRACE_COLUMNS
 
@@ -70,7 +83,9 @@ def test_every_case_is_recorded(paper, recording):
 def test_a_trace_equals_the_results_csv(reference, recording):
     _, chunks = recording
     table = read_csv(reference / "results" / "phsresult.csv")
-    sel = [i for i, (a, f) in enumerate(zip(table["amplitude_Nm"], table["freq_Hz"])) if float(a) == 15 and float(f) == 2]
+    sel = [
+        i for i, (a, f) in enumerate(zip(table["amplitude_Nm"], table["freq_Hz"])) if float(a) == 15 and float(f) == 2
+    ]
     expected = np.array(table["tau_hb_Nm"], dtype=float)[sel]
     t_expected = np.array(table["t_s"], dtype=float)[sel]
     t, values = _series(chunks, case_path("physical", 15, 2), "tau_hb", list(SIGNALS))
@@ -127,7 +142,9 @@ def test_stepped_sweeps_are_recorded_as_in_results(paper, reference, recording):
             f_steps = np.array([r[0] for r in _column(batches, "scalars") if r is not None])
             order = np.argsort(t_steps, kind="stable")
             t_lane = lane[:, 1 + SWEEP_TRACE_COLUMNS.index("t_s")]
-            at = np.searchsorted(t_steps[order], t_lane * (1 + 1e-9), side="right") - 1  # the last change at or before each sample
+            at = (
+                np.searchsorted(t_steps[order], t_lane * (1 + 1e-9), side="right") - 1
+            )  # the last change at or before each sample
             np.testing.assert_allclose(f_steps[order][at], lane[:, 1 + SWEEP_TRACE_COLUMNS.index("freq_Hz")], rtol=1e-6)
     assert "/nfr" in chunks
 
@@ -138,7 +155,10 @@ def test_steady_state_branches_are_recorded_as_in_results(paper, reference, reco
     _, chunks = recording
     br = read_columns(reference / "results" / "nfr_branches.csv")
     asym = read_columns(reference / "results" / "asymmetric.csv")
-    for family, table, path in (("symmetric", {k: v[br["method"] == "multiharmonic"] for k, v in br.items()}, steady_state_path), ("asymmetric", asym, steady_state_path)):
+    for family, table, path in (
+        ("symmetric", {k: v[br["method"] == "multiharmonic"] for k, v in br.items()}, steady_state_path),
+        ("asymmetric", asym, steady_state_path),
+    ):
         for a in paper.experiment.torque_amplitudes_Nm:
             on = table["amplitude_Nm"] == a
             if not on.any():
@@ -147,10 +167,17 @@ def test_steady_state_branches_are_recorded_as_in_results(paper, reference, reco
             strips = _column(batches, "LineStrips3D:strips")[0]
             colours = _column(batches, "LineStrips3D:colors")[0]
             expected = np.stack([table["freq_Hz"][on], np.full(on.sum(), a), table["gain_dB"][on]], axis=-1)
-            np.testing.assert_allclose(np.unique(np.concatenate([np.array(s_) for s_ in strips]), axis=0), np.unique(expected.astype(np.float32), axis=0), rtol=1e-6)
+            np.testing.assert_allclose(
+                np.unique(np.concatenate([np.array(s_) for s_ in strips]), axis=0),
+                np.unique(expected.astype(np.float32), axis=0),
+                rtol=1e-6,
+            )
             stable = table["stable"][on] == "true"
             for s_, c in zip(strips, colours):
-                at = [int(np.argmin(np.abs(table["freq_Hz"][on] - p[0]) + np.abs(table["gain_dB"][on] - p[2]))) for p in s_[1:-1]]
+                at = [
+                    int(np.argmin(np.abs(table["freq_Hz"][on] - p[0]) + np.abs(table["gain_dB"][on] - p[2])))
+                    for p in s_[1:-1]
+                ]
                 if at:
                     assert set(stable[at]) == {c == FAMILY_COLOURS[family]}, (family, a)
     assert f"{STEADY}/bifurcations" in chunks and f"{STEADY}/from_rest" in chunks and f"{STEADY}_legend" in chunks
@@ -167,8 +194,17 @@ def test_recording_is_deterministic_in_content(small, tmp_path):
     results.mkdir()
     for name in READS:
         (results / name).write_bytes((out / "results" / name).read_bytes())
-    subprocess.run([str(REPO / ".venv" / "bin" / "python"), "-m", "pipeline.recording", str(params), str(results)], cwd=REPO, check=True, capture_output=True)
-    proc = subprocess.run([str(RERUN), "rrd", "compare", "--unordered", str(results / "traces.rrd"), str(out / "results" / "traces.rrd")], capture_output=True, text=True)
+    subprocess.run(
+        [str(REPO / ".venv" / "bin" / "python"), "-m", "pipeline.recording", str(params), str(results)],
+        cwd=REPO,
+        check=True,
+        capture_output=True,
+    )
+    proc = subprocess.run(
+        [str(RERUN), "rrd", "compare", "--unordered", str(results / "traces.rrd"), str(out / "results" / "traces.rrd")],
+        capture_output=True,
+        text=True,
+    )
     assert proc.returncode == 0, proc.stderr[-2000:]
 
 

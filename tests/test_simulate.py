@@ -27,7 +27,9 @@ def db(x):
 def physical(paper):
     A = np.array([a for a, _ in CASES], dtype=float)
     omega = 2 * np.pi * np.array([f for _, f in CASES])
-    result = simulate(paper.nsee, paper.actuator, A, omega, None, SETTLE_RTOL, MAX_TIME_S, physical=True, samples_per_period=50)
+    result = simulate(
+        paper.nsee, paper.actuator, A, omega, None, SETTLE_RTOL, MAX_TIME_S, physical=True, samples_per_period=50
+    )
     return A, omega, result
 
 
@@ -44,7 +46,9 @@ def test_physical_gains_match_solve_ivp(paper, physical):
 def test_physical_traces_match_solve_ivp(paper, physical):
     A, omega, res = physical
     for i in range(A.size):
-        ref = reference.solve_case(paper.nsee, paper.actuator, A[i], omega[i], None, res.periods[i], samples_per_period=50)
+        ref = reference.solve_case(
+            paper.nsee, paper.actuator, A[i], omega[i], None, res.periods[i], samples_per_period=50
+        )
         ours, theirs = res.traces[i], ref["trace"]
         assert ours["t_s"] == pytest.approx(theirs["t_s"], rel=1e-12, abs=1e-12)
         for key in ("tau_act_Nm", "tau_hb_Nm", "theta_rad", "omega_rad_per_s"):
@@ -94,7 +98,14 @@ def test_df_model_matches_linear_theory(paper):
     for i in range(A.size):
         omega, T = 2 * np.pi * f[i], 1 / f[i]
         steady = abs(N[i] / (N[i] - act.J_act * omega**2 + 1j * act.D_act * omega))  # |G(i omega, A)|, eq. (lpv)
-        energy = quad(lambda t: (N[i] * linear_response(act.J_act, act.D_act, N[i], A[i], omega, t)) ** 2, T, 2 * T, epsabs=0, epsrel=1e-12, limit=200)[0]
+        energy = quad(
+            lambda t: (N[i] * linear_response(act.J_act, act.D_act, N[i], A[i], omega, t)) ** 2,
+            T,
+            2 * T,
+            epsabs=0,
+            epsrel=1e-12,
+            limit=200,
+        )[0]
         window = np.sqrt(2 * energy / T) / A[i]
         assert db(res.gain_steady[i]) == pytest.approx(db(steady), abs=1e-4)
         assert db(res.gain_window[i]) == pytest.approx(db(window), abs=1e-6)
@@ -108,7 +119,17 @@ def test_a_start_on_the_steady_state_is_already_settled(paper):
     G = N / (N - J * w**2 + 1j * D * w)
     X = A * G / N  # theta = Im(X e^{iwt}) for the input A sin(wt)
     theta0, v0 = X.imag, (1j * w * X).imag
-    res = simulate(paper.nsee, paper.actuator, np.full(3, A), w, np.full(3, N), 1e-6, 5.0, physical=False, initial_state=(theta0, v0))
+    res = simulate(
+        paper.nsee,
+        paper.actuator,
+        np.full(3, A),
+        w,
+        np.full(3, N),
+        1e-6,
+        5.0,
+        physical=False,
+        initial_state=(theta0, v0),
+    )
     assert res.settled.all()
     assert np.all(res.periods == 3)
     np.testing.assert_allclose(res.gain_steady, np.abs(G), rtol=1e-6)
@@ -120,7 +141,18 @@ def test_next_run_equals_a_fresh_start(paper, settle_on):
     # simulation from the same state gives, bit for bit
     A, f1, f2 = np.array([5.0, 15.0]), np.array([12.0, 18.0]), np.array([13.0, 19.0])
     first = simulate(paper.nsee, paper.actuator, A, 2 * np.pi * f1, None, 1e-6, 5.0, physical=True, settle_on=settle_on)
-    fresh = simulate(paper.nsee, paper.actuator, A, 2 * np.pi * f2, None, 1e-6, 5.0, physical=True, initial_state=(first.theta_end, first.v_end), settle_on=settle_on)
+    fresh = simulate(
+        paper.nsee,
+        paper.actuator,
+        A,
+        2 * np.pi * f2,
+        None,
+        1e-6,
+        5.0,
+        physical=True,
+        initial_state=(first.theta_end, first.v_end),
+        settle_on=settle_on,
+    )
     seen = []
 
     def next_run(i, outcome):
@@ -129,7 +161,18 @@ def test_next_run_equals_a_fresh_start(paper, settle_on):
             return None
         return 2 * np.pi * f2[i], 5.0, outcome["theta"], outcome["v"], True
 
-    chained = simulate(paper.nsee, paper.actuator, A, 2 * np.pi * f1, None, 1e-6, 5.0, physical=True, next_run=next_run, settle_on=settle_on)
+    chained = simulate(
+        paper.nsee,
+        paper.actuator,
+        A,
+        2 * np.pi * f1,
+        None,
+        1e-6,
+        5.0,
+        physical=True,
+        next_run=next_run,
+        settle_on=settle_on,
+    )
     np.testing.assert_array_equal(chained.gain_steady, fresh.gain_steady)
     np.testing.assert_array_equal(chained.theta_end, fresh.theta_end)
     np.testing.assert_array_equal(chained.periods, fresh.periods)
@@ -146,19 +189,51 @@ def test_an_offset_small_orbit_is_drifting_not_settled(paper):
     b = mh.branch(paper.nsee, paper.actuator.J_act, paper.actuator.D_act, 1.0, 2 * np.pi * 39.0, w[0])
     theta0, v0 = mh.initial_state(b.problem, b.coefficients[-1:], b.omega[-1:])  # on the symmetric orbit
     start = (np.array([0.013, theta0[0]]), np.array([0.0, v0[0]]))
-    gain = simulate(paper.nsee, paper.actuator, np.ones(2), w, None, 1e-4, 5.0, physical=True, initial_state=start, settle_on="gain")
+    gain = simulate(
+        paper.nsee, paper.actuator, np.ones(2), w, None, 1e-4, 5.0, physical=True, initial_state=start, settle_on="gain"
+    )
     assert list(gain.drifting) == [True, False] and list(gain.settled) == [False, True]
     assert gain.periods[0] < 20  # stopped as soon as its gain repeated, not at 5 s (200 periods)
-    state = simulate(paper.nsee, paper.actuator, np.ones(1), w[:1], None, 1e-6, 0.5, physical=True, initial_state=(start[0][:1], start[1][:1]))
+    state = simulate(
+        paper.nsee,
+        paper.actuator,
+        np.ones(1),
+        w[:1],
+        None,
+        1e-6,
+        0.5,
+        physical=True,
+        initial_state=(start[0][:1], start[1][:1]),
+    )
     assert state.drifting[0] and not state.settled[0]
-    assert list(case_status(gain.settled, gain.steady_periods, gain.deflection_max, paper.nsee.peak_deflection, gain.drifting)) == ["drifting", "settled"]
+    assert list(
+        case_status(gain.settled, gain.steady_periods, gain.deflection_max, paper.nsee.peak_deflection, gain.drifting)
+    ) == ["drifting", "settled"]
 
 
 def test_a_df_case_needs_a_finite_stiffness(paper):
     # the model of each case is said, not encoded: a DF case without its N is refused, not run as the physical model
     with pytest.raises(ValueError, match="finite stiffness"):
-        simulate(paper.nsee, paper.actuator, np.ones(2), np.full(2, 10.0), np.array([30.0, np.nan]), 1e-6, 1.0, physical=False)
-    both = simulate(paper.nsee, paper.actuator, np.ones(2), np.full(2, 10.0), np.array([np.nan, 30.0]), 1e-6, 1.0, physical=[True, False])
+        simulate(
+            paper.nsee,
+            paper.actuator,
+            np.ones(2),
+            np.full(2, 10.0),
+            np.array([30.0, np.nan]),
+            1e-6,
+            1.0,
+            physical=False,
+        )
+    both = simulate(
+        paper.nsee,
+        paper.actuator,
+        np.ones(2),
+        np.full(2, 10.0),
+        np.array([np.nan, 30.0]),
+        1e-6,
+        1.0,
+        physical=[True, False],
+    )
     assert np.isfinite(both.gain_window).all()
 
 
@@ -185,7 +260,9 @@ def test_the_df_closed_form_agrees_with_the_integrated_df_model(paper):
     # the closed form's largest deflection is the exact steady amplitude; RK4 samples it at its steps
     np.testing.assert_allclose(closed.deflection_max, integrated.deflection_max, rtol=1e-3)
     assert np.all(closed.deflection_max >= integrated.deflection_max * (1 - 1e-6))
-    np.testing.assert_allclose(closed.theta_end, integrated.theta_end, rtol=1e-5, atol=1e-9 * np.abs(closed.theta_end).max())
+    np.testing.assert_allclose(
+        closed.theta_end, integrated.theta_end, rtol=1e-5, atol=1e-9 * np.abs(closed.theta_end).max()
+    )
 
 
 def test_the_compiled_loop_takes_numpys_rk4_steps_bit_for_bit(paper):
@@ -222,7 +299,16 @@ def test_a_shot_steady_state_is_a_periodic_orbit_of_the_exact_model(paper, shot)
     assert res.settled.all() and (res.steady_periods == 1).all() and (res.shooting_periods > 0).all()
     assert not res.drifting.any()
     for i in range(A.size):
-        sol = reference.solve_case(paper.nsee, paper.actuator, A[i], omega[i], None, 1, initial_state=(res.theta_end[i], res.v_end[i]), samples_per_period=400)
+        sol = reference.solve_case(
+            paper.nsee,
+            paper.actuator,
+            A[i],
+            omega[i],
+            None,
+            1,
+            initial_state=(res.theta_end[i], res.v_end[i]),
+            samples_per_period=400,
+        )
         theta, v, q = sol["boundary"][-1]
         trace = sol["trace"]
         assert abs(theta - res.theta_end[i]) <= 1e-5 * np.max(np.abs(trace["theta_rad"]))
@@ -251,7 +337,18 @@ def test_a_run_cycling_on_a_subharmonic_is_not_shot_onto_a_period_one_orbit(pape
     w = np.full(1, 2 * np.pi * 30.0)
     b = mh.branch(paper.nsee, paper.actuator.J_act, paper.actuator.D_act, 15.0, 2 * np.pi * 29.0, w[0])
     theta0, v0 = mh.initial_state(b.problem, b.coefficients[-1:], b.omega[-1:])
-    on_orbit = simulate(paper.nsee, paper.actuator, np.full(1, 15.0), w, None, 1e-6, 5.0, physical=True, initial_state=(theta0, v0), shoot=True)
+    on_orbit = simulate(
+        paper.nsee,
+        paper.actuator,
+        np.full(1, 15.0),
+        w,
+        None,
+        1e-6,
+        5.0,
+        physical=True,
+        initial_state=(theta0, v0),
+        shoot=True,
+    )
     assert on_orbit.settled[0] and on_orbit.steady_periods[0] == 1
     from_rest = simulate(paper.nsee, paper.actuator, np.full(1, 15.0), w, None, 1e-6, 5.0, physical=True, shoot=True)
     assert from_rest.steady_periods[0] == 3
@@ -261,7 +358,9 @@ def test_a_shot_run_records_its_own_trace_up_to_the_shot(paper, shot):
     # with traces, shooting leaves the run's own trajectory as it was, bit for bit, and ends it where
     # the steady state was solved; the waiting run goes on from there
     A, omega, _ = shot
-    shot_run = simulate(paper.nsee, paper.actuator, A, omega, None, 1e-6, 5.0, physical=True, samples_per_period=20, shoot=True)
+    shot_run = simulate(
+        paper.nsee, paper.actuator, A, omega, None, 1e-6, 5.0, physical=True, samples_per_period=20, shoot=True
+    )
     waited = simulate(paper.nsee, paper.actuator, A, omega, None, 1e-6, 5.0, physical=True, samples_per_period=20)
     assert shot_run.settled.all() and np.all(shot_run.periods < waited.periods)
     for i in range(A.size):

@@ -37,7 +37,9 @@ def test_df_fold_curve_passes_through_every_branchs_folds(paper, jd, law_name):
         _, folds, _ = fh.response_curve(law, *jd, A_tau)
         by_kind = {f.kind: f.omega for f in folds}
         down, up = fh.folds_at(law, *jd, A_tau, fh.fold_curve(law, *jd, _grid(law)))
-        assert down == pytest.approx(by_kind["jump_down"], rel=1e-12) and up == pytest.approx(by_kind["jump_up"], rel=1e-12), A_tau
+        assert down == pytest.approx(by_kind["jump_down"], rel=1e-12) and up == pytest.approx(
+            by_kind["jump_up"], rel=1e-12
+        ), A_tau
 
 
 @pytest.mark.parametrize("law_name", ["maclaurin", "exact"])
@@ -202,6 +204,13 @@ def test_shooting_is_solve_ivps_dop853_to_its_tolerance(paper):
     for i in np.linspace(0, b.omega.size - 1, 6).astype(int):
         theta0, v0 = (float(c[0]) for c in mh.initial_state(b.problem, b.coefficients[i : i + 1], b.omega[i : i + 1]))
         M, end = shooting.monodromy(paper.nsee, J, D, 15.0, b.omega[i], theta0, v0)
-        y = solve_ivp(lambda t, y: balance_kernel.variational_rhs(t, y, 15.0, b.omega[i], J, D, law), (0, 2 * np.pi / b.omega[i]), [theta0, v0, 1, 0, 0, 1], method="DOP853", rtol=shooting.RTOL, atol=shooting.ATOL).y[:, -1]
+        y = solve_ivp(
+            lambda t, y: balance_kernel.variational_rhs(t, y, 15.0, b.omega[i], J, D, law),
+            (0, 2 * np.pi / b.omega[i]),
+            [theta0, v0, 1, 0, 0, 1],
+            method="DOP853",
+            rtol=shooting.RTOL,
+            atol=shooting.ATOL,
+        ).y[:, -1]
         assert np.abs(M - y[2:].reshape(2, 2)).max() <= 1e-8 * max(1.0, np.abs(M).max())
         assert np.abs(end - y[:2]).max() <= 1e-8 * max(abs(theta0), abs(v0))

@@ -108,9 +108,14 @@ def test_without_the_papers_amplitudes_no_fit_is_made(small_results):
 
 def test_the_headline_is_the_stated_method_and_the_verdict_follows_it():
     # the verdict sentence is computed from the two headline rows, the same definition for both
-    verdict, sentence = crossings.agreement_verdict([9.0, 13.0, math.nan], [8.5, 15.0, 20.0], np.array([1.0, 3.0, 5.0]), crossings.stated_method(1.0))
+    verdict, sentence = crossings.agreement_verdict(
+        [9.0, 13.0, math.nan], [8.5, 15.0, 20.0], np.array([1.0, 3.0, 5.0]), crossings.stated_method(1.0)
+    )
     assert verdict == "partly"
-    assert "by 0.5-2.0 Hz (largest at +-3 N m), within +-1 Hz at 1 of 2 amplitudes (at 1 more, a crossing lies outside the sweep range)" in sentence
+    assert (
+        "by 0.5-2.0 Hz (largest at +-3 N m), within +-1 Hz at 1 of 2 amplitudes (at 1 more, a crossing lies outside the sweep range)"
+        in sentence
+    )
 
 
 def test_frequency_grids_share_frequencies():

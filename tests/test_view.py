@@ -58,7 +58,9 @@ def tiny_rrd(tmp_path_factory):
 
 
 def _start(args, env):
-    return subprocess.Popen([PY, "-m", "pipeline.view", *args], cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True)
+    return subprocess.Popen(
+        [PY, "-m", "pipeline.view", *args], cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+    )
 
 
 def _headless_env(**extra):
@@ -103,7 +105,11 @@ def test_a_display_that_cannot_open_falls_back_to_the_web_viewer(tiny_rrd):
         _, err = proc.communicate(timeout=20)
     assert _gone(web, grpc), "the viewer outlived make view"
     lines = err.strip().splitlines()
-    assert len(lines) == 1 and lines[0].startswith("view: the native viewer could not start (") and "serving the web viewer instead" in lines[0], err
+    assert (
+        len(lines) == 1
+        and lines[0].startswith("view: the native viewer could not start (")
+        and "serving the web viewer instead" in lines[0]
+    ), err
 
 
 def test_a_port_in_use_is_one_line_and_status_1(tiny_rrd):
@@ -111,7 +117,9 @@ def test_a_port_in_use_is_one_line_and_status_1(tiny_rrd):
         busy.bind(("127.0.0.1", 0))
         busy.listen()
         port = busy.getsockname()[1]
-        proc = _start([str(tiny_rrd), "--web", "--web-port", str(port), "--grpc-port", str(_free_port())], _headless_env())
+        proc = _start(
+            [str(tiny_rrd), "--web", "--web-port", str(port), "--grpc-port", str(_free_port())], _headless_env()
+        )
         out, err = proc.communicate(timeout=30)
     assert proc.returncode == 1 and out == ""
     assert err.count("\n") == 1 and err.startswith(f"view: port {port} on 127.0.0.1 is in use"), err

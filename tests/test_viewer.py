@@ -50,7 +50,9 @@ def colour_count(png, rgba):
 
 def ocr(png):
     """Tesseract's reading of a screenshot, one string, spaces collapsed."""
-    out = subprocess.run(["tesseract", str(png), "-", "--psm", "11"], capture_output=True, text=True, timeout=120, check=True).stdout
+    out = subprocess.run(
+        ["tesseract", str(png), "-", "--psm", "11"], capture_output=True, text=True, timeout=120, check=True
+    ).stdout
     return re.sub(r"\s+", " ", out)
 
 
@@ -68,7 +70,13 @@ def shows(text, title, at_least=0.9):
     from difflib import SequenceMatcher
 
     seen, want = squeeze(text), squeeze(title)
-    best = max((SequenceMatcher(None, want, seen[i : i + len(want)]).ratio() for i in range(max(1, len(seen) - len(want) + 1))), default=0.0)
+    best = max(
+        (
+            SequenceMatcher(None, want, seen[i : i + len(want)]).ratio()
+            for i in range(max(1, len(seen) - len(want) + 1))
+        ),
+        default=0.0,
+    )
     return best >= at_least
 
 
@@ -102,10 +110,21 @@ def page_loaded(served):
     assert chromium, "Debian's chromium is not installed (make test-viewer installs it)"
     errors = []
     with sync_playwright() as p:
-        browser = p.chromium.launch(executable_path=chromium, headless=True, args=["--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--ignore-gpu-blocklist"])
+        browser = p.chromium.launch(
+            executable_path=chromium,
+            headless=True,
+            args=["--use-angle=swiftshader", "--enable-unsafe-swiftshader", "--ignore-gpu-blocklist"],
+        )
         page = browser.new_page(viewport=VIEWPORT)
         page.route("**/*", lambda route: route.continue_() if route.request.url.startswith(LOCAL) else route.abort())
-        page.on("console", lambda m: errors.append(m.text) if m.type == "error" and "net::ERR_FAILED" not in m.text and "Failed to fetch" not in m.text else None)
+        page.on(
+            "console",
+            lambda m: (
+                errors.append(m.text)
+                if m.type == "error" and "net::ERR_FAILED" not in m.text and "Failed to fetch" not in m.text
+                else None
+            ),
+        )
         page.on("pageerror", lambda e: errors.append(str(e)))
         start = time.monotonic()
         page.goto(served)
@@ -120,7 +139,9 @@ def page_loaded(served):
             previous = data
         assert loaded_s is not None, f"the plots were not filled and steady within {LOAD_LIMIT_S} s"
         print(f"recording {RRD} ({RRD.stat().st_size / 1e6:.0f} MB) loaded in {loaded_s:.0f} s")
-        (SHOTS / "load_time.txt").write_text(f"{loaded_s:.0f} s to load {RRD.name} ({RRD.stat().st_size / 1e6:.0f} MB) in headless Chromium, software rendering\n")
+        (SHOTS / "load_time.txt").write_text(
+            f"{loaded_s:.0f} s to load {RRD.name} ({RRD.stat().st_size / 1e6:.0f} MB) in headless Chromium, software rendering\n"
+        )
         text = ocr(shot)
         # the second tab: the stepped sweeps, found by its label and clicked
         box = _word_box(shot, "stepped")
@@ -140,7 +161,9 @@ def page_loaded(served):
 
 def _word_box(png, word):
     """Centre (x, y) in screenshot pixels of the first word ``word`` OCR finds in the top band, or None."""
-    tsv = subprocess.run(["tesseract", str(png), "-", "--psm", "11", "tsv"], capture_output=True, text=True, timeout=120, check=True).stdout
+    tsv = subprocess.run(
+        ["tesseract", str(png), "-", "--psm", "11", "tsv"], capture_output=True, text=True, timeout=120, check=True
+    ).stdout
     for row in tsv.splitlines()[1:]:
         cells = row.split("\t")
         if len(cells) == 12 and cells[11].strip().lower() == word and int(cells[7]) < 200:

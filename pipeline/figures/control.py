@@ -19,7 +19,10 @@ ABOUT = "(a) closed-loop response of the scheduled and the fixed-gain torque con
 CAPTION = "A PID torque controller scheduled on the DF amplitude against a fixed-gain one, both in closed loop on the exact nonlinear model: response, -3 dB bandwidth and tracking error."
 
 BLUE, VERMILLION = "#0072B2", "#D55E00"
-CONTROLLERS = {"scheduled": dict(color=BLUE, linestyle="-", marker="o"), "fixed": dict(color=VERMILLION, linestyle="--", marker="s")}
+CONTROLLERS = {
+    "scheduled": dict(color=BLUE, linestyle="-", marker="o"),
+    "fixed": dict(color=VERMILLION, linestyle="--", marker="s"),
+}
 JUMP_DB = 6.0  # neighbouring frequencies further apart than this are not joined
 
 
@@ -27,7 +30,16 @@ def _summary(ax, c, column, scale=1.0):
     for ctrl, st in CONTROLLERS.items():
         sel = c["controller"] == ctrl
         y = c[column][sel] * scale
-        ax.plot(c["amplitude_Nm"][sel], np.where(np.isfinite(y), y, np.nan), color=st["color"], linestyle=st["linestyle"], marker=st["marker"], markersize=3, markerfacecolor="none", linewidth=0.9)
+        ax.plot(
+            c["amplitude_Nm"][sel],
+            np.where(np.isfinite(y), y, np.nan),
+            color=st["color"],
+            linestyle=st["linestyle"],
+            marker=st["marker"],
+            markersize=3,
+            markerfacecolor="none",
+            linewidth=0.9,
+        )
     lo, hi = ax.get_ylim()
     pad = 0.12 * (hi - lo if hi > lo else 1.0)
     ax.set_ylim(lo - pad, hi + pad)  # no value on the plot's edge
@@ -48,7 +60,15 @@ def draw(params, results):
             sel = (r["amplitude_Nm"] == a) & (r["controller"] == ctrl)
             order = np.argsort(r["freq_Hz"][sel])
             f, g = r["freq_Hz"][sel][order], r["gain_dB"][sel][order]
-            ax_g.plot(f, g, st["marker"], color=st["color"], markersize=3, markerfacecolor=fill if fill else st["color"], markeredgewidth=0.7)
+            ax_g.plot(
+                f,
+                g,
+                st["marker"],
+                color=st["color"],
+                markersize=3,
+                markerfacecolor=fill if fill else st["color"],
+                markeredgewidth=0.7,
+            )
             breaks = np.flatnonzero(np.abs(np.diff(g)) > JUMP_DB) + 1
             for part_f, part_g in zip(np.split(f, breaks), np.split(g, breaks)):
                 ax_g.plot(part_f, part_g, color=st["color"], linestyle=st["linestyle"], linewidth=0.8)
@@ -57,9 +77,26 @@ def draw(params, results):
     ax_g.set_xlabel("reference frequency [Hz]")
     ax_g.set_ylabel(r"$\tau_{hb}/\tau_{ref}$ [dB]")
     handles = [
-        style.plt.Line2D([], [], color=st["color"], linestyle=st["linestyle"], marker=st["marker"], markersize=3, label=label) for (ctrl, st), label in zip(CONTROLLERS.items(), ("scheduled on A", f"fixed at ±{exp.control_fixed_design_Nm:g} N m"))
+        style.plt.Line2D(
+            [], [], color=st["color"], linestyle=st["linestyle"], marker=st["marker"], markersize=3, label=label
+        )
+        for (ctrl, st), label in zip(
+            CONTROLLERS.items(), ("scheduled on A", f"fixed at ±{exp.control_fixed_design_Nm:g} N m")
+        )
     ]
-    handles += [style.plt.Line2D([], [], color="0.3", marker="o", linestyle="", markersize=3, markerfacecolor=fill if fill else "0.3", label=f"±{a:g} N m") for a, fill in zip(shown, ("none", None))]
+    handles += [
+        style.plt.Line2D(
+            [],
+            [],
+            color="0.3",
+            marker="o",
+            linestyle="",
+            markersize=3,
+            markerfacecolor=fill if fill else "0.3",
+            label=f"±{a:g} N m",
+        )
+        for a, fill in zip(shown, ("none", None))
+    ]
     ax_g.legend(handles=handles, loc="lower left", ncol=2, handlelength=1.6, columnspacing=0.8)
     _summary(ax_b, c, "bandwidth_3dB_Hz")
     ax_b.set_ylabel("-3 dB BW [Hz]")

@@ -38,11 +38,30 @@ def draw(params, results):
     ax.fill_between(a[ok], g[ok], b[ok], color=GREEN, alpha=0.18, linewidth=0)
     ax.plot(a, g, "o-", color=GREEN, markersize=3, label="guaranteed BW")
     ax.plot(a, b, "s--", color=GREEN, markersize=3, markerfacecolor="none", label="best-case BW")
-    for model, marker, colour, name in (("physical", "P", "k", "physical"), ("describing_function", "X", VERMILLION, "DF")):
+    for model, marker, colour, name in (
+        ("physical", "P", "k", "physical"),
+        ("describing_function", "X", VERMILLION, "DF"),
+    ):
         sel = t2["model"] == model
-        ax.plot(t2["amplitude_Nm"][sel], t2["reproduced_Hz"][sel], marker, color=colour, markersize=4, markerfacecolor="none", markeredgewidth=0.8, label=f"II, {name}, ours")
+        ax.plot(
+            t2["amplitude_Nm"][sel],
+            t2["reproduced_Hz"][sel],
+            marker,
+            color=colour,
+            markersize=4,
+            markerfacecolor="none",
+            markeredgewidth=0.8,
+            label=f"II, {name}, ours",
+        )
         if np.isfinite(t2["paper_Hz"][sel]).any():
-            ax.plot(t2["amplitude_Nm"][sel], t2["paper_Hz"][sel], marker, color=colour, markersize=4, label=f"II, {name}, paper")
+            ax.plot(
+                t2["amplitude_Nm"][sel],
+                t2["paper_Hz"][sel],
+                marker,
+                color=colour,
+                markersize=4,
+                label=f"II, {name}, paper",
+            )
     ax.set_xlabel(r"torque amplitude $A_\tau$ [N m]")
     ax.set_ylabel("0 dB crossing [Hz]")
     ax.set_xlim(0.0, tau.max())

@@ -28,11 +28,20 @@ def draw(params, results):
     ax_t.plot(x, c["tau_exact_Nm"], color="tab:blue", label=rf"$\tau_{{ns}}(\theta)$, eq. {style.eq('tns')}")
     ax_t.plot(x, c["tau_maclaurin_Nm"], "--", color="tab:blue", label=rf"$\tau(\theta)$, eq. {style.eq('mac')}")
     ax_t.plot(x, c["N_exact_Nm_per_rad"] * x, color="tab:orange", label=r"$N_\tau(A)A$, exact law")
-    ax_t.plot(x, c["N_maclaurin_Nm_per_rad"] * x, "--", color="tab:orange", label=rf"$N_\tau(A)A$, eq. {style.eq('df')}")
+    ax_t.plot(
+        x, c["N_maclaurin_Nm_per_rad"] * x, "--", color="tab:orange", label=rf"$N_\tau(A)A$, eq. {style.eq('df')}"
+    )
     ax_t.set_ylabel("torque [N m]")
     ax_t.legend(loc="upper left")
-    ax_e.plot(x, 100 * c["law_rel_error"], color="tab:blue", label=rf"law: eq. {style.eq('mac')} / eq. {style.eq('tns')} $-$ 1, over $\theta$")
-    ax_e.plot(x, 100 * c["df_rel_error"], color="tab:orange", label=rf"DF: eq. {style.eq('df')} / exact DF $-$ 1, over $A$")
+    ax_e.plot(
+        x,
+        100 * c["law_rel_error"],
+        color="tab:blue",
+        label=rf"law: eq. {style.eq('mac')} / eq. {style.eq('tns')} $-$ 1, over $\theta$",
+    )
+    ax_e.plot(
+        x, 100 * c["df_rel_error"], color="tab:orange", label=rf"DF: eq. {style.eq('df')} / exact DF $-$ 1, over $A$"
+    )
     ax_e.set_ylabel("relative error [%]")
     ax_e.set_xlabel(r"deflection $\theta$ or DF amplitude $A$ [rad]")
     ax_e.legend(loc="lower right")
@@ -42,7 +51,14 @@ def draw(params, results):
             ax.axvline(A_res, color="k", linestyle="--", linewidth=0.6)
     ax_e.annotate("design range", (0.5 * theta_d, 0.93), xycoords=("data", "axes fraction"), ha="center")
     if A_res is not None:
-        ax_e.annotate("largest resonant A", (A_res, 0.8), xycoords=("data", "axes fraction"), ha="left", xytext=(2, 0), textcoords="offset points")
+        ax_e.annotate(
+            "largest resonant A",
+            (A_res, 0.8),
+            xycoords=("data", "axes fraction"),
+            ha="left",
+            xytext=(2, 0),
+            textcoords="offset points",
+        )
     ax_e.set_xlim(0.0, x[-1])
     style.panel_labels([ax_t, ax_e], x=-0.02, y=1.02)
     return {"dfaccuracy": fig}

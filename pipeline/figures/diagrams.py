@@ -32,7 +32,9 @@ def damper(ax, x0, x1, y, height=0.16):
     w = 0.35 * (x1 - x0)  # cylinder length
     c0, c1 = xm - w / 2, xm + w / 2
     ax.plot([x0, c0], [y, y], **LINE)  # rod to the cylinder's closed end
-    ax.plot([c1, c0, c0, c1], [y + height / 2, y + height / 2, y - height / 2, y - height / 2], **LINE)  # open towards x1
+    ax.plot(
+        [c1, c0, c0, c1], [y + height / 2, y + height / 2, y - height / 2, y - height / 2], **LINE
+    )  # open towards x1
     piston = c0 + 0.6 * w
     ax.plot([piston, piston], [y - 0.38 * height, y + 0.38 * height], color="k", linewidth=1.6)
     ax.plot([piston, x1], [y, y], **LINE)
@@ -46,7 +48,11 @@ def box(ax, xy, w, h, text, fontsize=LABEL_PT, **kw):
 
 def arrow(ax, p0, p1, text=None, offset=(0, 0.06), va="bottom", ha="center", **kw):
     """An arrow from p0 to p1, optionally labelled at its middle."""
-    ax.add_patch(FancyArrowPatch(p0, p1, arrowstyle="-|>", mutation_scale=8, linewidth=1.0, color="k", shrinkA=0, shrinkB=0, **kw))
+    ax.add_patch(
+        FancyArrowPatch(
+            p0, p1, arrowstyle="-|>", mutation_scale=8, linewidth=1.0, color="k", shrinkA=0, shrinkB=0, **kw
+        )
+    )
     if text:
         m = 0.5 * (np.asarray(p0) + np.asarray(p1)) + np.asarray(offset)
         ax.text(m[0], m[1], text, ha=ha, va=va, fontsize=LABEL_PT)

@@ -13,7 +13,9 @@ from pipeline.figures import diagrams, style
 
 LABEL = "fig:fbs"
 READS = ()
-ABOUT = "the feedback system with N_tau(A): its output tau_hb taken off and fed back, and its scheduling input A (eq. (nr))"
+ABOUT = (
+    "the feedback system with N_tau(A): its output tau_hb taken off and fed back, and its scheduling input A (eq. (nr))"
+)
 
 
 def draw(params, results):

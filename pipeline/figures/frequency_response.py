@@ -20,15 +20,26 @@ from pipeline.vocabulary import GAIN_COLUMNS, PAPER_DF
 LABELS = {"eq_gain_window": "eq. (21) over [T, 2T] from rest", "steady_state": "steady state"}
 FLOOR_DB = -60.0  # the gain axis' lower end: below it, marked at the edge
 # How the cases that are not at a settled period-1 steady state are marked.
-MARKS = {"drifting": ("o", "drifting offset"), "unsettled": ("x", "not settled"), "subharmonic": ("^", "subharmonic (repeats after 2-4 periods)"), "beyond_torque_peak": ("s", "past the torque peak")}
+MARKS = {
+    "drifting": ("o", "drifting offset"),
+    "unsettled": ("x", "not settled"),
+    "subharmonic": ("^", "subharmonic (repeats after 2-4 periods)"),
+    "beyond_torque_peak": ("s", "past the torque peak"),
+}
 MODELS = {"physical": ("fa_phs", "fa_phs.csv"), "describing_function": ("fa_dfs", "fa_dfs.csv")}
 
 # Both figures read both sweeps: they share their axes.
 READS = ("fa_phs.csv", "fa_dfs.csv", "table2.csv", "table2_interpretations.csv")
 BY_GAIN_DEFINITION = True
 FIGURES = {
-    "fa_phs": {"label": "fig:fa_phs", "about": "the physical model's gain against frequency per amplitude and gain definition, on one log axis and gain range for both models; 0 dB crossings by Table II's rule and unsettled cases marked"},
-    "fa_dfs": {"label": "fig:fa_dfs", "about": "the paper's DF model's gain against frequency, as `fa_phs` and on its axes"},
+    "fa_phs": {
+        "label": "fig:fa_phs",
+        "about": "the physical model's gain against frequency per amplitude and gain definition, on one log axis and gain range for both models; 0 dB crossings by Table II's rule and unsettled cases marked",
+    },
+    "fa_dfs": {
+        "label": "fig:fa_dfs",
+        "about": "the paper's DF model's gain against frequency, as `fa_phs` and on its axes",
+    },
 }
 
 
@@ -57,7 +68,12 @@ def crossings(results, model, gain):
     """{amplitude: crossing [Hz]} by Table II's rule under ``gain`` (table2_interpretations.csv)."""
     t = style.read_columns(results / "table2.csv")
     it = style.read_columns(results / "table2_interpretations.csv")
-    sel = (it["model"] == model) & (it["gain_definition"] == gain) & (it["grid_step_Hz"] == t["grid_step_Hz"][0]) & (it["crossing_rule"] == t["crossing_rule"][0])
+    sel = (
+        (it["model"] == model)
+        & (it["gain_definition"] == gain)
+        & (it["grid_step_Hz"] == t["grid_step_Hz"][0])
+        & (it["crossing_rule"] == t["crossing_rule"][0])
+    )
     if model == "describing_function":
         sel &= (it["stiffness"] == PAPER_DF[0]) & (it["inversion"] == PAPER_DF[1])
     return {float(a): float(f) for a, f in zip(it["amplitude_Nm"][sel], it["reproduced_Hz"][sel]) if np.isfinite(f)}
@@ -82,18 +98,41 @@ def gain_figure(c, amplitudes, gain, limits, cross):
                 at = status == key
                 if at.any():
                     shown.add(key)
-                    ax.plot(f[at], np.maximum(g[at], lo), marker, color=colour, markersize=2.5, markerfacecolor="none", markeredgewidth=0.6, clip_on=False)
+                    ax.plot(
+                        f[at],
+                        np.maximum(g[at], lo),
+                        marker,
+                        color=colour,
+                        markersize=2.5,
+                        markerfacecolor="none",
+                        markeredgewidth=0.6,
+                        clip_on=False,
+                    )
     ax.axhline(0.0, color="k", linewidth=0.6)
     style.log_frequency_axis(ax, np.min(c["freq_Hz"]), np.max(c["freq_Hz"]))
     ax.set_xlabel("input frequency [Hz]")
     ax.set_ylabel(r"gain $\tau_{hb}/\tau_{act}$ [dB]" + (f", {LABELS[gain]}" if gain == "steady_state" else ""))
     ax.set_ylim(lo, hi)
-    ax.legend(loc="lower left", ncol=2, title=r"$\pm A_\tau$ [N m]", title_fontsize=style.TEXT_PT, columnspacing=0.8, handlelength=1.2, borderaxespad=0.3)
-    handles = [style.plt.Line2D([], [], color="0.3", marker="D", linestyle="", markersize=3.5, markeredgecolor="k", markeredgewidth=0.4)]
+    ax.legend(
+        loc="lower left",
+        ncol=2,
+        title=r"$\pm A_\tau$ [N m]",
+        title_fontsize=style.TEXT_PT,
+        columnspacing=0.8,
+        handlelength=1.2,
+        borderaxespad=0.3,
+    )
+    handles = [
+        style.plt.Line2D(
+            [], [], color="0.3", marker="D", linestyle="", markersize=3.5, markeredgecolor="k", markeredgewidth=0.4
+        )
+    ]
     labels = ["0 dB crossing, Table II's rule"]
     for key in sorted(shown):
         marker, text = MARKS[key]
-        handles.append(style.plt.Line2D([], [], color="0.3", marker=marker, linestyle="", markersize=3, markerfacecolor="none"))
+        handles.append(
+            style.plt.Line2D([], [], color="0.3", marker=marker, linestyle="", markersize=3, markerfacecolor="none")
+        )
         labels.append(text)
     fig.legend(handles, labels, loc="outside lower center", ncol=1, handlelength=1.2)
     return fig
@@ -104,7 +143,9 @@ def draw_model(params, results, model):
     amps = params.experiment.torque_amplitudes_Nm
     limits = gain_limits(results)
     stem = MODELS[model][0]
-    return style.by_gain_definition(results, model, stem, lambda gain: gain_figure(c, amps, gain, limits, crossings(results, model, gain)))
+    return style.by_gain_definition(
+        results, model, stem, lambda gain: gain_figure(c, amps, gain, limits, crossings(results, model, gain))
+    )
 
 
 def draw(params, results):

@@ -41,7 +41,14 @@ def draw(params, results):
     ax_p.set_xlabel("frequency [Hz]")
     ax_p.set_yticks([0, -45, -90, -135, -180])
     ax_m.set_xlim(c["freq_Hz"].min(), c["freq_Hz"].max())
-    bar = fig.colorbar(matplotlib.cm.ScalarMappable(norm=norm, cmap=cmap), ax=[ax_m, ax_p], location="bottom", shrink=0.95, aspect=35, pad=0.02)
+    bar = fig.colorbar(
+        matplotlib.cm.ScalarMappable(norm=norm, cmap=cmap),
+        ax=[ax_m, ax_p],
+        location="bottom",
+        shrink=0.95,
+        aspect=35,
+        pad=0.02,
+    )
     bar.set_label("DF amplitude A [rad]")
     # the thick lines, by their torque amplitude: the colour bar's other side
     twin = bar.ax.secondary_xaxis("top")

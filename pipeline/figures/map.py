@@ -25,12 +25,29 @@ ABOUT = "the (torque amplitude, frequency) plane: the bistable region between th
 CAPTION = "Steady-state map over torque amplitude and frequency: the bistable region bounded by the fold curves and their cusp, where the asymmetric orbits are stable (the symmetric one is not), where the 1:3 subharmonic exists, the 0 dB bandwidth curves, and Table II."
 
 X_FROM = 3e-3  # of the largest amplitude: the left end of the axis, below the 0 dB crossing's onset
-BLUE, GREEN, VERMILLION, SKY, PURPLE, ORANGE, YELLOW = "#0072B2", "#009E73", "#D55E00", "#56B4E9", "#CC79A7", "#E69F00", "#F0E442"
-SUBHARMONIC_COLOURS = (PURPLE, ORANGE, YELLOW)  # by nu, in increasing order (a 1:2, 1:3 and 1:4 family at most in one plot)
+BLUE, GREEN, VERMILLION, SKY, PURPLE, ORANGE, YELLOW = (
+    "#0072B2",
+    "#009E73",
+    "#D55E00",
+    "#56B4E9",
+    "#CC79A7",
+    "#E69F00",
+    "#F0E442",
+)
+SUBHARMONIC_COLOURS = (
+    PURPLE,
+    ORANGE,
+    YELLOW,
+)  # by nu, in increasing order (a 1:2, 1:3 and 1:4 family at most in one plot)
 FOLDS = {
     "multiharmonic": dict(color="k", linewidth=1.1, linestyle="-", label="folds, harmonic bal."),
     "df_exact": dict(color=BLUE, linewidth=0.8, linestyle=(0, (4, 2)), label="folds, DF bal., exact"),
-    "df_maclaurin": dict(color=VERMILLION, linewidth=0.8, linestyle=(0, (1.5, 1.5, 4, 1.5)), label=f"folds, DF bal., eq. {style.eq('df')}"),
+    "df_maclaurin": dict(
+        color=VERMILLION,
+        linewidth=0.8,
+        linestyle=(0, (1.5, 1.5, 4, 1.5)),
+        label=f"folds, DF bal., eq. {style.eq('df')}",
+    ),
 }
 
 
@@ -53,7 +70,14 @@ def draw(params, results):
     if up_a.size > 1 and down_a.size > 1:
         lo, hi = max(up_a.min(), down_a.min()), min(up_a.max(), down_a.max())
         grid = np.geomspace(lo, hi, 200)
-        ax.fill_between(grid, np.interp(grid, up_a, up_f), np.interp(grid, down_a, down_f), color="0.85", linewidth=0, label="bistable (harmonic bal.)")
+        ax.fill_between(
+            grid,
+            np.interp(grid, up_a, up_f),
+            np.interp(grid, down_a, down_f),
+            color="0.85",
+            linewidth=0,
+            label="bistable (harmonic bal.)",
+        )
     # where an asymmetric family is stable (born at the symmetric orbit's symmetry-breaking points), joined between amplitudes
     on = (asym["status"] == "found") & np.isfinite(asym["stable_from_Hz"])
     a, lo, hi = asym["amplitude_Nm"][on], asym["stable_from_Hz"][on], asym["stable_to_Hz"][on]
@@ -77,19 +101,53 @@ def draw(params, results):
         st = FOLDS[method]
         for k, kind in enumerate(("jump_up", "jump_down")):
             a, f = _fold_branch(folds, method, kind)
-            ax.plot(a, f, color=st["color"], linewidth=st["linewidth"], linestyle=st["linestyle"], label=st["label"] if k == 0 else None)
+            ax.plot(
+                a,
+                f,
+                color=st["color"],
+                linewidth=st["linewidth"],
+                linestyle=st["linestyle"],
+                label=st["label"] if k == 0 else None,
+            )
         cusp = (folds["method"] == method) & (folds["kind"] == "cusp")
-        ax.plot(folds["amplitude_Nm"][cusp], folds["freq_Hz"][cusp], "o", color=st["color"], markersize=3.2, markerfacecolor="white", markeredgewidth=0.8)
+        ax.plot(
+            folds["amplitude_Nm"][cusp],
+            folds["freq_Hz"][cusp],
+            "o",
+            color=st["color"],
+            markersize=3.2,
+            markerfacecolor="white",
+            markeredgewidth=0.8,
+        )
     # the bandwidth curves of the harmonic balance (the reference)
     hb = curves["method"] == BRANCH_METHODS[-1]
     a = curves["amplitude_Nm"][hb]
     ax.plot(a, curves["guaranteed_Hz"][hb], color=GREEN, linewidth=1.6, label="guaranteed BW")
     ax.plot(a, curves["best_case_Hz"][hb], color=GREEN, linewidth=0.9, linestyle=(0, (3, 1.5)), label="best-case BW")
-    for model, marker, colour, name in (("physical", "P", "k", "physical"), ("describing_function", "X", VERMILLION, "DF")):
+    for model, marker, colour, name in (
+        ("physical", "P", "k", "physical"),
+        ("describing_function", "X", VERMILLION, "DF"),
+    ):
         sel = t2["model"] == model
-        ax.plot(t2["amplitude_Nm"][sel], t2["reproduced_Hz"][sel], marker, color=colour, markersize=4, markerfacecolor="none", markeredgewidth=0.8, label=f"II, {name}, ours")
+        ax.plot(
+            t2["amplitude_Nm"][sel],
+            t2["reproduced_Hz"][sel],
+            marker,
+            color=colour,
+            markersize=4,
+            markerfacecolor="none",
+            markeredgewidth=0.8,
+            label=f"II, {name}, ours",
+        )
         if np.isfinite(t2["paper_Hz"][sel]).any():
-            ax.plot(t2["amplitude_Nm"][sel], t2["paper_Hz"][sel], marker, color=colour, markersize=4, label=f"II, {name}, paper")
+            ax.plot(
+                t2["amplitude_Nm"][sel],
+                t2["paper_Hz"][sel],
+                marker,
+                color=colour,
+                markersize=4,
+                label=f"II, {name}, paper",
+            )
     style.log_frequency_axis(ax, A_max * X_FROM, A_max * 1.05)  # a log axis with plain-number ticks
     ax.set_ylim(0.0, None)
     ax.set_xlabel(r"torque amplitude $A_\tau$ [N m]")

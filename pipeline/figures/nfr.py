@@ -18,18 +18,40 @@ from pipeline.figures import style
 from pipeline.vocabulary import PAPER_DF
 
 LABEL = "beyond:nfr"
-READS = ("nfr_branches.csv", "nfr_pieces.csv", "bandwidth.csv", "table2.csv", "stepped_sweeps.csv", "fa_phs.csv", "fa_dfs.csv")
+READS = (
+    "nfr_branches.csv",
+    "nfr_pieces.csv",
+    "bandwidth.csv",
+    "table2.csv",
+    "stepped_sweeps.csv",
+    "fa_phs.csv",
+    "fa_dfs.csv",
+)
 ABOUT = "one panel per amplitude, gain against frequency of the harmonic balance and both DF balances (solid stable, dotted unstable, circles at folds, crosses where a branch reaches the torque-peak deflection and is cut), the stepped sweeps (hollow where not settled), the from-rest steady state and the paper's static-A DF; at 0 dB the guaranteed and best-case bandwidths and the paper's Table II"
 CAPTION = "Steady-state frequency response: harmonic balance of the exact model and the DF balances with their stable and unstable branches and folds, stepped up/down sweeps, the from-rest steady state and the paper's static-A DF."
 
 # Okabe & Ito's colour-blind-safe palette
-BLUE, ORANGE, SKY, GREEN, VERMILLION, PURPLE, GREY = "#0072B2", "#E69F00", "#56B4E9", "#009E73", "#D55E00", "#CC79A7", "0.45"
+BLUE, ORANGE, SKY, GREEN, VERMILLION, PURPLE, GREY = (
+    "#0072B2",
+    "#E69F00",
+    "#56B4E9",
+    "#009E73",
+    "#D55E00",
+    "#CC79A7",
+    "0.45",
+)
 STYLES = {
     "multiharmonic": dict(color="k", linewidth=1.3, dashes=None, label="harmonic bal., exact"),
     "df_exact": dict(color=BLUE, linewidth=0.9, dashes=(4, 2), label="DF bal., exact law"),
-    "df_maclaurin": dict(color=VERMILLION, linewidth=0.9, dashes=(1.5, 1.5, 4, 1.5), label=f"DF bal., eq. {style.eq('df')}"),
+    "df_maclaurin": dict(
+        color=VERMILLION, linewidth=0.9, dashes=(1.5, 1.5, 4, 1.5), label=f"DF bal., eq. {style.eq('df')}"
+    ),
 }
-DRAW_ORDER = ("df_maclaurin", "multiharmonic", "df_exact")  # the exact-law DF over the harmonic balance it nearly equals
+DRAW_ORDER = (
+    "df_maclaurin",
+    "multiharmonic",
+    "df_exact",
+)  # the exact-law DF over the harmonic balance it nearly equals
 SWEEPS = {"up": ("^", ORANGE, "sweep up"), "down": ("v", SKY, "sweep down")}
 
 
@@ -58,7 +80,15 @@ def _branch(ax, c, pieces, method):
             if pieces[end][k] == "torque_peak" and f.size:
                 ax.plot(f[i], g[i], "x", color=st["color"], markersize=3.5, markeredgewidth=0.8)
     folds = c["fold"] != ""
-    ax.plot(c["freq_Hz"][folds], c["gain_dB"][folds], "o", color=st["color"], markersize=2.8, markerfacecolor="none", markeredgewidth=0.7)
+    ax.plot(
+        c["freq_Hz"][folds],
+        c["gain_dB"][folds],
+        "o",
+        color=st["color"],
+        markersize=2.8,
+        markerfacecolor="none",
+        markeredgewidth=0.7,
+    )
 
 
 def _sorted(c, **match):
@@ -72,9 +102,22 @@ def _sorted(c, **match):
 def draw(params, results):
     exp = params.experiment
     amps = exp.torque_amplitudes_Nm
-    branches, pieces, sweeps, bw, t2, phs, dfs = style.read_inputs(results, "nfr_branches.csv", "nfr_pieces.csv", "stepped_sweeps.csv", "bandwidth.csv", "table2.csv", "fa_phs.csv", "fa_dfs.csv")
+    branches, pieces, sweeps, bw, t2, phs, dfs = style.read_inputs(
+        results,
+        "nfr_branches.csv",
+        "nfr_pieces.csv",
+        "stepped_sweeps.csv",
+        "bandwidth.csv",
+        "table2.csv",
+        "fa_phs.csv",
+        "fa_dfs.csv",
+    )
     phs = {k: v[phs["grid_step_Hz"] == phs["grid_step_Hz"].min()] for k, v in phs.items()}
-    keep = (dfs["grid_step_Hz"] == dfs["grid_step_Hz"].min()) & (dfs["stiffness"] == PAPER_DF[0]) & (dfs["inversion"] == PAPER_DF[1])
+    keep = (
+        (dfs["grid_step_Hz"] == dfs["grid_step_Hz"].min())
+        & (dfs["stiffness"] == PAPER_DF[0])
+        & (dfs["inversion"] == PAPER_DF[1])
+    )
     dfs = {k: v[keep] for k, v in dfs.items()}
 
     # room for the highest resonance of any branch or sweep, 25 dB at least
@@ -95,9 +138,24 @@ def draw(params, results):
         for direction, (marker, colour, _) in SWEEPS.items():
             sel = (sweeps["amplitude_Nm"] == a) & (sweeps["direction"] == direction)
             steady = sel & (sweeps["status"] == "settled")
-            ax.plot(sweeps["freq_Hz"][steady], sweeps["gain_dB"][steady], marker, color=colour, markersize=2.6, markeredgewidth=0.0)
+            ax.plot(
+                sweeps["freq_Hz"][steady],
+                sweeps["gain_dB"][steady],
+                marker,
+                color=colour,
+                markersize=2.6,
+                markeredgewidth=0.0,
+            )
             # not a steady state (drifting, unsettled, subharmonic, past the torque peak): hollow
-            ax.plot(sweeps["freq_Hz"][sel & ~steady], sweeps["gain_dB"][sel & ~steady], marker, color=colour, markersize=2.6, markerfacecolor="none", markeredgewidth=0.5)
+            ax.plot(
+                sweeps["freq_Hz"][sel & ~steady],
+                sweeps["gain_dB"][sel & ~steady],
+                marker,
+                color=colour,
+                markersize=2.6,
+                markerfacecolor="none",
+                markeredgewidth=0.5,
+            )
         here = (bw["amplitude_Nm"] == a) & (bw["method"] == "multiharmonic")
         for key, face in (("guaranteed", "k"), ("best_case", "none")):
             x = bw[f"{key}_Hz"][here]
@@ -117,22 +175,42 @@ def draw(params, results):
     for ax in axes[len(amps) - ncols : len(amps)]:
         ax.set_xlabel("frequency [Hz]")
     fig.supylabel("steady-state gain [dB]", fontsize=style.LABEL_PT)
-    handles = [style.plt.Line2D([], [], **{k: v for k, v in STYLES[m].items() if k != "dashes"}, **({"dashes": STYLES[m]["dashes"]} if STYLES[m]["dashes"] else {})) for m in ("multiharmonic", "df_exact", "df_maclaurin")]
+    handles = [
+        style.plt.Line2D(
+            [],
+            [],
+            **{k: v for k, v in STYLES[m].items() if k != "dashes"},
+            **({"dashes": STYLES[m]["dashes"]} if STYLES[m]["dashes"] else {}),
+        )
+        for m in ("multiharmonic", "df_exact", "df_maclaurin")
+    ]
     handles += [
         style.plt.Line2D([], [], color="0.3", linestyle=":", label="unstable"),
-        style.plt.Line2D([], [], color="0.3", marker="o", linestyle="", markerfacecolor="none", markersize=3, label="fold"),
+        style.plt.Line2D(
+            [], [], color="0.3", marker="o", linestyle="", markerfacecolor="none", markersize=3, label="fold"
+        ),
         style.plt.Line2D([], [], color="0.3", marker="x", linestyle="", markersize=3, label="torque peak"),
     ]
-    handles += [style.plt.Line2D([], [], color=colour, marker=marker, linestyle="", markersize=3, label=text) for marker, colour, text in SWEEPS.values()]
     handles += [
-        style.plt.Line2D([], [], color="0.3", marker="^", linestyle="", markersize=3, markerfacecolor="none", label="not settled"),
+        style.plt.Line2D([], [], color=colour, marker=marker, linestyle="", markersize=3, label=text)
+        for marker, colour, text in SWEEPS.values()
+    ]
+    handles += [
+        style.plt.Line2D(
+            [], [], color="0.3", marker="^", linestyle="", markersize=3, markerfacecolor="none", label="not settled"
+        ),
         style.plt.Line2D([], [], color=PURPLE, linewidth=0.6, label=f"from rest ({style.fig_number('fa_phs')})"),
         style.plt.Line2D([], [], color=GREY, linestyle="-.", label=f"eq. {style.eq('lpv')}, static A"),
         style.plt.Line2D([], [], color="k", marker="s", linestyle="", markersize=3, label="guaranteed BW"),
-        style.plt.Line2D([], [], color="k", marker="s", linestyle="", markersize=3, markerfacecolor="none", label="best-case BW"),
+        style.plt.Line2D(
+            [], [], color="k", marker="s", linestyle="", markersize=3, markerfacecolor="none", label="best-case BW"
+        ),
     ]
     if np.isfinite(t2["paper_Hz"]).any():
-        handles += [style.plt.Line2D([], [], color=GREEN, marker=m, linestyle="", markersize=3.5, label=f"Table II, {name}") for m, name in (("P", "physical"), ("X", "DF"))]
+        handles += [
+            style.plt.Line2D([], [], color=GREEN, marker=m, linestyle="", markersize=3.5, label=f"Table II, {name}")
+            for m, name in (("P", "physical"), ("X", "DF"))
+        ]
     fig.legend(handles=handles, loc="outside lower center", ncol=2, handlelength=1.8, columnspacing=0.8)
     return {"nfr": fig}
 

@@ -36,8 +36,22 @@ def draw(params, results):
         phi = 2 * np.pi * k / n
         P = R * np.array([np.cos(phi), np.sin(phi)])
         Q = r * np.array([np.cos(phi + theta), np.sin(phi + theta)])
-        ax.plot([0, P[0]], [0, P[1]], color="C0", linewidth=2.5, solid_capstyle="round", label=f"bar $R$ = {R:g} mm, load side" if k == 0 else None)
-        ax.plot([0, Q[0]], [0, Q[1]], color="C1", linewidth=2.5, linestyle=(0, (3, 1)), label=f"bar $r$ = {r:g} mm, motor side" if k == 0 else None)
+        ax.plot(
+            [0, P[0]],
+            [0, P[1]],
+            color="C0",
+            linewidth=2.5,
+            solid_capstyle="round",
+            label=f"bar $R$ = {R:g} mm, load side" if k == 0 else None,
+        )
+        ax.plot(
+            [0, Q[0]],
+            [0, Q[1]],
+            color="C1",
+            linewidth=2.5,
+            linestyle=(0, (3, 1)),
+            label=f"bar $r$ = {r:g} mm, motor side" if k == 0 else None,
+        )
         diagrams.zigzag(ax, Q, P, turns=5, width=0.04 * R, color="0.3", linewidth=0.8)
     ax.plot([0], [0], "ko", markersize=3)
     ax.text(0.05 * R, -0.12 * R, "O")
@@ -48,7 +62,12 @@ def draw(params, results):
     F = op["spring_force_N"][-1]
     fig.legend(loc="outside upper center", ncol=1, frameon=False, handlelength=2.0)
     amp = params.experiment.torque_amplitudes_Nm[-1]
-    fig.supxlabel(rf"{n} springs; at $\theta$ = {theta:.3f} rad (±{amp:g} N m):" + "\n" + rf"$l_s$ = {l_s:.1f} mm, $F_s$ = {F:.0f} N each", fontsize=style.TEXT_PT)
+    fig.supxlabel(
+        rf"{n} springs; at $\theta$ = {theta:.3f} rad (±{amp:g} N m):"
+        + "\n"
+        + rf"$l_s$ = {l_s:.1f} mm, $F_s$ = {F:.0f} N each",
+        fontsize=style.TEXT_PT,
+    )
     return {"nsee": fig}
 
 

@@ -24,7 +24,14 @@ def draw(params, results):
     diagrams.actuator(ax, act, y, None, rf"$\tau_{{ns}}(\theta)$, eq. {style.eq('tns')}", theta_y=-0.57)
     diagrams.arrow(ax, (1.35, y + 0.45), (1.85, y + 0.45))
     ax.text(1.6, y + 0.5, r"$\tau_{act} = A_\tau \sin\omega t$", ha="center", va="bottom")
-    ax.text(1.7, -0.9, f"NSEE: $n$ = {nsee.n_springs}, $k_s$ = {nsee.k_s / 1e3:g} N/mm,\n$R$ = {nsee.R * 1e3:g} mm, $r$ = {nsee.r * 1e3:g} mm", ha="center", va="top", linespacing=1.15)
+    ax.text(
+        1.7,
+        -0.9,
+        f"NSEE: $n$ = {nsee.n_springs}, $k_s$ = {nsee.k_s / 1e3:g} N/mm,\n$R$ = {nsee.R * 1e3:g} mm, $r$ = {nsee.r * 1e3:g} mm",
+        ha="center",
+        va="top",
+        linespacing=1.15,
+    )
     return {"phs": fig}
 
 

@@ -34,7 +34,11 @@ def phypara(params):
     rows = [(item, unit, raw[table][key]) for table, key, item, unit in TABLE1]
     csv = "item,unit,value\n" + "".join(f"{_plain(i)},{_plain(u)},{v!r}\n" for i, u, v in rows)
     md = "| Items | Units | Values |\n|---|---|---|\n" + "".join(f"| {i} | {u} | {v!r} |\n" for i, u, v in rows)
-    tex = "\n".join([r"\begin{tabular}{c|c|c}", r"\hline", r"Items & Units & Values \\", r"\hline"] + [f"{i} & {'-' if u == '-' else '$' + u + '$'} & {v!r} \\\\\n\\hline" for i, u, v in rows] + [r"\end{tabular}"])
+    tex = "\n".join(
+        [r"\begin{tabular}{c|c|c}", r"\hline", r"Items & Units & Values \\", r"\hline"]
+        + [f"{i} & {'-' if u == '-' else '$' + u + '$'} & {v!r} \\\\\n\\hline" for i, u, v in rows]
+        + [r"\end{tabular}"]
+    )
     return csv, md, tex + "\n"
 
 

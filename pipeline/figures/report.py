@@ -77,7 +77,11 @@ def _where(label):
 
 
 def _span(x, unit, digits=2):
-    return "none in range" if x is None else (f"{x[0]:.{digits}f} {unit}" if np.isclose(x[0], x[1]) else f"{x[0]:.{digits}f}-{x[1]:.{digits}f} {unit}")
+    return (
+        "none in range"
+        if x is None
+        else (f"{x[0]:.{digits}f} {unit}" if np.isclose(x[0], x[1]) else f"{x[0]:.{digits}f}-{x[1]:.{digits}f} {unit}")
+    )
 
 
 def verdict_table(claims):
@@ -86,7 +90,9 @@ def verdict_table(claims):
         "|---|---|---|---|---|---|",
     ]
     for i, c in enumerate(claims, 1):
-        lines.append(f'| {i} | "{c["claim"]}" | {_where(c["label"])} | **{c["verdict"]}** | {c["evidence"]} | {c["condition"]} |')
+        lines.append(
+            f'| {i} | "{c["claim"]}" | {_where(c["label"])} | **{c["verdict"]}** | {c["evidence"]} | {c["condition"]} |'
+        )
     return lines
 
 
@@ -111,7 +117,8 @@ def beyond_numbers(label, b):
         for name, c in b["control"].items():
             parts.append(
                 f"{name}: closed-loop -3 dB bandwidth {_span(c['bandwidth_3dB_Hz'], 'Hz', 1)}, RMS tracking error {_span([100 * x for x in c['rms_error_rel']] if c['rms_error_rel'] else None, '%', 1)}, "
-                f"phase margin {_span(c['phase_margin_deg'], 'deg', 0)}, gain margin {_span(c['gain_margin_dB'], 'dB', 1)}" + (f", {c['diverged']} diverged" if c["diverged"] else "")
+                f"phase margin {_span(c['phase_margin_deg'], 'deg', 0)}, gain margin {_span(c['gain_margin_dB'], 'dB', 1)}"
+                + (f", {c['diverged']} diverged" if c["diverged"] else "")
             )
         return "Over the torque amplitudes, " + "; ".join(parts) + "."
     return ""
@@ -125,7 +132,9 @@ def table2_side_by_side(results):
     for model, name in (("physical", "physical model"), ("describing_function", "describing function")):
         at = {a: i for i, (a, m) in enumerate(zip(t["amplitude_Nm"], t["model"])) if m == model}
         rows.append([f"{name}, paper"] + [_hz(t["paper_Hz"][at[a]], digits="g") for a in amps])
-        rows.append([f"{name}, reproduced"] + [_hz(t["reproduced_Hz"][at[a]], t["status"][at[a]], digits=".1f") for a in amps])
+        rows.append(
+            [f"{name}, reproduced"] + [_hz(t["reproduced_Hz"][at[a]], t["status"][at[a]], digits=".1f") for a in amps]
+        )
     return markdown.table(["model"] + [f"+-{float(a):g}" for a in amps], rows)
 
 
@@ -138,7 +147,18 @@ def table2_outside(params, results):
 def bandwidth_table(results):
     """The steady-state 0 dB bandwidths of the harmonic balance per amplitude (results/bandwidth.csv)."""
     b = style.read_csv(Path(results) / "bandwidth.csv")
-    rows = [[f"{float(a):g}", _hz(g, gs), _hz(c, cs)] for a, m, g, gs, c, cs in zip(b["amplitude_Nm"], b["method"], b["guaranteed_Hz"], b["guaranteed_status"], b["best_case_Hz"], b["best_case_status"]) if m == "multiharmonic"]
+    rows = [
+        [f"{float(a):g}", _hz(g, gs), _hz(c, cs)]
+        for a, m, g, gs, c, cs in zip(
+            b["amplitude_Nm"],
+            b["method"],
+            b["guaranteed_Hz"],
+            b["guaranteed_status"],
+            b["best_case_Hz"],
+            b["best_case_status"],
+        )
+        if m == "multiharmonic"
+    ]
     return markdown.table(["A_tau [N m]", "guaranteed [Hz]", "best case [Hz]"], rows)
 
 
@@ -153,12 +173,16 @@ def report(params, results):
     paper = PAPER
     doc = json.loads((results / "claims.json").read_text())
     claims = doc["claims"]
-    counts = {v: sum(c["verdict"] == v for c in claims) for v in ("reproduced", "partly", "not reproduced", "not testable")}
+    counts = {
+        v: sum(c["verdict"] == v for c in claims) for v in ("reproduced", "partly", "not reproduced", "not testable")
+    }
     lines = [
         "# Report: the paper's figures and tables, regenerated and judged",
         "",
         f"Written by `make` from `results/` (params: `{params.source}`); the verdicts and their numbers come from `results/claims.json`. "
-        "Every claim the paper's text makes, its verdict (" + ", ".join(f"{n} {v}" for v, n in counts.items()) + "), the measured evidence and the condition the verdict depends on; "
+        "Every claim the paper's text makes, its verdict ("
+        + ", ".join(f"{n} {v}" for v, n in counts.items())
+        + "), the measured evidence and the condition the verdict depends on; "
         "then each figure and table of the paper in its order, the errata of its mathematics, and what lies beyond the paper. `manifest.json` maps every label to its files and the results they were drawn from.",
         "",
         "## Verdicts",
@@ -187,7 +211,12 @@ def report(params, results):
         if figure.reads:
             lines += ["", "Drawn from: " + ", ".join(f"`results/{i}`" for i in figure.reads) + "."]
         for c in (c for c in claims if c["label"] == label):
-            lines += ["", f'- Paper: "{c["claim"]}"', f"  - **{c['verdict']}**: {c['evidence']}. Condition: {c['condition']}." + (f" Test: {c['test']}." if c["test"] else "")]
+            lines += [
+                "",
+                f'- Paper: "{c["claim"]}"',
+                f"  - **{c['verdict']}**: {c['evidence']}. Condition: {c['condition']}."
+                + (f" Test: {c['test']}." if c["test"] else ""),
+            ]
         lines.append("")
     lines += [
         "## Table II, side by side",
@@ -200,25 +229,41 @@ def report(params, results):
         "The sensitivity to the definition, and the best fits over every interpretation: `results/table2.md`.",
         "",
     ]
-    errata = [f for f in json.loads((results / "derivations.json").read_text())["findings"] if f["verdict"] == "discrepancy"]
+    errata = [
+        f for f in json.loads((results / "derivations.json").read_text())["findings"] if f["verdict"] == "discrepancy"
+    ]
     lines += [f"## Errata of the paper's mathematics ({len(errata)}), from results/derivations.md", ""]
     for i, f in enumerate(errata, 1):
         lines += markdown.erratum(i, f)
     lines += ["# Beyond the paper", ""]
     for label, figure in items().items():
         if label not in paper_items:
-            lines += [f"## {label}: {figure.caption}", "", f"![{label}]({files_of(figure, results)[1]})", "", "Drawn from: " + ", ".join(f"`results/{i}`" for i in figure.reads) + "."]
+            lines += [
+                f"## {label}: {figure.caption}",
+                "",
+                f"![{label}]({files_of(figure, results)[1]})",
+                "",
+                "Drawn from: " + ", ".join(f"`results/{i}`" for i in figure.reads) + ".",
+            ]
             numbers = beyond_numbers(label, doc["beyond"])
             if numbers:
                 lines += ["", numbers]
             if label == "beyond:nfr":
-                lines += ["", *bandwidth_table(results), "", "How each is defined, the folds of every method and the harmonic content: `results/nfr.md`."]
+                lines += [
+                    "",
+                    *bandwidth_table(results),
+                    "",
+                    "How each is defined, the folds of every method and the harmonic content: `results/nfr.md`.",
+                ]
             lines.append("")
     return "\n".join(lines) + "\n"
 
 
 def build(params, results):
-    return {"manifest.json": json.dumps(manifest(results), indent=2, sort_keys=False) + "\n", "REPORT.md": report(params, results)}
+    return {
+        "manifest.json": json.dumps(manifest(results), indent=2, sort_keys=False) + "\n",
+        "REPORT.md": report(params, results),
+    }
 
 
 if __name__ == "__main__":

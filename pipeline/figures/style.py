@@ -32,8 +32,8 @@ from pipeline.vocabulary import GAIN_DEFINITIONS  # noqa: E402
 # so that its text sizes are the printed ones (STYLE_FILE).
 COLUMN_IN = 205 / 72
 PNG_DPI = 300
-# zlib's level 3, not PIL's default 6: on these line plots the files are 4 %
-# larger and their encoding takes 43 % less time (76 -> 43 ms for phsresult.png)
+# zlib's level 3, not PIL's default 6: on these line plots the files grow a
+# little and the encoding takes much less time (the pixels are the same)
 PNG_COMPRESSION = 3
 DATA = ("pipeline/figures/paper.mplstyle",)  # read here (pipeline.graph: every figure stage depends on it)
 STYLE_FILE = Path(__file__).resolve().parents[2] / DATA[0]
@@ -118,10 +118,9 @@ def _save(fig, path, **kwargs):
 def png_of_pdf(pdf_bytes):
     """The PNG of a one-page PDF, rendered at PNG_DPI by PDFium (no metadata beyond its dpi).
 
-    The PNG is the PDF rasterised, so that it shows what the PDF shows.
-    matplotlib's Agg drew the whole figure a second time: 2.8-3.3 s of the
-    figure stages' 11-12 s, where PDFium renders the same pages in 0.33 s
-    (0.88 s with the PNG encoding).
+    The PNG is the PDF rasterised, so that it shows what the PDF shows, and
+    matplotlib's Agg need not draw the whole figure a second time (make
+    bench times the two).
     """
     document = pypdfium2.PdfDocument(pdf_bytes)
     try:
@@ -164,8 +163,7 @@ def lay_out(fig):
     savefig runs the engine inside a first draw of the whole figure, its
     renderer disabled: a pass over every artist that only the layout needs.
     Run here on a PDF canvas, which measures the text as that savefig does,
-    the layout is the same (the files are byte-identical) without that pass:
-    9-12 % of the figure stages' time.
+    the layout is the same (the files are byte-identical) without that pass.
     """
     engine = fig.get_layout_engine()
     if engine is None:
@@ -207,7 +205,9 @@ def main(draw, argv=None):
     params = load_or_exit(args.params)
     figs = Path(args.figs)
     items = draw(params, Path(args.results))
-    names = [f"{stem}.{ext}" for stem, item in items.items() if not isinstance(item, str) for ext in ("pdf", "png")] + [name for name, item in items.items() if isinstance(item, str)]
+    names = [f"{stem}.{ext}" for stem, item in items.items() if not isinstance(item, str) for ext in ("pdf", "png")] + [
+        name for name, item in items.items() if isinstance(item, str)
+    ]
     path = draw.__globals__["__file__"]  # the defining module, however it was run (python -m, runpy)
     check_outputs(path, names, graph.declared_outputs(path))
     figs.mkdir(parents=True, exist_ok=True)

@@ -23,8 +23,14 @@ SHADE = dict(color="0.6", alpha=0.25, linewidth=0)
 READS = ("phsresult.csv", "dfsresult.csv", "table2.csv")  # both figures: Fig. dfsresult overlays the physical model
 BY_GAIN_DEFINITION = True
 FIGURES = {
-    "phsresult": {"label": "fig:phsresult", "about": "the physical model's trace cases, panels (a)-(d): four periods from rest beside the steady period; the bare stem shades the paper's stated gain definition"},
-    "dfsresult": {"label": "fig:dfsresult", "about": "the DF model's trace cases over the physical model's, panels and gain definitions as in `phsresult`"},
+    "phsresult": {
+        "label": "fig:phsresult",
+        "about": "the physical model's trace cases, panels (a)-(d): four periods from rest beside the steady period; the bare stem shades the paper's stated gain definition",
+    },
+    "dfsresult": {
+        "label": "fig:dfsresult",
+        "about": "the DF model's trace cases over the physical model's, panels and gain definitions as in `phsresult`",
+    },
 }
 SHORT = {"eq_gain_window": f"eq. {style.eq('gain')}, [T, 2T]", "steady_state": "steady state"}
 
@@ -48,7 +54,10 @@ def trace_figure(phys, df, gain, overlay):
         end = c["t_s"][-1]
         series = [(c, "tau_act_Nm", dict(color="0.55", linewidth=0.8))]
         if overlay:
-            series += [(p, "tau_hb_Nm", dict(color="C0", linewidth=0.8)), (c, "tau_hb_Nm", dict(color="C3", linewidth=1.0, linestyle="--"))]
+            series += [
+                (p, "tau_hb_Nm", dict(color="C0", linewidth=0.8)),
+                (c, "tau_hb_Nm", dict(color="C3", linewidth=1.0, linestyle="--")),
+            ]
         else:
             series += [(c, "tau_hb_Nm", dict(color="C0", linewidth=1.0))]
         for d, key, kw in series:
@@ -72,7 +81,10 @@ def trace_figure(phys, df, gain, overlay):
     handles = [style.plt.Line2D([], [], color="0.55", linewidth=0.8)]
     labels = [r"input $\tau_{act}$"]
     if overlay:
-        handles += [style.plt.Line2D([], [], color="C0", linewidth=0.8), style.plt.Line2D([], [], color="C3", linewidth=1.0, linestyle="--")]
+        handles += [
+            style.plt.Line2D([], [], color="C0", linewidth=0.8),
+            style.plt.Line2D([], [], color="C3", linewidth=1.0, linestyle="--"),
+        ]
         labels += [r"$\tau_{hb}$, physical", r"$\tau_{hb}$, DF"]
     else:
         handles.append(style.plt.Line2D([], [], color="C0", linewidth=1.0))

@@ -34,15 +34,42 @@ def draw(params, results):
     for model, (colour, marker, name) in MODELS.items():
         sel = it["model"] == model
         amps = np.unique(it["amplitude_Nm"][sel])
-        spread = np.array([[np.nanmin(v), np.nanmax(v)] if np.isfinite(v).any() else [np.nan, np.nan] for v in (it["reproduced_Hz"][sel & (it["amplitude_Nm"] == a)] for a in amps)])
-        ax.fill_between(amps, spread[:, 0], spread[:, 1], color=colour, alpha=0.12, linewidth=0, label=f"{name}, all readings")
+        spread = np.array(
+            [
+                [np.nanmin(v), np.nanmax(v)] if np.isfinite(v).any() else [np.nan, np.nan]
+                for v in (it["reproduced_Hz"][sel & (it["amplitude_Nm"] == a)] for a in amps)
+            ]
+        )
+        ax.fill_between(
+            amps, spread[:, 0], spread[:, 1], color=colour, alpha=0.12, linewidth=0, label=f"{name}, all readings"
+        )
         rows = t2["model"] == model
-        ax.plot(t2["amplitude_Nm"][rows], t2["reproduced_Hz"][rows], color=colour, linestyle="--" if model == "describing_function" else "-", marker=marker, markersize=3.5, markerfacecolor="none", linewidth=0.9, label=f"{name}, stated method")
+        ax.plot(
+            t2["amplitude_Nm"][rows],
+            t2["reproduced_Hz"][rows],
+            color=colour,
+            linestyle="--" if model == "describing_function" else "-",
+            marker=marker,
+            markersize=3.5,
+            markerfacecolor="none",
+            linewidth=0.9,
+            label=f"{name}, stated method",
+        )
         if np.isfinite(t2["paper_Hz"][rows]).any():
-            ax.plot(t2["amplitude_Nm"][rows], t2["paper_Hz"][rows], marker, color=colour, linestyle="", label=f"{name}, paper", **PAPER_MARKER[model])
+            ax.plot(
+                t2["amplitude_Nm"][rows],
+                t2["paper_Hz"][rows],
+                marker,
+                color=colour,
+                linestyle="",
+                label=f"{name}, paper",
+                **PAPER_MARKER[model],
+            )
     hb = bw["method"] == "multiharmonic"
     ax.plot(bw["amplitude_Nm"][hb], bw["guaranteed_Hz"][hb], color=GREEN, linewidth=0.9, label="guaranteed BW")
-    ax.plot(bw["amplitude_Nm"][hb], bw["best_case_Hz"][hb], color=GREEN, linewidth=0.9, linestyle=":", label="best-case BW")
+    ax.plot(
+        bw["amplitude_Nm"][hb], bw["best_case_Hz"][hb], color=GREEN, linewidth=0.9, linestyle=":", label="best-case BW"
+    )
     ax.set_xlabel(r"torque amplitude $\pm A_\tau$ [N m]")
     ax.set_ylabel("0 dB crossing [Hz]")
     fig.legend(loc="outside lower center", ncol=2, handlelength=1.8, columnspacing=0.6)
@@ -60,13 +87,22 @@ def zcf_table(results):
         rows.append((f"{label} (paper)", t["paper_Hz"][sel][order]))
         rows.append((f"{label} (reproduced)", t["reproduced_Hz"][sel][order]))
     first = {m: np.flatnonzero(t["model"] == m)[0] for m in ("physical", "describing_function")}
-    definitions = {m: f"{t['gain_definition'][i]}, {t['grid_step_Hz'][i]:g} Hz grid, {t['crossing_rule'][i]}" + (f", DF {t['stiffness'][i]} at A from the {t['inversion'][i]} law" if m == "describing_function" else "") for m, i in first.items()}
+    definitions = {
+        m: f"{t['gain_definition'][i]}, {t['grid_step_Hz'][i]:g} Hz grid, {t['crossing_rule'][i]}"
+        + (f", DF {t['stiffness'][i]} at A from the {t['inversion'][i]} law" if m == "describing_function" else "")
+        for m, i in first.items()
+    }
 
     def cell(x, digits):
         return "n/a" if not np.isfinite(x) else f"{x:.{digits}f}"
 
     head = [f"+-{a:g}" for a in amps]
-    csv = "row," + ",".join(head) + "\n" + "".join(f"{name}," + ",".join(cell(x, 2) for x in vals) + "\n" for name, vals in rows)
+    csv = (
+        "row,"
+        + ",".join(head)
+        + "\n"
+        + "".join(f"{name}," + ",".join(cell(x, 2) for x in vals) + "\n" for name, vals in rows)
+    )
     md = "| | " + " | ".join(head) + " |\n|---|" + "---|" * len(amps) + "\n"
     md += "".join(f"| {name} | " + " | ".join(cell(x, 1) for x in vals) + " |\n" for name, vals in rows)
     md += "".join(f"\n{m}: {d}\n" for m, d in definitions.items())

@@ -215,7 +215,9 @@ def _check_tables(raw):
     """Check the key set against SCHEMA and OPTIONAL; return the checked values."""
     for table in raw:
         if table not in SCHEMA and table not in OPTIONAL:
-            raise ParamsError(f"unknown table [{table}]; expected {', '.join(f'[{t}]' for t in SCHEMA)} and optionally {', '.join(f'[{t}]' for t in OPTIONAL)}")
+            raise ParamsError(
+                f"unknown table [{table}]; expected {', '.join(f'[{t}]' for t in SCHEMA)} and optionally {', '.join(f'[{t}]' for t in OPTIONAL)}"
+            )
     values = {}
     for table, keys in OPTIONAL.items():
         given = raw.get(table, {})
@@ -272,8 +274,12 @@ def _check_physics(v):
         raise ParamsError(f"nsee.r_mm = {r!r} must be smaller than nsee.R_mm = {R!r}")
     f_min, f_max = v["experiment.sweep_freq_min_Hz"], v["experiment.sweep_freq_max_Hz"]
     if not f_min < f_max:
-        raise ParamsError(f"experiment.sweep_freq_max_Hz = {f_max!r} must exceed experiment.sweep_freq_min_Hz = {f_min!r}")
-    steps = [(f"experiment.sweep_freq_steps_Hz[{i}]", step) for i, step in enumerate(v["experiment.sweep_freq_steps_Hz"])]
+        raise ParamsError(
+            f"experiment.sweep_freq_max_Hz = {f_max!r} must exceed experiment.sweep_freq_min_Hz = {f_min!r}"
+        )
+    steps = [
+        (f"experiment.sweep_freq_steps_Hz[{i}]", step) for i, step in enumerate(v["experiment.sweep_freq_steps_Hz"])
+    ]
     steps.append(("experiment.stepped_sweep_step_Hz", v["experiment.stepped_sweep_step_Hz"]))
     for key, step in steps:
         if not _divides(step, f_max - f_min):
@@ -281,13 +287,19 @@ def _check_physics(v):
     # the controller's closed loop is simulated around these: keep them near the analysed band (build budget)
     track = v["experiment.control_tracking_freq_Hz"]
     if not f_min <= track <= f_max:
-        raise ParamsError(f"experiment.control_tracking_freq_Hz = {track!r} must lie in the sweep range {f_min!r}..{f_max!r} Hz")
+        raise ParamsError(
+            f"experiment.control_tracking_freq_Hz = {track!r} must lie in the sweep range {f_min!r}..{f_max!r} Hz"
+        )
     bw = v["experiment.control_bandwidth_Hz"]
     if not f_min <= bw <= CONTROL_BANDWIDTH_SPAN * f_max:
-        raise ParamsError(f"experiment.control_bandwidth_Hz = {bw!r} must lie in {f_min!r}..{CONTROL_BANDWIDTH_SPAN * f_max:g} Hz (sweep_freq_min_Hz to {CONTROL_BANDWIDTH_SPAN:g} x sweep_freq_max_Hz)")
+        raise ParamsError(
+            f"experiment.control_bandwidth_Hz = {bw!r} must lie in {f_min!r}..{CONTROL_BANDWIDTH_SPAN * f_max:g} Hz (sweep_freq_min_Hz to {CONTROL_BANDWIDTH_SPAN:g} x sweep_freq_max_Hz)"
+        )
     refine, step = v["experiment.stepped_sweep_refine_Hz"], v["experiment.stepped_sweep_step_Hz"]
     if not (refine < step and _divides(refine, step)):
-        raise ParamsError(f"experiment.stepped_sweep_refine_Hz = {refine!r} must be smaller than and divide experiment.stepped_sweep_step_Hz = {step!r}")
+        raise ParamsError(
+            f"experiment.stepped_sweep_refine_Hz = {refine!r} must be smaller than and divide experiment.stepped_sweep_step_Hz = {step!r}"
+        )
 
 
 def _divides(step, length):
@@ -338,13 +350,26 @@ def parse(text, source="<params>"):
     ):
         too_big = [a for a in values if a >= tau_peak]
         if too_big:
-            raise ParamsError(f"{source}: {key} has {too_big[0]!r} N m, at or above the NSEE's largest static torque {tau_peak:.6g} N m (at {nsee.peak_deflection:.4g} rad)")
+            raise ParamsError(
+                f"{source}: {key} has {too_big[0]!r} N m, at or above the NSEE's largest static torque {tau_peak:.6g} N m (at {nsee.peak_deflection:.4g} rad)"
+            )
     # the experiment's keys are its fields, in SI already: SCHEMA lists them once
-    experiment = Experiment(**{key: v[f"experiment.{key}"] for key in SCHEMA["experiment"]} | {"torque_amplitudes_Nm": amplitudes})
+    experiment = Experiment(
+        **{key: v[f"experiment.{key}"] for key in SCHEMA["experiment"]} | {"torque_amplitudes_Nm": amplitudes}
+    )
     actuator = Actuator(J_act=v["actuator.J_act_kgm2"], D_act=v["actuator.D_act_Nm_s_per_rad"])
-    continuation = Continuation(**{key: v[f"continuation.{key}"] for key in OPTIONAL["continuation"] if f"continuation.{key}" in v})
+    continuation = Continuation(
+        **{key: v[f"continuation.{key}"] for key in OPTIONAL["continuation"] if f"continuation.{key}" in v}
+    )
     try:
-        budget.check(nsee, actuator.J_act, experiment, all_sweep_frequencies_hz(experiment)[0], sweep_frequencies_hz(experiment, experiment.stepped_sweep_step_Hz), continuation)
+        budget.check(
+            nsee,
+            actuator.J_act,
+            experiment,
+            all_sweep_frequencies_hz(experiment)[0],
+            sweep_frequencies_hz(experiment, experiment.stepped_sweep_step_Hz),
+            continuation,
+        )
     except budget.OverBudget as err:
         raise ParamsError(f"{source}: {err}") from None
     return Params(source=source, actuator=actuator, nsee=nsee, experiment=experiment, continuation=continuation)

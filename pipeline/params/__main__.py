@@ -69,14 +69,32 @@ def main(argv=None):
         for k, v in found.items():
             if k == "torque peak":
                 if v <= f_max:
-                    warnings.append(f"at +-{a:g} N m the steady state reaches the torque-peak deflection at {v:.4g} Hz, inside the sweep range: the resonance leaves the NSEE's static range")
+                    warnings.append(
+                        f"at +-{a:g} N m the steady state reaches the torque-peak deflection at {v:.4g} Hz, inside the sweep range: the resonance leaves the NSEE's static range"
+                    )
             elif v > f_max:
-                warnings.append(f"at +-{a:g} N m the {k}, {v:.4g} Hz, lies above the sweep range: raise experiment.sweep_freq_max_Hz to at least {np.ceil(1.1 * v):g}")
+                warnings.append(
+                    f"at +-{a:g} N m the {k}, {v:.4g} Hz, lies above the sweep range: raise experiment.sweep_freq_max_Hz to at least {np.ceil(1.1 * v):g}"
+                )
             elif v < f_min:
-                warnings.append(f"at +-{a:g} N m the {k}, {v:.4g} Hz, lies below the sweep range: lower experiment.sweep_freq_min_Hz")
-    costs = budget.costs(n, p.actuator.J_act, exp, all_sweep_frequencies_hz(exp)[0], sweep_frequencies_hz(exp, exp.stepped_sweep_step_Hz), p.continuation)
-    print("  worst-case build cost (share of its budget): " + ", ".join(f"{k} {v:.3g} ({100 * v / budget.BUDGETS[k]:.0f} %)" for k, v in costs.items()))
-    print(f"  continuation: at most {p.continuation.max_families_per_amplitude} orbit families per amplitude and kind of bifurcation (continuation.max_families_per_amplitude)")
+                warnings.append(
+                    f"at +-{a:g} N m the {k}, {v:.4g} Hz, lies below the sweep range: lower experiment.sweep_freq_min_Hz"
+                )
+    costs = budget.costs(
+        n,
+        p.actuator.J_act,
+        exp,
+        all_sweep_frequencies_hz(exp)[0],
+        sweep_frequencies_hz(exp, exp.stepped_sweep_step_Hz),
+        p.continuation,
+    )
+    print(
+        "  worst-case build cost (share of its budget): "
+        + ", ".join(f"{k} {v:.3g} ({100 * v / budget.BUDGETS[k]:.0f} %)" for k, v in costs.items())
+    )
+    print(
+        f"  continuation: at most {p.continuation.max_families_per_amplitude} orbit families per amplitude and kind of bifurcation (continuation.max_families_per_amplitude)"
+    )
     for w in warnings:
         print(f"warning: {p.source}: {w}", file=sys.stderr)
     return 0
