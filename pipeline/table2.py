@@ -20,6 +20,7 @@ Reads ``fa_phs.csv``, ``fa_dfs.csv`` and data/paper.toml; writes
 import math
 
 import numpy as np
+import pandas as pd
 
 from pipeline import markdown, stage
 from pipeline.crossings import RULES, agreement_verdict, stated_method, zero_crossing, zero_crossing_frequency
@@ -44,40 +45,50 @@ def _columns(table):
 def interpretations(phs, dfs, amplitudes):
     """Every variant's crossing per amplitude.
 
+    Both sweeps in one long table (a row per case and gain definition), and
+    a group-by over what makes a variant (model, DF stiffness and
+    inversion, grid, gain definition) and the amplitude: each group is one
+    sweep, read under every crossing rule. A combination no sweep ran is an
+    empty sweep (its status says so).
+
     Returns
     -------
     list of dict
         One per variant: model, stiffness, inversion, gain_definition,
         grid_step_Hz, crossing_rule, ``freqs`` and ``statuses`` (one per
-        amplitude).
+        amplitude), in the order: physical, then the DF variants sorted;
+        grids coarsest first; GAIN_COLUMNS' order; RULES' order.
     """
+    numeric = ["freq_Hz", "grid_step_Hz", "amplitude_Nm", *GAIN_COLUMNS.values()]
+    frames = [
+        pd.DataFrame({k: phs[k] for k in numeric}).assign(model="physical", stiffness="exact_law", inversion="none"),
+        pd.DataFrame({k: dfs[k] for k in (*numeric, "stiffness", "inversion")}).assign(model="describing_function"),
+    ]
+    cases = pd.concat([f.astype({k: float for k in numeric}) for f in frames], ignore_index=True)
+    long = cases.melt(
+        id_vars=["model", "stiffness", "inversion", "grid_step_Hz", "amplitude_Nm", "freq_Hz"],
+        value_vars=list(GAIN_COLUMNS.values()),
+        var_name="column",
+        value_name="gain_dB",
+    )
+    keys = ["model", "stiffness", "inversion", "grid_step_Hz", "column", "amplitude_Nm"]
+    sweeps = {key: (g["freq_Hz"].to_numpy(), g["gain_dB"].to_numpy()) for key, g in long.groupby(keys, sort=False)}
+    empty = (np.zeros(0), np.zeros(0))
+
+    sources = [("physical", "exact_law", "none")]
+    sources += [("describing_function", s, i) for s, i in sorted(set(zip(dfs["stiffness"], dfs["inversion"])))]
     out = []
-    sources = [("physical", "exact_law", "none", phs)]
-    pairs = sorted(set(zip(dfs["stiffness"], dfs["inversion"])))
-    sources += [("describing_function", s, i, dfs) for s, i in pairs]
-    # the numeric columns parsed once per table, not once per variant
-    numbers = {
-        id(t): {k: t[k].astype(float) for k in ("freq_Hz", "grid_step_Hz", "amplitude_Nm", *GAIN_COLUMNS.values())}
-        for t in (phs, dfs)
-    }
-    for model, stiffness, inversion, table in sources:
-        num = numbers[id(table)]
-        base = np.ones(table["freq_Hz"].size, dtype=bool)
-        if model == "describing_function":
-            base = (table["stiffness"] == stiffness) & (table["inversion"] == inversion)
-        for grid in sorted(set(num["grid_step_Hz"]), reverse=True):
-            on_grid = base & (num["grid_step_Hz"] == grid)
+    for model, stiffness, inversion in sources:
+        grids = sorted(set(cases["grid_step_Hz"][cases["model"] == model]), reverse=True)
+        for grid in grids:
             for gain_name, column in GAIN_COLUMNS.items():
+                runs = []
+                for a in amplitudes:
+                    f, g = sweeps.get((model, stiffness, inversion, grid, column, a), empty)
+                    order = np.argsort(f)
+                    runs.append((f[order], g[order]))
                 for rule in RULES:
-                    freqs, statuses = [], []
-                    for a in amplitudes:
-                        sel = on_grid & (num["amplitude_Nm"] == a)
-                        order = np.argsort(num["freq_Hz"][sel])
-                        f = num["freq_Hz"][sel][order]
-                        g = num[column][sel][order]
-                        x, status = zero_crossing(f, g, rule)
-                        freqs.append(x)
-                        statuses.append(status)
+                    found = [zero_crossing(f, g, rule) for f, g in runs]
                     out.append(
                         dict(
                             model=model,
@@ -86,8 +97,8 @@ def interpretations(phs, dfs, amplitudes):
                             gain_definition=gain_name,
                             grid_step_Hz=grid,
                             crossing_rule=rule,
-                            freqs=np.array(freqs),
-                            statuses=np.array(statuses),
+                            freqs=np.array([x for x, _ in found]),
+                            statuses=np.array([st for _, st in found]),
                         )
                     )
     return out

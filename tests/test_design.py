@@ -21,9 +21,9 @@ from pipeline.vocabulary import PAPER_DF
 control = pytest.importorskip("control")
 
 
-def test_readme_loads_lpv_json_into_python_control(reference, paper, monkeypatch):
-    # the two lines of the README, run as written, from the build's folder
-    code = re.search(r"```python\n(.*?)```", (REPO / "README.md").read_text(), re.S).group(1)
+def test_the_docs_load_lpv_json_into_python_control(reference, paper, monkeypatch):
+    # the two lines of docs/beyond.md, run as written, from the build's folder
+    code = re.search(r"```python\n(.*?)```", (REPO / "docs" / "beyond.md").read_text(), re.S).group(1)
     assert len(code.strip().splitlines()) == 2
     monkeypatch.chdir(reference)
     scope = {}

@@ -199,8 +199,8 @@ def test_budget_prices_the_worst_case(paper):
     assert c["slowest_ratio"] == pytest.approx(max(f_n, 40.0), rel=1e-12)
 
 
-def test_readme_states_the_budget_as_the_code_has_it(paper):
-    # the README's budget table: each limit as in pipeline.budget, the paper's column as priced
+def test_the_docs_state_the_budget_as_the_code_has_it(paper):
+    # docs/actuator.md's budget table: each limit as in pipeline.budget, the paper's column as priced
     import re
 
     from pipeline import budget
@@ -215,7 +215,7 @@ def test_readme_states_the_budget_as_the_code_has_it(paper):
         sweep_frequencies_hz(exp, exp.stepped_sweep_step_Hz),
         paper.continuation,
     )
-    section = (REPO / "README.md").read_text().split("### Build budget", 1)[1]
+    section = (REPO / "docs" / "actuator.md").read_text().split("## Build budget", 1)[1]
     rows = re.findall(r"^\| [^|]+ \| ([0-9.e+]+) \| ([0-9.e+]+) \| `(\w+)` \|$", section, re.M)
     assert [float(r[0]) for r in rows] == [budget.BUDGETS[k] for k in budget.BUDGETS]
     for (_, paper_cost, _), k in zip(rows, budget.BUDGETS):

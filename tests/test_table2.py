@@ -123,3 +123,22 @@ def test_frequency_grids_share_frequencies():
     freqs, members = all_sweep_frequencies_hz(params.experiment)
     assert freqs.size == 59  # 1..30 by 0.5
     assert np.array_equal(freqs[members[1.0]], np.arange(1.0, 31.0))
+
+
+def test_the_readme_reads_table2_into_pandas(reference, monkeypatch, capsys):
+    # the README's three lines, run as written from a build's folder: one row per amplitude, the two models' crossings
+    import csv
+    import re
+
+    from conftest import REPO
+
+    block = re.search(r"^(    import pandas as pd\n(?:    .*\n)+)", (REPO / "README.md").read_text(), re.M).group(1)
+    code = "\n".join(line[4:] for line in block.splitlines())
+    monkeypatch.chdir(reference)
+    scope = {}
+    exec(code, scope)
+    rows = list(csv.DictReader((reference / "results" / "table2.csv").open()))
+    table = scope["t2"].pivot(index="amplitude_Nm", columns="model", values="reproduced_Hz")
+    for r in rows:
+        assert table.loc[float(r["amplitude_Nm"]), r["model"]] == float(r["reproduced_Hz"])
+    assert len(table) == len({r["amplitude_Nm"] for r in rows}) and "physical" in capsys.readouterr().out
