@@ -136,9 +136,16 @@ def test_numeric_df_rejects_non_positive_amplitude(paper):
         describing_function_numeric(paper.nsee.torque, [0.1, 0.0])
 
 
-def test_secant_stiffness(paper):
-    law = paper.nsee.law("exact")
-    assert secant_stiffness(law, 0.3) == pytest.approx(paper.nsee.torque(0.3) / 0.3, rel=1e-15)
+@pytest.mark.parametrize("name", ["exact", "maclaurin"])
+def test_secant_stiffness_is_the_mean_tangent_stiffness(paper, name):
+    # a second route: (1/A) times the integral of eq. (kns)'s stiffness over [0, A] (quadrature), for both laws;
+    # and as A -> 0 it vanishes as the law's theta^3 onset does, 3 times slower than the stiffness itself
+    law = paper.nsee.law(name)
+    for A in (1e-3, 0.05, 0.3, 0.8):
+        mean, _ = quad(lambda t: float(law.stiffness(np.array([t]))[0]), 0.0, A, epsabs=0.0, epsrel=1e-13)
+        assert secant_stiffness(law, A) == pytest.approx(mean / A, rel=1e-10), A
+    small = 1e-4
+    assert secant_stiffness(law, small) == pytest.approx(float(law.stiffness(np.array([small]))[0]) / 3, rel=1e-6)
 
 
 @settings(max_examples=60, deadline=None)

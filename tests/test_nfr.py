@@ -531,11 +531,23 @@ def test_drifting_steps_tend_to_the_harmonic_balance(reference):
     assert 1.0 <= rate / (hb["mean_stiffness_Nm_per_rad"][at] / 0.1) <= 2.0  # D_act = 0.1 N m s/rad
 
 
-def test_nfr_md_answers_the_steady_state_question(reference):
+def test_nfr_md_states_the_bandwidths_bandwidth_csv_holds(reference):
+    # the report is rendered from the results: per amplitude, its guaranteed and best-case bandwidth and the exact
+    # DF balance's pair are bandwidth.csv's values, to the digits printed
+    import csv
+
     text = (reference / "results" / "nfr.md").read_text()
-    assert "## The time domain against the harmonic balance" in text
-    assert "a drifting gain is a transient's, not a second steady state" in text
-    assert "every stable symmetric period-1 steady state" in text and "## Over every family found" in text
+    bw = {(r["amplitude_Nm"], r["method"]): r for r in csv.DictReader((reference / "results" / "bandwidth.csv").open())}
+    rows = [line.strip("|").split("|") for line in text.splitlines() if line.startswith("| ") and "**" in line]
+    assert len(rows) == len({a for a, _ in bw})
+    for cells in rows:
+        a, guaranteed, best, df = float(cells[0]), cells[4].strip(" *"), cells[5].strip(), cells[7].strip()
+        hb, exact = bw[repr(a), "multiharmonic"], bw[repr(a), "df_exact"]
+        assert float(guaranteed) == pytest.approx(float(hb["guaranteed_Hz"]), abs=0.005)
+        assert float(best) == pytest.approx(float(hb["best_case_Hz"]), abs=0.005)
+        assert [float(x) for x in df.split(" / ")] == pytest.approx(
+            [float(exact["guaranteed_Hz"]), float(exact["best_case_Hz"])], abs=0.005
+        )
 
 
 def test_a_fold_the_branch_passes_outside_the_range_is_where_it_lies():

@@ -124,10 +124,22 @@ def test_an_asymmetric_orbit_closes_in_the_exact_model_with_its_multipliers(pape
 
 
 def test_the_family_rejoins_the_symmetric_orbits_at_the_other_symmetry_breaking_point(family15, breaking):
-    assert family15["end"] == "rejoined" and family15["partner"] == 0
-    assert family15["omega"][-1] == breaking[1][2]
-    assert family15["rejoin_gap"] <= bs.REJOIN_RTOL * breaking[1][2]
-    assert list(family15["point"][[0, -1]]) == ["symmetry_breaking"] * 2
+    # from the family's coefficients, not its end flags: the asymmetric part (the even orders, the mean among them)
+    # grows from zero at the first point and falls back towards zero; on the pitchfork's parabola through its last
+    # two orbits (omega linear in the part's square) it vanishes at the other point the symmetric branch located
+    X, omega, H = family15["coefficients"], family15["omega"], family15["harmonics"]
+    even = np.array(
+        [np.linalg.norm(np.concatenate([x[2 * k : 2 * k + 2] for k in range(0, h, 2)])) for x, h in zip(X, H)]
+    )
+    inner = even[1:-1]
+    assert inner.min() > 0 and np.argmax(inner) not in (0, inner.size - 1)  # it rises, then falls
+    (w_a, w_b), (e_a, e_b) = omega[-3:-1], even[-3:-1] ** 2
+    w_zero = w_b - (w_b - w_a) * e_b / (e_b - e_a)
+    assert w_zero == pytest.approx(breaking[1][2], rel=1e-6)
+    # and the orbits it leaves and meets are the symmetric ones at the two points
+    for x, (problem, z, _) in ((X[0], breaking[0]), (X[-1], breaking[1])):
+        full, embedded = bs.embed_symmetric(problem, z)
+        assert np.linalg.norm(x[: embedded.size] - embedded) <= 1e-6 * np.linalg.norm(embedded)
 
 
 def test_asymmetric_families_of_the_paper_actuator(reference):

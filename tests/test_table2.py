@@ -89,12 +89,56 @@ def test_sweep_has_every_case_of_every_grid(small_results):
     assert set(phs["settled"]) <= {"true", "false"}
 
 
-def test_interpretations_cover_every_combination(small_results):
-    params, _, built = small_results
-    text = built["table2_interpretations.csv"]
-    rows = text.strip().splitlines()[1:]
-    variants = len(sweep.variants()) * 1 * len(GAIN_DEFINITIONS) * len(crossings.RULES)  # one grid
-    assert len(rows) == variants * len(params.experiment.torque_amplitudes_Nm)
+def test_interpretations_are_every_combination_the_sweeps_hold(small_results):
+    # the combinations, read from the sweep files themselves (their models, DF variants, grids, the gain columns, the
+    # rules), each once; and each first_below_after_peak crossing found again by a direct scan of its sweep
+    import csv
+    from itertools import product
+
+    params, out, built = small_results
+    rows = list(csv.DictReader(built["table2_interpretations.csv"].splitlines()))
+    cases = {
+        "physical": list(csv.DictReader((out / "fa_phs.csv").open())),
+        "describing_function": list(csv.DictReader((out / "fa_dfs.csv").open())),
+    }
+    variants = [("physical", "exact_law", "none")] + sorted(
+        {("describing_function", r["stiffness"], r["inversion"]) for r in cases["describing_function"]}
+    )
+    expected = {
+        (m, s_, i, g, float(grid), rule, float(a))
+        for (m, s_, i), g, rule in product(variants, GAIN_DEFINITIONS, crossings.RULES)
+        for grid in {r["grid_step_Hz"] for r in cases[m]}
+        for a in params.experiment.torque_amplitudes_Nm
+    }
+    keys = [
+        (
+            r["model"],
+            r["stiffness"],
+            r["inversion"],
+            r["gain_definition"],
+            float(r["grid_step_Hz"]),
+            r["crossing_rule"],
+            float(r["amplitude_Nm"]),
+        )
+        for r in rows
+    ]
+    assert len(keys) == len(set(keys)) and set(keys) == expected
+    from pipeline.vocabulary import GAIN_COLUMNS as column
+
+    for r in rows:
+        if r["crossing_rule"] != "first_below_after_peak":
+            continue
+        sweep_rows = sorted(
+            (float(c["freq_Hz"]), float(c[column[r["gain_definition"]]]))
+            for c in cases[r["model"]]
+            if float(c["amplitude_Nm"]) == float(r["amplitude_Nm"])
+            and c["grid_step_Hz"] == r["grid_step_Hz"]
+            and (r["model"] == "physical" or (c["stiffness"], c["inversion"]) == (r["stiffness"], r["inversion"]))
+        )
+        gains = [g for _, g in sweep_rows]
+        peak = gains.index(max(gains))
+        below = [f for k, (f, g) in enumerate(sweep_rows) if k > peak and g < 0]
+        assert float(r["reproduced_Hz"]) == below[0] if below else r["status"] != "found", r
 
 
 def test_without_the_papers_amplitudes_no_fit_is_made(small_results):
