@@ -177,6 +177,10 @@ REGRESSION = {
 }
 
 
+# Optional tables a REGRESSION case's params file carries besides (TOML source):
+# many_families sets its own continuation cap, as a user may.
+REGRESSION_TABLES = {"many_families": "\n[continuation]\nmax_families_per_amplitude = 2\n"}
+
 # The regression actuator that conftest's make-built `small` fixture uses.
 SMALL_BUILD = "torque_peak"
 # Survey actuators built in the tests too, beside the regression ones (none:

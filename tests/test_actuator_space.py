@@ -53,7 +53,7 @@ def _params_text(case):
     kind, name = case.split(":")
     if kind == "regression":
         _, actuator, extra = actuator_space.REGRESSION[name]
-        return actuator_space.small_toml_text(actuator, **extra)
+        return actuator_space.small_toml_text(actuator, **extra) + actuator_space.REGRESSION_TABLES.get(name, "")
     return actuator_space.small_toml_text(actuator_space.stored()[int(name[1:])])
 
 
@@ -349,7 +349,7 @@ def test_families_beyond_the_cap_are_recorded_not_dropped(built):
     nfr = (results / "nfr.md").read_text()
     assert capped_any == ("status `capped`" in nfr)
     if "many_families" in params.source:
-        assert capped_any  # the case exists to meet the cap
+        assert capped_any and cap == 2  # the case exists to meet the cap its own file sets
 
 
 def test_reports_have_no_bare_nan(built):

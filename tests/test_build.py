@@ -76,24 +76,6 @@ def test_each_stage_prints_one_line(small_run):
         assert sum(bool(re.search(rf"/results/{re.escape(name)}(,| in )", line)) for line in lines) == 1, (name, lines)
 
 
-def test_touching_params_rebuilds_exactly_its_dependents(reference, tmp_path):
-    # A copy of a finished build, with its params file older than every output.
-    out = tmp_path / "out"
-    shutil.copytree(reference, out)  # keeps modification times
-    params = tmp_path / "p.toml"
-    shutil.copy(PAPER_TOML, params)
-    past = min(p.stat().st_mtime for p in (out / "results").iterdir()) - 5
-    os.utime(params, (past, past))
-    assert make("-q", "all", f"PARAMS={params}", f"OUT={out}", check=False).returncode == 0
-    future = time.time() + 5
-    os.utime(params, (future, future))
-    rebuilt = make("-n", "all", f"PARAMS={params}", f"OUT={out}").stdout
-    ran = sorted(re.findall(r"forkserver\.py -m ([\w.]+)", rebuilt))
-    assert [m for m in ran if not m.startswith("pipeline.figures.")] == STAGES
-    # every figure stage depends on the params file too
-    assert [m for m in ran if m.startswith("pipeline.figures.")] == FIGURE_STAGES
-
-
 def test_other_params_go_to_other_out(small, reference):
     # A different experiment on the same actuator writes every result anew.
     _, out = small

@@ -71,6 +71,23 @@ def imported_at_run_time(tmp_path_factory):
     return found
 
 
+@pytest.mark.parametrize("module", ["pipeline/crossings.py", "pipeline/describing.py", "pipeline/figures/style.py"])
+def test_editing_a_module_rebuilds_exactly_the_stages_that_import_it(reference, imported_at_run_time, module):
+    # make -n -W (as if the module were just edited, nothing touched) on a finished build: the stages it runs are
+    # those whose run-time imports hold the module, found by running them, and the indexes (they list every module)
+    proc = subprocess.run(
+        ["make", "--no-print-directory", "-C", str(REPO), "-n", "-W", module, "all", f"OUT={reference}"],
+        capture_output=True,
+        text=True,
+        env=make_env(),
+    )
+    assert proc.returncode == 0, proc.stderr
+    ran = set(re.findall(r"forkserver\.py -m ([\w.]+)", proc.stdout))
+    importers = {m for m, files in imported_at_run_time.items() if module in files}
+    indexes = {s.module for s in graph.stages() if s.index}
+    assert importers and ran == importers | indexes, sorted(ran ^ (importers | indexes))
+
+
 def _make_rules(out):
     """{target: (normal prerequisites, order-only prerequisites)} from make's database."""
     db = make("-pqR", f"OUT={out}", "all", check=False).stdout
