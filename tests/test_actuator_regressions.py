@@ -6,8 +6,9 @@ capped. Each is built in process, on the smaller experiment of
 tests/actuator_space.py's REGRESSION (the full files are built by
 ``tests/actuator_space.py build``), and held to every check of
 tests/test_actuator_space.py that takes a build: the same functions, run
-on these builds. They are a module of their own so that pytest-xdist runs
-them beside that module's builds, not after them.
+on these builds. They are a module of their own, named to be collected
+first, so that pytest-xdist (one module to a worker) runs them beside that
+module's builds, at the start, not after the rest.
 """
 
 import inspect
