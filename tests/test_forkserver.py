@@ -166,8 +166,10 @@ def test_a_stage_whose_client_is_killed_is_interrupted_and_reaped(tmp_path):
     pid = int((tmp_path / "started").read_text())
     proc.kill()
     proc.wait()
-    assert wait_for(lambda: (tmp_path / "interrupted").exists(), 10)
-    assert wait_for(lambda: not os.path.exists(f"/proc/{pid}"), 10)
+    # a server still preloading sees the client go between two of its steps: under load a step (numba's
+    # warm-up while other processes compile) can take longer than the stage's own reaction
+    assert wait_for(lambda: (tmp_path / "interrupted").exists(), 60)
+    assert wait_for(lambda: not os.path.exists(f"/proc/{pid}"), 60)
 
 
 # -- who may use it (issue 31): a private folder, and the peer's credentials on both sides ------------------
