@@ -125,9 +125,8 @@ def switch(full, z, omega, parity):
     """
     _, R_x, _ = mh.residual(full, z, omega)
     _, s, Vt = np.linalg.svd(R_x)
-    ratio = float(
-        s[-1] / s[-2]
-    )  # the null direction against the next: the largest grows with the orders' J k^2 omega^2
+    # the null direction against the next: the largest grows with the orders' J k^2 omega^2
+    ratio = float(s[-1] / s[-2])
     phi = Vt[-1]
     if ratio > NULL_RTOL or np.linalg.norm(part(full, phi, parity)) < 1 - NULL_RTOL:
         raise RuntimeError(

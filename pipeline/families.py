@@ -46,7 +46,7 @@ def from_record(params, record):
 
 def capped_note(cap):
     """The ``note`` of a bifurcation point whose family the params' cap left uncontinued."""
-    return f"not continued: continuation.max_families_per_amplitude = {cap} families at this amplitude were"
+    return f"not continued: continuation.max_families_per_amplitude = {cap} was reached at this amplitude"
 
 
 def mean_deflection(X):

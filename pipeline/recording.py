@@ -551,9 +551,8 @@ def write(params, results, path):
             for model, cases in (("physical", phys), ("describing_function", dfs))
             for (a, f), trace in cases.items()
         }
-        traces.update(
-            {key: trace for key, trace in sweep.items() if key not in traces}
-        )  # a trace case keeps its finer sampling
+        # a trace case keeps its finer sampling
+        traces.update({key: trace for key, trace in sweep.items() if key not in traces})
         for (model, a, f), trace in traces.items():
             path_ = case_path(model, a, f)
             # each value as a list of one: rerun converts a list to arrow at once, and a bare scalar only after a failed try

@@ -37,9 +37,8 @@ def rk4_step(rhs, state, h):
     # few cases for many steps, where this overhead is what a step costs
     h2, h6 = 0.5 * h, h / 6.0
     k1 = rhs(STAGES[0], *state)
-    k2 = rhs(
-        STAGES[1], *[y + h2 * k for y, k in zip(state, k1)]
-    )  # zip stops at the state: no stage values of the integrands
+    # zip stops at the state: no stage values of the integrands
+    k2 = rhs(STAGES[1], *[y + h2 * k for y, k in zip(state, k1)])
     k3 = rhs(STAGES[2], *[y + h2 * k for y, k in zip(state, k2)])
     k4 = rhs(STAGES[3], *[y + h * k for y, k in zip(state, k3)])
     weighted = [h6 * (a + 2 * b + 2 * c + d) for a, b, c, d in zip(k1, k2, k3, k4)]

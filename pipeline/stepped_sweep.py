@@ -333,9 +333,8 @@ def traces_array(params, traces):
     for i, a in enumerate(params.experiment.torque_amplitudes_Nm):
         for d, direction in enumerate(SWEEP_DIRECTIONS):
             tr = traces[(a, direction)]
-            keep = slice(
-                None, None, RUN_SAMPLES_PER_PERIOD // TRACE_SAMPLES_PER_PERIOD
-            )  # each run starts on a period end: the kept samples stay evenly spaced
+            # each run starts on a period end: the kept samples stay evenly spaced
+            keep = slice(None, None, RUN_SAMPLES_PER_PERIOD // TRACE_SAMPLES_PER_PERIOD)
             blocks.append(
                 np.column_stack([np.full(tr["t_s"][keep].size, 2 * i + d)] + [tr[k][keep] for k in SWEEP_TRACE_COLUMNS])
             )

@@ -163,9 +163,8 @@ def build_in_process(cases, tmp_path_factory, findings):
             Path(args[1]).mkdir(parents=True, exist_ok=True)
             with contextlib.redirect_stdout(io.StringIO()):
                 stage.main(lambda p: report.render(list(findings.values()), p), args)
-        jobs.append(
-            [c for c in commands if c[0] not in ("derivations.report", "derivations.findings")]
-        )  # SymPy's findings: the session's
+        # SymPy's findings: the session's
+        jobs.append([c for c in commands if c[0] not in ("derivations.report", "derivations.findings")])
         out[case] = (params_mod.load(path), root / "out" / "results", root / "out" / "paper_figs")
     _run_builds(jobs)
     return out

@@ -87,6 +87,5 @@ def test_backbones_csv_is_consistent(reference, paper):
     assert set(c["status"]) == {"ok"}
     assert c["deflection_rad"][-1] == pytest.approx(paper.nsee.peak_deflection, rel=1e-12)
     np.testing.assert_allclose(c["freq_hb_Hz"], c["freq_exact_Hz"], rtol=1e-8)
-    assert np.all(
-        np.diff(c["freq_exact_Hz"][: c["freq_exact_Hz"].argmax() + 1]) > 0
-    )  # hardening, then the softening before the peak
+    # hardening, then the softening before the peak
+    assert np.all(np.diff(c["freq_exact_Hz"][: c["freq_exact_Hz"].argmax() + 1]) > 0)

@@ -199,9 +199,8 @@ def test_a_module_whose_bytes_changed_is_parsed_not_read_from_the_cache(tmp_path
     [s.module for s in graph.stages()]
     + ["pipeline.view", "pipeline.inverse_design", "pipeline.params", "pipeline.bench"],
 )
-@pytest.mark.filterwarnings(
-    "ignore:.*found in sys.modules after import of package:RuntimeWarning"
-)  # runpy, on a module other tests imported
+# runpy, on a module other tests imported
+@pytest.mark.filterwarnings("ignore:.*found in sys.modules after import of package:RuntimeWarning")
 def test_every_entry_point_has_help(module, monkeypatch, capsys):
     # argparse everywhere: --help names the command and says what it does
     import runpy

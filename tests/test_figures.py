@@ -38,10 +38,11 @@ def test_every_manifest_file_is_a_valid_figure_or_table(reference, manifest):
                 assert data[:8] == b"\x89PNG\r\n\x1a\n", name
                 width = struct.unpack(">I", data[16:20])[0]
                 assert width >= PAPER_WIDTH_IN * PNG_DPI_MIN, (name, width)
+                # 205 pt wide at a round dpi
                 assert abs(width - round(width / PAPER_WIDTH_IN / 10) * 10 * PAPER_WIDTH_IN) < 2, (
                     name,
                     width,
-                )  # 205 pt wide at a round dpi
+                )
         for result in entry["results"]:
             assert (reference / "results" / result).exists(), (label, result)
 
@@ -224,9 +225,8 @@ def test_a_pdf_embeds_each_font_once():
     buffer = io.BytesIO()
     fig.savefig(buffer, format="pdf")
     style.plt.close(fig)
-    subsets = set(
-        re.findall(rb"/BaseFont /([A-Z]{6})\+([\w-]+)", buffer.getvalue())
-    )  # a Type 0 font and its CID font name it alike
+    # a Type 0 font and its CID font name it alike
+    subsets = set(re.findall(rb"/BaseFont /([A-Z]{6})\+([\w-]+)", buffer.getvalue()))
     assert sorted(name for _, name in subsets) == [b"DejaVuSans", b"DejaVuSans-Oblique"], subsets
 
 

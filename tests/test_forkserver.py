@@ -269,10 +269,11 @@ def test_another_users_listener_at_the_socket_gets_nothing(tmp_path, shared_tmp)
         os.kill(pid, signal.SIGKILL)
         os.waitpid(pid, 0)
     assert proc.returncode == 0 and "not using the fork server" in proc.stderr and "uid" in proc.stderr, proc.stderr
+    # it saw a connection at most, and nothing on it
     assert report.read_text() in (
         "",
         "connection: 0 bytes, 0 ancillary\n",
-    )  # it saw a connection at most, and nothing on it
+    )
     direct = tmp_path / "direct"
     direct.mkdir()
     assert _run("pipeline.laws", [PAPER_TOML, direct], forkserver=False).returncode == 0

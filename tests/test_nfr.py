@@ -450,9 +450,8 @@ def test_the_branch_under_a_fold_above_the_range_is_traced(tmp_path):
     run = simulate(
         pa.nsee, pa.actuator, np.array([16.0]), np.array([2 * np.pi * 36.0]), None, 1e-9, 30.0, physical=True
     )
-    lower = (b.piece == 1) & (
-        b.tangent_omega > 0
-    )  # the lower branch of the second piece, from the jump-up fold to the top
+    # the lower branch of the second piece, from the jump-up fold to the top
+    lower = (b.piece == 1) & (b.tangent_omega > 0)
     at = np.flatnonzero(lower)[np.argmin(np.abs(b.omega[lower] - 2 * np.pi * 36.0))]
     x = mh.solve_fixed_frequency(b.problem, b.coefficients[at], 2 * np.pi * 36.0)
     assert mh.gain_rms(b.problem, x[None])[0] == pytest.approx(run.gain_steady[0], rel=1e-3)

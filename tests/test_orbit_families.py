@@ -285,9 +285,8 @@ DOUBLING_AMPLITUDE = 40.0
 def doubling(tmp_path_factory):
     """(params, the asymmetric family that doubles its period, the 1:2 family born at its first doubling, the doublings)."""
     pa = survey_params(DOUBLING_ACTUATOR, tmp_path_factory.mktemp("doubling"))
-    pa = replace(
-        pa, experiment=replace(pa.experiment, sweep_freq_min_Hz=12.5, sweep_freq_max_Hz=23.0)
-    )  # around the family
+    # around the family
+    pa = replace(pa, experiment=replace(pa.experiment, sweep_freq_min_Hz=12.5, sweep_freq_max_Hz=23.0))
     _, _, orbits = nfr_branches.multiharmonic_rows(pa, DOUBLING_AMPLITUDE)
     sb = [families.from_record(pa, r) for r in orbits["bifurcation_points"] if r["kind"] == "symmetry_breaking"]
     omega_range = (2 * np.pi * 12.5, 2 * np.pi * 23.0)
@@ -331,9 +330,8 @@ def test_the_one_two_family_is_born_and_ends_at_period_doublings(doubling):
         doublings[1][2] / (2 * np.pi), rel=1e-12
     )
     middle = len(f) // 2
-    assert (
-        np.linalg.norm(bs.part(sub["problem"], sub["coefficients"][middle], 1)) > 1e-3 * sub["problem"].x_ref
-    )  # a 1:2 orbit
+    # a 1:2 orbit
+    assert np.linalg.norm(bs.part(sub["problem"], sub["coefficients"][middle], 1)) > 1e-3 * sub["problem"].x_ref
 
 
 def test_a_one_two_orbit_closes_after_two_periods_with_its_multipliers(doubling):

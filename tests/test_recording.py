@@ -142,9 +142,8 @@ def test_stepped_sweeps_are_recorded_as_in_results(paper, reference, recording):
             f_steps = np.array([r[0] for r in _column(batches, "scalars") if r is not None])
             order = np.argsort(t_steps, kind="stable")
             t_lane = lane[:, 1 + SWEEP_TRACE_COLUMNS.index("t_s")]
-            at = (
-                np.searchsorted(t_steps[order], t_lane * (1 + 1e-9), side="right") - 1
-            )  # the last change at or before each sample
+            # the last change at or before each sample
+            at = np.searchsorted(t_steps[order], t_lane * (1 + 1e-9), side="right") - 1
             np.testing.assert_allclose(f_steps[order][at], lane[:, 1 + SWEEP_TRACE_COLUMNS.index("freq_Hz")], rtol=1e-6)
     assert "/nfr" in chunks
 

@@ -32,9 +32,8 @@ def damper(ax, x0, x1, y, height=0.16):
     w = 0.35 * (x1 - x0)  # cylinder length
     c0, c1 = xm - w / 2, xm + w / 2
     ax.plot([x0, c0], [y, y], **LINE)  # rod to the cylinder's closed end
-    ax.plot(
-        [c1, c0, c0, c1], [y + height / 2, y + height / 2, y - height / 2, y - height / 2], **LINE
-    )  # open towards x1
+    # open towards x1
+    ax.plot([c1, c0, c0, c1], [y + height / 2, y + height / 2, y - height / 2, y - height / 2], **LINE)
     piston = c0 + 0.6 * w
     ax.plot([piston, piston], [y - 0.38 * height, y + 0.38 * height], color="k", linewidth=1.6)
     ax.plot([piston, x1], [y, y], **LINE)

@@ -34,11 +34,12 @@ BLUE, GREEN, VERMILLION, SKY, PURPLE, ORANGE, YELLOW = (
     "#E69F00",
     "#F0E442",
 )
+# by nu, in increasing order (a 1:2, 1:3 and 1:4 family at most in one plot)
 SUBHARMONIC_COLOURS = (
     PURPLE,
     ORANGE,
     YELLOW,
-)  # by nu, in increasing order (a 1:2, 1:3 and 1:4 family at most in one plot)
+)
 FOLDS = {
     "multiharmonic": dict(color="k", linewidth=1.1, linestyle="-", label="folds, harmonic bal."),
     "df_exact": dict(color=BLUE, linewidth=0.8, linestyle=(0, (4, 2)), label="folds, DF bal., exact"),

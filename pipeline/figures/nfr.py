@@ -47,11 +47,12 @@ STYLES = {
         color=VERMILLION, linewidth=0.9, dashes=(1.5, 1.5, 4, 1.5), label=f"DF bal., eq. {style.eq('df')}"
     ),
 }
+# the exact-law DF over the harmonic balance it nearly equals
 DRAW_ORDER = (
     "df_maclaurin",
     "multiharmonic",
     "df_exact",
-)  # the exact-law DF over the harmonic balance it nearly equals
+)
 SWEEPS = {"up": ("^", ORANGE, "sweep up"), "down": ("v", SKY, "sweep down")}
 
 
