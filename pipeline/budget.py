@@ -8,7 +8,7 @@ of duration t costs in proportion to the cycles of that motion it covers,
 max(t, 2/f) max(f, f_n) (two input periods at least: eq. (gain)'s window).
 The budgets below bound the worst case, in which no case settles before
 its time limit; pipeline.params rejects a file over any of them with one
-line naming the key to change. README ("Build budget") states the rule.
+line naming the key to change. docs/actuator.md ("Build budget") states the rule.
 
 The harmonic balance finds its work as it goes: every bifurcation point
 of the symmetric orbit and of the families born there can start another
@@ -16,7 +16,9 @@ family. Its price is capped rather than predicted: at most
 ``max_families_per_amplitude`` families of each kind per amplitude (the
 params file's [continuation] table, FAMILIES_PER_AMPLITUDE by default),
 each of at most FAMILY_POINTS continuation points, and the points of all
-of them together are held to a budget like the time domain's.
+of them together are held to a budget like the time domain's. The
+families through runs from rest (pipeline.subharmonics, at most its
+MAX_FAMILIES per amplitude and period count) are bounded there, not here.
 """
 
 import numpy as np

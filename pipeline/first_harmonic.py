@@ -410,8 +410,8 @@ def response_curve(law, J, D, A_tau, phi=None):
             phi[i + 1],
             FOLD_XTOL,
         )
-        if p is None:  # the root leaves the static range between the samples: the fold to the phase grid's step
-            p = phi[i + int(abs(slope[i + 1]) < abs(slope[i]))]
+        if p is None:  # the root leaves the static range between the samples: two pieces there, not a fold
+            continue
         a = float(_amplitude_between(law, J, D, A_tau, p, phi[i : i + 2], A[i : i + 2])[0])
         w = float(frequency(J, D, A_tau, a, p))
         kind = "jump_down" if slope[i] > 0 else "jump_up"
@@ -565,7 +565,9 @@ def _with_hidden_gaps(law, J, D, A):
     a curve drawn through those samples would join two different pieces of
     it. Each interior local minimum of the sampled discriminant is refined
     (bounded Brent); a negative minimum puts its A into the grid, where the
-    roots are NaN and the runs of fold_curve stop.
+    roots are NaN and the runs of fold_curve stop. A dip that leaves no
+    local minimum among the samples (inside a monotone run of them) is not
+    found: the grid must be fine enough to show a gap's neighbourhood.
     """
     disc = fold_roots(law, J, D, A)["discriminant"]
     dips = np.flatnonzero((disc[1:-1] > 0) & (disc[1:-1] <= disc[:-2]) & (disc[1:-1] <= disc[2:])) + 1

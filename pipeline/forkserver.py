@@ -89,6 +89,7 @@ _FDS = 3  # stdin, stdout, stderr
 _FD_SIZE = struct.calcsize("i")  # a file descriptor in SCM_RIGHTS
 _FORWARDED = (signal.SIGINT, signal.SIGTERM, signal.SIGHUP, signal.SIGQUIT)
 _SUN_PATH = 108  # bytes of a Unix socket's path, its terminating NUL included (Linux)
+THREAD_JOIN_S = 600.0  # longest wait for each of a stage's threads at its end (_leave_as_the_interpreter_does)
 
 
 class Impostor(Exception):
@@ -382,17 +383,24 @@ def _warm_numba():
 
 def _receive(conn):
     """(request, fds) of one client, or None."""
-    head, fds, _, _ = conn.recvmsg(8, socket.CMSG_SPACE(_FDS * _FD_SIZE))
-    if len(head) < 8:
-        return None
-    for level, kind, data in fds:
+    head, ancillary, _, _ = conn.recvmsg(8, socket.CMSG_SPACE(_FDS * _FD_SIZE))
+    fds = []
+    for level, kind, data in ancillary:
         if level == socket.SOL_SOCKET and kind == socket.SCM_RIGHTS:
             fds = list(struct.unpack(f"{len(data) // _FD_SIZE}i", data[: len(data) - len(data) % _FD_SIZE]))
-            break
-    else:
+    try:
+        body = _recv_exact(conn, struct.unpack("!Q", head)[0]) if len(head) == 8 else None
+    except OSError:  # the client left while it sent
+        body = None
+    try:
+        request = marshal.loads(body) if body is not None and len(fds) == _FDS else None
+    except (EOFError, ValueError, TypeError):
+        request = None
+    if request is None:  # a bad request: its descriptors are not kept (a later stage would inherit them)
+        for fd in fds:
+            os.close(fd)
         return None
-    body = _recv_exact(conn, struct.unpack("!Q", head)[0])
-    return (marshal.loads(body), fds) if body is not None and len(fds) == _FDS else None
+    return request, fds
 
 
 def _become_stage(request, fds, ready):
@@ -442,14 +450,23 @@ def _leave_as_the_interpreter_does():
 
     Finalising itself (tearing down every module imported) is skipped: for
     an interpreter that holds SymPy, matplotlib and numba it takes longer
-    than many stages run, and the kernel frees the memory at once.
+    than many stages run, and the kernel frees the memory at once. The
+    threads are joined through threading's public API, which cannot run
+    the hooks it keeps for executors: a worker of an executor the stage
+    left without shutdown() would wait for work for ever, so each thread
+    is waited for THREAD_JOIN_S at most, and one still running is named on
+    stderr and left (the stages shut theirs down).
     """
     import threading
 
     main = threading.main_thread()
     for thread in threading.enumerate():
         if thread is not main and not thread.daemon:
-            thread.join()
+            thread.join(THREAD_JOIN_S)
+            if thread.is_alive():
+                sys.stderr.write(
+                    f"fork server: the stage's thread {thread.name!r} still runs after {THREAD_JOIN_S:g} s: not waited for\n"
+                )
     EXIT_FUNCTIONS.run()
     for f in (sys.stdout, sys.stderr):
         try:
@@ -619,7 +636,11 @@ class _Stages:
             elif r in conns:
                 if self.clients.get(conns[r]) is not r:
                     continue  # its stage ended earlier in this round, and _end closed it
-                if not r.recv(1):  # the client is gone (killed): interrupt the stage as Ctrl-C would
+                try:
+                    gone = not r.recv(1)
+                except OSError:  # reset: a client that died with the reply unread
+                    gone = True
+                if gone:  # the client is gone (killed): interrupt the stage as Ctrl-C would
                     r.close()
                     self.clients[conns[r]] = None
                     os.kill(conns[r], signal.SIGINT)

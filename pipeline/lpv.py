@@ -26,7 +26,7 @@ from pipeline.linear_sea import transfer_function
 from pipeline.vocabulary import PAPER_DF
 
 WRITES = {
-    "lpv.json": "eq. (23) as state-space matrices (A, B, C, D; x = theta, theta-dot, input tau_act, output tau_hb) at each DF amplitude of a grid covering the params amplitudes, the scheduling map A(A_tau) of eq. (22), units; loads into python-control in two lines (README)",
+    "lpv.json": "eq. (23) as state-space matrices (A, B, C, D; x = theta, theta-dot, input tau_act, output tau_hb) at each DF amplitude of a grid covering the params amplitudes, the scheduling map A(A_tau) of eq. (22), units; loads into python-control in two lines (docs/beyond.md)",
     "lpv_bode.csv": "magnitude and phase of every grid point of `lpv.json`, 0.1-100 Hz",
 }
 READS = ()

@@ -36,7 +36,7 @@ from pipeline.vocabulary import BRANCH_METHODS, PAPER_DF, POINT_STATUSES
 
 WRITES = {
     "folds.csv": "per amplitude and method (`df_maclaurin`, `df_exact`, `multiharmonic`, `sweep_up`, `sweep_down`, `from_rest`): `jump_down_Hz`, `jump_up_Hz`, each with its status (`found`; `none_in_range`; `above_range`/`below_range`: the branch leaves the sweep range there and comes back; `torque_peak`: the branch reaches the torque-peak deflection first; `not_applicable`; `not_found`)",
-    "bandwidth.csv": "per amplitude and balance: the guaranteed and the best-case steady-state 0 dB bandwidth, each with its status (as in `folds.csv`, and `no_stable_state`; `torque_peak` keeps the value of the states inside the static range), and for the harmonic balance the guaranteed bandwidth over every orbit family found (`every_family_Hz`, `every_family_status`: `holds`, no stable asymmetric or subharmonic state under it is below 0 dB; `lowered`, the lowest frequency of one that is; the guaranteed bandwidth's status where it has none; `not_applicable` for the DF balances)",
+    "bandwidth.csv": "per amplitude and balance: the guaranteed and the best-case steady-state 0 dB bandwidth, each with its status (as in `folds.csv`, and `no_stable_state`; `torque_peak` keeps the value of the states inside the static range), and for the harmonic balance the guaranteed bandwidth over every orbit family found (`every_family_Hz`, `every_family_status`: `holds`, no stable asymmetric or subharmonic state under it is below 0 dB; `holds_continued`, the same over the families continued, where the build's cap left some uncontinued (`capped` in the ranges tables); `lowered`, the lowest frequency of one that is; the guaranteed bandwidth's status where it has none; `not_applicable` for the DF balances)",
     "nfr.md": "the steady-state bandwidth at each amplitude (guaranteed and best case), the hysteresis band, what lies outside the computed range and what to change, every method's folds, the backbone curves against the paper's natural frequency, where higher harmonics and symmetry breaking matter",
 }
 READS = (
@@ -359,7 +359,11 @@ def build(params, results):
     for r in rows:
         for m in BRANCH_METHODS:
             (g, g_s), (b, b_s) = r["bw"][m]
-            every = every_family(r, asym, subharmonics) if m == "multiharmonic" else (math.nan, "not_applicable")
+            every = (
+                every_family(r, asym, subharmonics, capped_amplitudes(asym_ranges, sub_ranges))
+                if m == "multiharmonic"
+                else (math.nan, "not_applicable")
+            )
             for k, v in zip(bw, (r["a"], m, g, g_s, b, b_s, *every)):
                 bw[k].append(v)
     return {
@@ -732,11 +736,13 @@ def _asymmetric(points, ranges, rows):
         "",
         "`rejoined`: the family returns to the symmetric orbits on another of their symmetry-breaking points (the gap is between that point and the crossing extrapolated from the family's last two orbits on the pitchfork's parabola).",
         "",
-        *capped_sentence(ranges, "symmetry-breaking"),
+        *capped_sentence(
+            ranges, "symmetry-breaking", "from the highest frequency down, nearest the primary resonance first"
+        ),
     ]
 
 
-def capped_sentence(ranges, kind):
+def capped_sentence(ranges, kind, order):
     """The sentence on a ranges table's ``capped`` rows: how many points per amplitude were not continued, and the key to raise; none if there are none."""
     capped = ranges["status"] == "capped"
     if not capped.any():
@@ -746,7 +752,7 @@ def capped_sentence(ranges, kind):
         for a in np.unique(ranges["amplitude_Nm"][capped])
     )
     return [
-        f"Not continued ({int(capped.sum())} {kind} points, status `capped`): the build budget continues at most `continuation.max_families_per_amplitude` families per amplitude, those born nearest the primary resonance first ({per}). The families they would start are not searched: raise the key in the params file's `[continuation]` table to search them.",
+        f"Not continued ({int(capped.sum())} {kind} points, status `capped`): the build budget continues at most `continuation.max_families_per_amplitude` families per amplitude, tried {order} ({per}). The families they would start are not searched: raise the key in the params file's `[continuation]` table to search them.",
         "",
     ]
 
@@ -766,13 +772,15 @@ def _family_checks(asym, subharmonics):
     return L
 
 
-def every_family(row, asym, subharmonics):
+def every_family(row, asym, subharmonics, capped=()):
     """(frequency [Hz], status) of the guaranteed bandwidth over every orbit family found, at one amplitude.
 
-    The harmonic balance's guaranteed bandwidth ("holds"), or the lowest
-    frequency under it of a stable asymmetric or subharmonic state below
-    0 dB ("lowered": up to there every stable state found transmits at
-    least 0 dB); the guaranteed bandwidth's own status where it has none.
+    The harmonic balance's guaranteed bandwidth ("holds"; "holds_continued"
+    where the amplitude is one of ``capped``, whose families the build's cap
+    left partly uncontinued), or the lowest frequency under it of a stable
+    asymmetric or subharmonic state below 0 dB ("lowered": up to there every
+    stable state found transmits at least 0 dB); the guaranteed bandwidth's
+    own status where it has none.
     """
     (g, status), _ = row["bw"]["multiharmonic"]
     if status != "found":
@@ -784,7 +792,14 @@ def every_family(row, asym, subharmonics):
         for table in (asym, subharmonics)
     ]
     low = np.concatenate(low)
-    return (float(low.min()), "lowered") if low.size else (g, "holds")
+    if low.size:
+        return float(low.min()), "lowered"
+    return g, "holds_continued" if row["a"] in capped else "holds"
+
+
+def capped_amplitudes(*ranges):
+    """The amplitudes [N m] at which a ranges table has a ``capped`` row."""
+    return {float(a) for r in ranges for a in r["amplitude_Nm"][r["status"] == "capped"]}
 
 
 def _over_every_family(rows, asym, subharmonics, asym_ranges, sub_ranges):
@@ -861,7 +876,11 @@ def _subharmonics(points, ranges, rows):
         "",
         "A stable subharmonic state with a gain below 0 dB under the guaranteed bandwidth would lower it; the last column counts them. `rejoined`: the 1:2 family returns to the orbit it doubled at another period-doubling point; `closed`: an isola, bounded by its folds.",
         "",
-        *capped_sentence(ranges, "period-doubling"),
+        *capped_sentence(
+            ranges,
+            "period-doubling",
+            "the symmetric orbit's first, then each asymmetric family's, each orbit's from the highest frequency down",
+        ),
     ]
 
 

@@ -8,7 +8,9 @@ Two sources, per torque amplitude:
   onto the balance at half the input frequency (pipeline.branch_switching),
   continued until it returns to the orbit it doubled; at most the params'
   continuation.max_families_per_amplitude of them per amplitude, over
-  every orbit doubled in turn (branch_switching.from_points says which),
+  every orbit doubled in turn, the symmetric orbit first, then the
+  asymmetric families in their order (branch_switching.from_points says
+  which of one orbit's points),
   the points left being rows of status ``capped``;
 - **from rest**: for each nu > 1 at which runs from rest settle on an orbit
   repeating after nu input periods (fa_phs.csv, ``steady_periods``) and
@@ -124,7 +126,14 @@ def build(params, results):
     covered = {}  # (amplitude, nu): [(from_Hz, to_Hz)] of the families found
     cap = params.continuation.max_families_per_amplitude
     left = {}  # amplitude: families it may still start at period doublings
-    for (a, origin), starts in sorted(_doubling_starts(params, symmetric, asymmetric).items()):
+
+    # per amplitude the symmetric orbit first, then the asymmetric families in their order: the cap, where it binds,
+    # leaves out the doublings of the orbits farthest from the primary one
+    def primary_first(item):
+        (a, origin), _ = item
+        return a, origin != "symmetric", int(origin.split()[-1]) if origin != "symmetric" else 0
+
+    for (a, origin), starts in sorted(_doubling_starts(params, symmetric, asymmetric).items(), key=primary_first):
         left.setdefault(a, cap)
         for i, fam in branch_switching.from_points(
             starts, "period_doubling", omega_range, params.nsee.peak_deflection, left[a]

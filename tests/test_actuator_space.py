@@ -347,7 +347,7 @@ def test_families_beyond_the_cap_are_recorded_not_dropped(built):
         assert np.sum(doubled & (sub["amplitude_Nm"] == a) & (sub["status"] != "capped")) <= cap
     nfr = (results / "nfr.md").read_text()
     assert capped_any == ("status `capped`" in nfr)
-    if "many_families" in params.source:
+    if "regression_many_families" in params.source:  # the REGRESSION case, built in process
         assert capped_any and cap == 2  # the case exists to meet the cap its own file sets
 
 

@@ -76,7 +76,22 @@ def test_editing_a_module_rebuilds_exactly_the_stages_that_import_it(reference, 
     # make -n -W (as if the module were just edited, nothing touched) on a finished build: the stages it runs are
     # those whose run-time imports hold the module, found by running them, and the indexes (they list every module)
     proc = subprocess.run(
-        ["make", "--no-print-directory", "-C", str(REPO), "-n", "-W", module, "all", f"OUT={reference}"],
+        # -o: make would remake its included graph even under -n, and the graph is not what is asked
+        [
+            "make",
+            "--no-print-directory",
+            "-C",
+            str(REPO),
+            "-n",
+            "-W",
+            module,
+            "-o",
+            "build/graph.mk",
+            "-o",
+            "build/graph_cache.json",
+            "all",
+            f"OUT={reference}",
+        ],
         capture_output=True,
         text=True,
         env=make_env(),

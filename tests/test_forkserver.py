@@ -339,7 +339,8 @@ def test_a_socket_folder_others_may_enter_is_refused(tmp_path, shared_tmp):
 
 def test_the_server_lives_in_a_private_folder_and_leaves_no_socket(tmp_path, shared_tmp):
     # a server of its own: its socket is a file in a mode-0700 folder of this user's, removed when it idles out
-    env = dict(_stage_env(shared_tmp), NSEA_FORKSERVER_IDLE_S="1")
+    env = dict(_stage_env(shared_tmp), NSEA_FORKSERVER_IDLE_S="5")
+    path = _address(env)
     out = tmp_path / "out"
     out.mkdir()
     proc = subprocess.run(
@@ -353,7 +354,6 @@ def test_the_server_lives_in_a_private_folder_and_leaves_no_socket(tmp_path, sha
     folder = shared_tmp / "nsea-forkserver"
     st = os.lstat(folder)
     assert st.st_uid == os.getuid() and st.st_mode & 0o777 == 0o700
-    path = _address(env)
     assert os.path.dirname(path) == str(folder) and os.path.exists(path)
     deadline = time.monotonic() + 30
     while os.path.exists(path) and time.monotonic() < deadline:
