@@ -216,6 +216,24 @@ def _as_nobody_listen(path, report):
     return pid
 
 
+def _laws_through_the_client(env, out):
+    """pipeline.laws into ``out``, run as make runs a stage (the client, from the repository's folder) under ``env``."""
+    return subprocess.run(
+        [str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", "pipeline.laws", str(PAPER_TOML), str(out)],
+        cwd=REPO,
+        capture_output=True,
+        text=True,
+        env=env,
+    )
+
+
+def _report_file(path):
+    """An empty file ``path`` that user nobody may append to."""
+    path.touch()
+    os.chmod(path, 0o666)
+    return path
+
+
 def _stage_env(runtime):
     """The environment of a client whose socket folder is under ``runtime`` (its own server: a key variable of its own)."""
     return dict(os.environ, NSEA_FORKSERVER="1", XDG_RUNTIME_DIR=str(runtime), PYTHONNSEATESTKEY=str(runtime))
@@ -250,21 +268,13 @@ def test_another_users_listener_at_the_socket_gets_nothing(tmp_path, shared_tmp)
     attic = shared_tmp / "attic"
     attic.mkdir()
     os.chown(attic, pwd.getpwnam("nobody").pw_uid, -1)
-    report = attic / "report"
-    report.touch()
-    os.chmod(report, 0o666)
+    report = _report_file(attic / "report")
     pid = _as_nobody_listen(attic / "s.sock", report)
     try:
         os.rename(attic / "s.sock", path)
         out = tmp_path / "out"
         out.mkdir()
-        proc = subprocess.run(
-            [str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", "pipeline.laws", str(PAPER_TOML), str(out)],
-            cwd=REPO,
-            capture_output=True,
-            text=True,
-            env=env,
-        )
+        proc = _laws_through_the_client(env, out)
     finally:
         os.kill(pid, signal.SIGKILL)
         os.waitpid(pid, 0)
@@ -291,20 +301,12 @@ def test_a_socket_folder_of_another_user_is_not_used(tmp_path, shared_tmp):
     folder.mkdir()
     os.chmod(folder, 0o777)
     os.chown(folder, pwd.getpwnam("nobody").pw_uid, -1)
-    report = shared_tmp / "report"
-    report.touch()
-    os.chmod(report, 0o666)
+    report = _report_file(shared_tmp / "report")
     pid = _as_nobody_listen(folder / "bait.sock", report)
     try:
         out = tmp_path / "out"
         out.mkdir()
-        proc = subprocess.run(
-            [str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", "pipeline.laws", str(PAPER_TOML), str(out)],
-            cwd=REPO,
-            capture_output=True,
-            text=True,
-            env=env,
-        )
+        proc = _laws_through_the_client(env, out)
     finally:
         os.kill(pid, signal.SIGKILL)
         os.waitpid(pid, 0)
@@ -325,13 +327,7 @@ def test_a_socket_folder_others_may_enter_is_refused(tmp_path, shared_tmp):
     assert _address(env) == "None"
     out = tmp_path / "out"
     out.mkdir()
-    proc = subprocess.run(
-        [str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", "pipeline.laws", str(PAPER_TOML), str(out)],
-        cwd=REPO,
-        capture_output=True,
-        text=True,
-        env=env,
-    )
+    proc = _laws_through_the_client(env, out)
     assert proc.returncode == 0 and proc.stderr == "", proc.stderr
     assert list(folder.iterdir()) == []
     assert os.stat(folder).st_mode & 0o777 == 0o750
@@ -343,13 +339,7 @@ def test_the_server_lives_in_a_private_folder_and_leaves_no_socket(tmp_path, sha
     path = _address(env)
     out = tmp_path / "out"
     out.mkdir()
-    proc = subprocess.run(
-        [str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", "pipeline.laws", str(PAPER_TOML), str(out)],
-        cwd=REPO,
-        capture_output=True,
-        text=True,
-        env=env,
-    )
+    proc = _laws_through_the_client(env, out)
     assert proc.returncode == 0 and proc.stderr == "", proc.stderr
     folder = shared_tmp / "nsea-forkserver"
     st = os.lstat(folder)
