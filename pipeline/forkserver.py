@@ -119,7 +119,10 @@ def _environment_files():
 
 
 def socket_folder(environ=os.environ):
-    """The folder of this user's sockets, made if need be; None unless it is a real folder of this user's that no one else may enter.
+    """This user's private socket folder, made if need be, or None.
+
+    None unless it is a real folder of this user's that no one else may
+    enter.
 
     $XDG_RUNTIME_DIR/nsea-forkserver where that variable holds an absolute
     path, else /tmp/nsea-forkserver-UID. A folder someone else made there,
@@ -143,7 +146,10 @@ def socket_folder(environ=os.environ):
 
 
 def address(environ=os.environ, cwd=None):
-    """The server's socket path for this Python, this file, ``cwd`` and ``environ``'s import-time variables, or None (no private folder).
+    """The server's socket path, or None (no private folder).
+
+    One server per Python, copy of this file, ``cwd`` and setting of
+    ``environ``'s import-time variables.
 
     A file in ``socket_folder``, named by a digest of what a server serves.
     """
@@ -465,7 +471,8 @@ def _leave_as_the_interpreter_does():
             thread.join(THREAD_JOIN_S)
             if thread.is_alive():
                 sys.stderr.write(
-                    f"fork server: the stage's thread {thread.name!r} still runs after {THREAD_JOIN_S:g} s: not waited for\n"
+                    f"fork server: the stage's thread {thread.name!r} still runs after {THREAD_JOIN_S:g} s:"
+                    " not waited for\n"
                 )
     EXIT_FUNCTIONS.run()
     for f in (sys.stdout, sys.stderr):
@@ -476,7 +483,10 @@ def _leave_as_the_interpreter_does():
 
 
 class _ExitFunctions:
-    """The functions registered with atexit in the server and its stages, so that a forked stage runs them as an exiting interpreter would.
+    """The atexit functions, kept so that a forked stage runs them.
+
+    They are those registered in the server and its stages; a stage runs
+    them as an exiting interpreter would.
 
     The interpreter runs them only while it finalises, which a forked stage
     skips, and atexit has no public call that runs them. So ``install``
@@ -520,7 +530,7 @@ EXIT_FUNCTIONS = _ExitFunctions()
 
 
 def _die(code, interrupted):
-    """End the forked child: of SIGINT where a KeyboardInterrupt ended the stage (as python does), else with ``code``."""
+    """End the forked child with ``code``, or of SIGINT after a KeyboardInterrupt (as python does)."""
     signal.signal(signal.SIGINT, signal.SIG_DFL)  # from here a Ctrl-C ends the child at once
     if interrupted:
         os.kill(os.getpid(), signal.SIGINT)
@@ -658,7 +668,7 @@ class _Stages:
 
 
 def _lock(path):
-    """The open lock file of the socket folder that holds ``path``, locked (flock, exclusive): one for all its servers."""
+    """The socket folder's lock file, open and locked (flock, exclusive): one for all its servers."""
     lock = os.open(os.path.join(os.path.dirname(path), "lock"), os.O_RDWR | os.O_CREAT | os.O_NOFOLLOW, 0o600)
     fcntl.flock(lock, fcntl.LOCK_EX)
     return lock
@@ -706,7 +716,10 @@ def _unlisten(listener, path, inode):
 
 
 def serve(path):
-    """Listen at the socket ``path``, import PRELOAD, and fork a stage per request until ``idle_seconds()`` pass with none running or asked for.
+    """Listen at ``path``, import PRELOAD, and fork a stage per request.
+
+    It leaves once ``idle_seconds()`` pass with no stage running and none
+    asked for.
 
     A request that comes while the preload runs is forked at once from what
     is loaded so far, if a core is free for it (the preload keeps one busy):

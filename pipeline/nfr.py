@@ -356,13 +356,12 @@ def build(params, results):
             "every_family_status",
         )
     }
+    capped = capped_amplitudes(asym_ranges, sub_ranges)
     for r in rows:
         for m in BRANCH_METHODS:
             (g, g_s), (b, b_s) = r["bw"][m]
             every = (
-                every_family(r, asym, subharmonics, capped_amplitudes(asym_ranges, sub_ranges))
-                if m == "multiharmonic"
-                else (math.nan, "not_applicable")
+                every_family(r, asym, subharmonics, capped) if m == "multiharmonic" else (math.nan, "not_applicable")
             )
             for k, v in zip(bw, (r["a"], m, g, g_s, b, b_s, *every)):
                 bw[k].append(v)

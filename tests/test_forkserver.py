@@ -176,7 +176,7 @@ def test_a_stage_whose_client_is_killed_is_interrupted_and_reaped(tmp_path):
 
 
 def _address(env):
-    """The socket path the client will look at under ``env`` (run as the client runs: .venv's Python, -I -S, the repository's folder)."""
+    """The socket path the client looks at under ``env``, found as the client runs (.venv, -I -S, the repository)."""
     code = "import runpy; print(runpy.run_path('pipeline/forkserver.py')['address']())"
     return subprocess.run(
         [str(PY), "-I", "-S", "-c", code], cwd=REPO, capture_output=True, text=True, env=env, check=True
@@ -184,7 +184,7 @@ def _address(env):
 
 
 def _as_nobody_listen(path, report):
-    """Fork a process that becomes user nobody and listens at ``path``; what each connection sends it goes to ``report``. Returns its pid."""
+    """The pid of a forked process that becomes nobody and listens at ``path``, reporting what it gets to ``report``."""
     import pwd
     import socket
 
@@ -235,7 +235,7 @@ def _report_file(path):
 
 
 def _stage_env(runtime):
-    """The environment of a client whose socket folder is under ``runtime`` (its own server: a key variable of its own)."""
+    """A client's environment: its socket folder under ``runtime``, and a server of its own (a key variable)."""
     return dict(os.environ, NSEA_FORKSERVER="1", XDG_RUNTIME_DIR=str(runtime), PYTHONNSEATESTKEY=str(runtime))
 
 
