@@ -31,11 +31,11 @@ PY := $(VENV)/bin/python
 VENV_STAMP := $(VENV)/installed.stamp
 # A stage runs as `$(PY) -m pipeline.<stage>` would, forked from a process
 # that has imported numpy, SciPy, matplotlib and the rest once
-# (pipeline/forkserver.py; NSEA_FORKSERVER=0: a fresh interpreter each).
+# (pipeline/build/fork_server.py; NSEA_FORKSERVER=0: a fresh interpreter each).
 # Its compiled kernels take one thread (unless NUMBA_NUM_THREADS says how
 # many): -j runs the stages side by side, so a kernel's second thread would
 # only contend with the other stage.
-RUN := NUMBA_NUM_THREADS=$${NUMBA_NUM_THREADS:-1} $(PY) -I -S pipeline/forkserver.py
+RUN := NUMBA_NUM_THREADS=$${NUMBA_NUM_THREADS:-1} $(PY) -I -S pipeline/build/fork_server.py
 VIEWER_STAMP := $(VENV)/viewer.stamp
 # uv installs the same pinned wheels as pip, faster, and byte-compiles them:
 # where PYTHONDONTWRITEBYTECODE is set, an uncompiled .venv would make every
@@ -51,17 +51,17 @@ $(PY) -m pip install --quiet --disable-pip-version-check uv==$(UV_VERSION) \
 endef
 
 # The stages' rules, and the lists RESULTS and PAPER_FIGS, come from the
-# stage modules: each declares what it writes and reads (pipeline/graph.py),
+# stage modules: each declares what it writes and reads (pipeline/build/graph.py),
 # and its prerequisites are the modules it imports. Written on the system
 # Python (stdlib only) whenever a module changes, or one is added to the
-# folders pipeline/graph.py's SOURCES reads.
-SOURCES := $(wildcard pipeline/*.py pipeline/params/*.py pipeline/figures/*.py derivations/*.py)
+# folders pipeline/build/graph.py's SOURCES reads.
+SOURCES := $(wildcard pipeline/*.py pipeline/*/*.py derivations/*.py)
 # With them, what it read of each module (build/graph_cache.json), which the
 # stages that list every stage read instead of parsing the modules again.
 GRAPH := build/graph.mk
-$(GRAPH) build/graph_cache.json &: pipeline/graph.py pipeline/vocabulary.py $(SOURCES)
+$(GRAPH) build/graph_cache.json &: pipeline/build/graph.py pipeline/model/result_names.py $(SOURCES)
 	@mkdir -p $(@D)
-	@$(PYTHON3) -m pipeline.graph > $(GRAPH).tmp && mv $(GRAPH).tmp $(GRAPH)
+	@$(PYTHON3) -m pipeline.build.graph > $(GRAPH).tmp && mv $(GRAPH).tmp $(GRAPH)
 
 # The modules byte-compiled (into their __pycache__), as the venv's are, and
 # for the same reason: where PYTHONDONTWRITEBYTECODE is set, as on this
@@ -85,11 +85,11 @@ test: | $(VENV_STAMP)
 
 ## bench : measured speed of the pipeline against per-case scipy loops and the algorithms it replaced
 bench: | $(VENV_STAMP)
-	$(PY) -m pipeline.bench $(PARAMS)
+	$(PY) -m pipeline.tools.bench $(PARAMS)
 
 ## view : browse OUT's traces.rrd: the native viewer on a display, else the web viewer on 127.0.0.1 (WEB=1: web anyway; BIND=ADDR, WEB_PORT=, GRPC_PORT=)
 view: $(RES)/traces.rrd | $(VENV_STAMP)
-	@$(PY) -m pipeline.view $< $(if $(filter-out 0,$(WEB)),--web) $(if $(BIND),--bind $(BIND)) $(if $(WEB_PORT),--web-port $(WEB_PORT)) $(if $(GRPC_PORT),--grpc-port $(GRPC_PORT))
+	@$(PY) -m pipeline.tools.view $< $(if $(filter-out 0,$(WEB)),--web) $(if $(BIND),--bind $(BIND)) $(if $(WEB_PORT),--web-port $(WEB_PORT)) $(if $(GRPC_PORT),--grpc-port $(GRPC_PORT))
 
 ## test-viewer : OUT's traces.rrd in headless Chromium (installs chromium, tesseract, playwright); screenshots to OUT/paper_figs/viewer/
 test-viewer: $(RES)/traces.rrd $(VIEWER_STAMP) | $(FIGS)

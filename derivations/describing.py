@@ -73,7 +73,7 @@ def findings(S):
             "eq. (fe2), '=' means 'first harmonic of'. This is the DF of the Maclaurin law (eq. mac), not of "
             "eq. (tns). Limits: N -> (3/4)(n k_s beta/alpha) A^2 as A -> 0 (the classical DF of the cubic "
             "leading term) and N -> n k_s beta as A -> infinity. In floating point the printed form cancels "
-            "catastrophically for small A; pipeline/describing.py uses the equal form "
+            "catastrophically for small A; pipeline/model/describing_function.py uses the equal form "
             "n k_s beta u (s + 2)/(s (s + 1)^2), u = A^2/alpha, s = sqrt(1 + u).",
             checks=(
                 ("b_1 from residues = first printed form", first_ok),

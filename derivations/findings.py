@@ -12,7 +12,7 @@ derivations.report adds the params actuator's numbers.
 from derivations import crosscheck, describing, fourier, geometry, linear_sea, maclaurin, residues
 from derivations.finding import dumps
 from derivations.symbols import paper_symbols
-from pipeline import stage
+from pipeline.build import stage
 
 WRITES = {
     "findings.json": "every labelled equation's Finding (printed and derived forms, verdict, detail, the identities proven), in paper order: the params-free part of derivations.md",

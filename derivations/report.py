@@ -20,9 +20,9 @@ import sympy as sp
 from derivations import crosscheck, maclaurin
 from derivations.finding import DISCREPANCY, loads
 from derivations.symbols import paper_symbols
-from pipeline import markdown as markdown_pieces
-from pipeline import stage
-from pipeline.paper import PAPER
+from pipeline.build import markdown as markdown_pieces
+from pipeline.build import stage
+from pipeline.model.published import PAPER
 
 WRITES = {
     (

@@ -211,7 +211,7 @@ def _log_uniform(rng, lo, hi):
 
 def draw(rng):
     """One actuator: {params key: value}, rounded as a user would write it."""
-    from pipeline.nsee import NSEE
+    from pipeline.model.elastic_element import NSEE
 
     J = float(f"{_log_uniform(rng, 1e-3, 2e-2):.4g}")
     D = float(f"{_log_uniform(rng, 0.02, 0.3):.4g}")
@@ -274,7 +274,7 @@ def draw_experiment(rng, amplitudes):
 
 def params_survey(seed=PARAMS_SEED, count=PARAMS_COUNT):
     """(params files as TOML text, rejected draws): actuators and experiments drawn from ``seed``, each accepted by the loader."""
-    from pipeline import params
+    from pipeline.model import params
 
     rng = np.random.default_rng(seed)
     texts, rejected = [], 0
@@ -337,7 +337,7 @@ def build_survey(out):
             f"{name}: {'failed' if proc.returncode else 'built'} in {times[name]:.1f} s ({times[name] / times['paper']:.2f} x the paper's)",
             flush=True,
         )
-    from pipeline.budget import BUILD_MULTIPLE
+    from pipeline.model.budget import BUILD_MULTIPLE
 
     slowest = max((n for n in times if n != "paper"), key=times.get)
     multiple = times[slowest] / times["paper"]

@@ -20,7 +20,7 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 # The fork servers the tests' builds start (one per repository copy) leave soon after them.
 os.environ.setdefault("NSEA_FORKSERVER_IDLE_S", "15")
 
-from pipeline import params as params_mod  # noqa: E402
+from pipeline.model import params as params_mod
 
 REPO = Path(__file__).resolve().parent.parent
 PAPER_TOML = REPO / "params" / "paper.toml"
@@ -45,7 +45,7 @@ def findings():
     worker.
     """
     from derivations.finding import loads
-    from pipeline.vocabulary import SHARED_FOLDER
+    from pipeline.model.result_names import SHARED_FOLDER
 
     return {f.label: f for f in loads((REPO / SHARED_FOLDER / "findings.json").read_text(encoding="utf-8"))}
 
@@ -107,8 +107,8 @@ def pytest_sessionstart(session):
     """
     if hasattr(session.config, "workerinput"):
         return
-    from pipeline import graph
-    from pipeline.vocabulary import SHARED_FOLDER
+    from pipeline.build import graph
+    from pipeline.model.result_names import SHARED_FOLDER
 
     make(*(f"{SHARED_FOLDER}/{name}" for s in graph.stages() if s.folder == "shared" for name in s.outputs))
 
@@ -182,7 +182,7 @@ def pytest_collection_finish(session):
     """Hide what collection imported (SymPy, numba, matplotlib, the tests' modules) from the garbage collector.
 
     It lives until the session ends, so a full collection need not walk it,
-    as pipeline/forkserver.py does for the stages it forks.
+    as pipeline/build/fork_server.py does for the stages it forks.
     """
     import gc
 

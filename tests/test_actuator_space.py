@@ -29,16 +29,16 @@ import pytest
 from conftest import make
 from test_build import RESULTS
 
-from pipeline import graph
-from pipeline import params as params_mod
-from pipeline.crossings import CROSSING_STATUSES
-from pipeline.multiharmonic import HB_RTOL
-from pipeline.nfr import STATUSES
-from pipeline.nfr_branches import PIECE_ENDS, RESIDUAL_TOL
-from pipeline.simulate import CASE_STATUSES
-from pipeline.stage import read_csv
-from pipeline.stepped_sweep import START_STATES
-from pipeline.vocabulary import POINT_STATUSES
+from pipeline.build import graph
+from pipeline.build.stage import read_csv
+from pipeline.model import params as params_mod
+from pipeline.model.result_names import POINT_STATUSES
+from pipeline.solvers.crossings import CROSSING_STATUSES
+from pipeline.solvers.harmonic_balance import HB_RTOL
+from pipeline.solvers.simulate import CASE_STATUSES
+from pipeline.stages.steady_state import STATUSES
+from pipeline.stages.steady_state_branches import PIECE_ENDS, RESIDUAL_TOL
+from pipeline.stages.stepped_sweeps import START_STATES
 
 IN_PROCESS = [
     f"regression:{name}"
@@ -110,7 +110,7 @@ def _run_builds(builds, workers=2):
 
     ``builds`` is a list of (module, argv) lists, one per OUT. A stage's
     prerequisites are the stages of its own build that write what it
-    READS (pipeline.graph, as make's rules); of the ready stages, the one
+    READS (pipeline.build.graph, as make's rules); of the ready stages, the one
     with the longest chain of stages waiting on it goes first, as the
     builds' wall time is that chain's.
     """
@@ -130,7 +130,7 @@ def _run_builds(builds, workers=2):
         return 1 + max((chain(j) for j in waiting[i]), default=0)
 
     done, running = set(), {}
-    # what the workers inherit, hidden from their garbage collector (as pipeline/forkserver.py does)
+    # what the workers inherit, hidden from their garbage collector (as pipeline/build/fork_server.py does)
     gc.collect()
     gc.freeze()
     with ProcessPoolExecutor(max_workers=workers, mp_context=multiprocessing.get_context("fork")) as pool:
@@ -150,7 +150,7 @@ def _run_builds(builds, workers=2):
 def build_in_process(cases, tmp_path_factory, findings):
     """{case: (params, results, figs)} of every in-process build of ``cases``."""
     from derivations import report
-    from pipeline import stage
+    from pipeline.build import stage
 
     jobs, out = [], {}
     for case in cases:
@@ -426,8 +426,8 @@ def _space():
     from hypothesis import strategies as st
 
     def build(J, D, n, k_s, R, share, top):
-        from pipeline.nsee import NSEE
-        from pipeline.params import Actuator
+        from pipeline.model.elastic_element import NSEE
+        from pipeline.model.params import Actuator
 
         nsee = NSEE(n, k_s * 1e3, R * 1e-3, share * R * 1e-3)
         return Actuator(J, D), nsee, min(top * nsee.max_static_torque, actuator_space.TOP_MAX_NM)
@@ -449,7 +449,7 @@ def test_inversion_round_trips_over_the_space():
     # eq. (nr) iterated: the static torque of A(A_tau) is A_tau, for both laws
     from hypothesis import given, settings
 
-    from pipeline.describing import amplitude_from_torque
+    from pipeline.model.describing_function import amplitude_from_torque
 
     @settings(max_examples=60, deadline=None)
     @given(_space())
@@ -470,7 +470,7 @@ def test_df_balance_folds_and_limits_hold_over_the_space():
     # a fold: d omega / d phi = 0 there, omega extremal; a range limit: A = A_max; every point solves the balance
     from hypothesis import given, settings
 
-    from pipeline import first_harmonic as fh
+    from pipeline.solvers import first_harmonic as fh
 
     @settings(max_examples=15, deadline=None)
     @given(_space())
@@ -501,10 +501,10 @@ def test_df_fold_curves_and_their_folds_hold_over_the_space():
     # >= 0 (no gap bridged), and every fold folds_at gives at the stage's amplitudes is a fold of the branch there
     from hypothesis import example, given, settings
 
-    from pipeline import first_harmonic as fh
-    from pipeline import fold_curves
-    from pipeline.nsee import NSEE
-    from pipeline.params import Actuator
+    from pipeline.model.elastic_element import NSEE
+    from pipeline.model.params import Actuator
+    from pipeline.solvers import first_harmonic as fh
+    from pipeline.stages import fold_curves
 
     gap = actuator_space.REGRESSION["fold_gap"][1]
     gap_nsee = NSEE(gap["n_springs"], gap["k_s_N_per_mm"] * 1e3, gap["R_mm"] * 1e-3, gap["r_mm"] * 1e-3)
@@ -547,7 +547,7 @@ def test_harmonic_balance_converges_or_records_over_the_space():
 
     from hypothesis import given, settings
 
-    from pipeline import multiharmonic as mh
+    from pipeline.solvers import harmonic_balance as mh
 
     @settings(max_examples=5, deadline=None)
     @given(_space())

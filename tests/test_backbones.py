@@ -1,7 +1,7 @@
 """Beyond the paper: the backbone curves of the undamped NSEE (issue 16, item 3).
 
 The free orbit's frequency against its amplitude three ways
-(pipeline.free_response), each held to an independent computation: the
+(pipeline.solvers.free_response), each held to an independent computation: the
 energy integral's quadrature to the closed form of its small-amplitude
 limit (the cubic oscillator, a complete elliptic integral) and to a
 time-domain simulation; the harmonic balance to the quadrature; the DF to
@@ -13,9 +13,9 @@ import pytest
 from scipy.integrate import solve_ivp
 from scipy.special import ellipk
 
-from pipeline import free_response as fr
-from pipeline.describing import describing_function
-from pipeline.stage import read_columns
+from pipeline.build.stage import read_columns
+from pipeline.model.describing_function import describing_function
+from pipeline.solvers import free_response as fr
 
 
 @pytest.fixture(scope="module")

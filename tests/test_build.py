@@ -16,11 +16,11 @@ from pathlib import Path
 import numpy as np
 from conftest import PAPER_TOML, REPO, edit_toml, make, make_env
 
-from pipeline import graph
-from pipeline.vocabulary import SHARED_FOLDER
+from pipeline.build import graph
+from pipeline.model.result_names import SHARED_FOLDER
 
 # Every file `make all` writes into OUT/results, and the module that writes it:
-# the stages' own declarations (pipeline.graph), which the Makefile's rules come from.
+# the stages' own declarations (pipeline.build.graph), which the Makefile's rules come from.
 RESULTS = {name: stage.module for name, stage in graph.writer().items()}
 STAGES = sorted({s.module for s in graph.stages() if s.folder == "results"})
 FIGURE_STAGES = sorted(s.module for s in graph.stages() if s.folder == "paper_figs")
@@ -173,7 +173,7 @@ def test_help_lists_the_verbs():
 
 
 def test_table2_physical_row_is_the_stated_rule_applied_to_the_sweep(reference):
-    # the rule read off fa_phs.csv here, independently of pipeline.crossings: on the
+    # the rule read off fa_phs.csv here, independently of pipeline.solvers.crossings: on the
     # 1 Hz grid, eq. (gain)'s window, the first frequency above the gain's maximum
     # whose gain is below 0 dB
     sweep = list(csv.DictReader((reference / "results" / "fa_phs.csv").open()))
@@ -220,7 +220,7 @@ def test_table2_compares_with_the_papers_values(reference):
 def test_read_columns_reads_what_csv_text_wrote_and_each_rewrite(tmp_path):
     # the parsed file is kept while unchanged: each reader gets its own copy, and a
     # rewrite of the same size (a new inode, as write_atomic makes) is read afresh
-    from pipeline.stage import csv_text, read_columns, write_atomic
+    from pipeline.build.stage import csv_text, read_columns, write_atomic
 
     path = tmp_path / "t.csv"
     x = np.array([0.1, -2.5e-300, np.inf, np.nan, 1 / 3])

@@ -1,6 +1,6 @@
 """The build graph matches the code: what each stage imports and names, its help, the tree's lint, and a new figure being one new module.
 
-Static checks of pipeline/graph.py's reading of the stages against the
+Static checks of pipeline/build/graph.py's reading of the stages against the
 stages themselves (run, imported, parsed), beside tests/test_build.py's
 builds; a module of its own so that pytest-xdist runs it beside those.
 """
@@ -16,8 +16,8 @@ import sys
 import pytest
 from conftest import REPO, make, make_env
 
-from pipeline import graph
-from pipeline.vocabulary import SHARED_FOLDER
+from pipeline.build import graph
+from pipeline.model.result_names import SHARED_FOLDER
 
 SHARED = {n for s in graph.stages() if s.folder == "shared" for n in s.outputs}
 
@@ -25,7 +25,7 @@ SHARED = {n for s in graph.stages() if s.folder == "shared" for n in s.outputs}
 # What each stage imports when it runs, found by running it: the parent
 # process loads the third-party libraries once, then forks one child per
 # stage, which imports the stage and lists the repository files in
-# sys.modules. Independent of pipeline.graph's reading of import statements.
+# sys.modules. Independent of pipeline.build.graph's reading of import statements.
 _IMPORTED_AT_RUN_TIME = r"""
 import importlib, json, os, sys
 import matplotlib
@@ -71,7 +71,9 @@ def imported_at_run_time(tmp_path_factory):
     return found
 
 
-@pytest.mark.parametrize("module", ["pipeline/crossings.py", "pipeline/describing.py", "pipeline/figures/style.py"])
+@pytest.mark.parametrize(
+    "module", ["pipeline/solvers/crossings.py", "pipeline/model/describing_function.py", "pipeline/figures/style.py"]
+)
 def test_editing_a_module_rebuilds_exactly_the_stages_that_import_it(reference, imported_at_run_time, module):
     # make -n -W (as if the module were just edited, nothing touched) on a finished build: the stages it runs are
     # those whose run-time imports hold the module, found by running them, and the indexes (they list every module)
@@ -97,7 +99,7 @@ def test_editing_a_module_rebuilds_exactly_the_stages_that_import_it(reference, 
         env=make_env(),
     )
     assert proc.returncode == 0, proc.stderr
-    ran = set(re.findall(r"forkserver\.py -m ([\w.]+)", proc.stdout))
+    ran = set(re.findall(r"fork_server\.py -m ([\w.]+)", proc.stdout))
     importers = {m for m, files in imported_at_run_time.items() if module in files}
     indexes = {s.module for s in graph.stages() if s.index}
     assert importers and ran == importers | indexes, sorted(ran ^ (importers | indexes))
@@ -133,8 +135,63 @@ def test_every_stage_depends_on_every_module_it_imports_at_run_time(imported_at_
         assert {f"{SHARED_FOLDER}/{n}" if n in SHARED else f"OUTDIR/results/{n}" for n in stage.reads} <= prereqs, (
             target
         )
-        if "pipeline/paper.py" in imported_at_run_time[stage.module]:
+        if "pipeline/model/published.py" in imported_at_run_time[stage.module]:
             assert "data/paper.toml" in prereqs, target
+
+
+# What each layer of pipeline/ may import (pipeline/__init__.py says why): its
+# own folder and the layers above it; build/ the model only; tools/ anything.
+# derivations/ writes results as a stage does.
+MAY_IMPORT = {
+    "model": {"model"},
+    "solvers": {"model", "solvers"},
+    "stages": {"model", "solvers", "build"},
+    "derivations": {"model", "solvers", "build"},
+    "figures": {"model", "build", "figures"},
+    "build": {"model", "build"},
+    "tools": {"model", "solvers", "stages", "figures", "build", "tools"},
+}
+
+
+def layer_violations(root):
+    """(module, imported name) of every import statement under ``root`` (pipeline/ and derivations/) against MAY_IMPORT."""
+    found = []
+    for path in sorted(root.glob("pipeline/*/*.py")) + sorted(root.glob("derivations/*.py")):
+        rel = path.relative_to(root).parts
+        layer = "derivations" if rel[0] == "derivations" else rel[1]
+        for node in ast.walk(ast.parse(path.read_text())):
+            if isinstance(node, ast.Import):
+                names = [a.name for a in node.names]
+            elif isinstance(node, ast.ImportFrom) and node.level == 0 and node.module:
+                names = [node.module] if node.module != "pipeline" else [f"pipeline.{a.name}" for a in node.names]
+            else:
+                continue
+            for name in names:
+                parts = name.split(".")
+                if parts[0] != "pipeline" or len(parts) < 2 or parts[1] == "STARTED":
+                    continue
+                if parts[1] not in MAY_IMPORT[layer]:
+                    found.append(("/".join(rel), name))
+    return found
+
+
+def test_every_import_goes_the_layers_direction():
+    assert layer_violations(REPO) == []
+
+
+def test_an_import_against_the_direction_is_found(tmp_path):
+    # a model module that reaches into a solver, and a solver into a stage
+    for rel, text in {
+        "pipeline/model/law.py": "from pipeline.solvers import roots\n",
+        "pipeline/solvers/step.py": "def f():\n    import pipeline.stages.sweep\n",
+        "pipeline/stages/ok.py": "from pipeline.solvers.roots import bracketed_root\nfrom pipeline import STARTED\n",
+    }.items():
+        (tmp_path / rel).parent.mkdir(parents=True, exist_ok=True)
+        (tmp_path / rel).write_text(text)
+    assert layer_violations(tmp_path) == [
+        ("pipeline/model/law.py", "pipeline.solvers"),
+        ("pipeline/solvers/step.py", "pipeline.stages.sweep"),
+    ]
 
 
 def test_no_stage_imports_another_stage(imported_at_run_time):
@@ -179,7 +236,7 @@ def test_each_stage_declares_the_files_it_names():
 
 
 def test_the_graph_cache_holds_what_parsing_reads(tmp_path):
-    # build/graph_cache.json as python -m pipeline.graph writes it: each
+    # build/graph_cache.json as python -m pipeline.build.graph writes it: each
     # module's entry is what parsing it reads, under its bytes' hash
     target = tmp_path / "graph_cache.json"
     graph.write_cache(target)
@@ -192,7 +249,7 @@ def test_the_graph_cache_holds_what_parsing_reads(tmp_path):
 
 
 def test_a_module_whose_bytes_changed_is_parsed_not_read_from_the_cache(tmp_path, monkeypatch):
-    fresh, changed = "pipeline/laws.py", "pipeline/sweep.py"
+    fresh, changed = "pipeline/stages/torque_laws.py", "pipeline/stages/from_rest_sweeps.py"
     cache = tmp_path / "graph_cache.json"
     cache.write_text(
         json.dumps({fresh: [graph._digest(fresh), "from the cache", "{}", []], changed: ["0" * 64, "stale", "{}", []]})
@@ -212,7 +269,7 @@ def test_a_module_whose_bytes_changed_is_parsed_not_read_from_the_cache(tmp_path
 @pytest.mark.parametrize(
     "module",
     [s.module for s in graph.stages()]
-    + ["pipeline.view", "pipeline.inverse_design", "pipeline.params", "pipeline.bench"],
+    + ["pipeline.tools.view", "pipeline.tools.inverse_design", "pipeline.tools.check_params", "pipeline.tools.bench"],
 )
 # runpy, on a module other tests imported
 @pytest.mark.filterwarnings("ignore:.*found in sys.modules after import of package:RuntimeWarning")
@@ -304,11 +361,11 @@ def test_a_new_figure_is_one_new_module_and_nothing_else(reference, tmp_path):
         return proc.stdout
 
     # it runs, and so do the stages that list every module (the indexes, the report); no other stage
-    assert sorted(re.findall(r"forkserver\.py -m ([\w.]+)", run("-n", "all"))) == [
+    assert sorted(re.findall(r"fork_server\.py -m ([\w.]+)", run("-n", "all"))) == [
+        "pipeline.figures.figures_readme",
         "pipeline.figures.hello",
-        "pipeline.figures.index",
-        "pipeline.figures.report",
-        "pipeline.index",
+        "pipeline.figures.paper_report",
+        "pipeline.stages.results_readme",
     ]
     run("-j2", "all")
     figs = out / "paper_figs"
@@ -330,19 +387,20 @@ def test_a_new_figure_is_one_new_module_and_nothing_else(reference, tmp_path):
 # The model and numerical core: the laws, the DF, roots, the integrator and
 # its step, the balances, the crossing rules, and the oracle they are tested on.
 NUMERICAL_CORE = (
-    "nsee",
-    "describing",
-    "roots",
-    "linear_sea",
-    "rk4",
-    "kernel",
-    "balance_kernel",
-    "linear_response",
-    "simulate",
-    "first_harmonic",
-    "multiharmonic",
-    "crossings",
-    "reference",
+    "model/elastic_element",
+    "model/describing_function",
+    "model/linear_sea_relations",
+    "model/increasing_root",
+    "solvers/roots",
+    "solvers/rk4",
+    "solvers/simulation_kernel",
+    "solvers/balance_kernel",
+    "solvers/linear_response",
+    "solvers/simulate",
+    "solvers/first_harmonic",
+    "solvers/harmonic_balance",
+    "solvers/crossings",
+    "solvers/oracles",
 )
 
 

@@ -4,8 +4,8 @@ import numpy as np
 import pytest
 from scipy.integrate import solve_ivp
 
-from pipeline import controller
-from pipeline.stage import read_csv
+from pipeline.build.stage import read_csv
+from pipeline.stages import controller
 
 control = pytest.importorskip("control")
 

@@ -10,7 +10,7 @@ from derivations import crosscheck, report
 from derivations import findings as findings_mod
 from derivations.finding import DISCREPANCY, UNPROVEN, dumps, loads
 from derivations.symbols import paper_symbols
-from pipeline.vocabulary import SHARED_FOLDER
+from pipeline.model.result_names import SHARED_FOLDER
 
 PAPER_TEX = REPO.parent / "shared" / "paper" / "nsea_describing_function.tex"
 ERRATA = {"wsat", "kdes", "mac", "fe", "f1", "f2", "lpv"}

@@ -5,8 +5,8 @@ import sympy as sp
 from derivations import describing
 from derivations.finding import DISCREPANCY, EXACT, is_zero
 from derivations.symbols import paper_symbols
-from pipeline import linear_sea as numeric_sea
-from pipeline.describing import describing_function_maclaurin
+from pipeline.model import linear_sea_relations as numeric_sea
+from pipeline.model.describing_function import describing_function_maclaurin
 
 S = paper_symbols()
 A, alpha, c = S.A, S.alpha, S.n * S.k_s * S.beta
@@ -42,7 +42,7 @@ def test_verdicts(findings):
 
 
 def test_pipeline_df_is_eq_df():
-    # The stable form in pipeline/describing.py equals eq. (df); with
+    # The stable form in pipeline/model/describing_function.py equals eq. (df); with
     # s = sqrt(1 + A^2/alpha) both sides are rational in s.
     sym = type("Sym", (), {"alpha": alpha, "torque_scale": c})()
     ours = describing_function_maclaurin(sym, A, xp=sp)

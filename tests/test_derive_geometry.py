@@ -5,7 +5,7 @@ import sympy as sp
 from derivations import geometry
 from derivations.finding import EXACT, is_zero
 from derivations.symbols import paper_symbols
-from pipeline.nsee import NSEE
+from pipeline.model.elastic_element import NSEE
 
 S = paper_symbols()
 

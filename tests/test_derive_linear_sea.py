@@ -5,7 +5,7 @@ import sympy as sp
 from derivations import linear_sea
 from derivations.finding import DISCREPANCY, EXACT, is_zero
 from derivations.symbols import paper_symbols
-from pipeline import linear_sea as numeric
+from pipeline.model import linear_sea_relations as numeric
 
 S = paper_symbols()
 k, J, D = S.k_sea, S.J_act, S.D_act

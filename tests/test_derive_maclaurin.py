@@ -7,7 +7,7 @@ import sympy as sp
 from derivations import geometry, maclaurin
 from derivations.finding import DISCREPANCY, is_zero
 from derivations.symbols import paper_symbols
-from pipeline.nsee import NSEE
+from pipeline.model.elastic_element import NSEE
 
 S = paper_symbols()
 d = S.R - S.r

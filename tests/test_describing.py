@@ -14,17 +14,17 @@ from hypothesis import strategies as st
 from scipy.integrate import quad
 from test_nsee import geometries, printed_mac, printed_tns
 
-from pipeline import first_harmonic
-from pipeline.describing import (
+from pipeline.build.stage import read_csv
+from pipeline.model.describing_function import (
     amplitude_from_torque,
     describing_function,
     describing_function_maclaurin,
     describing_function_numeric,
     secant_stiffness,
 )
-from pipeline.nsee import NSEE
-from pipeline.roots import increasing_root
-from pipeline.stage import read_csv
+from pipeline.model.elastic_element import NSEE
+from pipeline.model.increasing_root import increasing_root
+from pipeline.solvers import first_harmonic
 
 AMPLITUDES = np.logspace(-6, 0, 25)
 
@@ -86,7 +86,7 @@ def test_numeric_df_of_exact_law_against_quadrature(paper):
 @settings(max_examples=40, deadline=None)
 @given(nsee=geometries, frac=st.floats(1e-4, 1.0))
 def test_compiled_df_and_slope_are_numpys_trapezoid(nsee, frac):
-    # pipeline.balance_kernel.df_trapezoid: the same rule as
+    # pipeline.solvers.balance_kernel.df_trapezoid: the same rule as
     # describing_function_numeric, node for node, summed in another order;
     # the slope dT/dA is the DF of k(theta) theta (first_harmonic.df_law)
     A = frac * nsee.peak_deflection * np.array([1e-3, 0.1, 0.5, 1.0])

@@ -9,14 +9,15 @@ import numpy as np
 import pytest
 from conftest import REPO
 
-from pipeline import first_harmonic, inverse_design
-from pipeline.describing import amplitude_from_torque, df_stiffness
-from pipeline.linear_sea import transfer_function
-from pipeline.params import load
-from pipeline.simulate import simulate
-from pipeline.stage import read_csv
-from pipeline.stepped_sweep import start_state
-from pipeline.vocabulary import PAPER_DF
+from pipeline.build.stage import read_csv
+from pipeline.model.describing_function import amplitude_from_torque, df_stiffness
+from pipeline.model.linear_sea_relations import transfer_function
+from pipeline.model.params import load
+from pipeline.model.result_names import PAPER_DF
+from pipeline.solvers import first_harmonic
+from pipeline.solvers.simulate import simulate
+from pipeline.stages.stepped_sweeps import start_state
+from pipeline.tools import inverse_design
 
 control = pytest.importorskip("control")
 
@@ -86,12 +87,12 @@ def test_bandwidth_csv_matches_the_folds(reference):
         assert float(g) == pytest.approx(float(folds["jump_up_Hz"][row]), abs=0.011)
 
 
-# -- inverse design (pipeline.inverse_design) ----------------------------------------
+# -- inverse design (pipeline.tools.inverse_design) ----------------------------------------
 
 
 def test_design_cli_documents_itself():
     out = subprocess.run(
-        [sys.executable, "-m", "pipeline.inverse_design", "--help"],
+        [sys.executable, "-m", "pipeline.tools.inverse_design", "--help"],
         cwd=REPO,
         capture_output=True,
         text=True,
@@ -106,7 +107,7 @@ def test_bad_design_input_is_one_line_and_status_2(tmp_path):
         [
             sys.executable,
             "-m",
-            "pipeline.inverse_design",
+            "pipeline.tools.inverse_design",
             str(REPO / "params" / "paper.toml"),
             "--torque",
             "15:1",
@@ -134,7 +135,7 @@ def test_a_design_for_the_papers_target_holds_in_simulation(tmp_path):
         [
             sys.executable,
             "-m",
-            "pipeline.inverse_design",
+            "pipeline.tools.inverse_design",
             str(REPO / "params" / "paper.toml"),
             "--torque",
             "1:15",
@@ -199,8 +200,8 @@ def test_catalogue_rates_are_used_as_they_are():
 def test_design_chart_zero_db_is_the_static_df_models_crossing(reference):
     # the 0 dB crossing of eq. (3) at N_tau(A) is where the paper's static-A DF model's
     # steady-state gain (simulated, finest grid) crosses 0 dB, to the grid's interpolation
-    from pipeline.crossings import zero_crossing_frequency
-    from pipeline.vocabulary import PAPER_DF
+    from pipeline.model.result_names import PAPER_DF
+    from pipeline.solvers.crossings import zero_crossing_frequency
 
     c = read_csv(reference / "results" / "design_chart.csv")
     d = read_csv(reference / "results" / "fa_dfs.csv")

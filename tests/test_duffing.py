@@ -18,15 +18,15 @@ import algebraic_hbm  # a declared test dependency: missing, the suite fails rat
 import numpy as np
 import pytest
 
-from pipeline import multiharmonic as mh
-from pipeline.nsee import TorqueLaw
+from pipeline.model.elastic_element import TorqueLaw
+from pipeline.solvers import harmonic_balance as mh
 
 J, D, K, EPS, A = 1.0, 0.1, 1.0, 0.5, 0.3  # hardening: a resonance bent to the right, with folds
 H = 5  # odd harmonics 1 .. 9 of ours; orders 0 .. 9 of theirs
 
 
 class Duffing:
-    """k x + eps x^3 as a law pipeline.multiharmonic can continue (an NSEE's interface)."""
+    """k x + eps x^3 as a law pipeline.solvers.harmonic_balance can continue (an NSEE's interface)."""
 
     peak_deflection = 1e3  # no torque peak: the continuation is never cut
     max_stiffness = K + 3 * EPS * 4.0**2  # at |x| = 4, above this branch's largest orbit

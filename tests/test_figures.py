@@ -8,7 +8,8 @@ import struct
 import pytest
 from conftest import REPO
 
-from pipeline import graph, numbering
+from pipeline.build import graph
+from pipeline.model import numbering
 
 PAPER_TEX = REPO.parent / "shared" / "paper" / "nsea_describing_function.tex"
 PNG_DPI_MIN = 200
@@ -112,15 +113,17 @@ def test_figures_read_results_only(module):
     path = REPO / "pipeline" / "figures" / module
     allowed = {
         "pipeline/__init__.py",
-        "pipeline/stage.py",
-        "pipeline/graph.py",
-        "pipeline/numbering.py",
-        "pipeline/paper.py",
-        "pipeline/vocabulary.py",
-        "pipeline/markdown.py",
-        "pipeline/params/__init__.py",
-        "pipeline/budget.py",
-        "pipeline/nsee.py",
+        "pipeline/model/__init__.py",
+        "pipeline/build/__init__.py",
+        "pipeline/build/stage.py",
+        "pipeline/build/graph.py",
+        "pipeline/model/numbering.py",
+        "pipeline/model/published.py",
+        "pipeline/model/result_names.py",
+        "pipeline/build/markdown.py",
+        "pipeline/model/params.py",
+        "pipeline/model/budget.py",
+        "pipeline/model/elastic_element.py",
     }
     reached = {p for p in graph.imports(f"pipeline/figures/{module}") if not p.startswith("pipeline/figures/")}
     assert reached <= allowed, sorted(reached - allowed)

@@ -1,4 +1,4 @@
-"""The fork server the Makefile runs every stage through (pipeline/forkserver.py).
+"""The fork server the Makefile runs every stage through (pipeline/build/fork_server.py).
 
 A stage run through it is the stage run by ``python -m``: the same files,
 the same output and exit status; and the server itself never imports the
@@ -20,7 +20,7 @@ PY = REPO / ".venv" / "bin" / "python"
 def _run(stage, args, forkserver):
     env = dict(os.environ, NSEA_FORKSERVER="1" if forkserver else "0")
     return subprocess.run(
-        [str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", stage, *map(str, args)],
+        [str(PY), "-I", "-S", "pipeline/build/fork_server.py", "-m", stage, *map(str, args)],
         cwd=REPO,
         capture_output=True,
         text=True,
@@ -33,7 +33,7 @@ def test_a_stage_through_the_server_writes_what_python_m_writes(tmp_path):
     for forkserver in (True, False):
         out = tmp_path / f"forkserver_{forkserver}"
         out.mkdir()
-        proc = _run("pipeline.laws", [PAPER_TOML, out], forkserver)
+        proc = _run("pipeline.stages.torque_laws", [PAPER_TOML, out], forkserver)
         assert proc.returncode == 0 and proc.stderr == "", proc.stderr
         assert re.fullmatch(r"wrote \S+, \S+ in \d+\.\d\d s\n", proc.stdout.replace(str(out), "OUT")), proc.stdout
         runs[forkserver] = {p.name: p.read_bytes() for p in sorted(out.iterdir())}
@@ -43,7 +43,7 @@ def test_a_stage_through_the_server_writes_what_python_m_writes(tmp_path):
 def test_a_failing_stage_keeps_its_status_and_its_one_line(tmp_path):
     bad = tmp_path / "bad.toml"
     bad.write_text(edit_toml(PAPER_TOML.read_text(), "n_springs", "2.5"))
-    procs = [_run("pipeline.laws", [bad, tmp_path], forkserver) for forkserver in (True, False)]
+    procs = [_run("pipeline.stages.torque_laws", [bad, tmp_path], forkserver) for forkserver in (True, False)]
     assert [p.returncode for p in procs] == [2, 2]
     assert procs[0].stderr == procs[1].stderr and "nsee.n_springs = 2.5" in procs[0].stderr, procs[0].stderr
     assert [p for p in tmp_path.iterdir() if p != bad] == []
@@ -52,20 +52,31 @@ def test_a_failing_stage_keeps_its_status_and_its_one_line(tmp_path):
 def test_a_bad_idle_time_is_one_line_and_status_2(tmp_path):
     env = dict(os.environ, NSEA_FORKSERVER="1", NSEA_FORKSERVER_IDLE_S="soon")
     proc = subprocess.run(
-        [str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", "pipeline.laws", str(PAPER_TOML), str(tmp_path)],
+        [
+            str(PY),
+            "-I",
+            "-S",
+            "pipeline/build/fork_server.py",
+            "-m",
+            "pipeline.stages.torque_laws",
+            str(PAPER_TOML),
+            str(tmp_path),
+        ],
         cwd=REPO,
         capture_output=True,
         text=True,
         env=env,
     )
     assert proc.returncode == 2 and proc.stdout == ""
-    assert proc.stderr == "pipeline.laws: NSEA_FORKSERVER_IDLE_S = 'soon': not a number of seconds > 0\n", proc.stderr
+    assert (
+        proc.stderr == "pipeline.stages.torque_laws: NSEA_FORKSERVER_IDLE_S = 'soon': not a number of seconds > 0\n"
+    ), proc.stderr
     assert list(tmp_path.iterdir()) == []
 
 
 def test_the_server_imports_no_module_of_the_repository():
     # what it preloads is third-party only: a child imports the stage's code from disk
-    code = "import runpy, sys; ns = runpy.run_path('pipeline/forkserver.py'); ns['_preload'](); print(sorted(m for m in sys.modules if m.split('.')[0] in ('pipeline', 'derivations')), 'matplotlib.pyplot' in sys.modules, 'scipy.optimize' in sys.modules)"
+    code = "import runpy, sys; ns = runpy.run_path('pipeline/build/fork_server.py'); ns['_preload'](); print(sorted(m for m in sys.modules if m.split('.')[0] in ('pipeline', 'derivations')), 'matplotlib.pyplot' in sys.modules, 'scipy.optimize' in sys.modules)"
     proc = subprocess.run([str(PY), "-c", code], cwd=REPO, capture_output=True, text=True, check=True)
     assert proc.stdout.split() == ["[]", "True", "True"]
 
@@ -75,7 +86,7 @@ def test_the_warm_up_is_drawn_in_the_figures_style_and_leaves_rcparams_as_they_w
     # up at the style's sizes (the lookup is keyed by size); the server's own
     # rcParams are matplotlib's
     code = (
-        "import runpy; ns = runpy.run_path('pipeline/forkserver.py'); ns['_preload']()\n"
+        "import runpy; ns = runpy.run_path('pipeline/build/fork_server.py'); ns['_preload']()\n"
         "import matplotlib, matplotlib.pyplot as plt; from matplotlib import font_manager as fm\n"
         "changed = sorted(k for k, v in matplotlib.rc_params().items() if matplotlib.rcParams[k] != v and k != 'backend_fallback')\n"
         "plt.style.use(ns['STYLE_FILE'])\n"
@@ -99,7 +110,16 @@ def test_stages_requested_while_the_server_starts_write_what_python_m_writes(tmp
         out.mkdir()
     procs = [
         subprocess.Popen(
-            [str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", "pipeline.laws", str(PAPER_TOML), str(out)],
+            [
+                str(PY),
+                "-I",
+                "-S",
+                "pipeline/build/fork_server.py",
+                "-m",
+                "pipeline.stages.torque_laws",
+                str(PAPER_TOML),
+                str(out),
+            ],
             cwd=REPO,
             env=env,
             stdout=subprocess.PIPE,
@@ -112,7 +132,7 @@ def test_stages_requested_while_the_server_starts_write_what_python_m_writes(tmp
     assert [proc.returncode for proc in procs] == [0, 0, 0] and errors == ["", "", ""], errors
     direct = tmp_path / "direct"
     direct.mkdir()
-    assert _run("pipeline.laws", [PAPER_TOML, direct], forkserver=False).returncode == 0
+    assert _run("pipeline.stages.torque_laws", [PAPER_TOML, direct], forkserver=False).returncode == 0
     expected = {p.name: p.read_bytes() for p in sorted(direct.iterdir())}
     assert expected and all({p.name: p.read_bytes() for p in sorted(out.iterdir())} == expected for out in outs)
 
@@ -126,7 +146,16 @@ def test_ctrl_c_while_the_server_starts_stops_the_stage(tmp_path):
     env = dict(os.environ, NSEA_FORKSERVER="1", PYTHONNSEATESTKEY=str(tmp_path))
     one_core = {min(os.sched_getaffinity(0))}
     proc = subprocess.Popen(
-        [str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", "pipeline.nfr_branches", str(PAPER_TOML), str(tmp_path)],
+        [
+            str(PY),
+            "-I",
+            "-S",
+            "pipeline/build/fork_server.py",
+            "-m",
+            "pipeline.stages.steady_state_branches",
+            str(PAPER_TOML),
+            str(tmp_path),
+        ],
         cwd=REPO,
         env=env,
         stdout=subprocess.PIPE,
@@ -149,7 +178,7 @@ def test_a_stage_whose_client_is_killed_is_interrupted_and_reaped(tmp_path):
     )
     env = dict(os.environ, NSEA_FORKSERVER="1")
     proc = subprocess.Popen(
-        [str(PY), "-I", "-S", str(REPO / "pipeline" / "forkserver.py"), "-m", "sleeper", str(tmp_path)],
+        [str(PY), "-I", "-S", str(REPO / "pipeline" / "build" / "fork_server.py"), "-m", "sleeper", str(tmp_path)],
         cwd=tmp_path,
         env=env,
         stdout=subprocess.DEVNULL,
@@ -177,7 +206,7 @@ def test_a_stage_whose_client_is_killed_is_interrupted_and_reaped(tmp_path):
 
 def _address(env):
     """The socket path the client looks at under ``env``, found as the client runs (.venv, -I -S, the repository)."""
-    code = "import runpy; print(runpy.run_path('pipeline/forkserver.py')['address']())"
+    code = "import runpy; print(runpy.run_path('pipeline/build/fork_server.py')['address']())"
     return subprocess.run(
         [str(PY), "-I", "-S", "-c", code], cwd=REPO, capture_output=True, text=True, env=env, check=True
     ).stdout.strip()
@@ -217,9 +246,18 @@ def _as_nobody_listen(path, report):
 
 
 def _laws_through_the_client(env, out):
-    """pipeline.laws into ``out``, run as make runs a stage (the client, from the repository's folder) under ``env``."""
+    """pipeline.stages.torque_laws into ``out``, run as make runs a stage (the client, from the repository's folder) under ``env``."""
     return subprocess.run(
-        [str(PY), "-I", "-S", "pipeline/forkserver.py", "-m", "pipeline.laws", str(PAPER_TOML), str(out)],
+        [
+            str(PY),
+            "-I",
+            "-S",
+            "pipeline/build/fork_server.py",
+            "-m",
+            "pipeline.stages.torque_laws",
+            str(PAPER_TOML),
+            str(out),
+        ],
         cwd=REPO,
         capture_output=True,
         text=True,
@@ -286,7 +324,7 @@ def test_another_users_listener_at_the_socket_gets_nothing(tmp_path, shared_tmp)
     )
     direct = tmp_path / "direct"
     direct.mkdir()
-    assert _run("pipeline.laws", [PAPER_TOML, direct], forkserver=False).returncode == 0
+    assert _run("pipeline.stages.torque_laws", [PAPER_TOML, direct], forkserver=False).returncode == 0
     assert {p.name: p.read_bytes() for p in out.iterdir()} == {p.name: p.read_bytes() for p in direct.iterdir()}
 
 

@@ -4,7 +4,7 @@ import control as ct
 import numpy as np
 import pytest
 
-from pipeline.linear_sea import (
+from pipeline.model.linear_sea_relations import (
     design_stiffness,
     design_stiffness_for_bandwidth,
     saturation_frequency,

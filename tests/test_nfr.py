@@ -12,13 +12,13 @@ import numpy as np
 import pytest
 from conftest import survey_params
 
-from pipeline import first_harmonic as fh
-from pipeline import multiharmonic as mh
-from pipeline import shooting
-from pipeline.linear_sea import transfer_function
-from pipeline.nsee import TorqueLaw
-from pipeline.simulate import simulate
-from pipeline.stage import read_columns, read_csv
+from pipeline.build.stage import read_columns, read_csv
+from pipeline.model.elastic_element import TorqueLaw
+from pipeline.model.linear_sea_relations import transfer_function
+from pipeline.solvers import first_harmonic as fh
+from pipeline.solvers import harmonic_balance as mh
+from pipeline.solvers import shooting
+from pipeline.solvers.simulate import simulate
 
 
 @pytest.fixture(scope="module")
@@ -153,7 +153,7 @@ def test_harmonic_count_falls_wherever_it_can(hb15):
 
 @pytest.mark.parametrize("harmonics", [3, 11, 40, mh.FFT_HARMONICS, 90])
 def test_compiled_aft_is_numpys(paper, jd, harmonics):
-    # pipeline.balance_kernel.aft_residual (direct sums over the even orders;
+    # pipeline.solvers.balance_kernel.aft_residual (direct sums over the even orders;
     # from FFT_HARMONICS up, the same sums by FFT into balance_kernel.assemble)
     # against the numpy AFT (matrix products and one FFT), any coefficients
     rng = np.random.default_rng(harmonics)
@@ -514,13 +514,13 @@ def test_harmonic_balance_starts_inside_rich_dynamics(paper, jd):
 def test_drifting_steps_tend_to_the_harmonic_balance(reference):
     # the up-sweep that ends drifting, continued: its mean offset shrinks, its gain falls towards
     # the symmetric orbit's, at a late rate of the order of k_m / D (the orbit's mean-mode rate)
-    from pipeline import nfr
+    from pipeline.stages import steady_state
 
     d = read_columns(reference / "results" / "stepped_drift.csv")
     br = read_columns(reference / "results" / "nfr_branches.csv")
     assert d["t_s"].size, "the paper's smallest up-sweep ends drifting"
     a, f = d["amplitude_Nm"][0], d["freq_Hz"][0]
-    hb = nfr._select(br, method="multiharmonic", amplitude_Nm=a)
+    hb = steady_state._select(br, method="multiharmonic", amplitude_Nm=a)
     at = int(np.argmin(np.abs(hb["freq_Hz"] - f)))
     m = np.abs(d["mean_rad"])
     assert np.all(np.diff(m) <= 1e-3 * m[:-1])  # monotone decay of the offset
@@ -552,7 +552,7 @@ def test_nfr_md_states_the_bandwidths_bandwidth_csv_holds(reference):
 def test_a_fold_the_branch_passes_outside_the_range_is_where_it_lies():
     # issue 32's params survey (p09: 14-42 Hz): a multi-harmonic piece runs from one end of the range to the other,
     # but dips to a jump-up fold at 10 Hz on the way; that fold is "below_range", not a value outside the range
-    from pipeline.nfr import balance_folds
+    from pipeline.stages.steady_state import balance_folds
 
     branch = dict(
         freq_Hz=np.array([14.0, 19.9, 10.05, 42.0]),

@@ -2,7 +2,7 @@
 
 The numeric laws are checked against the paper's printed formulas evaluated
 independently in 50-digit mpmath, so the cancellation-free forms used in
-pipeline/nsee.py are shown to be the same functions.
+pipeline/model/elastic_element.py are shown to be the same functions.
 """
 
 import math
@@ -14,8 +14,8 @@ import sympy as sp
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pipeline.nsee import NSEE
-from pipeline.stage import read_csv
+from pipeline.build.stage import read_csv
+from pipeline.model.elastic_element import NSEE
 
 DIGITS = 50  # mpmath working precision of the oracles below
 THETAS = [1e-8, 1e-5, 1e-3, 0.05, 0.2, 0.35, 1.0, 1.7, 2.5, 3.1]

@@ -17,11 +17,12 @@ import numpy as np
 import pytest
 from conftest import survey_params
 
-from pipeline import branch_switching as bs
-from pipeline import families, nfr_branches, shooting
-from pipeline import multiharmonic as mh
-from pipeline.simulate import simulate
-from pipeline.stage import read_columns
+from pipeline.build.stage import read_columns
+from pipeline.solvers import branch_switching as bs
+from pipeline.solvers import harmonic_balance as mh
+from pipeline.solvers import orbit_families, shooting
+from pipeline.solvers.simulate import simulate
+from pipeline.stages import steady_state_branches
 
 
 @pytest.fixture(scope="module")
@@ -31,7 +32,7 @@ def breaking(reference, paper):
     records = [
         r for r in orbits["bifurcation_points"] if r["kind"] == "symmetry_breaking" and r["amplitude_Nm"] == 15.0
     ]
-    return [families.from_record(paper, r) for r in sorted(records, key=lambda r: r["freq_Hz"])]
+    return [orbit_families.from_record(paper, r) for r in sorted(records, key=lambda r: r["freq_Hz"])]
 
 
 @pytest.fixture(scope="module")
@@ -88,7 +89,7 @@ def test_branch_switching_leaves_along_an_even_null_vector(breaking):
     full = cont.arc(H).p
     x1, w1 = y1[:-1] * full.x_ref, y1[-1] * full.omega_ref
     assert np.linalg.norm(mh.residual(full, x1, w1)[0]) <= 10 * mh.NEWTON_TOL * full.A_tau
-    assert abs(families.mean_deflection(x1)[0]) > 1e-4 * full.x_ref
+    assert abs(orbit_families.mean_deflection(x1)[0]) > 1e-4 * full.x_ref
     assert w1 == pytest.approx(breaking[0][2], rel=1e-3)
 
 
@@ -99,7 +100,7 @@ def test_the_mirror_image_of_an_asymmetric_orbit_is_an_orbit(family15):
     p = replace(family15["problem"], harmonics=h)
     x, omega = family15["coefficients"][i, : 2 * h], family15["omega"][i]
     mirror = x * np.where(p.orders % 2 == 0, -1.0, 1.0).repeat(2)
-    assert families.mean_deflection(mirror)[0] == -families.mean_deflection(x)[0] != 0
+    assert orbit_families.mean_deflection(mirror)[0] == -orbit_families.mean_deflection(x)[0] != 0
     assert np.linalg.norm(mh.residual(p, x, omega)[0]) <= 10 * mh.NEWTON_TOL * p.A_tau
     assert np.linalg.norm(mh.residual(p, mirror, omega)[0]) <= 10 * mh.NEWTON_TOL * p.A_tau
     assert mh.gain_rms(p, mirror[None])[0] == pytest.approx(mh.gain_rms(p, x[None])[0], rel=1e-12)
@@ -269,7 +270,7 @@ def test_a_settled_asymmetric_run_is_the_balance_at_its_frequency(reference, pap
     for f, gain, d in zip(phs["freq_Hz"][runs], phs["gain_steady_dB"][runs], phs["deflection_max_rad"][runs]):
         i = int(np.argmin(np.abs(omega - 2 * np.pi * f)))
         x = mh.solve_fixed_frequency(p, X[i], 2 * np.pi * f)
-        assert abs(families.mean_deflection(x)[0]) > 1e-3 * d  # asymmetric, not the symmetric orbit
+        assert abs(orbit_families.mean_deflection(x)[0]) > 1e-3 * d  # asymmetric, not the symmetric orbit
         assert np.abs(mh.floquet_multipliers(p, x[None], np.array([2 * np.pi * f]))).max() < 1, f
         assert 20 * np.log10(mh.gain_rms(p, x[None])[0]) == pytest.approx(gain, abs=5e-3), f
         assert mh.deflection_amplitude(p, x[None])[0] == pytest.approx(d, rel=1e-3), f
@@ -287,13 +288,13 @@ def doubling(tmp_path_factory):
     pa = survey_params(DOUBLING_ACTUATOR, tmp_path_factory.mktemp("doubling"))
     # around the family
     pa = replace(pa, experiment=replace(pa.experiment, sweep_freq_min_Hz=12.5, sweep_freq_max_Hz=23.0))
-    _, _, orbits = nfr_branches.multiharmonic_rows(pa, DOUBLING_AMPLITUDE)
-    sb = [families.from_record(pa, r) for r in orbits["bifurcation_points"] if r["kind"] == "symmetry_breaking"]
+    _, _, orbits = steady_state_branches.multiharmonic_rows(pa, DOUBLING_AMPLITUDE)
+    sb = [orbit_families.from_record(pa, r) for r in orbits["bifurcation_points"] if r["kind"] == "symmetry_breaking"]
     omega_range = (2 * np.pi * 12.5, 2 * np.pi * 23.0)
     (_, asym), *_ = bs.from_points(sb, "symmetry_breaking", omega_range, pa.nsee.peak_deflection)
     doublings = [
-        families.from_record(pa, r)
-        for r in families.records(asym, families.columns(asym))
+        orbit_families.from_record(pa, r)
+        for r in orbit_families.records(asym, orbit_families.columns(asym))
         if r["kind"] == "period_doubling"
     ]
     (_, sub), *_ = bs.from_points(doublings, "period_doubling", omega_range, pa.nsee.peak_deflection)
@@ -323,7 +324,7 @@ def test_the_one_two_family_is_born_and_ends_at_period_doublings(doubling):
     assert sub["end"] == "rejoined" and sub["partner"] == 0
     assert sub["rejoin_gap"] <= bs.REJOIN_RTOL * doublings[1][2] / 2
     assert sub["null_ratio"] < 1e-6
-    cols = families.columns(sub)
+    cols = orbit_families.columns(sub)
     assert set(cols["status"]) == {"ok"}
     f = cols["freq_Hz"]
     assert f[0] == pytest.approx(2 * doublings[0][2] / (2 * np.pi) / 2, rel=1e-12) and f[-1] == pytest.approx(
@@ -365,7 +366,7 @@ def test_a_run_from_rest_settles_on_the_one_two_family(doubling):
     )
     assert run.steady_periods[0] == 2
     p, X, Omega = sub["problem"], sub["coefficients"], sub["omega"]
-    stable = np.flatnonzero(families.columns(sub)["stable"] == "true")
+    stable = np.flatnonzero(orbit_families.columns(sub)["stable"] == "true")
     i = stable[np.argmin(np.abs(2 * Omega[stable] / (2 * np.pi) - f))]
     x = mh.solve_fixed_frequency(p, X[i], np.pi * f)
     assert np.abs(mh.floquet_multipliers(p, x[None], np.array([np.pi * f]))).max() < 1

@@ -9,7 +9,7 @@ import sys
 import pytest
 from conftest import PAPER_TOML, REPO, edit_toml
 
-from pipeline.params import ParamsError, load, parse, sweep_frequencies_hz
+from pipeline.model.params import ParamsError, load, parse, sweep_frequencies_hz
 
 TEXT = PAPER_TOML.read_text()
 
@@ -69,7 +69,7 @@ BAD = [
     ("control_fixed_design_Nm", "500", "experiment.control_fixed_design_Nm has 500.0 N m"),
     ("control_tracking_freq_Hz", "1e-4", "experiment.control_tracking_freq_Hz = 0.0001 must lie in the sweep range"),
     ("control_bandwidth_Hz", "1e6", "experiment.control_bandwidth_Hz = 1000000.0 must lie in"),
-    # the build budget (pipeline.budget): a runaway file names the key to change
+    # the build budget (pipeline.model.budget): a runaway file names the key to change
     ("settle_max_time_s", "1e9", "experiment.settle_max_time_s = 1000000000.0: the frequency sweeps could simulate"),
     (
         "sweep_freq_max_Hz",
@@ -128,7 +128,7 @@ def test_bad_continuation_cap_is_named(table, message):
 
 
 def test_continuation_caps_default_and_can_be_raised():
-    from pipeline import budget
+    from pipeline.model import budget
 
     assert parse(TEXT).continuation.max_families_per_amplitude == budget.FAMILIES_PER_AMPLITUDE
     assert (
@@ -153,13 +153,15 @@ def test_missing_file_is_one_line(tmp_path):
         load(tmp_path / "no_such.toml")
 
 
-@pytest.mark.parametrize("module", ["pipeline.operating_points", "pipeline.laws", "pipeline.params"])
+@pytest.mark.parametrize(
+    "module", ["pipeline.stages.operating_points", "pipeline.stages.torque_laws", "pipeline.tools.check_params"]
+)
 def test_cli_exits_2_and_writes_nothing(tmp_path, module):
     bad = tmp_path / "bad.toml"
     bad.write_text(edit_toml(TEXT, "r_mm", "75"))
     out = tmp_path / "out"
     out.mkdir()
-    args = [str(bad)] if module == "pipeline.params" else [str(bad), str(out)]
+    args = [str(bad)] if module == "pipeline.tools.check_params" else [str(bad), str(out)]
     proc = subprocess.run([sys.executable, "-m", module, *args], cwd=REPO, capture_output=True, text=True)
     assert proc.returncode == 2
     assert proc.stdout == ""
@@ -179,8 +181,8 @@ def test_a_slow_bottom_of_the_range_is_over_budget():
 
 def test_budget_prices_the_worst_case(paper):
     # the sweep's cycles by hand: every case runs to the time limit at max(f, f_n) cycles per second
-    from pipeline import budget
-    from pipeline.params import all_sweep_frequencies_hz
+    from pipeline.model import budget
+    from pipeline.model.params import all_sweep_frequencies_hz
 
     exp = paper.experiment
     f = all_sweep_frequencies_hz(exp)[0]
@@ -200,11 +202,11 @@ def test_budget_prices_the_worst_case(paper):
 
 
 def test_the_docs_state_the_budget_as_the_code_has_it(paper):
-    # docs/actuator.md's budget table: each limit as in pipeline.budget, the paper's column as priced
+    # docs/actuator.md's budget table: each limit as in pipeline.model.budget, the paper's column as priced
     import re
 
-    from pipeline import budget
-    from pipeline.params import all_sweep_frequencies_hz
+    from pipeline.model import budget
+    from pipeline.model.params import all_sweep_frequencies_hz
 
     exp = paper.experiment
     costs = budget.costs(
@@ -229,7 +231,7 @@ def test_the_docs_state_the_budget_as_the_code_has_it(paper):
 def test_cli_prints_the_frequencies_that_matter(tmp_path):
     # Table I: both folds and the 0 dB point inside 1-40 Hz at +-1 and +-15 N m, no warning
     proc = subprocess.run(
-        [sys.executable, "-m", "pipeline.params", str(PAPER_TOML)], cwd=REPO, capture_output=True, text=True
+        [sys.executable, "-m", "pipeline.tools.check_params", str(PAPER_TOML)], cwd=REPO, capture_output=True, text=True
     )
     assert proc.returncode == 0 and proc.stderr == ""
     assert "+-1 N m: jump-down fold 8.494 Hz, jump-up fold 7.955 Hz, 0 dB point 8.041 Hz" in proc.stdout
@@ -238,7 +240,7 @@ def test_cli_prints_the_frequencies_that_matter(tmp_path):
     short = tmp_path / "short.toml"
     short.write_text(edit_toml(edit_toml(TEXT, "sweep_freq_max_Hz", "20"), "control_tracking_freq_Hz", "5"))
     proc = subprocess.run(
-        [sys.executable, "-m", "pipeline.params", str(short)], cwd=REPO, capture_output=True, text=True
+        [sys.executable, "-m", "pipeline.tools.check_params", str(short)], cwd=REPO, capture_output=True, text=True
     )
     assert proc.returncode == 0
     warned = proc.stderr.splitlines()

@@ -7,8 +7,10 @@ import pytest
 from conftest import REPO
 from rerun.chunk import RrdReader
 
-from pipeline.params import sweep_frequencies_hz
-from pipeline.recording import (
+from pipeline.build.stage import read_columns, read_csv
+from pipeline.model.params import sweep_frequencies_hz
+from pipeline.model.result_names import SWEEP_DIRECTIONS, SWEEP_TRACE_COLUMNS
+from pipeline.stages.recording import (
     DF_SIGNALS,
     FAMILY_COLOURS,
     GROUPS,
@@ -22,8 +24,6 @@ from pipeline.recording import (
     steady_state_path,
     stepped_path,
 )
-from pipeline.stage import read_columns, read_csv
-from pipeline.vocabulary import SWEEP_DIRECTIONS, SWEEP_TRACE_COLUMNS
 
 RERUN = REPO / ".venv" / "bin" / "rerun"
 
@@ -194,7 +194,7 @@ def test_recording_is_deterministic_in_content(small, tmp_path):
     for name in READS:
         (results / name).write_bytes((out / "results" / name).read_bytes())
     subprocess.run(
-        [str(REPO / ".venv" / "bin" / "python"), "-m", "pipeline.recording", str(params), str(results)],
+        [str(REPO / ".venv" / "bin" / "python"), "-m", "pipeline.stages.recording", str(params), str(results)],
         cwd=REPO,
         check=True,
         capture_output=True,
@@ -212,7 +212,7 @@ def test_a_stiff_light_actuator_keeps_the_recording_within_its_budget(paper):
     # at SAMPLES_PER_FASTEST_CYCLE per fastest cycle most cases would need 20 x more samples
     import dataclasses
 
-    from pipeline.recording import SAMPLE_BUDGET, samples_per_period
+    from pipeline.stages.recording import SAMPLE_BUDGET, samples_per_period
 
     exp = paper.experiment
     freqs = sweep_frequencies_hz(exp, max(exp.sweep_freq_steps_Hz))

@@ -1,11 +1,11 @@
-"""The shared root finders (pipeline.roots): a bracketed root that answers None instead of raising (issue 32)."""
+"""The shared root finders (pipeline.solvers.roots): a bracketed root that answers None instead of raising (issue 32)."""
 
 import math
 
 import numpy as np
 import pytest
 
-from pipeline.roots import bracketed_root
+from pipeline.solvers.roots import bracketed_root
 
 
 def test_bracketed_root_finds_a_closed_form_root():

@@ -10,9 +10,9 @@ import numpy as np
 import pytest
 from scipy.integrate import quad
 
-from pipeline import reference
-from pipeline.describing import amplitude_from_torque, describing_function
-from pipeline.simulate import case_status, simulate
+from pipeline.model.describing_function import amplitude_from_torque, describing_function
+from pipeline.solvers import oracles
+from pipeline.solvers.simulate import case_status, simulate
 
 SETTLE_RTOL, MAX_TIME_S = 1e-6, 10.0
 # (amplitude_Nm, freq_Hz): the paper's four trace cases and a spread of the sweep
@@ -37,8 +37,8 @@ def test_physical_gains_match_solve_ivp(paper, physical):
     A, omega, res = physical
     assert res.settled.all()
     for i in range(A.size):
-        ref = reference.solve_case(paper.nsee, paper.actuator, A[i], omega[i], None, res.periods[i])
-        window, steady = reference.gains(ref["boundary"], A[i], omega[i], res.steady_periods[i])
+        ref = oracles.solve_case(paper.nsee, paper.actuator, A[i], omega[i], None, res.periods[i])
+        window, steady = oracles.gains(ref["boundary"], A[i], omega[i], res.steady_periods[i])
         assert db(res.gain_window[i]) == pytest.approx(db(window), abs=0.01)
         assert db(res.gain_steady[i]) == pytest.approx(db(steady), abs=0.01)
 
@@ -46,7 +46,7 @@ def test_physical_gains_match_solve_ivp(paper, physical):
 def test_physical_traces_match_solve_ivp(paper, physical):
     A, omega, res = physical
     for i in range(A.size):
-        ref = reference.solve_case(
+        ref = oracles.solve_case(
             paper.nsee, paper.actuator, A[i], omega[i], None, res.periods[i], samples_per_period=50
         )
         ours, theirs = res.traces[i], ref["trace"]
@@ -61,7 +61,7 @@ def test_settled_state_repeats_after_its_period(paper, physical):
     A, omega, res = physical
     for i in range(A.size):
         P = res.steady_periods[i]
-        ref = reference.solve_case(paper.nsee, paper.actuator, A[i], omega[i], None, res.periods[i])
+        ref = oracles.solve_case(paper.nsee, paper.actuator, A[i], omega[i], None, res.periods[i])
         theta = ref["boundary"][:, 0]
         scale = np.max(np.abs(res.traces[i]["theta_rad"][-50 * P :]))
         assert abs(theta[-1] - theta[-1 - P]) <= 1e-5 * scale
@@ -183,7 +183,7 @@ def test_an_offset_small_orbit_is_drifting_not_settled(paper):
     # input's within three periods while the mean deflection creeps back (no stiffness at theta = 0).
     # The gain test alone called it settled; with the mean it is drifting, and the state test, at its
     # time limit, says the same. Started on centre, the orbit settles.
-    from pipeline import multiharmonic as mh
+    from pipeline.solvers import harmonic_balance as mh
 
     w = np.full(2, 2 * np.pi * 40.0)
     b = mh.branch(paper.nsee, paper.actuator.J_act, paper.actuator.D_act, 1.0, 2 * np.pi * 39.0, w[0])
@@ -238,8 +238,8 @@ def test_a_df_case_needs_a_finite_stiffness(paper):
 
 
 def test_the_df_closed_form_agrees_with_the_integrated_df_model(paper):
-    # pipeline.linear_response (the closed form, used for DF cases without
-    # traces) against pipeline.kernel's RK4 of the same linear model (used
+    # pipeline.solvers.linear_response (the closed form, used for DF cases without
+    # traces) against pipeline.solvers.simulation_kernel's RK4 of the same linear model (used
     # when traces are recorded): under-, critically and overdamped, from
     # rest and from a state off the steady state
     J, D = paper.actuator.J_act, paper.actuator.D_act
@@ -266,15 +266,15 @@ def test_the_df_closed_form_agrees_with_the_integrated_df_model(paper):
 
 
 def test_the_compiled_loop_takes_numpys_rk4_steps_bit_for_bit(paper):
-    # pipeline.kernel against pipeline.rk4 (numpy's batched RK4, through
-    # reference.rk4_fixed_steps): a never-met tolerance runs each case to its
+    # pipeline.solvers.simulation_kernel against pipeline.solvers.rk4 (numpy's batched RK4, through
+    # oracles.rk4_fixed_steps): a never-met tolerance runs each case to its
     # time limit, PERIODS periods; the end states are the same floats
     periods = 6
     A = np.array([1.0, 7.0, 15.0])
     omega = 2 * np.pi * np.array([3.0, 12.5, 31.0])
     res = simulate(paper.nsee, paper.actuator, A, omega, None, 0.0, (periods - 0.5) * 2 * np.pi / omega, physical=True)
     assert np.all(res.periods == periods)
-    theta, v = reference.rk4_fixed_steps(paper.nsee, paper.actuator, A, omega, res.steps_per_period, periods)
+    theta, v = oracles.rk4_fixed_steps(paper.nsee, paper.actuator, A, omega, res.steps_per_period, periods)
     np.testing.assert_array_equal(res.theta_end, theta)
     np.testing.assert_array_equal(res.v_end, v)
 
@@ -299,7 +299,7 @@ def test_a_shot_steady_state_is_a_periodic_orbit_of_the_exact_model(paper, shot)
     assert res.settled.all() and (res.steady_periods == 1).all() and (res.shooting_periods > 0).all()
     assert not res.drifting.any()
     for i in range(A.size):
-        sol = reference.solve_case(
+        sol = oracles.solve_case(
             paper.nsee,
             paper.actuator,
             A[i],
@@ -332,7 +332,7 @@ def test_a_run_cycling_on_a_subharmonic_is_not_shot_onto_a_period_one_orbit(pape
     # +-15 N m at 30 Hz: from rest the run settles on a 1/3 subharmonic, while a stable period-1 orbit
     # coexists (started on the harmonic balance's orbit, the run stays on it): shooting must not put the
     # run on an attractor it is not going to
-    from pipeline import multiharmonic as mh
+    from pipeline.solvers import harmonic_balance as mh
 
     w = np.full(1, 2 * np.pi * 30.0)
     b = mh.branch(paper.nsee, paper.actuator.J_act, paper.actuator.D_act, 15.0, 2 * np.pi * 29.0, w[0])
@@ -379,7 +379,7 @@ def _history(states):
 
 def test_the_approach_test_reads_the_multipliers_coordinates():
     # kernel._approaches on histories x_k - x* = M^k x_0 and on ones that do not close in on x* = (1, 2)
-    from pipeline.kernel import MAX_SUBHARMONIC, _approaches
+    from pipeline.solvers.simulation_kernel import MAX_SUBHARMONIC, _approaches
 
     def run(M, x0, n=MAX_SUBHARMONIC + 1):
         xs = [np.asarray(x0, dtype=float)]

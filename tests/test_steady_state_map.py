@@ -12,10 +12,10 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from pipeline import first_harmonic as fh
-from pipeline import multiharmonic as mh
-from pipeline import two_parameter as tp
-from pipeline.stage import read_columns
+from pipeline.build.stage import read_columns
+from pipeline.solvers import first_harmonic as fh
+from pipeline.solvers import harmonic_balance as mh
+from pipeline.solvers import two_parameter as tp
 
 
 @pytest.fixture(scope="module")
@@ -58,7 +58,8 @@ def fold_gap():
     # issue 32's long-bar actuator: the exact DF's fold roots have a gap near A = 1.36 rad, narrower than the grid's step
     import actuator_space
 
-    from pipeline import fold_curves, params
+    from pipeline.model import params
+    from pipeline.stages import fold_curves
 
     p = params.parse(actuator_space.issue_toml_text("fold_gap"))
     law = fh.df_law(p.nsee, "exact")
@@ -81,7 +82,7 @@ def test_df_fold_curve_does_not_bridge_a_gap_between_samples(fold_gap):
 def test_df_folds_at_every_amplitude_are_the_branchs_or_none(fold_gap):
     # fold_curves' torque amplitudes: folds_at never raises, and each fold it gives is one response_curve finds along
     # the branch at that amplitude (Brent on the phase, a second route)
-    from pipeline import fold_curves
+    from pipeline.stages import fold_curves
 
     law, jd, grid = fold_gap
     c = fh.fold_curve(law, *jd, grid)
@@ -143,7 +144,7 @@ def test_continuous_bandwidths_meet_the_params_amplitudes_readings(reference):
 
 def test_shooting_and_harmonic_balance_agree_at_every_bifurcation(reference):
     # bifurcations.csv: at each fold and symmetry-breaking point of the paper's actuator, the critical
-    # multiplier by DOP853 on the exact model (pipeline.shooting) within 1e-5 of the balance's, and
+    # multiplier by DOP853 on the exact model (pipeline.solvers.shooting) within 1e-5 of the balance's, and
     # +1 to that tolerance (a bifurcation, not a point near one)
     c = read_columns(reference / "results" / "bifurcations.csv")
     assert {"jump_down", "jump_up", "symmetry_breaking"} <= set(c["kind"])
@@ -154,7 +155,7 @@ def test_shooting_and_harmonic_balance_agree_at_every_bifurcation(reference):
 
 
 def test_a_symmetry_breaking_point_is_where_the_multiplier_crosses_one(paper, jd):
-    # pipeline.multiharmonic.critical_crossing between two orbits either side of the crossing
+    # pipeline.solvers.harmonic_balance.critical_crossing between two orbits either side of the crossing
     b = mh.branch(paper.nsee, *jd, 15.0, 2 * np.pi * 8.0, 2 * np.pi * 12.0)
     mu = np.abs(mh.floquet_multipliers(b.problem, b.coefficients, b.omega)).max(axis=1)
     i = np.flatnonzero((mu[:-1] - 1) * (mu[1:] - 1) < 0)[0]
@@ -167,15 +168,15 @@ def test_a_symmetry_breaking_point_is_where_the_multiplier_crosses_one(paper, jd
 @pytest.mark.parametrize("amplitude", [13.0, 15.0])
 def test_every_settled_subharmonic_run_lies_on_the_stable_subharmonic_family(reference, paper, amplitude):
     # fa_phs.csv's from-rest runs that settle on a 1:3 orbit, each against the harmonic balance of the
-    # 1:3 family (pipeline.subharmonic) solved at the run's own frequency from the nearest stable point
-    from pipeline import subharmonic
+    # 1:3 family (pipeline.solvers.subharmonic_orbits) solved at the run's own frequency from the nearest stable point
+    from pipeline.solvers import subharmonic_orbits
 
     phs = read_columns(reference / "results" / "fa_phs.csv")
     runs = (phs["amplitude_Nm"] == amplitude) & (phs["steady_periods"] == 3) & (phs["settled"] == "true")
     assert runs.sum() >= 5
     f_runs = phs["freq_Hz"][runs]
-    problem, x, Omega = subharmonic.from_time_domain(paper, amplitude, float(np.median(f_runs)), 3)
-    fam = subharmonic.family(problem, x, Omega, (2 * np.pi / 3, 2 * np.pi * 40 / 3))
+    problem, x, Omega = subharmonic_orbits.from_time_domain(paper, amplitude, float(np.median(f_runs)), 3)
+    fam = subharmonic_orbits.family(problem, x, Omega, (2 * np.pi / 3, 2 * np.pi * 40 / 3))
     assert fam["ends"] == ["closed"]  # an isola, bounded by two folds
     p, X = fam["problem"], fam["coefficients"]
     mu = np.abs(mh.floquet_multipliers(p, X, fam["omega"])).max(axis=1)
@@ -192,11 +193,11 @@ def test_every_settled_subharmonic_run_lies_on_the_stable_subharmonic_family(ref
 
 
 def test_shooting_is_solve_ivps_dop853_to_its_tolerance(paper):
-    # pipeline.shooting runs Hairer's DOP853 (scipy.integrate.ode); the same method by solve_ivp, at the same
+    # pipeline.solvers.shooting runs Hairer's DOP853 (scipy.integrate.ode); the same method by solve_ivp, at the same
     # tolerances, on orbits along the +-15 N m branch: the same monodromy and end state to 1e-8
     from scipy.integrate import solve_ivp
 
-    from pipeline import balance_kernel, shooting
+    from pipeline.solvers import balance_kernel, shooting
 
     J, D = paper.actuator.J_act, paper.actuator.D_act
     b = mh.branch(paper.nsee, J, D, 15.0, 2 * np.pi * 5.0, 2 * np.pi * 30.0)

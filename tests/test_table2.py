@@ -8,9 +8,11 @@ from conftest import small_toml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
-from pipeline import crossings, stage, sweep, table2
-from pipeline.params import all_sweep_frequencies_hz, parse
-from pipeline.vocabulary import GAIN_DEFINITIONS
+from pipeline.build import stage
+from pipeline.model.params import all_sweep_frequencies_hz, parse
+from pipeline.model.result_names import GAIN_DEFINITIONS
+from pipeline.solvers import crossings
+from pipeline.stages import from_rest_sweeps, table2
 
 F = np.arange(1.0, 11.0)
 
@@ -74,7 +76,7 @@ def test_deviations():
 def small_results(tmp_path_factory):
     params = parse(small_toml(), "small.toml")
     out = tmp_path_factory.mktemp("results")
-    for name, text in sweep.build(params).items():
+    for name, text in from_rest_sweeps.build(params).items():
         (out / name).write_text(text)
     return params, out, table2.build(params, out)
 
@@ -84,8 +86,8 @@ def test_sweep_has_every_case_of_every_grid(small_results):
     phs, dfs = stage.read_csv(out / "fa_phs.csv"), stage.read_csv(out / "fa_dfs.csv")
     n = len(params.experiment.torque_amplitudes_Nm) * 30
     assert len(phs["freq_Hz"]) == n
-    assert len(dfs["freq_Hz"]) == n * len(sweep.variants()[1:])
-    assert set(zip(dfs["stiffness"], dfs["inversion"])) == {(s, i) for _, s, i in sweep.variants()[1:]}
+    assert len(dfs["freq_Hz"]) == n * len(from_rest_sweeps.variants()[1:])
+    assert set(zip(dfs["stiffness"], dfs["inversion"])) == {(s, i) for _, s, i in from_rest_sweeps.variants()[1:]}
     assert set(phs["settled"]) <= {"true", "false"}
 
 
@@ -123,7 +125,7 @@ def test_interpretations_are_every_combination_the_sweeps_hold(small_results):
         for r in rows
     ]
     assert len(keys) == len(set(keys)) and set(keys) == expected
-    from pipeline.vocabulary import GAIN_COLUMNS as column
+    from pipeline.model.result_names import GAIN_COLUMNS as column
 
     for r in rows:
         if r["crossing_rule"] != "first_below_after_peak":

@@ -1,4 +1,4 @@
-"""make view: the viewer where the user is, listening on this machine only (pipeline/view.py)."""
+"""make view: the viewer where the user is, listening on this machine only (pipeline/tools/view.py)."""
 
 import os
 import socket
@@ -11,7 +11,7 @@ import urllib.request
 import pytest
 from conftest import REPO
 
-from pipeline import view
+from pipeline.tools import view
 
 PY = str(REPO / ".venv" / "bin" / "python")
 
@@ -59,7 +59,12 @@ def tiny_rrd(tmp_path_factory):
 
 def _start(args, env):
     return subprocess.Popen(
-        [PY, "-m", "pipeline.view", *args], cwd=REPO, env=env, stdout=subprocess.PIPE, stderr=subprocess.PIPE, text=True
+        [PY, "-m", "pipeline.tools.view", *args],
+        cwd=REPO,
+        env=env,
+        stdout=subprocess.PIPE,
+        stderr=subprocess.PIPE,
+        text=True,
     )
 
 

@@ -3,7 +3,7 @@
 Not part of ``make test`` (marker ``viewer``): it needs Debian's chromium,
 tesseract and the ``viewer`` extra (playwright, driving the system browser),
 which ``make test-viewer`` installs. The recording is served by
-pipeline.view on 127.0.0.1 and every request to another address is refused,
+pipeline.tools.view on 127.0.0.1 and every request to another address is refused,
 so the page sees this machine only. The viewer draws on a canvas, so the
 checks read the screenshots: the plots filled (the DF model's colour
 drawn, the picture steady), the paper's panel titles there (OCR), no error
@@ -21,9 +21,9 @@ import numpy as np
 import pytest
 from conftest import REPO
 
-from pipeline import view
-from pipeline.params import load
-from pipeline.recording import COLOURS, FAMILY_COLOURS, panel_title
+from pipeline.model.params import load
+from pipeline.stages.recording import COLOURS, FAMILY_COLOURS, panel_title
+from pipeline.tools import view
 
 pytestmark = pytest.mark.viewer
 

@@ -15,7 +15,7 @@ in the steady-state figures, those below the gain axis at its bottom edge.
 import numpy as np
 
 from pipeline.figures import style
-from pipeline.vocabulary import GAIN_COLUMNS, PAPER_DF
+from pipeline.model.result_names import GAIN_COLUMNS, PAPER_DF
 
 LABELS = {"eq_gain_window": "eq. (21) over [T, 2T] from rest", "steady_state": "steady state"}
 FLOOR_DB = -60.0  # the gain axis' lower end: below it, marked at the edge

@@ -17,7 +17,7 @@ Okabe-Ito colours, told apart in grey by line style and marker.
 import numpy as np
 
 from pipeline.figures import style
-from pipeline.vocabulary import BRANCH_METHODS
+from pipeline.model.result_names import BRANCH_METHODS
 
 LABEL = "beyond:map"
 READS = ("fold_curves.csv", "bandwidth_curves.csv", "asymmetric_ranges.csv", "subharmonic_ranges.csv", "table2.csv")

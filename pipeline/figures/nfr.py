@@ -15,7 +15,7 @@ line style and marker shape too.
 import numpy as np
 
 from pipeline.figures import style
-from pipeline.vocabulary import PAPER_DF
+from pipeline.model.result_names import PAPER_DF
 
 LABEL = "beyond:nfr"
 READS = (

@@ -5,7 +5,7 @@ against the motor's housing on the left, the inertia J_act driven by the
 torque source tau_act = A_tau sin(omega t), and the nonlinear rotational
 spring tau_ns(theta) of eq. (8) to the human body on the right:
 J theta'' + D theta' + tau_ns(theta) = tau_act, from rest
-(pipeline/simulate.py). Values from the params file.
+(pipeline/solvers/simulate.py). Values from the params file.
 """
 
 from pipeline.figures import diagrams, style

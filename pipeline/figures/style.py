@@ -1,7 +1,7 @@
 """What every figure stage shares: size, style, reading results, saving.
 
 A figure module declares the label it draws and the results it reads
-(pipeline.graph), defines ``draw(params, results) -> {stem: Figure}`` and
+(pipeline.build.graph), defines ``draw(params, results) -> {stem: Figure}`` and
 ends with ``style.main(draw)``; it is run as
 ``python -m pipeline.figures.NAME PARAMS RESULTS FIGS`` and writes each
 figure as FIGS/stem.pdf (vector) and FIGS/stem.png (that PDF rendered at PNG_DPI), atomically
@@ -22,11 +22,20 @@ import pypdfium2  # noqa: E402
 from fontTools import subset  # noqa: E402
 from matplotlib.backends.backend_pdf import FigureCanvasPdf  # noqa: E402
 
-from pipeline import STARTED, graph  # noqa: E402
-from pipeline.numbering import eq, fig_number, panel, table_number  # noqa: E402, F401  (the figures' names for them)
-from pipeline.params import load_or_exit  # noqa: E402
-from pipeline.stage import atomic_path, check_outputs, parse_args, read_columns, read_csv, read_inputs, write_output  # noqa: E402, F401  (read_*: the figures' readers)
-from pipeline.vocabulary import GAIN_DEFINITIONS  # noqa: E402
+from pipeline import STARTED
+from pipeline.build import graph
+from pipeline.build.stage import (  # noqa: E402, F401  (read_*: the figures' readers)
+    atomic_path,
+    check_outputs,
+    parse_args,
+    read_columns,
+    read_csv,
+    read_inputs,
+    write_output,
+)
+from pipeline.model.numbering import eq, fig_number, panel, table_number  # noqa: E402, F401  (the figures' names for them)
+from pipeline.model.params import load_or_exit  # noqa: E402
+from pipeline.model.result_names import GAIN_DEFINITIONS  # noqa: E402
 
 # Every figure is drawn at the width the paper includes it at (width=205pt),
 # so that its text sizes are the printed ones (STYLE_FILE).
@@ -35,7 +44,7 @@ PNG_DPI = 300
 # zlib's level 3, not PIL's default 6: on these line plots the files grow a
 # little and the encoding takes much less time (the pixels are the same)
 PNG_COMPRESSION = 3
-DATA = ("pipeline/figures/paper.mplstyle",)  # read here (pipeline.graph: every figure stage depends on it)
+DATA = ("pipeline/figures/paper.mplstyle",)  # read here (pipeline.build.graph: every figure stage depends on it)
 STYLE_FILE = Path(__file__).resolve().parents[2] / DATA[0]
 plt.style.use(STYLE_FILE)
 TEXT_PT = plt.rcParams["font.size"]  # the smallest text: ticks, legends, annotations
@@ -199,7 +208,7 @@ def main(draw, argv=None):
 
     ``draw(params, results)`` returns {stem: Figure} (written as stem.pdf and
     stem.png) and {file name: text} for tables and reports; what it writes
-    must be what the module declares (pipeline.graph).
+    must be what the module declares (pipeline.build.graph).
     """
     args = parse_args(("PARAMS", "RESULTS", "FIGS"), argv)
     params = load_or_exit(args.params)
