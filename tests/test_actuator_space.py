@@ -33,10 +33,10 @@ from pipeline.build import graph
 from pipeline.build.stage import read_csv
 from pipeline.model import params as params_mod
 from pipeline.model.result_names import POINT_STATUSES
+from pipeline.solvers.bandwidth import STATUSES
 from pipeline.solvers.crossings import CROSSING_STATUSES
 from pipeline.solvers.harmonic_balance import HB_RTOL
 from pipeline.solvers.simulate import CASE_STATUSES
-from pipeline.stages.steady_state import STATUSES
 from pipeline.stages.steady_state_branches import PIECE_ENDS, RESIDUAL_TOL
 from pipeline.stages.stepped_sweeps import START_STATES
 
@@ -547,18 +547,20 @@ def test_harmonic_balance_converges_or_records_over_the_space():
 
     from hypothesis import given, settings
 
-    from pipeline.solvers import harmonic_balance as mh
+    from pipeline.solvers import branch_continuation, harmonic_balance, orbit_measures
 
     @settings(max_examples=5, deadline=None)
     @given(_space())
     def check(case):
         act, nsee, top = case
-        b = mh.branch(nsee, act.J_act, act.D_act, top, 2 * np.pi * 5.0, 2 * np.pi * 15.0)
+        b = branch_continuation.branch(nsee, act.J_act, act.D_act, top, 2 * np.pi * 5.0, 2 * np.pi * 15.0)
         assert b.ends or b.failures
-        assert {e["status"] for e in b.ends} <= set(mh.END_STATUSES)
+        assert {e["status"] for e in b.ends} <= set(branch_continuation.END_STATUSES)
         for x, w, H in zip(b.coefficients, b.omega, b.harmonics):
-            R = mh.residual(replace(b.problem, harmonics=int(H)), x[: 2 * H], w)[0]
-            assert np.linalg.norm(R) <= 10 * mh.NEWTON_TOL * top
-        assert np.all(mh.deflection_amplitude(b.problem, b.coefficients) <= nsee.peak_deflection * (1 + 1e-9))
+            R = harmonic_balance.residual(replace(b.problem, harmonics=int(H)), x[: 2 * H], w)[0]
+            assert np.linalg.norm(R) <= 10 * branch_continuation.NEWTON_TOL * top
+        assert np.all(
+            orbit_measures.deflection_amplitude(b.problem, b.coefficients) <= nsee.peak_deflection * (1 + 1e-9)
+        )
 
     check()

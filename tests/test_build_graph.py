@@ -145,7 +145,7 @@ def test_every_stage_depends_on_every_module_it_imports_at_run_time(imported_at_
 MAY_IMPORT = {
     "model": {"model"},
     "solvers": {"model", "solvers"},
-    "stages": {"model", "solvers", "build"},
+    "stages": {"model", "solvers", "build", "stages"},  # a stage's helper module; test_no_stage_imports_another_stage
     "derivations": {"model", "solvers", "build"},
     "figures": {"model", "build", "figures"},
     "build": {"model", "build"},
@@ -399,6 +399,8 @@ NUMERICAL_CORE = (
     "solvers/simulate",
     "solvers/first_harmonic",
     "solvers/harmonic_balance",
+    "solvers/orbit_measures",
+    "solvers/floquet",
     "solvers/crossings",
     "solvers/oracles",
 )

@@ -19,7 +19,7 @@ import numpy as np
 import pytest
 
 from pipeline.model.elastic_element import TorqueLaw
-from pipeline.solvers import harmonic_balance as mh
+from pipeline.solvers import branch_continuation, harmonic_balance
 
 J, D, K, EPS, A = 1.0, 0.1, 1.0, 0.5, 0.3  # hardening: a resonance bent to the right, with folds
 H = 5  # odd harmonics 1 .. 9 of ours; orders 0 .. 9 of theirs
@@ -78,11 +78,11 @@ def _to_theirs(x):
 @pytest.fixture(scope="module")
 def branch():
     # our continuation over 0.3 .. 3 rad/s, then every point re-solved at H = 5
-    b = mh.branch(Duffing(), J, D, A, 0.3, 3.0)
-    p = mh.Problem(Duffing(), J, D, A, H, b.problem.x_ref, b.problem.omega_ref)
+    b = branch_continuation.branch(Duffing(), J, D, A, 0.3, 3.0)
+    p = harmonic_balance.Problem(Duffing(), J, D, A, H, b.problem.x_ref, b.problem.omega_ref)
     pad = np.zeros((b.omega.size, max(0, 2 * H - b.coefficients.shape[1])))
     X = np.hstack([b.coefficients, pad])[:, : 2 * H]
-    return b, np.array([mh.solve_fixed_frequency(p, x, w) for x, w in zip(X, b.omega)])
+    return b, np.array([harmonic_balance.solve_fixed_frequency(p, x, w) for x, w in zip(X, b.omega)])
 
 
 def test_every_continued_orbit_solves_their_balance(oracle, branch):

@@ -15,9 +15,8 @@ from conftest import survey_params
 from pipeline.build.stage import read_columns, read_csv
 from pipeline.model.elastic_element import TorqueLaw
 from pipeline.model.linear_sea_relations import transfer_function
+from pipeline.solvers import branch_continuation, floquet, harmonic_balance, orbit_measures, shooting
 from pipeline.solvers import first_harmonic as fh
-from pipeline.solvers import harmonic_balance as mh
-from pipeline.solvers import shooting
 from pipeline.solvers.simulate import simulate
 
 
@@ -29,8 +28,8 @@ def jd(paper):
 @pytest.fixture(scope="module")
 def hb15(paper, jd):
     # the multi-harmonic branch at +-15 N m over 1..30 Hz, with its Floquet multipliers
-    b = mh.branch(paper.nsee, *jd, 15.0, 2 * np.pi * 1.0, 2 * np.pi * 30.0)
-    return b, mh.floquet_multipliers(b.problem, b.coefficients, b.omega)
+    b = branch_continuation.branch(paper.nsee, *jd, 15.0, 2 * np.pi * 1.0, 2 * np.pi * 30.0)
+    return b, floquet.floquet_multipliers(b.problem, b.coefficients, b.omega)
 
 
 # -- first-harmonic balance --------------------------------------------------
@@ -127,9 +126,9 @@ def test_harmonic_balance_residuals_and_truncation(hb15):
     b, _ = hb15
     for x, w, H in zip(b.coefficients, b.omega, b.harmonics):
         p = replace(b.problem, harmonics=int(H))
-        R = mh.residual(p, x[: 2 * H], w)[0]
-        assert np.linalg.norm(R) <= 10 * mh.NEWTON_TOL * b.problem.A_tau
-    assert b.omitted.max() <= mh.HB_RTOL
+        R = harmonic_balance.residual(p, x[: 2 * H], w)[0]
+        assert np.linalg.norm(R) <= 10 * branch_continuation.NEWTON_TOL * b.problem.A_tau
+    assert b.omitted.max() <= harmonic_balance.HB_RTOL
 
 
 def test_harmonic_count_falls_wherever_it_can(hb15):
@@ -137,27 +136,27 @@ def test_harmonic_count_falls_wherever_it_can(hb15):
     # above DROP_MARGIN * HB_RTOL / 100; at each such stored orbit, the orbit at H - 1
     # (Newton at the same frequency) indeed leaves more than HB_RTOL / 100 omitted
     b, _ = hb15
-    lim = mh.HB_RTOL / 100
+    lim = harmonic_balance.HB_RTOL / 100
     skipped = []
     for x, w, H in zip(b.coefficients, b.omega, b.harmonics):
         p = replace(b.problem, harmonics=int(H))
-        om, top = (v[0] for v in mh._torque_harmonics(p, x[None, : 2 * H]))
-        if H > mh.MIN_HARMONICS and om < lim and top > mh.DROP_MARGIN * lim:
+        om, top = (v[0] for v in harmonic_balance.torque_harmonics(p, x[None, : 2 * H]))
+        if H > harmonic_balance.MIN_HARMONICS and om < lim and top > branch_continuation.DROP_MARGIN * lim:
             skipped.append((x, w, int(H)))
     assert len(skipped) >= 20
     for x, w, H in skipped[:: max(1, len(skipped) // 25)]:
         lower = replace(b.problem, harmonics=H - 1)
-        x_lower = mh.solve_fixed_frequency(lower, x[: 2 * (H - 1)], w)
-        assert mh.omitted_harmonic(lower, x_lower) > lim, (w / 2 / np.pi, H)
+        x_lower = harmonic_balance.solve_fixed_frequency(lower, x[: 2 * (H - 1)], w)
+        assert harmonic_balance.omitted_harmonic(lower, x_lower) > lim, (w / 2 / np.pi, H)
 
 
-@pytest.mark.parametrize("harmonics", [3, 11, 40, mh.FFT_HARMONICS, 90])
+@pytest.mark.parametrize("harmonics", [3, 11, 40, harmonic_balance.FFT_HARMONICS, 90])
 def test_compiled_aft_is_numpys(paper, jd, harmonics):
     # pipeline.solvers.balance_kernel.aft_residual (direct sums over the even orders;
     # from FFT_HARMONICS up, the same sums by FFT into balance_kernel.assemble)
     # against the numpy AFT (matrix products and one FFT), any coefficients
     rng = np.random.default_rng(harmonics)
-    p = mh.Problem(paper.nsee, *jd, 15.0, harmonics, 0.3, 2 * np.pi * 40)
+    p = harmonic_balance.Problem(paper.nsee, *jd, 15.0, harmonics, 0.3, 2 * np.pi * 40)
     x = rng.normal(size=2 * harmonics) * 0.4 / np.arange(1, 2 * harmonics + 1)
     # the input at the first harmonic, or at the third (a 1:3 orbit); over every order (the mean and even ones), the input at the first or the second (a 1:2 orbit)
     for problem in (
@@ -167,25 +166,29 @@ def test_compiled_aft_is_numpys(paper, jd, harmonics):
         replace(p, symmetric=False, forcing_order=2),
     ):
         for omega in (2 * np.pi * 3.0, 2 * np.pi * 25.0):
-            for fast, slow in zip(mh.residual(problem, x, omega), mh.residual_numpy(problem, x, omega)):
+            for fast, slow in zip(
+                harmonic_balance.residual(problem, x, omega), harmonic_balance.residual_numpy(problem, x, omega)
+            ):
                 np.testing.assert_allclose(fast, slow, rtol=0, atol=1e-13 * np.abs(slow).max())
     # the Galerkin projection itself: (2/N) E^T diag(k) E by the matrix product
     E = p.basis(p.samples)
     k = paper.nsee.stiffness(E @ x)
     dense = 2.0 / E.shape[0] * E.T @ (k[:, None] * E)
-    np.testing.assert_allclose(mh.residual(p, x, 0.0)[1], dense, rtol=0, atol=1e-13 * np.abs(dense).max())
+    np.testing.assert_allclose(harmonic_balance.residual(p, x, 0.0)[1], dense, rtol=0, atol=1e-13 * np.abs(dense).max())
     full = replace(p, symmetric=False)
     E = full.basis(full.samples)
     k = paper.nsee.stiffness(E @ x)
     dense = 2.0 / E.shape[0] * E.T @ (k[:, None] * E)
     dense[1], dense[1, 1] = 0.0, 1.0  # b_0's row holds b_0 = 0
-    np.testing.assert_allclose(mh.residual(full, x, 0.0)[1], dense, rtol=0, atol=1e-13 * np.abs(dense).max())
+    np.testing.assert_allclose(
+        harmonic_balance.residual(full, x, 0.0)[1], dense, rtol=0, atol=1e-13 * np.abs(dense).max()
+    )
 
 
 @pytest.mark.parametrize("variant", ["odd", "1:3", "every order", "every order 1:2"])
 def test_compiled_corrector_takes_the_arclength_newtons_steps(hb15, variant):
-    # _Arc.correct (balance_kernel.arclength_correct) against arclength.correct on
-    # _Arc.jacobian, from predictors along stored orbits' tangents: the same
+    # Arc.correct (balance_kernel.arclength_correct) against arclength.correct on
+    # Arc.jacobian, from predictors along stored orbits' tangents: the same
     # point to rounding, in as many iterations, and the Jacobian it keeps for the
     # tangent is the one jacobian(y) assembles; a predictor too far to converge
     # fails both ways
@@ -202,12 +205,12 @@ def test_compiled_corrector_takes_the_arclength_newtons_steps(hb15, variant):
         p = replace(b.problem, harmonics=H, **changes)
         x = b.coefficients[i, : 2 * H]
         if changes:  # an orbit of this problem: Newton from the odd one at its frequency
-            x = mh._resize(np.concatenate([x / p.x_ref, [0.0]]), H)[:-1] * p.x_ref
+            x = branch_continuation.resize(np.concatenate([x / p.x_ref, [0.0]]), H)[:-1] * p.x_ref
             try:
-                x = mh.solve_fixed_frequency(p, x, b.omega[i])
+                x = harmonic_balance.solve_fixed_frequency(p, x, b.omega[i])
             except (RuntimeError, np.linalg.LinAlgError):
                 continue
-        python, compiled = mh._Arc(p), mh._Arc(p)
+        python, compiled = branch_continuation.Arc(p), branch_continuation.Arc(p)
         y = np.concatenate([x / p.x_ref, [b.omega[i] / p.omega_ref]])
         direction = np.zeros(y.size)
         direction[-1] = 1.0
@@ -222,7 +225,7 @@ def test_compiled_corrector_takes_the_arclength_newtons_steps(hb15, variant):
             assert its_c == its_py
             np.testing.assert_allclose(y_c, y_py, rtol=0, atol=1e-12 * np.abs(y_py).max())
             kept = compiled._last[1]
-            fresh = mh._Arc(p).jacobian(y_c)
+            fresh = branch_continuation.Arc(p).jacobian(y_c)
             for a, c in zip(kept, fresh):
                 np.testing.assert_array_equal(a, c)
     assert converged >= 8
@@ -231,8 +234,8 @@ def test_compiled_corrector_takes_the_arclength_newtons_steps(hb15, variant):
     far = np.concatenate([10 * y[:-1], y[-1:]])  # ten times the orbit, its a_1 held by the border
     t = np.zeros(y.size)
     t[0] = 1.0
-    assert mh._Arc(p).correct_numpy(far, t) == (None, mh.NEWTON_MAX_ITER)
-    assert mh._Arc(p).correct(far, t) == (None, mh.NEWTON_MAX_ITER)
+    assert branch_continuation.Arc(p).correct_numpy(far, t) == (None, branch_continuation.NEWTON_MAX_ITER)
+    assert branch_continuation.Arc(p).correct(far, t) == (None, branch_continuation.NEWTON_MAX_ITER)
 
 
 def test_deflection_amplitude_is_the_orbits_maximum():
@@ -244,9 +247,9 @@ def test_deflection_amplitude_is_the_orbits_maximum():
     t = 2 * np.pi * np.arange(2**20) / 2**20
     k = np.arange(1, 10, 2)
     dense = np.abs(np.cos(t[:, None] * k) @ X[:, 0::2].T + np.sin(t[:, None] * k) @ X[:, 1::2].T).max(axis=0)
-    p = mh.Problem(None, 1.0, 1.0, 1.0, 5, 1.0, 1.0)
-    np.testing.assert_allclose(mh.deflection_amplitude(p, X), dense, rtol=1e-9)
-    assert np.all(mh.deflection_amplitude(p, X) >= dense)
+    p = harmonic_balance.Problem(None, 1.0, 1.0, 1.0, 5, 1.0, 1.0)
+    np.testing.assert_allclose(orbit_measures.deflection_amplitude(p, X), dense, rtol=1e-9)
+    assert np.all(orbit_measures.deflection_amplitude(p, X) >= dense)
 
 
 def test_orbit_measures_against_dense_samples(paper):
@@ -256,8 +259,8 @@ def test_orbit_measures_against_dense_samples(paper):
     rng = np.random.default_rng(5)
     X = rng.normal(size=(7, 12)) * 0.3 / np.arange(1, 13) ** 2
     X[1, 4:] = X[4, 8:] = X[5, 2:] = 0.0  # own H 2, 4 and 1 among rows of H 6
-    p = mh.Problem(paper.nsee, 0.005, 0.1, 3.0, 6, 1.0, 1.0)
-    gain, peak, k_m = mh.orbit_measures(p, X)
+    p = harmonic_balance.Problem(paper.nsee, 0.005, 0.1, 3.0, 6, 1.0, 1.0)
+    gain, peak, k_m = orbit_measures.orbit_measures(p, X)
     t = 2 * np.pi * np.arange(2**16) / 2**16
     k = np.arange(1, 12, 2)
     theta = np.cos(t[:, None] * k) @ X[:, 0::2].T + np.sin(t[:, None] * k) @ X[:, 1::2].T
@@ -265,18 +268,18 @@ def test_orbit_measures_against_dense_samples(paper):
     np.testing.assert_allclose(gain, np.sqrt(np.mean(tau**2, axis=0)) / (3.0 / np.sqrt(2)), rtol=1e-12)
     np.testing.assert_allclose(peak, np.abs(theta).max(axis=0), rtol=1e-8)
     np.testing.assert_allclose(k_m, paper.nsee.stiffness(theta).mean(axis=0), rtol=1e-12)
-    assert mh.orbit_measures(p, X, stiffness=False)[2] is None
+    assert orbit_measures.orbit_measures(p, X, stiffness=False)[2] is None
 
 
 def test_deflection_limit_test_is_the_peaks(paper):
     # _beyond (the continuation's torque-peak test) answers as the peak itself, also
     # where its bound, the sum of the amplitudes, is the peak (one harmonic) at the limit
     rng = np.random.default_rng(6)
-    p = mh.Problem(paper.nsee, 0.005, 0.1, 3.0, 5, 1.0, 1.0)
-    arc = mh._Arc(p)
+    p = harmonic_balance.Problem(paper.nsee, 0.005, 0.1, 3.0, 5, 1.0, 1.0)
+    arc = branch_continuation.Arc(p)
     for _ in range(200):
         y = np.r_[rng.normal(size=10) * 0.2 / np.arange(1, 11), 1.0]
-        peak = mh._deflection(arc, y)
+        peak = branch_continuation.arc_deflection(arc, y)
         for limit in (
             0.5 * peak,
             peak * (1 - 1e-13),
@@ -285,10 +288,12 @@ def test_deflection_limit_test_is_the_peaks(paper):
             2 * peak,
             np.sum(np.hypot(y[:-1:2], y[1:-1:2])),
         ):
-            assert mh._beyond(arc, y, limit) == (peak > limit)
+            assert branch_continuation.beyond_limit(arc, y, limit) == (peak > limit)
     single = np.r_[0.3, 0.4, np.zeros(8), 1.0]  # amplitude 0.5 exactly
     for limit in (0.5 - 1e-12, 0.5, 0.5 + 1e-12):
-        assert mh._beyond(arc, single, limit) == (mh._deflection(arc, single) > limit)
+        assert branch_continuation.beyond_limit(arc, single, limit) == (
+            branch_continuation.arc_deflection(arc, single) > limit
+        )
 
 
 def test_harmonic_balance_folds_are_where_omega_turns(hb15):
@@ -301,8 +306,8 @@ def test_harmonic_balance_folds_are_where_omega_turns(hb15):
     for f in b.folds:
         assert abs(f["tangent_omega"]) < 1e-10
         p = replace(b.problem, harmonics=f["harmonics"])
-        R, R_x, _ = mh.residual(p, f["coefficients"][: 2 * f["harmonics"]], f["omega"])
-        assert np.linalg.norm(R) <= 10 * mh.NEWTON_TOL * p.A_tau
+        R, R_x, _ = harmonic_balance.residual(p, f["coefficients"][: 2 * f["harmonics"]], f["omega"])
+        assert np.linalg.norm(R) <= 10 * branch_continuation.NEWTON_TOL * p.A_tau
         sv = np.linalg.svd(R_x, compute_uv=False)
         assert sv[-1] / sv[0] < 1e-8, f["omega"]
         w = b.omega[f["index"] : f["index"] + 2]
@@ -327,12 +332,12 @@ def test_harmonic_balance_of_a_linear_spring_is_exact(jd):
             return TorqueLaw(name, self.torque, self.stiffness, 1e3)
 
     J, D = jd
-    b = mh.branch(Linear(), J, D, 2.0, 2 * np.pi * 1.0, 2 * np.pi * 20.0)
-    assert b.folds == [] and b.harmonics.max() == mh.MIN_HARMONICS
+    b = branch_continuation.branch(Linear(), J, D, 2.0, 2 * np.pi * 1.0, 2 * np.pi * 20.0)
+    assert b.folds == [] and b.harmonics.max() == harmonic_balance.MIN_HARMONICS
     np.testing.assert_allclose(
-        mh.gain_rms(b.problem, b.coefficients), np.abs(transfer_function(1j * b.omega, J, D, k)), rtol=1e-10
+        orbit_measures.gain_rms(b.problem, b.coefficients), np.abs(transfer_function(1j * b.omega, J, D, k)), rtol=1e-10
     )
-    mu = mh.floquet_multipliers(b.problem, b.coefficients, b.omega)
+    mu = floquet.floquet_multipliers(b.problem, b.coefficients, b.omega)
     lam = np.linalg.eigvals(np.array([[0.0, 1.0], [-k / J, -D / J]]))
     for m, w in zip(mu[::25], b.omega[::25]):
         np.testing.assert_allclose(np.sort_complex(m), np.sort_complex(np.exp(lam * 2 * np.pi / w)), atol=1e-6)
@@ -354,7 +359,7 @@ def test_floquet_multipliers_match_shooting_with_solve_ivp(paper, hb15, jd):
     size = np.abs(mu).max(axis=1)
     clear = np.flatnonzero(np.abs(size - 1) > 0.05)
     picks = clear[np.linspace(0, clear.size - 1, 12).round().astype(int)]
-    th0, v0 = mh.initial_state(b.problem, b.coefficients[picks], b.omega[picks])
+    th0, v0 = orbit_measures.initial_state(b.problem, b.coefficients[picks], b.omega[picks])
     stable = []
     for j, i in enumerate(picks):
         M, end = shooting.monodromy(paper.nsee, J, D, 15.0, b.omega[i], th0[j], v0[j])
@@ -369,7 +374,7 @@ def test_floquet_multipliers_match_shooting_with_solve_ivp(paper, hb15, jd):
 def _pick(b, mu, f_hz, stable, lower=None):
     """Index of the branch point nearest f_hz with the given stability (and branch)."""
     ok = (np.abs(mu).max(axis=1) < 1) == stable
-    gain = mh.gain_rms(b.problem, b.coefficients)
+    gain = orbit_measures.gain_rms(b.problem, b.coefficients)
     if lower is not None:
         ok &= (gain < 1) if lower else (gain > 1)
     cand = np.flatnonzero(ok)
@@ -388,7 +393,7 @@ def test_stable_orbits_match_long_simulations(paper, hb15):
         _pick(b, mu, 28.0, True),
     ]
     X, w = b.coefficients[picks], b.omega[picks]
-    th0, v0 = mh.initial_state(b.problem, X, w)
+    th0, v0 = orbit_measures.initial_state(b.problem, X, w)
     res = simulate(
         paper.nsee,
         paper.actuator,
@@ -401,11 +406,11 @@ def test_stable_orbits_match_long_simulations(paper, hb15):
         samples_per_period=200,
         initial_state=(th0 * 1.001, v0),
     )
-    amp_hb = mh.deflection_amplitude(b.problem, X)
+    amp_hb = orbit_measures.deflection_amplitude(b.problem, X)
     for j, trace in enumerate(res.traces):
         last = np.abs(trace["theta_rad"][-201:-1]).max()
         assert last == pytest.approx(amp_hb[j], rel=5e-3)
-        assert res.gain_steady[j] == pytest.approx(mh.gain_rms(b.problem, X[j : j + 1])[0], rel=5e-3)
+        assert res.gain_steady[j] == pytest.approx(orbit_measures.gain_rms(b.problem, X[j : j + 1])[0], rel=5e-3)
 
 
 def test_unstable_orbits_are_left_by_the_simulation(paper, hb15):
@@ -416,7 +421,7 @@ def test_unstable_orbits_are_left_by_the_simulation(paper, hb15):
     broken = int(np.flatnonzero((np.abs(mu).max(axis=1) > 1.5) & (b.omega < 2 * np.pi * 12))[0])
     picks = [middle, broken]
     X, w = b.coefficients[picks], b.omega[picks]
-    th0, v0 = mh.initial_state(b.problem, X, w)
+    th0, v0 = orbit_measures.initial_state(b.problem, X, w)
     res = simulate(
         paper.nsee,
         paper.actuator,
@@ -429,7 +434,7 @@ def test_unstable_orbits_are_left_by_the_simulation(paper, hb15):
         samples_per_period=200,
         initial_state=(th0 * (1 + 1e-4), v0),
     )
-    gains = mh.gain_rms(b.problem, X)
+    gains = orbit_measures.gain_rms(b.problem, X)
     # off the middle branch, onto the resonant or the non-resonant one
     assert abs(20 * np.log10(res.gain_steady[0] / gains[0])) > 1.0
     # the symmetric orbit gives way to one with a mean offset
@@ -443,7 +448,9 @@ def test_the_branch_under_a_fold_above_the_range_is_traced(tmp_path):
     # omega -> inf lies under it, with its jump-up fold inside the range. A run from rest at 36 Hz
     # settles on that lower branch: its gain is the branch's there
     pa = survey_params(2, tmp_path)
-    b = mh.branch(pa.nsee, pa.actuator.J_act, pa.actuator.D_act, 16.0, 2 * np.pi * 25.0, 2 * np.pi * 40.0)
+    b = branch_continuation.branch(
+        pa.nsee, pa.actuator.J_act, pa.actuator.D_act, 16.0, 2 * np.pi * 25.0, 2 * np.pi * 40.0
+    )
     assert [(e["start"], e["status"]) for e in b.ends] == [("low", "range_end"), ("high", "joined")]
     up = [f["omega"] / (2 * np.pi) for f in b.folds if f["kind"] == "jump_up"]
     assert len(up) == 1 and 25.0 < up[0] < 40.0
@@ -453,8 +460,8 @@ def test_the_branch_under_a_fold_above_the_range_is_traced(tmp_path):
     # the lower branch of the second piece, from the jump-up fold to the top
     lower = (b.piece == 1) & (b.tangent_omega > 0)
     at = np.flatnonzero(lower)[np.argmin(np.abs(b.omega[lower] - 2 * np.pi * 36.0))]
-    x = mh.solve_fixed_frequency(b.problem, b.coefficients[at], 2 * np.pi * 36.0)
-    assert mh.gain_rms(b.problem, x[None])[0] == pytest.approx(run.gain_steady[0], rel=1e-3)
+    x = harmonic_balance.solve_fixed_frequency(b.problem, b.coefficients[at], 2 * np.pi * 36.0)
+    assert orbit_measures.gain_rms(b.problem, x[None])[0] == pytest.approx(run.gain_steady[0], rel=1e-3)
 
 
 # -- stepped sweeps and the stage outputs -----------------------------------
@@ -504,8 +511,8 @@ def test_branch_file_is_consistent(reference):
 def test_harmonic_balance_starts_inside_rich_dynamics(paper, jd):
     # at +-6 N m, 4 Hz a pure sine in phase with the input is too far from the
     # orbit for Newton; the start from the DF balance, damped, converges
-    b = mh.branch(paper.nsee, *jd, 6.0, 2 * np.pi * 4.0, 2 * np.pi * 6.0)
-    assert b.omega[0] == pytest.approx(2 * np.pi * 4.0) and b.omitted.max() <= mh.HB_RTOL
+    b = branch_continuation.branch(paper.nsee, *jd, 6.0, 2 * np.pi * 4.0, 2 * np.pi * 6.0)
+    assert b.omega[0] == pytest.approx(2 * np.pi * 4.0) and b.omitted.max() <= harmonic_balance.HB_RTOL
 
 
 # -- the time domain against the harmonic balance (issue 13) ---------------
@@ -514,13 +521,13 @@ def test_harmonic_balance_starts_inside_rich_dynamics(paper, jd):
 def test_drifting_steps_tend_to_the_harmonic_balance(reference):
     # the up-sweep that ends drifting, continued: its mean offset shrinks, its gain falls towards
     # the symmetric orbit's, at a late rate of the order of k_m / D (the orbit's mean-mode rate)
-    from pipeline.stages import steady_state
+    from pipeline.solvers.bandwidth import select_rows
 
     d = read_columns(reference / "results" / "stepped_drift.csv")
     br = read_columns(reference / "results" / "nfr_branches.csv")
     assert d["t_s"].size, "the paper's smallest up-sweep ends drifting"
     a, f = d["amplitude_Nm"][0], d["freq_Hz"][0]
-    hb = steady_state._select(br, method="multiharmonic", amplitude_Nm=a)
+    hb = select_rows(br, method="multiharmonic", amplitude_Nm=a)
     at = int(np.argmin(np.abs(hb["freq_Hz"] - f)))
     m = np.abs(d["mean_rad"])
     assert np.all(np.diff(m) <= 1e-3 * m[:-1])  # monotone decay of the offset
@@ -552,7 +559,7 @@ def test_nfr_md_states_the_bandwidths_bandwidth_csv_holds(reference):
 def test_a_fold_the_branch_passes_outside_the_range_is_where_it_lies():
     # issue 32's params survey (p09: 14-42 Hz): a multi-harmonic piece runs from one end of the range to the other,
     # but dips to a jump-up fold at 10 Hz on the way; that fold is "below_range", not a value outside the range
-    from pipeline.stages.steady_state import balance_folds
+    from pipeline.solvers.bandwidth import balance_folds
 
     branch = dict(
         freq_Hz=np.array([14.0, 19.9, 10.05, 42.0]),

@@ -18,9 +18,8 @@ import pytest
 from conftest import survey_params
 
 from pipeline.build.stage import read_columns
+from pipeline.solvers import branch_continuation, floquet, harmonic_balance, orbit_families, orbit_measures, shooting
 from pipeline.solvers import branch_switching as bs
-from pipeline.solvers import harmonic_balance as mh
-from pipeline.solvers import orbit_families, shooting
 from pipeline.solvers.simulate import simulate
 from pipeline.stages import steady_state_branches
 
@@ -51,8 +50,8 @@ def test_full_balance_of_a_symmetric_orbit_is_the_symmetric_balance(breaking):
     problem, x, omega = breaking[0]
     x = x * 1.01  # off the orbit: the residuals are not zero
     full, z = bs.embed_symmetric(problem, x)
-    R, R_x, _ = mh.residual(full, z, omega)
-    R_sym, R_x_sym, _ = mh.residual(problem, x, omega)
+    R, R_x, _ = harmonic_balance.residual(full, z, omega)
+    R_sym, R_x_sym, _ = harmonic_balance.residual(problem, x, omega)
     odd = 2 * problem.orders
     scale = np.abs(R_sym).max()
     assert (
@@ -69,14 +68,16 @@ def test_the_full_jacobian_is_its_derivative(breaking, family15):
     p, X, omega = family15["problem"], family15["coefficients"], family15["omega"]
     i = X.shape[0] // 2
     x, w = X[i], omega[i]
-    _, R_x, R_w = mh.residual(p, x, w)
+    _, R_x, R_w = harmonic_balance.residual(p, x, w)
     h = 1e-7 * np.abs(x).max()
     for j in (0, 2, 3, 5):  # the mean, order 1, order 2
         e = np.zeros(x.size)
         e[j] = h
-        fd = (mh.residual(p, x + e, w)[0] - mh.residual(p, x - e, w)[0]) / (2 * h)
+        fd = (harmonic_balance.residual(p, x + e, w)[0] - harmonic_balance.residual(p, x - e, w)[0]) / (2 * h)
         assert fd == pytest.approx(R_x[:, j], abs=1e-6 * np.abs(R_x).max())
-    fd_w = (mh.residual(p, x, w * (1 + 1e-7))[0] - mh.residual(p, x, w * (1 - 1e-7))[0]) / (2e-7 * w)
+    fd_w = (harmonic_balance.residual(p, x, w * (1 + 1e-7))[0] - harmonic_balance.residual(p, x, w * (1 - 1e-7))[0]) / (
+        2e-7 * w
+    )
     assert fd_w == pytest.approx(R_w, abs=1e-6 * np.abs(R_w).max())
 
 
@@ -88,7 +89,9 @@ def test_branch_switching_leaves_along_an_even_null_vector(breaking):
     assert ratio < 1e-6
     full = cont.arc(H).p
     x1, w1 = y1[:-1] * full.x_ref, y1[-1] * full.omega_ref
-    assert np.linalg.norm(mh.residual(full, x1, w1)[0]) <= 10 * mh.NEWTON_TOL * full.A_tau
+    assert (
+        np.linalg.norm(harmonic_balance.residual(full, x1, w1)[0]) <= 10 * branch_continuation.NEWTON_TOL * full.A_tau
+    )
     assert abs(orbit_families.mean_deflection(x1)[0]) > 1e-4 * full.x_ref
     assert w1 == pytest.approx(breaking[0][2], rel=1e-3)
 
@@ -101,11 +104,15 @@ def test_the_mirror_image_of_an_asymmetric_orbit_is_an_orbit(family15):
     x, omega = family15["coefficients"][i, : 2 * h], family15["omega"][i]
     mirror = x * np.where(p.orders % 2 == 0, -1.0, 1.0).repeat(2)
     assert orbit_families.mean_deflection(mirror)[0] == -orbit_families.mean_deflection(x)[0] != 0
-    assert np.linalg.norm(mh.residual(p, x, omega)[0]) <= 10 * mh.NEWTON_TOL * p.A_tau
-    assert np.linalg.norm(mh.residual(p, mirror, omega)[0]) <= 10 * mh.NEWTON_TOL * p.A_tau
-    assert mh.gain_rms(p, mirror[None])[0] == pytest.approx(mh.gain_rms(p, x[None])[0], rel=1e-12)
-    assert mh.deflection_amplitude(p, mirror[None])[0] == pytest.approx(
-        mh.deflection_amplitude(p, x[None])[0], rel=1e-12
+    assert np.linalg.norm(harmonic_balance.residual(p, x, omega)[0]) <= 10 * branch_continuation.NEWTON_TOL * p.A_tau
+    assert (
+        np.linalg.norm(harmonic_balance.residual(p, mirror, omega)[0]) <= 10 * branch_continuation.NEWTON_TOL * p.A_tau
+    )
+    assert orbit_measures.gain_rms(p, mirror[None])[0] == pytest.approx(
+        orbit_measures.gain_rms(p, x[None])[0], rel=1e-12
+    )
+    assert orbit_measures.deflection_amplitude(p, mirror[None])[0] == pytest.approx(
+        orbit_measures.deflection_amplitude(p, x[None])[0], rel=1e-12
     )
 
 
@@ -114,11 +121,11 @@ def test_an_asymmetric_orbit_closes_in_the_exact_model_with_its_multipliers(pape
     # back to the start after one period, and the monodromy's multipliers are the balance's
     p, X, omega = family15["problem"], family15["coefficients"], family15["omega"]
     i = X.shape[0] // 2
-    theta0, v0 = (float(c[0]) for c in mh.initial_state(p, X[i : i + 1], omega[i]))
+    theta0, v0 = (float(c[0]) for c in orbit_measures.initial_state(p, X[i : i + 1], omega[i]))
     M, end = shooting.monodromy(paper.nsee, p.J, p.D, p.A_tau, omega[i], theta0, v0)
-    size = mh.deflection_amplitude(p, X[i : i + 1])[0]
+    size = orbit_measures.deflection_amplitude(p, X[i : i + 1])[0]
     assert np.hypot(end[0] - theta0, (end[1] - v0) / omega[i]) <= 1e-7 * size
-    mu_hb = np.sort_complex(mh.floquet_multipliers(p, X[i : i + 1], omega[i : i + 1])[0])
+    mu_hb = np.sort_complex(floquet.floquet_multipliers(p, X[i : i + 1], omega[i : i + 1])[0])
     mu_shot = np.sort_complex(np.linalg.eigvals(M).astype(complex))
     assert np.abs(mu_hb - mu_shot).max() <= 1e-5
     assert np.abs(mu_hb).max() < 1  # stable, as the time domain finds it
@@ -269,11 +276,11 @@ def test_a_settled_asymmetric_run_is_the_balance_at_its_frequency(reference, pap
     assert runs.sum() >= 10
     for f, gain, d in zip(phs["freq_Hz"][runs], phs["gain_steady_dB"][runs], phs["deflection_max_rad"][runs]):
         i = int(np.argmin(np.abs(omega - 2 * np.pi * f)))
-        x = mh.solve_fixed_frequency(p, X[i], 2 * np.pi * f)
+        x = harmonic_balance.solve_fixed_frequency(p, X[i], 2 * np.pi * f)
         assert abs(orbit_families.mean_deflection(x)[0]) > 1e-3 * d  # asymmetric, not the symmetric orbit
-        assert np.abs(mh.floquet_multipliers(p, x[None], np.array([2 * np.pi * f]))).max() < 1, f
-        assert 20 * np.log10(mh.gain_rms(p, x[None])[0]) == pytest.approx(gain, abs=5e-3), f
-        assert mh.deflection_amplitude(p, x[None])[0] == pytest.approx(d, rel=1e-3), f
+        assert np.abs(floquet.floquet_multipliers(p, x[None], np.array([2 * np.pi * f]))).max() < 1, f
+        assert 20 * np.log10(orbit_measures.gain_rms(p, x[None])[0]) == pytest.approx(gain, abs=5e-3), f
+        assert orbit_measures.deflection_amplitude(p, x[None])[0] == pytest.approx(d, rel=1e-3), f
 
 
 # -- period doubling: the 1:2 families (a survey actuator's) ------------------
@@ -308,8 +315,8 @@ def test_a_doubled_orbit_solves_the_balance_at_half_the_frequency(breaking):
     x = x * 1.01
     full, z, Omega = bs.embed_doubled(problem, x, omega)
     assert Omega == omega / 2 and full.forcing_order == 2 and not full.symmetric
-    R = mh.residual(full, z, Omega)[0]
-    R_sym = mh.residual(problem, x, omega)[0]
+    R = harmonic_balance.residual(full, z, Omega)[0]
+    R_sym = harmonic_balance.residual(problem, x, omega)[0]
     at = 2 * (2 * problem.orders)
     scale = np.abs(R_sym).max()
     assert np.abs(R[at] - R_sym[0::2]).max() <= 1e-10 * scale and np.abs(R[at + 1] - R_sym[1::2]).max() <= 1e-10 * scale
@@ -340,11 +347,11 @@ def test_a_one_two_orbit_closes_after_two_periods_with_its_multipliers(doubling)
     pa, _, sub, _ = doubling
     p, X, Omega = sub["problem"], sub["coefficients"], sub["omega"]
     i = X.shape[0] // 2
-    theta0, v0 = (float(c[0]) for c in mh.initial_state(p, X[i : i + 1], Omega[i]))
+    theta0, v0 = (float(c[0]) for c in orbit_measures.initial_state(p, X[i : i + 1], Omega[i]))
     M, end = shooting.monodromy(pa.nsee, p.J, p.D, p.A_tau, 2 * Omega[i], theta0, v0, periods=2)
-    size = mh.deflection_amplitude(p, X[i : i + 1])[0]
+    size = orbit_measures.deflection_amplitude(p, X[i : i + 1])[0]
     assert np.hypot(end[0] - theta0, (end[1] - v0) / Omega[i]) <= 1e-7 * size
-    mu_hb = np.sort_complex(mh.floquet_multipliers(p, X[i : i + 1], Omega[i : i + 1])[0])
+    mu_hb = np.sort_complex(floquet.floquet_multipliers(p, X[i : i + 1], Omega[i : i + 1])[0])
     assert np.abs(mu_hb - np.sort_complex(np.linalg.eigvals(M).astype(complex))).max() <= 1e-5
 
 
@@ -368,6 +375,8 @@ def test_a_run_from_rest_settles_on_the_one_two_family(doubling):
     p, X, Omega = sub["problem"], sub["coefficients"], sub["omega"]
     stable = np.flatnonzero(orbit_families.columns(sub)["stable"] == "true")
     i = stable[np.argmin(np.abs(2 * Omega[stable] / (2 * np.pi) - f))]
-    x = mh.solve_fixed_frequency(p, X[i], np.pi * f)
-    assert np.abs(mh.floquet_multipliers(p, x[None], np.array([np.pi * f]))).max() < 1
-    assert 20 * np.log10(mh.gain_rms(p, x[None])[0]) == pytest.approx(20 * np.log10(run.gain_steady[0]), abs=5e-3)
+    x = harmonic_balance.solve_fixed_frequency(p, X[i], np.pi * f)
+    assert np.abs(floquet.floquet_multipliers(p, x[None], np.array([np.pi * f]))).max() < 1
+    assert 20 * np.log10(orbit_measures.gain_rms(p, x[None])[0]) == pytest.approx(
+        20 * np.log10(run.gain_steady[0]), abs=5e-3
+    )

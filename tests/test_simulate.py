@@ -183,11 +183,11 @@ def test_an_offset_small_orbit_is_drifting_not_settled(paper):
     # input's within three periods while the mean deflection creeps back (no stiffness at theta = 0).
     # The gain test alone called it settled; with the mean it is drifting, and the state test, at its
     # time limit, says the same. Started on centre, the orbit settles.
-    from pipeline.solvers import harmonic_balance as mh
+    from pipeline.solvers import branch_continuation, orbit_measures
 
     w = np.full(2, 2 * np.pi * 40.0)
-    b = mh.branch(paper.nsee, paper.actuator.J_act, paper.actuator.D_act, 1.0, 2 * np.pi * 39.0, w[0])
-    theta0, v0 = mh.initial_state(b.problem, b.coefficients[-1:], b.omega[-1:])  # on the symmetric orbit
+    b = branch_continuation.branch(paper.nsee, paper.actuator.J_act, paper.actuator.D_act, 1.0, 2 * np.pi * 39.0, w[0])
+    theta0, v0 = orbit_measures.initial_state(b.problem, b.coefficients[-1:], b.omega[-1:])  # on the symmetric orbit
     start = (np.array([0.013, theta0[0]]), np.array([0.0, v0[0]]))
     gain = simulate(
         paper.nsee, paper.actuator, np.ones(2), w, None, 1e-4, 5.0, physical=True, initial_state=start, settle_on="gain"
@@ -332,11 +332,11 @@ def test_a_run_cycling_on_a_subharmonic_is_not_shot_onto_a_period_one_orbit(pape
     # +-15 N m at 30 Hz: from rest the run settles on a 1/3 subharmonic, while a stable period-1 orbit
     # coexists (started on the harmonic balance's orbit, the run stays on it): shooting must not put the
     # run on an attractor it is not going to
-    from pipeline.solvers import harmonic_balance as mh
+    from pipeline.solvers import branch_continuation, orbit_measures
 
     w = np.full(1, 2 * np.pi * 30.0)
-    b = mh.branch(paper.nsee, paper.actuator.J_act, paper.actuator.D_act, 15.0, 2 * np.pi * 29.0, w[0])
-    theta0, v0 = mh.initial_state(b.problem, b.coefficients[-1:], b.omega[-1:])
+    b = branch_continuation.branch(paper.nsee, paper.actuator.J_act, paper.actuator.D_act, 15.0, 2 * np.pi * 29.0, w[0])
+    theta0, v0 = orbit_measures.initial_state(b.problem, b.coefficients[-1:], b.omega[-1:])
     on_orbit = simulate(
         paper.nsee,
         paper.actuator,

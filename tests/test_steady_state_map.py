@@ -13,8 +13,8 @@ import numpy as np
 import pytest
 
 from pipeline.build.stage import read_columns
+from pipeline.solvers import branch_continuation, floquet, harmonic_balance, orbit_measures
 from pipeline.solvers import first_harmonic as fh
-from pipeline.solvers import harmonic_balance as mh
 from pipeline.solvers import two_parameter as tp
 
 
@@ -99,7 +99,7 @@ def test_df_folds_at_every_amplitude_are_the_branchs_or_none(fold_gap):
 
 @pytest.fixture(scope="module")
 def fold15(paper, jd):
-    b = mh.branch(paper.nsee, *jd, 15.0, 2 * np.pi * 1.0, 2 * np.pi * 40.0)
+    b = branch_continuation.branch(paper.nsee, *jd, 15.0, 2 * np.pi * 1.0, 2 * np.pi * 40.0)
     f = max((f for f in b.folds if f["kind"] == "jump_down"), key=lambda f: f["omega"])
     system = tp.FoldSystem(replace(b.problem, harmonics=f["harmonics"]))
     return system, tp.polish(system, system.start(f["coefficients"][: 2 * f["harmonics"]], f["omega"]))
@@ -125,8 +125,8 @@ def test_multiharmonic_hysteresis_begins_at_the_cusp(reference, paper, jd):
     assert cusp.size == 1
     A_tau, f = c["amplitude_Nm"][cusp[0]], c["freq_Hz"][cusp[0]]
     near = (2 * np.pi * 0.8 * f, 2 * np.pi * 1.2 * f)
-    assert mh.branch(paper.nsee, *jd, 0.97 * A_tau, *near).folds == []
-    above = mh.branch(paper.nsee, *jd, 1.03 * A_tau, *near).folds
+    assert branch_continuation.branch(paper.nsee, *jd, 0.97 * A_tau, *near).folds == []
+    above = branch_continuation.branch(paper.nsee, *jd, 1.03 * A_tau, *near).folds
     assert sorted(x["kind"] for x in above) == ["jump_down", "jump_up"]
 
 
@@ -155,14 +155,14 @@ def test_shooting_and_harmonic_balance_agree_at_every_bifurcation(reference):
 
 
 def test_a_symmetry_breaking_point_is_where_the_multiplier_crosses_one(paper, jd):
-    # pipeline.solvers.harmonic_balance.critical_crossing between two orbits either side of the crossing
-    b = mh.branch(paper.nsee, *jd, 15.0, 2 * np.pi * 8.0, 2 * np.pi * 12.0)
-    mu = np.abs(mh.floquet_multipliers(b.problem, b.coefficients, b.omega)).max(axis=1)
+    # pipeline.solvers.floquet.critical_crossing between two orbits either side of the crossing
+    b = branch_continuation.branch(paper.nsee, *jd, 15.0, 2 * np.pi * 8.0, 2 * np.pi * 12.0)
+    mu = np.abs(floquet.floquet_multipliers(b.problem, b.coefficients, b.omega)).max(axis=1)
     i = np.flatnonzero((mu[:-1] - 1) * (mu[1:] - 1) < 0)[0]
-    w, x, crit = mh.critical_crossing(b.problem, b.coefficients[i : i + 2], b.omega[i : i + 2])
+    w, x, crit = floquet.critical_crossing(b.problem, b.coefficients[i : i + 2], b.omega[i : i + 2])
     assert abs(abs(crit) - 1) < 1e-9 and np.real(crit) > 0
     assert min(b.omega[i : i + 2]) <= w <= max(b.omega[i : i + 2])
-    assert np.linalg.norm(mh.residual(b.problem, x, w)[0]) <= 10 * mh.NEWTON_TOL * 15.0
+    assert np.linalg.norm(harmonic_balance.residual(b.problem, x, w)[0]) <= 10 * branch_continuation.NEWTON_TOL * 15.0
 
 
 @pytest.mark.parametrize("amplitude", [13.0, 15.0])
@@ -179,13 +179,13 @@ def test_every_settled_subharmonic_run_lies_on_the_stable_subharmonic_family(ref
     fam = subharmonic_orbits.family(problem, x, Omega, (2 * np.pi / 3, 2 * np.pi * 40 / 3))
     assert fam["ends"] == ["closed"]  # an isola, bounded by two folds
     p, X = fam["problem"], fam["coefficients"]
-    mu = np.abs(mh.floquet_multipliers(p, X, fam["omega"])).max(axis=1)
+    mu = np.abs(floquet.floquet_multipliers(p, X, fam["omega"])).max(axis=1)
     stable = np.flatnonzero(mu < 1)
     for f, gain in zip(f_runs, phs["gain_steady_dB"][runs]):
         i = stable[np.argmin(np.abs(3 * fam["omega"][stable] / (2 * np.pi) - f))]
-        xf = mh.solve_fixed_frequency(p, X[i], 2 * np.pi * f / 3)
-        assert np.abs(mh.floquet_multipliers(p, xf[None], np.array([2 * np.pi * f / 3]))).max() < 1, f
-        assert 20 * np.log10(mh.gain_rms(p, xf[None])[0]) == pytest.approx(gain, abs=5e-3), f
+        xf = harmonic_balance.solve_fixed_frequency(p, X[i], 2 * np.pi * f / 3)
+        assert np.abs(floquet.floquet_multipliers(p, xf[None], np.array([2 * np.pi * f / 3]))).max() < 1, f
+        assert 20 * np.log10(orbit_measures.gain_rms(p, xf[None])[0]) == pytest.approx(gain, abs=5e-3), f
     ranges = read_columns(reference / "results" / "subharmonic_ranges.csv")
     row = np.flatnonzero((ranges["amplitude_Nm"] == amplitude) & (ranges["nu"] == 3))
     assert row.size == 1 and ranges["status"][row[0]] == "found"
@@ -200,10 +200,12 @@ def test_shooting_is_solve_ivps_dop853_to_its_tolerance(paper):
     from pipeline.solvers import balance_kernel, shooting
 
     J, D = paper.actuator.J_act, paper.actuator.D_act
-    b = mh.branch(paper.nsee, J, D, 15.0, 2 * np.pi * 5.0, 2 * np.pi * 30.0)
+    b = branch_continuation.branch(paper.nsee, J, D, 15.0, 2 * np.pi * 5.0, 2 * np.pi * 30.0)
     law = balance_kernel.compiled_law(paper.nsee)
     for i in np.linspace(0, b.omega.size - 1, 6).astype(int):
-        theta0, v0 = (float(c[0]) for c in mh.initial_state(b.problem, b.coefficients[i : i + 1], b.omega[i : i + 1]))
+        theta0, v0 = (
+            float(c[0]) for c in orbit_measures.initial_state(b.problem, b.coefficients[i : i + 1], b.omega[i : i + 1])
+        )
         M, end = shooting.monodromy(paper.nsee, J, D, 15.0, b.omega[i], theta0, v0)
         y = solve_ivp(
             lambda t, y: balance_kernel.variational_rhs(t, y, 15.0, b.omega[i], J, D, law),

@@ -281,11 +281,11 @@ def assemble(x, omega, F, scale, C, S, orders, step, J, D, A_tau, forcing_index,
 def arclength_correct(
     y_pred, t, x_ref, omega_ref, E, CS, orders, step, J, D, A_tau, forcing_index, law, hold_b0, tol, max_iter, F, G
 ):
-    """pipeline.solvers.arclength.correct on the compiled balance (aft_residual), in the scaled unknowns of pipeline.solvers.harmonic_balance._Arc.
+    """pipeline.solvers.arclength.correct on the compiled balance (aft_residual), in the scaled unknowns of pipeline.solvers.branch_continuation.Arc.
 
     Newton from y_pred on R(y) / A_tau = 0 bordered with t . (y - y_pred) = 0,
     y = (x / x_ref, omega / omega_ref): the same steps as the Python
-    corrector on _Arc.jacobian (the same products and quotients, numpy's
+    corrector on Arc.jacobian (the same products and quotients, numpy's
     norm as sqrt(dot), the bordered system by LAPACK's gesv), without
     numpy's cost per call on each iteration's small arrays.
 
@@ -306,7 +306,7 @@ def arclength_correct(
         Newton iterations at most.
     F, G : ndarray, shapes (2H,) and (2H, 2H + 1)
         Filled with the scaled residual and its Jacobian at the last
-        iterate evaluated (_Arc.jacobian's, at the converged point).
+        iterate evaluated (Arc.jacobian's, at the converged point).
 
     Returns
     -------
@@ -371,7 +371,7 @@ def exact_law_samples(theta, law, stiffness, out):
 
 @njit(cache=True)
 def trig_peak(X, theta, orders, out):
-    """max |theta(t)| of each row's trigonometric polynomial (pipeline.solvers.harmonic_balance.deflection_amplitude).
+    """max |theta(t)| of each row's trigonometric polynomial (pipeline.solvers.orbit_measures.deflection_amplitude).
 
     The largest of the samples theta, then four Newton steps on
     theta'(tau) = 0 from it, each kept within half a sample spacing.

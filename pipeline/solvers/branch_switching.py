@@ -51,7 +51,7 @@ from dataclasses import replace
 import numpy as np
 
 from pipeline.model.budget import FAMILY_POINTS
-from pipeline.solvers import harmonic_balance as mh
+from pipeline.solvers import branch_continuation, harmonic_balance
 
 SWITCH_STEP = 1e-2  # scaled arclength from the bifurcation point to the first new orbit
 NULL_RTOL = 1e-4  # the Jacobian's least singular value, relative to its next, at a switching point
@@ -123,7 +123,7 @@ def switch(full, z, omega, parity):
         Where the Jacobian is regular at the point, or its null vector is
         not in the new part, or the corrector does not leave the old orbit.
     """
-    _, R_x, _ = mh.residual(full, z, omega)
+    _, R_x, _ = harmonic_balance.residual(full, z, omega)
     _, s, Vt = np.linalg.svd(R_x)
     # the null direction against the next: the largest grows with the orders' J k^2 omega^2
     ratio = float(s[-1] / s[-2])
@@ -137,12 +137,12 @@ def switch(full, z, omega, parity):
     new = part(full, phi, parity)
     if new[np.argmax(np.abs(new))] < 0:
         phi = -phi
-    cont = mh._Continuation(full)
+    cont = branch_continuation._Continuation(full)
     arc = cont.arc(full.harmonics)
     y_b = np.concatenate([z / full.x_ref, [omega / full.omega_ref]])
     t0 = np.concatenate([phi, [0.0]])
     step = SWITCH_STEP
-    while step >= mh.STEP_MIN:
+    while step >= branch_continuation.STEP_MIN:
         y1, _ = arc.correct(y_b + step * t0, t0)
         if y1 is not None and np.linalg.norm(part(full, y1[:-1], parity)) > step / 2:
             return cont, (y1, arc.tangent(y1, t0), full.harmonics), ratio
@@ -191,7 +191,7 @@ def family(full, z, omega, parity, omega_range, theta_limit, partners=(), kind="
         from the nearest partner [rad/s]; NaN where it did not return).
     """
     cont, start, ratio = switch(full, z, omega, parity)
-    points, end = mh.follow(
+    points, end = branch_continuation.follow(
         cont, start, omega_range, MAX_POINTS, event=_sign_event(full, parity), theta_limit=theta_limit
     )
     rows = [(z, omega, full.harmonics, kind)]

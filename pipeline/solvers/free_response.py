@@ -31,7 +31,7 @@ from dataclasses import replace
 import numpy as np
 
 from pipeline.model.describing_function import describing_function
-from pipeline.solvers import harmonic_balance as mh
+from pipeline.solvers import harmonic_balance
 
 PERIOD_RTOL = 1e-13  # Gauss-Legendre nodes doubled until the period agrees to this
 _GL_START, _GL_MAX = 16, 4096
@@ -106,7 +106,7 @@ def _free_system(problem, a, omega, A):
     """Residual (H + 1,) and Jacobian of the free orbit's cosine balance plus theta(0) = A."""
     x = np.zeros(2 * problem.harmonics)
     x[0::2] = a
-    R, R_x, R_w = mh.residual(problem, x, omega)
+    R, R_x, R_w = harmonic_balance.residual(problem, x, omega)
     F = np.concatenate([R[0::2], [a.sum() - A]])
     G = np.zeros((a.size + 1, a.size + 1))
     G[:-1, :-1], G[:-1, -1], G[-1, :-1] = R_x[0::2, 0::2], R_w[0::2], 1.0
@@ -147,7 +147,7 @@ def harmonic_balance_backbone(nsee, J, A):
         multiharmonic.MAX_HARMONICS; "not_converged": NaN omega), one per A.
     """
     A = np.asarray(A, dtype=float)
-    base = mh.Problem(nsee, J, 0.0, 0.0, mh.MIN_HARMONICS, 1.0, 1.0)
+    base = harmonic_balance.Problem(nsee, J, 0.0, 0.0, harmonic_balance.MIN_HARMONICS, 1.0, 1.0)
     out = dict(
         omega=np.full(A.size, np.nan),
         harmonics=np.zeros(A.size, dtype=int),
@@ -155,7 +155,7 @@ def harmonic_balance_backbone(nsee, J, A):
         omitted=np.full(A.size, np.nan),
         status=np.full(A.size, "not_converged", dtype=object),
     )
-    a, omega, H = None, None, mh.MIN_HARMONICS
+    a, omega, H = None, None, harmonic_balance.MIN_HARMONICS
     for i, amp in enumerate(A):
         if a is None:  # the DF's orbit: a_1 = A at sqrt(N(A) / J)
             a, omega = np.zeros(H), float(np.sqrt(describing_function(nsee, np.array([amp]), "exact")[0] / J))
@@ -171,18 +171,18 @@ def harmonic_balance_backbone(nsee, J, A):
             a, omega, residual = solved
             x = np.zeros(2 * H)
             x[0::2] = a
-            omitted = mh.omitted_harmonic(replace(problem, A_tau=J * omega**2 * abs(a[0])), x)
-            if omitted <= mh.HB_RTOL or H >= mh.MAX_HARMONICS:
+            omitted = harmonic_balance.omitted_harmonic(replace(problem, A_tau=J * omega**2 * abs(a[0])), x)
+            if omitted <= harmonic_balance.HB_RTOL or H >= harmonic_balance.MAX_HARMONICS:
                 out["omega"][i], out["harmonics"][i], out["residual"][i], out["omitted"][i] = (
                     omega,
                     H,
                     residual,
                     omitted,
                 )
-                out["status"][i] = "ok" if omitted <= mh.HB_RTOL else "truncated"
+                out["status"][i] = "ok" if omitted <= harmonic_balance.HB_RTOL else "truncated"
                 break
-            H = min(H + max(1, H // 4), mh.MAX_HARMONICS)
+            H = min(H + max(1, H // 4), harmonic_balance.MAX_HARMONICS)
         if solved is None:  # start the next amplitude afresh
-            a, H = None, mh.MIN_HARMONICS
+            a, H = None, harmonic_balance.MIN_HARMONICS
     out["status"] = out["status"].astype(str)
     return out

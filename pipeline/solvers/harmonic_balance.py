@@ -22,26 +22,8 @@ omitted odd harmonic of tau_ns(theta(t)) is below HB_RTOL A_tau at every
 point of the branch: the truncated series then satisfies the full equation
 to that residual.
 
-The branch is continued in omega by pseudo-arclength (tangent predictor,
-Newton corrector on the residual plus the arclength condition, on scaled
-variables), which passes the folds; a fold is located where the tangent's
-omega component changes sign, refined by Brent's method along the arc.
-
-The continuation starts at the bottom of the frequency range, on the
-branch connected to omega -> 0. Where that start does not converge, or the
-continuation stops short of the top (it stalls, turns back, or the orbit's
-deflection reaches the NSEE's torque peak, past which the static range
-ends), or reaches the top on another orbit than the one connected to
-omega -> inf there (the resonant branch, its fold above the range), a
-second piece starts at the top, on the branch connected to omega -> inf,
-and runs down. Each piece records how it ended (``ends``), so
-a branch that is cut or not found is a recorded outcome, not an error.
-
-Stability: the Floquet multipliers of the periodic orbit, from the
-monodromy matrix of the variational (Hill) equation
-J d'' + D d' + k_ns(theta(t)) d = 0 over one period, integrated by RK4 on
-the same step rule as pipeline.solvers.simulate. Their product is exp(-D T / J)
-(Liouville); the orbit is stable when both lie inside the unit circle.
+Its branches are continued by pipeline.solvers.branch_continuation, measured by
+pipeline.solvers.orbit_measures, and their stability is pipeline.solvers.floquet's.
 
 Shared parameters
 -----------------
@@ -55,16 +37,12 @@ omega : float or ndarray, shape (n,)
     Input frequency [rad/s] (of each orbit).
 """
 
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from functools import lru_cache
 
-import numba
 import numpy as np
-from scipy.optimize import brentq
 
-from pipeline.model.describing_function import amplitude_from_torque
-from pipeline.solvers import arclength, balance_kernel, first_harmonic, simulation_kernel
-from pipeline.solvers.simulate import fastest_natural_frequency, steps_per_period
+from pipeline.solvers import balance_kernel
 
 HB_RTOL = 1e-6  # omitted harmonics of tau_hb, relative to A_tau
 RESIDUAL_TOL = 1e-9  # a stored orbit's balance residual over A_tau
@@ -73,14 +51,8 @@ MAX_HARMONICS = 64
 FFT_HARMONICS = 64  # from this H up, the compiled residual sums by FFT: fewer operations than the direct sums from about here (make bench)
 SAMPLES_PER_ORDER = 8  # AFT time samples per harmonic order (2H of them per odd harmonic)
 CHECK_OVERSAMPLING = 4  # samples for the omitted-harmonic check, relative to the AFT's
-# H falls by one only where the harmonic it would leave omitted is below this
-# times HB_RTOL / 100 (_Continuation.adapt): the orbit at H - 1 has that omitted
-# harmonic close to, not exactly at, its value at H, and the margin covers the gap.
-DROP_MARGIN = 1.25
 NEWTON_TOL = 1e-12  # corrector: scaled residual norm
 NEWTON_MAX_ITER = 12
-STEP_INITIAL, STEP_MIN, STEP_MAX = 1e-3, 1e-7, 2e-2  # arclength steps, scaled units
-FOLD_STOP = 1e-15  # Brent tolerance on the arclength step to a fold
 
 
 @dataclass(frozen=True)
@@ -191,7 +163,7 @@ def residual(problem, x, omega):
     x = np.ascontiguousarray(x, dtype=float)
     step = 2 if problem.symmetric else 1
     if problem.harmonics < FFT_HARMONICS:
-        E, CS = _aft_tables(problem.harmonics, problem.samples, problem.symmetric)
+        E, CS = aft_tables(problem.harmonics, problem.samples, problem.symmetric)
         balance_kernel.aft_residual(
             x,
             float(omega),
@@ -267,8 +239,27 @@ def residual_numpy(problem, x, omega):
 
 
 @lru_cache(maxsize=256)
-def _aft_tables(harmonics, samples, symmetric=True):
-    """The basis E and the table [cos m tau_n, sin m tau_n] of the compiled AFT: m = 0, 2, .. 4H - 2 (odd orders), or 0, 1, .. 2H - 2."""
+def aft_tables(harmonics, samples, symmetric=True):
+    """The basis E and the table [cos m tau_n, sin m tau_n] of the compiled AFT.
+
+    m = 0, 2, .. 4H - 2 for a half-wave symmetric orbit (odd orders), or 0, 1, .. 2H - 2.
+
+    Parameters
+    ----------
+    harmonics : int
+        H, the harmonic count.
+    samples : int
+        AFT time samples per period.
+    symmetric : bool
+        Odd orders only (half-wave symmetry), or every order from the mean.
+
+    Returns
+    -------
+    E : ndarray, shape (samples, 2H)
+        The basis: theta(tau_n) = E x.
+    CS : ndarray, shape (samples, 2 len(m))
+        [cos m tau_n, sin m tau_n].
+    """
     tau = 2 * np.pi * np.arange(samples) / samples
     m = np.arange(0, 4 * harmonics - 1, 2) if symmetric else np.arange(2 * harmonics - 1)
     mt = tau[:, None] * m[None, :]
@@ -382,11 +373,19 @@ def omitted_harmonics(problem, X):
     ndarray, shape (n,)
         Relative to A_tau.
     """
-    return _torque_harmonics(problem, X)[0]
+    return torque_harmonics(problem, X)[0]
 
 
-def _torque_harmonics(problem, X):
-    """(omitted_harmonics, the torque's harmonic at the highest kept order over A_tau) of each row of X."""
+def torque_harmonics(problem, X):
+    """The omitted harmonics of each row of X, and its torque's harmonic at the highest kept order.
+
+    Returns
+    -------
+    omitted : ndarray, shape (n,)
+        The largest omitted harmonic of tau_ns(theta(t)) over A_tau.
+    top : ndarray, shape (n,)
+        The torque's harmonic at the highest kept order, over A_tau.
+    """
     samples = CHECK_OVERSAMPLING * problem.samples
     F = np.abs(np.fft.rfft(_torque_series(problem, X, samples), axis=1)) * 2 / samples
     above = F[:, 2 * problem.harmonics + 1 :: 2] if problem.symmetric else F[:, problem.harmonics :]
@@ -446,550 +445,6 @@ def solve_fixed_frequency(problem, x, omega):
     raise RuntimeError(f"harmonic balance did not converge at omega = {omega!r} rad/s")
 
 
-class _Arc:
-    """Pseudo-arclength machinery on scaled y = (x / x_ref, omega / omega_ref)."""
-
-    def __init__(self, problem):
-        self.p = problem
-        self.scale = np.concatenate([np.full(2 * problem.harmonics, problem.x_ref), [problem.omega_ref]])
-        self._last = (None, None)  # (y's bytes, its residual and Jacobian)
-
-    def jacobian(self, y):
-        # the tangent at a corrected point is the Jacobian the corrector's last
-        # (converged) iterate evaluated: kept, not assembled again
-        key = np.asarray(y, dtype=float).tobytes()
-        if key == self._last[0]:
-            return self._last[1]
-        x, omega = y[:-1] * self.p.x_ref, y[-1] * self.p.omega_ref
-        R, R_x, R_w = residual(self.p, x, omega)
-        # residual in units of A_tau, derivatives by the scaled unknowns
-        G = np.hstack([R_x * self.p.x_ref, R_w[:, None] * self.p.omega_ref]) / self.p.A_tau
-        self._last = (key, (R / self.p.A_tau, G))
-        return self._last[1]
-
-    def tangent(self, y, previous):
-        return arclength.tangent(self.jacobian, y, previous)
-
-    def correct(self, y_pred, t):
-        """Newton on R(y) = 0, t . (y - y_pred) = 0; (y, iterations) or (None, n).
-
-        Compiled where the residual is (balance_kernel.arclength_correct,
-        the same steps): the corrector is most of a continuation's time,
-        and numpy's cost per call most of the corrector's.
-        """
-        p = self.p
-        law = balance_kernel.compiled_law(p.nsee)
-        if law is None or p.harmonics >= FFT_HARMONICS:
-            return self.correct_numpy(y_pred, t)
-        n = 2 * p.harmonics
-        E, CS = _aft_tables(p.harmonics, p.samples, p.symmetric)
-        F, G = np.empty(n), np.empty((n, n + 1))
-        y_pred, t = np.ascontiguousarray(y_pred, dtype=float), np.ascontiguousarray(t, dtype=float)
-        try:
-            y, its, outcome = balance_kernel.arclength_correct(
-                y_pred,
-                t,
-                p.x_ref,
-                p.omega_ref,
-                E,
-                CS,
-                p.orders,
-                2 if p.symmetric else 1,
-                p.J,
-                p.D,
-                p.A_tau,
-                p.forcing_index,
-                law,
-                not p.symmetric,
-                NEWTON_TOL,
-                NEWTON_MAX_ITER,
-                F,
-                G,
-            )
-        except np.linalg.LinAlgError:  # a singular bordered system, as arclength.correct
-            return None, NEWTON_MAX_ITER
-        if outcome != 0:
-            return None, its
-        self._last = (y.tobytes(), (F, G))  # the tangent's Jacobian, as jacobian(y) keeps it
-        return y, its
-
-    def correct_numpy(self, y_pred, t):
-        """``correct`` by arclength.correct on ``jacobian``: any law, any H (the compiled corrector's reference)."""
-        return arclength.correct(self.jacobian, y_pred, t, NEWTON_TOL, NEWTON_MAX_ITER)
-
-
-# How a piece of a branch ends (Branch.ends).
-END_STATUSES = {
-    "range_end": "the end of the sweep range",
-    "torque_peak": "the deflection reaches the NSEE's torque-peak deflection, where its static range ends",
-    "stalled": "the continuation stalled (its arclength step fell below the minimum)",
-    "turned_back": "the continuation turned back out of the sweep range",
-    "joined": "the continuation met the other piece",
-}
-
-
-@dataclass(frozen=True)
-class Branch:
-    """A continued branch of the multi-harmonic balance.
-
-    Attributes
-    ----------
-    problem : Problem
-        With the largest H used on the branch.
-    omega : ndarray (n,)
-        Frequency [rad/s] of each point, ordered along the curve from its
-        omega -> 0 end (piece by piece).
-    coefficients : ndarray (n, 2H)
-        (a_1, b_1, a_3, b_3, ...) [rad] of theta, zero above a point's own H.
-    harmonics : ndarray of int (n,)
-        H of each point.
-    omitted : ndarray (n,)
-        Largest omitted harmonic of tau_hb over A_tau at each point.
-    tangent_omega : ndarray (n,)
-        omega component of the unit tangent (scaled, oriented from the
-        omega -> 0 end): its sign changes at folds.
-    folds : list of dict
-        kind ("jump_down" at a local maximum of omega, "jump_up" at a local
-        minimum), omega [rad/s], coefficients, harmonics, tangent_omega,
-        index (of the stored point before it).
-    piece : ndarray of int (n,)
-        Which piece each point belongs to, 0 first along the curve.
-    ends : list of dict
-        Per piece: piece, start ("low": from the bottom of the range up,
-        "high": from the top down), start_omega and end_omega [rad/s], and
-        status, a key of END_STATUSES.
-    failures : list of str
-        Starts that did not converge, in words.
-    """
-
-    problem: Problem
-    omega: np.ndarray
-    coefficients: np.ndarray
-    harmonics: np.ndarray
-    omitted: np.ndarray
-    tangent_omega: np.ndarray
-    folds: list
-    piece: np.ndarray
-    ends: list
-    failures: list
-
-
-def _resize(v, harmonics):
-    """A scaled (x, omega) vector with its coefficients cut or zero-padded to 2H."""
-    out = np.zeros(2 * harmonics + 1)
-    n = min(v.size - 1, 2 * harmonics)
-    out[:n], out[-1] = v[:n], v[-1]
-    return out
-
-
-class _Continuation:
-    """Pseudo-arclength continuation whose harmonic count follows the branch.
-
-    After each accepted point, H rises (by H/4, at least 1) while the
-    omitted harmonics exceed HB_RTOL, and falls by one while they stay below
-    HB_RTOL / 100 (the margin keeps H from flickering). A fall is not
-    tried where it would fail: the torque's harmonic at the highest kept
-    order, which falling leaves omitted, is above DROP_MARGIN times
-    HB_RTOL / 100 (the orbit at H - 1 changes it by the dropped
-    coefficient's own share only). Where that estimate errs, H stays one
-    higher than needed: the tolerance holds either way.
-    """
-
-    def __init__(self, base):
-        self.base = base
-        self.arcs = {}
-
-    def arc(self, harmonics):
-        if harmonics not in self.arcs:
-            self.arcs[harmonics] = _Arc(replace(self.base, harmonics=harmonics))
-        return self.arcs[harmonics]
-
-    def omitted(self, y, harmonics):
-        return omitted_harmonic(self.arc(harmonics).p, y[:-1] * self.base.x_ref)
-
-    def _omitted_and_top(self, y, harmonics):
-        om, top = _torque_harmonics(self.arc(harmonics).p, y[None, :-1] * self.base.x_ref)
-        return float(om[0]), float(top[0])
-
-    def adapt(self, y, t, harmonics):
-        """(y, t, H, omitted) at the same arclength station with H adapted."""
-        om, top = self._omitted_and_top(y, harmonics)
-        while om > HB_RTOL and harmonics < MAX_HARMONICS:
-            H = min(harmonics + max(1, harmonics // 4), MAX_HARMONICS)
-            y_H, t_H = self._move(y, t, H)
-            if y_H is None:
-                break
-            y, t, harmonics = y_H, t_H, H
-            om, top = self._omitted_and_top(y, harmonics)
-        while om < HB_RTOL / 100 and harmonics > MIN_HARMONICS and top <= DROP_MARGIN * HB_RTOL / 100:
-            y_H, t_H = self._move(y, t, harmonics - 1)
-            if y_H is None:
-                break
-            om_H, top_H = self._omitted_and_top(y_H, harmonics - 1)
-            if om_H > HB_RTOL / 100:
-                break
-            y, t, harmonics, om, top = y_H, t_H, harmonics - 1, om_H, top_H
-        return y, t, harmonics, om
-
-    def _move(self, y, t, harmonics):
-        arc = self.arc(harmonics)
-        t_H = _resize(t, harmonics)
-        t_H /= np.linalg.norm(t_H)
-        y_H, _ = arc.correct(_resize(y, harmonics), t_H)
-        if y_H is None:
-            return None, None
-        return y_H, arc.tangent(y_H, t_H)
-
-
-def _start(cont, omega, side):
-    """A first point at omega: Newton from the DF balance, H doubled from MIN_HARMONICS.
-
-    It starts from the one-harmonic DF balance of the exact law on the
-    branch connected to omega -> 0 (``side`` "low", an up-sweep's) or to
-    omega -> inf ("high", a down-sweep's) (pipeline.solvers.first_harmonic).
-    Raises ValueError or RuntimeError where there is no such start.
-    """
-    base = cont.base
-    H = MIN_HARMONICS
-    x = np.zeros(2 * H)
-    law = first_harmonic.df_law(base.nsee, "exact")
-    A, phi = first_harmonic.point_at_frequency(law, base.J, base.D, base.A_tau, omega, side)
-    x[0], x[1] = -A * np.sin(phi), A * np.cos(phi)  # A sin(omega t - phi)
-    while True:
-        problem = cont.arc(H).p
-        try:
-            x = solve_fixed_frequency(problem, x, omega)
-        except np.linalg.LinAlgError:
-            raise RuntimeError(f"harmonic balance met a singular Jacobian at omega = {omega!r} rad/s") from None
-        if omitted_harmonic(problem, x) <= HB_RTOL or H >= MAX_HARMONICS:
-            break
-        H = min(2 * H, MAX_HARMONICS)
-        x = np.concatenate([x, np.zeros(2 * H - x.size)])
-    y = np.concatenate([x / base.x_ref, [omega / base.omega_ref]])
-    direction = np.zeros(y.size)
-    direction[-1] = 1.0 if side == "low" else -1.0  # into the range
-    return y, cont.arc(H).tangent(y, direction), H
-
-
-def _refine_fold(arc, y, t):
-    """The point after y (tangent t) where t_omega = 0, by Brent on the step."""
-
-    def t_omega(s):
-        if s == 0.0:
-            return t[-1]
-        y_s, _ = arc.correct(y + s * t, t)
-        return arc.tangent(y_s, t)[-1]
-
-    s_hi = STEP_MIN
-    while np.sign(t_omega(s_hi)) == np.sign(t[-1]):
-        s_hi *= 2
-    s = brentq(t_omega, 0.0, s_hi, xtol=FOLD_STOP)
-    y_s, _ = arc.correct(y + s * t, t)
-    return y_s, arc.tangent(y_s, t)
-
-
-def _deflection(arc, y):
-    """max |theta(t)| [rad] of the scaled point y."""
-    return float(deflection_amplitude(arc.p, y[None, :-1] * arc.p.x_ref)[0])
-
-
-def _beyond(arc, y, theta_limit):
-    """Whether max |theta(t)| of the scaled point y exceeds theta_limit [rad].
-
-    The sum of the harmonics' amplitudes bounds the maximum: where it lies
-    clearly below the limit (most points, far from the torque peak), the
-    answer needs no samples of the orbit.
-    """
-    x = y[:-1] * arc.p.x_ref
-    if np.sum(np.hypot(x[0::2], x[1::2])) * (1 + 1e-12) < theta_limit:
-        return False
-    return _deflection(arc, y) > theta_limit
-
-
-def _refine_limit(arc, y, t, step, theta_limit):
-    """The point between y and y + step t (tangent t) whose deflection is theta_limit."""
-
-    def excess(s):
-        y_s, _ = arc.correct(y + s * t, t)
-        return np.inf if y_s is None else _deflection(arc, y_s) - theta_limit
-
-    s = brentq(excess, 0.0, step, xtol=FOLD_STOP)
-    y_s, _ = arc.correct(y + s * t, t)
-    return y_s, arc.tangent(y_s, t)
-
-
-def _refine_end(arc, y, t, step, omega_end):
-    """The point between y and y + step t (tangent t) at frequency omega_end: a piece ends on the range's end."""
-    omega_ref = arc.p.omega_ref
-
-    def gap(s):
-        y_s, _ = arc.correct(y + s * t, t)
-        return np.nan if y_s is None else y_s[-1] * omega_ref - omega_end
-
-    s = brentq(gap, 0.0, step, xtol=FOLD_STOP)
-    y_s, _ = arc.correct(y + s * t, t)
-    # polished at exactly omega_end, so that the piece ends on the range's end
-    try:
-        x = solve_fixed_frequency(arc.p, y_s[:-1] * arc.p.x_ref, omega_end)
-        y_s = np.concatenate([x / arc.p.x_ref, [omega_end / omega_ref]])
-    except (RuntimeError, np.linalg.LinAlgError):
-        pass  # the corrector's point, within FOLD_STOP of the end
-    return y_s, arc.tangent(y_s, t)
-
-
-def _piece(cont, start, omega_lo, omega_hi, theta_limit, avoid=None):
-    """Continue from ``start`` = (y, t, H) until the far end of [omega_lo, omega_hi].
-
-    Returns (points, folds, status): points as (y, t, H, omitted) in the
-    order traversed, folds with ``index`` into them, status a key of
-    END_STATUSES. ``avoid`` (a scaled point) ends the piece as "joined" when
-    it comes within JOIN_DISTANCE of it.
-    """
-    omega_ref = cont.base.omega_ref
-    y, t, H = start
-    up = t[-1] > 0
-    y, t, H, om = cont.adapt(y, t, H)
-    points, folds = [(y, t, H, om)], []
-    step = STEP_INITIAL
-    while (y[-1] * omega_ref < omega_hi) if up else (y[-1] * omega_ref > omega_lo):
-        arc = cont.arc(H)
-        y_new, its = arc.correct(y + step * t, t)
-        t_new = None if y_new is None else arc.tangent(y_new, t)
-        if y_new is None or (t_new @ t < 0.9 and step > STEP_MIN):
-            step /= 2  # failed, or turned too sharply to trust
-            if step < STEP_MIN:
-                return points, folds, "stalled"
-            continue
-        if _beyond(arc, y_new, theta_limit):
-            y_l, t_l = _refined(lambda: _refine_limit(arc, y, t, step, theta_limit), (y, t))
-            points.append((y_l, t_l, H, cont.omitted(y_l, H)))
-            return points, folds, "torque_peak"
-        w_new = y_new[-1] * omega_ref
-        if (w_new >= omega_hi) if up else (w_new <= omega_lo):
-            y_e, t_e = _refined(lambda: _refine_end(arc, y, t, step, omega_hi if up else omega_lo), (y_new, t_new))
-            points.append((y_e, t_e, H, cont.omitted(y_e, H)))
-            return points, folds, "range_end"
-        if np.sign(t_new[-1]) != np.sign(t[-1]):
-            y_f, t_f = _refined(lambda: _refine_fold(arc, y, t), (y_new, t_new))
-            kind = "jump_down" if t[-1] > 0 else "jump_up"  # a local maximum of omega, or a minimum
-            folds.append(
-                dict(
-                    kind=kind,
-                    omega=y_f[-1] * omega_ref,
-                    coefficients=y_f[:-1] * cont.base.x_ref,
-                    harmonics=H,
-                    tangent_omega=t_f[-1],
-                    index=len(points) - 1,
-                )
-            )
-        y, t, H, om = cont.adapt(y_new, t_new, H)
-        points.append((y, t, H, om))
-        step = min(step * (1.5 if its <= 3 else 1.0), STEP_MAX)
-        w = y[-1] * omega_ref
-        if w < 0.5 * omega_lo or w > 2 * omega_hi:
-            return points, folds, "turned_back"
-        if avoid is not None and _distance(y, avoid) < JOIN_DISTANCE:
-            return points, folds, "joined"
-    return points, folds, "range_end"
-
-
-CLOSE_DISTANCE = 3 * STEP_MAX  # scaled: back this close to its start, a family has closed
-EVENT_STEP = 1e-4  # scaled: the step at most from the last point to an event's sign change
-FOLLOW_ENDS = {
-    "range_end": "it left the frequency range",
-    "stalled": "the continuation stalled (its arclength step fell below the minimum)",
-    "closed": "it came back to its start: a closed family (an isola)",
-    "rejoined": "it returned to the half-wave symmetric orbits (its even part changed sign)",
-    "torque_peak": "its deflection reached the NSEE's torque-peak deflection",
-    "points": "it reached its point budget",
-}
-
-
-def follow(cont, start, omega_range, max_points, close_to=None, event=None, theta_limit=None):
-    """Continue a family from ``start`` = (y, t, H) along t until one of FOLLOW_ENDS.
-
-    The primary branch's step rule, fold refinement and harmonic count
-    (``_piece``), for the families that branch off it (pipeline.solvers.subharmonic_orbits,
-    pipeline.solvers.branch_switching).
-
-    Parameters
-    ----------
-    cont : _Continuation
-    start : (ndarray, ndarray, int)
-        Scaled point, unit tangent and H.
-    omega_range : (float, float)
-        The problem's base frequency range [rad/s]; leaving it ends the run.
-    max_points : int
-    close_to : ndarray, optional
-        A scaled point: back within CLOSE_DISTANCE of it (after leaving it)
-        and past the closest approach to it, the run ends as "closed"; its
-        last point lies past the start, so the points go round once.
-    event : callable, optional
-        event(y, y_ref) -> float, positive at y = y_ref: where it changes
-        sign between two points, the step is cut until it is at most
-        EVENT_STEP, and the run ends as "rejoined" at the point before (the
-        caller locates the crossing: pipeline.solvers.branch_switching).
-    theta_limit : float, optional
-        Deflection [rad] whose crossing (located, kept) ends the run as "torque_peak".
-
-    Returns
-    -------
-    (list, str)
-        Points (y, t, H, fold) in the order traversed, fold "jump_down",
-        "jump_up" or "" (a fold located between two steps is a point of
-        its own), and the FOLLOW_ENDS key.
-    """
-    omega_ref = cont.base.omega_ref
-    y, t, H = start
-    points, step, left, d_last = [(y, t, H, "")], STEP_INITIAL, False, np.inf
-    while len(points) < max_points:
-        arc = cont.arc(H)
-        y_new, its = arc.correct(y + step * t, t)
-        t_new = None if y_new is None else arc.tangent(y_new, t)
-        if y_new is None or (t_new @ t < 0.9 and step > STEP_MIN):
-            step /= 2
-            if step < STEP_MIN:
-                return points, "stalled"
-            continue
-        if event is not None and event(y_new, y) < 0:
-            # closing in on the crossing with shorter steps, so that the caller's extrapolation to it is short;
-            # past it the corrector's hyperplane meets the other family too: stop before it
-            if step > EVENT_STEP:
-                step /= 4
-                continue
-            return points, "rejoined"
-        if theta_limit is not None and _beyond(arc, y_new, theta_limit):
-            y_l, t_l = _refined(lambda: _refine_limit(arc, y, t, step, theta_limit), (y, t))
-            points.append((y_l, t_l, H, ""))
-            return points, "torque_peak"
-        if np.sign(t_new[-1]) != np.sign(t[-1]):  # a fold between: located by Brent along the arc, and kept
-            y_f, t_f = _refined(lambda: _refine_fold(arc, y, t), (y_new, t_new))
-            points.append((y_f, t_f, H, "jump_down" if t[-1] > 0 else "jump_up"))
-        y, t, H, _ = cont.adapt(y_new, t_new, H)
-        points.append((y, t, H, ""))
-        step = min(step * (1.5 if its <= 3 else 1.0), STEP_MAX)
-        w = y[-1] * omega_ref
-        if not omega_range[0] <= w <= omega_range[1]:
-            return points, "range_end"
-        if close_to is not None:
-            # closed once back near the start and past its closest approach to it
-            d = _distance(y, close_to)
-            left = left or d > 2 * CLOSE_DISTANCE
-            if left and d < CLOSE_DISTANCE and d > d_last:
-                return points, "closed"
-            d_last = d
-    return points, "points"
-
-
-def _refined(refine, fallback):
-    """refine(), or ``fallback`` (the step's own point) where its Brent search fails.
-
-    A corrector that does not converge inside the step leaves the search
-    without a bracket; the step's point is then the fold, limit or end, to
-    the step's length (at most STEP_MAX), rather than an error.
-    """
-    try:
-        return refine()
-    except (ValueError, RuntimeError, TypeError, np.linalg.LinAlgError):
-        return fallback
-
-
-JOIN_DISTANCE = 3 * STEP_MAX  # scaled: a piece this close to the other's end has met it
-
-
-def _distance(y, z):
-    n = max(y.size, z.size) - 1
-    return float(np.linalg.norm(_resize(y, n // 2) - _resize(z, n // 2)))
-
-
-def branch(nsee, J, D, A_tau, omega_start, omega_end):
-    """Continue the primary branch over omega_start .. omega_end, in pieces.
-
-    Parameters
-    ----------
-    nsee : pipeline.model.elastic_element.NSEE
-    J, D : float
-        Inertia [kg m^2], damping [N m s/rad].
-    A_tau : float
-        Input torque amplitude [N m].
-    omega_start, omega_end : float
-        Frequency range [rad/s].
-
-    Returns
-    -------
-    Branch
-        Possibly with no points at all (both starts failed: see
-        ``failures``).
-    """
-    x_ref = float(amplitude_from_torque(nsee.law("exact"), A_tau))
-    cont = _Continuation(Problem(nsee, J, D, A_tau, MIN_HARMONICS, x_ref, omega_end))
-    theta_limit = nsee.peak_deflection
-    traced, failures = [], []
-    for side, omega in (("low", omega_start), ("high", omega_end)):
-        reached_top = bool(traced) and traced[0][3] == "range_end"
-        try:
-            start = _start(cont, omega, side)
-        except (ValueError, RuntimeError) as err:
-            if not reached_top:
-                failures.append(f"no start at {omega / (2 * np.pi):.6g} Hz ({side} end): {err}")
-            continue
-        if reached_top and _distance(start[0], traced[0][1][-1][0]) < JOIN_DISTANCE:
-            break  # the top's orbit is the first piece's end: one piece covers the range
-        if _beyond(cont.arc(start[2]), start[0], theta_limit):
-            failures.append(
-                f"no start at {omega / (2 * np.pi):.6g} Hz ({side} end): the orbit there lies past the torque-peak deflection"
-            )
-            continue
-        # a second piece stops where it meets the first's end; where the first reached the top on another
-        # orbit (the resonant one, its fold above the range), the second is the branch under that fold
-        avoid = traced[0][1][-1][0] if traced and traced[0][3] in ("stalled", "turned_back", "range_end") else None
-        points, folds, status = _piece(cont, start, omega_start, omega_end, theta_limit, avoid)
-        traced.append((side, points, folds, status))
-    return _assemble(cont, traced, failures)
-
-
-def _assemble(cont, traced, failures):
-    """One Branch from the traced pieces, each ordered from the omega -> 0 end."""
-    base = cont.base
-    rows, folds, ends = [], [], []
-    for k, (side, points, piece_folds, status) in enumerate(traced):
-        n = len(points)
-        if side == "high":  # traversed downwards: reverse it, and its tangents
-            points = [(y, -t, H, om) for y, t, H, om in reversed(points)]
-            piece_folds = [
-                dict(f, tangent_omega=-f["tangent_omega"], index=n - 2 - f["index"]) for f in reversed(piece_folds)
-            ]
-        for f in piece_folds:
-            folds.append(dict(f, index=f["index"] + len(rows)))
-        ends.append(
-            dict(
-                piece=k,
-                start=side,
-                start_omega=float(points[0 if side == "low" else -1][0][-1] * base.omega_ref),
-                end_omega=float(points[-1 if side == "low" else 0][0][-1] * base.omega_ref),
-                status=status,
-            )
-        )
-        rows += [(p, k) for p in points]
-    H_max = max([p[2] for p, _ in rows], default=MIN_HARMONICS)
-    pad = np.zeros(2 * H_max)
-    X = np.array([_resize(p[0], H_max)[:-1] for p, _ in rows]).reshape(len(rows), 2 * H_max) * base.x_ref
-    for f in folds:
-        f["coefficients"] = np.concatenate([f["coefficients"], pad[f["coefficients"].size :]])
-    return Branch(
-        replace(base, harmonics=H_max),
-        np.array([p[0][-1] for p, _ in rows]) * base.omega_ref,
-        X,
-        np.array([p[2] for p, _ in rows], dtype=int),
-        np.array([p[3] for p, _ in rows]),
-        np.array([p[1][-1] for p, _ in rows]),
-        folds,
-        np.array([k for _, k in rows], dtype=int),
-        ends,
-        failures,
-    )
-
-
 def time_samples(problem, X, samples):
     """theta(t) [rad], (n, samples), at t = T n / samples for each row of X.
 
@@ -1016,260 +471,3 @@ def time_samples(problem, X, samples):
     if orders[0] == 0:
         spectrum[:, 0] = X[:, 0] * samples  # the mean a_0 (its sine b_0 is zero)
     return np.fft.irfft(spectrum, n=samples, axis=1)
-
-
-def own_harmonics(X):
-    """H of each row of X: its highest odd harmonic with a nonzero coefficient (1 for a zero row).
-
-    Returns
-    -------
-    ndarray of int, shape (n,)
-    """
-    X = np.atleast_2d(X)
-    nonzero = (X[:, 0::2] != 0) | (X[:, 1::2] != 0)
-    return np.where(nonzero.any(axis=1), nonzero.shape[1] - np.argmax(nonzero[:, ::-1], axis=1), 1)
-
-
-def _per_harmonics(problem, X, evaluate, outputs=1):
-    """evaluate(problem at H, X's rows at H) for each row's own H, in X's row order.
-
-    A row's orbit is the same at its own H as zero-padded to a larger one,
-    and sampling it at its own H's sample count costs less. ``evaluate``
-    returns one array, or ``outputs`` of them (then so does this, stacked).
-    """
-    X = np.atleast_2d(X)
-    out = np.empty((outputs, X.shape[0]))
-    own = own_harmonics(X)
-    for h in np.unique(own):
-        sel = own == h
-        out[:, sel] = evaluate(replace(problem, harmonics=int(h)), X[sel, : 2 * h])
-    return out[0] if outputs == 1 else out
-
-
-def _check_samples(p, X_h):
-    """theta(t) of each row on the oversampled grid the orbit's measures read."""
-    return time_samples(p, X_h, CHECK_OVERSAMPLING * p.samples)
-
-
-def _torque_rms(p, theta):
-    return np.sqrt(np.mean(law_samples(p.nsee, theta) ** 2, axis=1))
-
-
-def _stiffness_mean(p, theta):
-    return law_samples(p.nsee, theta, stiffness=True).mean(axis=1)
-
-
-def _peak(p, X_h, theta):
-    out = np.empty(X_h.shape[0])
-    balance_kernel.trig_peak(np.ascontiguousarray(X_h), np.ascontiguousarray(theta), p.orders.astype(float), out)
-    return out
-
-
-def orbit_measures(problem, X, stiffness=True):
-    """(gain_rms, deflection_amplitude, mean_stiffness) of each row of X, from one set of samples of each orbit.
-
-    Parameters
-    ----------
-    stiffness : bool, optional
-        Whether to average k_ns too (else the third is None).
-
-    Returns
-    -------
-    (ndarray, ndarray, ndarray or None)
-        Each shape (n,): the gain (dimensionless), max |theta| [rad] and k_m [N m/rad].
-    """
-
-    def measures(p, X_h):
-        theta = _check_samples(p, X_h)
-        return (_torque_rms(p, theta), _peak(p, X_h, theta)) + ((_stiffness_mean(p, theta),) if stiffness else ())
-
-    out = _per_harmonics(problem, X, measures, outputs=3 if stiffness else 2)
-    return out[0] / (problem.A_tau / np.sqrt(2)), out[1], out[2] if stiffness else None
-
-
-def initial_state(problem, X, omega):
-    """(theta(0), theta'(0)) of each periodic orbit: where a simulation starts.
-
-    Returns
-    -------
-    (ndarray, ndarray)
-        theta(0) [rad] and theta'(0) [rad/s], shape (n,).
-    """
-    k = problem.orders
-    return X[:, 0::2].sum(axis=1), (X[:, 1::2] * k).sum(axis=1) * omega
-
-
-def gain_rms(problem, X):
-    """RMS(tau_ns(theta)) / RMS(A_tau sin): the steady-state gain of Sec. IV.
-
-    Returns
-    -------
-    ndarray, shape (n,)
-        Dimensionless.
-    """
-    return _per_harmonics(problem, X, lambda p, X_h: _torque_rms(p, _check_samples(p, X_h))) / (
-        problem.A_tau / np.sqrt(2)
-    )
-
-
-def mean_stiffness(problem, X):
-    """k_ns(theta(t)) averaged over the period [N m/rad]: how the orbit restores a mean offset.
-
-    A small offset delta of the mean deflection obeys, averaged over the
-    period, J delta'' + D delta' + k_m delta = 0 with k_m this average; at
-    small amplitude k_m is tiny (the NSEE has no stiffness at theta = 0),
-    and delta decays with the slow rate ~ k_m / D.
-
-    Returns
-    -------
-    ndarray, shape (n,)
-        k_m [N m/rad].
-    """
-    return _per_harmonics(problem, X, lambda p, X_h: _stiffness_mean(p, _check_samples(p, X_h)))
-
-
-def deflection_amplitude(problem, X):
-    """max |theta(t)| [rad] over the period, to rounding.
-
-    The largest sample, then Newton on theta'(tau) = 0 from it: the
-    maximum of the trigonometric polynomial itself, so it does not depend
-    on the sample count (nor on zero padding to a larger H).
-    Compiled: pipeline.solvers.balance_kernel.trig_peak.
-
-    Returns
-    -------
-    ndarray, shape (n,)
-        [rad].
-    """
-    return _per_harmonics(problem, X, lambda p, X_h: _peak(p, X_h, _check_samples(p, X_h)))
-
-
-def critical_crossing(problem, X, omega):
-    """Where the critical Floquet multiplier crosses the unit circle between two orbits of a branch.
-
-    Between neighbouring orbits X[0] at omega[0] and X[1] at omega[1] (no
-    fold between them, so the branch is a graph over omega there), Brent's
-    method on omega finds the zero of |mu(omega)| - 1, each trial orbit
-    solved at fixed omega from the straight line between the two: a
-    symmetry-breaking point (mu = +1) or a period doubling (mu = -1).
-
-    Parameters
-    ----------
-    X : ndarray, shape (2, 2H)
-        The two orbits, at problem.harmonics.
-    omega : ndarray, shape (2,)
-        Their frequencies [rad/s].
-
-    Returns
-    -------
-    (float, ndarray, complex)
-        omega [rad/s], the orbit's coefficients and its critical multiplier.
-
-    Raises
-    ------
-    ValueError, RuntimeError
-        Where a trial orbit does not converge or the crossing is not bracketed.
-    """
-
-    def orbit(w):
-        s = (w - omega[0]) / (omega[1] - omega[0])
-        return solve_fixed_frequency(problem, (1 - s) * X[0] + s * X[1], w)
-
-    def excess(w):
-        mu = floquet_multipliers(problem, orbit(w)[None], np.array([w]))[0]
-        return float(np.abs(mu).max() - 1)
-
-    w = brentq(excess, *sorted(omega), xtol=1e-12 * max(abs(omega[0]), 1.0))
-    x = orbit(w)
-    mu = floquet_multipliers(problem, x[None], np.array([w]))[0]
-    return w, x, mu[np.argmax(np.abs(mu))]
-
-
-def bifurcation_records(problem, X, omega, H, kind, piece, critical, **fields):
-    """A branch's folds and multiplier crossings, as records (nfr_orbits.json and its kin).
-
-    The folds are where ``kind`` says; a crossing of the unit circle by the
-    critical multiplier between two neighbouring points of one piece,
-    neither a fold, is located by ``critical_crossing``.
-
-    Parameters
-    ----------
-    X : ndarray, shape (n, 2 H_max)
-    omega : ndarray, shape (n,)
-        Base frequency [rad/s] of each point.
-    H : ndarray of int, shape (n,)
-    kind : ndarray of str, shape (n,)
-        "jump_down" or "jump_up" at a fold, "" elsewhere.
-    piece : ndarray of int, shape (n,)
-    critical : ndarray, shape (n,)
-        The critical multiplier's real part at each point.
-    **fields
-        Added to every record (the family's name, for one).
-
-    Returns
-    -------
-    list of dict
-        amplitude_Nm, kind ("jump_down", "jump_up", "symmetry_breaking",
-        "period_doubling"), freq_Hz (the input's: nu times the base
-        frequency), harmonics, coefficients [rad], multiplier (the critical
-        one, real part), located (false where the crossing could not be
-        refined: the nearer branch point instead), symmetric and nu (the
-        problem's forcing order), in order of frequency.
-    """
-    nu = problem.forcing_order
-    common = dict(amplitude_Nm=float(problem.A_tau), symmetric=problem.symmetric, nu=nu, **fields)
-
-    def record(kind_i, w, h, x, mu, located):
-        return dict(
-            common,
-            kind=kind_i,
-            freq_Hz=float(nu * w / (2 * np.pi)),
-            harmonics=int(h),
-            coefficients=np.asarray(x)[: 2 * h].tolist(),
-            multiplier=float(np.real(mu)),
-            located=located,
-        )
-
-    out = [record(str(kind[i]), omega[i], H[i], X[i], critical[i], True) for i in np.flatnonzero(kind != "")]
-    size = np.abs(critical) - 1
-    for i in np.flatnonzero(
-        (size[:-1] * size[1:] < 0) & (kind[:-1] == "") & (kind[1:] == "") & (piece[:-1] == piece[1:])
-    ):
-        h = int(max(H[i], H[i + 1]))
-        try:
-            w, x, mu = critical_crossing(replace(problem, harmonics=h), X[i : i + 2, : 2 * h], omega[i : i + 2])
-            located = True
-        except (ValueError, RuntimeError, np.linalg.LinAlgError):
-            j = i if abs(size[i]) < abs(size[i + 1]) else i + 1
-            w, x, mu, located = omega[j], X[j, : 2 * h], critical[j], False
-        out.append(record("symmetry_breaking" if np.real(mu) > 0 else "period_doubling", w, h, x, mu, located))
-    return sorted(out, key=lambda r: r["freq_Hz"])
-
-
-def floquet_multipliers(problem, X, omega):
-    """Floquet multipliers (n, 2) of each periodic orbit, by RK4 on Hill's equation.
-
-    J d'' + D d' + k_ns(theta(t)) d = 0 from the two unit initial states
-    over one period: the columns of the monodromy matrix. The step count
-    follows pipeline.solvers.simulate's rule, rounded up to a power of two so that
-    orbits share a phase grid.
-
-    Returns
-    -------
-    ndarray, shape (n, 2), complex
-        The monodromy's eigenvalues.
-    """
-    omega = np.asarray(omega, dtype=float)
-    J, D = problem.J, problem.D
-    M = steps_per_period(omega, fastest_natural_frequency(problem.nsee, J))
-    M = 2 ** np.ceil(np.log2(M)).astype(int)
-    mu = np.empty((omega.size, 2), dtype=complex)
-    for m in np.unique(M):
-        sel = np.flatnonzero(M == m)
-        k = law_samples(problem.nsee, time_samples(problem, X[sel], 2 * m), stiffness=True)  # at every half step
-        k = np.concatenate([k, k[:, :1]], axis=1)
-        h = 2 * np.pi / omega[sel] / m
-        monodromy = np.empty((sel.size, 2, 2))
-        simulation_kernel.hill_monodromy(k, h, J, D, monodromy, numba.get_num_threads())
-        mu[sel] = np.linalg.eigvals(monodromy)
-    return mu

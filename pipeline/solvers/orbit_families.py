@@ -18,14 +18,14 @@ from dataclasses import replace
 import numpy as np
 
 from pipeline.model.describing_function import amplitude_from_torque
-from pipeline.solvers import harmonic_balance
+from pipeline.solvers import floquet, harmonic_balance, orbit_measures
 
 FOLDS = ("jump_down", "jump_up")
 ENDS = ("symmetry_breaking", "period_doubling")  # a family's points on the orbits it branched off
 
 
 def from_record(params, record):
-    """(Problem, x, base omega) of a bifurcation record (harmonic_balance.bifurcation_records) of ``params``' actuator."""
+    """(Problem, x, base omega) of a bifurcation record (floquet.bifurcation_records) of ``params``' actuator."""
     nsee, a, nu = params.nsee, record["amplitude_Nm"], record.get("nu", 1)
     x_ref = float(amplitude_from_torque(nsee.law("exact"), a))
     omega_ref = 2 * np.pi * params.experiment.sweep_freq_max_Hz / nu
@@ -74,7 +74,7 @@ def columns(fam):
         status ("ok", "truncated", "residual").
     """
     p, X, omega = fam["problem"], fam["coefficients"], fam["omega"]
-    mu = harmonic_balance.floquet_multipliers(p, X, omega)
+    mu = floquet.floquet_multipliers(p, X, omega)
     critical = mu[np.arange(mu.shape[0]), np.argmax(np.abs(mu), axis=1)].real
     H = fam["harmonics"]
     residual = (
@@ -89,7 +89,7 @@ def columns(fam):
     omitted = np.empty(omega.size)
     for h in np.unique(H):  # the points of one truncation at once
         omitted[H == h] = harmonic_balance.omitted_harmonics(replace(p, harmonics=int(h)), X[H == h, : 2 * h])
-    gain, deflection, _ = harmonic_balance.orbit_measures(p, X, stiffness=False)
+    gain, deflection, _ = orbit_measures.orbit_measures(p, X, stiffness=False)
     return dict(
         freq_Hz=input_freq_hz(fam),
         gain_dB=20 * np.log10(gain),
@@ -106,7 +106,7 @@ def columns(fam):
 
 
 def records(fam, cols, **fields):
-    """The family's folds and multiplier crossings between its ends (harmonic_balance.bifurcation_records).
+    """The family's folds and multiplier crossings between its ends (floquet.bifurcation_records).
 
     Its ends on the orbits it branched off are left out: they are those
     orbits' bifurcation points (recorded with them), with a multiplier of
@@ -115,7 +115,7 @@ def records(fam, cols, **fields):
     inner = ~np.isin(fam["point"], ENDS)
     folds = np.where(np.isin(fam["point"], FOLDS), fam["point"], "")[inner]
     X, omega, H = fam["coefficients"][inner], fam["omega"][inner], fam["harmonics"][inner]
-    return harmonic_balance.bifurcation_records(
+    return floquet.bifurcation_records(
         fam["problem"],
         X,
         omega,

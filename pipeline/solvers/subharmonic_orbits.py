@@ -33,7 +33,7 @@ import numpy as np
 
 from pipeline.model.budget import FAMILY_POINTS
 from pipeline.model.describing_function import amplitude_from_torque
-from pipeline.solvers import harmonic_balance as mh
+from pipeline.solvers import branch_continuation, harmonic_balance
 from pipeline.solvers.simulate import simulate
 
 SAMPLES_PER_PERIOD = 64  # of the time-domain run, per input period
@@ -43,7 +43,7 @@ MAX_POINTS = FAMILY_POINTS  # continuation points per direction
 def _problem(params, A_tau, nu, harmonics):
     nsee, J, D = params.nsee, params.actuator.J_act, params.actuator.D_act
     x_ref = float(amplitude_from_torque(nsee.law("exact"), A_tau))
-    return mh.Problem(
+    return harmonic_balance.Problem(
         nsee,
         J,
         D,
@@ -87,7 +87,7 @@ def from_time_domain(params, A_tau, freq_hz, nu):
     t, theta = trace["t_s"][-n:], trace["theta_rad"][-n:]
     Omega = omega / nu
     tau = Omega * (t - (t[-1] - nu * 2 * np.pi / omega))  # the window starts at an input period's start
-    H = mh.MIN_HARMONICS if nu % 2 else 2 * mh.MIN_HARMONICS
+    H = harmonic_balance.MIN_HARMONICS if nu % 2 else 2 * harmonic_balance.MIN_HARMONICS
     while True:
         problem = _problem(params, A_tau, nu, H)
         k = problem.orders
@@ -95,12 +95,15 @@ def from_time_domain(params, A_tau, freq_hz, nu):
         x[0::2] = np.where(k == 0, 1, 2)[:, None] / n * np.cos(np.outer(k, tau)) @ theta
         x[1::2] = 2 / n * np.sin(np.outer(k, tau)) @ theta
         try:
-            x = mh.solve_fixed_frequency(problem, x, Omega)
+            x = harmonic_balance.solve_fixed_frequency(problem, x, Omega)
         except (RuntimeError, np.linalg.LinAlgError):
             return None
-        if mh.omitted_harmonic(problem, x) <= mh.HB_RTOL or H >= mh.MAX_HARMONICS:
+        if (
+            harmonic_balance.omitted_harmonic(problem, x) <= harmonic_balance.HB_RTOL
+            or H >= harmonic_balance.MAX_HARMONICS
+        ):
             return problem, x, Omega
-        H = min(2 * H, mh.MAX_HARMONICS)
+        H = min(2 * H, harmonic_balance.MAX_HARMONICS)
 
 
 def family(problem, x, Omega, Omega_range):
@@ -117,7 +120,7 @@ def family(problem, x, Omega, Omega_range):
         ``problem`` (at H_max) and ``ends``: how each direction ended
         (multiharmonic.FOLLOW_ENDS keys).
     """
-    cont = mh._Continuation(problem)
+    cont = branch_continuation._Continuation(problem)
     y0 = np.concatenate([x / problem.x_ref, [Omega / problem.omega_ref]])
     runs, ends = [], []
     for sign in (1.0, -1.0):
@@ -125,7 +128,9 @@ def family(problem, x, Omega, Omega_range):
         start[-1] = sign
         arc = cont.arc(problem.harmonics)
         t = arc.tangent(y0, start)
-        points, status = mh.follow(cont, (y0, t, problem.harmonics), Omega_range, MAX_POINTS, close_to=y0)
+        points, status = branch_continuation.follow(
+            cont, (y0, t, problem.harmonics), Omega_range, MAX_POINTS, close_to=y0
+        )
         runs.append((sign, points))
         ends.append(status)
         if status == "closed":
@@ -141,7 +146,7 @@ def family(problem, x, Omega, Omega_range):
         i0 = min(folds, key=lambda i: loop[i][0][0][-1])
         rows = loop[i0:] + loop[:i0]
     H_max = max(p[0][2] for p in rows)
-    X = np.array([mh._resize(p[0][0], H_max)[:-1] for p in rows]) * problem.x_ref
+    X = np.array([branch_continuation.resize(p[0][0], H_max)[:-1] for p in rows]) * problem.x_ref
     return dict(
         omega=np.array([p[0][0][-1] for p in rows]) * problem.omega_ref,
         coefficients=X,

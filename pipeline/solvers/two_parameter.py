@@ -30,8 +30,7 @@ from dataclasses import replace
 import numpy as np
 from scipy.optimize import brentq
 
-from pipeline.solvers import arclength
-from pipeline.solvers import harmonic_balance as mh
+from pipeline.solvers import arclength, harmonic_balance
 
 COMPLEX_STEP = 1e-30  # [rad]: k_ns'(theta) = Im k_ns(theta + i h) / h, exact to rounding
 NEWTON_TOL = 1e-11  # scaled residual of an extended system
@@ -60,7 +59,7 @@ class FoldSystem:
 
     def start(self, x, omega):
         """The scaled point of a fold at (x, omega), its null vector from the SVD of R_x."""
-        v = np.linalg.svd(mh.residual(self.p, x, omega)[1])[2][-1]
+        v = np.linalg.svd(harmonic_balance.residual(self.p, x, omega)[1])[2][-1]
         return np.concatenate([x / self.p.x_ref, v, [omega / self.p.omega_ref, 1.0]])
 
     def point(self, y):
@@ -73,10 +72,10 @@ class FoldSystem:
         n, p = self.n, self.p
         x, omega, A_tau = self.point(y)
         v = y[n : 2 * n]
-        R, R_x, R_w = mh.residual(replace(p, A_tau=A_tau), x, omega)
+        R, R_x, R_w = harmonic_balance.residual(replace(p, A_tau=A_tau), x, omega)
         E = p.basis(p.samples)
-        R_xx_v = mh.stiffness_projection(_stiffness_slope(p.nsee, E @ x) * (E @ v), p.orders)
-        dL = mh.linear_part(p, omega)[1]
+        R_xx_v = harmonic_balance.stiffness_projection(_stiffness_slope(p.nsee, E @ x) * (E @ v), p.orders)
+        dL = harmonic_balance.linear_part(p, omega)[1]
         row = p.x_ref / self.A_ref  # R_x v in units of A_tau / x_ref
         F = np.concatenate([R / self.A_ref, R_x @ v * row, [0.5 * (v @ v - 1)]])
         G = np.zeros((2 * n + 1, 2 * n + 2))
@@ -95,7 +94,7 @@ class ZeroDbSystem:
 
     def __init__(self, problem):
         self.p, self.n, self.A_ref = problem, 2 * problem.harmonics, problem.A_tau
-        self.E = problem.basis(mh.CHECK_OVERSAMPLING * problem.samples)  # gain_rms's samples
+        self.E = problem.basis(harmonic_balance.CHECK_OVERSAMPLING * problem.samples)  # gain_rms's samples
 
     def point(self, y):
         """(x [rad], omega [rad/s], A_tau [N m]) of the scaled point y."""
@@ -106,11 +105,11 @@ class ZeroDbSystem:
         """(F, G): the residual (2H + 1,) and its Jacobian by y (2H + 1, 2H + 2)."""
         n, p = self.n, self.p
         x, omega, A_tau = self.point(y)
-        R, R_x, R_w = mh.residual(replace(p, A_tau=A_tau), x, omega)
+        R, R_x, R_w = harmonic_balance.residual(replace(p, A_tau=A_tau), x, omega)
         theta = self.E @ x
-        tau = mh.law_samples(p.nsee, theta)
+        tau = harmonic_balance.law_samples(p.nsee, theta)
         rms = np.sqrt(np.mean(tau**2))
-        d_rms = (tau * mh.law_samples(p.nsee, theta, stiffness=True)) @ self.E / (tau.size * rms)
+        d_rms = (tau * harmonic_balance.law_samples(p.nsee, theta, stiffness=True)) @ self.E / (tau.size * rms)
         F = np.concatenate([R, [rms - A_tau / np.sqrt(2)]]) / self.A_ref
         G = np.zeros((n + 1, n + 2))
         G[:n, :n], G[:n, n], G[1, n + 1] = R_x * p.x_ref / self.A_ref, R_w * p.omega_ref / self.A_ref, -1.0

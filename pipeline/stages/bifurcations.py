@@ -18,7 +18,7 @@ Writes ``bifurcations.csv``.
 import numpy as np
 
 from pipeline.build import stage
-from pipeline.solvers import harmonic_balance, orbit_families, shooting
+from pipeline.solvers import orbit_families, orbit_measures, shooting
 
 WRITES = {
     "bifurcations.csv": "beyond the paper: every bifurcation point of the multi-harmonic branches, the asymmetric and the subharmonic families (`family`: `symmetric`, `asymmetric`, `subharmonic_1_nu`; `kind`: `jump_down`, `jump_up` folds; `symmetry_breaking`, `period_doubling` where the critical Floquet multiplier crosses +1 or -1 away from a fold), per amplitude: `freq_Hz`, `harmonics`, the critical multiplier by the harmonic balance (`multiplier_hb`, RK4 on Hill's equation) and by shooting (`multiplier_shooting`, DOP853 at rtol 1e-11 on the exact model and its variational equation), their `difference`, the balance orbit's `closure` in the exact model after one period (relative), and `status` (`agree`: within 1e-5; `disagree`; `not_located`: the crossing could not be refined, the nearer branch point is given)",
@@ -50,11 +50,11 @@ def check(params, point):
     """One row of bifurcations.csv: the point's multiplier by shooting over its nu input periods, against the balance's."""
     problem, x, Omega = orbit_families.from_record(params, point)
     nu = problem.forcing_order
-    theta0, v0 = (float(c[0]) for c in harmonic_balance.initial_state(problem, x[None], Omega))
+    theta0, v0 = (float(c[0]) for c in orbit_measures.initial_state(problem, x[None], Omega))
     M, end = shooting.monodromy(params.nsee, problem.J, problem.D, problem.A_tau, nu * Omega, theta0, v0, periods=nu)
     mu = np.linalg.eigvals(M)
     shot = float(np.real(mu[np.argmax(np.abs(mu))]))
-    size = float(harmonic_balance.deflection_amplitude(problem, x[None])[0])
+    size = float(orbit_measures.deflection_amplitude(problem, x[None])[0])
     closure = float(np.hypot(end[0] - theta0, (end[1] - v0) / Omega) / size)
     difference = shot - point["multiplier"]
     status = "not_located" if not point["located"] else ("agree" if abs(difference) <= MULTIPLIER_ATOL else "disagree")

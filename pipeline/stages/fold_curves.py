@@ -27,7 +27,13 @@ import numpy as np
 from pipeline.build import stage
 from pipeline.model.describing_function import amplitude_from_torque
 from pipeline.model.result_names import BRANCH_METHODS
-from pipeline.solvers import first_harmonic, harmonic_balance, two_parameter
+from pipeline.solvers import (
+    first_harmonic,
+    floquet,
+    harmonic_balance,
+    orbit_measures,
+    two_parameter,
+)
 
 WRITES = {
     "fold_curves.csv": "beyond the paper: per balance (`method`), the folds of the main resonance as curves in torque amplitude `amplitude_Nm` and `freq_Hz` (`kind`: `jump_down`, `jump_up`, and `cusp` where they meet and hysteresis begins), with `deflection_rad`, `harmonics`, `residual` (of the balance, over A_tau), `omitted` (multi-harmonic: the largest omitted harmonic over A_tau) and `status` (`ok`; `truncated`: omitted harmonics above tolerance; `residual`: the residual above 1e-9; for a balance with no fold: one row `no_fold`)",
@@ -75,12 +81,12 @@ def _main_fold(params, orbits):
         return min((p for p in above if p["amplitude_Nm"] == top), key=lambda p: p["freq_Hz"])
     top = max(p["amplitude_Nm"] for p in down)
     down = [p for p in down if p["amplitude_Nm"] == top]
-    gains = [float(harmonic_balance.gain_rms(_problem(params, p), np.array([p["coefficients"]]))[0]) for p in down]
+    gains = [float(orbit_measures.gain_rms(_problem(params, p), np.array([p["coefficients"]]))[0]) for p in down]
     return down[int(np.argmax(gains))]
 
 
 def _problem(params, point):
-    """The multi-harmonic Problem of a record of nfr_orbits.json (scaled as harmonic_balance.branch scales)."""
+    """The multi-harmonic Problem of a record of nfr_orbits.json (scaled as branch_continuation.branch scales)."""
     nsee, J, D = params.nsee, params.actuator.J_act, params.actuator.D_act
     x_ref = float(amplitude_from_torque(nsee.law("exact"), point["amplitude_Nm"]))
     return harmonic_balance.Problem(
@@ -161,7 +167,7 @@ def _mh_rows(folds):
                 kind,
                 a,
                 w / (2 * np.pi),
-                float(harmonic_balance.deflection_amplitude(p, x[None])[0]),
+                float(orbit_measures.deflection_amplitude(p, x[None])[0]),
                 p.harmonics,
                 residual,
                 omitted,
@@ -201,7 +207,7 @@ def _mh_bandwidths(folds, zero, off, grid):
             out.append((np.nan, np.nan, np.nan, "", off(a)))
             continue
         x, w0, _ = zsys.point(z)
-        mu = harmonic_balance.floquet_multipliers(zsys.p, x[None], np.array([w0]))[0]
+        mu = floquet.floquet_multipliers(zsys.p, x[None], np.array([w0]))[0]
         if np.all(np.abs(mu) < 1):
             out.append((w0, w0, w0, "true", "found"))
             continue

@@ -17,10 +17,11 @@ backbones (backbones.csv), and writes
   how far the paper's static-A DF is from the steady state; the backbone
   curves (backbones.csv) against the paper's natural frequency.
 
-Bandwidths are read off the stable branches on a grid of BANDWIDTH_STEP_HZ:
-"guaranteed", the highest frequency up to which every stable steady state
-has a gain of at least 0 dB (so whatever the history); "best case", the
-highest frequency at which some stable steady state still has.
+The folds and bandwidths are pipeline.solvers.bandwidth's: "guaranteed",
+the highest frequency up to which every stable steady state has a gain of
+at least 0 dB (so whatever the history); "best case", the highest frequency
+at which some stable steady state still has. The report's prose is
+pipeline.stages.steady_state_report's.
 """
 
 import math
@@ -28,12 +29,19 @@ import math
 import numpy as np
 
 from pipeline.build import stage
-from pipeline.model.describing_function import describing_function
-from pipeline.model.result_names import BRANCH_METHODS, PAPER_DF, POINT_STATUSES
-from pipeline.solvers import orbit_families
-from pipeline.solvers.crossings import is_jump, zero_crossing
-from pipeline.solvers.harmonic_balance import HB_RTOL
-from pipeline.solvers.simulate import CASE_STATUSES
+from pipeline.model.result_names import BRANCH_METHODS, PAPER_DF
+from pipeline.solvers.bandwidth import (
+    FOLD_METHODS,
+    balance_folds,
+    branch_bandwidths,
+    capped_amplitudes,
+    every_family,
+    from_rest_jump,
+    select_rows,
+    sweep_jump,
+)
+from pipeline.solvers.crossings import zero_crossing
+from pipeline.stages import steady_state_report
 
 WRITES = {
     "folds.csv": "per amplitude and method (`df_maclaurin`, `df_exact`, `multiharmonic`, `sweep_up`, `sweep_down`, `from_rest`): `jump_down_Hz`, `jump_up_Hz`, each with its status (`found`; `none_in_range`; `above_range`/`below_range`: the branch leaves the sweep range there and comes back; `torque_peak`: the branch reaches the torque-peak deflection first; `not_applicable`; `not_found`)",
@@ -59,237 +67,9 @@ READS = (
     "asymmetric_ranges.csv",
 )
 
-BANDWIDTH_STEP_HZ = 0.01
-FOLD_METHODS = BRANCH_METHODS + ("sweep_up", "sweep_down", "from_rest")
-# What a fold, jump or bandwidth cell of folds.csv / bandwidth.csv holds.
-STATUSES = {
-    "found": "inside the sweep range",
-    "none_in_range": "none inside the sweep range: the response is single-valued there (no hysteresis), or its fold lies outside the range",
-    "above_range": "above the sweep range",
-    "below_range": "below the sweep range",
-    "torque_peak": "the branch reaches the NSEE's torque-peak deflection first, where its static range ends",
-    "not_applicable": "this method does not measure it",
-    "not_found": "no branch was computed",
-    "no_stable_state": "the branch has no stable state inside the sweep range",
-}
 
-
-def _select(table, **match):
-    sel = np.ones(len(next(iter(table.values()))), dtype=bool)
-    for k, v in match.items():
-        sel &= table[k] == v
-    return {k: c[sel] for k, c in table.items()}
-
-
-def _limits(pieces):
-    """Frequencies [Hz] where a branch's pieces meet the torque-peak deflection."""
-    at = [pieces["to_Hz"][pieces["to_end"] == "torque_peak"], pieces["from_Hz"][pieces["from_end"] == "torque_peak"]]
-    return np.sort(np.concatenate(at))
-
-
-def _excursion(pieces, f_min, f_max):
-    """ "above_range" / "below_range" if the branch leaves the sweep range there and comes back, else None."""
-    for k in range(pieces["piece"].size - 1):
-        if pieces["to_end"][k] == "range_end" and pieces["from_end"][k + 1] == "range_end":
-            top = pieces["to_Hz"][k] - f_min > f_max - pieces["to_Hz"][k]
-            return "above_range" if top else "below_range"
-    return None
-
-
-def balance_folds(branch, pieces, f_min, f_max):
-    """((jump_down_Hz, status), (jump_up_Hz, status)) of one branch's main resonance.
-
-    Jump-down is the fold of highest gain, jump-up the next fold along the
-    branch. Where the branch reaches the torque-peak deflection, the main
-    resonance's folds lie past the static range; where it leaves the sweep
-    range and comes back, its fold lies outside it: a multi-harmonic piece
-    runs on between its ends at the range's, so a fold it passes outside
-    the range is "below_range" or "above_range" too, not a value.
-    """
-    down, up = _balance_folds(branch, pieces, f_min, f_max)
-    return _inside(down, f_min, f_max), _inside(up, f_min, f_max)
-
-
-def _inside(value, f_min, f_max):
-    """A (Hz, status) pair, its "found" value outside [f_min, f_max] turned into where it lies."""
-    x, status = value
-    if status == "found" and x < f_min:
-        return math.nan, "below_range"
-    if status == "found" and x > f_max:
-        return math.nan, "above_range"
-    return value
-
-
-def _balance_folds(branch, pieces, f_min, f_max):
-    """balance_folds, its folds wherever the branch's points lie."""
-    if not branch["freq_Hz"].size:
-        return (math.nan, "not_found"), (math.nan, "not_found")
-    if _limits(pieces).size:
-        return (math.nan, "torque_peak"), (math.nan, "torque_peak")
-    rows = np.flatnonzero(branch["fold"] != "")
-    down = [i for i in rows if branch["fold"][i] == "jump_down"]
-    outside = _excursion(pieces, f_min, f_max)
-    if not down:
-        # the resonance folds outside the range; a jump-up fold may still lie inside
-        up = [i for i in rows if branch["fold"][i] == "jump_up"]
-        down_status = outside or "none_in_range"
-        if outside == "above_range" and up:
-            return (math.nan, down_status), (float(branch["freq_Hz"][up[0]]), "found")
-        return (math.nan, down_status), (math.nan, "none_in_range" if outside is None else down_status)
-    top = max(down, key=lambda i: branch["gain_dB"][i])
-    after = [i for i in rows if i > top]
-    if after and branch["fold"][after[0]] == "jump_up":
-        return (float(branch["freq_Hz"][top]), "found"), (float(branch["freq_Hz"][after[0]]), "found")
-    return (float(branch["freq_Hz"][top]), "found"), (
-        math.nan,
-        "below_range" if outside == "below_range" else "none_in_range",
-    )
-
-
-def sweep_jump(jumps, amplitude, direction):
-    """(Hz, status) of the first jump of a stepped sweep in its own direction."""
-    j = _select(jumps, amplitude_Nm=amplitude, direction=direction)
-    if not j["from_Hz"].size:
-        return math.nan, "none_in_range"
-    sign = -1 if direction == "up" else 1  # up-sweeps fall off, down-sweeps jump up
-    hits = np.flatnonzero(sign * (j["to_dB"] - j["from_dB"]) > 0)
-    return (
-        (float(0.5 * (j["from_Hz"][hits[0]] + j["to_Hz"][hits[0]])), "found")
-        if hits.size
-        else (math.nan, "none_in_range")
-    )
-
-
-def from_rest_jump(phs, amplitude):
-    """(Hz, status): middle of the largest steady-state jump down of the from-rest sweep."""
-    fine = phs["grid_step_Hz"] == phs["grid_step_Hz"].min()
-    c = _select({k: v[fine] for k, v in phs.items()}, amplitude_Nm=amplitude)
-    order = np.argsort(c["freq_Hz"])
-    f, g = c["freq_Hz"][order], c["gain_steady_dB"][order]
-    drops = [i for i in range(f.size - 1) if g[i + 1] < g[i] and is_jump(g[i], g[i + 1])]
-    if not drops:
-        return math.nan, "none_in_range"
-    i = max(drops, key=lambda i: g[i] - g[i + 1])
-    return float(0.5 * (f[i] + f[i + 1])), "found"
-
-
-def stable_pieces(branch):
-    """Runs of consecutive stable points, split at folds and between pieces: each monotone in f."""
-    runs = []
-    n = branch["freq_Hz"].size
-    cuts = np.flatnonzero(np.diff(branch["piece"]) != 0) + 1
-    for lo, hi in zip(np.concatenate([[0], cuts]), np.concatenate([cuts, [n]])):
-        start = None
-        for i in range(lo, hi + 1):
-            ok = i < hi and branch["stable"][i] == "true"
-            cut = i < hi and branch["fold"][i] != ""
-            if ok and start is None:
-                start = i
-            if start is not None and (not ok or cut or i == hi):
-                end = i + 1 if (ok and cut) else i
-                if end - start >= 2:
-                    runs.append((start, end))
-                start = i if (ok and cut) else None
-    return runs
-
-
-def branch_bandwidths(branch, pieces, f_min, f_max):
-    """((guaranteed_Hz, status), (best_case_Hz, status)) of one branch of results/nfr_branches.csv.
-
-    Read on a BANDWIDTH_STEP_HZ grid over the stable pieces. Status
-    "above_range" / "below_range" where the bandwidth lies outside the sweep
-    range (value NaN); "torque_peak" where the branch reaches the
-    torque-peak deflection at or below the value (the value is that of the
-    states inside the static range).
-    """
-    if not branch["freq_Hz"].size:
-        return (math.nan, "not_found"), (math.nan, "not_found")
-    grid = np.round(np.arange(f_min, f_max + 0.5 * BANDWIDTH_STEP_HZ, BANDWIDTH_STEP_HZ), 9)
-    lowest = np.full(grid.size, np.inf)
-    highest = np.full(grid.size, -np.inf)
-    runs = stable_pieces(branch)
-    if not runs:
-        return (math.nan, "no_stable_state"), (math.nan, "no_stable_state")
-    for a, b in runs:
-        f, g = branch["freq_Hz"][a:b], branch["gain_dB"][a:b]
-        order = np.argsort(f)
-        f, g = f[order], g[order]
-        inside = (grid >= f[0]) & (grid <= f[-1])
-        gi = np.interp(grid[inside], f, g)
-        lowest[inside] = np.minimum(lowest[inside], gi)
-        highest[inside] = np.maximum(highest[inside], gi)
-    below = np.flatnonzero(lowest < 0)
-    if not below.size:
-        guaranteed = (math.nan, "above_range")
-    elif below[0] == 0:
-        guaranteed = (math.nan, "below_range")
-    else:
-        guaranteed = (float(grid[below[0] - 1]), "found")
-    above = np.flatnonzero(highest >= 0)
-    if not above.size:
-        best = (math.nan, "below_range")
-    elif above[-1] == grid.size - 1:
-        best = (math.nan, "above_range")
-    else:
-        best = (float(grid[above[-1]]), "found")
-    limits = _limits(pieces)
-
-    def qualified(value):
-        x, status = value
-        reached = limits.size and (
-            status == "above_range" or (status == "found" and limits[0] <= x + BANDWIDTH_STEP_HZ)
-        )
-        return (x, "torque_peak") if reached else value
-
-    return qualified(guaranteed), qualified(best)
-
-
-def _fmt(x, digits=2):
-    return "-" if not np.isfinite(x) else f"{x:.{digits}f}"
-
-
-def _cell(value, exp, digits=2):
-    """A (value, status) pair as a table cell: the number, or where it lies."""
-    x, status = value
-    if status == "found":
-        return _fmt(x, digits)
-    if status == "torque_peak":
-        return f"{_fmt(x, digits)} (torque peak)" if np.isfinite(x) else "torque peak"
-    if status == "above_range":
-        return f"> {exp.sweep_freq_max_Hz:g}"
-    if status == "below_range":
-        return f"< {exp.sweep_freq_min_Hz:g}"
-    return {
-        "none_in_range": "none",
-        "not_applicable": "",
-        "not_found": "not found",
-        "no_stable_state": "no stable state",
-    }[status]
-
-
-def build(params, results):
-    exp = params.experiment
-    amps = exp.torque_amplitudes_Nm
-    f_min, f_max = exp.sweep_freq_min_Hz, exp.sweep_freq_max_Hz
-    (
-        branches,
-        pieces,
-        points,
-        jumps,
-        drift,
-        phs,
-        dfs,
-        table2,
-        backbones,
-        fold_curves,
-        bandwidth_curves,
-        bifurcations,
-        subharmonics,
-        sub_ranges,
-        asym,
-        asym_ranges,
-    ) = stage.read_inputs(results, *READS)
-
+def _folds(amps, branches, pieces, jumps, phs, f_min, f_max):
+    """{(amplitude, method): ((jump_down_Hz, status), (jump_up_Hz, status))}, and folds.csv's text."""
     folds = {
         k: [] for k in ("amplitude_Nm", "method", "jump_down_Hz", "jump_down_status", "jump_up_Hz", "jump_up_status")
     }
@@ -297,7 +77,10 @@ def build(params, results):
     for a in amps:
         for m in BRANCH_METHODS:
             found[a, m] = balance_folds(
-                _select(branches, method=m, amplitude_Nm=a), _select(pieces, method=m, amplitude_Nm=a), f_min, f_max
+                select_rows(branches, method=m, amplitude_Nm=a),
+                select_rows(pieces, method=m, amplitude_Nm=a),
+                f_min,
+                f_max,
             )
         na = (math.nan, "not_applicable")
         found[a, "sweep_up"] = (sweep_jump(jumps, a, "up"), na)
@@ -307,8 +90,11 @@ def build(params, results):
             (down, down_s), (up, up_s) = found[a, m]
             for k, v in zip(folds, (a, m, down, down_s, up, up_s)):
                 folds[k].append(v)
-    folds_csv = stage.csv_text({k: np.array(v) for k, v in folds.items()})
+    return found, stage.csv_text({k: np.array(v) for k, v in folds.items()})
 
+
+def _amplitude_rows(amps, branches, pieces, dfs, table2, f_min, f_max):
+    """Per amplitude: the paper's static-A DF crossing, every balance's bandwidths and Table II's values."""
     # the paper's static-A DF model (eq. df at A from eq. nr): its steady state is eq. (lpv)
     fine = dfs["grid_step_Hz"] == dfs["grid_step_Hz"].min()
     paper_df = {
@@ -316,34 +102,26 @@ def build(params, results):
     }
     rows = []
     for a in amps:
-        c = _select(paper_df, amplitude_Nm=a)
+        c = select_rows(paper_df, amplitude_Nm=a)
         order = np.argsort(c["freq_Hz"])
         static = zero_crossing(c["freq_Hz"][order], c["gain_steady_dB"][order], "interpolated")
         bw = {
             m: branch_bandwidths(
-                _select(branches, method=m, amplitude_Nm=a), _select(pieces, method=m, amplitude_Nm=a), f_min, f_max
+                select_rows(branches, method=m, amplitude_Nm=a),
+                select_rows(pieces, method=m, amplitude_Nm=a),
+                f_min,
+                f_max,
             )
             for m in BRANCH_METHODS
         }
-        t2 = _select(table2, amplitude_Nm=a)
+        t2 = select_rows(table2, amplitude_Nm=a)
         paper = {m: float(t2["paper_Hz"][t2["model"] == m][0]) for m in ("physical", "describing_function")}
         rows.append(dict(a=a, static=static, bw=bw, paper=paper))
-    text = report(
-        params,
-        amps,
-        found,
-        rows,
-        branches,
-        pieces,
-        points,
-        bifurcations,
-        _agreement(params, branches, asym, bifurcations, points, phs, drift)
-        + _asymmetric(asym, asym_ranges, rows)
-        + _subharmonics(subharmonics, sub_ranges, rows)
-        + _over_every_family(rows, asym, subharmonics, asym_ranges, sub_ranges)
-        + _onset(fold_curves, bandwidth_curves)
-        + _backbones(backbones),
-    )
+    return rows
+
+
+def _bandwidth_csv(rows, asym, subharmonics, asym_ranges, sub_ranges):
+    """bandwidth.csv's text: per amplitude and balance, the two bandwidths and, for the harmonic balance, over every family."""
     bw = {
         k: []
         for k in (
@@ -366,738 +144,23 @@ def build(params, results):
             )
             for k, v in zip(bw, (r["a"], m, g, g_s, b, b_s, *every)):
                 bw[k].append(v)
+    return stage.csv_text({k: np.array(v) for k, v in bw.items()})
+
+
+def build(params, results):
+    exp = params.experiment
+    amps = exp.torque_amplitudes_Nm
+    f_min, f_max = exp.sweep_freq_min_Hz, exp.sweep_freq_max_Hz
+    t = dict(zip(READS, stage.read_inputs(results, *READS)))
+    branches, pieces = t["nfr_branches.csv"], t["nfr_pieces.csv"]
+    found, folds_csv = _folds(amps, branches, pieces, t["stepped_jumps.csv"], t["fa_phs.csv"], f_min, f_max)
+    rows = _amplitude_rows(amps, branches, pieces, t["fa_dfs.csv"], t["table2.csv"], f_min, f_max)
+    families = (t["asymmetric.csv"], t["subharmonics.csv"], t["asymmetric_ranges.csv"], t["subharmonic_ranges.csv"])
     return {
         "folds.csv": folds_csv,
-        "bandwidth.csv": stage.csv_text({k: np.array(v) for k, v in bw.items()}),
-        "nfr.md": text,
+        "bandwidth.csv": _bandwidth_csv(rows, *families),
+        "nfr.md": steady_state_report.markdown(params, found, rows, t),
     }
-
-
-def sorted_stable_pieces(branch, changes_hz=()):
-    """(freq_Hz, gain_dB) of each of ``stable_pieces``, in increasing frequency: what ``stable_gain_at`` reads.
-
-    ``changes_hz``: where the branch's stability changes between two of its
-    points (its located symmetry-breaking and period-doubling points,
-    bifurcations.csv). A piece whose end point neighbours an unstable point
-    across such a frequency reaches it, the gain interpolated between the
-    two: the stable orbits begin at the bifurcation, not at the first
-    stable point the continuation happened to step on.
-    """
-    changes = np.sort(np.asarray(changes_hz, dtype=float))
-    f_all, g_all, piece = branch["freq_Hz"], branch["gain_dB"], branch["piece"]
-    out = []
-    for a, b in stable_pieces(branch):
-        fr, g = list(f_all[a:b]), list(g_all[a:b])
-        for end, beyond in ((a, a - 1), (b - 1, b)):
-            if not (0 <= beyond < f_all.size and piece[beyond] == piece[end] and branch["stable"][beyond] != "true"):
-                continue
-            f0, f1 = f_all[end], f_all[beyond]
-            inside = changes[(changes > min(f0, f1)) & (changes < max(f0, f1))]
-            if inside.size == 1:
-                w = (inside[0] - f0) / (f1 - f0)
-                fr.append(float(inside[0]))
-                g.append(float(g_all[end] + w * (g_all[beyond] - g_all[end])))
-        fr, g = np.array(fr), np.array(g)
-        order = np.argsort(fr)
-        out.append((fr[order], g[order]))
-    return out
-
-
-def stable_gain_at(pieces, f, tol_hz=0.0):
-    """Gains [dB] of every stable piece (``sorted_stable_pieces``) of a branch at frequency f (interpolated).
-
-    A piece that ends within ``tol_hz`` of f gives its end's gain: a step
-    located to tol_hz of a fold may lie just past the branch's own fold.
-    """
-    out = []
-    for fr, g in pieces:
-        at = min(max(f, fr[0]), fr[-1])
-        if abs(at - f) <= tol_hz:
-            out.append(float(np.interp(at, fr, g)))
-    return out
-
-
-def asymmetric_branch(asym, amplitude_Nm):
-    """The asymmetric families of one amplitude as a branch table for ``sorted_stable_pieces``: a piece per family, its folds as folds."""
-    c = _select(asym, amplitude_Nm=amplitude_Nm)
-    return dict(c, piece=c["family"], fold=np.where(c["point"] == "symmetry_breaking", "", c["point"]))
-
-
-def settled_on_branches(branches, asym, bifurcations, a, freq_hz, gain_db, tol_hz):
-    """Per settled period-1 state at amplitude a: which stable branch it lies on and its gap [dB] to it.
-
-    A state between a branch's last unstable and first stable point counts
-    from the located bifurcation between them on (``sorted_stable_pieces``).
-
-    Returns
-    -------
-    (list of str, list of float)
-        "symmetric" (within SETTLED_GAP_DB of a stable multi-harmonic
-        branch), "asymmetric" (of a stable asymmetric family) or "none",
-        and the gap to the nearest stable state of that kind (NaN for "none").
-    """
-    changes = {
-        family: bifurcations["freq_Hz"][
-            (bifurcations["amplitude_Nm"] == a)
-            & (bifurcations["family"] == family)
-            & np.isin(bifurcations["kind"], ("symmetry_breaking", "period_doubling"))
-            & (bifurcations["status"] != "not_located")
-        ]
-        for family in ("symmetric", "asymmetric")
-    }
-    tables = [
-        (kind, sorted_stable_pieces(table, changes[kind]) if table["freq_Hz"].size else [])
-        for kind, table in (
-            ("symmetric", _select(branches, method="multiharmonic", amplitude_Nm=a)),
-            ("asymmetric", asymmetric_branch(asym, a)),
-        )
-    ]
-    kinds, gaps = [], []
-    for f, g in zip(freq_hz, gain_db):
-        for kind, pieces in tables:
-            near = stable_gain_at(pieces, f, tol_hz)
-            gap = min((abs(g - x) for x in near), default=math.inf)
-            if gap <= SETTLED_GAP_DB:
-                kinds.append(kind)
-                gaps.append(gap)
-                break
-        else:
-            kinds.append("none")
-            gaps.append(math.nan)
-    return kinds, gaps
-
-
-SETTLED_GAP_DB = 0.2  # a settled time-domain state this close in gain to a stable branch lies on it
-
-
-def _agreement(params, branches, asym, bifurcations, points, phs, drift):
-    """Lines: do the time-domain steady states agree with the harmonic balance, and why not where not."""
-    exp = params.experiment
-    L = [
-        "## The time domain against the harmonic balance",
-        "",
-        "Each stepped-sweep step and each from-rest run (finest grid) that settled on a period-1 orbit (a step: its gain and its mean deflection repeat over three windows of its period, "
-        f"to stepped_sweep_settle_rtol = {exp.stepped_sweep_settle_rtol:g}; a run: its state repeats after one period to settle_rtol = {exp.settle_rtol:g}, as the run reached it or as Newton on the period map solved for it once the run neared it, `shooting_periods` in `fa_phs.csv`) against the stable branches of the harmonic balance at its "
-        f"frequency (or within the {exp.stepped_sweep_refine_Hz:g} Hz a sweep locates a fold to; a branch's stable orbits begin at its located bifurcation, between two of its points): the symmetric branch's, else an asymmetric family's (below); a state within {SETTLED_GAP_DB:g} dB of one lies on it. The gaps are the largest over the states on each. How many did not settle and why (`status` in `stepped_sweeps.csv` and `fa_phs.csv`: a `drifting` case's gain "
-        "repeats while its mean deflection still moves):",
-        "",
-        "| A_tau [N m] | settled steps: on symmetric / asymmetric / none | from rest: on symmetric / asymmetric / none | largest gap: symmetric / asymmetric [dB] | drifting | subharmonic | unsettled | past the torque peak | from rest: drifting / unsettled of the finest grid |",
-        "|---|---|---|---|---|---|---|---|---|",
-    ]
-    fine = phs["grid_step_Hz"] == phs["grid_step_Hz"].min()
-    for a in exp.torque_amplitudes_Nm:
-        st = _select(points, amplitude_Nm=a)
-        rest = _select({k: v[fine] for k, v in phs.items()}, amplitude_Nm=a)
-        cells, gaps = [], {"symmetric": [], "asymmetric": []}
-        for table, gain, tol in (
-            (st, "gain_dB", exp.stepped_sweep_refine_Hz),
-            (rest, "gain_steady_dB", 1e-9 * exp.sweep_freq_max_Hz),
-        ):  # rounding: the range's ends
-            on = (table["status"] == "settled") & (table["steady_periods"] == 1)
-            kinds, gap = settled_on_branches(
-                branches, asym, bifurcations, a, table["freq_Hz"][on], table[gain][on], tol
-            )
-            cells.append(" / ".join(str(kinds.count(k)) for k in ("symmetric", "asymmetric", "none")))
-            for k, g in zip(kinds, gap):
-                if k in gaps:
-                    gaps[k].append(g)
-        counts = [
-            int(np.sum(st["status"] == k)) for k in ("drifting", "subharmonic", "unsettled", "beyond_torque_peak")
-        ]
-        worst = " / ".join(_fmt(max(v), 3) if v else "-" for v in gaps.values())
-        L.append(
-            f"| {a:g} | {cells[0]} | {cells[1]} | {worst} | {counts[0]} | {counts[1]} | {counts[2]} | {counts[3]} | {int(np.sum(rest['status'] == 'drifting'))} / {int(np.sum(rest['status'] == 'unsettled'))} of {rest['status'].size} |"
-        )
-    L.append("")
-    # the orbits the harmonic balance does not follow, where the from-rest runs settle on them
-    other = []
-    for a in exp.torque_amplitudes_Nm:
-        rest = _select({k: v[fine] for k, v in phs.items()}, amplitude_Nm=a)
-        sub = rest["status"] == "subharmonic"
-        for P in sorted(set(rest["steady_periods"][sub].astype(int))):
-            f = np.sort(rest["freq_Hz"][sub & (rest["steady_periods"] == P)])
-            other.append(
-                f"+-{a:g} N m: {f.size} frequencies within {f[0]:.1f}-{f[-1]:.1f} Hz repeat after {P} input periods"
-            )
-    if other:
-        L += [
-            "Orbits that repeat after more than one input period, where the from-rest runs settle on them: "
-            + "; ".join(other)
-            + ". Their families are continued under Subharmonic families below.",
-            "",
-        ]
-    if drift["t_s"].size:
-        a, f = float(drift["amplitude_Nm"][0]), float(drift["freq_Hz"][0])
-        t, m, g = drift["t_s"], np.abs(drift["mean_rad"]), drift["gain_dB"]
-        late = t >= t[-1] / 2
-        rate = -float(np.polyfit(t[late], np.log(m[late]), 1)[0])
-        hb = _select(branches, method="multiharmonic", amplitude_Nm=a)
-        at = int(np.argmin(np.abs(hb["freq_Hz"] - f))) if hb["freq_Hz"].size else None
-        sentence = (
-            f"Why the stepped sweeps drift: at +-{a:g} N m the up-sweep ends at {f:g} Hz drifting. Continued from its final state for "
-            f"{t[-1]:g} s with nothing changed (`stepped_drift.csv`), its mean deflection falls from {m[0]:.2e} to {m[-1]:.2e} rad and its gain "
-            f"from {g[0]:.1f} to {g[-1]:.1f} dB"
-        )
-        if at is not None:
-            k_m = float(hb["mean_stiffness_Nm_per_rad"][at])
-            predicted = k_m / params.actuator.D_act
-            sentence += (
-                f", towards the harmonic balance's {hb['gain_dB'][at]:.1f} dB there. Its offset decays at {rate:.3f} /s over the last half; the symmetric orbit "
-                f"restores a mean offset with the tangent stiffness averaged along it, k_m = {k_m:.3g} N m/rad, so at the rate k_m / D_act = {predicted:.3f} /s "
-                f"(a time constant of {1 / predicted:.3g} s) once the offset is small against the orbit. The NSEE has no stiffness at theta = 0: "
-                "every frequency step and every start from rest leaves an offset that the small orbit restores this slowly, and its mean torque dominates the RMS gain of a small response. "
-                "So the harmonic balance's orbit is the steady state, and a drifting gain is a transient's, not a second steady state."
-            )
-        L += [sentence + "", ""]
-    return L
-
-
-def report(params, amps, found, rows, branches, pieces, points, bifurcations, agreement):
-    exp = params.experiment
-    L = [
-        "# The steady-state frequency response: jumps, hysteresis, bandwidth",
-        "",
-        f"Written by `make` from `nfr_branches.csv`, `nfr_pieces.csv`, `stepped_sweeps.csv`, `stepped_jumps.csv`, `fa_phs.csv`, `fa_dfs.csv`, `table2.csv`, `backbones.csv`, `fold_curves.csv`, `bandwidth_curves.csv`, `bifurcations.csv`, `subharmonics.csv`, `subharmonic_ranges.csv`, `asymmetric.csv` and `asymmetric_ranges.csv` (params: `{params.source}`); every number below is computed from those files. Beyond the paper: its DF model fixes A from the static torque (eq. nr) and its gains come from short runs from rest; here the steady states themselves are computed, every branch of them, with their stability.",
-        "",
-        "## The bandwidth at each amplitude",
-        "",
-        "The NSEE hardens, so around its resonance the steady state is multi-valued: a resonant branch that an up-sweep follows to its jump-down fold, and a non-resonant one that a down-sweep follows to its jump-up fold. Which the actuator is on depends on its history. Two frequencies therefore bound its 0 dB bandwidth, read off the stable branches of the multi-harmonic balance of the exact model (the reference):",
-        "",
-        "- **guaranteed**: up to it, every stable symmetric period-1 steady state (the primary orbits: half-wave symmetric, at the input period) transmits at least the input torque amplitude (0 dB), whatever the history among them. The other orbit families found (the asymmetric ones born where the symmetric orbit loses stability, the subharmonic ones the runs from rest reach) are checked against it below, under Over every family found; this is the bandwidth to design a controller for.",
-        "- **best case**: the highest frequency at which some stable steady state still does; reached only by approaching from below, undisturbed.",
-        "",
-        f"Frequencies in Hz, read on a {BANDWIDTH_STEP_HZ:g} Hz grid over the sweep range {exp.sweep_freq_min_Hz:g}-{exp.sweep_freq_max_Hz:g} Hz (`> {exp.sweep_freq_max_Hz:g}`: above it; `torque peak`: see below). The paper's static-A DF column is the 0 dB crossing of the steady state of its DF model (eq. df at A from eq. nr, i.e. the linear eq. lpv), interpolated on the finest sweep grid.",
-        "",
-        "| A_tau [N m] | Table II (paper's actuator), physical | Table II, DF | paper's static-A DF | guaranteed | best case | hysteresis band (folds) | DF balance, exact law: guaranteed / best |",
-        "|---|---|---|---|---|---|---|---|",
-    ]
-    for r, a in zip(rows, amps):
-        g, b = r["bw"]["multiharmonic"]
-        down, up = found[a, "multiharmonic"]
-        band = f"{_cell(up, exp)}-{_cell(down, exp)}" if down[1] == "found" or up[1] == "found" else _cell(down, exp)
-        gx, bx = r["bw"]["df_exact"]
-        L.append(
-            f"| {a:g} | {_fmt(r['paper']['physical'], 0)} | {_fmt(r['paper']['describing_function'], 0)} | {_cell(_crossing_cell(r['static']), exp)} | **{_cell(g, exp)}** | {_cell(b, exp)} | {band} | {_cell(gx, exp)} / {_cell(bx, exp)} |"
-        )
-    g_all = np.array([r["bw"]["multiharmonic"][0][0] for r in rows])
-    b_all = np.array([r["bw"]["multiharmonic"][1][0] for r in rows])
-    static = np.array([r["static"][0] for r in rows])
-    paper_df = np.array([r["paper"]["describing_function"] for r in rows])
-    L += [
-        "",
-        f"Against the guaranteed bandwidth, the paper's static-A DF is off by {_span(static - g_all)} Hz and Table II's DF row by {_span(paper_df - g_all)} Hz; against the best case, by {_span(static - b_all)} Hz and {_span(paper_df - b_all)} Hz. The hysteresis band is {_span(b_all - g_all)} Hz wide (over the amplitudes where both bounds lie in the sweep range).",
-        "",
-    ]
-    L += _outside(params, amps, found, rows, pieces)
-    L += agreement
-    L += [
-        "## Folds and jumps, every method",
-        "",
-        "`folds.csv`: jump-down / jump-up [Hz]. Balances: the saddle-node folds of the main resonance. Stepped sweeps: the middle of the "
-        f"{exp.stepped_sweep_refine_Hz:g} Hz step in which the sweep jumped (steps of {exp.stepped_sweep_step_Hz:g} Hz, located by bisection). From rest: the middle of the finest grid step across which the from-rest steady state drops. `none`: no fold or jump inside the sweep range.",
-        "",
-        "| A_tau [N m] | " + " | ".join(FOLD_METHODS) + " |",
-        "|---|" + "---|" * len(FOLD_METHODS),
-    ]
-    for a in amps:
-        cells = []
-        for m in FOLD_METHODS:
-            cells.append(" / ".join(c for c in (_cell(v, exp) for v in found[a, m]) if c))
-        L.append(f"| {a:g} | " + " | ".join(cells) + " |")
-    ref_d = np.array([found[a, "multiharmonic"][0][0] for a in amps])
-    ref_u = np.array([found[a, "multiharmonic"][1][0] for a in amps])
-    L += [
-        "",
-        "Deviation from the multi-harmonic balance's folds [Hz] (min to max over the amplitudes where both are found):",
-        "",
-    ]
-    for m, (d, u) in {
-        "df_maclaurin": (
-            [found[a, "df_maclaurin"][0][0] for a in amps],
-            [found[a, "df_maclaurin"][1][0] for a in amps],
-        ),
-        "df_exact": ([found[a, "df_exact"][0][0] for a in amps], [found[a, "df_exact"][1][0] for a in amps]),
-        "sweep_up / sweep_down": (
-            [found[a, "sweep_up"][0][0] for a in amps],
-            [found[a, "sweep_down"][1][0] for a in amps],
-        ),
-        "from_rest": ([found[a, "from_rest"][0][0] for a in amps], [math.nan] * len(amps)),
-    }.items():
-        L.append(f"- {m}: jump-down {_span(np.array(d) - ref_d)}, jump-up {_span(np.array(u) - ref_u)}")
-    L += [
-        "",
-        _comparison(params, amps, found, rows, branches),
-        "",
-        "## Where the higher harmonics matter",
-        "",
-    ]
-    for a in amps:
-        hb = _select(branches, method="multiharmonic", amplitude_Nm=a)
-        if not hb["freq_Hz"].size:
-            L.append(f"- +-{a:g} N m: no harmonic balance branch (see above).")
-            continue
-        many = hb["freq_Hz"][hb["harmonics"] >= 8]
-        unstable = _unfolded_instability(hb)
-        line = f"- +-{a:g} N m: up to {int(hb['harmonics'].max())} odd harmonics (at {_fmt(float(hb['freq_Hz'][np.argmax(hb['harmonics'])]))} Hz); 8 or more below {_fmt(float(many.max()) if many.size else math.nan)} Hz"
-        main = [v[0] for v in found[a, "multiharmonic"] if v[1] == "found"]
-        extra = [f for f in found_all_folds(hb) if not any(np.isclose(f, x) for x in main)]
-        if extra:
-            line += f"; further folds at {', '.join(_fmt(f) for f in extra)} Hz: hysteresis loops of their own away from the main resonance, where the response's higher harmonics resonate"
-        for lo, hi, mu in unstable:
-            kind = (
-                "symmetry-breaking: the orbit with half-wave symmetry gives way to one with a mean offset and even harmonics"
-                if mu > 0
-                else "period doubling"
-            )
-            line += f"; unstable without a fold over {_fmt(lo)}-{_fmt(hi)} Hz (a Floquet multiplier up to {mu:+.2f}: {kind})"
-        L.append(line + ".")
-    L += [
-        "",
-        'The NSEE has no stiffness at theta = 0, so below the resonance each zero crossing of theta rings: the periodic orbit carries harmonics up to the natural frequency of the stiffened spring, which the one-harmonic DF cannot represent (the paper\'s "higher frequency oscillation"). At the resonance a handful of harmonics suffice.',
-        "",
-        "## Checks",
-        "",
-    ]
-    for m in BRANCH_METHODS:
-        c = _select(branches, method=m)
-        counts = ", ".join(f"{int(np.sum(c['status'] == k))} {k}" for k in POINT_STATUSES if np.any(c["status"] == k))
-        worst = f", largest residual {np.nanmax(c['residual']):.2e} (relative to A_tau)" if c["residual"].size else ""
-        omitted = (
-            f", largest omitted harmonic {np.nanmax(c['omitted']):.2e} A_tau"
-            if m == "multiharmonic" and c["omitted"].size
-            else ""
-        )
-        L.append(f"- {m}: {c['freq_Hz'].size} branch points ({counts or 'none'}){worst}{omitted}.")
-    L.append(_bifurcation_check(bifurcations))
-    settled = points["settled"] == "true"
-    states = ", ".join(
-        f"{int(np.sum(points['status'] == k))} {k}" for k in CASE_STATUSES if np.any(points["status"] == k)
-    )
-    L.append(
-        f"- stepped sweeps: {points['freq_Hz'].size} steps ({states}); {int(settled.sum())} with a gain settled to stepped_sweep_settle_rtol = {exp.stepped_sweep_settle_rtol:g}, the others stopped at the dwell limit ({exp.stepped_sweep_dwell_max_s:g} s)."
-    )
-    rest = int(np.sum(points["start"] == "rest"))
-    if rest:
-        L.append(
-            f"- {rest} stepped sweeps started from rest: the DF balance's branch does not reach their first frequency inside the static range."
-        )
-    return "\n".join(L) + "\n"
-
-
-def _stable_runs(points, on):
-    """The stable runs along the family of points ``on``, as "f1-f2, f3-f4" [Hz] ("none" without one)."""
-    runs = orbit_families.stable_runs(points["freq_Hz"][on], points["stable"][on] == "true")
-    return ", ".join(f"{_fmt(lo)}-{_fmt(hi)}" for lo, hi in runs) or "none"
-
-
-def _under_guaranteed(points, guaranteed_hz):
-    """Points below 0 dB at or under the guaranteed bandwidth: where a stable one would lower it."""
-    return (points["gain_dB"] < 0) & (points["freq_Hz"] <= guaranteed_hz)
-
-
-def _asymmetric(points, ranges, rows):
-    """The section on the asymmetric families (asymmetric.csv, asymmetric_ranges.csv)."""
-    L = ["## Asymmetric families", ""]
-    if not ranges["family"].size:
-        return L + [
-            "The symmetric orbit has no symmetry-breaking point at any amplitude: no asymmetric family is born.",
-            "",
-        ]
-    L += [
-        "Where a real Floquet multiplier of the symmetric orbit passes +1 away from a fold, orbits without its half-wave symmetry are born: a mean deflection and even harmonics. Each family is switched onto at its symmetry-breaking point (the null vector of the balance over every harmonic, in the even orders) and continued with its Floquet stability (`asymmetric.csv`) until it returns to the symmetric orbits. A family stands for two orbits, mirror images under theta(t) -> -theta(t + T/2), with the same gain and opposite means. Frequencies in Hz:",
-        "",
-        "| A_tau [N m] | family | born at | ends at | exists | stable (runs along the family) | largest mean deflection [rad] | gain [dB] | stable states below 0 dB under the guaranteed bandwidth |",
-        "|---|---|---|---|---|---|---|---|---|",
-    ]
-    guaranteed = {r["a"]: r["bw"]["multiharmonic"][0][0] for r in rows}
-    for i in range(ranges["family"].size):
-        a, k = ranges["amplitude_Nm"][i], ranges["family"][i]
-        if ranges["status"][i] == "capped":
-            continue
-        if ranges["status"][i] != "found":
-            L.append(
-                f"| {a:g} | {int(k)} | {_fmt(ranges['born_Hz'][i])} | not started: {ranges['note'][i]} | | | | | |"
-            )
-            continue
-        on = (points["amplitude_Nm"] == a) & (points["family"] == k)
-        stable = on & (points["stable"] == "true")
-        g = guaranteed.get(a, math.nan)
-        below = int(np.sum(stable & _under_guaranteed(points, g)))
-        end = ranges["end"][i]
-        gap = f", {ranges['rejoin_gap_Hz'][i]:.1e} Hz from it" if end == "rejoined" else ""
-        ends = f"{_fmt(ranges['ends_Hz'][i])} ({end}{gap})"
-        stable_range = _stable_runs(points, on)
-        gains = points["gain_dB"][on]
-        L.append(
-            f"| {a:g} | {int(k)} | {_fmt(ranges['born_Hz'][i])} | {ends} | {_fmt(ranges['from_Hz'][i])}-{_fmt(ranges['to_Hz'][i])} | {stable_range} | "
-            f"{np.max(np.abs(points['mean_rad'][on])):.3g} | {_fmt(gains.min(), 1)} to {_fmt(gains.max(), 1)} | {below} |"
-        )
-    return L + [
-        "",
-        "`rejoined`: the family returns to the symmetric orbits on another of their symmetry-breaking points (the gap is between that point and the crossing extrapolated from the family's last two orbits on the pitchfork's parabola).",
-        "",
-        *capped_sentence(
-            ranges, "symmetry-breaking", "from the highest frequency down, nearest the primary resonance first"
-        ),
-    ]
-
-
-def capped_sentence(ranges, kind, order):
-    """The sentence on a ranges table's ``capped`` rows: how many points per amplitude were not continued, and the key to raise; none if there are none."""
-    capped = ranges["status"] == "capped"
-    if not capped.any():
-        return []
-    per = "; ".join(
-        f"+-{a:g} N m: {int(np.sum(capped & (ranges['amplitude_Nm'] == a)))} from {_fmt(ranges['born_Hz'][capped & (ranges['amplitude_Nm'] == a)].min())} to {_fmt(ranges['born_Hz'][capped & (ranges['amplitude_Nm'] == a)].max())} Hz"
-        for a in np.unique(ranges["amplitude_Nm"][capped])
-    )
-    return [
-        f"Not continued ({int(capped.sum())} {kind} points, status `capped`): the build budget continues at most `continuation.max_families_per_amplitude` families per amplitude, tried {order} ({per}). The families they would start are not searched: raise the key in the params file's `[continuation]` table to search them.",
-        "",
-    ]
-
-
-def _family_checks(asym, subharmonics):
-    """A line per family table: its points' statuses and largest residual and omitted harmonic."""
-    L = []
-    for name, table in (("asymmetric.csv", asym), ("subharmonics.csv", subharmonics)):
-        if not table["status"].size:
-            continue
-        counts = ", ".join(
-            f"{int(np.sum(table['status'] == k))} {k}" for k in POINT_STATUSES if np.any(table["status"] == k)
-        )
-        L.append(
-            f"- {name}: {table['status'].size} points ({counts}), largest residual {np.max(table['residual']):.1e} and omitted harmonic {np.max(table['omitted']):.1e} (relative to A_tau; `truncated`: above {HB_RTOL:g} at the largest harmonic count)."
-        )
-    return L
-
-
-def every_family(row, asym, subharmonics, capped=()):
-    """(frequency [Hz], status) of the guaranteed bandwidth over every orbit family found, at one amplitude.
-
-    The harmonic balance's guaranteed bandwidth ("holds"; "holds_continued"
-    where the amplitude is one of ``capped``, whose families the build's cap
-    left partly uncontinued), or the lowest frequency under it of a stable
-    asymmetric or subharmonic state below 0 dB ("lowered": up to there every
-    stable state found transmits at least 0 dB); the guaranteed bandwidth's
-    own status where it has none.
-    """
-    (g, status), _ = row["bw"]["multiharmonic"]
-    if status != "found":
-        return g, status
-    low = [
-        table["freq_Hz"][
-            (table["amplitude_Nm"] == row["a"]) & (table["stable"] == "true") & _under_guaranteed(table, g)
-        ]
-        for table in (asym, subharmonics)
-    ]
-    low = np.concatenate(low)
-    if low.size:
-        return float(low.min()), "lowered"
-    return g, "holds_continued" if row["a"] in capped else "holds"
-
-
-def capped_amplitudes(*ranges):
-    """The amplitudes [N m] at which a ranges table has a ``capped`` row."""
-    return {float(a) for r in ranges for a in r["amplitude_Nm"][r["status"] == "capped"]}
-
-
-def _over_every_family(rows, asym, subharmonics, asym_ranges, sub_ranges):
-    """The verdict: does the guaranteed bandwidth hold over every family found, amplitude by amplitude."""
-    L = ["## Over every family found", ""] + _family_checks(asym, subharmonics) + [""]
-    capped = int(np.sum(asym_ranges["status"] == "capped") + np.sum(sub_ranges["status"] == "capped"))
-    if capped:
-        L += [
-            f"The verdict below covers the families continued: {capped} bifurcation points were left uncontinued by `continuation.max_families_per_amplitude` (status `capped`, above), and their families could lower the guaranteed bandwidth where this does not say so.",
-            "",
-        ]
-    lowered = []
-    for r in rows:
-        f, status = every_family(r, asym, subharmonics)
-        if status == "lowered":
-            lowered.append(
-                f"+-{r['a']:g} N m: a stable asymmetric or subharmonic state below 0 dB from {_fmt(f)} Hz, under the guaranteed {_fmt(r['bw']['multiharmonic'][0][0])} Hz"
-            )
-    if lowered:
-        return L + [
-            "The guaranteed bandwidth does not hold over every family found (`every_family_Hz` in `bandwidth.csv`): "
-            + "; ".join(lowered)
-            + ". Up to those frequencies it does.",
-            "",
-        ]
-    return L + [
-        "No stable asymmetric or subharmonic state found has a gain below 0 dB under the guaranteed bandwidth, at any amplitude: the guaranteed bandwidth holds over every orbit family found (the symmetric orbit, the asymmetric families and the subharmonic families of `subharmonic_ranges.csv`). Families no time-domain run reaches and no bifurcation of these leads to are not searched.",
-        "",
-    ]
-
-
-def _subharmonics(points, ranges, rows):
-    """The section on the subharmonic families (subharmonics.csv, subharmonic_ranges.csv), and whether they move the guaranteed bandwidth."""
-    L = ["## Subharmonic families", ""]
-    if not ranges["nu"].size:
-        return L + [
-            "No orbit family doubles its period, and no run from rest settles on a subharmonic orbit: no subharmonic family was continued.",
-            "",
-        ]
-    L += [
-        "The 1:nu families, orbits repeating after nu input periods, by harmonic balance of the exact model at the base frequency omega/nu, continued in frequency through their folds, with their Floquet stability (`subharmonics.csv`): the 1:2 families born where a multiplier of the symmetric orbit or of an asymmetric family passes -1 (branch switching, as at the symmetry-breaking points), and the families through the runs from rest that settle on a subharmonic orbit no such family covers. Frequencies in Hz:",
-        "",
-        "| A_tau [N m] | nu | family | origin | exists | stable (runs along the family) | from-rest runs on it | continuation | stable states below 0 dB under the guaranteed bandwidth |",
-        "|---|---|---|---|---|---|---|---|---|",
-    ]
-    guaranteed = {r["a"]: r["bw"]["multiharmonic"][0][0] for r in rows}
-    for i in range(ranges["nu"].size):
-        a, nu = ranges["amplitude_Nm"][i], int(ranges["nu"][i])
-        on = (points["amplitude_Nm"] == a) & (points["nu"] == nu) & (points["family"] == ranges["family"][i])
-        stable = on & (points["stable"] == "true")
-        below = int(np.sum(stable & _under_guaranteed(points, guaranteed.get(a, math.nan))))
-        status = ranges["status"][i]
-        origin = (
-            ranges["origin"][i].replace("period_doubling", "period doubling of the").replace("from_rest", "from rest")
-        )
-        if np.isfinite(ranges["born_Hz"][i]):
-            origin += f" at {_fmt(ranges['born_Hz'][i])}"
-        rest = (
-            f"{_fmt(ranges['from_rest_from_Hz'][i])}-{_fmt(ranges['from_rest_to_Hz'][i])}"
-            if np.isfinite(ranges["from_rest_from_Hz"][i])
-            else "none"
-        )
-        if status == "capped":
-            continue
-        if status != "found":
-            L.append(
-                f"| {a:g} | {nu} | {int(ranges['family'][i])} | {origin} | not started: {ranges['note'][i]} | | {rest} | | |"
-            )
-            continue
-        L.append(
-            f"| {a:g} | {nu} | {int(ranges['family'][i])} | {origin} | {_fmt(ranges['from_Hz'][i])}-{_fmt(ranges['to_Hz'][i])} | {_stable_runs(points, on)} | {rest} | {ranges['ends'][i]} | {below} |"
-        )
-    return L + [
-        "",
-        "A stable subharmonic state with a gain below 0 dB under the guaranteed bandwidth would lower it; the last column counts them. `rejoined`: the 1:2 family returns to the orbit it doubled at another period-doubling point; `closed`: an isola, bounded by its folds.",
-        "",
-        *capped_sentence(
-            ranges,
-            "period-doubling",
-            "the symmetric orbit's first, then each asymmetric family's, each orbit's from the highest frequency down",
-        ),
-    ]
-
-
-def _bifurcation_check(b):
-    """The Checks line on bifurcations.csv: shooting against the harmonic balance's multipliers."""
-    if not b["kind"].size:
-        return "- bifurcations.csv: no bifurcation point on any multi-harmonic branch."
-    kinds = ", ".join(f"{int(np.sum(b['kind'] == k))} {k}" for k in sorted(set(b["kind"])))
-    states = ", ".join(f"{int(np.sum(b['status'] == k))} {k}" for k in sorted(set(b["status"])))
-    return f"- bifurcations.csv: {b['kind'].size} bifurcation points ({kinds}); the critical Floquet multiplier by shooting (DOP853 on the exact model) against the harmonic balance's: {states}, largest difference {np.max(np.abs(b['difference'])):.1e} (tolerance 1e-5); the balance's orbits close in the exact model to {np.max(b['closure']):.1e}."
-
-
-def _onset(folds, curves):
-    """The section on where hysteresis and a 0 dB crossing begin, from the continuous curves."""
-    L = [
-        "## Where hysteresis begins: the folds and bandwidths over every amplitude",
-        "",
-        "`fold_curves.csv` follows the resonance's folds continuously in torque amplitude (the DF balances in closed form, the multi-harmonic balance by two-parameter continuation); `bandwidth_curves.csv` gives the guaranteed and best-case bandwidths as curves from 1e-3 of the largest amplitude up to it. Where the two folds meet (the cusp) the resonance's hysteresis band closes: below that amplitude its response is single-valued and the two bandwidths coincide (the folds of the superharmonic resonances, where there are any, are listed under the higher harmonics below).",
-        "",
-        "| balance | cusp: A_tau [N m] | at [Hz] | 0 dB crossing from A_tau [N m] | band at the largest amplitude [Hz] |",
-        "|---|---|---|---|---|",
-    ]
-    for m in BRANCH_METHODS:
-        c = _select(folds, method=m)
-        cusp = np.flatnonzero(c["kind"] == "cusp")
-        k = _select(curves, method=m)
-        found = np.flatnonzero(k["zero_db_status"] == "found")
-        onset = f"{k['amplitude_Nm'][found[0]]:.3g} (grid)" if found.size else "none"
-        top = np.argmax(k["amplitude_Nm"])
-        band = k["best_case_Hz"][top] - k["guaranteed_Hz"][top]
-        if cusp.size:
-            i = cusp[np.argmin(c["amplitude_Nm"][cusp])]
-            L.append(f"| {m} | {c['amplitude_Nm'][i]:.4g} | {c['freq_Hz'][i]:.3f} | {onset} | {_fmt(band)} |")
-        else:
-            L.append(f"| {m} | none found ({', '.join(sorted(set(c['status'])))}) | | {onset} | {_fmt(band)} |")
-    return L + [
-        "",
-        "Below the 0 dB onset the gain never rises above 0 dB and falls back (`no_crossing`), or the crossing was not traced there (`above_range`, `not_traced`: `bandwidth_curves.csv`'s statuses).",
-        "",
-    ]
-
-
-def _backbones(bb):
-    """The section on the backbone curves (backbones.csv): the free orbit's frequency, exact and by each model."""
-    ok = (bb["status"] == "ok") & (bb["exact_status"] == "ok")
-    exact, df, paper_df = bb["freq_exact_Hz"], bb["freq_df_exact_Hz"], bb["freq_paper_df_Hz"]
-    grid = ok & (bb["point"] == "grid")
-    L = [
-        "## Backbone curves",
-        "",
-        "`backbones.csv`: the frequency of the undamped free orbit against its amplitude, over the static range: exact (quadrature of the energy integral), by harmonic balance of the exact law, and by the describing function sqrt(N(A)/J), which is the paper's natural frequency at the deflection A. The forced resonance bends along it.",
-        "",
-    ]
-    if not grid.any():
-        return L + ["No free orbit was computed to its tolerances (`status`, `exact_status`).", ""]
-    gap = np.abs(bb["freq_hb_Hz"][ok] / exact[ok] - 1)
-    small, peak = np.flatnonzero(grid)[0], np.flatnonzero(grid)[-1]
-    L += [
-        f"- The harmonic balance agrees with the exact backbone to {gap.max():.1e} (relative), over {int(ok.sum())} amplitudes.",
-        f"- The exact law's DF is {100 * (df[small] / exact[small] - 1):+.2f} % off at the smallest amplitude ({bb['deflection_rad'][small]:.3g} rad, where the law is cubic and the one-harmonic balance of a cubic oscillator is 2.2 % high) and {100 * (df[peak] / exact[peak] - 1):+.2f} % at the torque-peak deflection ({bb['deflection_rad'][peak]:.3g} rad).",
-        "",
-        "At the static deflection of each torque amplitude (eq. nr, the paper's inversion law), the paper's natural frequency (eq. df) against the exact free orbit of that amplitude:",
-        "",
-        "| A_tau [N m] | A [rad] | paper's DF [Hz] | exact law's DF [Hz] | exact free orbit [Hz] | paper's DF off by |",
-        "|---|---|---|---|---|---|",
-    ]
-    for i in np.flatnonzero(bb["point"] == "params"):
-        off = (
-            f"{100 * (paper_df[i] / exact[i] - 1):+.1f} %"
-            if ok[i]
-            else f"not computed ({bb['status'][i]}, {bb['exact_status'][i]})"
-        )
-        L.append(
-            f"| {bb['static_torque_Nm'][i]:.3g} | {bb['deflection_rad'][i]:.4f} | {paper_df[i]:.2f} | {df[i]:.2f} | {exact[i]:.2f} | {off} |"
-        )
-    return L + [""]
-
-
-def _crossing_cell(value):
-    """A crossing (value, pipeline.solvers.crossings status) as a (value, STATUSES key) pair."""
-    x, status = value
-    return x, {"found": "found", "above_range": "above_range", "below_throughout": "below_range"}[status]
-
-
-def _outside(params, amps, found, rows, pieces):
-    """The section saying in words what lies outside the computed range, and what to change."""
-    exp = params.experiment
-    lines = []
-    peak = params.nsee.peak_deflection
-    for a in amps:
-        says = []
-        hb = _select(pieces, method="multiharmonic", amplitude_Nm=a)
-        limits = _limits(hb)
-        if limits.size:
-            says.append(
-                f"the harmonic balance's steady state reaches the torque-peak deflection {peak:.3g} rad at {', '.join(_fmt(x) for x in limits)} Hz: "
-                "past it the NSEE softens and the bars can snap through, so the resonance and its folds are not in the static range; "
-                "more damping, a stiffer NSEE or a smaller torque amplitude keep it inside"
-            )
-        missing = hb["note"][hb["note"] != ""]
-        if missing.size:
-            says.append(f"the harmonic balance did not start everywhere ({missing[0]})")
-        if np.any(hb["from_end"] == "not_found"):
-            says.append("no harmonic balance branch was found")
-        for label, k in (("guaranteed bandwidth", 0), ("best-case bandwidth", 1)):
-            x, status = rows[amps.index(a)]["bw"]["multiharmonic"][k]
-            if status == "above_range":
-                says.append(f"the {label} lies above {exp.sweep_freq_max_Hz:g} Hz: raise experiment.sweep_freq_max_Hz")
-            elif status == "below_range":
-                says.append(f"the {label} lies below {exp.sweep_freq_min_Hz:g} Hz: lower experiment.sweep_freq_min_Hz")
-        for label, (x, status) in zip(("jump-down fold", "jump-up fold"), found[a, "multiharmonic"]):
-            if status == "none_in_range":
-                df = found[a, "df_exact"][0 if label.startswith("jump-down") else 1]
-                hint = (
-                    f" (the DF balance of the exact law puts it {STATUSES[df[1]]})"
-                    if df[1] in ("above_range", "below_range")
-                    else ""
-                )
-                says.append(f"the harmonic balance has no {label} inside the sweep range{hint}")
-        static = rows[amps.index(a)]["static"]
-        if static[1] != "found":
-            says.append(
-                f"the paper's static-A DF has no 0 dB crossing in the sweep range ({static[1].replace('_', ' ')})"
-            )
-        if says:
-            lines.append(f"- +-{a:g} N m: " + "; ".join(says) + ".")
-    if not lines:
-        return []
-    return (
-        [
-            "## Outside the computed range",
-            "",
-            "What the sweep range and the NSEE's static range leave out, per amplitude, and what to change (`python -m pipeline.tools.check_params FILE` prints where the DF balance puts the folds and the 0 dB point):",
-            "",
-        ]
-        + lines
-        + [""]
-    )
-
-
-def _comparison(params, amps, found, rows, branches):
-    """What the fold table shows, in measured numbers."""
-    ref = {a: found[a, "multiharmonic"] for a in amps}
-
-    def gap(m, k):
-        d = np.array([found[a, m][k][0] - ref[a][k][0] for a in amps])
-        d = d[np.isfinite(d)]
-        return float(np.max(np.abs(d))) if d.size else math.nan
-
-    exact = np.nanmax([gap("df_exact", 0), gap("df_exact", 1), -1.0])
-    sweeps = gap("sweep_up", 0), gap("sweep_down", 1)
-    text = []
-    if exact >= 0:
-        text.append(
-            f"The one-harmonic balance with the exact law's DF puts every fold found by both within {exact:.2f} Hz of the multi-harmonic balance's."
-        )
-    with_fold = [a for a in amps if found[a, "df_maclaurin"][0][1] == "found" and ref[a][0][1] == "found"]
-    if with_fold:
-        top = with_fold[-1]
-        mac = _select(branches, method="df_maclaurin", amplitude_Nm=top)
-        at = mac["fold"] == "jump_down"
-        A_fold = float(mac["deflection_rad"][at][np.argmax(mac["gain_dB"][at])])
-        ratio = (
-            float(
-                describing_function(params.nsee, A_fold, "maclaurin")
-                / describing_function(params.nsee, np.array([A_fold]), "exact")[0]
-            )
-            - 1
-        )
-        text.append(
-            f"With the Maclaurin law's closed-form DF (eq. df) the jump-down fold is {found[top, 'df_maclaurin'][0][0] - ref[top][0][0]:+.2f} Hz off at +-{top:g} N m: its resonant branch reaches A = {A_fold:.3f} rad there, where N_tau of eq. (df) differs from the exact law's DF by {100 * ratio:+.1f} % (`paper_figs/dfaccuracy`)."
-        )
-    if np.isfinite(sweeps[0]) or np.isfinite(sweeps[1]):
-        text.append(
-            f"The stepped sweeps of the time-domain model jump within {_fmt(sweeps[0])} Hz (up) and {_fmt(sweeps[1])} Hz (down) of the folds, at {params.experiment.stepped_sweep_refine_Hz:g} Hz resolution: the hysteresis is measured, not only predicted."
-        )
-    banded = [a for a in amps if ref[a][0][1] == ref[a][1][1] == "found"]
-    if banded:
-        inside_rest = sum(ref[a][1][0] <= found[a, "from_rest"][0][0] <= ref[a][0][0] for a in banded)
-        text.append(
-            f"From rest, the steady state falls off the resonant branch inside the hysteresis band at {inside_rest} of the {len(banded)} amplitudes with both folds in range."
-        )
-        paper = {a: r["paper"]["physical"] for a, r in zip(amps, rows)}
-        if all(np.isfinite(paper[a]) for a in banded):
-            inside_paper = sum(ref[a][1][0] <= paper[a] <= ref[a][0][0] for a in banded)
-            text.append(f"Table II's physical crossings lie inside it at {inside_paper} of {len(banded)}.")
-    return " ".join(text) if text else "No method found a fold inside the sweep range at any amplitude."
-
-
-def found_all_folds(branch):
-    return [float(f) for f in branch["freq_Hz"][branch["fold"] != ""]]
-
-
-def _unfolded_instability(branch):
-    """(lowest, highest [Hz], extreme multiplier) of unstable runs not ending at a fold."""
-    runs, start = [], None
-    n = branch["freq_Hz"].size
-    for i in range(n + 1):
-        bad = i < n and branch["stable"][i] == "false" and branch["fold"][i] == ""
-        if bad and start is None:
-            start = i
-        if not bad and start is not None:
-            ends_at_fold = (start > 0 and branch["fold"][start - 1] != "") or (i < n and branch["fold"][i] != "")
-            if not ends_at_fold:
-                f, mu = branch["freq_Hz"][start:i], branch["critical_multiplier"][start:i]
-                runs.append((float(f.min()), float(f.max()), float(mu[np.argmax(np.abs(mu))])))
-            start = None
-    return runs
-
-
-def _span(x):
-    x = np.asarray(x, dtype=float)
-    x = x[np.isfinite(x)]
-    if not x.size:
-        return "-"
-    lo, hi = x.min(), x.max()
-    return f"{lo:+.2f}" if np.isclose(lo, hi) else f"{lo:+.2f} to {hi:+.2f}"
 
 
 if __name__ == "__main__":

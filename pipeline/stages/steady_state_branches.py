@@ -35,7 +35,7 @@ no start reached.
 The special orbits of each multi-harmonic branch go to ``nfr_orbits.json``,
 for the stages that check or continue them: its bifurcation points (its
 folds, and where the critical multiplier crosses the unit circle away from
-a fold, located by harmonic_balance.critical_crossing: ``bifurcation_points``)
+a fold, located by floquet.critical_crossing: ``bifurcation_points``)
 and the two orbits either side of its last 0 dB crossing
 (``zero_db_points``).
 
@@ -48,7 +48,7 @@ from dataclasses import replace
 import numpy as np
 
 from pipeline.build import stage
-from pipeline.solvers import first_harmonic, harmonic_balance
+from pipeline.solvers import branch_continuation, first_harmonic, floquet, harmonic_balance, orbit_measures
 
 WRITES = {
     "nfr_branches.csv": "beyond the paper: the steady-state branches per amplitude and method (`df_maclaurin`, `df_exact`: first-harmonic balance; `multiharmonic`: harmonic balance of the exact model), in order along each curve from its low-frequency end: `piece` (the runs of the branch inside the sweep range, see `nfr_pieces.csv`), frequency, gain, deflection, `stable` (true at a fold: it ends a stable branch), `fold` (`jump_down`/`jump_up` where one lies), harmonics used, residual, omitted harmonic, critical Floquet multiplier, `mean_stiffness_Nm_per_rad` (the tangent stiffness averaged along the orbit: how it restores a mean offset), and `status` (`ok`; `truncated`: omitted harmonics above tolerance at the largest harmonic count; `residual`: the balance residual above 1e-9 A_tau)",
@@ -77,7 +77,7 @@ PIECE_COLUMNS = ("amplitude_Nm", "method", "piece", "points", "from_Hz", "from_e
 # A point meets its tolerances ("ok"), or says which it misses.
 RESIDUAL_TOL = harmonic_balance.RESIDUAL_TOL
 # Why a piece of a branch begins or ends where it does.
-PIECE_ENDS = dict(harmonic_balance.END_STATUSES, not_found="no start of the continuation converged")
+PIECE_ENDS = dict(branch_continuation.END_STATUSES, not_found="no start of the continuation converged")
 
 
 def runs(freq_hz, segment, f_min, f_max):
@@ -216,7 +216,7 @@ def multiharmonic_rows(params, amplitude_Nm):
     """Columns of the multi-harmonic branch, along the curve, folds inserted."""
     J, D = params.actuator.J_act, params.actuator.D_act
     exp = params.experiment
-    b = harmonic_balance.branch(
+    b = branch_continuation.branch(
         params.nsee, J, D, amplitude_Nm, 2 * np.pi * exp.sweep_freq_min_Hz, 2 * np.pi * exp.sweep_freq_max_Hz
     )
     note = "; ".join(b.failures)
@@ -257,12 +257,12 @@ def multiharmonic_rows(params, amplitude_Nm):
     omitted = np.empty(H.size)
     for h in np.unique(H):
         omitted[H == h] = harmonic_balance.omitted_harmonics(replace(problem, harmonics=int(h)), X[H == h, : 2 * h])
-    mu = harmonic_balance.floquet_multipliers(problem, X, omega) if omega.size else np.zeros((0, 2))
+    mu = floquet.floquet_multipliers(problem, X, omega) if omega.size else np.zeros((0, 2))
     # the multiplier of largest modulus; real whenever it is outside the unit circle
     # (a complex pair has modulus sqrt(exp(-D T / J)) < 1)
     critical = mu[np.arange(mu.shape[0]), np.argmax(np.abs(mu), axis=1)].real
     n = omega.size
-    gain, deflection, k_mean = harmonic_balance.orbit_measures(problem, X)
+    gain, deflection, k_mean = orbit_measures.orbit_measures(problem, X)
     return (
         dict(
             method=np.full(n, "multiharmonic"),
@@ -282,7 +282,7 @@ def multiharmonic_rows(params, amplitude_Nm):
         ),
         rows,
         dict(
-            bifurcation_points=harmonic_balance.bifurcation_records(problem, X, omega, H, kind, piece, critical),
+            bifurcation_points=floquet.bifurcation_records(problem, X, omega, H, kind, piece, critical),
             zero_db_points=zero_db_points(problem, amplitude_Nm, X, omega, H),
         ),
     )
@@ -297,7 +297,7 @@ def zero_db_points(problem, amplitude_Nm, X, omega, H):
         amplitude_Nm, freq_Hz, harmonics (the larger of the two) and
         coefficients [rad] of each.
     """
-    g = harmonic_balance.gain_rms(problem, X) - 1 if omega.size else np.zeros(0)
+    g = orbit_measures.gain_rms(problem, X) - 1 if omega.size else np.zeros(0)
     cross = np.flatnonzero(np.sign(g[:-1]) * np.sign(g[1:]) < 0)
     if not cross.size:
         return []

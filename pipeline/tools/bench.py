@@ -41,7 +41,15 @@ from pipeline.build.stage import parse_args
 from pipeline.model.describing_function import amplitude_from_torque, describing_function_numeric, df_stiffness
 from pipeline.model.params import load_or_exit, sweep_frequencies_hz
 from pipeline.model.result_names import DF_STIFFNESS, INVERSIONS, PAPER_DF
-from pipeline.solvers import first_harmonic, harmonic_balance, oracles, shooting
+from pipeline.solvers import (
+    branch_continuation,
+    first_harmonic,
+    floquet,
+    harmonic_balance,
+    oracles,
+    orbit_measures,
+    shooting,
+)
 from pipeline.solvers.rk4 import rk4_step
 from pipeline.solvers.simulate import fastest_natural_frequency, simulate, steps_per_period
 
@@ -183,7 +191,7 @@ def bench_floquet(params):
     """The Floquet multipliers' Hill equation compiled (pipeline.solvers.simulation_kernel) against numpy's batched RK4 of it."""
     J, D = params.actuator.J_act, params.actuator.D_act
     amplitude = max(params.experiment.torque_amplitudes_Nm)
-    b = harmonic_balance.branch(
+    b = branch_continuation.branch(
         params.nsee,
         J,
         D,
@@ -192,7 +200,7 @@ def bench_floquet(params):
         2 * np.pi * params.experiment.sweep_freq_max_Hz,
     )
     X, omega = b.coefficients, b.omega
-    ours, ours_s = _time(lambda: harmonic_balance.floquet_multipliers(b.problem, X, omega))
+    ours, ours_s = _time(lambda: floquet.floquet_multipliers(b.problem, X, omega))
 
     def numpy_hill():
         M = steps_per_period(omega, fastest_natural_frequency(params.nsee, J))
@@ -231,7 +239,7 @@ def bench_shooting(params):
     """The bifurcation check's shooting (pipeline.solvers.shooting: Hairer's DOP853, its loop in Fortran) against solve_ivp's DOP853 (the previous code)."""
     J, D = params.actuator.J_act, params.actuator.D_act
     amplitude = max(params.experiment.torque_amplitudes_Nm)
-    b = harmonic_balance.branch(
+    b = branch_continuation.branch(
         params.nsee,
         J,
         D,
@@ -243,7 +251,7 @@ def bench_shooting(params):
     starts = [
         (float(t[0]), float(v[0]), b.omega[i])
         for i in pick
-        for t, v in [harmonic_balance.initial_state(b.problem, b.coefficients[i : i + 1], b.omega[i : i + 1])]
+        for t, v in [orbit_measures.initial_state(b.problem, b.coefficients[i : i + 1], b.omega[i : i + 1])]
     ]
 
     def shoot_all():
@@ -273,7 +281,7 @@ def bench_balances(params):
     """The balances' compiled loops (pipeline.solvers.balance_kernel) against the numpy versions they replaced, on the +-A_max branch's orbits."""
     J, D = params.actuator.J_act, params.actuator.D_act
     amplitude = max(params.experiment.torque_amplitudes_Nm)
-    b = harmonic_balance.branch(
+    b = branch_continuation.branch(
         params.nsee,
         J,
         D,
@@ -328,13 +336,13 @@ def bench_continuation(params):
     J, D = params.actuator.J_act, params.actuator.D_act
     amplitude = max(params.experiment.torque_amplitudes_Nm)
     band = (2 * np.pi * params.experiment.sweep_freq_min_Hz, 2 * np.pi * params.experiment.sweep_freq_max_Hz)
-    harmonic_balance.branch(params.nsee, J, D, amplitude, *band)  # its kernels loaded: not timed
-    ours, ours_s = _time(lambda: harmonic_balance.branch(params.nsee, J, D, amplitude, *band))
-    saved, harmonic_balance.DROP_MARGIN = harmonic_balance.DROP_MARGIN, np.inf
+    branch_continuation.branch(params.nsee, J, D, amplitude, *band)  # its kernels loaded: not timed
+    ours, ours_s = _time(lambda: branch_continuation.branch(params.nsee, J, D, amplitude, *band))
+    saved, branch_continuation.DROP_MARGIN = branch_continuation.DROP_MARGIN, np.inf
     try:
-        ref, ref_s = _time(lambda: harmonic_balance.branch(params.nsee, J, D, amplitude, *band))
+        ref, ref_s = _time(lambda: branch_continuation.branch(params.nsee, J, D, amplitude, *band))
     finally:
-        harmonic_balance.DROP_MARGIN = saved
+        branch_continuation.DROP_MARGIN = saved
     _line(
         "harmonic-balance branches",
         f"the +-{amplitude:g} N m branch, H falling only where the harmonic it drops allows",
@@ -349,15 +357,15 @@ def bench_continuation(params):
     amplitudes = params.experiment.torque_amplitudes_Nm
 
     def every_branch():
-        return [harmonic_balance.branch(params.nsee, J, D, a, *band) for a in amplitudes]
+        return [branch_continuation.branch(params.nsee, J, D, a, *band) for a in amplitudes]
 
     ours, ours_s = _time(every_branch)
-    compiled = harmonic_balance._Arc.correct
-    harmonic_balance._Arc.correct = harmonic_balance._Arc.correct_numpy
+    compiled = branch_continuation.Arc.correct
+    branch_continuation.Arc.correct = branch_continuation.Arc.correct_numpy
     try:
         ref, ref_s = _time(every_branch)
     finally:
-        harmonic_balance._Arc.correct = compiled
+        branch_continuation.Arc.correct = compiled
     n_ours, n_ref = sum(b.omega.size for b in ours), sum(b.omega.size for b in ref)
     _line(
         "harmonic-balance branches",
