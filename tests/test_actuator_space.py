@@ -470,13 +470,14 @@ def test_df_balance_folds_and_limits_hold_over_the_space():
     # a fold: d omega / d phi = 0 there, omega extremal; a range limit: A = A_max; every point solves the balance
     from hypothesis import given, settings
 
+    from pipeline.model import describing_function
     from pipeline.solvers import first_harmonic as fh
 
     @settings(max_examples=15, deadline=None)
     @given(_space())
     def check(case):
         act, nsee, top = case
-        law = fh.df_law(nsee, "exact")
+        law = describing_function.df_law(nsee, "exact")
         curve, folds, limits = fh.response_curve(law, act.J_act, act.D_act, top)
         assert np.max(np.abs(curve["residual"])) < 1e-12
         assert np.all(curve["A"] <= law.A_max)
@@ -501,8 +502,10 @@ def test_df_fold_curves_and_their_folds_hold_over_the_space():
     # >= 0 (no gap bridged), and every fold folds_at gives at the stage's amplitudes is a fold of the branch there
     from hypothesis import example, given, settings
 
+    from pipeline.model import describing_function
     from pipeline.model.elastic_element import NSEE
     from pipeline.model.params import Actuator
+    from pipeline.solvers import df_fold_curves
     from pipeline.solvers import first_harmonic as fh
     from pipeline.stages import fold_curves
 
@@ -515,21 +518,23 @@ def test_df_fold_curves_and_their_folds_hold_over_the_space():
     def check(case):
         act, nsee, top = case
         for name in ("maclaurin", "exact"):
-            law = fh.df_law(nsee, name)
-            c = fh.fold_curve(
+            law = describing_function.df_law(nsee, name)
+            c = df_fold_curves.fold_curve(
                 law, act.J_act, act.D_act, np.geomspace(1e-3, 1.0, fold_curves.DF_FOLD_POINTS) * law.A_max
             )
             same = (c["root"][:-1] == c["root"][1:]) & (c["kind"][:-1] != "cusp") & (c["kind"][1:] != "cusp")
             for i in np.flatnonzero(same):
                 assert (
-                    fh.fold_roots(law, act.J_act, act.D_act, np.linspace(c["A"][i], c["A"][i + 1], 50))[
+                    df_fold_curves.fold_roots(law, act.J_act, act.D_act, np.linspace(c["A"][i], c["A"][i + 1], 50))[
                         "discriminant"
                     ].min()
                     >= 0
                 )
             for A_tau in np.geomspace(fold_curves.GRID_FROM, 1.0, 12) * top:
                 folds = None
-                for kind, omega in zip(("jump_down", "jump_up"), fh.folds_at(law, act.J_act, act.D_act, A_tau, c)):
+                for kind, omega in zip(
+                    ("jump_down", "jump_up"), df_fold_curves.folds_at(law, act.J_act, act.D_act, A_tau, c)
+                ):
                     if np.isfinite(omega):
                         folds = folds or fh.response_curve(law, act.J_act, act.D_act, A_tau, fh.phase_grid(2001))[1]
                         assert min(abs(f.omega / omega - 1) for f in folds if f.kind == kind) < 1e-6, (

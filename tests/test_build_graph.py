@@ -398,6 +398,7 @@ NUMERICAL_CORE = (
     "solvers/linear_response",
     "solvers/simulate",
     "solvers/first_harmonic",
+    "solvers/df_fold_curves",
     "solvers/harmonic_balance",
     "solvers/orbit_measures",
     "solvers/floquet",

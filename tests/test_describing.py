@@ -20,11 +20,11 @@ from pipeline.model.describing_function import (
     describing_function,
     describing_function_maclaurin,
     describing_function_numeric,
+    df_law,
     secant_stiffness,
 )
 from pipeline.model.elastic_element import NSEE
 from pipeline.model.increasing_root import increasing_root
-from pipeline.solvers import first_harmonic
 
 AMPLITUDES = np.logspace(-6, 0, 25)
 
@@ -86,24 +86,24 @@ def test_numeric_df_of_exact_law_against_quadrature(paper):
 @settings(max_examples=40, deadline=None)
 @given(nsee=geometries, frac=st.floats(1e-4, 1.0))
 def test_compiled_df_and_slope_are_numpys_trapezoid(nsee, frac):
-    # pipeline.solvers.balance_kernel.df_trapezoid: the same rule as
+    # pipeline.model.df_trapezoid: the same rule as
     # describing_function_numeric, node for node, summed in another order;
-    # the slope dT/dA is the DF of k(theta) theta (first_harmonic.df_law)
+    # the slope dT/dA is the DF of k(theta) theta (df_law)
     A = frac * nsee.peak_deflection * np.array([1e-3, 0.1, 0.5, 1.0])
     for name in ("exact", "maclaurin"):
-        law, torque_law = first_harmonic.df_law(nsee, name), nsee.law(name)
+        law, torque_law = df_law(nsee, name), nsee.law(name)
         np.testing.assert_allclose(
             law.slope(A), describing_function_numeric(lambda th: torque_law.stiffness(th) * th, A), rtol=1e-13, atol=0
         )
     np.testing.assert_allclose(
-        first_harmonic.df_law(nsee, "exact").N(A), describing_function_numeric(nsee.torque, A), rtol=1e-13, atol=0
+        df_law(nsee, "exact").N(A), describing_function_numeric(nsee.torque, A), rtol=1e-13, atol=0
     )
 
 
 def test_compiled_slope_is_the_derivative_of_the_first_harmonic(paper):
     # dT/dA with T = N(A) A, against quadrature of eq. (b1) differentiated
     # under the integral: T'(A) = (4/pi) int_0^{pi/2} k(A sin p) sin^2 p dp
-    law = first_harmonic.df_law(paper.nsee, "exact")
+    law = df_law(paper.nsee, "exact")
     A = np.array([0.01, 0.2, 0.5, 0.9]) * paper.nsee.peak_deflection
     expected = [
         4

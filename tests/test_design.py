@@ -10,6 +10,7 @@ import pytest
 from conftest import REPO
 
 from pipeline.build.stage import read_csv
+from pipeline.model import describing_function
 from pipeline.model.describing_function import amplitude_from_torque, df_stiffness
 from pipeline.model.linear_sea_relations import transfer_function
 from pipeline.model.params import load
@@ -166,7 +167,7 @@ def test_a_design_for_the_papers_target_holds_in_simulation(tmp_path):
     p = load(out)  # a params file as it is
     assert p.nsee.n_springs == 4 and 60e-3 <= p.nsee.R <= 80e-3 and 30e-3 <= p.nsee.r <= 50e-3
     J, D = p.actuator.J_act, p.actuator.D_act
-    guaranteed, _ = first_harmonic.bandwidths(first_harmonic.df_law(p.nsee, "exact"), J, D, 15.0)
+    guaranteed, _ = first_harmonic.bandwidths(describing_function.df_law(p.nsee, "exact"), J, D, 15.0)
     assert 15.0 <= guaranteed / (2 * np.pi) < 15.01  # the smallest K that meets it
     # in time, from rest and from both branches' states: every steady state at
     # 14.8 Hz transmits more than the input; at 15.2 Hz the non-resonant one does not

@@ -13,6 +13,7 @@ import pytest
 from conftest import survey_params
 
 from pipeline.build.stage import read_columns, read_csv
+from pipeline.model import describing_function
 from pipeline.model.elastic_element import TorqueLaw
 from pipeline.model.linear_sea_relations import transfer_function
 from pipeline.solvers import branch_continuation, floquet, harmonic_balance, orbit_measures, shooting
@@ -39,7 +40,7 @@ def hb15(paper, jd):
 @pytest.mark.parametrize("amplitude", [1.0, 15.0])
 def test_df_branch_solves_the_balance(paper, jd, law, amplitude):
     # A |N(A) - J w^2 + i D w| = A_tau at every point, to rounding
-    curve, folds, limits = fh.response_curve(fh.df_law(paper.nsee, law), *jd, amplitude)
+    curve, folds, limits = fh.response_curve(describing_function.df_law(paper.nsee, law), *jd, amplitude)
     assert np.max(np.abs(curve["residual"])) < 1e-13
     assert [f.kind for f in folds] == ["jump_down", "jump_up"]
     assert limits == [] and np.all(curve["piece"] == 0)
@@ -48,7 +49,7 @@ def test_df_branch_solves_the_balance(paper, jd, law, amplitude):
 @pytest.mark.parametrize("law", ["maclaurin", "exact"])
 def test_df_folds_are_where_omega_turns(paper, jd, law):
     # d omega / d A = 0 at a fold: central differences along the curve, in phase
-    L = fh.df_law(paper.nsee, law)
+    L = describing_function.df_law(paper.nsee, law)
     _, folds, _ = fh.response_curve(L, *jd, 15.0)
     for f in folds:
         phi = np.array([f.phi - 1e-5, f.phi + 1e-5])
@@ -68,7 +69,7 @@ def test_df_folds_are_where_omega_turns(paper, jd, law):
 def test_df_balance_of_a_linear_spring_is_the_sea_transfer_function(jd):
     # the linear limit: N(A) = k gives |G(i w)| of eq. (seatf), one branch, all stable
     k = 40.0
-    curve, folds, _ = fh.response_curve(fh.linear_law(k), *jd, 3.0)
+    curve, folds, _ = fh.response_curve(describing_function.linear_law(k), *jd, 3.0)
     expected = np.abs(transfer_function(1j * curve["omega"], *jd, k))
     np.testing.assert_allclose(curve["gain"], expected, rtol=1e-12)
     assert folds == [] and curve["stable"].all()
@@ -78,7 +79,9 @@ def test_weak_hardening_tends_to_the_linear_sea(jd):
     # N(A) = k + (3/4) eps A^2 (a Duffing spring): the gain error vanishes like eps
     k, errors = 40.0, []
     for eps in (1e-2, 1e-3, 1e-4):
-        law = fh.DFLaw("duffing", lambda A, e=eps: k + 0.75 * e * A**2, lambda A, e=eps: k + 2.25 * e * A**2, np.inf)
+        law = describing_function.DFLaw(
+            "duffing", lambda A, e=eps: k + 0.75 * e * A**2, lambda A, e=eps: k + 2.25 * e * A**2, np.inf
+        )
         curve, _, _ = fh.response_curve(law, *jd, 3.0)
         errors.append(np.max(np.abs(curve["gain"] / np.abs(transfer_function(1j * curve["omega"], *jd, k)) - 1)))
     assert errors[0] > errors[1] > errors[2]
@@ -89,7 +92,7 @@ def test_slow_flow_stability_matches_a_finite_difference_jacobian(paper, jd):
     # stability of the DF balance: the closed-form determinant against the
     # Jacobian of the averaged equations built by quadrature of the exact law
     J, D = jd
-    L = fh.df_law(paper.nsee, "exact")
+    L = describing_function.df_law(paper.nsee, "exact")
     curve, _, _ = fh.response_curve(L, J, D, 15.0)
     p = np.linspace(0, 2 * np.pi, 4096, endpoint=False)
 

@@ -13,7 +13,8 @@ import numpy as np
 import pytest
 
 from pipeline.build.stage import read_columns
-from pipeline.solvers import branch_continuation, floquet, harmonic_balance, orbit_measures
+from pipeline.model import describing_function
+from pipeline.solvers import branch_continuation, df_fold_curves, floquet, harmonic_balance, orbit_measures
 from pipeline.solvers import first_harmonic as fh
 from pipeline.solvers import two_parameter as tp
 
@@ -30,13 +31,13 @@ def _grid(law):
 @pytest.mark.parametrize("law_name", ["maclaurin", "exact"])
 def test_df_fold_curve_passes_through_every_branchs_folds(paper, jd, law_name):
     # the closed form against the folds response_curve finds by Brent along each branch
-    law = fh.df_law(paper.nsee, law_name)
-    A_c = fh.cusps(law, *jd, _grid(law))
+    law = describing_function.df_law(paper.nsee, law_name)
+    A_c = df_fold_curves.cusps(law, *jd, _grid(law))
     main = min(A_c, key=lambda c: c[1])
     for A_tau in np.concatenate([main[1] * np.array([1.001, 1.05, 1.5]), [1.0, 7.0, 15.0]]):
         _, folds, _ = fh.response_curve(law, *jd, A_tau)
         by_kind = {f.kind: f.omega for f in folds}
-        down, up = fh.folds_at(law, *jd, A_tau, fh.fold_curve(law, *jd, _grid(law)))
+        down, up = df_fold_curves.folds_at(law, *jd, A_tau, df_fold_curves.fold_curve(law, *jd, _grid(law)))
         assert down == pytest.approx(by_kind["jump_down"], rel=1e-12) and up == pytest.approx(
             by_kind["jump_up"], rel=1e-12
         ), A_tau
@@ -45,8 +46,8 @@ def test_df_fold_curve_passes_through_every_branchs_folds(paper, jd, law_name):
 @pytest.mark.parametrize("law_name", ["maclaurin", "exact"])
 def test_df_hysteresis_begins_at_the_cusp(paper, jd, law_name):
     # below the cusp's amplitude the branch has no fold; just above, two, close to the cusp's frequency
-    law = fh.df_law(paper.nsee, law_name)
-    _, A_tau, omega = min(fh.cusps(law, *jd, _grid(law)), key=lambda c: c[1])
+    law = describing_function.df_law(paper.nsee, law_name)
+    _, A_tau, omega = min(df_fold_curves.cusps(law, *jd, _grid(law)), key=lambda c: c[1])
     assert fh.response_curve(law, *jd, A_tau * 0.999, fh.phase_grid(4001))[1] == []
     folds = fh.response_curve(law, *jd, A_tau * 1.001, fh.phase_grid(4001))[1]
     assert sorted(f.kind for f in folds) == ["jump_down", "jump_up"]
@@ -62,7 +63,7 @@ def fold_gap():
     from pipeline.stages import fold_curves
 
     p = params.parse(actuator_space.issue_toml_text("fold_gap"))
-    law = fh.df_law(p.nsee, "exact")
+    law = describing_function.df_law(p.nsee, "exact")
     # the fold_curves stage's sampling of A, where the gap falls between two samples
     return law, (p.actuator.J_act, p.actuator.D_act), np.geomspace(1e-3, 1.0, fold_curves.DF_FOLD_POINTS) * law.A_max
 
@@ -71,12 +72,12 @@ def test_df_fold_curve_does_not_bridge_a_gap_between_samples(fold_gap):
     # along each root's run, the discriminant sampled 200 times between neighbours (independently of the
     # code's refinement) stays >= 0: the curve joins no two pieces across a gap
     law, jd, grid = fold_gap
-    c = fh.fold_curve(law, *jd, grid)
+    c = df_fold_curves.fold_curve(law, *jd, grid)
     for i in range(c["A"].size - 1):
         if c["root"][i] != c["root"][i + 1] or c["kind"][i] == "cusp" or c["kind"][i + 1] == "cusp":
             continue
         between = np.linspace(c["A"][i], c["A"][i + 1], 200)
-        assert fh.fold_roots(law, *jd, between)["discriminant"].min() >= 0, (c["A"][i], c["A"][i + 1])
+        assert df_fold_curves.fold_roots(law, *jd, between)["discriminant"].min() >= 0, (c["A"][i], c["A"][i + 1])
 
 
 def test_df_folds_at_every_amplitude_are_the_branchs_or_none(fold_gap):
@@ -85,10 +86,10 @@ def test_df_folds_at_every_amplitude_are_the_branchs_or_none(fold_gap):
     from pipeline.stages import fold_curves
 
     law, jd, grid = fold_gap
-    c = fh.fold_curve(law, *jd, grid)
+    c = df_fold_curves.fold_curve(law, *jd, grid)
     found = 0
     for A_tau in np.geomspace(fold_curves.GRID_FROM, 1.0, fold_curves.GRID_POINTS) * 4.42:
-        down, up = fh.folds_at(law, *jd, A_tau, c)
+        down, up = df_fold_curves.folds_at(law, *jd, A_tau, c)
         _, folds, _ = fh.response_curve(law, *jd, A_tau)
         for kind, omega in (("jump_down", down), ("jump_up", up)):
             if np.isfinite(omega):
@@ -197,11 +198,12 @@ def test_shooting_is_solve_ivps_dop853_to_its_tolerance(paper):
     # tolerances, on orbits along the +-15 N m branch: the same monodromy and end state to 1e-8
     from scipy.integrate import solve_ivp
 
+    from pipeline.model import elastic_element
     from pipeline.solvers import balance_kernel, shooting
 
     J, D = paper.actuator.J_act, paper.actuator.D_act
     b = branch_continuation.branch(paper.nsee, J, D, 15.0, 2 * np.pi * 5.0, 2 * np.pi * 30.0)
-    law = balance_kernel.compiled_law(paper.nsee)
+    law = elastic_element.compiled_law(paper.nsee)
     for i in np.linspace(0, b.omega.size - 1, 6).astype(int):
         theta0, v0 = (
             float(c[0]) for c in orbit_measures.initial_state(b.problem, b.coefficients[i : i + 1], b.omega[i : i + 1])

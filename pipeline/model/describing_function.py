@@ -1,10 +1,25 @@
 """The describing function N_tau(A) and the amplitude inversion A(A_tau).
 
-Paper Sec. III (eq. df) and Sec. IV-B (eq. nr).
+Paper Sec. III (eq. df) and Sec. IV-B (eq. nr). Every DF of the pipeline
+comes from here, in one of two forms:
+
+- ``describing_function(nsee, A, law_name)``: N(A) of the Maclaurin law
+  (closed form, eq. df) or of the exact law (numerical: a doubling
+  trapezoid, then adaptive quadrature), for any array of A;
+- ``df_law(nsee, law_name)``: the same N(A) as a DFLaw, with the slope of
+  its first harmonic that the balances need (pipeline.solvers.first_harmonic),
+  evaluated for the NSEE's own laws by the compiled twin of the trapezoid
+  (``df_trapezoid``, numba; the numpy rule where it does not converge).
 """
 
-import numpy as np
+import math
+from collections.abc import Callable
+from dataclasses import dataclass
 
+import numpy as np
+from numba import njit
+
+from pipeline.model.elastic_element import compiled_law, compiled_stiffness, compiled_torque
 from pipeline.model.increasing_root import increasing_root
 from pipeline.model.result_names import DF_STIFFNESS, PAPER_DF
 
@@ -326,3 +341,212 @@ def scheduling_grid(nsee, torque_amplitudes_Nm):
     own = amplitude_from_torque(nsee.law(PAPER_DF[1]), amps)
     A = np.unique(np.concatenate([np.linspace(own[0], own[-1], SCHEDULING_GRID_POINTS), own]))
     return A, describing_function_maclaurin(nsee, A)
+
+
+# Integrands of the DF trapezoid (df_trapezoid's ``integrand``).
+EXACT_TORQUE, EXACT_STIFFNESS_MOMENT, MACLAURIN_STIFFNESS_MOMENT = 0, 1, 2
+
+
+@njit(cache=True, inline="always")
+def _integrand(theta, integrand, law, alpha):
+    # tau(theta), or k(theta) theta: the law whose DF is T(A) = N(A) A, or the one whose DF is T'(A)
+    if integrand == EXACT_TORQUE:
+        return compiled_torque(theta, law)
+    if integrand == EXACT_STIFFNESS_MOMENT:
+        return compiled_stiffness(theta, law) * theta
+    # pipeline.model.elastic_element.NSEE.stiffness_maclaurin, operation for operation, times theta
+    t2 = theta * theta
+    return law[4] * t2 * (3 * alpha + t2) / ((alpha + t2) * (alpha + t2)) * theta
+
+
+def trapezoid_sines(max_points):
+    """sin(pi j / max_points), j = 0 .. max_points / 2: the nodes of every rule of df_trapezoid.
+
+    The rule with m nodes (a power of two below max_points, r = max_points
+    / m) uses sin(pi j / m) = the entry j r, bit for bit: pi j r and
+    max_points differ from pi j and m by the same power of two.
+
+    Parameters
+    ----------
+    max_points : int
+        The finest rule's node count, a power of two.
+
+    Returns
+    -------
+    ndarray, shape (max_points / 2 + 1,)
+    """
+    return np.sin(np.pi * np.arange(max_points // 2 + 1) / max_points)
+
+
+@njit(cache=True)
+def df_trapezoid(A, integrand, law, alpha, n_points, rtol, sines, N, status):
+    """First-harmonic DF of an NSEE law by the doubling trapezoid rule.
+
+    pipeline.model.describing_function.describing_function_numeric's trapezoid, element
+    by element: N(A) = (2 / (m A)) sum_j w_j f(pi j / m), f(phi) =
+    tau(A sin phi) sin phi on j = 1 .. m/2 (w = 2, and 1 at phi = pi/2),
+    m doubled from ``n_points`` until two successive rules agree to
+    ``rtol``. A doubling reuses the nodes it already has (every other
+    node of the finer rule), so each node is evaluated once.
+
+    Parameters
+    ----------
+    A : ndarray, shape (n,)
+        Amplitudes [rad], > 0.
+    integrand : int
+        EXACT_TORQUE (N of eq. tns), EXACT_STIFFNESS_MOMENT (the slope
+        dT/dA of the exact law) or MACLAURIN_STIFFNESS_MOMENT (that of
+        eq. mac).
+    law : ndarray, shape (6,)
+        pipeline.model.elastic_element.law_constants of the NSEE.
+    alpha : float
+        The NSEE's alpha [rad^2] (the Maclaurin law's).
+    n_points : int
+        First node count m over the half period, a power of two.
+    rtol : float
+        Agreement required between successive rules.
+    sines : ndarray
+        trapezoid_sines(max_points): the largest node count is max_points.
+    N : ndarray, shape (n,)
+        Filled with the DF [N m/rad].
+    status : ndarray of int, shape (n,)
+        Filled with 0 (converged), 1 (not converged at max_points: the
+        caller's adaptive rule takes over) or 2 (the law is not finite on
+        [-A, A]).
+
+    Returns
+    -------
+    None
+        The results are in ``N`` and ``status``.
+    """
+    max_points = 2 * (sines.size - 1)
+    for i in range(A.size):
+        a = A[i]
+        status[i] = 0
+        # the m/2-node rule's sum: j = 1 .. m/4 at pi j / (m/2)
+        m = n_points // 2
+        stride = max_points // m
+        total = 0.0
+        for j in range(1, m // 2 + 1):
+            s = sines[j * stride]
+            total += _integrand(a * s, integrand, law, alpha) * ((1.0 if j == m // 2 else 2.0) * s)
+        coarse = 2.0 * total / (m * a)
+        while True:
+            m *= 2
+            stride = max_points // m
+            # the new (odd) nodes of the m-node rule; the even ones are the previous rule's
+            for j in range(1, m // 2 + 1, 2):
+                s = sines[j * stride]
+                total += _integrand(a * s, integrand, law, alpha) * (2.0 * s)
+            fine = 2.0 * total / (m * a)
+            if not math.isfinite(fine):
+                status[i] = 2
+                break
+            if abs(fine - coarse) <= rtol * abs(fine):
+                break
+            if m >= max_points:
+                status[i] = 1
+                break
+            coarse = fine
+        N[i] = fine
+
+
+@dataclass(frozen=True)
+class DFLaw:
+    """A describing function N(A) with the slope of its first harmonic.
+
+    Attributes
+    ----------
+    name : str
+    N : callable
+        A [rad] -> N(A) [N m/rad].
+    slope : callable
+        A [rad] -> dT/dA [N m/rad], T(A) = N(A) A.
+    A_max : float
+        Largest amplitude [rad] the balance may use: the static range of
+        the NSEE (its torque peak), beyond which T need not increase.
+    """
+
+    name: str
+    N: Callable
+    slope: Callable
+    A_max: float
+
+
+def df_law(nsee, law_name):
+    """The DF of the ``"maclaurin"`` (closed form, eq. df) or ``"exact"`` law.
+
+    dT/dA = (1/pi) int k(A sin p) sin^2 p dp, the DF of the odd law
+    k(theta) theta divided by nothing: it is evaluated by the same
+    spectrally accurate trapezoid rule as the numerical DF
+    (pipeline.model.describing_function.describing_function_numeric), compiled for the
+    NSEE's own laws (pipeline.model.df_trapezoid).
+
+    Parameters
+    ----------
+    nsee : pipeline.model.elastic_element.NSEE
+        Or any object with ``law(name)`` (then numpy's rule throughout).
+    law_name : {"maclaurin", "exact"}
+
+    Returns
+    -------
+    DFLaw
+        N(A), its slope dT/dA and the largest A it holds to, for the balances.
+    """
+    torque_law = nsee.law(law_name)
+    compiled = compiled_law(nsee) is not None
+
+    def slope(A):
+        if compiled:
+            which = EXACT_STIFFNESS_MOMENT if law_name == "exact" else MACLAURIN_STIFFNESS_MOMENT
+            return _compiled_df(nsee, which, lambda th: torque_law.stiffness(th) * th, A)
+        return describing_function_numeric(lambda th: torque_law.stiffness(th) * th, A)
+
+    if law_name == "maclaurin":
+        return DFLaw(
+            "df_maclaurin",
+            lambda A: describing_function_maclaurin(nsee, np.asarray(A, dtype=float)),
+            slope,
+            torque_law.theta_max,
+        )
+    if compiled:
+        return DFLaw(
+            "df_exact",
+            lambda A: _compiled_df(nsee, EXACT_TORQUE, torque_law.torque, A),
+            slope,
+            torque_law.theta_max,
+        )
+    return DFLaw("df_exact", lambda A: describing_function_numeric(torque_law.torque, A), slope, torque_law.theta_max)
+
+
+_SINES = trapezoid_sines(DF_MAX_POINTS)
+
+
+def _compiled_df(nsee, integrand, law, A):
+    """describing_function_numeric(law, A) by the compiled trapezoid, numpy's rules where it does not converge."""
+    A = np.asarray(A, dtype=float)
+    flat = np.ascontiguousarray(A.ravel())
+    if np.any(~(flat > 0)):
+        raise ValueError(f"describing function needs A > 0, got min A = {flat.min()!r}")
+    N, status = np.empty(flat.size), np.empty(flat.size, dtype=np.int64)
+    df_trapezoid(flat, integrand, compiled_law(nsee), nsee.alpha, DF_POINTS, DF_RTOL, _SINES, N, status)
+    if np.any(status):  # not finite, or not converged: numpy's rule says so, or goes on to adaptive quadrature
+        N[status != 0] = describing_function_numeric(law, flat[status != 0])
+    return N.reshape(A.shape)
+
+
+def linear_law(k, A_max=np.inf):
+    """N(A) = k: a linear spring, whose balance is eq. (seatf) exactly.
+
+    Parameters
+    ----------
+    k : float
+        Spring rate [N m/rad].
+    A_max : float
+        Largest A [rad] the law holds to.
+
+    Returns
+    -------
+    DFLaw
+    """
+    return DFLaw("linear", lambda A: np.full(np.shape(A), float(k)), lambda A: np.full(np.shape(A), float(k)), A_max)

@@ -9,6 +9,11 @@ Every closed form here takes a namespace ``xp`` (numpy by default). Passing
 ``sympy`` evaluates the very same code symbolically, which is how the tests
 prove that these formulas equal the ones derived in ``derivations/``.
 
+The exact law is compiled too (``compiled_torque``, ``compiled_stiffness``,
+numba, operation for operation as ``NSEE.torque`` and ``NSEE.stiffness``), on
+the constants ``law_constants`` packs: the integrators' and the balances'
+inner loops call it.
+
 Shared parameters
 -----------------
 Every law of ``NSEE`` takes:
@@ -22,11 +27,13 @@ xp : module, optional
 and returns an array (or expression) of the shape of ``theta``.
 """
 
+import math
 from collections.abc import Callable
 from dataclasses import dataclass
-from functools import cached_property
+from functools import cached_property, lru_cache
 
 import numpy as np
+from numba import njit
 
 # Samples of k_ns over (0, pi] used to bracket the first stiffness zero.
 _PEAK_SEARCH_POINTS = 2048
@@ -274,3 +281,94 @@ class NSEE:
             raise ValueError(f"unknown torque law {name!r}; expected one of {sorted(laws)}")
         torque, stiffness = laws[name]
         return TorqueLaw(name, torque, stiffness, self.peak_deflection)
+
+
+def law_constants(nsee):
+    """The NSEE's constants as the compiled laws take them.
+
+    Parameters
+    ----------
+    nsee : pipeline.model.elastic_element.NSEE
+
+    Returns
+    -------
+    ndarray, shape (6,)
+        (4 n k_s (R r)^2, (R - r)^2, 4 R r, R - r, n k_s R r, (R - r) R r),
+        SI, each formed as pipeline.model.elastic_element forms it.
+    """
+    R, r = nsee.R, nsee.r
+    return np.array(
+        [
+            4 * nsee.n_springs * nsee.k_s * (R * r) ** 2,
+            (R - r) ** 2,
+            4 * R * r,
+            R - r,
+            nsee.torque_scale,
+            (R - r) * R * r,
+        ]
+    )
+
+
+@njit(cache=True, inline="always")
+def compiled_torque(theta, law):
+    """Eq. (tns) compiled: NSEE.torque at one deflection, operation for operation.
+
+    Parameters
+    ----------
+    theta : float
+        Deflection [rad].
+    law : ndarray, shape (6,)
+        ``law_constants`` of the NSEE.
+
+    Returns
+    -------
+    float
+        The torque [N m].
+    """
+    s = math.sin(theta / 2)
+    s2 = s * s
+    l_s = math.sqrt(law[1] + law[2] * s2)
+    return law[0] * s2 * math.sin(theta) / (l_s * (l_s + law[3]))
+
+
+@njit(cache=True, inline="always")
+def compiled_stiffness(theta, law):
+    """Eq. (kns) compiled: NSEE.stiffness at one deflection, operation for operation.
+
+    Parameters
+    ----------
+    theta : float
+        Deflection [rad].
+    law : ndarray, shape (6,)
+        ``law_constants`` of the NSEE.
+
+    Returns
+    -------
+    float
+        The stiffness [N m/rad].
+    """
+    s = math.sin(theta / 2)
+    s2 = law[2] * (s * s)
+    l_s = math.sqrt(law[1] + s2)
+    stretch = s2 / (l_s + law[3])
+    sn = math.sin(theta)
+    return law[4] * (math.cos(theta) * stretch / l_s + law[5] * (sn * sn) / math.pow(l_s, 3.0))
+
+
+def compiled_law(nsee):
+    """pipeline.model.elastic_element.law_constants of an NSEE, the loops' law; None for any other law (numpy's path).
+
+    Parameters
+    ----------
+    nsee : pipeline.model.elastic_element.NSEE, or any object with the NSEE's laws
+
+    Returns
+    -------
+    ndarray, shape (6,), or None
+    """
+    return _law_constants(nsee) if isinstance(nsee, NSEE) else None
+
+
+@lru_cache(maxsize=64)
+def _law_constants(nsee):
+    return law_constants(nsee)

@@ -14,7 +14,7 @@ numba compiles them once per machine, cached beside this file.
 Shared parameters
 -----------------
 law : ndarray, shape (6,)
-    pipeline.solvers.simulation_kernel.law_constants of the NSEE.
+    pipeline.model.elastic_element.law_constants of the NSEE.
 X : ndarray, shape (n, 2H)
     (a_1, b_1, a_3, b_3, ...) [rad] of n orbits, one per row.
 E : ndarray, shape (samples, 2H)
@@ -23,137 +23,11 @@ E : ndarray, shape (samples, 2H)
 """
 
 import math
-from functools import lru_cache
 
 import numpy as np
 from numba import njit
 
-from pipeline.model.elastic_element import NSEE
-from pipeline.solvers.simulation_kernel import _exact_stiffness, _exact_torque, law_constants
-
-# Integrands of the DF trapezoid (df_trapezoid's ``integrand``).
-EXACT_TORQUE, EXACT_STIFFNESS_MOMENT, MACLAURIN_STIFFNESS_MOMENT = 0, 1, 2
-
-
-def compiled_law(nsee):
-    """pipeline.solvers.simulation_kernel.law_constants of an NSEE, the loops' law; None for any other law (numpy's path).
-
-    Parameters
-    ----------
-    nsee : pipeline.model.elastic_element.NSEE, or any object with the NSEE's laws
-
-    Returns
-    -------
-    ndarray, shape (6,), or None
-    """
-    return _law_constants(nsee) if isinstance(nsee, NSEE) else None
-
-
-@lru_cache(maxsize=64)
-def _law_constants(nsee):
-    return law_constants(nsee)
-
-
-@njit(cache=True, inline="always")
-def _integrand(theta, integrand, law, alpha):
-    # tau(theta), or k(theta) theta: the law whose DF is T(A) = N(A) A, or the one whose DF is T'(A)
-    if integrand == EXACT_TORQUE:
-        return _exact_torque(theta, law)
-    if integrand == EXACT_STIFFNESS_MOMENT:
-        return _exact_stiffness(theta, law) * theta
-    # pipeline.model.elastic_element.NSEE.stiffness_maclaurin, operation for operation, times theta
-    t2 = theta * theta
-    return law[4] * t2 * (3 * alpha + t2) / ((alpha + t2) * (alpha + t2)) * theta
-
-
-def trapezoid_sines(max_points):
-    """sin(pi j / max_points), j = 0 .. max_points / 2: the nodes of every rule of df_trapezoid.
-
-    The rule with m nodes (a power of two below max_points, r = max_points
-    / m) uses sin(pi j / m) = the entry j r, bit for bit: pi j r and
-    max_points differ from pi j and m by the same power of two.
-
-    Parameters
-    ----------
-    max_points : int
-        The finest rule's node count, a power of two.
-
-    Returns
-    -------
-    ndarray, shape (max_points / 2 + 1,)
-    """
-    return np.sin(np.pi * np.arange(max_points // 2 + 1) / max_points)
-
-
-@njit(cache=True)
-def df_trapezoid(A, integrand, law, alpha, n_points, rtol, sines, N, status):
-    """First-harmonic DF of an NSEE law by the doubling trapezoid rule.
-
-    pipeline.model.describing_function.describing_function_numeric's trapezoid, element
-    by element: N(A) = (2 / (m A)) sum_j w_j f(pi j / m), f(phi) =
-    tau(A sin phi) sin phi on j = 1 .. m/2 (w = 2, and 1 at phi = pi/2),
-    m doubled from ``n_points`` until two successive rules agree to
-    ``rtol``. A doubling reuses the nodes it already has (every other
-    node of the finer rule), so each node is evaluated once.
-
-    Parameters
-    ----------
-    A : ndarray, shape (n,)
-        Amplitudes [rad], > 0.
-    integrand : int
-        EXACT_TORQUE (N of eq. tns), EXACT_STIFFNESS_MOMENT (the slope
-        dT/dA of the exact law) or MACLAURIN_STIFFNESS_MOMENT (that of
-        eq. mac).
-    alpha : float
-        The NSEE's alpha [rad^2] (the Maclaurin law's).
-    n_points : int
-        First node count m over the half period, a power of two.
-    rtol : float
-        Agreement required between successive rules.
-    sines : ndarray
-        trapezoid_sines(max_points): the largest node count is max_points.
-    N : ndarray, shape (n,)
-        Filled with the DF [N m/rad].
-    status : ndarray of int, shape (n,)
-        Filled with 0 (converged), 1 (not converged at max_points: the
-        caller's adaptive rule takes over) or 2 (the law is not finite on
-        [-A, A]).
-
-    Returns
-    -------
-    None
-        The results are in ``N`` and ``status``.
-    """
-    max_points = 2 * (sines.size - 1)
-    for i in range(A.size):
-        a = A[i]
-        status[i] = 0
-        # the m/2-node rule's sum: j = 1 .. m/4 at pi j / (m/2)
-        m = n_points // 2
-        stride = max_points // m
-        total = 0.0
-        for j in range(1, m // 2 + 1):
-            s = sines[j * stride]
-            total += _integrand(a * s, integrand, law, alpha) * ((1.0 if j == m // 2 else 2.0) * s)
-        coarse = 2.0 * total / (m * a)
-        while True:
-            m *= 2
-            stride = max_points // m
-            # the new (odd) nodes of the m-node rule; the even ones are the previous rule's
-            for j in range(1, m // 2 + 1, 2):
-                s = sines[j * stride]
-                total += _integrand(a * s, integrand, law, alpha) * (2.0 * s)
-            fine = 2.0 * total / (m * a)
-            if not math.isfinite(fine):
-                status[i] = 2
-                break
-            if abs(fine - coarse) <= rtol * abs(fine):
-                break
-            if m >= max_points:
-                status[i] = 1
-                break
-            coarse = fine
-        N[i] = fine
+from pipeline.model.elastic_element import compiled_stiffness, compiled_torque
 
 
 @njit(cache=True)
@@ -207,8 +81,8 @@ def aft_residual(x, omega, E, CS, orders, step, J, D, A_tau, forcing_index, law,
         theta = 0.0
         for i in range(n):
             theta += E[t, i] * x[i]
-        tau = _exact_torque(theta, law)
-        k = _exact_stiffness(theta, law)
+        tau = compiled_torque(theta, law)
+        k = compiled_stiffness(theta, law)
         for i in range(n):
             F[i] += E[t, i] * tau
         for m in range(M):
@@ -366,7 +240,7 @@ def exact_law_samples(theta, law, stiffness, out):
     """
     flat, res = theta.ravel(), out.ravel()
     for i in range(flat.size):
-        res[i] = _exact_stiffness(flat[i], law) if stiffness else _exact_torque(flat[i], law)
+        res[i] = compiled_stiffness(flat[i], law) if stiffness else compiled_torque(flat[i], law)
 
 
 @njit(cache=True)
@@ -444,10 +318,10 @@ def variational_rhs(t, y, A_tau, omega, J, D, law):
         dy/dt.
     """
     theta, v = y[0], y[1]
-    k = _exact_stiffness(theta, law)
+    k = compiled_stiffness(theta, law)
     out = np.empty(6)
     out[0] = v
-    out[1] = (A_tau * math.sin(omega * t) - D * v - _exact_torque(theta, law)) / J
+    out[1] = (A_tau * math.sin(omega * t) - D * v - compiled_torque(theta, law)) / J
     out[2], out[3] = y[4], y[5]
     out[4] = -(k * y[2] + D * y[4]) / J
     out[5] = -(k * y[3] + D * y[5]) / J

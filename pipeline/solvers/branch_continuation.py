@@ -32,6 +32,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.optimize import brentq
 
+from pipeline.model import describing_function, elastic_element
 from pipeline.model.describing_function import amplitude_from_torque
 from pipeline.solvers import arclength, balance_kernel, first_harmonic
 from pipeline.solvers.harmonic_balance import (
@@ -90,7 +91,7 @@ class Arc:
         and numpy's cost per call most of the corrector's.
         """
         p = self.p
-        law = balance_kernel.compiled_law(p.nsee)
+        law = elastic_element.compiled_law(p.nsee)
         if law is None or p.harmonics >= FFT_HARMONICS:
             return self.correct_numpy(y_pred, t)
         n = 2 * p.harmonics
@@ -264,7 +265,7 @@ def _start(cont, omega, side):
     base = cont.base
     H = MIN_HARMONICS
     x = np.zeros(2 * H)
-    law = first_harmonic.df_law(base.nsee, "exact")
+    law = describing_function.df_law(base.nsee, "exact")
     A, phi = first_harmonic.point_at_frequency(law, base.J, base.D, base.A_tau, omega, side)
     x[0], x[1] = -A * np.sin(phi), A * np.cos(phi)  # A sin(omega t - phi)
     while True:

@@ -42,6 +42,7 @@ from functools import lru_cache
 
 import numpy as np
 
+from pipeline.model import elastic_element
 from pipeline.solvers import balance_kernel
 
 HB_RTOL = 1e-6  # omitted harmonics of tau_hb, relative to A_tau
@@ -155,7 +156,7 @@ def residual(problem, x, omega):
     (ndarray, ndarray, ndarray)
         R (2H,) [N m], dR/dx (2H, 2H) and dR/domega (2H,).
     """
-    law = balance_kernel.compiled_law(problem.nsee)
+    law = elastic_element.compiled_law(problem.nsee)
     if law is None:
         return residual_numpy(problem, x, omega)
     n = 2 * problem.harmonics
@@ -285,7 +286,7 @@ def law_samples(nsee, theta, stiffness=False):
     ndarray
         The shape of ``theta``.
     """
-    law = balance_kernel.compiled_law(nsee)
+    law = elastic_element.compiled_law(nsee)
     if law is None:
         return nsee.stiffness(theta) if stiffness else nsee.torque(theta)
     theta = np.ascontiguousarray(theta, dtype=float)

@@ -16,6 +16,7 @@ import warnings
 import numpy as np
 from scipy.integrate import ode, solve_ivp
 
+from pipeline.model import elastic_element
 from pipeline.solvers import balance_kernel
 
 RTOL, ATOL = 1e-11, 1e-13
@@ -44,7 +45,7 @@ def monodromy(nsee, J, D, A_tau, omega, theta0, v0, periods=1):
         (theta, theta') at t = periods 2 pi / omega.
     """
 
-    law = balance_kernel.compiled_law(nsee)
+    law = elastic_element.compiled_law(nsee)
     if law is not None:  # the NSEE's law, compiled (pipeline.solvers.balance_kernel.variational_rhs)
 
         def rhs(t, y):

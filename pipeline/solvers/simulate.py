@@ -37,6 +37,7 @@ from dataclasses import dataclass
 import numba
 import numpy as np
 
+from pipeline.model import elastic_element
 from pipeline.model.describing_function import df_stiffness
 from pipeline.model.result_names import PAPER_DF
 from pipeline.solvers import linear_response, simulation_kernel
@@ -262,7 +263,7 @@ def simulate(
     if initial_state is not None:
         theta = np.broadcast_to(np.asarray(initial_state[0], dtype=float), (n,)).copy()
         v = np.broadcast_to(np.asarray(initial_state[1], dtype=float), (n,)).copy()
-    law = simulation_kernel.law_constants(nsee)
+    law = elastic_element.law_constants(nsee)
 
     out = np.full((n, len(simulation_kernel.OUTCOME_COLUMNS)), np.nan)
     flags = np.zeros((n, len(simulation_kernel.FLAG_COLUMNS)), dtype=int)

@@ -28,6 +28,8 @@ import math
 import numpy as np
 from numba import njit, prange
 
+from pipeline.model.elastic_element import compiled_stiffness, compiled_torque
+
 MAX_SUBHARMONIC = 4  # steady states repeating after up to this many input periods
 MIN_PERIODS = 3  # the window [T, 2T] of eq. (gain) and one period to compare with
 SUBHARMONIC_MIN_CHANGE = 1e-3  # a P > 1 state differs after one period by this much of its range
@@ -61,55 +63,9 @@ def _range_max(r, P):
     return out
 
 
-def law_constants(nsee):
-    """The NSEE's constants as the compiled laws take them.
-
-    Parameters
-    ----------
-    nsee : pipeline.model.elastic_element.NSEE
-
-    Returns
-    -------
-    ndarray, shape (6,)
-        (4 n k_s (R r)^2, (R - r)^2, 4 R r, R - r, n k_s R r, (R - r) R r),
-        SI, each formed as pipeline.model.elastic_element forms it.
-    """
-    R, r = nsee.R, nsee.r
-    return np.array(
-        [
-            4 * nsee.n_springs * nsee.k_s * (R * r) ** 2,
-            (R - r) ** 2,
-            4 * R * r,
-            R - r,
-            nsee.torque_scale,
-            (R - r) * R * r,
-        ]
-    )
-
-
-@njit(cache=True, inline="always")
-def _exact_torque(theta, law):
-    # eq. (tns), operation for operation as pipeline.model.elastic_element.NSEE.torque
-    s = math.sin(theta / 2)
-    s2 = s * s
-    l_s = math.sqrt(law[1] + law[2] * s2)
-    return law[0] * s2 * math.sin(theta) / (l_s * (l_s + law[3]))
-
-
-@njit(cache=True, inline="always")
-def _exact_stiffness(theta, law):
-    # eq. (kns), operation for operation as pipeline.model.elastic_element.NSEE.stiffness
-    s = math.sin(theta / 2)
-    s2 = law[2] * (s * s)
-    l_s = math.sqrt(law[1] + s2)
-    stretch = s2 / (l_s + law[3])
-    sn = math.sin(theta)
-    return law[4] * (math.cos(theta) * stretch / l_s + law[5] * (sn * sn) / math.pow(l_s, 3.0))
-
-
 @njit(cache=True, inline="always")
 def _torque(theta, physical, N, law):
-    return _exact_torque(theta, law) if physical else N * theta
+    return compiled_torque(theta, law) if physical else N * theta
 
 
 @njit(cache=True)
@@ -154,7 +110,7 @@ def _torque_stiffness(theta, physical, N, law):
     # (tau, d tau / d theta): eq. (tns) and eq. (kns) of the physical model, N theta and N of the DF model
     if not physical:
         return N * theta, N
-    return _exact_torque(theta, law), _exact_stiffness(theta, law)
+    return compiled_torque(theta, law), compiled_stiffness(theta, law)
 
 
 @njit(cache=True, inline="always")
@@ -616,9 +572,9 @@ def hill_monodromy(k, h, J, D, monodromy, threads):
 @njit(cache=True, inline="always")
 def _pid_rhs(theta, v, z, t, A, w, kp, ki, kd, J, D, law):
     # (e, theta''): u = Kp e + Ki z + Kd de/dt, de/dt = dtau_ref/dt - k_ns(theta) theta', as controller's numpy loop had it
-    tau = _exact_torque(theta, law)
+    tau = compiled_torque(theta, law)
     e = A * math.sin(w * t) - tau
-    return e, (kp * e + ki * z + kd * (A * w * math.cos(w * t) - _exact_stiffness(theta, law) * v) - D * v - tau) / J
+    return e, (kp * e + ki * z + kd * (A * w * math.cos(w * t) - compiled_stiffness(theta, law) * v) - D * v - tau) / J
 
 
 @njit(cache=True, parallel=True)
@@ -675,7 +631,7 @@ def closed_loop_cases(amplitude, omega, Kp, Ki, Kd, M, h, steps, J, D, law, out,
                 v = v + h6 * (a1 + 2 * a2 + 2 * a3 + a4)
                 z = z + h6 * (e1 + 2 * e2 + 2 * e3 + e4)
                 tk1 = tk + hi
-                tau_k = _exact_torque(theta, law)
+                tau_k = compiled_torque(theta, law)
                 if k >= last:
                     ref_k = A * math.sin(w * tk1)
                     c_acc += tau_k * math.cos(w * tk1)

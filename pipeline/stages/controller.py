@@ -39,6 +39,7 @@ import numba
 import numpy as np
 
 from pipeline.build import stage
+from pipeline.model import elastic_element
 from pipeline.model.describing_function import amplitude_from_torque, describing_function_maclaurin, scheduling_grid
 from pipeline.model.result_names import PAPER_DF
 from pipeline.solvers import simulation_kernel
@@ -139,7 +140,7 @@ def closed_loop(nsee, J, D, amplitude, omega, gains):
         M * periods,
         J,
         D,
-        simulation_kernel.law_constants(nsee),
+        elastic_element.law_constants(nsee),
         sums,
         numba.get_num_threads(),
     )

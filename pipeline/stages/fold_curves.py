@@ -5,7 +5,7 @@ torque amplitudes only. Here they are curves over A_tau, from near zero up
 to the largest params amplitude A_max:
 
 - the DF balances (df_maclaurin, df_exact): the fold curve and its cusps
-  in closed form (pipeline.solvers.first_harmonic.fold_curve, cusps), and the
+  in closed form (pipeline.solvers.df_fold_curves.fold_curve, cusps), and the
   bandwidths of first_harmonic.bandwidths at each amplitude of the grid;
 - the multi-harmonic balance of the exact model: the resonance's fold
   curve by two-parameter continuation (pipeline.solvers.two_parameter), started at
@@ -25,9 +25,11 @@ from dataclasses import replace
 import numpy as np
 
 from pipeline.build import stage
+from pipeline.model import describing_function
 from pipeline.model.describing_function import amplitude_from_torque
 from pipeline.model.result_names import BRANCH_METHODS
 from pipeline.solvers import (
+    df_fold_curves,
     first_harmonic,
     floquet,
     harmonic_balance,
@@ -232,7 +234,7 @@ def _df_bandwidths(law, J, D, a, curve):
     _, A_T, omega_0 = zero
     if first_harmonic.stability_determinant(law, J, D, np.array([A_T]), np.array([omega_0]))[0] > 0:
         return omega_0, omega_0, omega_0, "true", "found"
-    down, up = first_harmonic.folds_at(law, J, D, a, curve)
+    down, up = df_fold_curves.folds_at(law, J, D, a, curve)
     return up, down, omega_0, "false", "found" if np.isfinite(up) and np.isfinite(down) else "no_fold_curve"
 
 
@@ -247,8 +249,8 @@ def build(params, results):
     (orbits,) = stage.read_inputs(results, *READS)
     folds, zero, off = _mh_curves(params, orbits)
     # each DF balance's fold curve, once: its rows and every amplitude's folds come from it
-    df_laws = {law.name: law for law in (first_harmonic.df_law(nsee, name) for name in ("maclaurin", "exact"))}
-    df_curves = {name: first_harmonic.fold_curve(law, J, D, _df_amplitudes(law)) for name, law in df_laws.items()}
+    df_laws = {law.name: law for law in (describing_function.df_law(nsee, name) for name in ("maclaurin", "exact"))}
+    df_curves = {name: df_fold_curves.fold_curve(law, J, D, _df_amplitudes(law)) for name, law in df_laws.items()}
     rows = [r for name, law in df_laws.items() for r in _df_rows(params, law, df_curves[name])] + _mh_rows(folds)
     names = (
         "method",

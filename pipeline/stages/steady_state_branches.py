@@ -48,6 +48,7 @@ from dataclasses import replace
 import numpy as np
 
 from pipeline.build import stage
+from pipeline.model import describing_function
 from pipeline.solvers import branch_continuation, first_harmonic, floquet, harmonic_balance, orbit_measures
 
 WRITES = {
@@ -136,7 +137,7 @@ def first_harmonic_rows(params, law_name, amplitude_Nm):
     """Columns of one DF balance branch, in phase order, folds and range limits inserted."""
     J, D = params.actuator.J_act, params.actuator.D_act
     exp = params.experiment
-    law = first_harmonic.df_law(params.nsee, law_name)
+    law = describing_function.df_law(params.nsee, law_name)
     curve, folds, limits = first_harmonic.response_curve(law, J, D, amplitude_Nm)
     # a fold belongs to the piece of the point after it; a range limit closes the piece it ends, or opens the one it begins
     fold_piece = curve["piece"][np.searchsorted(curve["phi"], [f.phi for f in folds])]

@@ -44,6 +44,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from pipeline.build import stage
+from pipeline.model import describing_function
 from pipeline.model.budget import DRIFT_CHECK_DWELLS
 from pipeline.model.params import sweep_frequencies_hz
 from pipeline.model.result_names import SWEEP_DIRECTIONS, SWEEP_TRACE_COLUMNS
@@ -109,7 +110,7 @@ def start_state(params, amplitude_Nm, freq_hz, direction):
     key.
     """
     J, D = params.actuator.J_act, params.actuator.D_act
-    law = first_harmonic.df_law(params.nsee, "exact")
+    law = describing_function.df_law(params.nsee, "exact")
     omega = 2 * np.pi * freq_hz
     try:
         A, phi = first_harmonic.point_at_frequency(

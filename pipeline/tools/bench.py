@@ -38,6 +38,7 @@ from scipy.integrate import quad
 from scipy.optimize import brentq
 
 from pipeline.build.stage import parse_args
+from pipeline.model import describing_function
 from pipeline.model.describing_function import amplitude_from_torque, describing_function_numeric, df_stiffness
 from pipeline.model.params import load_or_exit, sweep_frequencies_hz
 from pipeline.model.result_names import DF_STIFFNESS, INVERSIONS, PAPER_DF
@@ -306,7 +307,7 @@ def bench_balances(params):
         diff,
         "relative",
     )
-    law = first_harmonic.df_law(params.nsee, "exact")
+    law = describing_function.df_law(params.nsee, "exact")
     A = np.geomspace(1e-3, 1.0, BATCH // 10) * law.A_max
     torque = params.nsee.law("exact")
     N, ours_s = _time(lambda: [law.N(A[i : i + 8]) for i in range(0, A.size, 8)])  # the root finders' small batches
@@ -378,7 +379,7 @@ def bench_continuation(params):
         _branch_difference(ours, ref),
         "Hz",
     )
-    law = first_harmonic.df_law(params.nsee, "exact")
+    law = describing_function.df_law(params.nsee, "exact")
     first_harmonic.response_curve(law, J, D, amplitude)  # its kernels loaded: not timed
     (curve, folds, _), ours_s = _time(lambda: first_harmonic.response_curve(law, J, D, amplitude))
     along = first_harmonic._amplitudes_along

@@ -17,7 +17,7 @@ import sys
 
 import numpy as np
 
-from pipeline.model import budget
+from pipeline.model import budget, describing_function
 from pipeline.model.params import all_sweep_frequencies_hz, load_or_exit, sweep_frequencies_hz
 from pipeline.solvers import first_harmonic
 
@@ -31,7 +31,7 @@ def frequencies_that_matter(params, amplitude_Nm):
     torque-peak deflection). Absent where the balance has none.
     """
     J, D = params.actuator.J_act, params.actuator.D_act
-    law = first_harmonic.df_law(params.nsee, "exact")
+    law = describing_function.df_law(params.nsee, "exact")
     _, folds, limits = first_harmonic.response_curve(law, J, D, amplitude_Nm)
     out = {}
     down = [f for f in folds if f.kind == "jump_down"]

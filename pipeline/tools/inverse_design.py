@@ -39,7 +39,7 @@ from pathlib import Path
 import numpy as np
 from scipy.optimize import minimize
 
-from pipeline.model.describing_function import amplitude_from_torque, describing_function
+from pipeline.model.describing_function import amplitude_from_torque, describing_function, df_law
 from pipeline.model.elastic_element import NSEE
 from pipeline.model.params import MM, N_PER_MM, ParamsError, load, parse
 from pipeline.solvers import first_harmonic
@@ -83,7 +83,7 @@ def _unit(R, r):
 
 def _meets(K, R, r, req, J, D, law_name, points):
     nsee = NSEE(1, K, R, r)
-    law = first_harmonic.df_law(nsee, law_name)
+    law = df_law(nsee, law_name)
     for a, f in req.targets:
         if a >= nsee.max_static_torque:
             return False
@@ -174,7 +174,7 @@ def _springs(K, R, r, req, J, D):
             continue
         k = max(k, req.k_s[0]) if not req.catalogue else k
         nsee = NSEE(n, k, R, r)
-        law = first_harmonic.df_law(nsee, "exact")
+        law = df_law(nsee, "exact")
         bw = tuple(first_harmonic.bandwidths(law, J, D, a)[0] / (2 * np.pi) for a, _ in req.targets)
         theta = float(amplitude_from_torque(nsee.law("exact"), np.array([req.tau_max]))[0])
         out.append(Design(n, k, R, r, compliance(nsee, req.tau_min), bw, theta))
