@@ -403,6 +403,7 @@ NUMERICAL_CORE = (
     "solvers/orbit_measures",
     "solvers/floquet",
     "solvers/crossings",
+    "solvers/torque_control",
     "solvers/oracles",
 )
 

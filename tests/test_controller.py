@@ -5,6 +5,7 @@ import pytest
 from scipy.integrate import solve_ivp
 
 from pipeline.build.stage import read_csv
+from pipeline.solvers import torque_control
 from pipeline.stages import controller
 
 control = pytest.importorskip("control")
@@ -14,7 +15,7 @@ def test_pole_placement_puts_every_frozen_loop_at_the_design_poles(paper):
     J, D = paper.actuator.J_act, paper.actuator.D_act
     w, zeta = 2 * np.pi * 30, 0.7
     for N in (6.0, 36.6, 200.0):
-        Kp, Ki, Kd = controller.pid_gains(N, J, D, w, zeta)
+        Kp, Ki, Kd = torque_control.pid_gains(N, J, D, w, zeta)
         C = control.tf([Kd, Kp, Ki], [1, 0])
         P = control.tf([N], [J, D, N])
         poles = control.feedback(C * P, 1).poles()
@@ -32,7 +33,7 @@ def _control_margins(N, J, D, gains):
 def _check_margins(paper, N, gains):
     J, D = paper.actuator.J_act, paper.actuator.D_act
     gm, pm = _control_margins(N, J, D, gains)
-    ours = controller.stability_margins(N, J, D, gains)
+    ours = torque_control.stability_margins(N, J, D, gains)
     assert ours[1] == (np.inf if not np.isfinite(pm) else pytest.approx(pm, rel=1e-6, abs=1e-9))
     assert ours[0] == (np.inf if not np.isfinite(gm) else pytest.approx(gm, abs=1e-6))
 
@@ -56,7 +57,7 @@ def test_margins_match_python_control_over_designs_and_their_detuning(paper):
     for f_c in (5.0, 30.0, 120.0):
         for zeta in (0.4, 0.7, 1.2):
             for N_design in (2.0, 20.0, 300.0):
-                gains = controller.pid_gains(N_design, J, D, 2 * np.pi * f_c, zeta)
+                gains = torque_control.pid_gains(N_design, J, D, 2 * np.pi * f_c, zeta)
                 for N in (1.0, 6.0, 36.6, 400.0):
                     _check_margins(paper, N, gains)
 
@@ -66,11 +67,11 @@ def test_closed_loop_on_the_exact_model_matches_solve_ivp(paper):
     nsee, J, D = paper.nsee, paper.actuator.J_act, paper.actuator.D_act
     amp, f = np.array([15.0, 1.0]), np.array([10.0, 20.0])
     gains = [np.array([10.6384, 68.3395]), np.array([914.08, 5445.91]), np.array([0.0590141, 0.351595])]
-    g, ph, err = controller.closed_loop(nsee, J, D, amp, 2 * np.pi * f, gains)
+    g, ph, err = torque_control.closed_loop(nsee, J, D, amp, 2 * np.pi * f, gains)
     for i in range(2):
         Kp, Ki, Kd = (k[i] for k in gains)
         w, T = 2 * np.pi * f[i], 1 / f[i]
-        periods = max(controller.CONTROL_PERIODS, int(np.ceil(controller.CONTROL_MIN_TIME_S / T)))
+        periods = max(torque_control.CONTROL_PERIODS, int(np.ceil(torque_control.CONTROL_MIN_TIME_S / T)))
 
         def rhs(t, y):
             th, v, z = y

@@ -22,11 +22,12 @@ from dataclasses import replace
 
 import numba
 import numpy as np
+from numba import njit, prange
 from scipy.optimize import brentq
 
-from pipeline.solvers import simulation_kernel
 from pipeline.solvers.harmonic_balance import law_samples, solve_fixed_frequency, time_samples
 from pipeline.solvers.simulate import fastest_natural_frequency, steps_per_period
+from pipeline.solvers.simulation_kernel import hill_step
 
 
 def critical_crossing(problem, X, omega):
@@ -155,6 +156,42 @@ def floquet_multipliers(problem, X, omega):
         k = np.concatenate([k, k[:, :1]], axis=1)
         h = 2 * np.pi / omega[sel] / m
         monodromy = np.empty((sel.size, 2, 2))
-        simulation_kernel.hill_monodromy(k, h, J, D, monodromy, numba.get_num_threads())
+        hill_monodromy(k, h, J, D, monodromy, numba.get_num_threads())
         mu[sel] = np.linalg.eigvals(monodromy)
     return mu
+
+
+@njit(cache=True, parallel=True)
+def hill_monodromy(k, h, J, D, monodromy, threads):
+    """Monodromy matrices of Hill's equation J d'' + D d' + k(t) d = 0 over one period.
+
+    Classical RK4 (rk4.rk4_step's stages) over m steps of ``h`` from the two
+    unit initial states; the Floquet multipliers of pipeline.solvers.harmonic_balance.
+
+    Parameters
+    ----------
+    k : ndarray, shape (n, 2 m + 1)
+        The tangent stiffness [N m/rad] along each orbit at every half step.
+    h : ndarray, shape (n,)
+        Step [s] of each orbit.
+    J, D : float
+        Inertia [kg m^2] and damping [N m s/rad].
+    monodromy : ndarray, shape (n, 2, 2)
+        Filled with each orbit's monodromy, rows (d, d'), a column per start.
+    threads : int
+        Threads to split the orbits over.
+
+    Returns
+    -------
+    None
+        The matrices are in ``monodromy``.
+    """
+    n, m = k.shape[0], (k.shape[1] - 1) // 2
+    for t in prange(threads):
+        for i in range(t, n, threads):
+            for col in range(2):
+                d, v = (1.0, 0.0) if col == 0 else (0.0, 1.0)
+                for s in range(m):
+                    k5 = k[i, 2 * s + 1]
+                    d, v = hill_step(d, v, k[i, 2 * s], k5, k5, k[i, 2 * s + 2], h[i], J, D)
+                monodromy[i, 0, col], monodromy[i, 1, col] = d, v

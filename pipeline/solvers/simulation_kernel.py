@@ -114,8 +114,25 @@ def _torque_stiffness(theta, physical, N, law):
 
 
 @njit(cache=True, inline="always")
-def _hill_step(d, w, k1, k2, k3, k4, h, J, D):
-    """One RK4 step (rk4.rk4_step's stages) of J d'' + D d' + k d = 0 from (d, d' = w), k at the four stages."""
+def hill_step(d, w, k1, k2, k3, k4, h, J, D):
+    """One RK4 step (rk4.rk4_step's stages) of Hill's equation J d'' + D d' + k d = 0.
+
+    Parameters
+    ----------
+    d, w : float
+        The variation d and its rate d' at the step's start.
+    k1, k2, k3, k4 : float
+        The stiffness k_ns(theta(t)) [N m/rad] at the four stages.
+    h : float
+        The step [s].
+    J, D : float
+        Inertia [kg m^2] and damping [N m s/rad].
+
+    Returns
+    -------
+    (float, float)
+        d and d' at the step's end.
+    """
     h2, h6 = 0.5 * h, h / 6.0
     b1 = -(D * w + k1 * d) / J
     d2, w2 = d + h2 * w, w + h2 * b1
@@ -199,8 +216,8 @@ def _period(
         a4 = (f1 - D * v4 - t4) / J
         if jac:
             # the stages linearised (Hill's equation along them), each column (d theta, d v)
-            p00, p10 = _hill_step(p00, p10, k1, k2, k3, k4, h, J, D)
-            p01, p11 = _hill_step(p01, p11, k1, k2, k3, k4, h, J, D)
+            p00, p10 = hill_step(p00, p10, k1, k2, k3, k4, h, J, D)
+            p01, p11 = hill_step(p01, p11, k1, k2, k3, k4, h, J, D)
         q = q + h6 * (t1 * t1 + 2 * (t2 * t2) + 2 * (t3 * t3) + t4 * t4)
         qm = qm + h6 * (theta + 2 * th2 + 2 * th3 + th4)
         theta = theta + h6 * (v + 2 * v2 + 2 * v3 + v4)
@@ -531,115 +548,3 @@ def run_cases(
                 flags,
             )
     return out, flags
-
-
-@njit(cache=True, parallel=True)
-def hill_monodromy(k, h, J, D, monodromy, threads):
-    """Monodromy matrices of Hill's equation J d'' + D d' + k(t) d = 0 over one period.
-
-    Classical RK4 (rk4.rk4_step's stages) over m steps of ``h`` from the two
-    unit initial states; the Floquet multipliers of pipeline.solvers.harmonic_balance.
-
-    Parameters
-    ----------
-    k : ndarray, shape (n, 2 m + 1)
-        The tangent stiffness [N m/rad] along each orbit at every half step.
-    h : ndarray, shape (n,)
-        Step [s] of each orbit.
-    J, D : float
-        Inertia [kg m^2] and damping [N m s/rad].
-    monodromy : ndarray, shape (n, 2, 2)
-        Filled with each orbit's monodromy, rows (d, d'), a column per start.
-    threads : int
-        Threads to split the orbits over.
-
-    Returns
-    -------
-    None
-        The matrices are in ``monodromy``.
-    """
-    n, m = k.shape[0], (k.shape[1] - 1) // 2
-    for t in prange(threads):
-        for i in range(t, n, threads):
-            for col in range(2):
-                d, v = (1.0, 0.0) if col == 0 else (0.0, 1.0)
-                for s in range(m):
-                    k5 = k[i, 2 * s + 1]
-                    d, v = _hill_step(d, v, k[i, 2 * s], k5, k5, k[i, 2 * s + 2], h[i], J, D)
-                monodromy[i, 0, col], monodromy[i, 1, col] = d, v
-
-
-@njit(cache=True, inline="always")
-def _pid_rhs(theta, v, z, t, A, w, kp, ki, kd, J, D, law):
-    # (e, theta''): u = Kp e + Ki z + Kd de/dt, de/dt = dtau_ref/dt - k_ns(theta) theta', as controller's numpy loop had it
-    tau = compiled_torque(theta, law)
-    e = A * math.sin(w * t) - tau
-    return e, (kp * e + ki * z + kd * (A * w * math.cos(w * t) - compiled_stiffness(theta, law) * v) - D * v - tau) / J
-
-
-@njit(cache=True, parallel=True)
-def closed_loop_cases(amplitude, omega, Kp, Ki, Kd, M, h, steps, J, D, law, out, threads):
-    """PID torque loops on the exact model from rest: the last period's harmonics (pipeline.stages.controller).
-
-    J theta'' + D theta' + tau_ns(theta) = u, u = Kp e + Ki z + Kd (dtau_ref/dt
-    - k_ns(theta) theta'), z' = e = tau_ref - tau_ns(theta), tau_ref =
-    amplitude sin(omega t); classical RK4 (rk4.rk4_step's stages) for
-    ``steps`` steps of ``h``, the last ``M`` of them (one period) summed.
-
-    Parameters
-    ----------
-    amplitude, omega, Kp, Ki, Kd, h : ndarray, shape (n,)
-        Reference amplitude [N m], frequency [rad/s], PID gains, step [s].
-    M, steps : ndarray of int, shape (n,)
-        Steps per period, and in all.
-    J, D : float
-        Inertia [kg m^2] and damping [N m s/rad].
-    law : ndarray, shape (6,)
-        law_constants of the NSEE.
-    out : ndarray, shape (n, 4)
-        Filled with the last period's sums of tau_hb cos(omega t), tau_hb
-        sin(omega t), (tau_ref - tau_hb)^2 and tau_ref^2 at the step ends
-        (the first three NaN where the loop has overflowed).
-    threads : int
-        Threads to split the cases over.
-
-    Returns
-    -------
-    None
-        The sums are in ``out``.
-    """
-    n = amplitude.size
-    for t in prange(threads):
-        for i in range(t, n, threads):
-            A, w, kp, ki, kd, hi = amplitude[i], omega[i], Kp[i], Ki[i], Kd[i], h[i]
-            h2, h6 = 0.5 * hi, hi / 6.0
-            last = steps[i] - M[i]
-            theta, v, z = 0.0, 0.0, 0.0
-            c_acc, s_acc, e_acc, r_acc, tau_k = 0.0, 0.0, 0.0, 0.0, 0.0
-            for k in range(steps[i]):
-                tk = k * hi
-                # the four stages at t, t + h/2 (twice) and t + h
-                t1, t5, t9 = tk + 0.0 * hi, tk + 0.5 * hi, tk + 1.0 * hi
-                e1, a1 = _pid_rhs(theta, v, z, t1, A, w, kp, ki, kd, J, D, law)
-                th2, v2, z2 = theta + h2 * v, v + h2 * a1, z + h2 * e1
-                e2, a2 = _pid_rhs(th2, v2, z2, t5, A, w, kp, ki, kd, J, D, law)
-                th3, v3, z3 = theta + h2 * v2, v + h2 * a2, z + h2 * e2
-                e3, a3 = _pid_rhs(th3, v3, z3, t5, A, w, kp, ki, kd, J, D, law)
-                th4, v4, z4 = theta + hi * v3, v + hi * a3, z + hi * e3
-                e4, a4 = _pid_rhs(th4, v4, z4, t9, A, w, kp, ki, kd, J, D, law)
-                theta = theta + h6 * (v + 2 * v2 + 2 * v3 + v4)
-                v = v + h6 * (a1 + 2 * a2 + 2 * a3 + a4)
-                z = z + h6 * (e1 + 2 * e2 + 2 * e3 + e4)
-                tk1 = tk + hi
-                tau_k = compiled_torque(theta, law)
-                if k >= last:
-                    ref_k = A * math.sin(w * tk1)
-                    c_acc += tau_k * math.cos(w * tk1)
-                    s_acc += tau_k * math.sin(w * tk1)
-                    e_acc += (ref_k - tau_k) * (ref_k - tau_k)
-                    r_acc += ref_k * ref_k
-                elif not math.isfinite(tau_k):
-                    break
-            if not (math.isfinite(tau_k) and math.isfinite(c_acc) and math.isfinite(s_acc) and math.isfinite(e_acc)):
-                c_acc, s_acc, e_acc = math.nan, math.nan, math.nan  # an overflowed loop
-            out[i, 0], out[i, 1], out[i, 2], out[i, 3] = c_acc, s_acc, e_acc, r_acc

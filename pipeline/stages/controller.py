@@ -23,7 +23,7 @@ Both are simulated in closed loop on the exact nonlinear physical model
 (eq. tns), not on the DF model: J theta'' + D theta' + tau_ns(theta) = u,
 with de/dt = dtau_ref/dt - k_ns(theta) theta' (eq. kns), from rest, for
 CONTROL_PERIODS periods of tau_ref = A_ref sin(omega t) (at least
-CONTROL_MIN_TIME_S), by RK4 (pipeline.solvers.simulation_kernel). Over the last period: the closed-loop
+CONTROL_MIN_TIME_S), by RK4 (pipeline.solvers.torque_control). Over the last period: the closed-loop
 gain and phase of the first harmonic of tau_hb, and the RMS tracking error
 relative to RMS(tau_ref). The -3 dB bandwidth is where the gain first falls
 below -3 dB (interpolated in log frequency); the stability margins are
@@ -35,15 +35,12 @@ Writes ``controller.csv`` (per amplitude and controller) and
 ``controller_response.csv`` (the closed-loop frequency responses).
 """
 
-import numba
 import numpy as np
 
 from pipeline.build import stage
-from pipeline.model import elastic_element
 from pipeline.model.describing_function import amplitude_from_torque, describing_function_maclaurin, scheduling_grid
 from pipeline.model.result_names import PAPER_DF
-from pipeline.solvers import simulation_kernel
-from pipeline.solvers.simulate import RAD_PER_STEP, fastest_natural_frequency
+from pipeline.solvers.torque_control import bandwidth_3db, closed_loop, pid_gains, stability_margins
 
 WRITES = {
     "controller.csv": "per amplitude and controller (`scheduled` on A, `fixed` at one A): the PID gains, the closed-loop -3 dB bandwidth with its `bandwidth_status` (`found`, `above_range`, `below_range` of the simulated frequencies) and RMS tracking error on the exact nonlinear model, the gain and phase margins at frozen A (`inf`: no crossover), and `closed_loop` (`bounded` or `diverged`)",
@@ -51,124 +48,8 @@ WRITES = {
 }
 READS = ()
 
-CONTROL_PERIODS = 2
-CONTROL_MIN_TIME_S = 0.3  # the designed poles decay by exp(-56) in this time
 RESPONSE_POINTS = 21  # log-spaced closed-loop frequencies, w/5 .. 3 w
-DEFLECTION_MARGIN = 1.5
 CONTROLLERS = ("scheduled", "fixed")
-
-
-def pid_gains(N, J, D, omega_c, zeta):
-    """(Kp, Ki, Kd) placing the closed loop at (s + w)(s^2 + 2 zeta w s + w^2)."""
-    N = np.asarray(N, dtype=float)
-    w = omega_c
-    return J * (1 + 2 * zeta) * w**2 / N - 1, J * w**3 / N, (J * (1 + 2 * zeta) * w - D) / N
-
-
-def stability_margins(N, J, D, gains):
-    """(gain margin [dB], phase margin [deg]) of the frozen loop L(s) = C(s) P(s, A); inf if none.
-
-    L(i w) = num / den with num = N (Ki - Kd w^2 + i Kp w) and den =
-    i w (N - J w^2 + i D w). In x = w^2, |L| = 1 where the cubic
-    |num|^2 - |den|^2 vanishes, and L is real (w > 0) where the quadratic
-    Im(num conj(den)) / (-N w) does; a positive real root x is a crossover
-    at w = sqrt(x). Over its crossings, as python-control's
-    stability_margins picks them (the tests' oracle): the gain margin
-    nearest instability (smallest |log|L||, over the phase crossovers
-    where L < 0) and the phase margin of smallest magnitude.
-    """
-    Kp, Ki, Kd = (float(g) for g in gains)
-    gain_crossovers = np.sqrt(
-        _positive_real_roots(
-            [-(J**2), (N * Kd) ** 2 - D**2 + 2 * N * J, N**2 * (Kp**2 - 2 * Ki * Kd - 1), (N * Ki) ** 2]
-        )
-    )
-    phase_crossovers = np.sqrt(_positive_real_roots([Kd * J, Kp * D - Ki * J - Kd * N, Ki * N]))
-
-    def loop(w):
-        return N * (Ki - Kd * w**2 + 1j * Kp * w) / (1j * w * (N - J * w**2 + 1j * D * w))
-
-    L = loop(phase_crossovers)
-    gm = -20 * np.log10(np.abs(L[L.real < 0]))
-    pm = np.remainder(np.degrees(np.angle(loop(gain_crossovers))), 360.0) - 180.0
-    return (float(gm[np.argmin(np.abs(gm))]) if gm.size else np.inf), (
-        float(pm[np.argmin(np.abs(pm))]) if pm.size else np.inf
-    )
-
-
-def _positive_real_roots(coefficients):
-    """The positive real roots of the polynomial (highest power first; leading zeros dropped)."""
-    c = np.trim_zeros(np.asarray(coefficients, dtype=float), "f")
-    r = np.roots(c) if c.size > 1 else np.zeros(0)
-    return np.sort(r.real[(np.abs(r.imag) <= 1e-9 * np.maximum(np.abs(r), 1.0)) & (r.real > 0)])
-
-
-def closed_loop(nsee, J, D, amplitude, omega, gains):
-    """Simulate every case; (gain, phase [rad], rms error) over the last period.
-
-    Parameters
-    ----------
-    amplitude, omega : ndarray (n,)
-        Reference amplitude [N m] and frequency [rad/s].
-    gains : tuple of ndarray (n,)
-        Kp, Ki, Kd of each case.
-    """
-    Kp, Ki, Kd = (np.asarray(g, dtype=float) for g in gains)
-    n = amplitude.size
-    T = 2 * np.pi / omega
-    periods = np.maximum(CONTROL_PERIODS, np.ceil(CONTROL_MIN_TIME_S / T)).astype(int)
-    # the fastest closed-loop pole at the stiffest spring the case can reach
-    # (deflection up to DEFLECTION_MARGIN x the static one)
-    theta_s = amplitude_from_torque(nsee.law("exact"), amplitude)
-    omega_ref = np.maximum(omega, fastest_natural_frequency(nsee, J))
-    for i in range(n):
-        k = np.max(nsee.stiffness(np.linspace(0.0, min(DEFLECTION_MARGIN * theta_s[i], nsee.peak_deflection), 257)))
-        poles = np.roots([J, D + k * Kd[i], k * (1 + Kp[i]), k * Ki[i]])
-        omega_ref[i] = max(omega_ref[i], np.max(np.abs(poles)))
-    M = np.ceil(omega_ref * T / RAD_PER_STEP).astype(int)
-    sums = np.empty(
-        (n, 4)
-    )  # the RK4 loop (pipeline.solvers.simulation_kernel): last period's sums of each case's M * periods steps
-    simulation_kernel.closed_loop_cases(
-        amplitude,
-        omega,
-        Kp,
-        Ki,
-        Kd,
-        M,
-        T / M,
-        M * periods,
-        J,
-        D,
-        elastic_element.law_constants(nsee),
-        sums,
-        numba.get_num_threads(),
-    )
-    c_acc, s_acc, e_acc, r_acc = sums.T
-    # rectangle sums over the last period: exact for the periodic steady state's harmonics;
-    # a closed loop that diverged is NaN there: recorded by build(), not warned about
-    with np.errstate(over="ignore", invalid="ignore"):
-        a1, b1 = 2 * c_acc / M, 2 * s_acc / M  # tau_hb ~ b1 sin + a1 cos
-        return np.hypot(a1, b1) / amplitude, np.arctan2(a1, b1), np.sqrt(e_acc / r_acc)
-
-
-def bandwidth_3db(freq_hz, gain):
-    """(frequency [Hz], status): where the gain first falls below -3 dB, log-interpolated.
-
-    Status "found"; "above_range" if the gain stays at or above -3 dB over
-    every simulated frequency; "below_range" if it is below -3 dB at the
-    lowest one (NaN for both).
-    """
-    with np.errstate(divide="ignore", invalid="ignore"):
-        g = 20 * np.log10(gain)
-    below = np.flatnonzero(~(g >= -3.0))  # a diverged case (NaN) counts as below
-    if not below.size:
-        return np.nan, "above_range"
-    if below[0] == 0:
-        return np.nan, "below_range"
-    i = below[0]
-    x = np.log(freq_hz[i - 1 : i + 1])
-    return float(np.exp(np.interp(-3.0, g[i - 1 : i + 1][::-1], x[::-1]))), "found"
 
 
 def build(params):

@@ -510,11 +510,11 @@ def bench_margins(params):
     import control
 
     from pipeline.model.describing_function import scheduling_grid
-    from pipeline.stages import controller
+    from pipeline.solvers import torque_control
 
     J, D, exp = params.actuator.J_act, params.actuator.D_act, params.experiment
     _, N_grid = scheduling_grid(params.nsee, exp.torque_amplitudes_Nm)
-    K = controller.pid_gains(N_grid, J, D, 2 * np.pi * exp.control_bandwidth_Hz, exp.control_damping)
+    K = torque_control.pid_gains(N_grid, J, D, 2 * np.pi * exp.control_bandwidth_Hz, exp.control_damping)
     loops = [(N, tuple(float(k[j]) for k in K)) for N in N_grid for j in range(N_grid.size)]
 
     def theirs(N, gains):
@@ -522,7 +522,7 @@ def bench_margins(params):
         gm, pm, *_ = control.stability_margins(control.tf([Kd, Kp, Ki], [1, 0]) * control.tf([N], [J, D, N]))
         return (20 * np.log10(gm) if np.isfinite(gm) else np.inf), (pm if np.isfinite(pm) else np.inf)
 
-    ours, ours_s = _time(lambda: [controller.stability_margins(N, J, D, g) for N, g in loops])
+    ours, ours_s = _time(lambda: [torque_control.stability_margins(N, J, D, g) for N, g in loops])
     ref, ref_s = _time(lambda: [theirs(N, g) for N, g in loops])
     a, b = np.array(ours), np.array(ref)
     finite = np.isfinite(a)
