@@ -37,8 +37,8 @@ from pipeline.solvers.bandwidth import STATUSES
 from pipeline.solvers.crossings import CROSSING_STATUSES
 from pipeline.solvers.harmonic_balance import HB_RTOL
 from pipeline.solvers.simulate import CASE_STATUSES
+from pipeline.solvers.stepped_sweep import START_STATES
 from pipeline.stages.steady_state_branches import PIECE_ENDS, RESIDUAL_TOL
-from pipeline.stages.stepped_sweeps import START_STATES
 
 IN_PROCESS = [
     f"regression:{name}"

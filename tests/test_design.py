@@ -17,7 +17,7 @@ from pipeline.model.params import load
 from pipeline.model.result_names import PAPER_DF
 from pipeline.solvers import first_harmonic
 from pipeline.solvers.simulate import simulate
-from pipeline.stages.stepped_sweeps import start_state
+from pipeline.solvers.stepped_sweep import start_state
 from pipeline.tools import inverse_design
 
 control = pytest.importorskip("control")

@@ -47,7 +47,7 @@ BUILD_MULTIPLE = 3.0
 # Dwells a stepped sweep may add while it locates its jumps (bisection to the fine step).
 LOCATED_JUMPS = 4
 # An up-sweep that ends drifting is continued at the top frequency for this many
-# maximal dwells (pipeline.stages.stepped_sweeps.drift_check); priced with the stepped sweep.
+# maximal dwells (pipeline.solvers.stepped_sweep.drift_check); priced with the stepped sweep.
 DRIFT_CHECK_DWELLS = 2
 
 

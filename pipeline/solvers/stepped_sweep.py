@@ -1,73 +1,25 @@
 """Stepped up- and down-sweeps of the physical model: hysteresis in time.
 
-Beyond the paper. At each torque amplitude, one sweep goes up the sweep
-range and one comes down it, at ``stepped_sweep_step_Hz``; each frequency
-starts from the state the previous one ended in (at forcing phase 0), and
-dwells until its gain has settled: the energy of tau_hb and the mean
-deflection over three successive windows of P input periods agree to
-``stepped_sweep_settle_rtol`` (pipeline.solvers.simulate's settle_on="gain"), or for
-at most ``stepped_sweep_dwell_max_s``. A step whose energy repeats while its
-mean still moves is stopped as ``drifting``: not a steady state (nfr.md
-shows it is a transient offset that the NSEE, stiffness-free at theta = 0,
-restores only slowly). The gain and the mean, not the whole state: a state
-just past a fold leaves the old branch slowly (the saddle-node's ghost) and
-moves the gain a lot, which the test waits for.
-
-The first frequency starts on the first-harmonic balance of the exact law's
-DF there (pipeline.solvers.first_harmonic; on the branch a slow sweep from beyond
-the range would be on), not from rest: from rest, a small fast oscillation
-carries a mean offset that the NSEE, stiffness-free at theta = 0, restores
-only algebraically slowly, and the sweep would begin with a drift. Where
-that branch does not reach the first frequency inside the NSEE's static
-range, the sweep starts from rest, and ``start`` says so.
-
-When one step jumps (is_jump), the step is undone and
-tried again at half the distance, until the jump happens within one
-``stepped_sweep_refine_Hz`` step: every accepted step still starts from the
-steady state before it, and the jump's frequency is known to the fine step.
-
-As a stage, writes ``stepped_sweeps.csv`` (every accepted step),
-``stepped_jumps.csv`` (every jump), ``stepped_drift.csv`` (drift_check) and
-``stepped_sweep_traces.npy``: float32
-rows (lane, t_s, freq_Hz, tau_act_Nm, tau_hb_Nm, theta_rad,
-omega_rad_per_s) at TRACE_SAMPLES_PER_PERIOD per input period, lane = 2 i +
-(0 up, 1 down) for the i-th torque amplitude, for the rerun recording.
-
-Every lane (amplitude x direction) is one case of a single batch of
-pipeline.solvers.simulate, which restarts a lane at its next frequency as soon as
-its dwell ends (``next_run``), so lanes never wait for each other.
+Beyond the paper. ``stepped_sweeps`` runs one sweep up and one down the
+sweep range at each torque amplitude, each frequency from the state the
+previous one ended in, dwelling until the gain has settled, and halving a
+step that jumps until the jump lies within one fine step; ``start_state``
+puts a sweep's first frequency on the DF balance's branch; ``drift_check``
+continues the steps that ended drifting. pipeline.stages.hysteresis_sweeps
+says what each file holds and why the sweep is built so.
 """
 
-import io
 from dataclasses import dataclass
 
 import numpy as np
 
-from pipeline.build import stage
 from pipeline.model import describing_function
 from pipeline.model.budget import DRIFT_CHECK_DWELLS
 from pipeline.model.params import sweep_frequencies_hz
-from pipeline.model.result_names import SWEEP_DIRECTIONS, SWEEP_TRACE_COLUMNS
+from pipeline.model.result_names import SWEEP_DIRECTIONS
 from pipeline.solvers import first_harmonic
 from pipeline.solvers.crossings import is_jump
 from pipeline.solvers.simulate import case_status, simulate
-
-WRITES = {
-    (
-        "stepped_sweeps.csv",
-        "stepped_jumps.csv",
-    ): "every accepted step of the stepped up/down sweeps (gain, settled, dwell, whether it was locating a jump, `start`: `df_balance`, `rest` or `previous_step`, `deflection_max_rad`, `status` as in `fa_phs.csv`) and every jump found",
-    "stepped_drift.csv": "the smallest amplitude's up-sweep, where it ends drifting, continued at the top frequency with nothing changed: per input period the mean deflection and the gain, for nfr.md's comparison with the harmonic balance",
-    "stepped_sweep_traces.npy": "the sweeps' time traces, float32 rows (lane, t_s, freq_Hz, tau_act_Nm, tau_hb_Nm, theta_rad, omega_rad_per_s), lane = 2 i + (0 up, 1 down) for the i-th amplitude; for the recording",
-}
-READS = ()
-
-TRACE_SAMPLES_PER_PERIOD = 8
-# The sweeps run with traces at this many samples per period (their step
-# grid is a multiple of it), every RUN_SAMPLES_PER_PERIOD // TRACE_SAMPLES_PER_PERIOD-th kept.
-RUN_SAMPLES_PER_PERIOD = 16
-# Samples per period of the drift check's trace (its length: budget.DRIFT_CHECK_DWELLS dwells).
-DRIFT_SAMPLES_PER_PERIOD = 16
 
 
 @dataclass
@@ -92,6 +44,26 @@ class _Lane:
             return min(nxt, self.j_end) if self.sign > 0 else max(nxt, self.j_end)
         return self.j + self.sign * max(1, abs(self.rejected - self.j) // 2)
 
+
+# Samples per period of the drift check's trace (its length: budget.DRIFT_CHECK_DWELLS dwells).
+DRIFT_SAMPLES_PER_PERIOD = 16
+
+# The columns of stepped_sweeps' points (one row per accepted step) and jumps.
+POINT_COLUMNS = (
+    "amplitude_Nm",
+    "direction",
+    "step",
+    "freq_Hz",
+    "gain_dB",
+    "settled",
+    "steady_periods",
+    "dwell_s",
+    "locating",
+    "start",
+    "deflection_max_rad",
+    "status",
+)
+JUMP_COLUMNS = ("amplitude_Nm", "direction", "from_Hz", "to_Hz", "from_dB", "to_dB")
 
 START_STATES = {
     "df_balance": "the DF balance of the exact law at the first frequency",
@@ -162,24 +134,8 @@ def stepped_sweeps(params, samples_per_period=None):
             theta0, v0, start = start_state(params, a, f0, direction)
             lanes.append(_Lane(a, direction, j0, j1, sign, theta0, v0))
             starts.append(start)
-    points = {
-        k: []
-        for k in (
-            "amplitude_Nm",
-            "direction",
-            "step",
-            "freq_Hz",
-            "gain_dB",
-            "settled",
-            "steady_periods",
-            "dwell_s",
-            "locating",
-            "start",
-            "deflection_max_rad",
-            "status",
-        )
-    }
-    jumps = {k: [] for k in ("amplitude_Nm", "direction", "from_Hz", "to_Hz", "from_dB", "to_dB")}
+    points = {k: [] for k in POINT_COLUMNS}
+    jumps = {k: [] for k in JUMP_COLUMNS}
     trying = [lane.j for lane in lanes]  # the frequency each lane is running, in fine steps
 
     def next_run(i, outcome):
@@ -197,32 +153,9 @@ def stepped_sweeps(params, samples_per_period=None):
                 jumps, (lane.amplitude_Nm, lane.direction, freq[lane.j], freq[target], lane.gain_dB, g)
             ):
                 jumps[key].append(value)
-        dwell = outcome["periods"] / freq[target]
         lane.steps += 1
-        status = str(
-            case_status(
-                outcome["settled"],
-                outcome["steady_periods"],
-                outcome["deflection_max"],
-                params.nsee.peak_deflection,
-                outcome["drifting"],
-            )
-        )
         start = starts[i] if lane.steps == 1 else "previous_step"
-        row = (
-            lane.amplitude_Nm,
-            lane.direction,
-            lane.steps,
-            freq[target],
-            g,
-            bool(outcome["settled"]),
-            int(outcome["steady_periods"]),
-            dwell,
-            lane.rejected is not None,
-            start,
-            outcome["deflection_max"],
-            status,
-        )
+        row = _step_row(lane, freq[target], g, outcome, start, params.nsee.peak_deflection)
         for key, value in zip(points, row):
             points[key].append(value)
         lane.j, lane.gain_dB = target, g
@@ -248,33 +181,63 @@ def stepped_sweeps(params, samples_per_period=None):
         next_run=next_run,
         settle_on="gain",
     )
-    traces = None
-    if samples_per_period is not None:
-        traces = {}
-        for lane, trace in zip(lanes, res.traces):
-            # each sample's input frequency, from the accepted steps' dwell times
-            mine = [
-                k
-                for k in range(len(points["freq_Hz"]))
-                if points["amplitude_Nm"][k] == lane.amplitude_Nm and points["direction"][k] == lane.direction
-            ]
-            ends = np.cumsum([points["dwell_s"][k] for k in mine])
-            step = np.minimum(np.searchsorted(ends, trace["t_s"], side="left"), len(mine) - 1)
-            traces[(lane.amplitude_Nm, lane.direction)] = dict(
-                trace, freq_Hz=np.array([points["freq_Hz"][k] for k in mine])[step]
-            )
-    # in sweep order: by amplitude, up before down, step
+    traces = None if samples_per_period is None else _lane_traces(lanes, res.traces, points)
+    points, jumps = _in_sweep_order(points, jumps)
+    ends = {(lane.amplitude_Nm, lane.direction): (lane.theta, lane.v) for lane in lanes}
+    return points, jumps, ends, traces
+
+
+def _step_row(lane, freq_hz, gain_db, outcome, start, peak_deflection):
+    """The POINT_COLUMNS row of a lane's accepted step at freq_hz."""
+    status = case_status(
+        outcome["settled"], outcome["steady_periods"], outcome["deflection_max"], peak_deflection, outcome["drifting"]
+    )
+    return (
+        lane.amplitude_Nm,
+        lane.direction,
+        lane.steps,
+        freq_hz,
+        gain_db,
+        bool(outcome["settled"]),
+        int(outcome["steady_periods"]),
+        outcome["periods"] / freq_hz,
+        lane.rejected is not None,
+        start,
+        outcome["deflection_max"],
+        str(status),
+    )
+
+
+def _lane_traces(lanes, traces, points):
+    """{(amplitude_Nm, direction): a lane's trace, with each sample's input frequency from its steps' dwell times}."""
+    out = {}
+    for lane, trace in zip(lanes, traces):
+        mine = [
+            k
+            for k in range(len(points["freq_Hz"]))
+            if points["amplitude_Nm"][k] == lane.amplitude_Nm and points["direction"][k] == lane.direction
+        ]
+        ends = np.cumsum([points["dwell_s"][k] for k in mine])
+        step = np.minimum(np.searchsorted(ends, trace["t_s"], side="left"), len(mine) - 1)
+        out[(lane.amplitude_Nm, lane.direction)] = dict(
+            trace, freq_Hz=np.array([points["freq_Hz"][k] for k in mine])[step]
+        )
+    return out
+
+
+def _in_sweep_order(points, jumps):
+    """The steps by amplitude, up before down, step; each sweep's jumps in the order it meets them.
+
+    Lanes finish their runs in any order: the rows are sorted, not appended in order.
+    """
     rank = np.lexsort(
         (points["step"], [SWEEP_DIRECTIONS.index(d) for d in points["direction"]], points["amplitude_Nm"])
     )
     points = {k: np.array(v)[rank] for k, v in points.items()}
     jumps = {k: np.array(v) for k, v in jumps.items()}
-    # likewise, each sweep's jumps in the order it meets them (lanes finish their runs in any order)
     met = np.where(jumps["direction"] == SWEEP_DIRECTIONS[0], 1, -1) * jumps["from_Hz"]
     rank = np.lexsort((met, [SWEEP_DIRECTIONS.index(d) for d in jumps["direction"]], jumps["amplitude_Nm"]))
-    jumps = {k: v[rank] for k, v in jumps.items()}
-    ends = {(lane.amplitude_Nm, lane.direction): (lane.theta, lane.v) for lane in lanes}
-    return points, jumps, ends, traces
+    return points, {k: v[rank] for k, v in jumps.items()}
 
 
 def drift_check(params, points, ends):
@@ -327,36 +290,3 @@ def drift_check(params, points, ends):
         mean_rad=theta.mean(axis=1),
         gain_dB=20 * np.log10(np.sqrt(np.mean(tau**2, axis=1)) / (a / np.sqrt(2))),
     )
-
-
-def traces_array(params, traces):
-    """The traces as one float32 array, rows (lane, t_s, freq_Hz, ...)."""
-    blocks = []
-    for i, a in enumerate(params.experiment.torque_amplitudes_Nm):
-        for d, direction in enumerate(SWEEP_DIRECTIONS):
-            tr = traces[(a, direction)]
-            # each run starts on a period end: the kept samples stay evenly spaced
-            keep = slice(None, None, RUN_SAMPLES_PER_PERIOD // TRACE_SAMPLES_PER_PERIOD)
-            blocks.append(
-                np.column_stack([np.full(tr["t_s"][keep].size, 2 * i + d)] + [tr[k][keep] for k in SWEEP_TRACE_COLUMNS])
-            )
-    return np.concatenate(blocks).astype(np.float32)
-
-
-def build(params):
-    points, jumps, ends, traces = stepped_sweeps(params, RUN_SAMPLES_PER_PERIOD)
-    drift = drift_check(params, points, ends)
-    points["settled"] = np.where(points["settled"], "true", "false")
-    points["locating"] = np.where(points["locating"], "true", "false")
-    buffer = io.BytesIO()
-    np.save(buffer, traces_array(params, traces), allow_pickle=False)
-    return {
-        "stepped_sweeps.csv": stage.csv_text(points),
-        "stepped_jumps.csv": stage.csv_text(jumps),
-        "stepped_sweep_traces.npy": buffer.getvalue(),
-        "stepped_drift.csv": stage.csv_text(drift),
-    }
-
-
-if __name__ == "__main__":
-    stage.main(build)
