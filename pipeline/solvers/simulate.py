@@ -285,43 +285,8 @@ def simulate(
     # Rounds: every pending run goes to the kernel at once; a case that
     # next_run restarts runs in the next round (its own runs stay in order).
     while pending.size:
-        Mc = steps_per_period(omega[pending], omega_nat[pending], spp[pending])
-        hc = 2 * np.pi / omega[pending] / Mc
-        every = Mc // spp[pending] if record else np.zeros(pending.size, dtype=int)
-        periods_max = np.maximum(2, np.ceil(t_max[pending] / (Mc * hc)).astype(int) + 1)
-        buffer = np.zeros(
-            (
-                pending.size,
-                int(np.max(periods_max * spp[pending])) if record else 0,
-                len(simulation_kernel.SAMPLE_COLUMNS),
-            )
-        )
-        out_c, flags_c = (
-            np.full((pending.size, out.shape[1]), np.nan),
-            np.zeros((pending.size, flags.shape[1]), dtype=np.int64),
-        )
-        simulation_kernel.run_cases(
-            physical[pending],
-            N[pending],
-            A_tau[pending],
-            Mc,
-            hc,
-            t_max[pending],
-            theta[pending],
-            v[pending],
-            J,
-            D,
-            law,
-            settle_on == "gain",
-            float(settle_rtol),
-            shoot[pending],
-            every,
-            t_start[pending],
-            buffer,
-            out_c,
-            flags_c,
-            numba.get_num_threads(),
-        )
+        cases = _Cases(physical, N, A_tau, omega, omega_nat, spp, t_max, theta, v, shoot, t_start)
+        Mc, hc, buffer, out_c, flags_c = _run_round(cases, pending, J, D, law, settle_on == "gain", settle_rtol, record)
         out[pending], flags[pending] = out_c, flags_c
         again = []
         for c, i in enumerate(pending):
@@ -329,17 +294,7 @@ def simulate(
                 samples[i].append(buffer[c, : flags_c[c, 3]])
             if next_run is None:
                 continue
-            outcome = dict(
-                gain_steady=out_c[c, 1],
-                settled=flags_c[c, 0] > 0,
-                steady_periods=flags_c[c, 0],
-                periods=flags_c[c, 1],
-                theta=out_c[c, 2],
-                v=out_c[c, 3],
-                deflection_max=out_c[c, 4],
-                drifting=bool(flags_c[c, 2]),
-            )
-            nxt = next_run(i, outcome)
+            nxt = next_run(i, _outcome(out_c[c], flags_c[c]))
             if nxt is None:
                 continue
             omega[i], t_max[i], theta[i], v[i], keep = nxt
@@ -407,4 +362,75 @@ def run_both_models(params, torque_amplitude_Nm, freq_hz, samples_per_period, sh
         shoot=np.concatenate(
             [np.broadcast_to(np.asarray(shoot, dtype=bool), A_tau.shape), np.zeros(A_tau.size, dtype=bool)]
         ),  # the DF runs wait, as the sweep's closed form does
+    )
+
+
+@dataclass(frozen=True)
+class _Cases:
+    """The per-case arrays of a batch, shape (n,) each, as simulate holds them (the round's runs index them)."""
+
+    physical: np.ndarray
+    N: np.ndarray
+    A_tau: np.ndarray
+    omega: np.ndarray
+    omega_nat: np.ndarray
+    samples_per_period: np.ndarray
+    t_max: np.ndarray
+    theta: np.ndarray
+    v: np.ndarray
+    shoot: np.ndarray
+    t_start: np.ndarray
+
+
+def _run_round(cases, pending, J, D, law, on_gain, settle_rtol, record):
+    """One round of runs: the cases ``pending`` through the compiled loop at once.
+
+    Returns (M, h, trace buffer, outcomes, flags) of the round's runs, in
+    ``pending``'s order (simulation_kernel's OUTCOME_COLUMNS, FLAG_COLUMNS).
+    """
+    spp = cases.samples_per_period[pending]
+    Mc = steps_per_period(cases.omega[pending], cases.omega_nat[pending], spp)
+    hc = 2 * np.pi / cases.omega[pending] / Mc
+    every = Mc // spp if record else np.zeros(pending.size, dtype=int)
+    periods_max = np.maximum(2, np.ceil(cases.t_max[pending] / (Mc * hc)).astype(int) + 1)
+    rows = int(np.max(periods_max * spp)) if record else 0
+    buffer = np.zeros((pending.size, rows, len(simulation_kernel.SAMPLE_COLUMNS)))
+    out_c = np.full((pending.size, len(simulation_kernel.OUTCOME_COLUMNS)), np.nan)
+    flags_c = np.zeros((pending.size, len(simulation_kernel.FLAG_COLUMNS)), dtype=np.int64)
+    simulation_kernel.run_cases(
+        cases.physical[pending],
+        cases.N[pending],
+        cases.A_tau[pending],
+        Mc,
+        hc,
+        cases.t_max[pending],
+        cases.theta[pending],
+        cases.v[pending],
+        J,
+        D,
+        law,
+        on_gain,
+        float(settle_rtol),
+        cases.shoot[pending],
+        every,
+        cases.t_start[pending],
+        buffer,
+        out_c,
+        flags_c,
+        numba.get_num_threads(),
+    )
+    return Mc, hc, buffer, out_c, flags_c
+
+
+def _outcome(out, flags):
+    """What next_run is told of a stopped run: its row of outcomes and flags, by name."""
+    return dict(
+        gain_steady=out[1],
+        settled=flags[0] > 0,
+        steady_periods=flags[0],
+        periods=flags[1],
+        theta=out[2],
+        v=out[3],
+        deflection_max=out[4],
+        drifting=bool(flags[2]),
     )

@@ -138,6 +138,22 @@ def _agreement(params, branches, asym, bifurcations, points, phs, drift):
 
 
 def _report(params, amps, found, rows, branches, pieces, points, bifurcations, agreement):
+    return (
+        "\n".join(
+            _bandwidth_section(params, amps, found, rows)
+            + _outside(params, amps, found, rows, pieces)
+            + agreement
+            + _folds_section(params, amps, found)
+            + ["", _comparison(params, amps, found, rows, branches), ""]
+            + _harmonics_section(amps, found, branches)
+            + _checks_section(params, branches, points, bifurcations)
+        )
+        + "\n"
+    )
+
+
+def _bandwidth_section(params, amps, found, rows):
+    """The bandwidth at each amplitude: the table, and how far the static-A DF and Table II are from it."""
     exp = params.experiment
     L = [
         "# The steady-state frequency response: jumps, hysteresis, bandwidth",
@@ -173,9 +189,13 @@ def _report(params, amps, found, rows, branches, pieces, points, bifurcations, a
         f"Against the guaranteed bandwidth, the paper's static-A DF is off by {_span(static - g_all)} Hz and Table II's DF row by {_span(paper_df - g_all)} Hz; against the best case, by {_span(static - b_all)} Hz and {_span(paper_df - b_all)} Hz. The hysteresis band is {_span(b_all - g_all)} Hz wide (over the amplitudes where both bounds lie in the sweep range).",
         "",
     ]
-    L += _outside(params, amps, found, rows, pieces)
-    L += agreement
-    L += [
+    return L
+
+
+def _folds_section(params, amps, found):
+    """Every method's folds and jumps, and their deviation from the multi-harmonic balance's."""
+    exp = params.experiment
+    L = [
         "## Folds and jumps, every method",
         "",
         "`folds.csv`: jump-down / jump-up [Hz]. Balances: the saddle-node folds of the main resonance. Stepped sweeps: the middle of the "
@@ -209,10 +229,12 @@ def _report(params, amps, found, rows, branches, pieces, points, bifurcations, a
         "from_rest": ([found[a, "from_rest"][0][0] for a in amps], [math.nan] * len(amps)),
     }.items():
         L.append(f"- {m}: jump-down {_span(np.array(d) - ref_d)}, jump-up {_span(np.array(u) - ref_u)}")
-    L += [
-        "",
-        _comparison(params, amps, found, rows, branches),
-        "",
+    return L
+
+
+def _harmonics_section(amps, found, branches):
+    """Per amplitude: how many harmonics the orbits need, the folds away from the main resonance, the unstable runs."""
+    L = [
         "## Where the higher harmonics matter",
         "",
     ]
@@ -236,13 +258,17 @@ def _report(params, amps, found, rows, branches, pieces, points, bifurcations, a
             )
             line += f"; unstable without a fold over {_fmt(lo)}-{_fmt(hi)} Hz (a Floquet multiplier up to {mu:+.2f}: {kind})"
         L.append(line + ".")
-    L += [
+    return L + [
         "",
         'The NSEE has no stiffness at theta = 0, so below the resonance each zero crossing of theta rings: the periodic orbit carries harmonics up to the natural frequency of the stiffened spring, which the one-harmonic DF cannot represent (the paper\'s "higher frequency oscillation"). At the resonance a handful of harmonics suffice.',
         "",
-        "## Checks",
-        "",
     ]
+
+
+def _checks_section(params, branches, points, bifurcations):
+    """The residuals and statuses of every branch, the bifurcations' check and the stepped sweeps' settling."""
+    exp = params.experiment
+    L = ["## Checks", ""]
     for m in BRANCH_METHODS:
         c = select_rows(branches, method=m)
         counts = ", ".join(f"{int(np.sum(c['status'] == k))} {k}" for k in POINT_STATUSES if np.any(c["status"] == k))
@@ -266,7 +292,7 @@ def _report(params, amps, found, rows, branches, pieces, points, bifurcations, a
         L.append(
             f"- {rest} stepped sweeps started from rest: the DF balance's branch does not reach their first frequency inside the static range."
         )
-    return "\n".join(L) + "\n"
+    return L
 
 
 def _stable_runs(points, on):
