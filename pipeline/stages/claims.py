@@ -128,10 +128,14 @@ def design_claim(op, paper, steady):
 def trace_claims(params, phys, dfs):
     """Claims about Figs. phsresult and dfsresult, on the params' trace cases."""
     exp = params.experiment
-    out = []
     cases = {(a, f): _case(phys, a, f) for a, f in exp.trace_cases_Nm_Hz}
     low_f, high_f = min(f for _, f in exp.trace_cases_Nm_Hz), max(f for _, f in exp.trace_cases_Nm_Hz)
     hi, lo = max(a for a, _ in exp.trace_cases_Nm_Hz), min(a for a, _ in exp.trace_cases_Nm_Hz)
+    return [_ringing_claim(cases, hi, lo, low_f)] + _catch_up_claims(cases, hi, lo, high_f), cases, low_f
+
+
+def _ringing_claim(cases, hi, lo, low_f):
+    """Fig. phsresult (a)-(b): higher frequency oscillation at the larger torque amplitude."""
 
     def ringing(c):
         s = _steady(c)
@@ -143,29 +147,28 @@ def trace_claims(params, phys, dfs):
     a_case, b_case = cases.get((hi, low_f)), cases.get((lo, low_f))
     quote = "Comparing (a) and (b), higher frequency oscillation occurred with larger torque amplitude."
     if a_case is None or b_case is None or hi == lo:
-        out.append(
-            claim(
-                "fig:phsresult",
-                quote,
-                "not testable",
-                "the params have no pair of trace cases at two amplitudes and one frequency",
-                "",
-                "",
-            )
+        return claim(
+            "fig:phsresult",
+            quote,
+            "not testable",
+            "the params have no pair of trace cases at two amplitudes and one frequency",
+            "",
+            "",
         )
-    else:
-        (fa, ra), (fb, rb) = ringing(a_case), ringing(b_case)
-        out.append(
-            claim(
-                "fig:phsresult",
-                quote,
-                "reproduced" if fa > fb else "not reproduced",
-                f"strongest steady-state component of tau_hb above the fundamental: {fa:.1f} Hz ({100 * ra:.0f} % of the fundamental) at +-{hi:g} N m, {fb:.1f} Hz ({100 * rb:.0f} %) at +-{lo:g} N m, both at {low_f:g} Hz",
-                f"the steady state of panels (a) and (b), {low_f:g} Hz",
-                "the ringing frequency is higher at the larger amplitude",
-            )
-        )
+    (fa, ra), (fb, rb) = ringing(a_case), ringing(b_case)
+    return claim(
+        "fig:phsresult",
+        quote,
+        "reproduced" if fa > fb else "not reproduced",
+        f"strongest steady-state component of tau_hb above the fundamental: {fa:.1f} Hz ({100 * ra:.0f} % of the fundamental) at +-{hi:g} N m, {fb:.1f} Hz ({100 * rb:.0f} %) at +-{lo:g} N m, both at {low_f:g} Hz",
+        f"the steady state of panels (a) and (b), {low_f:g} Hz",
+        "the ringing frequency is higher at the larger amplitude",
+    )
 
+
+def _catch_up_claims(cases, hi, lo, high_f):
+    """Fig. phsresult (c)-(d): the output's delay and catching up at the larger amplitude, not at the smaller."""
+    out = []
     c_case, d_case = cases.get((hi, high_f)), cases.get((lo, high_f))
     quote_c = "In (c), the output torque has a delay at the beginning of the period but still catches up at the peak of input torque."
     quote_d = (
@@ -192,7 +195,7 @@ def trace_claims(params, phys, dfs):
                 "",
             )
         )
-        return out, cases, low_f
+        return out
     s = _steady(c_case)
     n = s["t_s"].size
     P = max(int(c_case["steady_periods"][0]), 1)
@@ -228,7 +231,7 @@ def trace_claims(params, phys, dfs):
             "the output's peak below the input's",
         )
     )
-    return out, cases, low_f
+    return out
 
 
 def centre_claim(cases, dfs, low_f):

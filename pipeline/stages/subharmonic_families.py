@@ -165,6 +165,12 @@ def build(params, results):
             )
             row = tables.add(dict(amplitude_Nm=a, nu=nu), row, fam)
             covered.setdefault((a, nu), []).append((row["from_Hz"], row["to_Hz"]))
+    _from_rest_families(params, tables, runs, covered, omega_range)
+    return stage.file_texts(tables.contents(*WRITES, exp.torque_amplitudes_Nm))
+
+
+def _from_rest_families(params, tables, runs, covered, omega_range):
+    """The families through the runs from rest that no family born at a period doubling covers, added to ``tables``."""
     for (a, nu), rest in runs.items():
         todo = rest[[not any(lo - 1e-9 <= f <= hi + 1e-9 for lo, hi in covered.get((a, nu), [])) for f in rest]]
         for _ in range(MAX_FAMILIES):
@@ -203,7 +209,6 @@ def build(params, results):
                     fam,
                 )
             todo = todo[~on]
-    return stage.file_texts(tables.contents(*WRITES, exp.torque_amplitudes_Nm))
 
 
 if __name__ == "__main__":

@@ -316,6 +316,15 @@ def report(params, phs, variants, chosen, cmp, amps, same_amps):
     else:
         lines.append("- The params amplitudes differ from the paper's, so the paper's rows do not apply (n/a).")
     lines += _outside(params, chosen, amps)
+    lines += _sensitivity(variants, cmp, amps, same_amps)
+    lines += _definition_tables(variants, cmp)
+    lines += ["", "## What explains the differences", ""] + _physics(phs, amps)
+    return "\n".join(lines) + "\n"
+
+
+def _sensitivity(variants, cmp, amps, same_amps):
+    """Like for like over every definition, and the best fits to the paper (a fit, not a reproduction)."""
+    lines = []
     pairs = like_for_like(variants, amps)
     paper_df = [x for x in pairs if (x["stiffness"], x["inversion"]) == PAPER_DF and np.isfinite(x["gap"])]
     best_df = [x for x in pairs if x["stiffness"] != "secant" and np.isfinite(x["gap"])]
@@ -349,7 +358,12 @@ def report(params, phs, variants, chosen, cmp, amps, same_amps):
             "",
             f"{close} of the {len(df_all)} DF combinations stay within 1 Hz of every entry of the paper's DF row, which is printed to 1 Hz; the closest one is the best of many, not evidence of what the paper ran.",
         ]
-    lines += [
+    return lines
+
+
+def _definition_tables(variants, cmp):
+    """The deviation from the paper of each gain definition, rule and grid, and of each DF variant."""
+    lines = [
         "",
         "## How much the definition matters",
         "",
@@ -384,8 +398,7 @@ def report(params, phs, variants, chosen, cmp, amps, same_amps):
             lines.append(
                 f"| {v['stiffness']} | {v['inversion']} | {_fmt(worst, 2)} | {_fmt(rms, 2)} | {_list(v['freqs'])} |"
             )
-    lines += ["", "## What explains the differences", ""] + _physics(phs, amps)
-    return "\n".join(lines) + "\n"
+    return lines
 
 
 def _outside(params, chosen, amps):
