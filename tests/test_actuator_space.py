@@ -483,7 +483,7 @@ def test_df_balance_folds_and_limits_hold_over_the_space():
         assert np.all(curve["A"] <= law.A_max)
         for f in folds:
             scale = f.omega / 1e-3
-            slope = fh._domega_dphi(law, act.J_act, act.D_act, top, np.array([f.phi - 1e-7, f.phi + 1e-7]))
+            slope = fh.domega_dphi(law, act.J_act, act.D_act, top, np.array([f.phi - 1e-7, f.phi + 1e-7]))
             assert abs(slope).max() < 1e-3 * scale  # d omega / d phi passes through 0
             assert np.sign(slope[0]) != np.sign(slope[1])
         for x in limits:

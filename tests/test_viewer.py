@@ -84,7 +84,7 @@ def shows(text, title, at_least=0.9):
 def served():
     if not RRD.is_file():
         pytest.fail(f"no recording at {RRD}: make test-viewer builds it first")
-    rerun = view._rerun()
+    rerun = view.rerun_executable()
     ports = [_free_port(), _free_port()]
     proc, why = view.serve_web(rerun, RRD, view.LOCALHOST, *ports)
     assert proc is not None, why

@@ -176,8 +176,19 @@ def stability_determinant(law, J, D, A, omega):
     return P**2 + P * (law.slope(A) - N) + (D * omega) ** 2
 
 
-def _domega_dphi(law, J, D, A_tau, phi, A=None):
-    """d omega / d phi along the curve, by implicit differentiation of h (A: the curve's amplitudes at phi, if known)."""
+def domega_dphi(law, J, D, A_tau, phi, A=None):
+    """d omega / d phi along the response curve, by implicit differentiation of h: zero at a fold.
+
+    Parameters
+    ----------
+    A : ndarray, optional
+        The curve's amplitudes at phi, where known (else found again).
+
+    Returns
+    -------
+    ndarray
+        d omega / d phi [rad/s per rad], phi's shape.
+    """
     A = amplitude_at_phase(law, J, D, A_tau, phi) if A is None else A
     s, c = np.sin(phi), np.cos(phi)
     k = J * A_tau**2 / D**2
@@ -275,13 +286,13 @@ def response_curve(law, J, D, A_tau, phi=None):
         residual=residual(law, J, D, A_tau, A, omega),
         piece=piece,
     )
-    slope = _domega_dphi(law, J, D, A_tau, phi, A)
+    slope = domega_dphi(law, J, D, A_tau, phi, A)
     folds = []
     turns = (np.sign(slope[:-1]) * np.sign(slope[1:]) < 0) & (piece[:-1] == piece[1:])
     for i in np.flatnonzero(turns):
         p = bracketed_root(
             lambda x: float(
-                _domega_dphi(
+                domega_dphi(
                     law,
                     J,
                     D,

@@ -49,7 +49,7 @@ def ssh_forward(web_port, grpc_port):
     return f"ssh -N -L {web_port}:{LOCALHOST}:{web_port} -L {grpc_port}:{LOCALHOST}:{grpc_port} {getpass.getuser()}@{socket.gethostname()}"
 
 
-def _rerun():
+def rerun_executable():
     """The rerun executable beside this interpreter (the project's venv), else on PATH."""
     beside = Path(sys.executable).with_name("rerun")
     return str(beside) if beside.exists() else shutil.which("rerun")
@@ -187,7 +187,7 @@ def main(argv=None):
     if not args.recording.is_file():
         print(f"view: no recording at {args.recording} (make all builds it)", file=sys.stderr)
         return 2
-    rerun = _rerun()
+    rerun = rerun_executable()
     if rerun is None:
         print("view: the rerun executable is not installed (make all creates .venv with it)", file=sys.stderr)
         return 1
