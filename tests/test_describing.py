@@ -86,7 +86,7 @@ def test_numeric_df_of_exact_law_against_quadrature(paper):
 @settings(max_examples=40, deadline=None)
 @given(nsee=geometries, frac=st.floats(1e-4, 1.0))
 def test_compiled_df_and_slope_are_numpys_trapezoid(nsee, frac):
-    # pipeline.model.df_trapezoid: the same rule as
+    # pipeline.model.describing_function.df_trapezoid: the same rule as
     # describing_function_numeric, node for node, summed in another order;
     # the slope dT/dA is the DF of k(theta) theta (df_law)
     A = frac * nsee.peak_deflection * np.array([1e-3, 0.1, 0.5, 1.0])

@@ -39,6 +39,11 @@ The protocol, and who may use it:
 Where a server cannot be used (not Linux; ``NSEA_FORKSERVER=0``; no private
 folder; another user's listener; or one that would not start), the client
 becomes ``python -m`` itself (exec), with the same result.
+
+Client and server are one file, longer than the others: the client runs as
+a script on ``-I -S``, with no import path to a sibling module, and the
+server is that script started again; both halves of the protocol stay
+side by side.
 """
 
 import fcntl

@@ -480,7 +480,7 @@ def df_law(nsee, law_name):
     k(theta) theta divided by nothing: it is evaluated by the same
     spectrally accurate trapezoid rule as the numerical DF
     (pipeline.model.describing_function.describing_function_numeric), compiled for the
-    NSEE's own laws (pipeline.model.df_trapezoid).
+    NSEE's own laws (pipeline.model.describing_function.df_trapezoid).
 
     Parameters
     ----------
