@@ -425,7 +425,12 @@ def _sections(doc):
 def test_the_numerical_cores_public_functions_have_numpydoc_sections(module):
     # a Returns section, and every argument under Parameters (or the module's Shared parameters)
     tree = ast.parse((REPO / "pipeline" / f"{module}.py").read_text())
-    shared = _sections(ast.get_docstring(tree)).get("Shared parameters", "")
+    doc = ast.get_docstring(tree)
+    shared = _sections(doc).get("Shared parameters", "")
+    # "Its parameters (...) are pipeline.<module>'s": that module's Shared parameters
+    for other in re.findall(r"are (pipeline\.[\w.]+)'s", " ".join(doc.split())):
+        other_doc = ast.get_docstring(ast.parse((REPO / (other.replace(".", "/") + ".py")).read_text()))
+        shared += _sections(other_doc).get("Shared parameters", "")
     functions = [n for n in tree.body if isinstance(n, ast.FunctionDef)]
     functions += [
         f

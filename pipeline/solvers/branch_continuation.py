@@ -15,16 +15,7 @@ second piece starts at the top, on the branch connected to omega -> inf,
 and runs down. Each piece records how it ended (``ends``), so
 a branch that is cut or not found is a recorded outcome, not an error.
 
-Shared parameters
------------------
-problem : Problem
-    The balance: the NSEE, J, D, A_tau and the harmonic count H.
-x : ndarray, shape (2H,)
-    One orbit's coefficients (a_1, b_1, a_3, b_3, ...) [rad].
-X : ndarray, shape (n, 2H)
-    n orbits' coefficients, one per row.
-omega : float or ndarray, shape (n,)
-    Input frequency [rad/s] (of each orbit).
+Its parameters (problem, x, X, omega) are pipeline.solvers.harmonic_balance's.
 """
 
 from dataclasses import dataclass, replace

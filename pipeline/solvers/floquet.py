@@ -6,16 +6,7 @@ J d'' + D d' + k_ns(theta(t)) d = 0 over one period, integrated by RK4 on
 the same step rule as pipeline.solvers.simulate. Their product is exp(-D T / J)
 (Liouville); the orbit is stable when both lie inside the unit circle.
 
-Shared parameters
------------------
-problem : Problem
-    The balance: the NSEE, J, D, A_tau and the harmonic count H.
-x : ndarray, shape (2H,)
-    One orbit's coefficients (a_1, b_1, a_3, b_3, ...) [rad].
-X : ndarray, shape (n, 2H)
-    n orbits' coefficients, one per row.
-omega : float or ndarray, shape (n,)
-    Input frequency [rad/s] (of each orbit).
+Its parameters (problem, x, X, omega) are pipeline.solvers.harmonic_balance's.
 """
 
 from dataclasses import replace

@@ -4,16 +4,7 @@ Each orbit is measured at its own harmonic count H (the highest odd harmonic
 with a nonzero coefficient), on the oversampled grid of the omitted-harmonic
 check (pipeline.solvers.harmonic_balance).
 
-Shared parameters
------------------
-problem : Problem
-    The balance: the NSEE, J, D, A_tau and the harmonic count H.
-x : ndarray, shape (2H,)
-    One orbit's coefficients (a_1, b_1, a_3, b_3, ...) [rad].
-X : ndarray, shape (n, 2H)
-    n orbits' coefficients, one per row.
-omega : float or ndarray, shape (n,)
-    Input frequency [rad/s] (of each orbit).
+Its parameters (problem, x, X, omega) are pipeline.solvers.harmonic_balance's.
 """
 
 from dataclasses import replace
