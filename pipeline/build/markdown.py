@@ -5,6 +5,13 @@ another report's Markdown; what two reports print alike is formatted here
 once.
 """
 
+import math
+
+
+def fixed(x, digits=2):
+    """A number in fixed point to ``digits`` decimals; "-" for one that is not finite (not found, not applicable)."""
+    return "-" if not math.isfinite(x) else f"{x:.{digits}f}"
+
 
 def table(header, rows):
     """A Markdown table: ``header`` a sequence of cells, ``rows`` sequences of cells (str() of each)."""

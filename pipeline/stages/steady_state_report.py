@@ -12,37 +12,31 @@ import math
 
 import numpy as np
 
+from pipeline.build.markdown import fixed
 from pipeline.model.describing_function import describing_function
 from pipeline.model.result_names import BRANCH_METHODS, POINT_STATUSES
-from pipeline.solvers import orbit_families
 from pipeline.solvers.bandwidth import (
     BANDWIDTH_STEP_HZ,
     FOLD_METHODS,
     SETTLED_GAP_DB,
     STATUSES,
-    every_family,
     found_all_folds,
     select_rows,
     settled_on_branches,
     torque_peak_limits,
-    under_guaranteed,
     unfolded_instability,
 )
-from pipeline.solvers.harmonic_balance import HB_RTOL
 from pipeline.solvers.simulate import CASE_STATUSES
-
-
-def _fmt(x, digits=2):
-    return "-" if not np.isfinite(x) else f"{x:.{digits}f}"
+from pipeline.stages.orbit_families_report import asymmetric_section, over_every_family_section, subharmonic_section
 
 
 def _cell(value, exp, digits=2):
     """A (value, status) pair as a table cell: the number, or where it lies."""
     x, status = value
     if status == "found":
-        return _fmt(x, digits)
+        return fixed(x, digits)
     if status == "torque_peak":
-        return f"{_fmt(x, digits)} (torque peak)" if np.isfinite(x) else "torque peak"
+        return f"{fixed(x, digits)} (torque peak)" if np.isfinite(x) else "torque peak"
     if status == "above_range":
         return f"> {exp.sweep_freq_max_Hz:g}"
     if status == "below_range":
@@ -89,7 +83,7 @@ def _agreement(params, branches, asym, bifurcations, points, phs, drift):
         counts = [
             int(np.sum(st["status"] == k)) for k in ("drifting", "subharmonic", "unsettled", "beyond_torque_peak")
         ]
-        worst = " / ".join(_fmt(max(v), 3) if v else "-" for v in gaps.values())
+        worst = " / ".join(fixed(max(v), 3) if v else "-" for v in gaps.values())
         L.append(
             f"| {a:g} | {cells[0]} | {cells[1]} | {worst} | {counts[0]} | {counts[1]} | {counts[2]} | {counts[3]} | {int(np.sum(rest['status'] == 'drifting'))} / {int(np.sum(rest['status'] == 'unsettled'))} of {rest['status'].size} |"
         )
@@ -178,7 +172,7 @@ def _bandwidth_section(params, amps, found, rows):
         band = f"{_cell(up, exp)}-{_cell(down, exp)}" if down[1] == "found" or up[1] == "found" else _cell(down, exp)
         gx, bx = r["bw"]["df_exact"]
         L.append(
-            f"| {a:g} | {_fmt(r['paper']['physical'], 0)} | {_fmt(r['paper']['describing_function'], 0)} | {_cell(_crossing_cell(r['static']), exp)} | **{_cell(g, exp)}** | {_cell(b, exp)} | {band} | {_cell(gx, exp)} / {_cell(bx, exp)} |"
+            f"| {a:g} | {fixed(r['paper']['physical'], 0)} | {fixed(r['paper']['describing_function'], 0)} | {_cell(_crossing_cell(r['static']), exp)} | **{_cell(g, exp)}** | {_cell(b, exp)} | {band} | {_cell(gx, exp)} / {_cell(bx, exp)} |"
         )
     g_all = np.array([r["bw"]["multiharmonic"][0][0] for r in rows])
     b_all = np.array([r["bw"]["multiharmonic"][1][0] for r in rows])
@@ -245,18 +239,18 @@ def _harmonics_section(amps, found, branches):
             continue
         many = hb["freq_Hz"][hb["harmonics"] >= 8]
         unstable = unfolded_instability(hb)
-        line = f"- +-{a:g} N m: up to {int(hb['harmonics'].max())} odd harmonics (at {_fmt(float(hb['freq_Hz'][np.argmax(hb['harmonics'])]))} Hz); 8 or more below {_fmt(float(many.max()) if many.size else math.nan)} Hz"
+        line = f"- +-{a:g} N m: up to {int(hb['harmonics'].max())} odd harmonics (at {fixed(float(hb['freq_Hz'][np.argmax(hb['harmonics'])]))} Hz); 8 or more below {fixed(float(many.max()) if many.size else math.nan)} Hz"
         main = [v[0] for v in found[a, "multiharmonic"] if v[1] == "found"]
         extra = [f for f in found_all_folds(hb) if not any(np.isclose(f, x) for x in main)]
         if extra:
-            line += f"; further folds at {', '.join(_fmt(f) for f in extra)} Hz: hysteresis loops of their own away from the main resonance, where the response's higher harmonics resonate"
+            line += f"; further folds at {', '.join(fixed(f) for f in extra)} Hz: hysteresis loops of their own away from the main resonance, where the response's higher harmonics resonate"
         for lo, hi, mu in unstable:
             kind = (
                 "symmetry-breaking: the orbit with half-wave symmetry gives way to one with a mean offset and even harmonics"
                 if mu > 0
                 else "period doubling"
             )
-            line += f"; unstable without a fold over {_fmt(lo)}-{_fmt(hi)} Hz (a Floquet multiplier up to {mu:+.2f}: {kind})"
+            line += f"; unstable without a fold over {fixed(lo)}-{fixed(hi)} Hz (a Floquet multiplier up to {mu:+.2f}: {kind})"
         L.append(line + ".")
     return L + [
         "",
@@ -295,171 +289,6 @@ def _checks_section(params, branches, points, bifurcations):
     return L
 
 
-def _stable_runs(points, on):
-    """The stable runs along the family of points ``on``, as "f1-f2, f3-f4" [Hz] ("none" without one)."""
-    runs = orbit_families.stable_runs(points["freq_Hz"][on], points["stable"][on] == "true")
-    return ", ".join(f"{_fmt(lo)}-{_fmt(hi)}" for lo, hi in runs) or "none"
-
-
-def _asymmetric(points, ranges, rows):
-    """The section on the asymmetric families (asymmetric.csv, asymmetric_ranges.csv)."""
-    L = ["## Asymmetric families", ""]
-    if not ranges["family"].size:
-        return L + [
-            "The symmetric orbit has no symmetry-breaking point at any amplitude: no asymmetric family is born.",
-            "",
-        ]
-    L += [
-        "Where a real Floquet multiplier of the symmetric orbit passes +1 away from a fold, orbits without its half-wave symmetry are born: a mean deflection and even harmonics. Each family is switched onto at its symmetry-breaking point (the null vector of the balance over every harmonic, in the even orders) and continued with its Floquet stability (`asymmetric.csv`) until it returns to the symmetric orbits. A family stands for two orbits, mirror images under theta(t) -> -theta(t + T/2), with the same gain and opposite means. Frequencies in Hz:",
-        "",
-        "| A_tau [N m] | family | born at | ends at | exists | stable (runs along the family) | largest mean deflection [rad] | gain [dB] | stable states below 0 dB under the guaranteed bandwidth |",
-        "|---|---|---|---|---|---|---|---|---|",
-    ]
-    guaranteed = {r["a"]: r["bw"]["multiharmonic"][0][0] for r in rows}
-    for i in range(ranges["family"].size):
-        a, k = ranges["amplitude_Nm"][i], ranges["family"][i]
-        if ranges["status"][i] == "capped":
-            continue
-        if ranges["status"][i] != "found":
-            L.append(
-                f"| {a:g} | {int(k)} | {_fmt(ranges['born_Hz'][i])} | not started: {ranges['note'][i]} | | | | | |"
-            )
-            continue
-        on = (points["amplitude_Nm"] == a) & (points["family"] == k)
-        stable = on & (points["stable"] == "true")
-        g = guaranteed.get(a, math.nan)
-        below = int(np.sum(stable & under_guaranteed(points, g)))
-        end = ranges["end"][i]
-        gap = f", {ranges['rejoin_gap_Hz'][i]:.1e} Hz from it" if end == "rejoined" else ""
-        ends = f"{_fmt(ranges['ends_Hz'][i])} ({end}{gap})"
-        stable_range = _stable_runs(points, on)
-        gains = points["gain_dB"][on]
-        L.append(
-            f"| {a:g} | {int(k)} | {_fmt(ranges['born_Hz'][i])} | {ends} | {_fmt(ranges['from_Hz'][i])}-{_fmt(ranges['to_Hz'][i])} | {stable_range} | "
-            f"{np.max(np.abs(points['mean_rad'][on])):.3g} | {_fmt(gains.min(), 1)} to {_fmt(gains.max(), 1)} | {below} |"
-        )
-    return L + [
-        "",
-        "`rejoined`: the family returns to the symmetric orbits on another of their symmetry-breaking points (the gap is between that point and the crossing extrapolated from the family's last two orbits on the pitchfork's parabola).",
-        "",
-        *capped_sentence(
-            ranges, "symmetry-breaking", "from the highest frequency down, nearest the primary resonance first"
-        ),
-    ]
-
-
-def capped_sentence(ranges, kind, order):
-    """The sentence on a ranges table's ``capped`` rows: how many points per amplitude were not continued, and the key to raise; none if there are none."""
-    capped = ranges["status"] == "capped"
-    if not capped.any():
-        return []
-    per = "; ".join(
-        f"+-{a:g} N m: {int(np.sum(capped & (ranges['amplitude_Nm'] == a)))} from {_fmt(ranges['born_Hz'][capped & (ranges['amplitude_Nm'] == a)].min())} to {_fmt(ranges['born_Hz'][capped & (ranges['amplitude_Nm'] == a)].max())} Hz"
-        for a in np.unique(ranges["amplitude_Nm"][capped])
-    )
-    return [
-        f"Not continued ({int(capped.sum())} {kind} points, status `capped`): the build budget continues at most `continuation.max_families_per_amplitude` families per amplitude, tried {order} ({per}). The families they would start are not searched: raise the key in the params file's `[continuation]` table to search them.",
-        "",
-    ]
-
-
-def _family_checks(asym, subharmonics):
-    """A line per family table: its points' statuses and largest residual and omitted harmonic."""
-    L = []
-    for name, table in (("asymmetric.csv", asym), ("subharmonics.csv", subharmonics)):
-        if not table["status"].size:
-            continue
-        counts = ", ".join(
-            f"{int(np.sum(table['status'] == k))} {k}" for k in POINT_STATUSES if np.any(table["status"] == k)
-        )
-        L.append(
-            f"- {name}: {table['status'].size} points ({counts}), largest residual {np.max(table['residual']):.1e} and omitted harmonic {np.max(table['omitted']):.1e} (relative to A_tau; `truncated`: above {HB_RTOL:g} at the largest harmonic count)."
-        )
-    return L
-
-
-def _over_every_family(rows, asym, subharmonics, asym_ranges, sub_ranges):
-    """The verdict: does the guaranteed bandwidth hold over every family found, amplitude by amplitude."""
-    L = ["## Over every family found", ""] + _family_checks(asym, subharmonics) + [""]
-    capped = int(np.sum(asym_ranges["status"] == "capped") + np.sum(sub_ranges["status"] == "capped"))
-    if capped:
-        L += [
-            f"The verdict below covers the families continued: {capped} bifurcation points were left uncontinued by `continuation.max_families_per_amplitude` (status `capped`, above), and their families could lower the guaranteed bandwidth where this does not say so.",
-            "",
-        ]
-    lowered = []
-    for r in rows:
-        f, status = every_family(r, asym, subharmonics)
-        if status == "lowered":
-            lowered.append(
-                f"+-{r['a']:g} N m: a stable asymmetric or subharmonic state below 0 dB from {_fmt(f)} Hz, under the guaranteed {_fmt(r['bw']['multiharmonic'][0][0])} Hz"
-            )
-    if lowered:
-        return L + [
-            "The guaranteed bandwidth does not hold over every family found (`every_family_Hz` in `bandwidth.csv`): "
-            + "; ".join(lowered)
-            + ". Up to those frequencies it does.",
-            "",
-        ]
-    return L + [
-        "No stable asymmetric or subharmonic state found has a gain below 0 dB under the guaranteed bandwidth, at any amplitude: the guaranteed bandwidth holds over every orbit family found (the symmetric orbit, the asymmetric families and the subharmonic families of `subharmonic_ranges.csv`). Families no time-domain run reaches and no bifurcation of these leads to are not searched.",
-        "",
-    ]
-
-
-def _subharmonics(points, ranges, rows):
-    """The section on the subharmonic families (subharmonics.csv, subharmonic_ranges.csv), and whether they move the guaranteed bandwidth."""
-    L = ["## Subharmonic families", ""]
-    if not ranges["nu"].size:
-        return L + [
-            "No orbit family doubles its period, and no run from rest settles on a subharmonic orbit: no subharmonic family was continued.",
-            "",
-        ]
-    L += [
-        "The 1:nu families, orbits repeating after nu input periods, by harmonic balance of the exact model at the base frequency omega/nu, continued in frequency through their folds, with their Floquet stability (`subharmonics.csv`): the 1:2 families born where a multiplier of the symmetric orbit or of an asymmetric family passes -1 (branch switching, as at the symmetry-breaking points), and the families through the runs from rest that settle on a subharmonic orbit no such family covers. Frequencies in Hz:",
-        "",
-        "| A_tau [N m] | nu | family | origin | exists | stable (runs along the family) | from-rest runs on it | continuation | stable states below 0 dB under the guaranteed bandwidth |",
-        "|---|---|---|---|---|---|---|---|---|",
-    ]
-    guaranteed = {r["a"]: r["bw"]["multiharmonic"][0][0] for r in rows}
-    for i in range(ranges["nu"].size):
-        a, nu = ranges["amplitude_Nm"][i], int(ranges["nu"][i])
-        on = (points["amplitude_Nm"] == a) & (points["nu"] == nu) & (points["family"] == ranges["family"][i])
-        stable = on & (points["stable"] == "true")
-        below = int(np.sum(stable & under_guaranteed(points, guaranteed.get(a, math.nan))))
-        status = ranges["status"][i]
-        origin = (
-            ranges["origin"][i].replace("period_doubling", "period doubling of the").replace("from_rest", "from rest")
-        )
-        if np.isfinite(ranges["born_Hz"][i]):
-            origin += f" at {_fmt(ranges['born_Hz'][i])}"
-        rest = (
-            f"{_fmt(ranges['from_rest_from_Hz'][i])}-{_fmt(ranges['from_rest_to_Hz'][i])}"
-            if np.isfinite(ranges["from_rest_from_Hz"][i])
-            else "none"
-        )
-        if status == "capped":
-            continue
-        if status != "found":
-            L.append(
-                f"| {a:g} | {nu} | {int(ranges['family'][i])} | {origin} | not started: {ranges['note'][i]} | | {rest} | | |"
-            )
-            continue
-        L.append(
-            f"| {a:g} | {nu} | {int(ranges['family'][i])} | {origin} | {_fmt(ranges['from_Hz'][i])}-{_fmt(ranges['to_Hz'][i])} | {_stable_runs(points, on)} | {rest} | {ranges['ends'][i]} | {below} |"
-        )
-    return L + [
-        "",
-        "A stable subharmonic state with a gain below 0 dB under the guaranteed bandwidth would lower it; the last column counts them. `rejoined`: the 1:2 family returns to the orbit it doubled at another period-doubling point; `closed`: an isola, bounded by its folds.",
-        "",
-        *capped_sentence(
-            ranges,
-            "period-doubling",
-            "the symmetric orbit's first, then each asymmetric family's, each orbit's from the highest frequency down",
-        ),
-    ]
-
-
 def _bifurcation_check(b):
     """The Checks line on bifurcations.csv: shooting against the harmonic balance's multipliers."""
     if not b["kind"].size:
@@ -489,9 +318,9 @@ def _onset(folds, curves):
         band = k["best_case_Hz"][top] - k["guaranteed_Hz"][top]
         if cusp.size:
             i = cusp[np.argmin(c["amplitude_Nm"][cusp])]
-            L.append(f"| {m} | {c['amplitude_Nm'][i]:.4g} | {c['freq_Hz'][i]:.3f} | {onset} | {_fmt(band)} |")
+            L.append(f"| {m} | {c['amplitude_Nm'][i]:.4g} | {c['freq_Hz'][i]:.3f} | {onset} | {fixed(band)} |")
         else:
-            L.append(f"| {m} | none found ({', '.join(sorted(set(c['status'])))}) | | {onset} | {_fmt(band)} |")
+            L.append(f"| {m} | none found ({', '.join(sorted(set(c['status'])))}) | | {onset} | {fixed(band)} |")
     return L + [
         "",
         "Below the 0 dB onset the gain never rises above 0 dB and falls back (`no_crossing`), or the crossing was not traced there (`above_range`, `not_traced`: `bandwidth_curves.csv`'s statuses).",
@@ -552,7 +381,7 @@ def _outside(params, amps, found, rows, pieces):
         limits = torque_peak_limits(hb)
         if limits.size:
             says.append(
-                f"the harmonic balance's steady state reaches the torque-peak deflection {peak:.3g} rad at {', '.join(_fmt(x) for x in limits)} Hz: "
+                f"the harmonic balance's steady state reaches the torque-peak deflection {peak:.3g} rad at {', '.join(fixed(x) for x in limits)} Hz: "
                 "past it the NSEE softens and the bars can snap through, so the resonance and its folds are not in the static range; "
                 "more damping, a stiffer NSEE or a smaller torque amplitude keep it inside"
             )
@@ -631,7 +460,7 @@ def _comparison(params, amps, found, rows, branches):
         )
     if np.isfinite(sweeps[0]) or np.isfinite(sweeps[1]):
         text.append(
-            f"The stepped sweeps of the time-domain model jump within {_fmt(sweeps[0])} Hz (up) and {_fmt(sweeps[1])} Hz (down) of the folds, at {params.experiment.stepped_sweep_refine_Hz:g} Hz resolution: the hysteresis is measured, not only predicted."
+            f"The stepped sweeps of the time-domain model jump within {fixed(sweeps[0])} Hz (up) and {fixed(sweeps[1])} Hz (down) of the folds, at {params.experiment.stepped_sweep_refine_Hz:g} Hz resolution: the hysteresis is measured, not only predicted."
         )
     banded = [a for a in amps if ref[a][0][1] == ref[a][1][1] == "found"]
     if banded:
@@ -669,9 +498,9 @@ def markdown(params, found, rows, tables):
     bifurcations = t["bifurcations.csv"]
     sections = (
         _agreement(params, branches, asym, bifurcations, points, t["fa_phs.csv"], t["stepped_drift.csv"])
-        + _asymmetric(asym, asym_ranges, rows)
-        + _subharmonics(subharmonics, sub_ranges, rows)
-        + _over_every_family(rows, asym, subharmonics, asym_ranges, sub_ranges)
+        + asymmetric_section(asym, asym_ranges, rows)
+        + subharmonic_section(subharmonics, sub_ranges, rows)
+        + over_every_family_section(rows, asym, subharmonics, asym_ranges, sub_ranges)
         + _onset(t["fold_curves.csv"], t["bandwidth_curves.csv"])
         + _backbones(t["backbones.csv"])
     )
