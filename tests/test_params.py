@@ -3,6 +3,7 @@
 Every rejection is one line naming the key and the value (issue 2).
 """
 
+import math
 import subprocess
 import sys
 
@@ -101,8 +102,43 @@ def test_unknown_key_is_named():
 
 
 def test_unknown_table_is_named():
-    with pytest.raises(ParamsError, match=r"unknown table \[motor\]"):
-        parse(TEXT + "\n[motor]\nKt = 1\n")
+    with pytest.raises(ParamsError, match=r"unknown table \[gearbox\]"):
+        parse(TEXT + "\n[gearbox]\nratio = 9\n")
+
+
+MOTOR = "peak_torque_Nm = 12\ncontinuous_torque_Nm = 6\n"
+
+
+@pytest.mark.parametrize(
+    "table, message",
+    [
+        (MOTOR.replace("12", "0") + "max_speed_rpm = 365", r"motor\.peak_torque_Nm = 0 must be finite and > 0"),
+        (MOTOR + "max_speed_rpm = -365", r"motor\.max_speed_rpm = -365 must be finite and > 0"),
+        (
+            MOTOR.replace("= 6", "= 13") + "max_speed_rpm = 365",
+            r"motor\.continuous_torque_Nm = 13\.0 must not exceed motor\.peak_torque_Nm = 12\.0",
+        ),
+        ("continuous_torque_Nm = 6\nmax_speed_rpm = 365", r"missing key motor\.peak_torque_Nm"),
+        (MOTOR, r"needs one speed limit: .* alone; it has neither"),
+        (MOTOR + "stall_torque_Nm = 30", r"needs one speed limit: .* alone; it has motor\.stall_torque_Nm = 30\.0$"),
+        (
+            MOTOR + "max_speed_rpm = 365\nno_load_speed_rpm = 400",
+            r"it has motor\.max_speed_rpm = 365\.0, motor\.no_load",
+        ),
+        (MOTOR + "Kt = 0.1", r"unknown key motor\.Kt = 0\.1"),
+    ],
+)
+def test_bad_motor_values_are_named(table, message):
+    with pytest.raises(ParamsError, match=r"^bad\.toml: [^\n]*" + message):
+        parse(TEXT + f"\n[motor]\n{table}\n", source="bad.toml")
+
+
+def test_a_motor_is_converted_to_si_and_none_is_unlimited(paper):
+    assert paper.motor is None
+    line = parse(TEXT + "\n[motor]\n" + MOTOR + "stall_torque_Nm = 30\nno_load_speed_rpm = 600\n").motor
+    assert (line.peak_torque, line.continuous_torque, line.stall_torque) == (12.0, 6.0, 30.0)
+    assert line.no_load_speed == pytest.approx(600 * 2 * math.pi / 60) and line.max_speed is None
+    assert parse(TEXT + "\n[motor]\n" + MOTOR + "max_speed_rpm = 60\n").motor.max_speed == pytest.approx(2 * math.pi)
 
 
 @pytest.mark.parametrize(

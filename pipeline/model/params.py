@@ -7,7 +7,9 @@ naming the file, the key and the offending value.
 A file is also priced before anything runs (pipeline.model.budget): one whose
 worst-case cost exceeds a budget is rejected the same way. The optional
 table [continuation] sets the caps of the harmonic-balance work, whose
-defaults pipeline.model.budget holds.
+defaults pipeline.model.budget holds. The optional table [motor] gives the
+drive's limits (pipeline.model.motor); without it the drive is unlimited, as
+in the paper, and the results say what it would have to deliver.
 
 ``python -m pipeline.tools.check_params FILE`` checks a file, prints it in SI and the
 frequencies that matter for it (pipeline/tools/check_params.py).
@@ -23,6 +25,7 @@ import numpy as np
 
 from pipeline.model import budget
 from pipeline.model.elastic_element import NSEE
+from pipeline.model.motor import RPM, Motor
 
 MM = 1e-3  # m per mm
 N_PER_MM = 1e3  # (N/m) per (N/mm)
@@ -126,6 +129,7 @@ class Params:
     nsee: NSEE
     experiment: Experiment
     continuation: Continuation = Continuation()
+    motor: Motor | None = None
 
 
 def _is_number(v):
@@ -208,7 +212,15 @@ OPTIONAL = {
     "continuation": {
         "max_families_per_amplitude": _check_count,
     },
+    "motor": {
+        "peak_torque_Nm": _check_positive,
+        "continuous_torque_Nm": _check_positive,
+        "stall_torque_Nm": _check_positive,
+        "no_load_speed_rpm": _check_positive,
+        "max_speed_rpm": _check_positive,
+    },
 }
+MOTOR_SPEED_FORMS = (("stall_torque_Nm", "no_load_speed_rpm"), ("max_speed_rpm",))
 
 
 def _check_tables(raw):
@@ -302,6 +314,36 @@ def _check_physics(v):
         )
 
 
+def _motor(v):
+    """The [motor] table's Motor, or None without one; its keys checked together."""
+    given = {key for key in OPTIONAL["motor"] if f"motor.{key}" in v}
+    if not given:
+        return None
+    for key in ("peak_torque_Nm", "continuous_torque_Nm"):
+        if key not in given:
+            raise ParamsError(f"missing key motor.{key} (the [motor] table needs it)")
+    peak, continuous = v["motor.peak_torque_Nm"], v["motor.continuous_torque_Nm"]
+    if continuous > peak:
+        raise ParamsError(
+            f"motor.continuous_torque_Nm = {continuous!r} must not exceed motor.peak_torque_Nm = {peak!r}"
+        )
+    forms = [form for form in MOTOR_SPEED_FORMS if given & set(form)]
+    if len(forms) != 1 or not set(forms[0]) <= given:
+        keys = ", or ".join(" with ".join(f"motor.{k}" for k in form) for form in MOTOR_SPEED_FORMS)
+        named = ", ".join(
+            f"motor.{k} = {v[f'motor.{k}']!r}" for k in sorted(given - {"peak_torque_Nm", "continuous_torque_Nm"})
+        )
+        raise ParamsError(f"[motor] needs one speed limit: {keys} alone; it has {named or 'neither'}")
+    if forms[0] == ("max_speed_rpm",):
+        return Motor(peak_torque=peak, continuous_torque=continuous, max_speed=v["motor.max_speed_rpm"] * RPM)
+    return Motor(
+        peak_torque=peak,
+        continuous_torque=continuous,
+        stall_torque=v["motor.stall_torque_Nm"],
+        no_load_speed=v["motor.no_load_speed_rpm"] * RPM,
+    )
+
+
 def _divides(step, length):
     count = length / step
     return abs(count - round(count)) <= 1e-9 * max(1.0, count)
@@ -330,6 +372,7 @@ def parse(text, source="<params>"):
         raw = tomllib.loads(text)
         v = _check_tables(raw)
         _check_physics(v)
+        motor = _motor(v)
     except tomllib.TOMLDecodeError as err:
         raise ParamsError(f"{source}: not valid TOML: {err}") from None
     except ParamsError as err:
@@ -372,7 +415,9 @@ def parse(text, source="<params>"):
         )
     except budget.OverBudget as err:
         raise ParamsError(f"{source}: {err}") from None
-    return Params(source=source, actuator=actuator, nsee=nsee, experiment=experiment, continuation=continuation)
+    return Params(
+        source=source, actuator=actuator, nsee=nsee, experiment=experiment, continuation=continuation, motor=motor
+    )
 
 
 def load(path):

@@ -1,0 +1,565 @@
+"""What the actuator can deliver at one frequency, open loop, within its drive's limits.
+
+Beyond the paper. At a fixed input frequency omega the steady states of
+
+    J theta'' + D theta' + tau_ns(theta) = A_tau sin(omega t)
+
+(eq. tns) form one curve in (orbit, A_tau): the multi-harmonic balance of
+pipeline.solvers.harmonic_balance with A_tau, not omega, as the parameter.
+``amplitude_arc`` follows it from rest (A_tau -> 0, the linear response of
+k_ns(0)) by pseudo-arclength (pipeline.solvers.arclength), so it passes
+the folds where a stiffening spring's response jumps. An orbit is stable
+where both its Floquet multipliers lie inside the unit circle
+(pipeline.solvers.floquet): the saddles between two folds are not, nor an
+orbit past a symmetry-breaking or period-doubling point (whose own
+families this arc does not follow; results/asymmetric_ranges.csv and
+subharmonic_ranges.csv say where they occur).
+
+At each orbit the drive applies tau_act = A_tau sin(omega t) at the speed
+theta'(t); ``pipeline.model.motor.Motor.usage`` is the share of each limit
+it uses. The output torque is the orbit's peak |tau_ns(theta(t))| on the
+locked output. ``deliverable`` reduces an arc to the two figures a
+designer reads (``guaranteed``: the largest output over input amplitudes
+at which every stable steady state stays within the limits, the least of
+them counted; ``best_case``: the largest output of any stable steady state
+within them), each located to the balance's tolerance where a limit binds.
+``linear_deliverable`` is the same for the linear spring k_ns(0), in
+closed form.
+
+Its parameters (problem, x, omega) are pipeline.solvers.harmonic_balance's.
+"""
+
+from dataclasses import dataclass, replace
+
+import numpy as np
+from scipy.optimize import brentq
+
+from pipeline.model.motor import LIMITS, periodic_peak
+from pipeline.solvers import arclength, first_harmonic
+from pipeline.solvers.floquet import floquet_multipliers
+from pipeline.solvers.harmonic_balance import (
+    HB_RTOL,
+    MAX_HARMONICS,
+    MIN_HARMONICS,
+    NEWTON_MAX_ITER,
+    NEWTON_TOL,
+    Problem,
+    law_samples,
+    omitted_harmonic,
+    residual,
+    solve_fixed_frequency,
+    time_samples,
+)
+
+STEP_INITIAL, STEP_MIN, STEP_MAX = 2e-2, 1e-6, 5e-2  # arclength steps, scaled units
+# a step whose tangent turns by more than this [rad] is taken again at half the length: a small
+# fold pair is not stepped over
+MAX_TURN = 0.1
+JOIN_DISTANCE = 1e-3  # scaled distance at which the resonant piece has met the first
+START_SHARE = 1e-3  # the arc starts at this share of its largest A_tau, on the linear response
+MAX_POINTS = 2000
+MEASURE_SAMPLES = 64  # time samples per period of an orbit's measures, per kept order: its peaks to about 1e-5
+END_STATUSES = {
+    "amplitude_end": "the arc reached its largest input amplitude",
+    "amplitude_start": "the arc came down to its smallest input amplitude",
+    "joined": "the resonant piece met the piece from rest",
+    "torque_peak": "the deflection reached the NSEE's torque-peak deflection, where its static range ends",
+    "stalled": "the continuation stalled (its arclength step fell below the minimum)",
+    "max_points": "the arc used its MAX_POINTS points",
+    "not_started": "the balance did not converge at the arc's first input amplitude",
+}
+
+
+# What keeps a figure from going higher, besides a limit of pipeline.model.motor.LIMITS and END_STATUSES.
+BOUNDS = {
+    "peak_torque": "the drive's peak torque",
+    "rms_torque": "the drive's continuous (RMS) torque",
+    "speed": "the drive's speed limit",
+    "coexisting": "at a larger input a coexisting steady state breaks a limit (the guaranteed figure counts the least)",
+    "fold": "the steady state folds: past it the response jumps to a state that breaks a limit or delivers less",
+    "unstable": "the steady state loses stability (a symmetry-breaking or period-doubling point; the families beyond are not followed here)",
+    "interior": "the output peaks inside the input range: more input delivers less",
+}
+
+
+@dataclass(frozen=True)
+class AmplitudeArc:
+    """Steady states at one frequency against the input amplitude, from rest.
+
+    Attributes
+    ----------
+    omega : float
+        Input frequency [rad/s].
+    A_tau : ndarray (n,)
+        Input torque amplitude [N m] of each orbit.
+    X : ndarray (n, 2H)
+        Each orbit's coefficients at the arc's final H.
+    harmonics : int
+        That H.
+    stable : ndarray of bool (n,)
+        Both Floquet multipliers inside the unit circle.
+    folds : ndarray (m,)
+        A_tau [N m] of each fold, in arc order.
+    ends : tuple of str
+        How each piece ended (END_STATUSES).
+    piece : ndarray of int (n,)
+        0 for the piece from rest, 1 for the resonant piece.
+    """
+
+    omega: float
+    A_tau: np.ndarray
+    X: np.ndarray
+    harmonics: int
+    stable: np.ndarray
+    folds: np.ndarray
+    ends: tuple
+    piece: np.ndarray
+
+    @property
+    def end(self):
+        """How the piece from rest ended."""
+        return self.ends[0]
+
+
+def _problem(nsee, J, D, A, harmonics, x_ref, omega_ref):
+    return Problem(nsee=nsee, J=J, D=D, A_tau=A, harmonics=harmonics, x_ref=x_ref, omega_ref=omega_ref)
+
+
+def _padded(x, harmonics):
+    out = np.zeros(2 * harmonics)
+    out[: x.size] = x[: 2 * harmonics]
+    return out
+
+
+class _System:
+    """The balance at fixed omega in scaled y = (x / x_ref, A_tau / A_ref): residual over A_ref."""
+
+    def __init__(self, nsee, J, D, omega, A_ref, x_ref, harmonics):
+        self.args = (nsee, J, D)
+        self.omega, self.A_ref, self.x_ref, self.harmonics = omega, A_ref, x_ref, harmonics
+
+    def problem(self, A):
+        return _problem(*self.args, A, self.harmonics, self.x_ref, self.omega)
+
+    def __call__(self, y):
+        p = self.problem(y[-1] * self.A_ref)
+        R, R_x, _ = residual(p, y[:-1] * self.x_ref, self.omega)
+        dA = np.zeros(R.size)
+        dA[p.forcing_index] = -self.A_ref  # R = G(x) - A_tau e_forcing
+        return R / self.A_ref, np.hstack([R_x * self.x_ref, dA[:, None]]) / self.A_ref
+
+    def orbit(self, y):
+        return y[:-1] * self.x_ref, y[-1] * self.A_ref
+
+
+def amplitude_arc(nsee, J, D, omega, A_max, theta_limit, law=None):
+    """The steady states at omega for A_tau up to ``A_max`` [N m] (or the torque peak).
+
+    Two pieces at most. The first from rest: A_tau -> 0 on the linear
+    response of k_ns(0), upward. The second on the resonant branch, where
+    one coexists with the first at A_max without joining it below A_max:
+    seeded at A_max by the DF balance's large-amplitude point at omega
+    (``law``: pipeline.model.describing_function.df_law of the exact law;
+    none for a law without one), solved by the harmonic balance and
+    followed down in A_tau, through its fold, until it turns back above
+    A_max, meets the first piece, or ends.
+
+    Parameters
+    ----------
+    nsee : pipeline.model.elastic_element.NSEE, or any law with ``torque`` and ``stiffness``
+    J, D : float
+        Inertia [kg m^2] and damping [N m s/rad].
+    A_max : float
+        Largest input amplitude [N m] the arc runs to.
+    theta_limit : float
+        The arc stops where the orbit's peak deflection [rad] reaches it (the torque peak).
+    law : DFLaw or None
+        The DF balance that seeds the resonant piece.
+
+    Returns
+    -------
+    AmplitudeArc
+    """
+    k0 = float(nsee.stiffness(np.zeros(1))[0])
+    H_lin = 1.0 / (k0 - J * omega**2 + 1j * D * omega)  # theta = Im(H A e^{i w t}) for the linear spring
+    system = _System(nsee, J, D, omega, A_max, max(min(A_max * abs(H_lin), theta_limit), 1e-12), MIN_HARMONICS)
+    A0 = START_SHARE * A_max
+    x0 = np.zeros(2 * MIN_HARMONICS)
+    x0[0], x0[1] = A0 * H_lin.imag, A0 * H_lin.real
+    try:
+        x0 = solve_fixed_frequency(system.problem(A0), x0, omega)
+    except (RuntimeError, np.linalg.LinAlgError):
+        empty = np.zeros(0)
+        return AmplitudeArc(
+            omega,
+            empty,
+            np.zeros((0, 2 * MIN_HARMONICS)),
+            MIN_HARMONICS,
+            empty.astype(bool),
+            empty,
+            ("not_started",),
+            empty.astype(int),
+        )
+    pieces = [_trace(system, _scaled(system, x0, A0), +1.0, theta_limit, None)]
+    seed = _resonant_seed(system, law, pieces[0][0])
+    if seed is not None:
+        pieces.append(_trace(system, seed, -1.0, theta_limit, pieces[0][0]))
+    n = 2 * system.harmonics
+    # the resonant piece reversed, so that A_tau rises along its stable part as along the first's
+    ordered = [(ys, ts) if k == 0 else (ys[::-1], [-t for t in ts[::-1]]) for k, (ys, ts, _) in enumerate(pieces)]
+    Y = np.vstack([[_grown(y, n) for y in ys] for ys, _ in ordered])
+    rising = np.concatenate([[t[-1] > 0 for t in ts] for _, ts in ordered])
+    piece = np.concatenate([np.full(len(ys), k) for k, (ys, _, _) in enumerate(pieces)])
+    A_tau = Y[:, -1] * A_max
+    X = Y[:, :-1] * system.x_ref
+    turns = np.flatnonzero((rising[1:] != rising[:-1]) & (piece[1:] == piece[:-1]))
+    multipliers = floquet_multipliers(system.problem(A_max), X, np.full(A_tau.size, omega))
+    return AmplitudeArc(
+        omega=omega,
+        A_tau=A_tau,
+        X=X,
+        harmonics=system.harmonics,
+        stable=np.max(np.abs(multipliers), axis=1) < 1.0,
+        folds=0.5 * (A_tau[turns] + A_tau[turns + 1]),
+        ends=tuple(end for _, _, end in pieces),
+        piece=piece,
+    )
+
+
+def _scaled(system, x, A):
+    return np.concatenate([x / system.x_ref, [A / system.A_ref]])
+
+
+def _resonant_seed(system, law, first):
+    """Scaled y of the resonant orbit at A_max, if one is there apart from the first piece; else None."""
+    if law is None:
+        return None
+    omega, A_max = system.omega, system.A_ref
+    try:
+        amplitude, phi = first_harmonic.point_at_frequency(law, *system.args[1:], A_max, omega, branch="low")
+    except ValueError:
+        return None
+    x = np.zeros(2 * system.harmonics)
+    # the DF balance's theta = A sin(omega t - phi): a_1 = -A sin(phi), b_1 = A cos(phi)
+    x[0], x[1] = -amplitude * np.sin(phi), amplitude * np.cos(phi)
+    try:
+        x = solve_fixed_frequency(system.problem(A_max), x, omega)
+    except (RuntimeError, np.linalg.LinAlgError):
+        return None
+    y = _scaled(system, x, A_max)
+    if min(np.linalg.norm(_grown(p, y.size - 1) - y) for p in first) < JOIN_DISTANCE:
+        return None  # the first piece's own orbit: nothing coexists there
+    return y
+
+
+def _trace(system, y, direction, theta_limit, other):
+    """Follow the arc from y, A_tau first moving in ``direction``: (points, tangents, end).
+
+    Stops at A_max, below the start share, at the torque peak, where it
+    comes within JOIN_DISTANCE of a point of ``other`` (the first piece),
+    or after MAX_POINTS.
+    """
+    A_max = system.A_ref
+    t = arclength.tangent(system, y, np.concatenate([np.zeros(y.size - 1), [direction]]))
+    points, tangents = [y], [t]
+    step, end = STEP_INITIAL, "max_points"
+    while len(points) < MAX_POINTS:
+        y_new, its = arclength.correct(system, y + step * t, t, NEWTON_TOL, NEWTON_MAX_ITER)
+        if y_new is None:
+            step /= 2
+            if step < STEP_MIN:
+                end = "stalled"
+                break
+            continue
+        x, A = system.orbit(y_new)
+        if omitted_harmonic(system.problem(A), x) > HB_RTOL and system.harmonics < MAX_HARMONICS:
+            system.harmonics = min(MAX_HARMONICS, system.harmonics + max(2, system.harmonics // 2))
+            n = 2 * system.harmonics
+            y, t = _grown(y, n), _grown(t, n)
+            points, tangents = [_grown(p, n) for p in points], [_grown(p, n) for p in tangents]
+            continue
+        t_new = arclength.tangent(system, y_new, t)
+        if np.arccos(np.clip(t_new @ t, -1.0, 1.0)) > MAX_TURN and step > STEP_MIN:
+            step /= 2
+            continue
+        if A >= A_max:
+            y_new, t_new = _at_amplitude(system, y, y_new, t_new, A_max)
+            points.append(y_new), tangents.append(t_new)
+            end = "amplitude_end"
+            break
+        if A <= START_SHARE * A_max:
+            end = "amplitude_start"
+            break
+        if _peak_deflection(system, y_new) >= theta_limit:
+            y_end = _at_deflection(system, y, y_new, theta_limit)
+            if y_end is not None:
+                points.append(y_end), tangents.append(arclength.tangent(system, y_end, t_new))
+            end = "torque_peak"
+            break
+        if other is not None and min(np.linalg.norm(_grown(p, y_new.size - 1) - y_new) for p in other) < JOIN_DISTANCE:
+            end = "joined"
+            break
+        points.append(y_new), tangents.append(t_new)
+        y, t = y_new, t_new
+        step = min(STEP_MAX, step * 1.5) if its <= 3 else step
+    return points, tangents, end
+
+
+def _grown(v, n):
+    """A scaled (x, A) vector with its coefficients zero-padded to n."""
+    return np.concatenate([_padded(v[:-1], n // 2), v[-1:]])
+
+
+def _at_amplitude(system, y_prev, y_next, t_next, A):
+    """The orbit at exactly A between two arc points (a fixed-amplitude Newton), and its tangent."""
+    s = (A / system.A_ref - y_prev[-1]) / (y_next[-1] - y_prev[-1])
+    x0 = system.orbit(y_prev + s * (y_next - y_prev))[0]
+    try:
+        x = solve_fixed_frequency(system.problem(A), x0, system.omega)
+    except (RuntimeError, np.linalg.LinAlgError):
+        return y_next, t_next
+    y = np.concatenate([x / system.x_ref, [A / system.A_ref]])
+    return y, arclength.tangent(system, y, t_next)
+
+
+def _peak_deflection(system, y):
+    x, A = system.orbit(y)
+    return float(periodic_peak(time_samples(system.problem(A), x, MEASURE_SAMPLES * 2 * system.harmonics))[0])
+
+
+def _at_deflection(system, y_prev, y_next, theta_limit):
+    """The orbit whose peak deflection is theta_limit, between two arc points (Brent on A_tau)."""
+
+    def excess(A):
+        x0 = system.orbit(y_prev)[0]
+        return (
+            _peak_deflection(
+                system,
+                np.concatenate(
+                    [solve_fixed_frequency(system.problem(A), x0, system.omega) / system.x_ref, [A / system.A_ref]]
+                ),
+            )
+            - theta_limit
+        )
+
+    lo, hi = y_prev[-1] * system.A_ref, y_next[-1] * system.A_ref
+    try:
+        if lo >= hi or excess(lo) >= 0:
+            return None
+        A = brentq(excess, lo, hi, xtol=1e-12 * hi)
+        x = solve_fixed_frequency(system.problem(A), system.orbit(y_prev)[0], system.omega)
+    except (RuntimeError, ValueError, np.linalg.LinAlgError):
+        return None
+    return np.concatenate([x / system.x_ref, [A / system.A_ref]])
+
+
+def orbit_samples(nsee, J, D, arc):
+    """tau_act, theta' and tau_ns over one period of each orbit of ``arc``, (n, samples) each.
+
+    Returns
+    -------
+    (ndarray, ndarray, ndarray)
+        The drive's torque A_tau sin(omega t) [N m], its speed theta'(t)
+        [rad/s] and the output torque tau_ns(theta(t)) [N m].
+    """
+    p = _problem(nsee, J, D, 1.0, arc.harmonics, 1.0, arc.omega)
+    samples = MEASURE_SAMPLES * 2 * arc.harmonics
+    k = np.repeat(p.orders, 2) * arc.omega
+    dX = np.empty_like(arc.X)  # d/dt (a cos + b sin) = k omega (b cos - a sin)
+    dX[:, 0::2], dX[:, 1::2] = k[0::2] * arc.X[:, 1::2], -k[1::2] * arc.X[:, 0::2]
+    theta = time_samples(p, arc.X, samples)
+    phase = 2 * np.pi * np.arange(samples) / samples
+    return arc.A_tau[:, None] * np.sin(phase), time_samples(p, dX, samples), law_samples(nsee, theta)
+
+
+@dataclass(frozen=True)
+class Deliverable:
+    """The two figures of one frequency (``deliverable``), each with what bounds it.
+
+    Attributes
+    ----------
+    guaranteed_Nm, best_case_Nm : float
+        Peak output torque [N m]: at the input amplitude where every stable
+        steady state is within the limits, the least of them; and of any
+        stable steady state within them. NaN where no orbit of the arc is.
+    guaranteed_input_Nm, best_case_input_Nm : float
+        The input amplitude A_tau [N m] of each.
+    guaranteed_limit, best_case_limit : str
+        What keeps each from going higher (BOUNDS): a name of
+        pipeline.model.motor.LIMITS, or another key of BOUNDS, or how the
+        orbit's piece ended (END_STATUSES) where it is the piece's last.
+    guaranteed_index, best_case_index : int
+        The orbit (row of the refined arc) each is read at; -1 for none.
+    arc : AmplitudeArc
+        The arc with the orbits where a limit binds added.
+    """
+
+    guaranteed_Nm: float
+    guaranteed_input_Nm: float
+    guaranteed_limit: str
+    guaranteed_index: int
+    best_case_Nm: float
+    best_case_input_Nm: float
+    best_case_limit: str
+    best_case_index: int
+    arc: AmplitudeArc
+
+
+def deliverable(nsee, J, D, arc, motor):
+    """The guaranteed and best-case output of ``arc`` within ``motor``'s limits (None: unlimited).
+
+    Where a stable segment's usage of a limit crosses 1 between two orbits,
+    the orbit at the crossing is solved for (Brent on A_tau, a
+    fixed-amplitude Newton at each trial) and added to the arc, so the
+    figures are read at the limit itself.
+
+    Returns
+    -------
+    Deliverable
+    """
+    if arc.A_tau.size == 0:
+        return Deliverable(np.nan, np.nan, arc.end, -1, np.nan, np.nan, arc.end, -1, arc)
+    if motor is not None:
+        arc = _with_crossings(nsee, J, D, arc, motor)
+    tau_act, speed, tau_out = orbit_samples(nsee, J, D, arc)
+    out = periodic_peak(tau_out)
+    use = motor.usage(tau_act, speed) if motor is not None else np.zeros((out.size, len(LIMITS)))
+    within = np.all(use <= 1.0 + 1e-9, axis=1)
+    segments = _segments(arc.stable, arc.A_tau, arc.piece)
+    g = _guaranteed(arc.A_tau, out, use, within, segments)
+    on_segment = np.zeros(out.size, bool)
+    for a, b in segments:
+        on_segment[a : b + 1] = True
+    best = np.flatnonzero(within & on_segment)
+    b = int(best[np.argmax(out[best])]) if best.size else -1
+    return Deliverable(
+        *_figures(arc, out, use, within, segments, g, guaranteed=True),
+        *_figures(arc, out, use, within, segments, b, guaranteed=False),
+        arc,
+    )
+
+
+def _figures(arc, out, use, within, segments, i, guaranteed):
+    """(output, input, limit, row) of orbit i, with what keeps it from going higher (Deliverable's *_limit)."""
+    if i < 0:
+        return np.nan, np.nan, LIMITS[int(np.argmax(use[0]))], -1
+    A, piece = arc.A_tau, arc.piece
+    a, b = next(seg for seg in segments if seg[0] <= i <= seg[1])
+    if np.max(use[i]) >= 1.0 - 1e-6:
+        limit = LIMITS[int(np.argmax(use[i]))]
+    elif i < b:  # its own state goes on within the limits (a crossing would have been added)
+        others = [seg for seg in segments if seg != (a, b) and A[seg[0]] <= A[i + 1] <= A[seg[1]]]
+        broken = [
+            np.max([np.interp(A[i + 1], A[c : d + 1], use[c : d + 1, j]) for j in range(use.shape[1])]) > 1.0
+            for c, d in others
+        ]
+        limit = "coexisting" if guaranteed and any(broken) else "interior"
+    elif A[i] >= np.max(A[piece == piece[i]]):
+        limit = arc.ends[piece[i]]
+    else:
+        # the unstable stretch after it: a saddle-node's turns back in A_tau, a symmetry breaking's does not
+        after = np.flatnonzero((piece == piece[i]) & (np.arange(A.size) > i))
+        stretch = after[: np.argmax(arc.stable[after]) if arc.stable[after].any() else after.size]
+        steps = np.diff(A[np.concatenate([[i], stretch])])
+        limit = "fold" if (steps < 0).any() else "unstable"
+    return float(out[i]), float(A[i]), limit, int(i)
+
+
+def _segments(stable, A, piece):
+    """(first, last) row of each run of stable orbits of one piece along which A_tau rises."""
+    runs = stable.copy()
+    runs[1:] &= np.diff(A) > 0  # a run restarts where A_tau does not rise (a fold between two samples)
+    starts_piece = np.concatenate([[True], piece[1:] != piece[:-1]])
+    starts = np.flatnonzero(runs & (~np.concatenate([[False], runs[:-1]]) | starts_piece))
+    out = []
+    for a in starts:
+        b = a
+        while b + 1 < runs.size and runs[b + 1] and not starts_piece[b + 1]:
+            b += 1
+        out.append((int(a), int(b)))
+    return out
+
+
+def _guaranteed(A, out, use, within, segments):
+    """Row of the guaranteed figure: over the input amplitudes, the least stable output where all are within.
+
+    At each stable orbit's A_tau the other stable segments covering it are
+    read by linear interpolation along their own orbits.
+    """
+    best, best_out = -1, -np.inf
+    for i in np.argsort(A, kind="stable"):
+        states = [(a, b) for a, b in segments if A[a] <= A[i] <= A[b]]
+        if not any(a <= i <= b for a, b in states):
+            continue  # an unstable orbit: no candidate
+        outs, ok = [], True
+        for a, b in states:
+            rows = np.arange(a, b + 1)
+            o = np.interp(A[i], A[rows], out[rows])
+            u = np.array([np.interp(A[i], A[rows], use[rows, j]) for j in range(use.shape[1])])
+            inside = bool(within[i]) if a <= i <= b else bool(np.all(u <= 1.0 + 1e-9))
+            ok &= inside
+            outs.append(o)
+        if ok and min(outs) > best_out:
+            best, best_out = int(i), min(outs)
+    return best
+
+
+def _with_crossings(nsee, J, D, arc, motor):
+    """``arc`` with an orbit added wherever a stable segment's largest usage crosses 1."""
+    tau_act, speed, _ = orbit_samples(nsee, J, D, arc)
+    worst = np.max(motor.usage(tau_act, speed), axis=1) - 1.0
+    A, X, stable, piece = list(arc.A_tau), list(arc.X), list(arc.stable), list(arc.piece)
+    added = 0
+    for i in range(arc.A_tau.size - 1):
+        same = arc.stable[i] and arc.stable[i + 1] and arc.piece[i] == arc.piece[i + 1]
+        if not same or arc.A_tau[i + 1] <= arc.A_tau[i] or np.sign(worst[i]) == np.sign(worst[i + 1]):
+            continue
+        point = _crossing(nsee, J, D, arc, motor, i)
+        if point is not None:
+            j = i + 1 + added
+            A.insert(j, point[0]), X.insert(j, point[1]), stable.insert(j, True), piece.insert(j, arc.piece[i])
+            added += 1
+    return replace(arc, A_tau=np.array(A), X=np.array(X), stable=np.array(stable), piece=np.array(piece))
+
+
+def _crossing(nsee, J, D, arc, motor, i):
+    """(A_tau, x) of the orbit between rows i and i + 1 whose largest usage is 1; None if Newton fails."""
+    p = _problem(nsee, J, D, 1.0, arc.harmonics, 1.0, arc.omega)
+
+    def solve(A):
+        s = (A - arc.A_tau[i]) / (arc.A_tau[i + 1] - arc.A_tau[i])
+        return solve_fixed_frequency(replace(p, A_tau=A), (1 - s) * arc.X[i] + s * arc.X[i + 1], arc.omega)
+
+    def excess(A):
+        one = replace(arc, A_tau=np.array([A]), X=solve(A)[None, :])
+        tau_act, speed, _ = orbit_samples(nsee, J, D, one)
+        return float(np.max(motor.usage(tau_act, speed))) - 1.0
+
+    try:
+        A = brentq(excess, arc.A_tau[i], arc.A_tau[i + 1], xtol=1e-13 * arc.A_tau[i + 1], rtol=1e-12)
+        return A, solve(A)
+    except (RuntimeError, ValueError, np.linalg.LinAlgError):
+        return None
+
+
+def linear_deliverable(k, J, D, omega, motor, A_max):
+    """(output [N m], input [N m], limit) of the linear spring k at omega within ``motor``: closed form.
+
+    Without a motor (None) the input is ``A_max`` [N m], the arcs' largest.
+
+    theta = Im(A_tau H e^{i omega t}), H = 1 / (k - J omega^2 + i D omega):
+    the output k |H| A_tau, the speed omega |H| A_tau, and on a torque-speed
+    line tau_act / stall + theta' / no_load = Im(A_tau (1 / stall + i omega
+    H / no_load) e^{i omega t}). Each limit bounds A_tau linearly; the
+    least bound binds.
+    """
+    H = 1.0 / (k - J * omega**2 + 1j * D * omega)
+    if motor is None:
+        return k * abs(H) * A_max, float(A_max), "amplitude_end"
+    if motor.max_speed is not None:
+        speed_bound = motor.max_speed / (omega * abs(H))
+    else:
+        speed_bound = 1.0 / abs(1.0 / motor.stall_torque + 1j * omega * H / motor.no_load_speed)
+    bounds = np.array([motor.peak_torque, np.sqrt(2) * motor.continuous_torque, speed_bound])
+    j = int(np.argmin(bounds))
+    return k * abs(H) * bounds[j], float(bounds[j]), LIMITS[j]
