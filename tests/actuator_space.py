@@ -178,8 +178,13 @@ REGRESSION = {
 
 
 # Optional tables a REGRESSION case's params file carries besides (TOML source):
-# many_families sets its own continuation cap, as a user may.
-REGRESSION_TABLES = {"many_families": "\n[continuation]\nmax_families_per_amplitude = 2\n"}
+# many_families sets its own continuation cap, as a user may; no_fold has a drive
+# whose torque-speed line binds inside the range and whose peak is below its top
+# amplitude (the other speed form, a plain maximum speed, is params/ak80_6.toml's).
+REGRESSION_TABLES = {
+    "many_families": "\n[continuation]\nmax_families_per_amplitude = 2\n",
+    "no_fold": "\n[motor]\npeak_torque_Nm = 25\ncontinuous_torque_Nm = 12\nstall_torque_Nm = 30\nno_load_speed_rpm = 400\n",
+}
 
 # The regression actuator that conftest's make-built `small` fixture uses.
 SMALL_BUILD = "torque_peak"

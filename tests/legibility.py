@@ -45,7 +45,8 @@ def problems(fig):
     """Sentences naming each text that is too small, cut off or colliding."""
     fig.canvas.draw()
     renderer = fig.canvas.get_renderer()
-    scale = PAPER_WIDTH_PT / (72.0 * fig.get_figwidth())
+    width_pt = getattr(fig, "print_width_pt", PAPER_WIDTH_PT)  # a page-wide figure says so (style.page_figure)
+    scale = width_pt / (72.0 * fig.get_figwidth())
     box = fig.bbox
     found = []
     annotations = []
@@ -54,7 +55,7 @@ def problems(fig):
         text = t.get_text().replace("\n", " ")
         size = t.get_fontsize() * scale
         if size < MIN_PT - 1e-9:
-            found.append(f"{size:.1f} pt at 205 pt wide: {text!r}")
+            found.append(f"{size:.1f} pt at {width_pt:g} pt wide: {text!r}")
         bb = t.get_window_extent(renderer)
         if bb.x0 < box.x0 - 1 or bb.y0 < box.y0 - 1 or bb.x1 > box.x1 + 1 or bb.y1 > box.y1 + 1:
             found.append(f"cut at the figure's edge: {text!r}")

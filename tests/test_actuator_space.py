@@ -372,6 +372,9 @@ def test_no_csv_has_an_unexplained_nan(built):
         "difference_Hz",
         "variant_max_abs_dev_Hz",
         "variant_rms_dev_Hz",
+        # deliverable_torque.csv: the folds' span where `folds` counts none
+        "fold_min_Nm",
+        "fold_max_Nm",
     }
     statuses = {
         "jump_down_Hz": "jump_down_status",
@@ -396,6 +399,20 @@ def test_no_csv_has_an_unexplained_nan(built):
         "born_Hz": "origin",
         "rejoin_gap_Hz": "end",
         "ends_Hz": "status",
+        # the drive's figures at a bandwidth (controller.csv) or a guaranteed bandwidth (datasheet.csv)
+        **{
+            f"bandwidth_{k}": "bandwidth_status"
+            for k in ("peak_torque_Nm", "rms_torque_Nm", "peak_speed_rad_s", "peak_power_W", "saturated_share")
+        },
+        **dict.fromkeys(
+            ("peak_torque_Nm", "rms_torque_Nm", "peak_speed_rad_s", "peak_power_W", "stored_energy_J"), "status"
+        ),
+        # deliverable_torque.csv: no orbit within the limits at all
+        **{
+            f"{fig}_{k}": f"{fig}_limit"
+            for fig in ("guaranteed", "best_case")
+            for k in ("Nm", "input_Nm", "peak_torque_Nm", "rms_torque_Nm", "peak_speed_rad_s", "peak_power_W")
+        },
     }
     for path in sorted(results.glob("*.csv")):
         c = _columns(path)

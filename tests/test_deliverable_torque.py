@@ -123,7 +123,7 @@ def test_in_the_bistable_band_both_branches_are_found_and_the_guaranteed_output_
     assert arc.ends == ("amplitude_end", "amplitude_end")
     d = dt.deliverable(nsee, J, D, arc, cap)
     assert d.guaranteed_Nm < d.best_case_Nm
-    assert d.guaranteed_input_Nm == d.best_case_input_Nm == pytest.approx(cap_Nm)
+    assert d.guaranteed_input_Nm == pytest.approx(cap_Nm) and d.best_case_input_Nm == pytest.approx(cap_Nm)
     # each is a steady state of the exact model at the cap, and a run from rest settles on one of them
     for i, value in ((d.guaranteed_index, d.guaranteed_Nm), (d.best_case_index, d.best_case_Nm)):
         _, _, tau_out = _steady_from_rest(nsee, J, D, cap_Nm, omega, periods=8, start=_orbit_start(d.arc, i))

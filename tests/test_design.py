@@ -220,3 +220,39 @@ def test_design_chart_zero_db_is_the_static_df_models_crossing(reference):
     assert zero_crossing_frequency(f[order], g[order], "interpolated") == pytest.approx(
         float(c["df_paper_zero_db_Hz"][-1]), abs=0.02
     )
+
+
+def test_a_drives_speed_limit_makes_the_design_stiffer_and_holds_in_time():
+    # one bar pair: without a drive the smallest K meets the bandwidth; a drive too slow for the
+    # steady state it gives at the target needs a stiffer element, and the smallest K that meets both
+    # is found; in time, the drive's speed over the settled cycle is then near its limit, not above it
+    from scipy.integrate import solve_ivp
+
+    from pipeline.model.elastic_element import NSEE
+    from pipeline.model.motor import Motor
+
+    J, D, a, f = 0.005, 0.1, 9.0, 12.0
+    bars = dict(n=(4, 4), k_s=(1e3, 1e5), R=(0.07, 0.07), r=(0.04, 0.04))
+    free = inverse_design.Requirements(1.0, a, ((a, f),), 1.0, **bars)
+    K_free = inverse_design.smallest_scale(0.07, 0.04, free, J, D, "exact")
+    law = describing_function.df_law(NSEE(1, K_free, 0.07, 0.04), "exact")
+    A, _ = first_harmonic.point_at_frequency(law, J, D, a, 2 * np.pi * f)
+    v_max = 0.8 * 2 * np.pi * f * A  # 80 % of the speed that design needs
+    slow = inverse_design.Requirements(
+        1.0, a, ((a, f),), 1.0, **bars, motor=Motor(peak_torque=12.0, continuous_torque=8.0, max_speed=v_max)
+    )
+    K = inverse_design.smallest_scale(0.07, 0.04, slow, J, D, "exact")
+    assert K > K_free * 1.01
+    nsee = NSEE(1, K, 0.07, 0.04)
+    w = 2 * np.pi * f
+
+    def rhs(t, y):
+        return [y[1], (a * np.sin(w * t) - D * y[1] - float(nsee.torque(np.array([y[0]]))[0])) / J]
+
+    T = 1 / f
+    t = 39 * T + T * np.arange(2048) / 2048
+    sol = solve_ivp(rhs, (0, 40 * T), [0.0, 0.0], method="DOP853", rtol=1e-10, atol=1e-12, t_eval=t)
+    peak = np.max(np.abs(sol.y[1]))
+    # the DF balance's first harmonic against the exact model's cycle: the limit holds in time, and
+    # binds (the DF balance overstates this large orbit's speed, so its check errs on the safe side)
+    assert 0.85 * v_max <= peak <= v_max

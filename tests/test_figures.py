@@ -9,6 +9,7 @@ import pytest
 from conftest import REPO
 
 from pipeline.build import graph
+from pipeline.figures import style
 from pipeline.model import numbering
 
 PAPER_TEX = REPO.parent / "shared" / "paper" / "nsea_describing_function.tex"
@@ -38,12 +39,11 @@ def test_every_manifest_file_is_a_valid_figure_or_table(reference, manifest):
             elif name.endswith(".png"):
                 assert data[:8] == b"\x89PNG\r\n\x1a\n", name
                 width = struct.unpack(">I", data[16:20])[0]
-                assert width >= PAPER_WIDTH_IN * PNG_DPI_MIN, (name, width)
-                # 205 pt wide at a round dpi
-                assert abs(width - round(width / PAPER_WIDTH_IN / 10) * 10 * PAPER_WIDTH_IN) < 2, (
-                    name,
-                    width,
-                )
+                # 205 pt wide (or the page's width: style.page_figure) at a round dpi
+                assert any(
+                    width >= w * PNG_DPI_MIN and abs(width - round(width / w / 10) * 10 * w) < 2
+                    for w in (PAPER_WIDTH_IN, style.PAGE_PT / 72)
+                ), (name, width)
         for result in entry["results"]:
             assert (reference / "results" / result).exists(), (label, result)
 
@@ -124,6 +124,7 @@ def test_figures_read_results_only(module):
         "pipeline/model/params.py",
         "pipeline/model/budget.py",
         "pipeline/model/elastic_element.py",
+        "pipeline/model/motor.py",
     }
     reached = {p for p in graph.imports(f"pipeline/figures/{module}") if not p.startswith("pipeline/figures/")}
     assert reached <= allowed, sorted(reached - allowed)

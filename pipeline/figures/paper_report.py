@@ -77,11 +77,12 @@ def _where(label):
 
 
 def _span(x, unit, digits=2):
-    return (
-        "none in range"
-        if x is None
-        else (f"{x[0]:.{digits}f} {unit}" if np.isclose(x[0], x[1]) else f"{x[0]:.{digits}f}-{x[1]:.{digits}f} {unit}")
-    )
+    if x is None:
+        return "none in range"
+    if np.isclose(x[0], x[1]):
+        return f"{x[0]:.{digits}f} {unit}"
+    dash = " to " if min(x) < 0 else "-"  # "-15.7 to -2.1", not "-15.7--2.1"
+    return f"{x[0]:.{digits}f}{dash}{x[1]:.{digits}f} {unit}"
 
 
 def verdict_table(claims):
@@ -113,15 +114,46 @@ def beyond_numbers(label, b):
             f"{100 * a['df_error_design_range'][1]:.1f} %; up to the torque peak {100 * a['law_error_to_peak']:.0f} % and {100 * a['df_error_to_peak']:.0f} %."
         )
     if label == "beyond:control":
-        parts = []
-        for name, c in b["control"].items():
-            parts.append(
-                f"{name}: closed-loop -3 dB bandwidth {_span(c['bandwidth_3dB_Hz'], 'Hz', 1)}, RMS tracking error {_span([100 * x for x in c['rms_error_rel']] if c['rms_error_rel'] else None, '%', 1)}, "
-                f"phase margin {_span(c['phase_margin_deg'], 'deg', 0)}, gain margin {_span(c['gain_margin_dB'], 'dB', 1)}"
-                + (f", {c['diverged']} diverged" if c["diverged"] else "")
-            )
-        return "Over the torque amplitudes, " + "; ".join(parts) + "."
+        return _control_numbers(b)
     return ""
+
+
+def _control_numbers(b):
+    """The controllers' headline numbers, each bandwidth with the drive it takes in the same sentence."""
+    motor, parts = b["motor"], []
+    for name, c in b["control"].items():
+        margins = (
+            f"phase margin {_span(c['phase_margin_deg'], 'deg', 0)}, gain margin {_span(c['gain_margin_dB'], 'dB', 1)}"
+            " (a negative one is a conditionally stable loop's gain-reduction margin; inf elsewhere: no phase crossover)"
+        )
+        drive = (
+            f"peak torque {_span(c['bandwidth_peak_torque_Nm'], 'N m', 0)}, RMS {_span(c['bandwidth_rms_torque_Nm'], 'N m', 0)}, "
+            f"peak speed {_span(c['bandwidth_peak_speed_rad_s'], 'rad/s', 0)}"
+        )
+        if motor is None:
+            needs = (
+                f"which needs a drive of {drive} there, against at most {b['largest_input_Nm']:g} N m the paper ever applies "
+                "(no [motor] table: the drive is taken as unlimited; results/controller.csv)"
+            )
+        else:
+            share = c["bandwidth_saturated_share"]
+            needs = (
+                f"within the drive's limits, where it delivers {drive}, at a bound for {_span([100 * x for x in share] if share else None, '%', 0)} of the period"
+                + (
+                    f"; its RMS torque is above the continuous {motor['continuous_torque_Nm']:g} N m: held only briefly"
+                    if c["bandwidth_rms_torque_Nm"] and c["bandwidth_rms_torque_Nm"][1] > motor["continuous_torque_Nm"]
+                    else ""
+                )
+            )
+        parts.append(
+            f"{name}: closed-loop -3 dB bandwidth {_span(c['bandwidth_3dB_Hz'], 'Hz', 1)}, {needs}; "
+            f"RMS tracking error {_span([100 * x for x in c['rms_error_rel']] if c['rms_error_rel'] else None, '%', 1)}, {margins}"
+            + (f", {c['diverged']} diverged" if c["diverged"] else "")
+        )
+    head = "Over the torque amplitudes"
+    if motor is not None:
+        head += f", with the drive of the [motor] table (peak {motor['peak_torque_Nm']:g} N m, continuous {motor['continuous_torque_Nm']:g} N m, {motor['speed_rule']} {motor['speed_rad_s']:.3g} rad/s)"
+    return head + ", " + "; ".join(parts) + "."
 
 
 def table2_side_by_side(results):

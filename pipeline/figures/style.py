@@ -40,6 +40,8 @@ from pipeline.model.result_names import GAIN_DEFINITIONS  # noqa: E402
 # Every figure is drawn at the width the paper includes it at (width=205pt),
 # so that its text sizes are the printed ones (STYLE_FILE).
 COLUMN_IN = 205 / 72
+# A page-wide figure (the datasheet) is printed at the IEEE two-column text width.
+PAGE_PT = 516.0
 PNG_DPI = 300
 # zlib's level 3, not PIL's default 6: on these line plots the files grow a
 # little and the encoding takes much less time (the pixels are the same)
@@ -96,6 +98,13 @@ def panel_labels(axes, x=0.0, y=1.0):
 def figure(height_in, **kwargs):
     """A column-wide figure ``height_in`` inches tall (constrained layout)."""
     return plt.figure(figsize=(COLUMN_IN, height_in), layout="constrained", **kwargs)
+
+
+def page_figure(height_in, **kwargs):
+    """A page-wide figure ``height_in`` inches tall, printed at PAGE_PT (its ``print_width_pt``)."""
+    fig = plt.figure(figsize=(PAGE_PT / 72, height_in), layout="constrained", **kwargs)
+    fig.print_width_pt = PAGE_PT  # what tests/legibility.py scales its text to
+    return fig
 
 
 def headline_gain(results, model):

@@ -33,11 +33,15 @@ BUDGETS = {
     "trace_periods": 5e4,  # input periods of one trace case
     "slowest_ratio": 2e3,  # fastest motion / lowest sweep frequency: harmonics and Floquet steps there
     "family_points": 6e5,  # continuation points of every family born at a bifurcation, all amplitudes
+    "deliverable_points": 1e6,  # continuation points of the deliverable-torque arcs, all frequencies
 }
 # Families continued per amplitude and kind of bifurcation, unless [continuation] says otherwise.
 FAMILIES_PER_AMPLITUDE = 4
 # Continuation points per family (pipeline.solvers.branch_switching, and each direction of pipeline.solvers.subharmonic_orbits).
 FAMILY_POINTS = 3000
+# Continuation points per piece of a deliverable-torque arc (pipeline.solvers.deliverable_torque), two pieces per frequency.
+ARC_POINTS = 2000
+ARC_PIECES = 2
 # Kinds of bifurcation that start families: symmetry breaking (asymmetric), period doubling (1:2).
 FAMILY_KINDS = 2
 # The stated bound: no accepted file's build should take more than this times the paper's.
@@ -99,6 +103,7 @@ def costs(nsee, J_act, experiment, sweep_freqs_hz, stepped_freqs_hz, continuatio
         "trace_periods": max(max(exp.settle_max_time_s * f, 2.0) for _, f in exp.trace_cases_Nm_Hz),
         "slowest_ratio": float(max(f_n, exp.sweep_freq_max_Hz) / exp.sweep_freq_min_Hz),
         "family_points": amps * FAMILY_KINDS * continuation.max_families_per_amplitude * FAMILY_POINTS,
+        "deliverable_points": stepped_freqs_hz.size * ARC_PIECES * ARC_POINTS,
     }
 
 
@@ -133,6 +138,11 @@ def check(nsee, J_act, experiment, sweep_freqs_hz, stepped_freqs_hz, continuatio
         raise OverBudget(
             f"continuation.max_families_per_amplitude = {continuation.max_families_per_amplitude!r}: with {len(exp.torque_amplitudes_Nm)} torque amplitudes the orbit families could take"
             f" {c[k]:.3g} continuation points, {over_by} (lower it, or sweep fewer amplitudes)"
+        )
+    if k == "deliverable_points":
+        raise OverBudget(
+            f"experiment.stepped_sweep_step_Hz = {exp.stepped_sweep_step_Hz!r}: the deliverable-torque arcs at its {stepped_freqs_hz.size} frequencies could take"
+            f" {c[k]:.3g} continuation points, {over_by} (raise it, or narrow the sweep range)"
         )
     if k == "trace_periods":
         i = int(np.argmax([f for _, f in exp.trace_cases_Nm_Hz]))

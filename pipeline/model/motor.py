@@ -23,6 +23,7 @@ import numpy as np
 
 RPM = 2 * np.pi / 60  # rad/s per rpm
 LIMITS = ("peak_torque", "rms_torque", "speed")  # usage's columns, in this order
+NEEDS = ("peak_torque_Nm", "rms_torque_Nm", "peak_speed_rad_s", "peak_power_W")  # needs' keys
 
 
 @dataclass(frozen=True)
@@ -81,15 +82,16 @@ def needs(tau_act, speed):
     Returns
     -------
     dict of ndarray
-        ``peak_torque_Nm``, ``rms_torque_Nm``, ``peak_speed_rad_s`` and
-        ``peak_power_W`` (largest |tau_act theta'|), each over the last axis.
+        NEEDS: peak and RMS tau_act, peak speed and peak mechanical power
+        |tau_act theta'|, each over the last axis.
     """
-    return {
-        "peak_torque_Nm": periodic_peak(tau_act),
-        "rms_torque_Nm": np.sqrt(np.mean(tau_act**2, axis=-1)),
-        "peak_speed_rad_s": periodic_peak(speed),
-        "peak_power_W": periodic_peak(tau_act * speed),
-    }
+    values = (
+        periodic_peak(tau_act),
+        np.sqrt(np.mean(tau_act**2, axis=-1)),
+        periodic_peak(speed),
+        periodic_peak(tau_act * speed),
+    )
+    return dict(zip(NEEDS, values))
 
 
 def periodic_peak(samples):

@@ -34,6 +34,7 @@ from dataclasses import dataclass, replace
 import numpy as np
 from scipy.optimize import brentq
 
+from pipeline.model import budget
 from pipeline.model.motor import LIMITS, periodic_peak
 from pipeline.solvers import arclength, first_harmonic
 from pipeline.solvers.floquet import floquet_multipliers
@@ -43,6 +44,7 @@ from pipeline.solvers.harmonic_balance import (
     MIN_HARMONICS,
     NEWTON_MAX_ITER,
     NEWTON_TOL,
+    RESIDUAL_TOL,
     Problem,
     law_samples,
     omitted_harmonic,
@@ -57,7 +59,7 @@ STEP_INITIAL, STEP_MIN, STEP_MAX = 2e-2, 1e-6, 5e-2  # arclength steps, scaled u
 MAX_TURN = 0.1
 JOIN_DISTANCE = 1e-3  # scaled distance at which the resonant piece has met the first
 START_SHARE = 1e-3  # the arc starts at this share of its largest A_tau, on the linear response
-MAX_POINTS = 2000
+MAX_POINTS = budget.ARC_POINTS  # per piece
 MEASURE_SAMPLES = 64  # time samples per period of an orbit's measures, per kept order: its peaks to about 1e-5
 END_STATUSES = {
     "amplitude_end": "the arc reached its largest input amplitude",
@@ -121,8 +123,9 @@ class AmplitudeArc:
         return self.ends[0]
 
 
-def _problem(nsee, J, D, A, harmonics, x_ref, omega_ref):
-    return Problem(nsee=nsee, J=J, D=D, A_tau=A, harmonics=harmonics, x_ref=x_ref, omega_ref=omega_ref)
+def problem(nsee, J, D, A, harmonics, omega):
+    """The harmonic balance's Problem at input amplitude A [N m] and frequency omega [rad/s]."""
+    return Problem(nsee=nsee, J=J, D=D, A_tau=A, harmonics=harmonics, x_ref=1.0, omega_ref=omega)
 
 
 def _padded(x, harmonics):
@@ -139,7 +142,7 @@ class _System:
         self.omega, self.A_ref, self.x_ref, self.harmonics = omega, A_ref, x_ref, harmonics
 
     def problem(self, A):
-        return _problem(*self.args, A, self.harmonics, self.x_ref, self.omega)
+        return problem(*self.args, A, self.harmonics, self.omega)
 
     def __call__(self, y):
         p = self.problem(y[-1] * self.A_ref)
@@ -208,7 +211,9 @@ def amplitude_arc(nsee, J, D, omega, A_max, theta_limit, law=None):
     # the resonant piece reversed, so that A_tau rises along its stable part as along the first's
     ordered = [(ys, ts) if k == 0 else (ys[::-1], [-t for t in ts[::-1]]) for k, (ys, ts, _) in enumerate(pieces)]
     Y = np.vstack([[_grown(y, n) for y in ys] for ys, _ in ordered])
-    rising = np.concatenate([[t[-1] > 0 for t in ts] for _, ts in ordered])
+    T = np.vstack([[_grown(t, n) for t in ts] for _, ts in ordered])
+    Y = _recorrected(system, Y, T)
+    rising = T[:, -1] > 0
     piece = np.concatenate([np.full(len(ys), k) for k, (ys, _, _) in enumerate(pieces)])
     A_tau = Y[:, -1] * A_max
     X = Y[:, :-1] * system.x_ref
@@ -224,6 +229,24 @@ def amplitude_arc(nsee, J, D, omega, A_max, theta_limit, law=None):
         ends=tuple(end for _, _, end in pieces),
         piece=piece,
     )
+
+
+def _recorrected(system, Y, T):
+    """Y with each orbit found at a smaller H corrected again at the arc's final H (along its own tangent).
+
+    Zero-padding an orbit leaves its omitted harmonics out of the balance; the
+    corrector puts them in. An orbit the corrector cannot take stays as it was,
+    and its residual says so (the stage records it).
+    """
+    Y = Y.copy()
+    for i, (y, t) in enumerate(zip(Y, T)):
+        x, A = system.orbit(y)
+        if np.max(np.abs(residual(system.problem(A), x, system.omega)[0])) <= RESIDUAL_TOL * A / 10:
+            continue
+        corrected, _ = arclength.correct(system, y, t, NEWTON_TOL, NEWTON_MAX_ITER)
+        if corrected is not None:
+            Y[i] = corrected
+    return Y
 
 
 def _scaled(system, x, A):
@@ -290,7 +313,8 @@ def _trace(system, y, direction, theta_limit, other):
         if A <= START_SHARE * A_max:
             end = "amplitude_start"
             break
-        if _peak_deflection(system, y_new) >= theta_limit:
+        # the harmonics' amplitudes summed bound the peak from above: sampled only where they reach the limit
+        if np.hypot(x[0::2], x[1::2]).sum() >= theta_limit and _peak_deflection(system, y_new) >= theta_limit:
             y_end = _at_deflection(system, y, y_new, theta_limit)
             if y_end is not None:
                 points.append(y_end), tangents.append(arclength.tangent(system, y_end, t_new))
@@ -362,7 +386,7 @@ def orbit_samples(nsee, J, D, arc):
         The drive's torque A_tau sin(omega t) [N m], its speed theta'(t)
         [rad/s] and the output torque tau_ns(theta(t)) [N m].
     """
-    p = _problem(nsee, J, D, 1.0, arc.harmonics, 1.0, arc.omega)
+    p = problem(nsee, J, D, 1.0, arc.harmonics, arc.omega)
     samples = MEASURE_SAMPLES * 2 * arc.harmonics
     k = np.repeat(p.orders, 2) * arc.omega
     dX = np.empty_like(arc.X)  # d/dt (a cos + b sin) = k omega (b cos - a sin)
@@ -487,8 +511,10 @@ def _guaranteed(A, out, use, within, segments):
     read by linear interpolation along their own orbits.
     """
     best, best_out = -1, -np.inf
+    eps = 1e-9 * np.max(A)
     for i in np.argsort(A, kind="stable"):
-        states = [(a, b) for a, b in segments if A[a] <= A[i] <= A[b]]
+        # two pieces that both end at the largest input meet there to rounding
+        states = [(a, b) for a, b in segments if A[a] - eps <= A[i] <= A[b] + eps]
         if not any(a <= i <= b for a, b in states):
             continue  # an unstable orbit: no candidate
         outs, ok = [], True
@@ -524,7 +550,7 @@ def _with_crossings(nsee, J, D, arc, motor):
 
 def _crossing(nsee, J, D, arc, motor, i):
     """(A_tau, x) of the orbit between rows i and i + 1 whose largest usage is 1; None if Newton fails."""
-    p = _problem(nsee, J, D, 1.0, arc.harmonics, 1.0, arc.omega)
+    p = problem(nsee, J, D, 1.0, arc.harmonics, arc.omega)
 
     def solve(A):
         s = (A - arc.A_tau[i]) / (arc.A_tau[i + 1] - arc.A_tau[i])

@@ -423,7 +423,23 @@ def beyond(params, results):
             "phase_margin_deg": span(ctrl["phase_margin_deg"][sel]),
             "gain_margin_dB": span(ctrl["gain_margin_dB"][sel][np.isfinite(ctrl["gain_margin_dB"][sel])]),
             "diverged": int(np.sum(ctrl["closed_loop"][sel] == "diverged")),
+            "bandwidth_peak_torque_Nm": span(ctrl["bandwidth_peak_torque_Nm"][sel]),
+            "bandwidth_rms_torque_Nm": span(ctrl["bandwidth_rms_torque_Nm"][sel]),
+            "bandwidth_peak_speed_rad_s": span(ctrl["bandwidth_peak_speed_rad_s"][sel]),
+            "bandwidth_saturated_share": span(ctrl["bandwidth_saturated_share"][sel]),
         }
+    motor = params.motor
+    out["motor"] = (
+        None
+        if motor is None
+        else {
+            "peak_torque_Nm": motor.peak_torque,
+            "continuous_torque_Nm": motor.continuous_torque,
+            "speed_rule": motor.speed_rule,
+            "speed_rad_s": motor.max_speed if motor.max_speed is not None else motor.no_load_speed,
+        }
+    )
+    out["largest_input_Nm"] = float(max(params.experiment.torque_amplitudes_Nm))
     return out
 
 

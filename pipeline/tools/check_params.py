@@ -96,6 +96,21 @@ def main(argv=None):
     print(
         f"  continuation: at most {p.continuation.max_families_per_amplitude} orbit families per amplitude and kind of bifurcation (continuation.max_families_per_amplitude)"
     )
+    m = p.motor
+    if m is None:
+        print("  motor: none ([motor] table absent): the drive is unlimited, and the results say what it must deliver")
+    else:
+        speed = (
+            f"maximum speed {m.max_speed:.4g} rad/s"
+            if m.max_speed is not None
+            else f"torque-speed line {m.stall_torque:g} N m at stall to {m.no_load_speed:.4g} rad/s at no load"
+        )
+        print(f"  motor: peak {m.peak_torque:g} N m, continuous {m.continuous_torque:g} N m, {speed}")
+        above = [a for a in p.experiment.torque_amplitudes_Nm if a > m.peak_torque]
+        if above:
+            warnings.append(
+                f"experiment.torque_amplitudes_Nm has {above[0]!r} N m, above motor.peak_torque_Nm = {m.peak_torque!r}: the open-loop results there assume a stronger drive"
+            )
     for w in warnings:
         print(f"warning: {p.source}: {w}", file=sys.stderr)
     return 0

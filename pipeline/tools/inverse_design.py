@@ -16,6 +16,17 @@ stable steady state transmits at least the input amplitude, whatever the
 history (results/nfr.md; within 0.04 Hz of the harmonic balance of the exact
 model for the paper's actuator).
 
+The drive: where the base params file has a [motor] table, a design must
+also be one its drive can hold at each target, open loop: the target's
+torque within the peak and the continuous torque, and at the target
+frequency the speed of the largest stable steady state of the DF balance
+(the one a slow sweep up reaches) within the speed limit (on a torque-speed
+line, |tau / stall + theta' / no_load| <= 1 over the cycle, the phasors
+of the balance). A stiffer element deflects less, so the speed limit is a
+lower bound on K like the bandwidth. Like the bandwidth it is the DF
+balance's, not the exact model's: check a design with ``make all``
+(results/deliverable_torque.csv, results/datasheet.md).
+
 Objective (ranked, lowest first): compliance, the DF stiffness N_tau at
 tau_min of the exact law [N m/rad]: the softest element that meets the
 requirements protects the user best at small torques.
@@ -33,7 +44,7 @@ k_s = K / n (or the next catalogue rate up, which keeps feasibility).
 import argparse
 import re
 import sys
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 
 import numpy as np
@@ -60,6 +71,7 @@ class Requirements:
     R: tuple  # (lo, hi) [m]
     r: tuple  # (lo, hi) [m]
     catalogue: tuple = ()  # spring rates [N/m], or empty
+    motor: object = None  # pipeline.model.motor.Motor of the base file, or None (unlimited)
 
 
 @dataclass(frozen=True)
@@ -90,7 +102,38 @@ def _meets(K, R, r, req, J, D, law_name, points):
         g, _ = first_harmonic.bandwidths(law, J, D, a, points)
         if not g >= 2 * np.pi * f:  # NaN fails too
             return False
+        if req.motor is not None and not drive_holds(law, J, D, a, 2 * np.pi * f, req.motor):
+            return False
     return True
+
+
+def drive_holds(law, J, D, A_tau, omega, motor):
+    """Whether ``motor``'s speed limit holds the DF balance's largest stable steady state at (A_tau, omega).
+
+    theta = A sin(omega t - phi) on the branch a slow sweep up is on
+    (first_harmonic.point_at_frequency, ``"low"``); its speed omega A, and on a
+    torque-speed line the largest |tau / stall + theta' / no_load| over the
+    cycle, |A_tau / stall + i omega A e^{-i phi} / no_load|. The torque limits
+    do not depend on the design (``torque_within``).
+    """
+    try:
+        A, phi = first_harmonic.point_at_frequency(law, J, D, A_tau, omega, branch="low")
+    except ValueError:
+        return False  # no steady state there within the static range
+    if motor.max_speed is not None:
+        return omega * A <= motor.max_speed
+    return abs(A_tau / motor.stall_torque + 1j * omega * A * np.exp(-1j * phi) / motor.no_load_speed) <= 1.0
+
+
+def torque_within(req):
+    """The first target whose torque the drive cannot apply, as a sentence; None if every one is within."""
+    m = req.motor
+    for a, f in req.targets:
+        if a > m.peak_torque:
+            return f"--target {a:g}:{f:g} needs {a:g} N m, above the drive's peak torque motor.peak_torque_Nm = {m.peak_torque:g}"
+        if a / np.sqrt(2) > m.continuous_torque:
+            return f"--target {a:g}:{f:g} needs {a / np.sqrt(2):.4g} N m RMS, above the drive's continuous torque motor.continuous_torque_Nm = {m.continuous_torque:g}"
+    return None
 
 
 def smallest_scale(R, r, req, J, D, law_name="maclaurin", bracket=None, points=SEARCH_POINTS):
@@ -212,11 +255,15 @@ def _parser():
         prog="python -m pipeline.tools.inverse_design",
         description="Find NSEE designs (n, k_s, R, r) that meet a torque range, guaranteed 0 dB bandwidths "
         "(first-harmonic balance of the exact law's DF) and a deflection limit, ranked by compliance "
-        "(the DF stiffness at the smallest torque, lowest first). The best is written as a params file "
-        "that `make all PARAMS=... OUT=...` takes as it is.",
+        "(the DF stiffness at the smallest torque, lowest first). Where the base params file has a [motor] table, "
+        "a design is feasible only if that drive can hold each target open loop: its torque within the peak and "
+        "continuous torque, and the steady state's speed at the target frequency within the speed limit. "
+        "The best is written as a params file that `make all PARAMS=... OUT=...` takes as it is.",
         epilog="example: python -m pipeline.tools.inverse_design params/paper.toml --torque 1:15 --target 15:15 --max-deflection-rad 0.35 --n 2:6 --k-s 5:60 --R 50:90 --r 20:60 --out my_nsea.toml",
     )
-    p.add_argument("base", help="params file giving J_act, D_act and the experiment settings")
+    p.add_argument(
+        "base", help="params file giving J_act, D_act, the experiment settings and, if it has one, the drive ([motor])"
+    )
     p.add_argument("--torque", required=True, metavar="MIN:MAX", help="torque amplitude range [N m]")
     p.add_argument(
         "--target",
@@ -285,6 +332,10 @@ def main(argv=None):
         print(f"error: {err}", file=sys.stderr)
         return 2
     J, D = base.actuator.J_act, base.actuator.D_act
+    req = replace(req, motor=base.motor)
+    if req.motor is not None and torque_within(req) is not None:
+        print(f"no design meets the requirements: {torque_within(req)} ({args.base})", file=sys.stderr)
+        return 1
     designs = search(req, J, D, grid=args.grid, keep=args.starts)
     if not designs:
         print("no design meets the requirements within the bounds", file=sys.stderr)

@@ -1,0 +1,116 @@
+"""beyond:datasheet: the actuator on one page, printed at the page's width.
+
+(a) The NSEE's torque and (b) its stiffness against deflection over the
+design range (eqs. (tns), (kns); results/nseechara.csv). (c) The exact
+model's guaranteed and best-case steady-state 0 dB bandwidth against the
+torque amplitude, the hysteresis band between them shaded (results/
+datasheet.csv). (d) The largest steady peak output torque the actuator
+delivers open loop at each frequency within the drive's limits (or up to
+the experiment's largest input without a [motor] table): guaranteed and
+best case, the band between them where a coexisting state decides (open
+circles: the symmetric orbit loses stability there, so the figure is a
+lower bound), beside
+the linear spring of eq. (kdes) under the same limits (results/
+deliverable_torque.csv). (e) The spring's largest stored energy and (f) the
+drive's peak mechanical power over the cycle at the guaranteed bandwidth;
+open markers where that is beyond the drive's limits; the torque and speed
+it takes are in results/datasheet.md.
+"""
+
+import numpy as np
+
+from pipeline.figures import style
+
+LABEL = "beyond:datasheet"
+READS = ("nseechara.csv", "datasheet.csv", "deliverable_torque.csv")
+ABOUT = "the actuator's datasheet on one page: torque and stiffness against deflection, the 0 dB bandwidths against amplitude, the deliverable output torque against frequency within the drive's limits, the stored energy and the peak power at the guaranteed bandwidth"
+CAPTION = "Datasheet: (a) torque and (b) stiffness of the NSEE; (c) guaranteed and best-case 0 dB bandwidth of the exact model, hysteresis band shaded; (d) deliverable peak output torque within the drive's limits against the linear spring of eq. (kdes); (e) stored energy and (f) peak drive power at the guaranteed bandwidth."
+
+BLUE, ORANGE, GREEN, GREY = "#0072B2", "#E69F00", "#009E73", "0.35"
+
+
+def draw(params, results):
+    chara, sheet, deliv = style.read_inputs(results, "nseechara.csv", "datasheet.csv", "deliverable_torque.csv")
+    fig = style.page_figure(6.2)
+    axes = fig.subplots(3, 2)
+    (ax_t, ax_k), (ax_b, ax_d), (ax_e, ax_p) = axes
+    theta = chara["theta_rad"]
+    ax_t.plot(theta, chara["tau_exact_Nm"], color=BLUE)
+    ax_t.set_xlabel("deflection θ [rad]")
+    ax_t.set_ylabel(r"torque $\tau_{ns}$ [N m]")
+    ax_k.plot(theta, chara["k_exact_Nm_per_rad"], color=BLUE)
+    ax_k.set_xlabel("deflection θ [rad]")
+    ax_k.set_ylabel(r"stiffness $k_{ns}$ [N m/rad]")
+    _bandwidths(ax_b, sheet)
+    _deliverable(ax_d, deliv, params.motor)
+    a, ok = sheet["amplitude_Nm"], sheet["status"] == "ok"
+    beyond = ok & ~np.isin(sheet["drive"], ("within", "unlimited"))
+    for ax, column, color, label in (
+        (ax_e, "stored_energy_J", GREEN, "stored energy [J]"),
+        (ax_p, "peak_power_W", ORANGE, "peak drive power [W]"),
+    ):
+        ax.plot(a[ok], sheet[column][ok], "-", color=color)
+        ax.plot(a[ok & ~beyond], sheet[column][ok & ~beyond], "o", color=color, markersize=3, label="within the drive")
+        if beyond.any():
+            ax.plot(
+                a[beyond],
+                sheet[column][beyond],
+                "o",
+                color=color,
+                markersize=3,
+                markerfacecolor="none",
+                label="beyond the drive's limits",
+            )
+            ax.legend(loc="upper left")
+        ax.set_ylabel(label)
+        ax.set_xlabel(r"$A_\tau$ at its guaranteed bandwidth [N m]")
+        ax.set_ylim(bottom=0)
+    style.panel_labels(axes.ravel(), x=-0.02, y=1.02)
+    return {"datasheet": fig}
+
+
+def _bandwidths(ax, sheet):
+    a = sheet["amplitude_Nm"]
+    g, b = sheet["guaranteed_Hz"], sheet["best_case_Hz"]
+    up, down = sheet["jump_up_Hz"], sheet["jump_down_Hz"]
+    band = np.isfinite(up) & np.isfinite(down)
+    ax.fill_between(a[band], up[band], down[band], color=GREEN, alpha=0.2, linewidth=0, label="hysteresis band")
+    ax.plot(a, g, "o-", color=GREEN, markersize=3, label="guaranteed")
+    ax.plot(a, b, "s--", color=GREEN, markersize=3, markerfacecolor="none", label="best case")
+    ax.set_xlabel(r"torque amplitude $A_\tau$ [N m]")
+    ax.set_ylabel("0 dB bandwidth [Hz]")
+    ax.legend(loc="lower right")
+
+
+def _deliverable(ax, d, motor):
+    f = d["freq_Hz"]
+    g, b, lin = d["guaranteed_Nm"], d["best_case_Nm"], d["linear_Nm"]
+    ax.fill_between(f, g, b, where=b > g, color=BLUE, alpha=0.2, linewidth=0, label="coexisting states")
+    ax.plot(f, g, color=BLUE, label="guaranteed")
+    ax.plot(f, b, color=BLUE, linestyle="--", label="best case")
+    ax.plot(f, lin, color=GREY, linestyle=":", label=f"linear spring, eq. {style.eq('kdes')}")
+    lost = d["guaranteed_limit"] == "unstable"  # the symmetric orbit loses stability: a lower bound
+    if lost.any():
+        ax.plot(
+            f[lost], g[lost], "o", color=BLUE, markersize=3, markerfacecolor="none", label="stability lost: at least"
+        )
+    ax.set_yscale("log")
+    ax.set_xlabel("frequency [Hz]")
+    ax.set_ylabel("peak output torque [N m]")
+    if motor is None:
+        title = f"inputs up to {d['input_max_Nm'][0]:g} N m, no drive given"
+    else:
+        speed = (
+            f"{motor.max_speed:.3g} rad/s"
+            if motor.max_speed is not None
+            else f"line to {motor.no_load_speed:.3g} rad/s"
+        )
+        title = f"drive: {motor.peak_torque:g} N m peak, {motor.continuous_torque:g} N m RMS, {speed}"
+    ax.set_title(title, fontsize=style.TEXT_PT)
+    lo, hi = ax.get_ylim()
+    ax.set_ylim(lo, hi * (hi / lo) ** 0.6)  # head room for the legend above the curves
+    ax.legend(loc="upper right", ncol=2, handlelength=1.6, columnspacing=0.8)
+
+
+if __name__ == "__main__":
+    style.main(draw)
