@@ -20,7 +20,15 @@ os.environ.setdefault("OMP_NUM_THREADS", "1")
 # The fork servers the tests' builds start (one per repository copy) leave soon after them.
 os.environ.setdefault("NSEA_FORKSERVER_IDLE_S", "15")
 
+from hypothesis import settings
+
 from pipeline.model import params as params_mod
+
+# Property tests draw the same examples on every run (make test is deterministic: a failure is
+# reproducible, never a draw of the day); `pytest --hypothesis-profile=search` draws afresh.
+settings.register_profile("deterministic", derandomize=True)
+settings.register_profile("search", derandomize=False)
+settings.load_profile("deterministic")
 
 REPO = Path(__file__).resolve().parent.parent
 PAPER_TOML = REPO / "params" / "paper.toml"

@@ -17,9 +17,16 @@ AK80_6 = Motor(peak_torque=12.0, continuous_torque=6.0, max_speed=365 * RPM)
 LINE = Motor(peak_torque=14.0, continuous_torque=9.0, stall_torque=20.0, no_load_speed=30.0)
 
 
-def _steady_from_rest(nsee, J, D, A, omega, periods=60, samples=4096, start=(0.0, 0.0)):
-    """tau_act, theta' and tau_ns over the last period of a run from ``start`` (DOP853, rtol 1e-11)."""
+SETTLE_S = 3.0  # the paper's damping decays a transient by exp(-D t / 2 J) = exp(-30) in this time
+
+
+def _steady_from_rest(nsee, J, D, A, omega, periods=None, samples=4096, start=(0.0, 0.0)):
+    """tau_act, theta' and tau_ns over the last period of a run from ``start`` (DOP853, rtol 1e-11).
+
+    ``periods`` defaults to those of SETTLE_S, at least 8.
+    """
     T = 2 * np.pi / omega
+    periods = periods or max(8, int(np.ceil(SETTLE_S / T)))
 
     def rhs(t, y):
         return [y[1], (A * np.sin(omega * t) - D * y[1] - float(nsee.torque(np.array([y[0]]))[0])) / J]
@@ -128,7 +135,27 @@ def test_in_the_bistable_band_both_branches_are_found_and_the_guaranteed_output_
     for i, value in ((d.guaranteed_index, d.guaranteed_Nm), (d.best_case_index, d.best_case_Nm)):
         _, _, tau_out = _steady_from_rest(nsee, J, D, cap_Nm, omega, periods=8, start=_orbit_start(d.arc, i))
         assert np.max(np.abs(tau_out)) == pytest.approx(value, rel=1e-5)
-    _, _, tau_out = _steady_from_rest(nsee, J, D, cap_Nm, omega, periods=120)
+    _, _, tau_out = _steady_from_rest(nsee, J, D, cap_Nm, omega)
     assert np.max(np.abs(tau_out)) == pytest.approx(d.guaranteed_Nm, rel=1e-4) or np.max(
         np.abs(tau_out)
     ) == pytest.approx(d.best_case_Nm, rel=1e-4)
+
+
+@pytest.mark.parametrize("freq_hz", [6.0, 12.0, 21.0])
+def test_the_figures_do_not_depend_on_how_finely_the_arc_is_sampled(paper, monkeypatch, freq_hz):
+    # every figure is read at an orbit solved where it is bounded (a fold, a stability change,
+    # a limit, another state's start, an interior peak), so steps a third as long move none
+    nsee, J, D = paper.nsee, paper.actuator.J_act, paper.actuator.D_act
+    omega, law = 2 * np.pi * freq_hz, df_law(nsee, "exact")
+    figures, limits, points = [], [], []
+    for fine in (1, 3):
+        monkeypatch.setattr(dt, "MAX_TURN", dt.MAX_TURN / fine)
+        monkeypatch.setattr(dt, "STEP_MAX", dt.STEP_MAX / fine)
+        arc = dt.amplitude_arc(nsee, J, D, omega, 15.0, nsee.peak_deflection, law)
+        d = dt.deliverable(nsee, J, D, arc, AK80_6 if freq_hz == 12.0 else None)
+        figures.append((d.guaranteed_Nm, d.guaranteed_input_Nm, d.best_case_Nm, d.best_case_input_Nm))
+        limits.append((d.guaranteed_limit, d.best_case_limit))
+        points.append(arc.A_tau.size)
+    assert points[1] > points[0]  # sampled more finely
+    assert limits[0] == limits[1]
+    np.testing.assert_allclose(figures[0], figures[1], rtol=1e-7)

@@ -32,7 +32,7 @@ Its parameters (problem, x, omega) are pipeline.solvers.harmonic_balance's.
 from dataclasses import dataclass, replace
 
 import numpy as np
-from scipy.optimize import brentq
+from scipy.optimize import brentq, minimize_scalar
 
 from pipeline.model import budget
 from pipeline.model.motor import LIMITS, periodic_peak
@@ -56,7 +56,9 @@ from pipeline.solvers.harmonic_balance import (
 STEP_INITIAL, STEP_MIN, STEP_MAX = 2e-2, 1e-6, 5e-2  # arclength steps, scaled units
 # a step whose tangent turns by more than this [rad] is taken again at half the length: a small
 # fold pair is not stepped over
-MAX_TURN = 0.1
+MAX_TURN = 0.3
+STABILITY_STRIDE = 4  # orbits between Floquet evaluations along an arc (_stable)
+EDGE_PASSES = 3  # rounds of refining the edges near the figures (deliverable)
 JOIN_DISTANCE = 1e-3  # scaled distance at which the resonant piece has met the first
 START_SHARE = 1e-3  # the arc starts at this share of its largest A_tau, on the linear response
 MAX_POINTS = budget.ARC_POINTS  # per piece
@@ -116,6 +118,7 @@ class AmplitudeArc:
     folds: np.ndarray
     ends: tuple
     piece: np.ndarray
+    refined: frozenset = frozenset()  # rows before which an edge has been solved for (deliverable's passes)
 
     @property
     def end(self):
@@ -218,17 +221,43 @@ def amplitude_arc(nsee, J, D, omega, A_max, theta_limit, law=None):
     A_tau = Y[:, -1] * A_max
     X = Y[:, :-1] * system.x_ref
     turns = np.flatnonzero((rising[1:] != rising[:-1]) & (piece[1:] == piece[:-1]))
-    multipliers = floquet_multipliers(system.problem(A_max), X, np.full(A_tau.size, omega))
     return AmplitudeArc(
         omega=omega,
         A_tau=A_tau,
         X=X,
         harmonics=system.harmonics,
-        stable=np.max(np.abs(multipliers), axis=1) < 1.0,
+        stable=_stable(system.problem(A_max), X, omega, rising, piece),
         folds=0.5 * (A_tau[turns] + A_tau[turns + 1]),
         ends=tuple(end for _, _, end in pieces),
         piece=piece,
     )
+
+
+def _stable(p, X, omega, rising, piece):
+    """Whether each orbit's Floquet multipliers lie inside the unit circle.
+
+    Computed at every STABILITY_STRIDE-th orbit, at each end of a piece and
+    next to each fold (where a saddle-node's stability changes), then at
+    every orbit between two computed ones that differ, until no two
+    neighbouring computed ones do: stability changes rarely along an arc,
+    and each multiplier costs a period of Hill's equation.
+    """
+    n = X.shape[0]
+    known = np.zeros(n, bool)
+    stable = np.zeros(n, bool)
+    edges = np.flatnonzero((rising[1:] != rising[:-1]) | (piece[1:] != piece[:-1]))
+    todo = np.unique(np.concatenate([np.arange(0, n, STABILITY_STRIDE), [n - 1], edges, edges + 1]))
+    while todo.size:
+        mu = floquet_multipliers(p, X[todo], np.full(todo.size, omega))
+        stable[todo], known[todo] = np.max(np.abs(mu), axis=1) < 1.0, True
+        rows = np.flatnonzero(known)
+        differ = rows[:-1][stable[rows[:-1]] != stable[rows[1:]]]
+        after = rows[1:][stable[rows[:-1]] != stable[rows[1:]]]
+        todo = np.unique(np.concatenate([np.arange(a + 1, b) for a, b in zip(differ, after)] or [np.zeros(0, int)]))
+        todo = todo[~known[todo]]
+    for a, b in zip(np.flatnonzero(known)[:-1], np.flatnonzero(known)[1:]):
+        stable[a + 1 : b] = stable[a]  # between two that agree
+    return stable
 
 
 def _recorrected(system, Y, T):
@@ -432,10 +461,14 @@ class Deliverable:
 def deliverable(nsee, J, D, arc, motor):
     """The guaranteed and best-case output of ``arc`` within ``motor``'s limits (None: unlimited).
 
-    Where a stable segment's usage of a limit crosses 1 between two orbits,
-    the orbit at the crossing is solved for (Brent on A_tau, a
-    fixed-amplitude Newton at each trial) and added to the arc, so the
-    figures are read at the limit itself.
+    Each figure is read at an orbit solved where it is bounded, not at the
+    nearest sampled one: the arc gets the orbits at its folds and where
+    stability changes (``_with_edges``), where a stable segment's usage of
+    a limit crosses 1 (``_with_crossings``), and on every stable segment at
+    the input amplitudes where another one starts or ends
+    (``_with_boundaries``), each by Brent's method or a fixed-amplitude
+    Newton; a figure at an interior peak of the output is then maximised
+    along its segment (``_with_peaks``).
 
     Returns
     -------
@@ -445,6 +478,30 @@ def deliverable(nsee, J, D, arc, motor):
         return Deliverable(np.nan, np.nan, arc.end, -1, np.nan, np.nan, arc.end, -1, arc)
     if motor is not None:
         arc = _with_crossings(nsee, J, D, arc, motor)
+    d = _reduced(nsee, J, D, _with_boundaries(nsee, J, D, arc), motor)
+    # the edges that bound a figure are those near it: refined there, until the figures stay on their rows' edges
+    for _ in range(EDGE_PASSES):
+        refined = _with_edges(nsee, J, D, arc, _windows(d))
+        if refined is arc:
+            break
+        arc = refined
+        d = _reduced(nsee, J, D, _with_boundaries(nsee, J, D, arc), motor)
+    peaked = _with_peaks(nsee, J, D, d.arc, d)
+    return _reduced(nsee, J, D, peaked, motor) if peaked is not d.arc else d
+
+
+def _windows(d):
+    """The input-amplitude spans [N m] around each figure in which an edge may bound it."""
+    A, out = d.arc.A_tau, []
+    for i in (d.guaranteed_index, d.best_case_index):
+        if i >= 0:
+            near = A[max(i - 2, 0) : i + 3]
+            out.append((float(near.min()), float(near.max())))
+    return out
+
+
+def _reduced(nsee, J, D, arc, motor):
+    """The two figures of ``arc`` as it is (Deliverable)."""
     tau_act, speed, tau_out = orbit_samples(nsee, J, D, arc)
     out = periodic_peak(tau_out)
     use = motor.usage(tau_act, speed) if motor is not None else np.zeros((out.size, len(LIMITS)))
@@ -461,6 +518,217 @@ def deliverable(nsee, J, D, arc, motor):
         *_figures(arc, out, use, within, segments, b, guaranteed=False),
         arc,
     )
+
+
+def _solver(nsee, J, D, arc):
+    """The arc's scaled balance (_System) again, for corrections after the trace."""
+    A_ref = float(np.max(arc.A_tau))
+    x_ref = max(float(np.max(np.abs(arc.X))), 1e-12)
+    system = _System(nsee, J, D, arc.omega, A_ref, x_ref, arc.harmonics)
+    return system
+
+
+def _state_at(nsee, J, D, arc, i, A):
+    """The orbit at input A [N m] between rows i and i + 1 (fixed-amplitude Newton from their line); None if it fails."""
+    s = (A - arc.A_tau[i]) / (arc.A_tau[i + 1] - arc.A_tau[i])
+    guess = (1 - s) * arc.X[i] + s * arc.X[i + 1]
+    try:
+        return solve_fixed_frequency(problem(nsee, J, D, A, arc.harmonics, arc.omega), guess, arc.omega)
+    except (RuntimeError, np.linalg.LinAlgError):
+        return None
+
+
+def _inserted(arc, rows, edges=False):
+    """``arc`` with orbits added: ``rows`` of (after row i, A_tau, x), each stable, in any order.
+
+    With ``edges`` the added rows are edges (``refined`` records them); the
+    rows after each shift by what is added before them.
+    """
+    if not rows:
+        return arc
+    rows = sorted(
+        rows, key=lambda r: (r[0], r[1] * np.sign(arc.A_tau[min(r[0] + 1, arc.A_tau.size - 1)] - arc.A_tau[r[0]]))
+    )
+    A, X, stable, piece = list(arc.A_tau), list(arc.X), list(arc.stable), list(arc.piece)
+    at = [i + 1 + added for added, (i, _, _) in enumerate(rows)]
+    for j, (i, a, x) in zip(at, rows):
+        A.insert(j, a), X.insert(j, x), stable.insert(j, True), piece.insert(j, arc.piece[i])
+    # an earlier row r moves down by the rows added after rows before it (at_k - k - 1 < r)
+    moved = {int(r + np.searchsorted(np.array(at) - np.arange(len(at)), r, side="right")) for r in arc.refined}
+    # an edge's row and the one before it: the stability flips next to one of them
+    refined = moved | ({j - 1 for j in at} | set(at) if edges else set())
+    return replace(
+        arc,
+        A_tau=np.array(A),
+        X=np.array(X),
+        stable=np.array(stable),
+        piece=np.array(piece),
+        refined=frozenset(refined),
+    )
+
+
+def _critical(nsee, J, D, arc, x, A):
+    """The largest Floquet multiplier's modulus of orbit x at input A, less 1."""
+    p = problem(nsee, J, D, A, arc.harmonics, arc.omega)
+    return float(np.max(np.abs(floquet_multipliers(p, x[None, :], np.array([arc.omega]))))) - 1.0
+
+
+def _with_edges(nsee, J, D, arc, windows):
+    """``arc`` with the orbits at its folds and where its stability changes, within ``windows``; ``arc`` if none.
+
+    Only a change between two rows whose input amplitudes meet a window
+    [lo, hi] [N m] is refined (the others bound no figure), and one that an
+    earlier pass refined already is left: its refined row is stable, and so
+    the flip lies past it.
+
+    A fold (the input amplitude turns back) by Brent on the arclength step
+    from the last row before it, on the tangent's A_tau component; a change
+    of stability without one by Brent on A_tau, on the critical Floquet
+    multiplier's modulus. Each added orbit is the stable side's end.
+    """
+    system = _solver(nsee, J, D, arc)
+    rows = []
+    for i in range(arc.A_tau.size - 1):
+        if arc.piece[i] != arc.piece[i + 1] or arc.stable[i] == arc.stable[i + 1]:
+            continue
+        lo, hi = sorted((arc.A_tau[i], arc.A_tau[i + 1]))
+        if not any(lo <= b and a <= hi for a, b in windows) or i in arc.refined:
+            continue
+        turns = i + 2 < arc.A_tau.size and np.sign(arc.A_tau[i + 1] - arc.A_tau[i]) != np.sign(
+            arc.A_tau[i + 2] - arc.A_tau[i + 1]
+        )
+        turns |= i > 0 and np.sign(arc.A_tau[i + 1] - arc.A_tau[i]) != np.sign(arc.A_tau[i] - arc.A_tau[i - 1])
+        found = _fold(system, arc, i) if turns else None
+        if found is None and arc.A_tau[i + 1] != arc.A_tau[i]:
+            found = _stability_change(nsee, J, D, arc, i)
+        if found is not None:
+            rows.append((i, *found))
+    return _inserted(arc, rows, edges=True) if rows else arc
+
+
+def _fold(system, arc, i):
+    """(A_tau, x) of the fold next to rows i, i + 1: the tangent's A_tau component vanishes; None if none is bracketed.
+
+    The fold lies between two neighbouring rows; with the stability flip
+    sampled at rows i, i + 1 it is between i - 1 and i + 2.
+    """
+    for k in (i, i - 1, i + 1):
+        if 0 <= k < arc.A_tau.size - 1 and arc.piece[k] == arc.piece[k + 1]:
+            found = _fold_between(system, arc, k)
+            if found is not None:
+                return found
+    return None
+
+
+def _fold_between(system, arc, k):
+    """The fold between rows k and k + 1 by Brent on the arclength step along their chord, or None."""
+    y0 = np.concatenate([arc.X[k] / system.x_ref, [arc.A_tau[k] / system.A_ref]])
+    y1 = np.concatenate([arc.X[k + 1] / system.x_ref, [arc.A_tau[k + 1] / system.A_ref]])
+    length = float(np.linalg.norm(y1 - y0))
+    t0 = (y1 - y0) / length
+
+    def point(s):
+        y, _ = arclength.correct(system, y0 + s * t0, t0, NEWTON_TOL, NEWTON_MAX_ITER)
+        if y is None:
+            raise RuntimeError("the corrector failed near the fold")
+        return y
+
+    def slope(s):
+        return float(arclength.tangent(system, point(s), t0)[-1])
+
+    try:
+        s = brentq(slope, 0.0, length, xtol=1e-14)
+        y = point(s)
+    except (RuntimeError, ValueError, np.linalg.LinAlgError):
+        return None
+    x, A = system.orbit(y)
+    return A, x
+
+
+def _stability_change(nsee, J, D, arc, i):
+    """(A_tau, x) where the critical multiplier crosses the unit circle between rows i and i + 1; None if Brent fails."""
+
+    def crit(A):
+        x = _state_at(nsee, J, D, arc, i, A)
+        if x is None:
+            raise RuntimeError("no orbit")
+        return _critical(nsee, J, D, arc, x, A)
+
+    lo, hi = sorted((arc.A_tau[i], arc.A_tau[i + 1]))
+    try:
+        A = brentq(crit, lo, hi, xtol=1e-11 * hi, rtol=1e-11)
+    except (RuntimeError, ValueError, np.linalg.LinAlgError):
+        return None
+    x = _state_at(nsee, J, D, arc, i, A)
+    return None if x is None else (A, x)
+
+
+def _with_boundaries(nsee, J, D, arc):
+    """``arc`` with each stable segment's orbits at the input amplitudes where another segment starts or ends.
+
+    There the set of coexisting states changes, so the guaranteed figure is
+    bounded there; each state is solved at it rather than interpolated.
+    """
+    segments = _segments(arc.stable, arc.A_tau, arc.piece)
+    ends = sorted({float(arc.A_tau[k]) for a, b in segments for k in (a, b)})
+    rows = []
+    for a, b in segments:
+        A = arc.A_tau[a : b + 1]
+        for e in ends:
+            if not A[0] < e < A[-1] or np.min(np.abs(A - e)) <= 1e-12 * e:
+                continue
+            i = a + int(np.searchsorted(A, e)) - 1
+            x = _state_at(nsee, J, D, arc, i, e)
+            if x is not None:
+                rows.append((i, e, x))
+    return _inserted(arc, rows)
+
+
+def _with_peaks(nsee, J, D, arc, d):
+    """``d.arc`` with the orbits at each figure's interior peak, or ``d.arc`` itself.
+
+    The best case's peak is its own state's output; the guaranteed figure's
+    is that of the least output over the stable states at the input, which
+    may peak where two of them cross. Either is maximised by bounded Brent
+    on A_tau between the figure's neighbouring rows, every state there
+    solved at each trial.
+    """
+    segments = _segments(arc.stable, arc.A_tau, arc.piece)
+    rows = []
+    for i, limit, guaranteed in (
+        (d.guaranteed_index, d.guaranteed_limit, True),
+        (d.best_case_index, d.best_case_limit, False),
+    ):
+        own = next((seg for seg in segments if seg[0] <= i <= seg[1]), None)
+        if limit != "interior" or own is None or not own[0] < i < own[1]:
+            continue
+        lo, hi = arc.A_tau[i - 1], arc.A_tau[i + 1]
+        chosen = segments if guaranteed else [own]
+
+        def states(A):
+            found = []
+            for a, b in chosen:
+                if not arc.A_tau[a] <= A <= arc.A_tau[b]:
+                    continue
+                j = min(a + int(np.searchsorted(arc.A_tau[a : b + 1], A)) - 1, b - 1)
+                x = _state_at(nsee, J, D, arc, max(j, a), A)
+                if x is None:
+                    return None
+                found.append((max(j, a), x))
+            return found
+
+        def negative(A):
+            found = states(A)
+            if not found:
+                return np.inf
+            one = replace(arc, A_tau=np.full(len(found), A), X=np.array([x for _, x in found]))
+            return -float(np.min(periodic_peak(orbit_samples(nsee, J, D, one)[2])))
+
+        best = minimize_scalar(negative, bounds=(lo, hi), method="bounded", options={"xatol": 1e-12 * hi})
+        found = states(best.x)
+        if found and -best.fun > -negative(arc.A_tau[i]):
+            rows += [(j, float(best.x), x) for j, x in found]
+    return _inserted(d.arc, rows) if rows else d.arc
 
 
 def _figures(arc, out, use, within, segments, i, guaranteed):
@@ -490,17 +758,17 @@ def _figures(arc, out, use, within, segments, i, guaranteed):
 
 
 def _segments(stable, A, piece):
-    """(first, last) row of each run of stable orbits of one piece along which A_tau rises."""
-    runs = stable.copy()
-    runs[1:] &= np.diff(A) > 0  # a run restarts where A_tau does not rise (a fold between two samples)
-    starts_piece = np.concatenate([[True], piece[1:] != piece[:-1]])
-    starts = np.flatnonzero(runs & (~np.concatenate([[False], runs[:-1]]) | starts_piece))
+    """(first, last) row of each run of stable orbits of one piece along which A_tau rises.
+
+    A run starts at a stable row after an unstable one, a row of another
+    piece, or one at no smaller A_tau (a fold between two rows).
+    """
     out = []
-    for a in starts:
-        b = a
-        while b + 1 < runs.size and runs[b + 1] and not starts_piece[b + 1]:
-            b += 1
-        out.append((int(a), int(b)))
+    for k in np.flatnonzero(stable):
+        if out and out[-1][1] == k - 1 and piece[k] == piece[k - 1] and A[k] > A[k - 1]:
+            out[-1] = (out[-1][0], int(k))
+        else:
+            out.append((int(k), int(k)))
     return out
 
 
