@@ -111,7 +111,29 @@ def main(argv=None):
     bench_png()
     bench_margins(params)
     bench_stage_start(argv_params(argv))
+    bench_drive(params)
     return 0
+
+
+def bench_drive(params):
+    """What the drive behind the spring adds to a build: the deliverable-torque stage, and the controller with and without limits."""
+    from dataclasses import replace
+    from pathlib import Path
+
+    from pipeline.model.params import load
+    from pipeline.stages import controller, deliverable_torque
+
+    freqs = deliverable_torque.sweep_frequencies_hz(params.experiment, params.experiment.stepped_sweep_step_Hz).size
+    _, deliver_s = _time(lambda: deliverable_torque.build(params))
+    example = Path(__file__).resolve().parents[2] / "params" / "ak80_6.toml"
+    limited = replace(params, motor=params.motor or load(example).motor)  # the example drive, where the file has none
+    unlimited = replace(params, motor=None)
+    _, free_s = _time(lambda: controller.build(unlimited))
+    _, limited_s = _time(lambda: controller.build(limited))
+    print(
+        f"the drive (pipeline.stages.deliverable_torque): {freqs} amplitude arcs and their figures in {deliver_s:.2f} s ({deliver_s / freqs * 1e3:.0f} ms a frequency), a stage of its own in every build;"
+        f" pipeline.stages.controller within the drive's limits {limited_s:.2f} s against {free_s:.2f} s unlimited ({limited_s / free_s:.2f}x)"
+    )
 
 
 def _line(stage, what, ours_s, n_ours, ref, ref_s, n_ref, diff, unit):
