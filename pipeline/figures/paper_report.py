@@ -115,6 +115,8 @@ def beyond_numbers(label, b):
         )
     if label == "beyond:control":
         return _control_numbers(b)
+    if label == "beyond:datasheet":
+        return _datasheet_numbers(b)
     return ""
 
 
@@ -154,6 +156,31 @@ def _control_numbers(b):
     if motor is not None:
         head += f", with the drive of the [motor] table (peak {motor['peak_torque_Nm']:g} N m, continuous {motor['continuous_torque_Nm']:g} N m, {motor['speed_rule']} {motor['speed_rad_s']:.3g} rad/s)"
     return head + ", " + "; ".join(parts) + "."
+
+
+def _datasheet_numbers(b):
+    """The deliverable torque's headline, with the drive it is within in the same sentence."""
+    d, motor = b["deliverable"], b["motor"]
+    within = (
+        f"within the drive of the [motor] table (peak {motor['peak_torque_Nm']:g} N m, continuous {motor['continuous_torque_Nm']:g} N m)"
+        if motor
+        else f"with inputs up to {b['largest_input_Nm']:g} N m and no drive limit (no [motor] table)"
+    )
+    tau = b["largest_input_Nm"]
+    if d["holds_up_to_Hz"] is None:
+        holds = (
+            f"at no frequency of {d['range_Hz'][0]:g}-{d['range_Hz'][1]:g} Hz from the first does it reach ±{tau:g} N m"
+        )
+    else:
+        holds = (
+            f"it reaches ±{tau:g} N m at every frequency from {d['range_Hz'][0]:g} Hz up to {d['holds_up_to_Hz']:g} Hz"
+        )
+    bounds = ", ".join(f"{k} at {n}" for k, n in sorted(d["limits"].items(), key=lambda kv: -kv[1]))
+    return (
+        f"Guaranteed peak output torque, open loop, {within}: {_span(d['guaranteed_Nm'], 'N m', 2)} over {d['range_Hz'][0]:g}-{d['range_Hz'][1]:g} Hz; {holds}. "
+        f"What bounds it, by frequencies: {bounds} (docs/motor.md)."
+        + (f" At {d['incomplete']} frequencies the arc is incomplete (`status`)." if d["incomplete"] else "")
+    )
 
 
 def table2_side_by_side(results):

@@ -45,6 +45,7 @@ READS = (
     "folds.csv",
     "dfaccuracy.csv",
     "controller.csv",
+    "deliverable_torque.csv",
     "derivations.json",
 )
 
@@ -440,7 +441,28 @@ def beyond(params, results):
         }
     )
     out["largest_input_Nm"] = float(max(params.experiment.torque_amplitudes_Nm))
+    out["deliverable"] = _deliverable_numbers(
+        stage.read_inputs(results, "deliverable_torque.csv")[0], out["largest_input_Nm"]
+    )
     return out
+
+
+def _deliverable_numbers(d, tau_max):
+    """The deliverable torque's headline: up to which frequency the guaranteed output holds tau_max, and what bounds it."""
+    holds = d["guaranteed_Nm"] >= tau_max
+    up_to = (
+        float(d["freq_Hz"][np.argmin(holds) - 1])
+        if not holds.all() and holds[0]
+        else (float(d["freq_Hz"][-1]) if holds.all() else None)
+    )
+    limits, counts = np.unique(d["guaranteed_limit"], return_counts=True)
+    return {
+        "holds_up_to_Hz": up_to,
+        "range_Hz": [float(d["freq_Hz"][0]), float(d["freq_Hz"][-1])],
+        "guaranteed_Nm": [float(np.nanmin(d["guaranteed_Nm"])), float(np.nanmax(d["guaranteed_Nm"]))],
+        "limits": {str(k): int(n) for k, n in zip(limits, counts)},
+        "incomplete": int(np.sum(d["status"] != "ok")),
+    }
 
 
 def build(params, results):
