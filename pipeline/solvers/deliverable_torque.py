@@ -57,6 +57,7 @@ STEP_INITIAL, STEP_MIN, STEP_MAX = 2e-2, 1e-6, 5e-2  # arclength steps, scaled u
 # a step whose tangent turns by more than this [rad] is taken again at half the length: a small
 # fold pair is not stepped over
 MAX_TURN = 0.3
+FOLD_SLOPE = 0.1  # a tangent's A_tau component below this: near a fold (_recorrected)
 STABILITY_STRIDE = 4  # orbits between Floquet evaluations along an arc (_stable)
 EDGE_PASSES = 3  # rounds of refining the edges near the figures (deliverable)
 JOIN_DISTANCE = 1e-3  # scaled distance at which the resonant piece has met the first
@@ -83,6 +84,7 @@ BOUNDS = {
     "fold": "the steady state folds: past it the response jumps to a state that breaks a limit or delivers less",
     "unstable": "the steady state loses stability (a symmetry-breaking or period-doubling point; the families beyond are not followed here)",
     "interior": "the output peaks inside the input range: more input delivers less",
+    "no_stable_state": "no stable steady state of the arc is within the limits",
 }
 
 
@@ -215,9 +217,10 @@ def amplitude_arc(nsee, J, D, omega, A_max, theta_limit, law=None):
     ordered = [(ys, ts) if k == 0 else (ys[::-1], [-t for t in ts[::-1]]) for k, (ys, ts, _) in enumerate(pieces)]
     Y = np.vstack([[_grown(y, n) for y in ys] for ys, _ in ordered])
     T = np.vstack([[_grown(t, n) for t in ts] for _, ts in ordered])
-    Y = _recorrected(system, Y, T)
-    rising = T[:, -1] > 0
     piece = np.concatenate([np.full(len(ys), k) for k, (ys, _, _) in enumerate(pieces)])
+    ends = np.concatenate([[True], piece[1:] != piece[:-1]]) | np.concatenate([piece[1:] != piece[:-1], [True]])
+    Y = _recorrected(system, Y, T, ends)
+    rising = T[:, -1] > 0
     A_tau = Y[:, -1] * A_max
     X = Y[:, :-1] * system.x_ref
     turns = np.flatnonzero((rising[1:] != rising[:-1]) & (piece[1:] == piece[:-1]))
@@ -260,19 +263,28 @@ def _stable(p, X, omega, rising, piece):
     return stable
 
 
-def _recorrected(system, Y, T):
-    """Y with each orbit found at a smaller H corrected again at the arc's final H (along its own tangent).
+def _recorrected(system, Y, T, ends):
+    """Y with each orbit found at a smaller H corrected again at the arc's final H.
 
-    Zero-padding an orbit leaves its omitted harmonics out of the balance; the
-    corrector puts them in. An orbit the corrector cannot take stays as it was,
-    and its residual says so (the stage records it).
+    Zero-padding an orbit leaves its omitted harmonics out of the balance;
+    Newton puts them in: at the orbit's own input amplitude, always at a
+    piece's ends (``ends``: they must keep the input cap), or along its
+    tangent near a fold, where a fixed amplitude has no neighbouring orbit. An orbit that cannot be
+    corrected stays as it was, and its residual says so (the stage records it).
     """
     Y = Y.copy()
     for i, (y, t) in enumerate(zip(Y, T)):
         x, A = system.orbit(y)
         if np.max(np.abs(residual(system.problem(A), x, system.omega)[0])) <= RESIDUAL_TOL * A / 10:
             continue
-        corrected, _ = arclength.correct(system, y, t, NEWTON_TOL, NEWTON_MAX_ITER)
+        corrected = None
+        if abs(t[-1]) > FOLD_SLOPE or ends[i]:
+            try:
+                corrected = _scaled(system, solve_fixed_frequency(system.problem(A), x, system.omega), A)
+            except (RuntimeError, np.linalg.LinAlgError):
+                corrected = None
+        if corrected is None:
+            corrected, _ = arclength.correct(system, y, t, NEWTON_TOL, NEWTON_MAX_ITER)
         if corrected is not None:
             Y[i] = corrected
     return Y
@@ -476,28 +488,57 @@ def deliverable(nsee, J, D, arc, motor):
     """
     if arc.A_tau.size == 0:
         return Deliverable(np.nan, np.nan, arc.end, -1, np.nan, np.nan, arc.end, -1, arc)
+    arc = _with_folds(nsee, J, D, arc)
     if motor is not None:
         arc = _with_crossings(nsee, J, D, arc, motor)
     d = _reduced(nsee, J, D, _with_boundaries(nsee, J, D, arc), motor)
-    # the edges that bound a figure are those near it: refined there, until the figures stay on their rows' edges
+    # the stability changes that bound a figure are those near it: refined there (each costs Floquet
+    # multipliers), with the limit crossings next to them, until the figures stay where they are
     for _ in range(EDGE_PASSES):
         refined = _with_edges(nsee, J, D, arc, _windows(d))
         if refined is arc:
             break
-        arc = refined
+        arc = refined if motor is None else _with_crossings(nsee, J, D, refined, motor)
         d = _reduced(nsee, J, D, _with_boundaries(nsee, J, D, arc), motor)
     peaked = _with_peaks(nsee, J, D, d.arc, d)
     return _reduced(nsee, J, D, peaked, motor) if peaked is not d.arc else d
 
 
 def _windows(d):
-    """The input-amplitude spans [N m] around each figure in which an edge may bound it."""
-    A, out = d.arc.A_tau, []
+    """The input-amplitude spans [N m] around each figure in which an edge may bound it.
+
+    Three of the arc's sampled amplitudes on either side, over every piece:
+    a coexisting state's edge is on another piece than the figure's.
+    """
+    levels, out = np.unique(d.arc.A_tau), []
     for i in (d.guaranteed_index, d.best_case_index):
         if i >= 0:
-            near = A[max(i - 2, 0) : i + 3]
-            out.append((float(near.min()), float(near.max())))
+            k = int(np.searchsorted(levels, d.arc.A_tau[i]))
+            out.append((float(levels[max(k - 3, 0)]), float(levels[min(k + 3, levels.size - 1)])))
     return out
+
+
+def _with_folds(nsee, J, D, arc):
+    """``arc`` with the orbit at each of its folds solved for, and ``folds`` at their solved amplitudes.
+
+    A fold orbit (a multiplier at 1) counts as stable where the orbit on
+    either side of it is: it is that stable run's end.
+    """
+    A = arc.A_tau
+    rising = np.sign(np.diff(A))
+    same = arc.piece[1:] == arc.piece[:-1]
+    turns = np.flatnonzero((rising[1:] != rising[:-1]) & same[1:] & same[:-1])  # A turns at row k + 1
+    if not turns.size:
+        return arc
+    system = _solver(nsee, J, D, arc)
+    rows, folds = [], []
+    for k in turns:
+        found = _fold(system, arc, k + 1) or _fold(system, arc, k)
+        if found is not None and all(found[0] != r[0] for r in rows):
+            j = found[0]
+            rows.append((*found, bool(arc.stable[j] or arc.stable[j + 1])))
+            folds.append(found[1])
+    return replace(_inserted(arc, rows, edges=True), folds=np.array(folds) if folds else arc.folds)
 
 
 def _reduced(nsee, J, D, arc, motor):
@@ -539,7 +580,7 @@ def _state_at(nsee, J, D, arc, i, A):
 
 
 def _inserted(arc, rows, edges=False):
-    """``arc`` with orbits added: ``rows`` of (after row i, A_tau, x), each stable, in any order.
+    """``arc`` with orbits added: ``rows`` of (after row i, A_tau, x[, stable]), stable unless said, in any order.
 
     With ``edges`` the added rows are edges (``refined`` records them); the
     rows after each shift by what is added before them.
@@ -550,9 +591,9 @@ def _inserted(arc, rows, edges=False):
         rows, key=lambda r: (r[0], r[1] * np.sign(arc.A_tau[min(r[0] + 1, arc.A_tau.size - 1)] - arc.A_tau[r[0]]))
     )
     A, X, stable, piece = list(arc.A_tau), list(arc.X), list(arc.stable), list(arc.piece)
-    at = [i + 1 + added for added, (i, _, _) in enumerate(rows)]
-    for j, (i, a, x) in zip(at, rows):
-        A.insert(j, a), X.insert(j, x), stable.insert(j, True), piece.insert(j, arc.piece[i])
+    at = [i + 1 + added for added, (i, *_) in enumerate(rows)]
+    for j, (i, a, x, *flag) in zip(at, rows):
+        A.insert(j, a), X.insert(j, x), stable.insert(j, flag[0] if flag else True), piece.insert(j, arc.piece[i])
     # an earlier row r moves down by the rows added after rows before it (at_k - k - 1 < r)
     moved = {int(r + np.searchsorted(np.array(at) - np.arange(len(at)), r, side="right")) for r in arc.refined}
     # an edge's row and the one before it: the stability flips next to one of them
@@ -600,14 +641,15 @@ def _with_edges(nsee, J, D, arc, windows):
         turns |= i > 0 and np.sign(arc.A_tau[i + 1] - arc.A_tau[i]) != np.sign(arc.A_tau[i] - arc.A_tau[i - 1])
         found = _fold(system, arc, i) if turns else None
         if found is None and arc.A_tau[i + 1] != arc.A_tau[i]:
-            found = _stability_change(nsee, J, D, arc, i)
-        if found is not None:
-            rows.append((i, *found))
+            change = _stability_change(nsee, J, D, arc, i)
+            found = None if change is None else (i, *change)
+        if found is not None and all(found[0] != r[0] for r in rows):
+            rows.append(found)
     return _inserted(arc, rows, edges=True) if rows else arc
 
 
 def _fold(system, arc, i):
-    """(A_tau, x) of the fold next to rows i, i + 1: the tangent's A_tau component vanishes; None if none is bracketed.
+    """(k, A_tau, x) of the fold between rows k, k + 1 next to rows i, i + 1 (the tangent's A_tau component vanishes); None if none is bracketed.
 
     The fold lies between two neighbouring rows; with the stability flip
     sampled at rows i, i + 1 it is between i - 1 and i + 2.
@@ -616,7 +658,7 @@ def _fold(system, arc, i):
         if 0 <= k < arc.A_tau.size - 1 and arc.piece[k] == arc.piece[k + 1]:
             found = _fold_between(system, arc, k)
             if found is not None:
-                return found
+                return (k, *found)
     return None
 
 
@@ -733,9 +775,11 @@ def _with_peaks(nsee, J, D, arc, d):
 
 def _figures(arc, out, use, within, segments, i, guaranteed):
     """(output, input, limit, row) of orbit i, with what keeps it from going higher (Deliverable's *_limit)."""
-    if i < 0:
-        return np.nan, np.nan, LIMITS[int(np.argmax(use[0]))], -1
+    if i < 0:  # no stable orbit within the limits: the smallest input's first broken limit, or none stable
+        first = use[0]
+        return np.nan, np.nan, (LIMITS[int(np.argmax(first))] if np.max(first) > 1.0 else "no_stable_state"), -1
     A, piece = arc.A_tau, arc.piece
+    top = np.max(A)
     a, b = next(seg for seg in segments if seg[0] <= i <= seg[1])
     if np.max(use[i]) >= 1.0 - 1e-6:
         limit = LIMITS[int(np.argmax(use[i]))]
@@ -746,14 +790,16 @@ def _figures(arc, out, use, within, segments, i, guaranteed):
             for c, d in others
         ]
         limit = "coexisting" if guaranteed and any(broken) else "interior"
-    elif A[i] >= np.max(A[piece == piece[i]]):
+    elif A[i] >= top * (1 - 1e-9):  # at the input cap (the resonant piece starts there: its end is the other)
+        limit = "amplitude_end"
+    elif A[i] >= np.max(A[piece == piece[i]]) * (1 - 1e-9):
         limit = arc.ends[piece[i]]
     else:
         # the unstable stretch after it: a saddle-node's turns back in A_tau, a symmetry breaking's does not
         after = np.flatnonzero((piece == piece[i]) & (np.arange(A.size) > i))
         stretch = after[: np.argmax(arc.stable[after]) if arc.stable[after].any() else after.size]
         steps = np.diff(A[np.concatenate([[i], stretch])])
-        limit = "fold" if (steps < 0).any() else "unstable"
+        limit = "unstable" if stretch.size and (steps > 0).all() else "fold"
     return float(out[i]), float(A[i]), limit, int(i)
 
 
@@ -802,18 +848,17 @@ def _with_crossings(nsee, J, D, arc, motor):
     """``arc`` with an orbit added wherever a stable segment's largest usage crosses 1."""
     tau_act, speed, _ = orbit_samples(nsee, J, D, arc)
     worst = np.max(motor.usage(tau_act, speed), axis=1) - 1.0
-    A, X, stable, piece = list(arc.A_tau), list(arc.X), list(arc.stable), list(arc.piece)
-    added = 0
+    rows = []
     for i in range(arc.A_tau.size - 1):
         same = arc.stable[i] and arc.stable[i + 1] and arc.piece[i] == arc.piece[i + 1]
         if not same or arc.A_tau[i + 1] <= arc.A_tau[i] or np.sign(worst[i]) == np.sign(worst[i + 1]):
             continue
+        if min(abs(worst[i]), abs(worst[i + 1])) < 1e-9:  # a crossing solved for already
+            continue
         point = _crossing(nsee, J, D, arc, motor, i)
         if point is not None:
-            j = i + 1 + added
-            A.insert(j, point[0]), X.insert(j, point[1]), stable.insert(j, True), piece.insert(j, arc.piece[i])
-            added += 1
-    return replace(arc, A_tau=np.array(A), X=np.array(X), stable=np.array(stable), piece=np.array(piece))
+            rows.append((i, *point))
+    return _inserted(arc, rows)
 
 
 def _crossing(nsee, J, D, arc, motor, i):
