@@ -8,8 +8,9 @@ datasheet.csv). (d) The largest steady peak output torque the actuator
 delivers open loop at each frequency within the drive's limits (or up to
 the experiment's largest input without a [motor] table): guaranteed and
 best case, the band between them where a coexisting state decides (open
-circles: the symmetric orbit loses stability there, so the figure is a
-lower bound), beside
+circles, "unstable past it": the symmetric orbit loses stability past that input, where the
+asymmetric or subharmonic families, not followed here, decide), a jump
+between neighbouring frequencies not joined, beside
 the linear spring of eq. (kdes) under the same limits (results/
 deliverable_torque.csv). (e) The spring's largest stored energy and (f) the
 drive's peak mechanical power over the cycle at the guaranteed bandwidth;
@@ -27,31 +28,34 @@ ABOUT = "the actuator's datasheet on one page: torque and stiffness against defl
 CAPTION = "Datasheet: (a) torque and (b) stiffness of the NSEE; (c) guaranteed and best-case 0 dB bandwidth of the exact model, hysteresis band shaded; (d) deliverable peak output torque within the drive's limits against the linear spring of eq. (kdes); (e) stored energy and (f) peak drive power at the guaranteed bandwidth."
 
 BLUE, ORANGE, GREEN, GREY = "#0072B2", "#E69F00", "#009E73", "0.35"
+JUMP = 3.0  # neighbouring frequencies whose outputs differ by more than this factor are not joined
 
 
 def draw(params, results):
     chara, sheet, deliv = style.read_inputs(results, "nseechara.csv", "datasheet.csv", "deliverable_torque.csv")
     fig = style.page_figure(6.2)
-    axes = fig.subplots(3, 2)
-    (ax_t, ax_k), (ax_b, ax_d), (ax_e, ax_p) = axes
+    (ax_t, ax_k), (ax_b, ax_d), (ax_e, ax_p) = fig.subplots(3, 2)
     theta = chara["theta_rad"]
     ax_t.plot(theta, chara["tau_exact_Nm"], color=BLUE)
-    ax_t.set_xlabel("deflection θ [rad]")
     ax_t.set_ylabel(r"torque $\tau_{ns}$ [N m]")
     ax_k.plot(theta, chara["k_exact_Nm_per_rad"], color=BLUE)
-    ax_k.set_xlabel("deflection θ [rad]")
     ax_k.set_ylabel(r"stiffness $k_{ns}$ [N m/rad]")
+    for ax in (ax_t, ax_k):
+        ax.set_xlabel("deflection θ [rad] (to the largest torque amplitude's)")
     _bandwidths(ax_b, sheet)
-    _deliverable(ax_d, deliv, params.motor)
+    _deliverable(ax_d, deliv, params.motor, max(params.experiment.torque_amplitudes_Nm))
     a, ok = sheet["amplitude_Nm"], sheet["status"] == "ok"
     beyond = ok & ~np.isin(sheet["drive"], ("within", "unlimited"))
     for ax, column, color, label in (
         (ax_e, "stored_energy_J", GREEN, "stored energy [J]"),
         (ax_p, "peak_power_W", ORANGE, "peak drive power [W]"),
     ):
-        ax.plot(a[ok], sheet[column][ok], "-", color=color)
-        ax.plot(a[ok & ~beyond], sheet[column][ok & ~beyond], "o", color=color, markersize=3, label="within the drive")
-        if beyond.any():
+        drive = ax is ax_p and beyond.any()  # the drive's power, not the spring's energy, is the drive's to supply
+        ax.plot(a[ok], sheet[column][ok], "-" if drive else "o-", color=color, markersize=3)
+        if drive:
+            ax.plot(
+                a[ok & ~beyond], sheet[column][ok & ~beyond], "o", color=color, markersize=3, label="within the drive"
+            )
             ax.plot(
                 a[beyond],
                 sheet[column][beyond],
@@ -65,7 +69,7 @@ def draw(params, results):
         ax.set_ylabel(label)
         ax.set_xlabel(r"$A_\tau$ at its guaranteed bandwidth [N m]")
         ax.set_ylim(bottom=0)
-    style.panel_labels(axes.ravel(), x=-0.02, y=1.02)
+    style.panel_labels([ax_t, ax_k, ax_b, ax_d, ax_e, ax_p], x=-0.02, y=1.02)
     return {"datasheet": fig}
 
 
@@ -74,7 +78,9 @@ def _bandwidths(ax, sheet):
     g, b = sheet["guaranteed_Hz"], sheet["best_case_Hz"]
     up, down = sheet["jump_up_Hz"], sheet["jump_down_Hz"]
     band = np.isfinite(up) & np.isfinite(down)
-    ax.fill_between(a[band], up[band], down[band], color=GREEN, alpha=0.2, linewidth=0, label="hysteresis band")
+    ax.fill_between(
+        a[band], up[band], down[band], color=GREEN, alpha=0.2, linewidth=0, label="hysteresis band (between the folds)"
+    )
     ax.plot(a, g, "o-", color=GREEN, markersize=3, label="guaranteed")
     ax.plot(a, b, "s--", color=GREEN, markersize=3, markerfacecolor="none", label="best case")
     ax.set_xlabel(r"torque amplitude $A_\tau$ [N m]")
@@ -82,17 +88,33 @@ def _bandwidths(ax, sheet):
     ax.legend(loc="lower right")
 
 
-def _deliverable(ax, d, motor):
+def _broken(x, y):
+    """(x, y) with a NaN between neighbours whose y differ by more than a factor JUMP: a jump is not joined."""
+    with np.errstate(divide="ignore", invalid="ignore"):
+        at = np.flatnonzero(np.abs(np.diff(np.log(y))) > np.log(JUMP)) + 1
+    return np.insert(np.asarray(x, dtype=float), at, np.nan), np.insert(np.asarray(y, dtype=float), at, np.nan)
+
+
+def _deliverable(ax, d, motor, tau_max):
     f = d["freq_Hz"]
     g, b, lin = d["guaranteed_Nm"], d["best_case_Nm"], d["linear_Nm"]
     ax.fill_between(f, g, b, where=b > g, color=BLUE, alpha=0.2, linewidth=0, label="coexisting states")
-    ax.plot(f, g, color=BLUE, label="guaranteed")
-    ax.plot(f, b, color=BLUE, linestyle="--", label="best case")
+    for y, style_kw, label in ((g, {}, "guaranteed"), (b, {"linestyle": "--"}, "best case")):
+        ax.plot(*_broken(f, y), color=BLUE, label=label, **style_kw)
+        ax.plot(f, y, ".", color=BLUE, markersize=2)
     ax.plot(f, lin, color=GREY, linestyle=":", label=f"linear spring, eq. {style.eq('kdes')}")
-    lost = d["guaranteed_limit"] == "unstable"  # the symmetric orbit loses stability: a lower bound
+    ax.axhline(tau_max, color="k", linewidth=0.6, linestyle="-.")
+    ax.text(f[-1], tau_max * 1.15, rf"largest $A_\tau$, {tau_max:g} N m", ha="right", va="bottom")
+    lost = d["guaranteed_limit"] == "unstable"  # past it the asymmetric or subharmonic families decide
     if lost.any():
         ax.plot(
-            f[lost], g[lost], "o", color=BLUE, markersize=3, markerfacecolor="none", label="stability lost: at least"
+            f[lost],
+            g[lost],
+            "o",
+            color=BLUE,
+            markersize=3,
+            markerfacecolor="none",
+            label="unstable past it",
         )
     ax.set_yscale("log")
     ax.set_xlabel("frequency [Hz]")
@@ -101,14 +123,14 @@ def _deliverable(ax, d, motor):
         title = f"inputs up to {d['input_max_Nm'][0]:g} N m, no drive given"
     else:
         speed = (
-            f"{motor.max_speed:.3g} rad/s"
+            f"max. speed {motor.max_speed:.3g} rad/s"
             if motor.max_speed is not None
-            else f"line to {motor.no_load_speed:.3g} rad/s"
+            else f"speed line to {motor.no_load_speed:.3g} rad/s"
         )
         title = f"drive: {motor.peak_torque:g} N m peak, {motor.continuous_torque:g} N m RMS, {speed}"
-    ax.set_title(title, fontsize=style.TEXT_PT)
+    ax.set_title(title, fontsize=style.TEXT_PT, loc="right")
     lo, hi = ax.get_ylim()
-    ax.set_ylim(lo, hi * (hi / lo) ** 0.6)  # head room for the legend above the curves
+    ax.set_ylim(lo, hi * (hi / lo) ** 0.7)  # head room for the legend above the curves
     ax.legend(loc="upper right", ncol=2, handlelength=1.6, columnspacing=0.8)
 
 

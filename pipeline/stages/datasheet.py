@@ -15,16 +15,18 @@ spring's range and the deliverable torque of results/deliverable_torque.csv.
 Writes ``datasheet.csv`` and ``datasheet.md``.
 """
 
+from dataclasses import replace
+
 import numpy as np
 
 from pipeline.build import markdown, stage
 from pipeline.model import motor as motor_mod
 from pipeline.model.describing_function import df_law
 from pipeline.solvers import deliverable_torque as dt
-from pipeline.solvers.harmonic_balance import time_samples
+from pipeline.solvers.harmonic_balance import solve_fixed_frequency, time_samples
 
 WRITES = {
-    "datasheet.csv": "beyond the paper: per torque amplitude `amplitude_Nm`, the exact model's guaranteed and best-case steady-state 0 dB bandwidth (`guaranteed_Hz`, `best_case_Hz`, with their statuses, from bandwidth.csv) and hysteresis band (`jump_up_Hz`, `jump_down_Hz`, with their statuses, from folds.csv), and at the guaranteed bandwidth the largest over the stable steady states there of what the drive must deliver (`peak_torque_Nm`, `rms_torque_Nm`, `peak_speed_rad_s`, `peak_power_W`) and of the stored energy `stored_energy_J`, with `states` (stable steady states found there), `drive` (`unlimited`, `within`, or the first limit of the [motor] table it breaks) and `status` (`ok`, or why there is no row's numbers: `no_bandwidth`, `no_stable_state`)",
+    "datasheet.csv": "beyond the paper: per torque amplitude `amplitude_Nm`, the exact model's guaranteed and best-case steady-state 0 dB bandwidth (`guaranteed_Hz`, `best_case_Hz`, with their statuses, from bandwidth.csv) and hysteresis band (`jump_up_Hz`, `jump_down_Hz`, with their statuses, from folds.csv), and at the guaranteed bandwidth the largest over the stable steady states there of what the drive must deliver (`peak_torque_Nm`, `rms_torque_Nm`, `peak_speed_rad_s`, `peak_power_W`) and of the stored energy `stored_energy_J`, with `states` (stable steady states found there), `drive` (`unlimited`, `within`, or the limits of the [motor] table it breaks, joined by `+`, the most broken first) and `status` (`ok`, or why there is no row's numbers: `no_bandwidth`, `no_stable_state`)",
     "datasheet.md": "beyond the paper: the datasheet in words and tables: the actuator, the drive, the spring's range, the bandwidths with what they need, and the deliverable torque",
 }
 READS = ("bandwidth.csv", "folds.csv", "deliverable_torque.csv")
@@ -64,25 +66,33 @@ def _row(params, amplitude, guaranteed_hz, best_hz, status):
         )
     omega = 2 * np.pi * guaranteed_hz
     arc = dt.amplitude_arc(nsee, J, D, omega, float(amplitude), nsee.peak_deflection, df_law(nsee, "exact"))
-    at = np.flatnonzero(arc.stable & np.isclose(arc.A_tau, amplitude, rtol=1e-9))
-    if not at.size:
+    # the stable states at the input: each piece's end at the cap, solved at exactly A_tau
+    ends = np.flatnonzero(arc.stable & np.isclose(arc.A_tau, amplitude, rtol=1e-6))
+    p = dt.problem(nsee, J, D, float(amplitude), arc.harmonics, omega)
+    X = []
+    for i in ends:
+        try:
+            X.append(solve_fixed_frequency(p, arc.X[i], omega))
+        except (RuntimeError, np.linalg.LinAlgError):
+            continue
+    if not X:
         return (
             row
             | empty
             | {"states": 0, "drive": "unlimited" if motor is None else "unknown", "status": "no_stable_state"}
         )
-    tau_act, speed, _ = dt.orbit_samples(nsee, J, D, arc)
-    needs = {key: float(np.max(value)) for key, value in motor_mod.needs(tau_act[at], speed[at]).items()}
-    theta = time_samples(
-        dt.problem(nsee, J, D, amplitude, arc.harmonics, omega), arc.X[at], 2 * dt.MEASURE_SAMPLES * arc.harmonics
-    )
+    at_input = replace(arc, A_tau=np.full(len(X), float(amplitude)), X=np.array(X))
+    tau_act, speed, _ = dt.orbit_samples(nsee, J, D, at_input)
+    needs = {key: float(np.max(value)) for key, value in motor_mod.needs(tau_act, speed).items()}
+    theta = time_samples(p, at_input.X, 2 * dt.MEASURE_SAMPLES * arc.harmonics)
     energy = float(np.max(nsee.potential_energy(np.max(np.abs(theta), axis=1))))
     if motor is None:
         drive = "unlimited"
     else:
-        use = np.max(motor.usage(tau_act[at], speed[at]), axis=0)
-        drive = "within" if np.all(use <= 1.0 + 1e-9) else motor_mod.LIMITS[int(np.argmax(use))]
-    return row | needs | {"stored_energy_J": energy, "states": int(at.size), "drive": drive, "status": "ok"}
+        use = np.max(motor.usage(tau_act, speed), axis=0)
+        broken = [name for name, u in sorted(zip(motor_mod.LIMITS, use), key=lambda nu: -nu[1]) if u > 1.0 + 1e-9]
+        drive = "+".join(broken) if broken else "within"  # the limits it breaks, the most broken first
+    return row | needs | {"stored_energy_J": energy, "states": len(X), "drive": drive, "status": "ok"}
 
 
 def _markdown(params, c, deliverable):
