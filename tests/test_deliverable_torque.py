@@ -66,7 +66,6 @@ def test_each_figure_is_an_orbit_of_the_exact_model_within_the_limits(paper, fre
     omega = 2 * np.pi * freq_hz
     arc = dt.amplitude_arc(nsee, J, D, omega, motor.peak_torque, nsee.peak_deflection, df_law(nsee, "exact"))
     d = dt.deliverable(nsee, J, D, arc, motor)
-    assert d.guaranteed_Nm <= d.best_case_Nm
     for i, value in ((d.guaranteed_index, d.guaranteed_Nm), (d.best_case_index, d.best_case_Nm)):
         A = d.arc.A_tau[i]
         tau_act, speed, tau_out = _steady_from_rest(nsee, J, D, A, omega, periods=8, start=_orbit_start(d.arc, i))

@@ -73,7 +73,8 @@ def draw(params, results):
             for part_f, part_g in zip(np.split(f, breaks), np.split(g, breaks)):
                 ax_g.plot(part_f, part_g, color=st["color"], linestyle=st["linestyle"], linewidth=0.8)
     ax_g.axhline(-3.0, color="k", linewidth=0.5)
-    style.log_frequency_axis(ax_g, float(np.min(r["freq_Hz"])), float(np.max(r["freq_Hz"])))
+    # a little beyond the simulated frequencies: no marker cut in half by the frame
+    style.log_frequency_axis(ax_g, float(np.min(r["freq_Hz"])) / 1.06, float(np.max(r["freq_Hz"])) * 1.06)
     ax_g.set_xlabel("reference frequency [Hz]")
     ax_g.set_ylabel(r"$\tau_{hb}/\tau_{ref}$ [dB]")
     handles = [
@@ -93,7 +94,7 @@ def draw(params, results):
             linestyle="",
             markersize=3,
             markerfacecolor=fill if fill else "0.3",
-            label=f"±{a:g} N m",
+            label=f"ref. ±{a:g} N m",
         )
         for a, fill in zip(shown, ("none", None))
     ]

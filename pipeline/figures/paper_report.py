@@ -140,15 +140,16 @@ def _control_numbers(b):
         else:
             share = c["bandwidth_saturated_share"]
             needs = (
-                f"within the drive's limits, where it delivers {drive}, at a bound for {_span([100 * x for x in share] if share else None, '%', 0)} of the period"
+                f"with the drive's torque and speed limits in the loop, where it delivers {drive}, at a bound for {_span([100 * x for x in share] if share else None, '%', 0)} of the period"
                 + (
-                    f"; its RMS torque is above the continuous {motor['continuous_torque_Nm']:g} N m: held only briefly"
+                    f"; that RMS torque is above the drive's continuous {motor['continuous_torque_Nm']:g} N m (nothing here models the heat: the drive could not hold it indefinitely)"
                     if c["bandwidth_rms_torque_Nm"] and c["bandwidth_rms_torque_Nm"][1] > motor["continuous_torque_Nm"]
                     else ""
                 )
             )
         parts.append(
             f"{name}: closed-loop -3 dB bandwidth {_span(c['bandwidth_3dB_Hz'], 'Hz', 1)}, {needs}; "
+            f"largest closed-loop gain below it {_span(c['peak_gain_dB'], 'dB', 1)}; "
             f"RMS tracking error {_span([100 * x for x in c['rms_error_rel']] if c['rms_error_rel'] else None, '%', 1)}, {margins}"
             + (f", {c['diverged']} diverged" if c["diverged"] else "")
         )
@@ -167,14 +168,11 @@ def _datasheet_numbers(b):
         else f"with inputs up to {b['largest_input_Nm']:g} N m and no drive limit (no [motor] table)"
     )
     tau = b["largest_input_Nm"]
-    if d["holds_up_to_Hz"] is None:
-        holds = (
-            f"at no frequency of {d['range_Hz'][0]:g}-{d['range_Hz'][1]:g} Hz from the first does it reach ±{tau:g} N m"
-        )
+    spans = [f"{lo:g}" if lo == hi else f"{lo:g}-{hi:g}" for lo, hi in d["holds_Hz"]]
+    if not spans:
+        holds = f"it reaches ±{tau:g} N m, the largest torque amplitude, at none of the frequencies"
     else:
-        holds = (
-            f"it reaches ±{tau:g} N m at every frequency from {d['range_Hz'][0]:g} Hz up to {d['holds_up_to_Hz']:g} Hz"
-        )
+        holds = f"it reaches ±{tau:g} N m, the largest torque amplitude, at {', '.join(spans)} Hz of the frequency grid"
     bounds = ", ".join(f"{k} at {n}" for k, n in sorted(d["limits"].items(), key=lambda kv: -kv[1]))
     return (
         f"Guaranteed peak output torque, open loop, {within}: {_span(d['guaranteed_Nm'], 'N m', 2)} over {d['range_Hz'][0]:g}-{d['range_Hz'][1]:g} Hz; {holds}. "

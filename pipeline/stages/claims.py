@@ -428,6 +428,7 @@ def beyond(params, results):
             "bandwidth_rms_torque_Nm": span(ctrl["bandwidth_rms_torque_Nm"][sel]),
             "bandwidth_peak_speed_rad_s": span(ctrl["bandwidth_peak_speed_rad_s"][sel]),
             "bandwidth_saturated_share": span(ctrl["bandwidth_saturated_share"][sel]),
+            "peak_gain_dB": span(ctrl["peak_gain_dB"][sel]),
         }
     motor = params.motor
     out["motor"] = (
@@ -448,17 +449,14 @@ def beyond(params, results):
 
 
 def _deliverable_numbers(d, tau_max):
-    """The deliverable torque's headline: up to which frequency the guaranteed output holds tau_max, and what bounds it."""
-    holds = d["guaranteed_Nm"] >= tau_max
-    up_to = (
-        float(d["freq_Hz"][np.argmin(holds) - 1])
-        if not holds.all() and holds[0]
-        else (float(d["freq_Hz"][-1]) if holds.all() else None)
-    )
+    """The deliverable torque's headline: the frequency spans where the guaranteed output holds tau_max, and what bounds it."""
+    f, holds = d["freq_Hz"], d["guaranteed_Nm"] >= tau_max
+    edges = np.flatnonzero(np.diff(np.concatenate([[0], holds.astype(int), [0]])))
+    spans = [[float(f[a]), float(f[b - 1])] for a, b in zip(edges[0::2], edges[1::2])]
     limits, counts = np.unique(d["guaranteed_limit"], return_counts=True)
     return {
-        "holds_up_to_Hz": up_to,
-        "range_Hz": [float(d["freq_Hz"][0]), float(d["freq_Hz"][-1])],
+        "holds_Hz": spans,
+        "range_Hz": [float(f[0]), float(f[-1])],
         "guaranteed_Nm": [float(np.nanmin(d["guaranteed_Nm"])), float(np.nanmax(d["guaranteed_Nm"]))],
         "limits": {str(k): int(n) for k, n in zip(limits, counts)},
         "incomplete": int(np.sum(d["status"] != "ok")),

@@ -26,7 +26,7 @@ CONTROL_PERIODS periods of tau_ref = A_ref sin(omega t) (at least
 CONTROL_MIN_TIME_S), by RK4 (pipeline.solvers.torque_control). Over the last period: the closed-loop
 gain and phase of the first harmonic of tau_hb, and the RMS tracking error
 relative to RMS(tau_ref). The -3 dB bandwidth is where the gain first falls
-below -3 dB (bracketed on the sampled response, then bisected on the simulated gain); the stability margins are
+below -3 dB (bracketed on the sampled response, then found on the simulated gain by the Illinois regula falsi); the stability margins are
 those of the loop C P at the frozen A of each amplitude, from the roots of
 its crossover polynomials (``stability_margins``; python-control's
 margins are the tests' oracle).
@@ -62,7 +62,7 @@ from pipeline.solvers.torque_control import (
 DRIVE_MEASURES = ("peak_torque_Nm", "rms_torque_Nm", "peak_speed_rad_s", "peak_power_W", "saturated_share")
 
 WRITES = {
-    "controller.csv": "per amplitude and controller (`scheduled` on A, `fixed` at one A): the PID gains, the closed-loop -3 dB bandwidth with its `bandwidth_status` (`found`, `above_range`, `below_range` of the simulated frequencies) and RMS tracking error on the exact nonlinear model, within the drive's limits where the params file has a [motor] table (`motor`: `limited` or `unlimited`), the gain and phase margins at frozen A (`inf`: no crossover; a negative gain margin is a conditionally stable loop's gain-reduction margin), `closed_loop` (`bounded` or `diverged`), and what the drive delivers at that bandwidth (`bandwidth_peak_torque_Nm`, `bandwidth_rms_torque_Nm`, `bandwidth_peak_speed_rad_s`, `bandwidth_peak_power_W`, `bandwidth_saturated_share` of the period at a bound; NaN where no bandwidth was found)",
+    "controller.csv": "per amplitude and controller (`scheduled` on A, `fixed` at one A): the PID gains, the closed-loop -3 dB bandwidth with its `bandwidth_status` (`found`, `above_range`, `below_range` of the simulated frequencies) and RMS tracking error on the exact nonlinear model, within the drive's limits where the params file has a [motor] table (`motor`: `limited` or `unlimited`), the gain and phase margins at frozen A (`inf`: no crossover; a negative gain margin is a conditionally stable loop's gain-reduction margin), `closed_loop` (`bounded` or `diverged`), the largest closed-loop gain below that bandwidth (`peak_gain_dB`: the loop's resonant peaking), and what the drive delivers at that bandwidth (`bandwidth_peak_torque_Nm`, `bandwidth_rms_torque_Nm`, `bandwidth_peak_speed_rad_s`, `bandwidth_peak_power_W`, `bandwidth_saturated_share` of the period at a bound; NaN where no bandwidth was found)",
     "controller_response.csv": "the closed-loop frequency responses behind it: gain, phase, RMS error, and the drive's peak and RMS torque, peak speed, peak power and saturated share, per amplitude, controller and frequency",
 }
 READS = ()
@@ -150,11 +150,23 @@ def build(params):
             for key, value in zip(summary, row):
                 summary[key].append(value)
     summary["bandwidth_3dB_Hz"] = _refined(params, summary, np.array(brackets), scheduled, fixed)
+    summary["peak_gain_dB"] = _peak_gains(response, summary)
     summary |= _at_bandwidth(params, summary, scheduled, fixed)
     return {
         "controller.csv": stage.csv_text({k: np.array(v) for k, v in summary.items()}),
         "controller_response.csv": stage.csv_text(response),
     }
+
+
+def _peak_gains(response, summary):
+    """Each row's largest closed-loop gain [dB] over the simulated frequencies up to its bandwidth (all where none was found)."""
+    out = []
+    for a, c, bw in zip(summary["amplitude_Nm"], summary["controller"], summary["bandwidth_3dB_Hz"]):
+        sel = (response["amplitude_Nm"] == a) & (response["controller"] == c)
+        sel &= response["freq_Hz"] <= bw if np.isfinite(bw) else True
+        gain = response["gain_dB"][sel]
+        out.append(float(np.nanmax(gain)) if np.isfinite(gain).any() else np.nan)
+    return np.array(out)
 
 
 def _refined(params, summary, brackets, scheduled, fixed):
