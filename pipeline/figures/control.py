@@ -94,7 +94,7 @@ def draw(params, results):
             linestyle="",
             markersize=3,
             markerfacecolor=fill if fill else "0.3",
-            label=f"ref. ±{a:g} N m",
+            label=f"±{a:g} N m",
         )
         for a, fill in zip(shown, ("none", None))
     ]
