@@ -140,7 +140,7 @@ def test_in_the_bistable_band_both_branches_are_found_and_the_guaranteed_output_
     ) == pytest.approx(d.best_case_Nm, rel=1e-4)
 
 
-@pytest.mark.parametrize("freq_hz", [6.0, 12.0, 21.0])
+@pytest.mark.parametrize("freq_hz", [6.0, 12.0, 17.0, 21.0])
 def test_the_figures_do_not_depend_on_how_finely_the_arc_is_sampled(paper, monkeypatch, freq_hz):
     # every figure is read at an orbit solved where it is bounded (a fold, a stability change,
     # a limit, another state's start, an interior peak), so steps a third as long move none
@@ -151,10 +151,12 @@ def test_the_figures_do_not_depend_on_how_finely_the_arc_is_sampled(paper, monke
         monkeypatch.setattr(dt, "MAX_TURN", dt.MAX_TURN / fine)
         monkeypatch.setattr(dt, "STEP_MAX", dt.STEP_MAX / fine)
         arc = dt.amplitude_arc(nsee, J, D, omega, 15.0, nsee.peak_deflection, law)
-        d = dt.deliverable(nsee, J, D, arc, AK80_6 if freq_hz == 12.0 else None)
+        d = dt.deliverable(nsee, J, D, arc, AK80_6 if freq_hz in (12.0, 17.0) else None)
         figures.append((d.guaranteed_Nm, d.guaranteed_input_Nm, d.best_case_Nm, d.best_case_input_Nm))
         limits.append((d.guaranteed_limit, d.best_case_limit))
         points.append(arc.A_tau.size)
     assert points[1] > points[0]  # sampled more finely
     assert limits[0] == limits[1]
+    if freq_hz == 17.0:  # a coexisting state that breaks the speed limit bounds it: read where that state appears
+        assert limits[0][0] == "coexisting" and figures[0][1] == pytest.approx(min(d.arc.folds), rel=1e-9)
     np.testing.assert_allclose(figures[0], figures[1], rtol=1e-7)

@@ -827,8 +827,14 @@ def _guaranteed(A, out, use, within, segments):
     best, best_out = -1, -np.inf
     eps = 1e-9 * np.max(A)
     for i in np.argsort(A, kind="stable"):
-        # two pieces that both end at the largest input meet there to rounding
-        states = [(a, b) for a, b in segments if A[a] - eps <= A[i] <= A[b] + eps]
+        # two pieces that both end at the largest input meet there to rounding; another state that
+        # starts at this very input (at its fold) is not counted: the figure is the supremum as the
+        # input comes up to where that state appears
+        states = [
+            (a, b)
+            for a, b in segments
+            if (A[a] - eps <= A[i] if a <= i <= b else A[a] + eps < A[i]) and A[i] <= A[b] + eps
+        ]
         if not any(a <= i <= b for a, b in states):
             continue  # an unstable orbit: no candidate
         outs, ok = [], True
