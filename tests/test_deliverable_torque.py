@@ -61,7 +61,7 @@ def test_where_the_steady_state_is_unique_a_run_from_rest_at_the_limit_delivers_
 
 @pytest.mark.parametrize("freq_hz, motor", [(5.0, AK80_6), (12.0, AK80_6), (9.0, LINE)])
 def test_each_figure_is_an_orbit_of_the_exact_model_within_the_limits(paper, freq_hz, motor):
-    # the time domain from the orbit's own state: it stays on it (an orbit, and a stable one)
+    # the time domain from the orbit's own state stays on it: an orbit of the exact model, not only of its balance
     nsee, J, D = paper.nsee, paper.actuator.J_act, paper.actuator.D_act
     omega = 2 * np.pi * freq_hz
     arc = dt.amplitude_arc(nsee, J, D, omega, motor.peak_torque, nsee.peak_deflection, df_law(nsee, "exact"))
