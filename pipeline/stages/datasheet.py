@@ -151,7 +151,7 @@ def _markdown(params, c, deliverable):
                     f"{a:g}",
                     markdown.fixed(g, 2),
                     markdown.fixed(b, 2),
-                    f"{markdown.fixed(u, 2)}-{markdown.fixed(d, 2)}",
+                    (f"{markdown.fixed(u, 2)}-{markdown.fixed(d, 2)}" if np.isfinite(u) and np.isfinite(d) else "-"),
                     markdown.fixed(pt, 1),
                     markdown.fixed(rt, 1),
                     markdown.fixed(sp, 1),
@@ -197,11 +197,11 @@ def _deliverable_section(d, motor):
             [
                 [
                     f"{d['freq_Hz'][i]:g}",
-                    markdown.fixed(d["guaranteed_Nm"][i], 2),
+                    _torque(d["guaranteed_Nm"][i]),
                     str(d["guaranteed_limit"][i]),
-                    markdown.fixed(d["best_case_Nm"][i], 2),
+                    _torque(d["best_case_Nm"][i]),
                     str(d["best_case_limit"][i]),
-                    markdown.fixed(d["linear_Nm"][i], 2),
+                    _torque(d["linear_Nm"][i]),
                     str(d["status"][i]),
                 ]
                 for i in pick
@@ -216,6 +216,11 @@ def _deliverable_section(d, motor):
             "",
         ]
     return lines
+
+
+def _torque(x):
+    """A torque [N m] to three significant digits ("-" where none): the chart spans decades."""
+    return f"{x:.3g}" if np.isfinite(x) else "-"
 
 
 if __name__ == "__main__":
