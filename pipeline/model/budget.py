@@ -39,7 +39,8 @@ BUDGETS = {
 FAMILIES_PER_AMPLITUDE = 4
 # Continuation points per family (pipeline.solvers.branch_switching, and each direction of pipeline.solvers.subharmonic_orbits).
 FAMILY_POINTS = 3000
-# Continuation points per piece of a deliverable-torque arc (pipeline.solvers.deliverable_torque), two pieces per frequency.
+# Continuation points per piece of a deliverable-torque arc (pipeline.solvers.deliverable_torque),
+# two pieces per frequency.
 ARC_POINTS = 2000
 ARC_PIECES = 2
 # Kinds of bifurcation that start families: symmetry breaking (asymmetric), period doubling (1:2).

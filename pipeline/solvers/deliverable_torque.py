@@ -563,10 +563,8 @@ def _reduced(nsee, J, D, arc, motor):
 
 def _solver(nsee, J, D, arc):
     """The arc's scaled balance (_System) again, for corrections after the trace."""
-    A_ref = float(np.max(arc.A_tau))
     x_ref = max(float(np.max(np.abs(arc.X))), 1e-12)
-    system = _System(nsee, J, D, arc.omega, A_ref, x_ref, arc.harmonics)
-    return system
+    return _System(nsee, J, D, arc.omega, float(np.max(arc.A_tau)), x_ref, arc.harmonics)
 
 
 def _state_at(nsee, J, D, arc, i, A):
@@ -649,7 +647,9 @@ def _with_edges(nsee, J, D, arc, windows):
 
 
 def _fold(system, arc, i):
-    """(k, A_tau, x) of the fold between rows k, k + 1 next to rows i, i + 1 (the tangent's A_tau component vanishes); None if none is bracketed.
+    """(k, A_tau, x) of the fold between rows k, k + 1, next to rows i, i + 1; None if none is bracketed.
+
+    At the fold the tangent's A_tau component vanishes.
 
     The fold lies between two neighbouring rows; with the stability flip
     sampled at rows i, i + 1 it is between i - 1 and i + 2.

@@ -284,7 +284,7 @@ def refine_bandwidth(nsee, J, D, amplitude, freq_lo, freq_hi, gains, motor=None)
 
 @njit(cache=True, inline="always")
 def _pid_rhs(theta, v, z, t, A, w, kp, ki, kd, J, D, law, drive):
-    # (z', theta'', u): u = Kp e + Ki z + Kd de/dt within the drive's bounds at speed v, de/dt =
+    # (z', theta'', u, the unbounded command): u = Kp e + Ki z + Kd de/dt within the drive's bounds at speed v, de/dt =
     # dtau_ref/dt - k_ns(theta) theta'; z' = e but held while the command is saturated the way
     # integrating would push it (conditional integration, the anti-windup)
     tau = compiled_torque(theta, law)
@@ -303,7 +303,7 @@ def _pid_rhs(theta, v, z, t, A, w, kp, ki, kd, J, D, law, drive):
     dz = e
     if (u_cmd > hi and ki * e > 0) or (u_cmd < lo and ki * e < 0):
         dz = 0.0
-    return dz, (u - D * v - tau) / J, u
+    return dz, (u - D * v - tau) / J, u, u_cmd
 
 
 @njit(cache=True, parallel=True)
@@ -356,13 +356,13 @@ def closed_loop_cases(amplitude, omega, Kp, Ki, Kd, M, h, steps, J, D, law, driv
                 tk = k * hi
                 # the four stages at t, t + h/2 (twice) and t + h
                 t1, t5, t9 = tk + 0.0 * hi, tk + 0.5 * hi, tk + 1.0 * hi
-                e1, a1, _ = _pid_rhs(theta, v, z, t1, A, w, kp, ki, kd, J, D, law, drive)
+                e1, a1, _, _ = _pid_rhs(theta, v, z, t1, A, w, kp, ki, kd, J, D, law, drive)
                 th2, v2, z2 = theta + h2 * v, v + h2 * a1, z + h2 * e1
-                e2, a2, _ = _pid_rhs(th2, v2, z2, t5, A, w, kp, ki, kd, J, D, law, drive)
+                e2, a2, _, _ = _pid_rhs(th2, v2, z2, t5, A, w, kp, ki, kd, J, D, law, drive)
                 th3, v3, z3 = theta + h2 * v2, v + h2 * a2, z + h2 * e2
-                e3, a3, _ = _pid_rhs(th3, v3, z3, t5, A, w, kp, ki, kd, J, D, law, drive)
+                e3, a3, _, _ = _pid_rhs(th3, v3, z3, t5, A, w, kp, ki, kd, J, D, law, drive)
                 th4, v4, z4 = theta + hi * v3, v + hi * a3, z + hi * e3
-                e4, a4, _ = _pid_rhs(th4, v4, z4, t9, A, w, kp, ki, kd, J, D, law, drive)
+                e4, a4, _, _ = _pid_rhs(th4, v4, z4, t9, A, w, kp, ki, kd, J, D, law, drive)
                 theta = theta + h6 * (v + 2 * v2 + 2 * v3 + v4)
                 v = v + h6 * (a1 + 2 * a2 + 2 * a3 + a4)
                 z = z + h6 * (e1 + 2 * e2 + 2 * e3 + e4)
@@ -374,8 +374,7 @@ def closed_loop_cases(amplitude, omega, Kp, Ki, Kd, M, h, steps, J, D, law, driv
                     s_acc += tau_k * math.sin(w * tk1)
                     e_acc += (ref_k - tau_k) * (ref_k - tau_k)
                     r_acc += ref_k * ref_k
-                    _, _, u_k = _pid_rhs(theta, v, z, tk1, A, w, kp, ki, kd, J, D, law, drive)
-                    _, _, u_free = _pid_rhs(theta, v, z, tk1, A, w, kp, ki, kd, J, D, law, FREE_DRIVE)
+                    _, _, u_k, u_free = _pid_rhs(theta, v, z, tk1, A, w, kp, ki, kd, J, D, law, drive)
                     u_peak = max(u_peak, abs(u_k))
                     u_sq += u_k * u_k
                     v_peak = max(v_peak, abs(v))

@@ -16,6 +16,8 @@ power (pipeline.model.motor.needs).
 Writes ``deliverable_torque.csv``.
 """
 
+from dataclasses import replace
+
 import numpy as np
 
 from pipeline.build import stage
@@ -55,13 +57,15 @@ def build(params):
 def _row(nsee, J, D, f, d, motor, A_max, k_linear):
     arc = d.arc
     row = {"freq_Hz": f, "motor": "unlimited" if motor is None else "limited", "input_max_Nm": A_max}
-    tau_act, speed, _ = dt.orbit_samples(nsee, J, D, arc) if arc.A_tau.size else (None, None, None)
-    for name in READINGS:
-        i = getattr(d, f"{name}_index")
+    rows = [getattr(d, f"{name}_index") for name in READINGS]
+    read = [i for i in rows if i >= 0]  # the drive's samples of the two figures' orbits only
+    tau_act, speed, _ = dt.orbit_samples(nsee, J, D, replace(arc, A_tau=arc.A_tau[read], X=arc.X[read]))
+    for name, i in zip(READINGS, rows):
         row[f"{name}_Nm"] = getattr(d, f"{name}_Nm")
         row[f"{name}_input_Nm"] = getattr(d, f"{name}_input_Nm")
         row[f"{name}_limit"] = getattr(d, f"{name}_limit")
-        needs = motor_mod.needs(tau_act[i], speed[i]) if i >= 0 else dict.fromkeys(motor_mod.NEEDS, np.nan)
+        k = read.index(i) if i >= 0 else -1
+        needs = motor_mod.needs(tau_act[k], speed[k]) if i >= 0 else dict.fromkeys(motor_mod.NEEDS, np.nan)
         row |= {f"{name}_{key}": float(value) for key, value in needs.items()}
     row["folds"] = arc.folds.size
     row["fold_min_Nm"] = float(arc.folds.min()) if arc.folds.size else np.nan
