@@ -68,7 +68,18 @@ def draw(params, results):
             ax.legend(loc="upper left")
         ax.set_ylabel(label)
         ax.set_xlabel(r"$A_\tau$ at its guaranteed bandwidth [N m]")
+        ax.set_xlim(0.0, 1.05 * float(np.max(a)))
         ax.set_ylim(bottom=0)
+        if not ok.any():  # a recorded outcome, said where the curve would be
+            ax.set_yticks([])
+            ax.text(
+                0.5,
+                0.5,
+                "no guaranteed bandwidth\nin the sweep range",
+                transform=ax.transAxes,
+                ha="center",
+                va="center",
+            )
     style.panel_labels([ax_t, ax_k, ax_b, ax_d, ax_e, ax_p], x=-0.02, y=1.02)
     return {"datasheet": fig}
 
@@ -85,6 +96,9 @@ def _bandwidths(ax, sheet):
     ax.plot(a, b, "s--", color=GREEN, markersize=3, markerfacecolor="none", label="best case")
     ax.set_xlabel(r"torque amplitude $A_\tau$ [N m]")
     ax.set_ylabel("0 dB bandwidth [Hz]")
+    for values, name, y in ((g, "guaranteed", 0.95), (b, "best case", 0.85)):
+        if not np.isfinite(values).any():
+            ax.text(0.03, y, f"{name}: none in the sweep range", transform=ax.transAxes, ha="left", va="top")
     ax.legend(loc="lower right")
 
 
