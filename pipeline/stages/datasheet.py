@@ -39,7 +39,7 @@ def build(params, results):
     hb, fh = bw["method"] == "multiharmonic", folds["method"] == "multiharmonic"
     amps = bw["amplitude_Nm"][hb]
     rows = [
-        _row(params, a, g, b, s)
+        bandwidth_row(params, a, g, b, s)
         for a, g, b, s in zip(amps, bw["guaranteed_Hz"][hb], bw["best_case_Hz"][hb], bw["guaranteed_status"][hb])
     ]
     columns = {key: np.array([row[key] for row in rows]) for key in rows[0]}
@@ -56,7 +56,8 @@ def build(params, results):
     }
 
 
-def _row(params, amplitude, guaranteed_hz, best_hz, status):
+def bandwidth_row(params, amplitude, guaranteed_hz, best_hz, status):
+    """datasheet.csv's row at one amplitude: at the guaranteed bandwidth, the largest needs of the stable states there."""
     nsee, J, D, motor = params.nsee, params.actuator.J_act, params.actuator.D_act, params.motor
     row = {"amplitude_Nm": float(amplitude), "guaranteed_Hz": float(guaranteed_hz), "best_case_Hz": float(best_hz)}
     empty = dict.fromkeys((*motor_mod.NEEDS, "stored_energy_J"), np.nan)

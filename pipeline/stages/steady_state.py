@@ -76,12 +76,7 @@ def _folds(amps, branches, pieces, jumps, phs, f_min, f_max):
     found = {}
     for a in amps:
         for m in BRANCH_METHODS:
-            found[a, m] = balance_folds(
-                select_rows(branches, method=m, amplitude_Nm=a),
-                select_rows(pieces, method=m, amplitude_Nm=a),
-                f_min,
-                f_max,
-            )
+            found[a, m] = amplitude_folds(branches, pieces, a, m, f_min, f_max)
         na = (math.nan, "not_applicable")
         found[a, "sweep_up"] = (sweep_jump(jumps, a, "up"), na)
         found[a, "sweep_down"] = (na, sweep_jump(jumps, a, "down"))
@@ -105,23 +100,30 @@ def _amplitude_rows(amps, branches, pieces, dfs, table2, f_min, f_max):
         c = select_rows(paper_df, amplitude_Nm=a)
         order = np.argsort(c["freq_Hz"])
         static = zero_crossing(c["freq_Hz"][order], c["gain_steady_dB"][order], "interpolated")
-        bw = {
-            m: branch_bandwidths(
-                select_rows(branches, method=m, amplitude_Nm=a),
-                select_rows(pieces, method=m, amplitude_Nm=a),
-                f_min,
-                f_max,
-            )
-            for m in BRANCH_METHODS
-        }
         t2 = select_rows(table2, amplitude_Nm=a)
         paper = {m: float(t2["paper_Hz"][t2["model"] == m][0]) for m in ("physical", "describing_function")}
-        rows.append(dict(a=a, static=static, bw=bw, paper=paper))
+        rows.append(dict(a=a, static=static, bw=balance_bandwidths(branches, pieces, a, f_min, f_max), paper=paper))
     return rows
 
 
-def _bandwidth_csv(rows, asym, subharmonics, asym_ranges, sub_ranges):
-    """bandwidth.csv's text: per amplitude and balance, the two bandwidths and, for the harmonic balance, over every family."""
+def amplitude_folds(branches, pieces, a, method, f_min, f_max):
+    """((jump_down_Hz, status), (jump_up_Hz, status)) of one balance at amplitude ``a``: folds.csv's row."""
+    branch = select_rows(branches, method=method, amplitude_Nm=a)
+    return balance_folds(branch, select_rows(pieces, method=method, amplitude_Nm=a), f_min, f_max)
+
+
+def balance_bandwidths(branches, pieces, a, f_min, f_max):
+    """{method: ((guaranteed_Hz, status), (best_case_Hz, status))} of every balance at amplitude ``a``."""
+    return {
+        m: branch_bandwidths(
+            select_rows(branches, method=m, amplitude_Nm=a), select_rows(pieces, method=m, amplitude_Nm=a), f_min, f_max
+        )
+        for m in BRANCH_METHODS
+    }
+
+
+def bandwidth_columns(rows, asym, subharmonics, asym_ranges, sub_ranges):
+    """bandwidth.csv's columns: per amplitude and balance (``rows``: each with ``a`` and ``bw``, balance_bandwidths), the two bandwidths and, for the harmonic balance, over every family."""
     bw = {
         k: []
         for k in (
@@ -144,7 +146,7 @@ def _bandwidth_csv(rows, asym, subharmonics, asym_ranges, sub_ranges):
             )
             for k, v in zip(bw, (r["a"], m, g, g_s, b, b_s, *every)):
                 bw[k].append(v)
-    return stage.csv_text({k: np.array(v) for k, v in bw.items()})
+    return {k: np.array(v) for k, v in bw.items()}
 
 
 def build(params, results):
@@ -158,7 +160,7 @@ def build(params, results):
     families = (t["asymmetric.csv"], t["subharmonics.csv"], t["asymmetric_ranges.csv"], t["subharmonic_ranges.csv"])
     return {
         "folds.csv": folds_csv,
-        "bandwidth.csv": _bandwidth_csv(rows, *families),
+        "bandwidth.csv": stage.csv_text(bandwidth_columns(rows, *families)),
         "nfr.md": steady_state_report.markdown(params, found, rows, t),
     }
 
