@@ -74,7 +74,7 @@ $(BYTECODE): $(SOURCES) | $(VENV_STAMP)
 	@$(PY) -m compileall -q pipeline derivations && touch $@
 include $(GRAPH)
 
-.PHONY: all test bench clean help view test-viewer
+.PHONY: all test bench clean help view test-viewer study
 
 ## all : every result, figure and table for PARAMS, into OUT (default: the paper, into .)
 all: $(RESULTS) $(PAPER_FIGS)
@@ -86,6 +86,12 @@ test: | $(VENV_STAMP)
 ## bench : measured speed of the pipeline against per-case scipy loops and the algorithms it replaced
 bench: | $(VENV_STAMP)
 	$(PY) -m pipeline.tools.bench $(PARAMS)
+
+## study : a study over many actuators on Dask (STUDY=file.toml; into STUDY_OUT, default studies_out/<name>; SCHEDULER=ADDR: a cluster's)
+STUDY ?= studies/paper_tolerance.toml
+STUDY_OUT ?= studies_out/$(basename $(notdir $(STUDY)))
+study: | $(VENV_STAMP)
+	$(PY) -m pipeline.tools.study $(STUDY) --out $(STUDY_OUT) $(if $(SCHEDULER),--scheduler $(SCHEDULER)) $(if $(WORKERS),--workers $(WORKERS))
 
 ## view : browse OUT's traces.rrd: the native viewer on a display, else the web viewer on 127.0.0.1 (WEB=1: web anyway; BIND=ADDR, WEB_PORT=, GRPC_PORT=)
 view: $(RES)/traces.rrd | $(VENV_STAMP)

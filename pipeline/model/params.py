@@ -148,6 +148,12 @@ def _check_positive(key, v):
     return float(v)
 
 
+def is_count(key):
+    """Whether the params key ``table.key`` takes a whole number (a count)."""
+    table, name = key.split(".")
+    return {**SCHEMA, **OPTIONAL}.get(table, {}).get(name) is _check_count
+
+
 def _check_count(key, v):
     if not isinstance(v, int) or isinstance(v, bool) or v < 1:
         raise ParamsError(f"{key} = {v!r} must be a positive integer")
