@@ -24,6 +24,8 @@
   figure drawn again by Agg;
 - a stage's start-up and run through the fork server against a fresh
   interpreter (pipeline/build/fork_server.py);
+- a study's throughput on Dask, actuators per core-second at one worker and
+  at two, and the projected wall time of a study of 10^4 actuators;
 and prints one line each, with the measured ratio and the largest
 difference. It asserts nothing about speed: it measures.
 """
@@ -112,7 +114,56 @@ def main(argv=None):
     bench_margins(params)
     bench_stage_start(argv_params(argv))
     bench_drive(params)
+    bench_study(argv_params(argv))
     return 0
+
+
+STUDY_ACTUATORS = 8  # per run of the study bench: 4 per worker at 2 workers
+STUDY_PROJECTED = 10**4  # actuators of the projected study
+
+
+def bench_study(params_path):
+    """A study's throughput on Dask (pipeline.tools.study): actuators per core-second at 1 and 2 workers, projected."""
+    import io
+    import tempfile
+    from pathlib import Path
+
+    from pipeline.model.params import load
+    from pipeline.tools import study, study_file
+
+    base = load(params_path)
+    top = max(base.experiment.torque_amplitudes_Nm)
+    k = base.nsee.k_s / 1e3
+    text = (
+        f'[study]\nbase = "{Path(params_path).resolve()}"\nkind = "grid"\n[set.experiment]\ntorque_amplitudes_Nm = [{top!r}]\n'
+        f"[vary.nsee]\nk_s_N_per_mm = {{ low = {0.95 * k!r}, high = {1.05 * k!r}, points = {STUDY_ACTUATORS - 1} }}\n"
+    )
+    rates = {}
+    with tempfile.TemporaryDirectory() as folder:
+        path = Path(folder) / "bench_study.toml"
+        path.write_text(text)
+        s = study_file.load(path)
+        for workers in (1, 2):
+            (client, cluster), start_s = _time(lambda w=workers: study._client(None, w))
+            try:
+                summary, run_s = _time(
+                    lambda w=workers: study.run(
+                        s, Path(folder) / f"out{w}", client=client, progress_stream=io.StringIO()
+                    )
+                )
+            finally:
+                client.close()
+                cluster.close()
+            rates[workers] = len(s.values) / (run_s * workers)
+            print(
+                f"study (pipeline.tools.study): {len(s.values)} actuators of {Path(params_path).name} at +-{top:g} N m on {workers} worker(s) in {run_s:.1f} s "
+                f"(cluster started in {start_s:.1f} s; {summary['core_seconds']:.1f} s inside the actuators): {rates[workers]:.3f} actuators per core-second"
+            )
+    per_core = rates[2]
+    print(
+        f"study: actuators per core-second, 2 workers against 1: {rates[2] / rates[1]:.2f}; projected {STUDY_PROJECTED} actuators "
+        f"{STUDY_PROJECTED / (per_core * 2) / 3600:.2f} h on 2 cores, {STUDY_PROJECTED / (per_core * 64) / 60:.1f} min on 64 (at the 2-worker rate per core)"
+    )
 
 
 def bench_drive(params):
