@@ -9,7 +9,12 @@ SHELL := /bin/bash
 .SHELLFLAGS := -eu -o pipefail -c
 .DELETE_ON_ERROR:
 .SUFFIXES:
-MAKEFLAGS += --no-builtin-rules --output-sync=target
+MAKEFLAGS += --no-builtin-rules
+# Each stage's lines together; but the verbs a person watches (a study's
+# progress bar, the viewer's address) print as they happen.
+ifeq ($(filter study view,$(MAKECMDGOALS)),)
+MAKEFLAGS += --output-sync=target
+endif
 # Every core, unless the command line says how many (-j N).
 ifeq ($(filter -j% --jobs%,$(MAKEFLAGS)),)
 MAKEFLAGS += -j$(shell nproc 2> /dev/null || echo 1)
