@@ -17,9 +17,10 @@ with the functions the stages that report them call:
 - per amplitude, at the harmonic balance's guaranteed bandwidth, what the
   drive must deliver open loop and whether the [motor] table's drive has it
   (results/datasheet.csv, pipeline.stages.datasheet);
-- the torque peak and its margin over the largest amplitude, and the DF
+- the torque peak and its margin over the largest amplitude, the DF
   stiffness at the smallest amplitude (the compliance the inverse design
-  ranks by, pipeline.tools.inverse_design.compliance).
+  ranks by, pipeline.tools.inverse_design.compliance) and the static
+  deflection at the largest (what its deflection limit bounds).
 
 ``evaluate`` runs each actuator in a child process of its own (Sandbox), so
 that a time limit stops it wherever it is (a row of status ``time_limit``)
@@ -36,7 +37,10 @@ import tempfile
 import time
 from pathlib import Path
 
+import numpy as np
+
 from pipeline.build import stage
+from pipeline.model.describing_function import amplitude_from_torque
 from pipeline.model.params import ParamsError, parse
 from pipeline.model.result_names import BRANCH_METHODS
 from pipeline.solvers.bandwidth import select_rows
@@ -71,7 +75,7 @@ PER_AMPLITUDE = (
 )
 FAMILY = ("every_family_Hz", "every_family_status")
 NEEDS = ("peak_torque_Nm", "rms_torque_Nm", "peak_speed_rad_s", "peak_power_W", "drive", "needs_status")
-PER_ACTUATOR = ("torque_peak_Nm", "torque_peak_margin", "df_stiffness_Nm_per_rad")
+PER_ACTUATOR = ("torque_peak_Nm", "torque_peak_margin", "df_stiffness_Nm_per_rad", "static_deflection_rad")
 CUSP = ("cusp_Nm", "cusp_status")
 GRACE_S = 5  # the child's own alarm, past the parent's limit: it ends even if its parent is gone
 
@@ -116,6 +120,10 @@ def headline(params, folder):
         "torque_peak_Nm": params.nsee.max_static_torque,
         "torque_peak_margin": params.nsee.max_static_torque / max(amps),
         "df_stiffness_Nm_per_rad": compliance(params.nsee, min(amps)),
+        # what the inverse design's deflection limit bounds: the exact law's deflection at the largest amplitude
+        "static_deflection_rad": float(amplitude_from_torque(params.nsee.law("exact"), np.array([max(amps)]))[0])
+        if max(amps) < params.nsee.max_static_torque
+        else math.nan,
     }
     for m in BRANCH_METHODS:
         c = select_rows(curves, method=m)

@@ -26,6 +26,7 @@ from scipy.stats import spearmanr
 
 from pipeline.build import stage
 from pipeline.model.params import MM, N_PER_MM, ParamsError, parse
+from pipeline.solvers.bandwidth import STATUSES as BANDWIDTH_STATUSES
 from pipeline.tools import inverse_design, study_actuator
 
 HB, DF = "multiharmonic", "df_exact"
@@ -177,7 +178,7 @@ def markdown(study, table, optimum):
         p = f"{k / n:.3f} (95 % interval {lo:.3f}-{hi:.3f}, {k} of {n})" if n else "undecided (no draw decided)"
         abstract.append(
             f"On the harmonic balance of the exact model, the probability that the guaranteed 0 dB bandwidth at +-{a:g} N m "
-            f"is at least {study.target[1]:g} Hz is {p}; {len(hb) - n} draws undecided. "
+            f"is at least {study.target[1]:g} Hz is {p}; {_undecided(ok, hb, s, k)}. "
             f"The exact law's DF balance says {kd} of {nd}, and agrees with it on {_share(agree)} of the draws both decide."
         )
     g = ok.loc[ok[f"guaranteed_status_{HB}_{s}"] == "found", f"guaranteed_Hz_{HB}_{s}"].to_numpy(float)
@@ -208,6 +209,21 @@ def markdown(study, table, optimum):
     L += _varied_section(study)
     L += _status_section(draws)
     return "\n".join(L) + "\n"
+
+
+def _undecided(ok, verdict, s, met):
+    """The draws the target leaves undecided, in words: how many, why (their status), and the bound they set."""
+    statuses = ok[f"guaranteed_status_{HB}_{s}"].astype(str).to_numpy()
+    why = sorted({st for st, v in zip(statuses, verdict) if v is None})
+    if not why:
+        return "no draw undecided"
+    u = sum(v is None for v in verdict)
+    counts = "; ".join(
+        f"{int(np.sum(statuses[[v is None for v in verdict]] == st))} {st}: {BANDWIDTH_STATUSES[st]}" for st in why
+    )
+    return (
+        f"{u} draws undecided ({counts}); counted as misses, {met} of {len(verdict)} meet it ({met / len(verdict):.3f})"
+    )
 
 
 def _nominal(table, s):
@@ -310,14 +326,7 @@ def _pareto_section(study, table, optimum, a):
         )
     L.append("")
     if study.target:
-        meets = y >= study.target[1]
-        if meets.any():
-            i = int(np.argmin(np.where(meets, x, np.inf)))
-            L.append(
-                f"The most compliant computed design meeting {study.target[1]:g} Hz on the harmonic balance: actuator {int(ok.iloc[i]['actuator'])}, DF stiffness {x[i]:.4g} N m/rad, {y[i]:.2f} Hz."
-            )
-        else:
-            L.append(f"No computed design meets {study.target[1]:g} Hz at +-{a:g} N m on the harmonic balance.")
+        L += _most_compliant(study, ok, x, y, a)
     design, row, note = optimum
     if design is None:
         L.append(f"The inverse design's DF-only optimum is not marked: {note}.")
@@ -334,6 +343,27 @@ def _pareto_section(study, table, optimum, a):
                 f"has on the harmonic balance a guaranteed bandwidth of {g:.2f} Hz ({gs}): it {meets} the target on the exact model."
             )
     return L + [""]
+
+
+def _most_compliant(study, ok, x, y, a):
+    """The most compliant computed design meeting the target; like for like with the inverse design, within its deflection limit too."""
+    target, limit = study.target[1], study.max_deflection_rad
+    theta = ok["static_deflection_rad"].to_numpy(float)
+    cases = [(y >= target, "")]
+    if limit is not None:
+        words = f" with a static deflection of at most {limit:g} rad at +-{a:g} N m (the inverse design's limit)"
+        cases.append(((y >= target) & (theta <= limit), words))
+    L = []
+    for meets, words in cases:
+        if meets.any():
+            i = int(np.argmin(np.where(meets, x, np.inf)))
+            L.append(
+                f"The most compliant computed design meeting {target:g} Hz on the harmonic balance{words}: actuator {int(ok.iloc[i]['actuator'])}, "
+                f"DF stiffness {x[i]:.4g} N m/rad, {y[i]:.2f} Hz, static deflection {theta[i]:.3f} rad."
+            )
+        else:
+            L.append(f"No computed design meets {target:g} Hz at +-{a:g} N m on the harmonic balance{words}.")
+    return L
 
 
 def _varied_section(study):
