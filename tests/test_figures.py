@@ -96,7 +96,9 @@ def test_report_opens_with_the_verdicts_and_the_like_for_like_table2_sentence(re
     doc = json.loads((reference / "results" / "claims.json").read_text())
     head = report.split("## Fig. 1:", 1)[0]
     assert head.index("## Verdicts") < head.index("**Table II, like for like") < head.index("| # | the paper says |")
-    assert numbering.render(doc["table2_sentence"]) in head and "the same for both models" in doc["table2_sentence"]
+    assert (
+        numbering.render(doc["table2_sentence"]) in head and "one definition for both models" in doc["table2_sentence"]
+    )
     rows = [line for line in head.splitlines() if re.match(r"^\| \d+ \|", line)]
     assert len(rows) == len(doc["claims"]) >= 12
     assert all(c["verdict"] in ("reproduced", "partly", "not reproduced", "not testable") for c in doc["claims"])

@@ -68,8 +68,8 @@ def test_interpolated_lies_after_the_last_point_at_or_above(gains):
 
 
 def test_deviations():
-    assert table2.deviations([8, 13], [9, 13]) == (1.0, pytest.approx(math.sqrt(0.5)))
-    assert table2.deviations([math.nan, 13], [9, 13]) == (math.inf, math.inf)
+    assert crossings.deviations([8, 13], [9, 13]) == (1.0, pytest.approx(math.sqrt(0.5)))
+    assert crossings.deviations([math.nan, 13], [9, 13]) == (math.inf, math.inf)
 
 
 @pytest.fixture(scope="module")
@@ -159,9 +159,14 @@ def test_the_headline_is_the_stated_method_and_the_verdict_follows_it():
     )
     assert verdict == "partly"
     assert (
-        "by 0.5-2.0 Hz (largest at +-3 N m), within +-1 Hz at 1 of 2 amplitudes (at 1 more, a crossing lies outside the sweep range)"
+        "by 0.5-2.0 Hz (largest, 2.0 Hz, at +-3 N m), within +-1 Hz at 1 of 2 amplitudes (at 1 more, a crossing lies outside the sweep range)"
         in sentence
     )
+    # a largest gap reached at several amplitudes is named at each
+    _, sentence = crossings.agreement_verdict(
+        [9.0, 13.0, 16.0], [6.0, 12.0, 13.0], np.array([1.0, 3.0, 5.0]), "one way"
+    )
+    assert "(largest, 3.0 Hz, at +-1, +-5 N m)" in sentence
 
 
 def test_frequency_grids_share_frequencies():

@@ -247,6 +247,7 @@ def report(params, results):
         f"**Table II, like for like ({doc['table2_verdict']}).** {doc['table2_sentence']}",
         "",
     ]
+    lines += [doc["table2_mixed"], ""] if doc["table2_mixed"] else []
     lines += verdict_table(claims) + [""]
     paper_items = {label: figure for label, figure in items().items() if not label.startswith("beyond:")}
     for label, figure in paper_items.items():

@@ -20,7 +20,11 @@ import math
 
 import numpy as np
 
+from pipeline.model.result_names import PAPER_DF
+
 RULES = ("first_below_after_peak", "last_at_or_above", "interpolated")
+# The rule this reproduction reads Table II with, the paper giving none.
+STATED_RULE = RULES[0]
 CROSSING_STATUSES = {
     "found": "the gain crosses 0 dB inside the sweep range",
     "above_range": "the gain is still at or above 0 dB at the top of the sweep range: raise sweep_freq_max_Hz",
@@ -98,7 +102,10 @@ def stated_method(grid_step_hz):
     str
         A sentence for the reports.
     """
-    return f"eq. (gain) over [T, 2T] from rest, {grid_step_hz:g} Hz grid, the first frequency below 0 dB after the peak, the DF of eq. (df) at A from eq. (nr)"
+    return (
+        f"the paper's eq. (gain) over [T, 2T] from rest and the DF of eq. (df) at A from eq. (nr); the paper gives neither grid nor crossing rule, "
+        f"so the reproduction chose its {grid_step_hz:g} Hz grid and the first frequency below 0 dB after the peak"
+    )
 
 
 def agreement_verdict(physical_hz, df_hz, amplitudes_nm, how):
@@ -127,17 +134,115 @@ def agreement_verdict(physical_hz, df_hz, amplitudes_nm, how):
     if not ok.any():
         return (
             "not testable",
-            f"Under the paper's stated method for both models ({how}) no amplitude has both crossings inside the sweep range, so the claim that they agree within +-{tol:g} Hz cannot be tested here.",
+            f"Under one definition for both models ({how}) no amplitude has both crossings inside the sweep range, so the claim that they agree within +-{tol:g} Hz cannot be tested here.",
         )
     within = int(np.sum(gap[ok] <= tol))
-    worst = int(np.argmax(np.where(ok, gap, -np.inf)))
+    largest = np.flatnonzero(ok & np.isclose(gap, gap[ok].max(), rtol=0, atol=1e-9))
+    at = ", ".join(f"+-{amplitudes_nm[i]:g}" for i in largest)
     verdict = "reproduced" if within == ok.sum() else ("partly" if within else "not reproduced")
     return verdict, (
-        f"Under the paper's stated method, the same for both models ({how}), the DF model's 0 dB crossings differ from the physical model's by "
-        f"{gap[ok].min():.1f}-{gap[ok].max():.1f} Hz (largest at +-{amplitudes_nm[worst]:g} N m), within +-{tol:g} Hz at {within} of {int(ok.sum())} amplitudes"
+        f"Under one definition for both models ({how}), the DF model's 0 dB crossings differ from the physical model's by "
+        f"{gap[ok].min():.1f}-{gap[ok].max():.1f} Hz (largest, {gap[ok].max():.1f} Hz, at {at} N m), within +-{tol:g} Hz at {within} of {int(ok.sum())} amplitudes"
         + (f" (at {int((~ok).sum())} more, a crossing lies outside the sweep range)" if (~ok).any() else "")
         + f": the paper's claim that they agree within +-{tol:g} Hz is {verdict}."
     )
+
+
+def deviations(freqs, paper):
+    """(max |difference|, RMS difference) [Hz] from the paper; NaN counts as inf.
+
+    Parameters
+    ----------
+    freqs, paper : array_like
+        Crossings per amplitude [Hz]: reproduced, and the paper's.
+
+    Returns
+    -------
+    (float, float)
+        The largest and the RMS difference [Hz]; inf where a crossing is NaN.
+    """
+    d = np.asarray(freqs) - np.asarray(paper)
+    if np.any(np.isnan(d)):
+        return math.inf, math.inf
+    return float(np.max(np.abs(d))), float(np.sqrt(np.mean(d**2)))
+
+
+PRINTED_HZ = 0.5  # the paper prints its crossings to 1 Hz: a value within this of one is that value
+
+
+def mixed_definitions(inter, amplitudes):
+    """The paper's two rows read with two different definitions, in one sentence ('' without the paper's amplitudes).
+
+    The physical model's steady-state gain against the DF model's (the
+    paper's DF) eq. (gain) window [T, 2T], on the coarsest grid with
+    STATED_RULE (``inter``: the columns of table2_interpretations.csv):
+    how far each is from its row of the paper, and whether the two agree
+    as the paper says they do.
+
+    Parameters
+    ----------
+    inter : dict of array
+        table2_interpretations.csv's columns (model, stiffness, inversion,
+        gain_definition, grid_step_Hz, crossing_rule, amplitude_Nm,
+        paper_Hz, reproduced_Hz).
+    amplitudes : array_like
+        The torque amplitudes [N m].
+
+    Returns
+    -------
+    str
+        The sentence, or '' where the paper's rows do not apply.
+    """
+    grid = max(float(g) for g in inter["grid_step_Hz"])
+    rule = STATED_RULE
+
+    def row(model, gain, **match):
+        sel = (
+            (inter["model"] == model)
+            & (inter["gain_definition"] == gain)
+            & (inter["grid_step_Hz"].astype(float) == grid)
+            & (inter["crossing_rule"] == rule)
+        )
+        for k, v in match.items():
+            sel &= inter[k] == v
+        order = np.argsort(inter["amplitude_Nm"][sel].astype(float))
+        return inter["reproduced_Hz"][sel][order].astype(float), inter["paper_Hz"][sel][order].astype(float)
+
+    phys, phys_paper = row("physical", "steady_state")
+    df, df_paper = row("describing_function", "eq_gain_window", stiffness=PAPER_DF[0], inversion=PAPER_DF[1])
+    if not np.isfinite(phys_paper).all() or phys.size != len(amplitudes):
+        return ""
+    d_p, _ = deviations(phys, phys_paper)
+    d_d, _ = deviations(df, df_paper)
+    worst = max(d_p, d_d)
+    verdict, _ = agreement_verdict(phys, df, np.asarray(amplitudes), "two definitions")
+    gap = np.abs(phys - df)
+    both = int(np.isfinite(gap).sum())
+    if worst <= PRINTED_HZ:
+        rows = "reproduce both of the paper's rows"
+    elif worst <= grid:
+        rows = f"come within one grid step of both of the paper's rows (at most {_number(d_p, 0)} Hz off the physical row, {_number(d_d, 0)} Hz off the DF row)"
+    else:
+        rows = f"are {_number(d_p, 1)} and {_number(d_d, 1)} Hz from the paper's two rows at worst"
+    agree = verdict == "reproduced"
+    return (
+        f"Read with two different definitions, the physical model in the steady state ({_numbers(phys, 0)} Hz) and the DF model through "
+        f"the [T, 2T] window ({_numbers(df, 0)} Hz), both on the {grid:g} Hz grid with the first frequency below 0 dB after the peak, "
+        f"{rows} and agree with each other within +-{CLAIMED_AGREEMENT_HZ:g} Hz at {int(np.sum(gap <= CLAIMED_AGREEMENT_HZ))} of {both} amplitudes"
+        + (
+            ", as the paper reports: the agreement the paper reports may come from comparing two different definitions."
+            if agree and worst <= grid
+            else ": this pairing does not explain the paper's agreement."
+        )
+    )
+
+
+def _number(x, digits):
+    return f"{x:.{digits}f}" if np.isfinite(x) else "n/a"
+
+
+def _numbers(values, digits):
+    return ", ".join(_number(x, digits) for x in values)
 
 
 # A jump: in one step the gain changes by a factor of more than JUMP_RATIO

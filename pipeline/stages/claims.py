@@ -5,8 +5,10 @@ Each claim the paper makes about its figures and tables gets a verdict,
 stated with its threshold and applied to every panel the claim speaks of,
 the measured evidence, and the condition the verdict depends on (which
 gain definition, which stiffness, which frequency). Table II is judged
-like for like: both models under the paper's stated method
-(results/table2.csv, pipeline.solvers.crossings.agreement_verdict). The beyond-the-
+like for like: both models under one definition, the paper's stated
+equations with the grid and crossing rule it does not give chosen by the
+reproduction (results/table2.csv, pipeline.solvers.crossings.agreement_verdict),
+and the two rows read with two definitions (pipeline.solvers.crossings.mixed_definitions). The beyond-the-
 paper results get their headline numbers.
 
 Reads results/ only (the sweeps, traces, Table II, the steady-state
@@ -26,6 +28,7 @@ from pipeline.solvers.crossings import (
     CLAIMED_AGREEMENT_HZ,
     CROSSING_STATUSES,
     agreement_verdict,
+    mixed_definitions,
     stated_method,
     zero_crossing,
 )
@@ -39,6 +42,7 @@ READS = (
     "phsresult.csv",
     "dfsresult.csv",
     "table2.csv",
+    "table2_interpretations.csv",
     "fa_phs.csv",
     "fa_dfs.csv",
     "bandwidth.csv",
@@ -53,6 +57,7 @@ VERDICTS = ("reproduced", "partly", "not reproduced", "not testable")
 CENTRE_TOLERANCE = 0.2  # "follows the centre": DF amplitude within 20 % of the physical first harmonic
 SUDDEN_DROP_DB = 10.0  # "immediately dropped": more than this across the crossing in one grid step
 NO_DROP_DB = 1.0  # "no sudden drop": less than this
+CATCH_UP_TOLERANCE = 0.05  # "catches up at the peak": the output meets the input's peak to within this share
 GAINS = {
     "eq_gain_window": (GAIN_COLUMNS["eq_gain_window"], "eq. (gain) over [T, 2T] from rest"),
     "steady_state": (GAIN_COLUMNS["steady_state"], "the steady state"),
@@ -93,6 +98,12 @@ def _sweep(table, a, column, model):
     return table["freq_Hz"][sel][order], table[column][sel][order]
 
 
+def _span_x(ratios):
+    """Ratios in words: "0.97 x", or "0.95-1.02 x" where the input's peaks differ."""
+    lo, hi = float(np.min(ratios)), float(np.max(ratios))
+    return f"{lo:.2f} x" if f"{lo:.2f}" == f"{hi:.2f}" else f"{lo:.2f}-{hi:.2f} x"
+
+
 def _hz(x, digits=1):
     return f"{x:.{digits}f}" if np.isfinite(x) else "none"
 
@@ -114,15 +125,19 @@ def design_claim(op, paper, steady):
     limit = c["saturation_freq_more_than_Hz"]
     g = steady.get(c["torque_amplitude_Nm"], (np.nan, ""))
     ok = {k: v > limit for k, v in f.items()}
-    verdict = "reproduced" if all(ok.values()) else ("partly" if any(ok.values()) else "not reproduced")
+    # judged by the equations the claim cites; the other stiffnesses are its condition
+    others = ", ".join(
+        f"{'holds' if ok[k] else 'fails'} with {words}"
+        for k, words in (("df_maclaurin", "the paper's own DF N_tau(A)"), ("tangent", "the tangent stiffness"))
+    )
     return claim(
         "tab:phypara",
         quote,
-        verdict,
+        "reproduced" if ok["secant"] else "not reproduced",
         f"eq. (wsat) with the secant stiffness tau_ns(theta)/theta of eqs. (kdes), (tns): {f['secant']:.2f} Hz; with the paper's DF N_tau(A), eq. (df): {f['df_maclaurin']:.2f} Hz; "
         f"with the tangent stiffness: {f['tangent']:.2f} Hz; the guaranteed steady-state 0 dB bandwidth there is {_hz(g[0], 2)} Hz (results/bandwidth.csv).",
-        f"holds for the stiffness the paper names (eqs. kdes, tns: the secant), {'and' if ok['df_maclaurin'] else 'not'} for its own describing function",
-        f"saturation frequency > {limit:g} Hz at +-{c['torque_amplitude_Nm']:g} N m, by each stiffness",
+        f"by the equations the claim cites (eqs. wsat, kdes, tns: the secant stiffness); it {others}",
+        f"saturation frequency > {limit:g} Hz at +-{c['torque_amplitude_Nm']:g} N m by eqs. (wsat), (kdes), (tns)",
     )
 
 
@@ -205,10 +220,12 @@ def _catch_up_claims(cases, hi, lo, high_f):
     lag_deg = float(np.degrees(np.angle(X_in / X_out)) % 360)
     # at each input peak, the output against the input's peak value
     peaks = np.flatnonzero(np.isclose(s["tau_act_Nm"], hi, rtol=1e-3))
-    at_peak = float(np.min(s["tau_hb_Nm"][peaks]) / hi) if peaks.size else np.nan
+    at_peak = s["tau_hb_Nm"][peaks] / hi if peaks.size else np.array([np.nan])
     overshoot = float(np.max(np.abs(s["tau_hb_Nm"])) / hi)
     delay = lag_deg > 5.0 and lag_deg < 180.0
-    catches = at_peak >= 0.95
+    # catching up is meeting the input at its peak, not passing it: an output
+    # that swings past the input's peak is a resonance, which the claim does not describe
+    catches = bool(np.all(np.abs(at_peak - 1) <= CATCH_UP_TOLERANCE) and overshoot <= 1 + CATCH_UP_TOLERANCE)
     verdict = "reproduced" if delay and catches else ("partly" if delay or catches else "not reproduced")
     out.append(
         claim(
@@ -216,9 +233,10 @@ def _catch_up_claims(cases, hi, lo, high_f):
             quote_c,
             verdict,
             f"at +-{hi:g} N m, {high_f:g} Hz (steady state, {P} period{'s' if P > 1 else ''}, {n} samples): the output's fundamental lags the input's by {lag_deg:.0f} deg "
-            f"({lag_deg / 360 / high_f * 1e3:.1f} ms); at the input's peak the output is {at_peak:.2f} x the input peak; its own peak is {overshoot:.2f} x",
+            f"({lag_deg / 360 / high_f * 1e3:.1f} ms); at the input's peak the output is {_span_x(at_peak)} the input peak; its own peak is {overshoot:.2f} x"
+            + ("" if catches or overshoot <= 1 + CATCH_UP_TOLERANCE else ": it does not catch up, it overshoots"),
             "the steady state of panel (c); the paper's panel shows the start-up",
-            "a delay: fundamental lag between 5 and 180 deg; catching up: the output at the input's peak at least 0.95 x the input peak",
+            f"a delay: fundamental lag between 5 and 180 deg; catching up: the output at the input's peak within {100 * CATCH_UP_TOLERANCE:.0f} % of the input peak, and its own peak no more than {100 * CATCH_UP_TOLERANCE:.0f} % above it",
         )
     )
     pd = float(np.max(np.abs(_steady(d_case)["tau_hb_Nm"])) / lo)
@@ -257,9 +275,12 @@ def centre_claim(cases, dfs, low_f):
         verdict,
         "DF output amplitude / first harmonic of the physical output (steady state): "
         + ", ".join(f"{r:.2f} at +-{a:g} N m {f:g} Hz" for a, f, r in rows),
-        f"holds at {low_f:g} Hz ({sum(low)} of {len(low)} panels), where the physical output rings around a slow sinusoid"
-        if low and all(low) and not all(ok)
-        else "every panel",
+        f"holds in {sum(ok)} of {len(ok)} panels judged: "
+        + (
+            f"the {len(low)} at {low_f:g} Hz, where the physical output rings around a slow sinusoid"
+            if low and all(low) and sum(ok) == len(low)
+            else ", ".join(f"+-{a:g} N m {f:g} Hz" for (a, f, _), o in zip(rows, ok) if o) or "none"
+        ),
         f"every panel within {100 * CENTRE_TOLERANCE:.0f} % of the physical output's first harmonic",
     )
 
@@ -337,8 +358,8 @@ def _which(flags):
     return ("holds under " + " and ".join(held) + " only") if held else "under neither gain definition"
 
 
-def table2_claim(t2, amps):
-    """Table II, like for like: the verdict sentence, and the rows behind it."""
+def table2_claim(t2, amps, mixed):
+    """Table II, like for like: the verdict sentence, and the rows behind it; ``mixed``: mixed_definitions."""
     phys = t2["reproduced_Hz"][t2["model"] == "physical"]
     df = t2["reproduced_Hz"][t2["model"] == "describing_function"]
     grid = float(t2["grid_step_Hz"][0])
@@ -347,8 +368,9 @@ def table2_claim(t2, amps):
         "tab:zcf",
         f"Since the difference between these zero crossing frequencies is within +-{CLAIMED_AGREEMENT_HZ:g} Hz, the describing function derived in this paper is considered to capture the dynamic behaviors.",
         verdict,
-        sentence,
-        "both models under the paper's stated method (results/table2.md: the sensitivity to the definition)",
+        sentence + (f" {mixed}" if mixed else ""),
+        f"both models under one definition: the paper's eq. (gain) and eq. (df), with the {grid:g} Hz grid and the first frequency below 0 dB after the peak "
+        "as the reproduction's choice, for the paper gives neither (results/table2.md: the sensitivity to the definition)",
         f"|physical - DF| <= {CLAIMED_AGREEMENT_HZ:g} Hz at every amplitude, one definition for both",
     )
 
@@ -372,17 +394,44 @@ def derivation_claims(deriv):
         )
     ]
     if mac is not None:
-        out.append(
-            claim(
-                "sec:dfnsee",
-                f"{eq('tns')} can be expressed by using Maclaurin expansion under certain conditions as {eq('mac')}.",
-                "not reproduced" if mac["verdict"] == "discrepancy" else "reproduced",
-                "eq. (mac) agrees with eq. (tns) at theta^3 and differs at theta^5: it is a rational approximation, not the Maclaurin series (erratum, results/derivations.md)",
-                "as a series in theta",
-                "eq. (mac) equals the Maclaurin series of eq. (tns) to its order",
-            )
-        )
+        out.append(maclaurin_claim(mac))
     return out
+
+
+def maclaurin_claim(mac):
+    """Eq. (mac) as "the Maclaurin expansion" of eq. (tns), judged by derivations.md's finding for it.
+
+    Exact: reproduced. A misnomer (derivations/maclaurin.py: the series agree
+    at the leading order and differ after it): partly, for eq. (mac) is
+    the approximation the paper uses, "under certain conditions" (small
+    theta), but not the series it is called. Any other discrepancy, or an
+    unproven step: not reproduced.
+    """
+    quote = f"{eq('tns')} can be expressed by using Maclaurin expansion under certain conditions as {eq('mac')}."
+    if mac["verdict"] == "exact":
+        return claim(
+            "sec:dfnsee",
+            quote,
+            "reproduced",
+            "eq. (mac) is the Maclaurin series of eq. (tns) (results/derivations.md)",
+            "as a series in theta",
+            "eq. (mac) equals the Maclaurin series of eq. (tns) to its order",
+        )
+    misnomer = mac["verdict"] == "discrepancy" and mac.get("kind") == "misnomer"
+    return claim(
+        "sec:dfnsee",
+        quote,
+        "partly" if misnomer else "not reproduced",
+        "eq. (mac) agrees with eq. (tns) at theta^3 and differs at theta^5: a rational approximation exact to leading order "
+        "(small deflections, the paper's 'certain conditions'), not the Maclaurin series it is called (results/derivations.md, a misnomer)"
+        if misnomer
+        else f"results/derivations.md finds eq. (mac) {mac['verdict']}"
+        + (f" ({mac['kind']})" if mac.get("kind") else ""),
+        "as an approximation of eq. (tns) for small theta: holds; as its Maclaurin series: does not"
+        if misnomer
+        else "as a series in theta",
+        "reproduced: eq. (mac) is the series; partly: it agrees at the leading order only (a misnomer); not reproduced: otherwise",
+    )
 
 
 def beyond(params, results):
@@ -501,7 +550,8 @@ def build(params, results):
     claims += traced
     claims += sweep_claims(params, fa_p, fa_d)
     claims.append(centre_claim(cases, dfs, low_f))
-    table2 = table2_claim(t2, amps)
+    mixed = mixed_definitions(stage.read_inputs(results, "table2_interpretations.csv")[0], amps)
+    table2 = table2_claim(t2, amps, mixed)
     claims.append(table2)
     claims.append(
         claim(
@@ -518,6 +568,7 @@ def build(params, results):
         "claims": claims,
         "table2_sentence": table2["evidence"],
         "table2_verdict": table2["verdict"],
+        "table2_mixed": mixed,
         "beyond": beyond(params, results),
     }
     return {"claims.json": json.dumps(doc, indent=1) + "\n"}

@@ -25,7 +25,17 @@ import pandas as pd
 from pipeline.build import markdown, stage
 from pipeline.model.published import PAPER
 from pipeline.model.result_names import GAIN_COLUMNS, PAPER_DF
-from pipeline.solvers.crossings import RULES, agreement_verdict, stated_method, zero_crossing, zero_crossing_frequency
+from pipeline.solvers.crossings import (
+    CLAIMED_AGREEMENT_HZ,
+    RULES,
+    STATED_RULE,
+    agreement_verdict,
+    deviations,
+    mixed_definitions,
+    stated_method,
+    zero_crossing,
+    zero_crossing_frequency,
+)
 
 WRITES = {
     "table2.csv": "Table II by the paper's stated method, the same for both models (eq. (21) over [T, 2T], the coarsest grid, the first frequency below 0 dB after the peak, the DF of eq. (20) at A from eq. (22)): per amplitude and model, the paper's and the reproduced 0 dB crossing, its `status` (`found`; `above_range`: still at or above 0 dB at the top of the sweep range; `below_throughout`: below 0 dB at every swept frequency) and the definition as columns (`stiffness`, `inversion`, `gain_definition`, `grid_step_Hz`, `crossing_rule`)",
@@ -35,7 +45,7 @@ WRITES = {
 READS = ("fa_phs.csv", "fa_dfs.csv")
 
 # The paper's stated method, for both models (the grid: the coarsest of the params).
-HEADLINE = dict(gain_definition="eq_gain_window", crossing_rule="first_below_after_peak")
+HEADLINE = dict(gain_definition="eq_gain_window", crossing_rule=STATED_RULE)
 
 
 def _columns(table):
@@ -102,14 +112,6 @@ def interpretations(phs, dfs, amplitudes):
                         )
                     )
     return out
-
-
-def deviations(freqs, paper):
-    """(max |difference|, RMS difference) [Hz] from the paper; NaN counts as inf."""
-    d = np.asarray(freqs) - np.asarray(paper)
-    if np.any(np.isnan(d)):
-        return math.inf, math.inf
-    return float(np.max(np.abs(d))), float(np.sqrt(np.mean(d**2)))
 
 
 def _preference(v):
@@ -227,12 +229,19 @@ def build(params, results):
                 table[key].append(v[key])
     order = np.lexsort((np.array(table["model"]) != "physical", np.array(table["amplitude_Nm"])))
     table = {k: np.array(col)[order] for k, col in table.items()}
-    md = report(params, phs, variants, chosen, cmp, amps, same_amps)
+    inter = {k: np.array(v) for k, v in inter.items()}
+    md = report(params, phs, variants, chosen, cmp, amps, same_amps, mixed_definitions(inter, amps))
     return {
         "table2.csv": stage.csv_text(table),
-        "table2_interpretations.csv": stage.csv_text({k: np.array(v) for k, v in inter.items()}),
+        "table2_interpretations.csv": stage.csv_text(inter),
         "table2.md": md,
     }
+
+
+def _digits(v):
+    """Decimals a variant's crossings carry: none on a whole-hertz grid read at grid frequencies, else one."""
+    on_grid = v["crossing_rule"] != "interpolated" and float(v["grid_step_Hz"]).is_integer()
+    return 0 if on_grid else 1
 
 
 def _fmt(x, digits=1):
@@ -280,7 +289,7 @@ def like_for_like(variants, amps):
     return out
 
 
-def report(params, phs, variants, chosen, cmp, amps, same_amps):
+def report(params, phs, variants, chosen, cmp, amps, same_amps, mixed):
     """table2.md: Table II by the paper's stated method, its verdict, and the sensitivity to the definition."""
     amp_head = " | ".join(f"+-{a:g}" for a in amps)
     verdict, sentence = agreement_verdict(
@@ -298,6 +307,7 @@ def report(params, phs, variants, chosen, cmp, amps, same_amps):
         f"The reproduction uses that stated method, the same for both models; {len(variants)} combinations of gain definition, "
         "grid, rule and DF variant were computed for the sensitivity study below (`table2_interpretations.csv`).",
         "",
+        *_abstract(chosen, cmp, amps, same_amps, verdict, mixed),
         "## Table II",
         "",
         f"| model | {amp_head} |",
@@ -305,8 +315,8 @@ def report(params, phs, variants, chosen, cmp, amps, same_amps):
     ]
     for model, label in (("physical", "physical model"), ("describing_function", "describing function")):
         lines.append(f"| {label}, paper | {_row(cmp[model], 0)} |")
-        lines.append(f"| {label}, reproduced | {_row(chosen[model]['freqs'])} |")
-    lines += ["", f"**Verdict ({verdict}).** {sentence}", ""]
+        lines.append(f"| {label}, reproduced | {_row(chosen[model]['freqs'], _digits(chosen[model]))} |")
+    lines += ["", f"**Verdict ({verdict}).** {sentence}", ""] + ([mixed, ""] if mixed else [])
     if same_amps:
         for model in ("physical", "describing_function"):
             worst, rms = deviations(chosen[model]["freqs"], cmp[model])
@@ -320,6 +330,28 @@ def report(params, phs, variants, chosen, cmp, amps, same_amps):
     lines += _definition_tables(variants, cmp)
     lines += ["", "## What explains the differences", ""] + _physics(phs, amps)
     return "\n".join(lines) + "\n"
+
+
+def _abstract(chosen, cmp, amps, same_amps, verdict, mixed):
+    """Three to five lines in plain words: both rows under one definition, the gap between them, how far from the paper."""
+    phys, df = chosen["physical"]["freqs"], chosen["describing_function"]["freqs"]
+    gap = np.abs(phys - df)
+    grid = chosen["physical"]["grid_step_Hz"]
+    L = [
+        f"**In short.** Read the same way for both models (eq. gain over [T, 2T] from rest, the {grid:g} Hz grid, the first frequency below 0 dB after the peak: "
+        f"the grid and rule are this reproduction's choice), the physical model crosses 0 dB at {_list(phys, 0)} Hz and the paper's DF model at {_list(df, 0)} Hz "
+        f"for +-{amps[0]:g} ... +-{amps[-1]:g} N m."
+    ]
+    if np.isfinite(gap).any():
+        L.append(
+            f"They differ by up to {np.nanmax(gap):.0f} Hz, within +-{CLAIMED_AGREEMENT_HZ:g} Hz at {int(np.sum(gap <= CLAIMED_AGREEMENT_HZ))} of {int(np.isfinite(gap).sum())} amplitudes: the paper's agreement claim is {verdict}."
+        )
+    if same_amps:
+        d_p, d_d = deviations(phys, cmp["physical"])[0], deviations(df, cmp["describing_function"])[0]
+        L.append(f"Each row is at most {_fmt(d_p, 0)} Hz (physical) and {_fmt(d_d, 0)} Hz (DF) from the paper's.")
+    if mixed:
+        L.append(mixed)
+    return [" ".join(L), ""]
 
 
 def _sensitivity(variants, cmp, amps, same_amps):
