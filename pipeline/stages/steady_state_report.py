@@ -154,6 +154,7 @@ def _bandwidth_section(params, amps, found, rows):
         "",
         f"Written by `make` from `nfr_branches.csv`, `nfr_pieces.csv`, `stepped_sweeps.csv`, `stepped_jumps.csv`, `fa_phs.csv`, `fa_dfs.csv`, `table2.csv`, `backbones.csv`, `fold_curves.csv`, `bandwidth_curves.csv`, `bifurcations.csv`, `subharmonics.csv`, `subharmonic_ranges.csv`, `asymmetric.csv` and `asymmetric_ranges.csv` (params: `{params.source}`); every number below is computed from those files. Beyond the paper: its DF model fixes A from the static torque (eq. nr) and its gains come from short runs from rest; here the steady states themselves are computed, every branch of them, with their stability.",
         "",
+        *_abstract(params, amps, found, rows),
         "## The bandwidth at each amplitude",
         "",
         "The NSEE hardens, so around its resonance the steady state is multi-valued: a resonant branch that an up-sweep follows to its jump-down fold, and a non-resonant one that a down-sweep follows to its jump-up fold. Which the actuator is on depends on its history. Two frequencies therefore bound its 0 dB bandwidth, read off the stable branches of the multi-harmonic balance of the exact model (the reference):",
@@ -184,6 +185,44 @@ def _bandwidth_section(params, amps, found, rows):
         "",
     ]
     return L
+
+
+def _abstract(params, amps, found, rows):
+    """Three to five lines in plain words at the largest amplitude: the two bandwidths, the hysteresis band, the paper's DF against them."""
+    exp = params.experiment
+    a = max(amps)
+    r = rows[list(amps).index(a)]
+    (g, b), (down, up) = r["bw"]["multiharmonic"], found[a, "multiharmonic"]
+    L = [
+        f"**In short, at +-{a:g} N m** (the largest amplitude; the exact model's harmonic balance): the actuator transmits at least "
+        f"its input torque up to **{_cell(g, exp)} Hz** whatever its history (the guaranteed 0 dB bandwidth), and up to {_cell(b, exp)} Hz "
+        "at best, approached from below."
+    ]
+    if up[1] == "found" and down[1] == "found":
+        L.append(
+            f"Between its folds, {_cell(up, exp)}-{_cell(down, exp)} Hz, two stable steady states coexist: the response is hysteretic there."
+        )
+    else:
+        L.append(
+            f"Its main resonance has no hysteresis band inside {exp.sweep_freq_min_Hz:g}-{exp.sweep_freq_max_Hz:g} Hz (folds: {_cell(up, exp)}, {_cell(down, exp)})."
+        )
+    static, gx = r["static"][0], g[0]
+    if np.isfinite(static) and np.isfinite(gx):
+        L.append(
+            f"The paper's DF model (eq. df at the static A of eq. nr) puts the 0 dB crossing at {static:.2f} Hz, {static - gx:+.2f} Hz from the guaranteed bandwidth"
+            + (
+                f"; Table II's DF row prints {r['paper']['describing_function']:.0f} Hz."
+                if np.isfinite(r["paper"]["describing_function"])
+                else "."
+            )
+        )
+    g_all = np.array([x["bw"]["multiharmonic"][0][0] for x in rows])
+    held = np.isfinite(g_all)
+    if held.any():
+        L.append(
+            f"Over the {len(amps)} amplitudes the guaranteed bandwidth is found at {int(held.sum())}, from {np.nanmin(g_all):.2f} to {np.nanmax(g_all):.2f} Hz; the sections below give every amplitude, every method and every orbit family."
+        )
+    return [" ".join(L), ""]
 
 
 def _folds_section(params, amps, found):
