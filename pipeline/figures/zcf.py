@@ -77,6 +77,11 @@ def draw(params, results):
     return {"zcf": fig, "zcf.csv": csv, "zcf.md": md, "zcf.tex": tex}
 
 
+def _whole(values):
+    finite = values[np.isfinite(values)]
+    return bool(np.all(finite == np.round(finite)))
+
+
 def zcf_table(results):
     t = style.read_columns(results / "table2.csv")
     amps = np.unique(t["amplitude_Nm"])
@@ -84,8 +89,12 @@ def zcf_table(results):
     for model, label in (("physical", "Physical Model"), ("describing_function", "Describing Function")):
         sel = t["model"] == model
         order = np.argsort(t["amplitude_Nm"][sel])
-        rows.append((f"{label} (paper)", t["paper_Hz"][sel][order]))
-        rows.append((f"{label} (reproduced)", t["reproduced_Hz"][sel][order]))
+        paper, reproduced = t["paper_Hz"][sel][order], t["reproduced_Hz"][sel][order]
+        i = np.flatnonzero(sel)[0]
+        # a crossing read at a whole-hertz grid frequency is a whole number: printed as one
+        on_grid = t["crossing_rule"][i] != "interpolated" and float(t["grid_step_Hz"][i]).is_integer()
+        rows.append((f"{label} (paper)", paper, 0 if _whole(paper) else 1))
+        rows.append((f"{label} (reproduced)", reproduced, 0 if on_grid else 1))
     first = {m: np.flatnonzero(t["model"] == m)[0] for m in ("physical", "describing_function")}
     definitions = {
         m: f"{t['gain_definition'][i]}, {t['grid_step_Hz'][i]:g} Hz grid, {t['crossing_rule'][i]}"
@@ -101,10 +110,10 @@ def zcf_table(results):
         "row,"
         + ",".join(head)
         + "\n"
-        + "".join(f"{name}," + ",".join(cell(x, 2) for x in vals) + "\n" for name, vals in rows)
+        + "".join(f"{name}," + ",".join(cell(x, 2) for x in vals) + "\n" for name, vals, _ in rows)
     )
     md = "| | " + " | ".join(head) + " |\n|---|" + "---|" * len(amps) + "\n"
-    md += "".join(f"| {name} | " + " | ".join(cell(x, 1) for x in vals) + " |\n" for name, vals in rows)
+    md += "".join(f"| {name} | " + " | ".join(cell(x, d) for x in vals) + " |\n" for name, vals, d in rows)
     md += "".join(f"\n{m}: {d}\n" for m, d in definitions.items())
     tex = [
         r"\begin{tabular}{l" + "c" * len(amps) + "}",
@@ -114,8 +123,8 @@ def zcf_table(results):
         "& " + " & ".join(f"$\\pm${a:g}" for a in amps) + r" \\",
         r"\midrule",
     ]
-    for i, (name, vals) in enumerate(rows):
-        tex.append(f"{name} & " + " & ".join(cell(x, 1) for x in vals) + r" \\")
+    for i, (name, vals, d) in enumerate(rows):
+        tex.append(f"{name} & " + " & ".join(cell(x, d) for x in vals) + r" \\")
         if i % 2 == 1 and i < len(rows) - 1:
             tex.append(r"\midrule")
     tex += [r"\bottomrule", r"\end{tabular}"]
