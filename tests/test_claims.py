@@ -194,3 +194,27 @@ def test_two_definitions_that_do_not_reproduce_the_paper_are_said_not_to():
     # without the paper's amplitudes there is no row to compare with
     inter["paper_Hz"] = np.full(len(rows), np.nan)
     assert crossings.mixed_definitions(inter, amps) == ""
+
+
+# -- the reports open with their abstract ----------------------------------------------------------------------------
+
+
+def test_nfr_and_table2_open_with_an_abstract_of_their_numbers(reference):
+    results = reference / "results"
+    bw = pd.read_csv(results / "bandwidth.csv")
+    folds = pd.read_csv(results / "folds.csv")
+    top = bw["amplitude_Nm"].max()
+    hb = bw[(bw["method"] == "multiharmonic") & (bw["amplitude_Nm"] == top)].iloc[0]
+    fold = folds[(folds["method"] == "multiharmonic") & (folds["amplitude_Nm"] == top)].iloc[0]
+    nfr = (results / "nfr.md").read_text().split("\n## ", 1)[0]
+    (abstract,) = [p for p in nfr.split("\n\n") if p.startswith("**In short")]
+    assert 3 <= abstract.count(". ") + 1 <= 6
+    for x in (hb["guaranteed_Hz"], hb["best_case_Hz"], fold["jump_up_Hz"], fold["jump_down_Hz"]):
+        assert f"{x:.2f}" in abstract
+    t2 = pd.read_csv(results / "table2.csv")
+    head = (results / "table2.md").read_text().split("\n## ", 1)[0]
+    (abstract,) = [p for p in head.split("\n\n") if p.startswith("**In short")]
+    for model in ("physical", "describing_function"):
+        rows = t2[t2["model"] == model].sort_values("amplitude_Nm")["reproduced_Hz"]
+        assert ", ".join(f"{x:.0f}" for x in rows) in abstract
+    assert "this reproduction's choice" in abstract
