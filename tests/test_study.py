@@ -322,14 +322,30 @@ def test_a_killed_worker_does_not_lose_or_repeat_an_actuator(client, tmp_path):
     def kill_one(row):
         if not killed:
             victim = sorted(pids.values())[0]
+            # its sandbox, mid-actuator or idle: orphaned, it must end too, not live on as a copy of the worker
+            (orphan,) = [p for w, p in client.run(lambda: study_actuator._SANDBOX.pid).items() if pids[w] == victim]
             os.kill(victim, signal.SIGKILL)
-            killed.append(victim)
+            killed.append((victim, orphan))
 
     study.run(s, tmp_path / "out", client=client, on_row=kill_one)
     assert killed
     rows = journal(tmp_path / "out")
     assert sorted(int(r["actuator"]) for r in rows) == list(range(4))
     assert all(r["status"] == "ok" for r in rows), [(r["actuator"], r["error"]) for r in rows]
+    orphan = killed[0][1]
+    if orphan is not None:
+        deadline = time.monotonic() + 30
+        while _alive(orphan) and time.monotonic() < deadline:
+            time.sleep(0.2)
+        assert not _alive(orphan), f"the killed worker's sandbox {orphan} lives on"
+
+
+def _alive(pid):
+    """Whether process ``pid`` runs (a zombie, exited but not yet reaped, does not)."""
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0] != "Z"
+    except (FileNotFoundError, ProcessLookupError):
+        return False
 
 
 def test_an_interrupted_study_resumes_without_recomputing_or_duplicating(client, tmp_path):

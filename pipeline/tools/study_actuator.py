@@ -187,7 +187,6 @@ def _serve(requests, replies):
             shutil.rmtree(folder, ignore_errors=True)
         signal.alarm(0)
         _send(replies, reply)
-    os._exit(0)
 
 
 class Sandbox:
@@ -209,9 +208,14 @@ class Sandbox:
         rep_r, rep_w = os.pipe()
         pid = os.fork()
         if pid == 0:
-            os.close(req_w)
-            os.close(rep_r)
-            _serve(req_r, rep_w)
+            # whatever ends the loop (its parent gone mid-reply, a signal) ends the child here: nothing may
+            # unwind into the worker's own code, which the fork copied with its sockets
+            try:
+                os.close(req_w)
+                os.close(rep_r)
+                _serve(req_r, rep_w)
+            finally:
+                os._exit(0)
         os.close(req_r)
         os.close(rep_w)
         self.pid, self.requests, self.replies = pid, req_w, rep_r
