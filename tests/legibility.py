@@ -10,13 +10,26 @@ on the drawn figure (matplotlib reports each text's size and extent):
 - every visible text lies inside the figure (nothing cut at its edge), and
   inside its axes' clip box where it is clipped to it;
 - no two annotation texts (axis labels, titles, texts and legend entries;
-  tick labels are matplotlib's to place) overlap.
+  tick labels are matplotlib's to place) overlap;
+
+and of its layout (``layout``, in ``problems`` too):
+
+- no marker is cut by its axes' frame: a marker drawn with its centre
+  within its radius of the frame is half outside the plot (a marker
+  wholly outside the view is one the axes limits leave out, not cut);
+- no legend hides more than LEGEND_HIDES of the data under it: the data
+  lines of its axes, sampled every few points of their drawn length, and
+  their markers.
 """
 
+import numpy as np
+from matplotlib.collections import PathCollection
 from matplotlib.text import Text
 
 PAPER_WIDTH_PT = 205.0
 MIN_PT = 7.0
+LEGEND_HIDES = 0.05  # the share of an axes' drawn data a legend may cover
+SAMPLE_PX = 2.0  # a data line is sampled every this many pixels of its drawn length
 
 
 def _tick_labels(fig):
@@ -72,6 +85,98 @@ def problems(fig):
         for b, bb, tb in annotations[i + 1 :]:
             if ba.overlaps(bb) and ba.intersection(ba, bb).width > 1 and ba.intersection(ba, bb).height > 1:
                 found.append(f"overlap: {ta!r} and {tb!r}")
+    return found + layout(fig)
+
+
+def _name(artist):
+    label = artist.get_label()
+    return repr(label) if label and not label.startswith("_") else f"an unlabelled {type(artist).__name__}"
+
+
+def _markers(ax):
+    """(artist, display points [n, 2], radius [px]) of every visible marker set of ``ax``, drawn clipped to it."""
+    px = ax.figure.dpi / 72.0
+    for line in ax.get_lines():
+        if line.get_visible() and line.get_marker() not in (None, "", " ", "None", "none") and line.get_clip_on():
+            xy = line.get_transform().transform(np.column_stack(line.get_data()).astype(float))
+            yield line, xy[np.all(np.isfinite(xy), axis=1)], line.get_markersize() * px / 2
+    for c in ax.collections:
+        if isinstance(c, PathCollection) and c.get_visible() and c.get_clip_on() and len(c.get_offsets()):
+            xy = c.get_offset_transform().transform(np.asarray(c.get_offsets(), dtype=float))
+            sizes = c.get_sizes() if len(c.get_sizes()) else [36.0]
+            yield c, xy[np.all(np.isfinite(xy), axis=1)], float(np.sqrt(np.max(sizes))) * px / 2
+
+
+def _data_points(ax):
+    """Display points sampling every data line of ``ax`` along its drawn length, and every marker."""
+    box = ax.bbox
+    out = []
+    for line in ax.get_lines():
+        if (
+            not line.get_visible()
+            or len(line.get_xdata()) <= 2
+            and line.get_marker() in (None, "", " ", "None", "none")
+        ):
+            continue  # a reference line (axhline, a target), not data
+        xy = line.get_transform().transform(np.column_stack(line.get_data()).astype(float))
+        xy = xy[np.all(np.isfinite(xy), axis=1)]
+        if line.get_linestyle() not in ("None", "none", "", " ") and len(xy) > 1:
+            seg = np.diff(xy, axis=0)
+            n = np.maximum(1, np.ceil(np.hypot(*seg.T) / SAMPLE_PX)).astype(int)
+            xy = np.concatenate(
+                [
+                    xy[:-1].repeat(n, axis=0)
+                    + seg.repeat(n, axis=0) * np.concatenate([np.arange(k) / k for k in n])[:, None],
+                    xy[-1:],
+                ]
+            )
+        out.append(xy)
+    for c in ax.collections:
+        if isinstance(c, PathCollection) and c.get_visible() and len(c.get_offsets()):
+            out.append(c.get_offset_transform().transform(np.asarray(c.get_offsets(), dtype=float)))
+    if not out:
+        return np.zeros((0, 2))
+    xy = np.concatenate(out)
+    inside = (xy[:, 0] >= box.x0) & (xy[:, 0] <= box.x1) & (xy[:, 1] >= box.y0) & (xy[:, 1] <= box.y1)
+    return xy[inside]
+
+
+def layout(fig):
+    """Sentences naming each marker cut by its axes' frame and each legend over more than LEGEND_HIDES of the data."""
+    fig.canvas.draw()
+    renderer = fig.canvas.get_renderer()
+    found = []
+    for ax in fig.axes:
+        if not ax.get_visible():
+            continue
+        box = ax.bbox
+        for artist, xy, radius in _markers(ax):
+            x, y = xy[:, 0], xy[:, 1]
+            near = (x > box.x0 - radius) & (x < box.x1 + radius) & (y > box.y0 - radius) & (y < box.y1 + radius)
+            whole = (
+                (x >= box.x0 + radius - 1)
+                & (x <= box.x1 - radius + 1)
+                & (y >= box.y0 + radius - 1)
+                & (y <= box.y1 - radius + 1)
+            )
+            cut = int(np.sum(near & ~whole))
+            if cut:
+                found.append(f"{cut} marker(s) of {_name(artist)} cut by the axes frame")
+        legend = ax.get_legend()
+        if legend is not None and legend.get_visible():
+            lb = legend.get_window_extent(renderer)
+            own = {id(t) for t in legend.get_texts()} | {id(legend.get_title())}
+            for t in ax.texts:
+                bb = t.get_window_extent(renderer)
+                if t.get_visible() and id(t) not in own and bb.overlaps(lb):
+                    found.append(f"text under a legend: {t.get_text()!r}")
+            xy = _data_points(ax)
+            if len(xy):
+                under = (xy[:, 0] >= lb.x0) & (xy[:, 0] <= lb.x1) & (xy[:, 1] >= lb.y0) & (xy[:, 1] <= lb.y1)
+                if under.mean() > LEGEND_HIDES:
+                    found.append(
+                        f"a legend hides {100 * under.mean():.0f} % of its axes' data (at most {100 * LEGEND_HIDES:.0f} %)"
+                    )
     return found
 
 

@@ -22,6 +22,31 @@ def manifest(reference):
     return json.loads((reference / "paper_figs" / "manifest.json").read_text())
 
 
+def test_the_layout_check_fails_on_figures_broken_on_purpose(reference, paper):
+    # dfaccuracy.png with (b)'s legend back over both curves, design.png with its frame on the largest amplitude's
+    # markers, and a note put under a legend: each is named; the figures as drawn pass (test above)
+    import legibility
+
+    from pipeline.figures import design, dfaccuracy, style
+
+    fig = dfaccuracy.draw(paper, reference / "results")["dfaccuracy"]
+    assert not legibility.layout(fig)
+    ax_b = fig.axes[1]
+    ax_b.legend(loc="lower right")
+    assert any(p.startswith("a legend hides") for p in legibility.layout(fig)), legibility.layout(fig)
+    ax_b.legend(loc="upper left")
+    ax_b.text(0.05, 0.95, "a note", transform=ax_b.transAxes, va="top")
+    assert "text under a legend: 'a note'" in legibility.layout(fig)
+    style.plt.close(fig)
+    fig = design.draw(paper, reference / "results")["design"]
+    assert not legibility.layout(fig)
+    ax = fig.axes[0]
+    ax.set_xlim(0.0, max(paper.experiment.torque_amplitudes_Nm))
+    cut = [p for p in legibility.layout(fig) if "cut by the axes frame" in p]
+    assert any("'guaranteed BW'" in p for p in cut) and any("'II, physical, paper'" in p for p in cut), cut
+    style.plt.close(fig)
+
+
 @pytest.mark.skipif(not PAPER_TEX.exists(), reason="the paper's source is not beside this clone")
 def test_manifest_covers_every_label_of_the_paper(manifest):
     labels = set(re.findall(r"\\label\{((?:fig|tab):[^}]+)\}", PAPER_TEX.read_text()))

@@ -98,7 +98,10 @@ def draw(params, results):
         )
         for a, fill in zip(shown, ("none", None))
     ]
-    ax_g.legend(handles=handles, loc="lower left", ncol=2, handlelength=1.6, columnspacing=0.8)
+    # headroom above every response for the legend: the responses may fill the panel anywhere below it
+    lo, hi = ax_g.get_ylim()
+    ax_g.set_ylim(lo, hi + 0.4 * (hi - lo))
+    ax_g.legend(handles=handles, loc="upper center", ncol=2, handlelength=1.6, columnspacing=0.8)
     _summary(ax_b, c, "bandwidth_3dB_Hz")
     ax_b.set_ylabel("-3 dB BW [Hz]")
     _summary(ax_e, c, "rms_error_rel", 100.0)

@@ -64,7 +64,7 @@ def draw(params, results):
             )
     ax.set_xlabel(r"torque amplitude $A_\tau$ [N m]")
     ax.set_ylabel("0 dB crossing [Hz]")
-    ax.set_xlim(0.0, tau.max())
+    ax.set_xlim(0.0, 1.04 * tau.max())  # the largest amplitude's markers whole, not cut by the frame
     ax.set_ylim(0.0, None)
     fig.legend(loc="outside lower center", ncol=2, handlelength=1.8, columnspacing=0.6)
     return {"design": fig}

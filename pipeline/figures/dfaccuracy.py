@@ -44,22 +44,35 @@ def draw(params, results):
     )
     ax_e.set_ylabel("relative error [%]")
     ax_e.set_xlabel(r"deflection $\theta$ or DF amplitude $A$ [rad]")
-    ax_e.legend(loc="lower right")
+    # the errors rise to the right: headroom above them holds the legend, clear of both curves
+    errors = 100 * np.concatenate([c["law_rel_error"], c["df_rel_error"]])
+    lo, hi = float(np.nanmin(errors)), float(np.nanmax(errors))
+    ax_e.set_ylim(min(lo, 0.0) - 0.05 * (hi - lo), hi + 0.75 * (hi - lo))
+    ax_e.set_xlim(0.0, x[-1])
+    ax_e.legend(loc="upper left")
     for ax in (ax_t, ax_e):
         ax.axvspan(0.0, theta_d, color="0.85", zorder=0, linewidth=0)
         if A_res is not None:
             ax.axvline(A_res, color="k", linestyle="--", linewidth=0.6)
-    ax_e.annotate("design range", (0.5 * theta_d, 0.93), xycoords=("data", "axes fraction"), ha="center")
+    # upright inside its band, which is narrower than the words
+    ax_e.annotate(
+        "design range",
+        (0.5 * theta_d, 0.45),
+        xycoords=("data", "axes fraction"),
+        ha="center",
+        va="center",
+        rotation=90,
+    )
     if A_res is not None:
         ax_e.annotate(
             "largest resonant A",
-            (A_res, 0.8),
+            (A_res, 0.62),
             xycoords=("data", "axes fraction"),
             ha="left",
+            va="center",
             xytext=(2, 0),
             textcoords="offset points",
         )
-    ax_e.set_xlim(0.0, x[-1])
     style.panel_labels([ax_t, ax_e], x=-0.02, y=1.02)
     return {"dfaccuracy": fig}
 

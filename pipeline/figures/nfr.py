@@ -100,6 +100,9 @@ def _sorted(c, **match):
     return c["freq_Hz"][sel][order], {k: v[sel][order] for k, v in c.items()}
 
 
+FLOOR_MARGIN_DB = 2.0  # a swept point this close above the floor would be drawn half-cut
+
+
 def draw(params, results):
     exp = params.experiment
     amps = exp.torque_amplitudes_Nm
@@ -123,6 +126,11 @@ def draw(params, results):
 
     # room for the highest resonance of any branch or sweep, 25 dB at least
     top = max(25.0, 5 * np.ceil((np.max(np.concatenate([branches["gain_dB"], sweeps["gain_dB"], [0.0]])) + 3) / 5))
+    # the resonance and its 0 dB crossing, not the roll-off's tail: swept points below the floor are
+    # left out whole (none drawn half-cut by the frame), and half a marker's room is kept at the ends
+    pad = 0.015 * (exp.sweep_freq_max_Hz - exp.sweep_freq_min_Hz)
+    bottom = -45.0
+    sweeps = {k: v[~(sweeps["gain_dB"] < bottom + FLOOR_MARGIN_DB)] for k, v in sweeps.items()}
     ncols = 2 if len(amps) > 1 else 1
     nrows = -(-len(amps) // ncols)
     fig = style.figure(1.12 * nrows + 1.55)
@@ -169,8 +177,8 @@ def draw(params, results):
                 ax.plot(x[0], 0.0, marker, color=GREEN, markersize=3.6, markeredgewidth=0.0, zorder=6)
         ax.axhline(0.0, color="k", linewidth=0.5)
         ax.text(0.03, 0.95, f"({'abcdefghijklmnop'[i]}) ±{a:g} N m", transform=ax.transAxes, ha="left", va="top")
-        ax.set_xlim(exp.sweep_freq_min_Hz, exp.sweep_freq_max_Hz)
-        ax.set_ylim(-45, top)
+        ax.set_xlim(exp.sweep_freq_min_Hz - pad, exp.sweep_freq_max_Hz + pad)
+        ax.set_ylim(bottom, top)
     for ax in axes[len(amps) :]:
         ax.set_visible(False)
     for ax in axes[len(amps) - ncols : len(amps)]:
