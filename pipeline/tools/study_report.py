@@ -429,9 +429,22 @@ def figures(study, table, optimum):
 
     if study.kind != "tolerance":
         pts, x, y, front = _front(table, a)
-        fig = style.figure(2.4)
+        fig = style.figure(2.9)
         ax = fig.subplots()
-        ax.scatter(x, y, s=6, color=SKY, label="computed designs", linewidths=0)
+        limit = study.max_deflection_rad
+        within = pts["static_deflection_rad"].to_numpy(float) <= limit if limit is not None else np.ones(len(x), bool)
+        ax.scatter(x[within], y[within], s=6, color=SKY, label="computed designs", linewidths=0)
+        if limit is not None:
+            # the inverse design's limit: the designs it could not choose, drawn apart
+            ax.scatter(
+                x[~within],
+                y[~within],
+                s=6,
+                facecolors="none",
+                edgecolors="0.45",
+                linewidths=0.5,
+                label=f"deflection > {limit:g} rad",
+            )
         ax.plot(x[front], y[front], color=BLUE, marker="o", markersize=3, label="Pareto front")
         design, row, _ = optimum
         if row is not None and row[f"guaranteed_status_{HB}_{s}"] == "found":
