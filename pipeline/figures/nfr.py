@@ -8,7 +8,8 @@ down-sweeps of the time-domain model (hollow where a step did not settle),
 the from-rest steady state (Fig. 7's) and the paper's static-A DF model
 (eq. (23), Fig. 9's). At 0 dB, the guaranteed and best-case bandwidth of
 results/bandwidth.csv and, for Table I's amplitudes, the paper's Table II.
-Colours are the Okabe-Ito colour-blind-safe set, told apart in grey by
+The gain axis stops at -45 dB: the swept points below -43 dB (the
+roll-off's tail) are not drawn. Colours are the Okabe-Ito colour-blind-safe set, told apart in grey by
 line style and marker shape too.
 """
 
