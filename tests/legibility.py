@@ -19,7 +19,8 @@ and of its layout (``layout``, in ``problems`` too):
   wholly outside the view is one the axes limits leave out, not cut);
 - no legend hides more than LEGEND_HIDES of the data under it: the data
   lines of its axes, sampled every few points of their drawn length, and
-  their markers.
+  their markers; no text lies under a legend, and every legend lies
+  inside the figure.
 """
 
 import numpy as np
@@ -145,7 +146,7 @@ def layout(fig):
     """Sentences naming each marker cut by its axes' frame and each legend over more than LEGEND_HIDES of the data."""
     fig.canvas.draw()
     renderer = fig.canvas.get_renderer()
-    found = []
+    found = [] if widest_legend_fits(fig) else ["a legend cut at the figure's edge"]
     for ax in fig.axes:
         if not ax.get_visible():
             continue

@@ -40,9 +40,13 @@ def draw(params, results):
                 for v in (it["reproduced_Hz"][sel & (it["amplitude_Nm"] == a)] for a in amps)
             ]
         )
-        ax.fill_between(
-            amps, spread[:, 0], spread[:, 1], color=colour, alpha=0.12, linewidth=0, label=f"{name}, all readings"
+        # one band filled, the other hatched and unfilled: where they overlap no third colour appears
+        band = (
+            dict(color=colour, alpha=0.12, linewidth=0)
+            if model == "physical"
+            else dict(facecolor="none", edgecolor=colour, alpha=0.45, hatch="/////", linewidth=0)
         )
+        ax.fill_between(amps, spread[:, 0], spread[:, 1], label=f"{name}, all readings", **band)
         rows = t2["model"] == model
         ax.plot(
             t2["amplitude_Nm"][rows],
@@ -53,7 +57,7 @@ def draw(params, results):
             markersize=3.5,
             markerfacecolor="none",
             linewidth=0.9,
-            label=f"{name}, stated method",
+            label=f"{name}, one definition",
         )
         if np.isfinite(t2["paper_Hz"][rows]).any():
             ax.plot(
@@ -66,13 +70,21 @@ def draw(params, results):
                 **PAPER_MARKER[model],
             )
     hb = bw["method"] == "multiharmonic"
-    ax.plot(bw["amplitude_Nm"][hb], bw["guaranteed_Hz"][hb], color=GREEN, linewidth=0.9, label="guaranteed BW")
+    ax.plot(bw["amplitude_Nm"][hb], bw["guaranteed_Hz"][hb], color=GREEN, linewidth=0.9, label="guaranteed bandwidth")
     ax.plot(
-        bw["amplitude_Nm"][hb], bw["best_case_Hz"][hb], color=GREEN, linewidth=0.9, linestyle=":", label="best-case BW"
+        bw["amplitude_Nm"][hb],
+        bw["best_case_Hz"][hb],
+        color=GREEN,
+        linewidth=0.9,
+        linestyle=":",
+        label="best-case bandwidth",
     )
+    amps = np.unique(t2["amplitude_Nm"])
+    if amps.size <= 10:  # the computed amplitudes as the ticks, when they are few enough to read
+        ax.set_xticks(amps, [f"{a:g}" for a in amps])
     ax.set_xlabel(r"torque amplitude $\pm A_\tau$ [N m]")
     ax.set_ylabel("0 dB crossing [Hz]")
-    fig.legend(loc="outside lower center", ncol=2, handlelength=1.8, columnspacing=0.6)
+    fig.legend(loc="outside lower center", ncol=2, handlelength=1.5, columnspacing=0.5)
     csv, md, tex = zcf_table(results)
     return {"zcf": fig, "zcf.csv": csv, "zcf.md": md, "zcf.tex": tex}
 
