@@ -7,9 +7,11 @@ Each figure is drawn once per gain definition (<stem>_eq_gain_window,
 definition (eq. (21) over [T, 2T] from rest), the same for both models
 (results/table2.csv). Both models share their axes: a log frequency axis,
 which spreads the low frequencies where the curves crowd, and one gain
-range. Each curve's 0 dB crossing by Table II's rule is marked; cases
-that are not a steady state (drifting, unsettled, subharmonic) are marked
-in the steady-state figures, those below the gain axis at its bottom edge.
+range. Each curve's 0 dB crossing is ticked where the curve crosses
+(interpolated on its grid; Table II reads the grid frequency after it);
+cases that are not a steady state (drifting, unsettled, subharmonic) are
+marked in the steady-state figures, and those below the gain axis counted
+in the legend.
 """
 
 import numpy as np
@@ -18,7 +20,7 @@ from pipeline.figures import style
 from pipeline.model.result_names import GAIN_COLUMNS, PAPER_DF
 
 LABELS = {"eq_gain_window": "eq. (21) over [T, 2T] from rest", "steady_state": "steady state"}
-FLOOR_DB = -60.0  # the gain axis' lower end: below it, marked at the edge
+FLOOR_DB = -60.0  # the gain axis' lower end
 # How the cases that are not at a settled period-1 steady state are marked.
 MARKS = {
     "drifting": ("o", "drifting offset"),
@@ -64,15 +66,14 @@ def gain_limits(results):
     return FLOOR_DB, 5 * np.ceil((top + 3) / 5)
 
 
-def crossings(results, model, gain):
-    """{amplitude: crossing [Hz]} by Table II's rule under ``gain`` (table2_interpretations.csv)."""
-    t = style.read_columns(results / "table2.csv")
+def crossings(results, model, gain, grid):
+    """{amplitude: crossing [Hz]} where the curve on ``grid`` [Hz] crosses 0 dB under ``gain`` (table2_interpretations.csv)."""
     it = style.read_columns(results / "table2_interpretations.csv")
     sel = (
         (it["model"] == model)
         & (it["gain_definition"] == gain)
-        & (it["grid_step_Hz"] == t["grid_step_Hz"][0])
-        & (it["crossing_rule"] == t["crossing_rule"][0])
+        & (it["grid_step_Hz"] == grid)
+        & (it["crossing_rule"] == "interpolated")
     )
     if model == "describing_function":
         sel &= (it["stiffness"] == PAPER_DF[0]) & (it["inversion"] == PAPER_DF[1])
@@ -84,29 +85,32 @@ def gain_figure(c, amplitudes, gain, limits, cross):
     fig = style.figure(3.2)
     ax = fig.subplots()
     lo, hi = limits
-    shown = set()
+    shown = {}  # mark: how many of its cases lie below the gain axis
     for a, colour in zip(amplitudes, matplotlib_colours(len(amplitudes))):
         sel = c["amplitude_Nm"] == a
         order = np.argsort(c["freq_Hz"][sel])
         f, g = c["freq_Hz"][sel][order], c[GAIN_COLUMNS[gain]][sel][order]
-        ax.plot(f, np.maximum(g, lo), color=colour, label=f"±{a:g}")
+        ax.plot(f, g, color=colour, label=f"±{a:g}")
         if a in cross:
-            ax.plot(cross[a], 0.0, "D", color=colour, markersize=3.5, markeredgecolor="k", markeredgewidth=0.4)
+            # a thin black tick across the curve where it crosses: neighbouring amplitudes' ticks stay apart,
+            # and it shows on a curve that jumps through 0 dB in its own colour
+            ax.plot(cross[a], 0.0, "|", color="k", markersize=6, markeredgewidth=0.8, zorder=4)
         if gain == "steady_state":
             status = c["status"][sel][order]
             for key, (marker, _) in MARKS.items():
                 at = status == key
                 if at.any():
-                    shown.add(key)
+                    shown.setdefault(key, 0)
+                    shown[key] += int(np.sum(at & (g < lo)))
+                    inside = at & (g >= lo)
                     ax.plot(
-                        f[at],
-                        np.maximum(g[at], lo),
+                        f[inside],
+                        g[inside],
                         marker,
                         color=colour,
-                        markersize=2.5,
+                        markersize=2.2,
                         markerfacecolor="none",
-                        markeredgewidth=0.6,
-                        clip_on=False,
+                        markeredgewidth=0.5,
                     )
     ax.axhline(0.0, color="k", linewidth=0.6)
     style.log_frequency_axis(ax, np.min(c["freq_Hz"]), np.max(c["freq_Hz"]))
@@ -122,18 +126,14 @@ def gain_figure(c, amplitudes, gain, limits, cross):
         handlelength=1.2,
         borderaxespad=0.3,
     )
-    handles = [
-        style.plt.Line2D(
-            [], [], color="0.3", marker="D", linestyle="", markersize=3.5, markeredgecolor="k", markeredgewidth=0.4
-        )
-    ]
-    labels = ["0 dB crossing, Table II's rule"]
+    handles = [style.plt.Line2D([], [], color="k", marker="|", linestyle="", markersize=6, markeredgewidth=0.8)]
+    labels = ["0 dB crossing of the curve"]
     for key in sorted(shown):
         marker, text = MARKS[key]
         handles.append(
             style.plt.Line2D([], [], color="0.3", marker=marker, linestyle="", markersize=3, markerfacecolor="none")
         )
-        labels.append(text)
+        labels.append(text + (f"; {shown[key]} below {lo:g} dB, not drawn" if shown[key] else ""))
     fig.legend(handles, labels, loc="outside lower center", ncol=1, handlelength=1.2)
     return fig
 
@@ -144,7 +144,10 @@ def draw_model(params, results, model):
     limits = gain_limits(results)
     stem = MODELS[model][0]
     return style.by_gain_definition(
-        results, model, stem, lambda gain: gain_figure(c, amps, gain, limits, crossings(results, model, gain))
+        results,
+        model,
+        stem,
+        lambda gain: gain_figure(c, amps, gain, limits, crossings(results, model, gain, float(c["grid_step_Hz"][0]))),
     )
 
 
