@@ -16,17 +16,22 @@ def _duration(s):
 
 
 class Progress:
-    """``update(n)`` after each n items; ``close()`` ends the line."""
+    """``update(n)`` after each n items; ``close()`` ends the line.
 
-    def __init__(self, total, what, stream=None, width=24):
-        self.total, self.what, self.width = total, what, width
+    ``already`` items were done before it started (a resumed run): they
+    count towards the total, not towards the rate.
+    """
+
+    def __init__(self, total, what, stream=None, width=24, already=0):
+        self.total, self.what, self.width, self.already = total, what, width, already
         self.stream = stream if stream is not None else sys.stderr
         self.tty = self.stream.isatty()
-        self.done, self.started, self.shown = 0, time.monotonic(), -1
+        self.done, self.started, self.shown = already, time.monotonic(), -1
+        self.update(0)
 
     def line(self):
         elapsed = time.monotonic() - self.started
-        rate = self.done / elapsed if elapsed > 0 else 0.0
+        rate = (self.done - self.already) / elapsed if elapsed > 0 else 0.0
         left = (self.total - self.done) / rate if rate > 0 else float("nan")
         filled = int(self.width * self.done / self.total) if self.total else self.width
         bar = "#" * filled + "." * (self.width - filled)

@@ -12,10 +12,12 @@ dask-kubernetes, ``dask scheduler``), nothing else changed.
 The embedded cluster listens on 127.0.0.1 only, over TLS with a
 certificate made for it in memory (distributed.Security.temporary): a
 process without that certificate, another local user's included, can
-neither join it nor talk to it. It serves no dashboard.
+neither join it nor talk to it. It serves no dashboard, and the plain-HTTP
+servers its scheduler and workers open have no routes (NO_HTTP_ROUTES).
 
-DIR/rows.csv is the study's journal: one line per actuator, appended in one
-write as each result arrives; DIR/study.json says which study it belongs to.
+DIR/rows.csv is the study's journal: one line per actuator, appended as
+each result arrives; DIR/study.json says which study it belongs to, and
+DIR/.lock keeps a second run out while one holds the folder.
 Rerunning the same command after an interrupt computes only the actuators
 not yet in the journal (a line cut short by a kill is dropped and computed
 again), so no actuator is written twice. When every actuator is in,
@@ -25,7 +27,9 @@ written (pipeline.tools.study_report).
 """
 
 import argparse
+import contextlib
 import csv
+import fcntl
 import hashlib
 import io
 import json
@@ -33,6 +37,7 @@ import logging
 import os
 import sys
 import time
+import uuid
 from pathlib import Path
 
 import numpy as np
@@ -42,7 +47,9 @@ from pipeline.model.params import parse
 from pipeline.tools import study_actuator, study_file, study_report
 from pipeline.tools.progress import Progress
 
-JOURNAL, IDENTITY, TABLE = "rows.csv", "study.json", "study.csv"
+JOURNAL, IDENTITY, TABLE, LOCK = "rows.csv", "study.json", "study.csv", ".lock"
+# The embedded cluster's HTTP servers serve nothing (see _client).
+NO_HTTP_ROUTES = {"distributed.scheduler.http.routes": [], "distributed.worker.http.routes": []}
 # One thread per worker process: the balances' small matrices gain nothing
 # from more, and the processes run side by side.
 WORKER_ENV = {"OPENBLAS_NUM_THREADS": "1", "OMP_NUM_THREADS": "1", "NUMBA_NUM_THREADS": "1"}
@@ -92,10 +99,32 @@ def read_journal(path, columns):
     if next(csv.reader([lines[0]])) != columns:
         raise study_file.StudyError(f"{path}: its columns are not this study's: use a new --out, or remove {path}")
     done = {}
-    for line in lines[1:]:
-        index = int(next(csv.reader([line]))[0])
-        done.setdefault(index, line)
+    for number, line in enumerate(lines[1:], 2):
+        cells = next(csv.reader([line]))
+        if len(cells) != len(columns) or not cells[0].isdigit():
+            raise study_file.StudyError(
+                f"{path}: line {number} is not a row of this study ({len(cells)} cells): use a new --out, or remove {path}"
+            )
+        done.setdefault(int(cells[0]), line)
     return done
+
+
+def _append(fd, line):
+    """Append ``line`` to the journal at ``fd`` in full (O_APPEND: each write lands at its end)."""
+    view = memoryview(line.encode("utf-8"))
+    while view:
+        view = view[os.write(fd, view) :]
+
+
+def _identity_of(path):
+    """study.json's contents; a file that is not one is refused in one line."""
+    try:
+        theirs = json.loads(Path(path).read_text(encoding="utf-8"))
+    except (ValueError, UnicodeDecodeError):
+        theirs = None
+    if not isinstance(theirs, dict):
+        raise study_file.StudyError(f"{path} is not a study's identity file: use a new --out, or remove it")
+    return theirs
 
 
 def _prepare(study, out):
@@ -104,7 +133,7 @@ def _prepare(study, out):
     me = {"study": study.source, "kind": study.kind, "actuators": len(study.values), "identity": identity(study)}
     ident = out / IDENTITY
     if ident.exists():
-        theirs = json.loads(ident.read_text(encoding="utf-8"))
+        theirs = _identity_of(ident)
         if theirs.get("identity") != me["identity"]:
             raise study_file.StudyError(
                 f"{out} holds another study ({theirs.get('study')!r}): use a new --out, or remove {out}"
@@ -122,20 +151,24 @@ def _client(scheduler, workers):
     """(client, cluster or None): the cluster at ``scheduler``, or an embedded one of ``workers`` processes."""
     for key, value in WORKER_ENV.items():
         os.environ.setdefault(key, value)  # the worker processes inherit it, before they import numpy
+    import dask
     from dask.distributed import Client, LocalCluster
 
     if scheduler:
         return Client(scheduler), None
-    cluster = LocalCluster(
-        n_workers=workers or os.cpu_count() or 1,
-        threads_per_worker=1,
-        processes=True,
-        host="127.0.0.1",
-        dashboard_address=None,
-        security=True,
-        silence_logs=logging.ERROR,
-    )
-    return Client(cluster), cluster
+    # Each scheduler and worker also opens a plain-HTTP server (health, metrics, logs, call stacks) that TLS
+    # does not cover: with no routes it answers nothing but 404, to another local user too.
+    with dask.config.set(NO_HTTP_ROUTES):
+        cluster = LocalCluster(
+            n_workers=workers or os.cpu_count() or 1,
+            threads_per_worker=1,
+            processes=True,
+            host="127.0.0.1",
+            dashboard_address=None,
+            security=True,
+            silence_logs=logging.ERROR,
+        )
+        return Client(cluster), cluster
 
 
 def run(study, out, workers=None, scheduler=None, client=None, on_row=None, progress_stream=None):
@@ -148,6 +181,28 @@ def run(study, out, workers=None, scheduler=None, client=None, on_row=None, prog
     their run time}.
     """
     out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    with _only_run(out):
+        return _run(study, out, workers, scheduler, client, on_row, progress_stream)
+
+
+@contextlib.contextmanager
+def _only_run(out):
+    """Hold DIR for this run: a second run in the same folder would compute every actuator twice."""
+    fd = os.open(out / LOCK, os.O_RDWR | os.O_CREAT, 0o600)
+    try:
+        try:
+            fcntl.flock(fd, fcntl.LOCK_EX | fcntl.LOCK_NB)
+        except BlockingIOError:
+            raise study_file.StudyError(
+                f"{out} is in use by another run of this study: wait for it, or use a new --out"
+            )
+        yield
+    finally:
+        os.close(fd)
+
+
+def _run(study, out, workers, scheduler, client, on_row, progress_stream):
     columns, done = _prepare(study, out)
     pending = [i for i in range(len(study.values)) if i not in done]
     computed, core_seconds = 0, 0.0
@@ -156,8 +211,7 @@ def run(study, out, workers=None, scheduler=None, client=None, on_row=None, prog
         cluster = None
         if own:
             client, cluster = _client(scheduler, workers)
-        progress = Progress(len(study.values), "actuators", stream=progress_stream)
-        progress.update(len(done))
+        progress = Progress(len(study.values), "actuators", stream=progress_stream, already=len(done))
         fd = os.open(out / JOURNAL, os.O_WRONLY | os.O_APPEND)
         try:
             computed, core_seconds = _compute(study, client, pending, columns, fd, progress, on_row)
@@ -172,10 +226,18 @@ def run(study, out, workers=None, scheduler=None, client=None, on_row=None, prog
     return {"computed": computed, "core_seconds": core_seconds}
 
 
-def _compute(study, client, pending, columns, fd, progress, on_row):
-    from dask.distributed import as_completed
+class ClusterLost(RuntimeError):
+    """Actuators whose results the cluster lost (not their own failure): they stay pending."""
 
-    tag = identity(study)[:12]
+
+def _compute(study, client, pending, columns, fd, progress, on_row):
+    import dask
+    from dask.distributed import as_completed
+    from distributed.scheduler import KilledWorker
+
+    # keys of this run alone: a cancelled run's keys may still be releasing on the scheduler, and a future
+    # of the same key would be cancelled with them
+    tag = f"{identity(study)[:12]}-{uuid.uuid4().hex[:8]}"
     futures = client.map(
         study_actuator.evaluate,
         pending,
@@ -185,18 +247,28 @@ def _compute(study, client, pending, columns, fd, progress, on_row):
         pure=False,
     )
     which = {f.key: i for f, i in zip(futures, pending)}
-    computed, core_seconds = 0, 0.0
+    computed, core_seconds, lost = 0, 0.0, []
     try:
         for future in as_completed(futures):
             i = which[future.key]
             try:
                 row = future.result()
-            except Exception as err:  # a worker lost repeatedly on this actuator (KilledWorker), or the like
-                row = {"actuator": i, "status": "failed", "error": f"{type(err).__name__}: {err}".splitlines()[0]}
+            except KilledWorker:
+                # the actuator's own doing, as far as Dask can tell: each worker that ran it died
+                row = {
+                    "actuator": i,
+                    "status": "failed",
+                    "error": f"every worker that ran it died ({dask.config.get('distributed.scheduler.allowed-failures') + 1} times)",
+                }
+            except (
+                Exception
+            ) as err:  # the cluster, not the actuator (a lost scheduler): not journaled, a rerun computes it
+                lost.append((i, f"{type(err).__name__}: {err}".splitlines()[0]))
+                continue
             row |= {
                 k: int(v) if integer else float(v) for k, v, integer in zip(study.keys, study.values[i], study.integer)
             }
-            os.write(fd, row_line(columns, row).encode("utf-8"))
+            _append(fd, row_line(columns, row))
             computed += 1
             core_seconds += float(row.get("seconds", 0.0))
             progress.update()
@@ -205,6 +277,10 @@ def _compute(study, client, pending, columns, fd, progress, on_row):
     finally:
         for f in futures:
             f.cancel()
+    if lost:
+        raise ClusterLost(
+            f"{len(lost)} actuators were lost with the cluster ({lost[0][1]}); the same command computes them"
+        )
     return computed, core_seconds
 
 
@@ -248,13 +324,16 @@ def main(argv=None):
         study = study_file.load(args.study)
         # a folder holding another study is refused before anything is written
         ident = Path(args.out) / IDENTITY
-        if ident.exists() and json.loads(ident.read_text(encoding="utf-8")).get("identity") != identity(study):
+        if ident.exists() and _identity_of(ident).get("identity") != identity(study):
             raise study_file.StudyError(f"{args.out} holds another study: use a new --out, or remove {args.out}")
     except study_file.StudyError as err:
         print(f"error: {err}", file=sys.stderr)
         return 2
     try:
         summary = run(study, args.out, workers=args.workers, scheduler=args.scheduler)
+    except (study_file.StudyError, ClusterLost) as err:
+        print(f"error: {err}", file=sys.stderr)
+        return 2 if isinstance(err, study_file.StudyError) else 1
     except KeyboardInterrupt:
         out = Path(args.out)
         n = len(read_journal(out / JOURNAL, header(study)))

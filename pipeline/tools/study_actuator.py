@@ -34,6 +34,7 @@ import select
 import shutil
 import signal
 import tempfile
+import threading
 import time
 from pathlib import Path
 
@@ -258,7 +259,24 @@ class Sandbox:
         return reply
 
 
-_SANDBOX = Sandbox()
+# One sandbox per thread: a lab's worker may run several actuators at once, and each needs its own pipes.
+_LOCAL = threading.local()
+
+
+_ALL = []
+
+
+def sandbox():
+    """This thread's Sandbox, started on first use."""
+    if not hasattr(_LOCAL, "sandbox"):
+        _LOCAL.sandbox = Sandbox()
+        _ALL.append(_LOCAL.sandbox)
+    return _LOCAL.sandbox
+
+
+def sandbox_pids():
+    """The process ids of this process's running sandboxes, every thread's."""
+    return [s.pid for s in _ALL if s.pid is not None]
 
 
 def evaluate(index, text, limit_s):
@@ -269,7 +287,7 @@ def evaluate(index, text, limit_s):
         params = parse(text, source=f"actuator {index}")
     except ParamsError as err:
         return row | {"status": "rejected", "error": str(err), "seconds": time.perf_counter() - started}
-    status, result = _SANDBOX.ask(params, limit_s)
+    status, result = sandbox().ask(params, limit_s)
     if status == "ok":
         row |= {"status": "ok", "error": ""} | result
     else:

@@ -202,6 +202,17 @@ def _base(source, path, given):
         raw = tomllib.loads(base_path.read_text(encoding="utf-8"))
     except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as err:
         raise StudyError(f"{source}: study.base = {given['base']!r}: cannot read it: {err}") from None
+    # a params file is tables of numbers, strings, booleans and lists: anything else is no base to draw from
+    for table, entries in raw.items():
+        if not isinstance(entries, dict):
+            raise StudyError(f"{source}: study.base = {given['base']!r}: {table} = {entries!r} is not a table")
+        for key, value in entries.items():
+            try:
+                _value(value)
+            except TypeError:
+                raise StudyError(
+                    f"{source}: study.base = {given['base']!r}: {table}.{key} = {value!r} is not a params value"
+                ) from None
     return raw
 
 
@@ -238,10 +249,19 @@ def _varied(source, raw, vary, kind):
     return specs
 
 
-def _spread(lo, hi, u, count):
-    """``u`` in [0, 1) onto [lo, hi]; for a count, onto its whole numbers, each as likely."""
+def _whole_numbers(where, lo, hi):
+    """(first, last) whole number in [lo, hi]; StudyError where there is none."""
+    first, last = math.ceil(lo), math.floor(hi)
+    if first > last:
+        raise StudyError(f"{where}: [{lo:g}, {hi:g}] holds no whole number, and this key is a count")
+    return first, last
+
+
+def _spread(where, lo, hi, u, count):
+    """``u`` in [0, 1) onto [lo, hi]; for a count, onto the whole numbers in it, each as likely."""
     if count:
-        return np.minimum(np.floor(lo + (hi - lo + 1) * u), hi)
+        first, last = _whole_numbers(where, lo, hi)
+        return np.minimum(np.floor(first + (last - first + 1) * u), last)
     return lo + (hi - lo) * u
 
 
@@ -277,7 +297,7 @@ def _tolerance(source, specs, samples, seed):
                 lo, hi = base - w, base + w
             if hi < lo:
                 raise StudyError(f"{where}: low {lo!r} is above high {hi!r}")
-            columns.append(_spread(lo, hi, u[:, j], is_count(key)))
+            columns.append(_spread(where, lo, hi, u[:, j], is_count(key)))
             laws.append(f"uniform on [{lo:g}, {hi:g}]")
             ranges.append((lo, hi))
     return np.column_stack(columns), tuple(laws), tuple(ranges)
@@ -301,6 +321,13 @@ def _grid(source, specs):
         points = spec.get("points")
         if isinstance(points, bool) or not isinstance(points, int) or points < 1:
             raise StudyError(f"{source}: vary.{key}.points = {points!r} must be a positive integer")
+        if is_count(key):
+            first, last = _whole_numbers(f"{source}: vary.{key}", lo, hi)
+            if points > last - first + 1:
+                raise StudyError(
+                    f"{source}: vary.{key}.points = {points!r}: [{lo:g}, {hi:g}] holds {last - first + 1} whole numbers, and this key is a count"
+                )
+            lo, hi = first, last
         axes.append(np.linspace(lo, hi, points))
         laws.append(f"grid of {points} on [{lo:g}, {hi:g}]")
         ranges.append((lo, hi))
@@ -314,7 +341,10 @@ def _latin_hypercube(source, specs, samples, seed):
     unit = qmc.LatinHypercube(d=len(specs), seed=np.random.default_rng(seed)).random(samples)
     laws = tuple(f"Latin hypercube on [{lo:g}, {hi:g}]" for lo, hi in bounds)
     draws = np.column_stack(
-        [_spread(lo, hi, unit[:, j], is_count(key)) for j, ((lo, hi), (key, _, _)) in enumerate(zip(bounds, specs))]
+        [
+            _spread(f"{source}: vary.{key}", lo, hi, unit[:, j], is_count(key))
+            for j, ((lo, hi), (key, _, _)) in enumerate(zip(bounds, specs))
+        ]
     )
     return draws, laws, tuple(map(tuple, bounds))
 
