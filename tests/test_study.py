@@ -15,6 +15,7 @@ from pathlib import Path
 
 import legibility
 import numpy as np
+import pandas as pd
 import pytest
 from conftest import PAPER_TOML
 from hypothesis import given
@@ -102,6 +103,14 @@ BAD = {
         '[study]\nbase = "nowhere.toml"\nkind = "grid"\n[vary.nsee]\nR_mm = {{ low = 60, high = 80, points = 2 }}\n',
         "study.base",
     ),
+    "a count with no whole number": (
+        '[study]\nbase = "{base}"\nkind = "latin_hypercube"\nsamples = 3\nseed = 1\n[vary.nsee]\nn_springs = {{ low = 2.2, high = 2.8 }}\n',
+        "vary.nsee.n_springs",
+    ),
+    "more grid points than whole numbers": (
+        '[study]\nbase = "{base}"\nkind = "grid"\n[vary.nsee]\nn_springs = {{ low = 2, high = 4, points = 5 }}\n',
+        "vary.nsee.n_springs.points",
+    ),
 }
 
 
@@ -141,6 +150,27 @@ def test_draws_follow_their_laws_and_the_file_alone(tmp_path):
     assert R.min() >= 69.8 and R.max() <= 70.2 and abs(R.mean() - 70) < 4 * 0.4 / np.sqrt(12 * R.size)
     assert set(np.unique(n)) == {2.0, 3.0, 4.0, 5.0, 6.0}  # a count is a whole number
     assert "n_springs = 5\n" in s.params_text(int(np.flatnonzero(n == 5)[0]) + 1)
+
+
+def test_a_count_is_drawn_from_the_whole_numbers_inside_its_range(tmp_path):
+    # n_springs = 4 +- 10 %: [3.6, 4.4] holds 4 alone; [1.5, 4.5] holds 2, 3, 4, each as likely
+    s = study_file.load(
+        write_study(
+            tmp_path,
+            '[study]\nbase = "{base}"\nkind = "tolerance"\nsamples = 300\nseed = 3\n[set.nsee]\nn_springs = 4\n'
+            '[vary.nsee]\nn_springs = {{ dist = "uniform", rel_half_width = 0.1 }}\n',
+        )
+    )
+    assert set(s.values[:, 0]) == {4.0}
+    s = study_file.load(
+        write_study(
+            tmp_path,
+            '[study]\nbase = "{base}"\nkind = "latin_hypercube"\nsamples = 300\nseed = 3\n'
+            "[vary.nsee]\nn_springs = {{ low = 1.5, high = 4.5 }}\n",
+        )
+    )
+    values, counts = np.unique(s.values[1:, 0], return_counts=True)
+    assert values.tolist() == [2.0, 3.0, 4.0] and counts.tolist() == [100, 100, 100]
 
 
 def test_a_grid_is_every_combination_and_a_latin_hypercube_one_sample_per_stratum(tmp_path):
@@ -260,6 +290,19 @@ def test_make_study_runs_a_study_whose_every_draw_is_refused_to_its_report(tmp_p
     assert "| 3 | 0 of 0 | - | - | - | no target |" in md
 
 
+def test_two_threads_of_one_worker_each_get_their_own_actuators_row(tmp_path):
+    # a lab's worker may run several tasks at once: each thread has its own sandbox, so no reply goes astray
+    from concurrent.futures import ThreadPoolExecutor
+
+    s = study_file.load(write_study(tmp_path, CHEAP.replace("{points}", "2")))
+    with ThreadPoolExecutor(2) as pool:
+        rows = list(pool.map(lambda i: study_actuator.evaluate(i, s.params_text(i), 120), (1, 2)))
+    assert [r["status"] for r in rows] == ["ok", "ok"]
+    # the softer spring (actuator 1) has the lower bandwidth
+    g = [r["guaranteed_Hz_multiharmonic_3Nm"] for r in rows]
+    assert g[0] < g[1]
+
+
 def test_the_time_limit_stops_an_actuator_and_the_next_one_runs(tmp_path):
     s = study_file.load(write_study(tmp_path, CHEAP.replace("{points}", "1")))
     started = time.monotonic()
@@ -312,6 +355,17 @@ def test_the_embedded_cluster_listens_on_loopback_over_tls_and_refuses_a_client_
 
     with pytest.raises(Exception):
         Client(address, security=Security.temporary(), timeout=2)  # a certificate of its own: not the cluster's
+    # the plain-HTTP servers TLS does not cover (health, metrics, logs, call stacks) serve nothing
+    import urllib.error
+    import urllib.request
+
+    ports = [client.run_on_scheduler(lambda dask_scheduler: dask_scheduler.http_server.port)]
+    ports += list(client.run(lambda dask_worker: dask_worker.http_server.port).values())
+    for port in ports:
+        for route in ("/health", "/json/identity.json", "/info/main/workers.html", "/metrics"):
+            with pytest.raises(urllib.error.HTTPError) as err:
+                urllib.request.urlopen(f"http://127.0.0.1:{port}{route}", timeout=5)
+            assert err.value.code == 404, (port, route)
 
 
 def test_a_killed_worker_does_not_lose_or_repeat_an_actuator(client, tmp_path):
@@ -323,21 +377,20 @@ def test_a_killed_worker_does_not_lose_or_repeat_an_actuator(client, tmp_path):
         if not killed:
             victim = sorted(pids.values())[0]
             # its sandbox, mid-actuator or idle: orphaned, it must end too, not live on as a copy of the worker
-            (orphan,) = [p for w, p in client.run(lambda: study_actuator._SANDBOX.pid).items() if pids[w] == victim]
+            (orphans,) = [p for w, p in client.run(study_actuator.sandbox_pids).items() if pids[w] == victim]
             os.kill(victim, signal.SIGKILL)
-            killed.append((victim, orphan))
+            killed.append((victim, orphans))
 
     study.run(s, tmp_path / "out", client=client, on_row=kill_one)
     assert killed
     rows = journal(tmp_path / "out")
     assert sorted(int(r["actuator"]) for r in rows) == list(range(4))
     assert all(r["status"] == "ok" for r in rows), [(r["actuator"], r["error"]) for r in rows]
-    orphan = killed[0][1]
-    if orphan is not None:
-        deadline = time.monotonic() + 30
-        while _alive(orphan) and time.monotonic() < deadline:
-            time.sleep(0.2)
-        assert not _alive(orphan), f"the killed worker's sandbox {orphan} lives on"
+    (orphan,) = killed[0][1]  # the victim had started its actuator: its one sandbox runs
+    deadline = time.monotonic() + 30
+    while _alive(orphan) and time.monotonic() < deadline:
+        time.sleep(0.2)
+    assert not _alive(orphan), f"the killed worker's sandbox {orphan} lives on"
 
 
 def _alive(pid):
@@ -366,11 +419,28 @@ def test_an_interrupted_study_resumes_without_recomputing_or_duplicating(client,
     computed = []
     summary = study.run(s, out, client=client, on_row=lambda row: computed.append(row["actuator"]))
     assert summary["computed"] == 3 and len(computed) == 3
+    assert all(r["status"] == "ok" for r in journal(out)), [(r["actuator"], r["error"]) for r in journal(out)]
     done = [int(line.split(",")[0]) for line in first[1:]]
     assert sorted(computed + done) == list(range(5))
     after = (out / study.JOURNAL).read_text().splitlines(keepends=True)
     assert after[:3] == first and len(after) == 1 + 5
     assert json.loads((out / study.IDENTITY).read_text())["actuators"] == 5
+
+
+def test_a_folder_in_use_or_with_a_corrupt_journal_is_refused(tmp_path, capsys):
+    path = write_study(tmp_path, CHEAP.replace("{points}", "1"))
+    out = tmp_path / "out"
+    out.mkdir()
+    with study._only_run(out):  # another run holds the folder
+        assert study.main([str(path), "--out", str(out)]) == 2
+    assert "in use by another run" in capsys.readouterr().err
+    s = study_file.load(path)
+    (out / study.JOURNAL).write_text(",".join(study.header(s)) + "\n" + "0,ok\n")
+    assert study.main([str(path), "--out", str(out)]) == 2
+    assert "line 2 is not a row of this study" in capsys.readouterr().err
+    (out / study.IDENTITY).write_text("{not json")
+    assert study.main([str(path), "--out", str(out)]) == 2
+    assert "is not a study's identity file" in capsys.readouterr().err
 
 
 def test_a_folder_of_another_study_is_refused(tmp_path, capsys):
@@ -385,6 +455,23 @@ def test_a_folder_of_another_study_is_refused(tmp_path, capsys):
 
 
 # -- the report's arithmetic, against independent computations -------------------------------------------------------
+
+
+def test_verdicts_and_the_bound_count_every_status_as_documented():
+    s = study_actuator.suffix(15)
+    statuses = ["found", "found", "above_range", "below_range", "torque_peak", "not_found", "found"]
+    hz = [16.0, 14.0, np.nan, np.nan, np.nan, np.nan, 15.0]
+    table = pd.DataFrame({f"guaranteed_Hz_multiharmonic_{s}": hz, f"guaranteed_status_multiharmonic_{s}": statuses})
+    v = study_report.verdicts(table, "multiharmonic", 15, 15.0, (1.0, 40.0))
+    assert v == [True, False, True, False, None, None, True]
+    # a target outside the sweep range: a bandwidth beyond the range on its side decides nothing
+    assert study_report.verdicts(table, "multiharmonic", 15, 0.5, (1.0, 40.0))[3] is None
+    assert study_report.verdicts(table, "multiharmonic", 15, 45.0, (1.0, 40.0))[2] is None
+    words = study_report._undecided(table, v, s, 3, 10)
+    # 2 undecided of the 7 computed, 3 drawn but not computed; the bound: 3 of all 10
+    assert (
+        "2 computed draws undecided" in words and "3 not computed" in words and "3 of all 10 meet it (0.300)" in words
+    )
 
 
 @given(st.integers(0, 200), st.integers(1, 200))
