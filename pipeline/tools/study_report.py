@@ -30,6 +30,8 @@ from pipeline.solvers.bandwidth import STATUSES as BANDWIDTH_STATUSES
 from pipeline.tools import inverse_design, study_actuator
 
 HB, DF = "multiharmonic", "df_exact"
+# The abstract names a key as what drives the spread only past both: a weak or chance correlation is said to be one.
+RHO_NOTABLE, P_NOTABLE = 0.3, 0.01
 Z95 = 1.959963984540054  # the standard normal's 97.5 % quantile
 BLUE, ORANGE, SKY, GREEN, VERMILLION, PURPLE = "#0072B2", "#E69F00", "#56B4E9", "#009E73", "#D55E00", "#CC79A7"
 NSEE_KEYS = {"nsee.n_springs": "n", "nsee.k_s_N_per_mm": "k_s", "nsee.R_mm": "R", "nsee.r_mm": "r"}
@@ -51,8 +53,12 @@ def wilson(k, n):
     return max(0.0, centre - half), min(1.0, centre + half)
 
 
-def verdicts(table, method, amplitude, target_hz, f_max):
-    """Per row: True (meets the target), False (misses it) or None (undecided), on ``method`` at ``amplitude``."""
+def verdicts(table, method, amplitude, target_hz, f_range):
+    """Per row: True (meets the target), False (misses it) or None (undecided), on ``method`` at ``amplitude``.
+
+    ``f_range``: the sweep range (f_min, f_max) [Hz]; a bandwidth beyond it decides only a target inside it.
+    """
+    f_min, f_max = f_range
     s = study_actuator.suffix(amplitude)
     hz, status = table[f"guaranteed_Hz_{method}_{s}"], table[f"guaranteed_status_{method}_{s}"]
     out = []
@@ -61,7 +67,7 @@ def verdicts(table, method, amplitude, target_hz, f_max):
             out.append(bool(f >= target_hz))
         elif st == "above_range" and target_hz <= f_max:
             out.append(True)
-        elif st == "below_range":
+        elif st == "below_range" and target_hz >= f_min:
             out.append(False)
         else:
             out.append(None)
@@ -160,7 +166,7 @@ def df_optimum(study):
 def markdown(study, table, optimum):
     amps = _amplitudes(study)
     base = parse(study.params_text(0), source=study.source)
-    f_max = base.experiment.sweep_freq_max_Hz
+    f_range = (base.experiment.sweep_freq_min_Hz, base.experiment.sweep_freq_max_Hz)
     draws = table[table["actuator"] > 0]
     counts = draws["status"].value_counts()
     ok = draws[draws["status"] == "ok"]
@@ -170,21 +176,27 @@ def markdown(study, table, optimum):
     status_words = ", ".join(f"{counts.get(k, 0)} {k}" for k in study_actuator.STATUSES)
     abstract = [f"{len(draws)} actuators drawn ({study.kind}) about the base design (actuator 0): {status_words}."]
     if study.target:
-        hb = verdicts(ok, HB, a, study.target[1], f_max)
+        hb = verdicts(ok, HB, a, study.target[1], f_range)
         k, n, lo, hi = _judged(hb)
-        df = verdicts(ok, DF, a, study.target[1], f_max)
+        df = verdicts(ok, DF, a, study.target[1], f_range)
         kd, nd, _, _ = _judged(df)
         agree = [x == y for x, y in zip(hb, df) if x is not None and y is not None]
-        p = f"{k / n:.3f} (95 % interval {lo:.3f}-{hi:.3f}, {k} of {n})" if n else "undecided (no draw decided)"
-        abstract.append(
-            f"On the harmonic balance of the exact model, the probability that the guaranteed 0 dB bandwidth at +-{a:g} N m "
-            f"is at least {study.target[1]:g} Hz is {p}; {_undecided(ok, hb, s, k)}. "
-            f"The exact law's DF balance says {kd} of {nd}, and agrees with it on {_share(agree)} of the draws both decide."
-        )
+        if n:
+            abstract.append(
+                f"On the harmonic balance of the exact model, the probability that the guaranteed 0 dB bandwidth at +-{a:g} N m "
+                f"is at least {study.target[1]:g} Hz is {k / n:.3f} (95 % interval {lo:.3f}-{hi:.3f}, {k} of the {n} draws it decides); "
+                f"{_undecided(ok, hb, s, k, len(draws))}. "
+                f"The exact law's DF balance says {kd} of {nd}, and agrees with it on {_share(agree)} of the draws both decide."
+            )
+        else:
+            abstract.append(
+                f"No computed draw decides whether the guaranteed 0 dB bandwidth at +-{a:g} N m is at least {study.target[1]:g} Hz"
+                + (f" ({_undecided(ok, hb, s, k, len(draws))})." if len(ok) else ": none was computed.")
+            )
     g = ok.loc[ok[f"guaranteed_status_{HB}_{s}"] == "found", f"guaranteed_Hz_{HB}_{s}"].to_numpy(float)
     if g.size:
         abstract.append(
-            f"95 % of the draws where it is found keep a guaranteed bandwidth of at least {np.percentile(g, 5):.2f} Hz at +-{a:g} N m "
+            f"95 % of the draws where it is found keep a guaranteed bandwidth of at least {np.percentile(g, 5, method='lower'):.2f} Hz at +-{a:g} N m "
             f"(median {np.median(g):.2f} Hz, nominal {_nominal(table, s)})."
         )
     if len(ok):
@@ -196,13 +208,15 @@ def markdown(study, table, optimum):
         )
         sens = [x for x in _sensitivity(table, study, a) if np.isfinite(x[1])]
         if sens:
-            key, rho, _, n = max(sens, key=lambda x: abs(x[1]))
+            key, rho, p, n = max(sens, key=lambda x: abs(x[1]))
             abstract.append(
                 f"The spread of that bandwidth follows `{key}` most (Spearman rho {rho:+.2f} over {n} draws)."
+                if abs(rho) >= RHO_NOTABLE and p < P_NOTABLE
+                else f"No varied key stands out in the spread of that bandwidth (largest |rho| {abs(rho):.2f}, `{key}`, p = {p:.2g}, over {n} draws)."
             )
         abstract.append(_drive_sentence(base, ok, s, a))
     L += abstract + [""]
-    L += _amplitude_table(study, ok, amps, f_max)
+    L += _amplitude_table(study, ok, amps, f_range)
     L += _sensitivity_section(study, table, a)
     if study.kind != "tolerance":
         L += _pareto_section(study, table, optimum, a)
@@ -211,19 +225,24 @@ def markdown(study, table, optimum):
     return "\n".join(L) + "\n"
 
 
-def _undecided(ok, verdict, s, met):
-    """The draws the target leaves undecided, in words: how many, why (their status), and the bound they set."""
+def _undecided(ok, verdict, s, met, drawn):
+    """The draws the target leaves undecided, in words: how many, why (their status), and the bound they set.
+
+    ``drawn``: every draw, computed or not; the bound counts the undecided and the uncomputed ones as misses.
+    """
     statuses = ok[f"guaranteed_status_{HB}_{s}"].astype(str).to_numpy()
     why = sorted({st for st, v in zip(statuses, verdict) if v is None})
-    if not why:
-        return "no draw undecided"
-    u = sum(v is None for v in verdict)
-    counts = "; ".join(
-        f"{int(np.sum(statuses[[v is None for v in verdict]] == st))} {st}: {BANDWIDTH_STATUSES[st]}" for st in why
-    )
-    return (
-        f"{u} draws undecided ({counts}); counted as misses, {met} of {len(verdict)} meet it ({met / len(verdict):.3f})"
-    )
+    undecided = np.array([v is None for v in verdict], dtype=bool)
+    apart = drawn - len(verdict)  # rejected, over the time limit or failed
+    words = []
+    if why:
+        counts = "; ".join(f"{int(np.sum(statuses[undecided] == st))} {st}: {BANDWIDTH_STATUSES[st]}" for st in why)
+        words.append(f"{int(undecided.sum())} computed draws undecided ({counts})")
+    if apart:
+        words.append(f"{apart} not computed")
+    if not words:
+        return "every draw decided"
+    return "; ".join(words) + f"; counted as misses, {met} of all {drawn} meet it ({met / drawn:.3f})"
 
 
 def _nominal(table, s):
@@ -243,11 +262,15 @@ def _drive_sentence(base, ok, s, a):
     top = f"up to {np.nanmax(torque):.3g} N m and {np.nanmax(speed):.3g} rad/s"
     if base.motor is None:
         return f"Open loop at that bandwidth the drive must deliver {top} (no [motor] table: no limit applied)."
-    within = (drive == "within").mean()
-    return f"Open loop at that bandwidth the drive must deliver {top}; the [motor] table's drive has it in {100 * within:.1f} % of the computed draws."
+    judged = drive != "unknown"  # a draw without a bandwidth to hold is not judged
+    within = int(np.sum(drive[judged] == "within"))
+    return (
+        f"Open loop at that bandwidth the drive must deliver {top}; the [motor] table's drive has it in {within} of the "
+        f"{int(judged.sum())} draws with a guaranteed bandwidth there ({_share(drive[judged] == 'within')})."
+    )
 
 
-def _amplitude_table(study, ok, amps, f_max):
+def _amplitude_table(study, ok, amps, f_range):
     L = [
         "## Per torque amplitude",
         "",
@@ -265,7 +288,7 @@ def _amplitude_table(study, ok, amps, f_max):
         span = f"{np.percentile(g, 5):.2f}-{np.percentile(g, 95):.2f}" if g.size else "-"
         dmed = f"{np.median(dfv):.2f}" if dfv.size else "-"
         if study.target:
-            k, n, lo, hi = _judged(verdicts(ok, HB, a, study.target[1], f_max))
+            k, n, lo, hi = _judged(verdicts(ok, HB, a, study.target[1], f_range))
             p = f"{k / n:.3f} ({lo:.3f}-{hi:.3f})" if n else "-"
         else:
             p = "no target"
@@ -337,10 +360,22 @@ def _pareto_section(study, table, optimum, a):
         else:
             s = study_actuator.suffix(a)
             g, gs = row[f"guaranteed_Hz_{HB}_{s}"], row[f"guaranteed_status_{HB}_{s}"]
-            meets = "meets" if gs == "found" and study.target and g >= study.target[1] else "does not meet"
+            value = f"{g:.2f} Hz" if gs == "found" else f"none in the sweep range ({gs}: {BANDWIDTH_STATUSES[gs]})"
+            judged = ""
+            if study.target:
+                base = parse(study.params_text(0), source=study.source).experiment
+                (verdict,) = verdicts(
+                    pd.DataFrame({k: [v] for k, v in row.items()}),
+                    HB,
+                    a,
+                    study.target[1],
+                    (base.sweep_freq_min_Hz, base.sweep_freq_max_Hz),
+                )
+                judged = {True: ": it meets", False: ": it does not meet", None: ": undecided on"}[verdict]
+                judged += " the target on the exact model"
             L.append(
                 f"The inverse design's DF-only optimum ({words}; DF stiffness {row['df_stiffness_Nm_per_rad']:.4g} N m/rad) "
-                f"has on the harmonic balance a guaranteed bandwidth of {g:.2f} Hz ({gs}): it {meets} the target on the exact model."
+                f"has on the harmonic balance a guaranteed bandwidth of {value}{judged}."
             )
     return L + [""]
 
