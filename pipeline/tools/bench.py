@@ -145,12 +145,18 @@ def bench_study(params_path):
         s = study_file.load(path)
         for workers in (1, 2):
             (client, cluster), start_s = _time(lambda w=workers: study._client(None, w))
+            last = []
             try:
-                summary, run_s = _time(
-                    lambda w=workers: study.run(
-                        s, Path(folder) / f"out{w}", client=client, progress_stream=io.StringIO()
-                    )
+                # from the first task to the last row: not the report after it, which one process writes
+                started = time.perf_counter()
+                summary = study.run(
+                    s,
+                    Path(folder) / f"out{workers}",
+                    client=client,
+                    progress_stream=io.StringIO(),
+                    on_row=lambda row: last.append(time.perf_counter()),
                 )
+                run_s = last[-1] - started
             finally:
                 client.close()
                 cluster.close()
