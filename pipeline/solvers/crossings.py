@@ -210,8 +210,9 @@ def mixed_definitions(inter, amplitudes):
 
     phys, phys_paper = row("physical", "steady_state")
     df, df_paper = row("describing_function", "eq_gain_window", stiffness=PAPER_DF[0], inversion=PAPER_DF[1])
-    if not np.isfinite(phys_paper).all() or phys.size != len(amplitudes):
+    if phys.size != len(amplitudes) or df.size != len(amplitudes) or not np.isfinite(phys_paper).all():
         return ""
+    digits = 0 if float(grid).is_integer() else 1  # STATED_RULE reads grid frequencies
     d_p, _ = deviations(phys, phys_paper)
     d_d, _ = deviations(df, df_paper)
     worst = max(d_p, d_d)
@@ -221,13 +222,13 @@ def mixed_definitions(inter, amplitudes):
     if worst <= PRINTED_HZ:
         rows = "reproduce both of the paper's rows"
     elif worst <= grid:
-        rows = f"come within one grid step of both of the paper's rows (at most {_number(d_p, 0)} Hz off the physical row, {_number(d_d, 0)} Hz off the DF row)"
+        rows = f"come within one grid step of both of the paper's rows (at most {_number(d_p, digits)} Hz off the physical row, {_number(d_d, digits)} Hz off the DF row)"
     else:
         rows = f"are {_number(d_p, 1)} and {_number(d_d, 1)} Hz from the paper's two rows at worst"
     agree = verdict == "reproduced"
     return (
-        f"Read with two different definitions, the physical model in the steady state ({_numbers(phys, 0)} Hz) and the DF model through "
-        f"the [T, 2T] window ({_numbers(df, 0)} Hz), both on the {grid:g} Hz grid with the first frequency below 0 dB after the peak, "
+        f"Read with two different definitions, the physical model in the steady state ({_numbers(phys, digits)} Hz) and the DF model through "
+        f"the [T, 2T] window ({_numbers(df, digits)} Hz), both on the {grid:g} Hz grid with the first frequency below 0 dB after the peak, "
         f"{rows} and agree with each other within +-{CLAIMED_AGREEMENT_HZ:g} Hz at {int(np.sum(gap <= CLAIMED_AGREEMENT_HZ))} of {both} amplitudes"
         + (
             ", as the paper reports: the agreement the paper reports may come from comparing two different definitions."

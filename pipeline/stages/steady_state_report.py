@@ -198,13 +198,21 @@ def _abstract(params, amps, found, rows):
         f"its input torque up to **{_cell(g, exp)} Hz** whatever its history (the guaranteed 0 dB bandwidth), and up to {_cell(b, exp)} Hz "
         "at best, approached from below."
     ]
-    if up[1] == "found" and down[1] == "found":
+    found_folds = [name for name, f in (("jump-up", up), ("jump-down", down)) if f[1] == "found"]
+    if len(found_folds) == 2:
         L.append(
             f"Between its folds, {_cell(up, exp)}-{_cell(down, exp)} Hz, two stable steady states coexist: the response is hysteretic there."
         )
+    elif found_folds:
+        here, other = (up, down) if found_folds == ["jump-up"] else (down, up)
+        L.append(
+            f"Its main resonance has its {found_folds[0]} fold at {_cell(here, exp)} Hz, and the other fold none in range "
+            f"({STATUSES[other[1]]}): the response is hysteretic beyond that fold, further than the sweep range shows."
+        )
     else:
         L.append(
-            f"Its main resonance has no hysteresis band inside {exp.sweep_freq_min_Hz:g}-{exp.sweep_freq_max_Hz:g} Hz (folds: {_cell(up, exp)}, {_cell(down, exp)})."
+            f"Its main resonance has no fold inside {exp.sweep_freq_min_Hz:g}-{exp.sweep_freq_max_Hz:g} Hz "
+            f"(jump-up: {STATUSES[up[1]]}; jump-down: {STATUSES[down[1]]})."
         )
     static, gx = r["static"][0], g[0]
     if np.isfinite(static) and np.isfinite(gx):

@@ -337,18 +337,19 @@ def _abstract(chosen, cmp, amps, same_amps, verdict, mixed):
     phys, df = chosen["physical"]["freqs"], chosen["describing_function"]["freqs"]
     gap = np.abs(phys - df)
     grid = chosen["physical"]["grid_step_Hz"]
+    d = max(_digits(chosen["physical"]), _digits(chosen["describing_function"]))
     L = [
         f"**In short.** Read the same way for both models (eq. gain over [T, 2T] from rest, the {grid:g} Hz grid, the first frequency below 0 dB after the peak: "
-        f"the grid and rule are this reproduction's choice), the physical model crosses 0 dB at {_list(phys, 0)} Hz and the paper's DF model at {_list(df, 0)} Hz "
+        f"the grid and rule are this reproduction's choice), the physical model crosses 0 dB at {_list(phys, d)} Hz and the paper's DF model at {_list(df, d)} Hz "
         f"for +-{amps[0]:g} ... +-{amps[-1]:g} N m."
     ]
     if np.isfinite(gap).any():
         L.append(
-            f"They differ by up to {np.nanmax(gap):.0f} Hz, within +-{CLAIMED_AGREEMENT_HZ:g} Hz at {int(np.sum(gap <= CLAIMED_AGREEMENT_HZ))} of {int(np.isfinite(gap).sum())} amplitudes: the paper's agreement claim is {verdict}."
+            f"They differ by up to {np.nanmax(gap):.{d}f} Hz, within +-{CLAIMED_AGREEMENT_HZ:g} Hz at {int(np.sum(gap <= CLAIMED_AGREEMENT_HZ))} of {int(np.isfinite(gap).sum())} amplitudes: the paper's agreement claim is {verdict}."
         )
     if same_amps:
         d_p, d_d = deviations(phys, cmp["physical"])[0], deviations(df, cmp["describing_function"])[0]
-        L.append(f"Each row is at most {_fmt(d_p, 0)} Hz (physical) and {_fmt(d_d, 0)} Hz (DF) from the paper's.")
+        L.append(f"Each row is at most {_fmt(d_p, d)} Hz (physical) and {_fmt(d_d, d)} Hz (DF) from the paper's.")
     if mixed:
         L.append(mixed)
     return [" ".join(L), ""]
