@@ -5,7 +5,8 @@ Fig. phsresult draws the physical model, Fig. dfsresult the DF model over it.
 Each panel is one trace case: on the left its first START_PERIODS input
 periods from rest, on the right its steady state (the last P periods, time
 in input periods), where the shape within a period can be seen, on the
-same torque axis. The part of the run a gain definition reads is shaded:
+same torque axis; each trace's own last periods, titled with the time the
+physical one's begin in both figures. The part of the run a gain definition reads is shaded:
 the window [T, 2T] of eq. (21) (<stem>_eq_gain_window, on the left) or the
 settled steady state (<stem>_steady_state, on the right); <stem> itself
 shades the headline definition (results/table2.csv).
@@ -51,7 +52,6 @@ def trace_figure(phys, df, gain, overlay):
         a, f = c["amplitude_Nm"][0], c["freq_Hz"][0]
         T = 1.0 / f
         P = max(int(c["steady_periods"][0]), 1)
-        end = c["t_s"][-1]
         series = [(c, "tau_act_Nm", dict(color="0.55", linewidth=0.8))]
         if overlay:
             series += [
@@ -75,7 +75,9 @@ def trace_figure(phys, df, gain, overlay):
         right.tick_params(labelleft=False)
         left.set_ylabel("torque [N m]")
         left.text(0.0, 1.02, f"({PANELS[row]}) ±{a:g} N m, {f:g} Hz", transform=left.transAxes, ha="left", va="bottom")
-        right.text(1.0, 1.02, f"steady, from {end - P * T:.2f} s", transform=right.transAxes, ha="right", va="bottom")
+        # the physical trace's time in both figures (Fig. 8 draws each trace's own last periods; the DF's settles sooner)
+        since = p["t_s"][-1] - max(int(p["steady_periods"][0]), 1) * T
+        right.text(1.0, 1.02, f"steady, from {since:.2f} s", transform=right.transAxes, ha="right", va="bottom")
     rows[-1][0].set_xlabel("time from rest [s]")
     rows[-1][1].set_xlabel("periods")
     handles = [style.plt.Line2D([], [], color="0.55", linewidth=0.8)]
