@@ -31,6 +31,7 @@ PAPER_WIDTH_PT = 205.0
 MIN_PT = 7.0
 LEGEND_HIDES = 0.05  # the share of an axes' drawn data a legend may cover
 SAMPLE_PX = 2.0  # a data line is sampled every this many pixels of its drawn length
+EDGE_PX = 0.25  # a marker may overhang its frame by this much (rounding), not by a visible sliver
 
 
 def _tick_labels(fig):
@@ -155,10 +156,10 @@ def layout(fig):
             x, y = xy[:, 0], xy[:, 1]
             near = (x > box.x0 - radius) & (x < box.x1 + radius) & (y > box.y0 - radius) & (y < box.y1 + radius)
             whole = (
-                (x >= box.x0 + radius - 1)
-                & (x <= box.x1 - radius + 1)
-                & (y >= box.y0 + radius - 1)
-                & (y <= box.y1 - radius + 1)
+                (x >= box.x0 + radius - EDGE_PX)
+                & (x <= box.x1 - radius + EDGE_PX)
+                & (y >= box.y0 + radius - EDGE_PX)
+                & (y <= box.y1 - radius + EDGE_PX)
             )
             cut = int(np.sum(near & ~whole))
             if cut:

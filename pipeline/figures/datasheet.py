@@ -69,7 +69,7 @@ def draw(params, results):
         ax.set_ylabel(label)
         ax.set_xlabel(r"$A_\tau$ at its guaranteed bandwidth [N m]")
         ax.set_xlim(0.0, 1.05 * float(np.max(a)))
-        ax.set_ylim(bottom=0)
+        ax.set_ylim(bottom=-0.04 * ax.get_ylim()[1])  # a little below 0: the smallest amplitude's marker whole
         if not ok.any():  # a recorded outcome, said where the curve would be
             ax.set_yticks([])
             ax.text(

@@ -103,6 +103,8 @@ def gain_figure(c, amplitudes, gain, limits, cross):
                     shown.setdefault(key, 0)
                     shown[key] += int(np.sum(at & (g < lo)))
                     inside = at & (g >= lo)
+                    if not inside.any():
+                        continue  # an empty unclipped line would stretch the layout to the figure's corner
                     ax.plot(
                         f[inside],
                         g[inside],
@@ -111,6 +113,7 @@ def gain_figure(c, amplitudes, gain, limits, cross):
                         markersize=2.2,
                         markerfacecolor="none",
                         markeredgewidth=0.5,
+                        clip_on=False,  # a case at the range's end drawn whole over the frame, not cut by it
                     )
     ax.axhline(0.0, color="k", linewidth=0.6)
     style.log_frequency_axis(ax, np.min(c["freq_Hz"]), np.max(c["freq_Hz"]))

@@ -77,14 +77,14 @@ def draw(params, results):
             np.interp(grid, down_a, down_f),
             color="0.85",
             linewidth=0,
-            label="bistable (harmonic bal.)",
+            label="bistable, harmonic bal.",
         )
     # where an asymmetric family is stable (born at the symmetric orbit's symmetry-breaking points), joined between amplitudes
     on = (asym["status"] == "found") & np.isfinite(asym["stable_from_Hz"])
     a, lo, hi = asym["amplitude_Nm"][on], asym["stable_from_Hz"][on], asym["stable_to_Hz"][on]
     if a.size:
         ax.vlines(a, lo, hi, color=SKY, linewidth=1.2)
-        label = dict(label="asymmetric orbits stable")
+        label = dict(label="asymmetric orbit stable")
         if a.size > 1 and np.unique(a).size == a.size:  # one family per amplitude: the band between them
             ax.fill_between(a, lo, hi, facecolor="none", edgecolor=SKY, hatch="////", linewidth=0.0, **label)
         else:
@@ -123,10 +123,10 @@ def draw(params, results):
     # the bandwidth curves of the harmonic balance (the reference)
     hb = curves["method"] == BRANCH_METHODS[-1]
     a = curves["amplitude_Nm"][hb]
-    ax.plot(a, curves["guaranteed_Hz"][hb], color=GREEN, linewidth=1.6, label="guaranteed BW")
-    ax.plot(a, curves["best_case_Hz"][hb], color=GREEN, linewidth=0.9, linestyle=(0, (3, 1.5)), label="best-case BW")
+    ax.plot(a, curves["guaranteed_Hz"][hb], color=GREEN, linewidth=1.6, label="guaranteed 0 dB")
+    ax.plot(a, curves["best_case_Hz"][hb], color=GREEN, linewidth=0.9, linestyle=(0, (3, 1.5)), label="best-case 0 dB")
     for model, marker, colour, name in (
-        ("physical", "P", "k", "physical"),
+        ("physical", "P", "k", "phys."),
         ("describing_function", "X", VERMILLION, "DF"),
     ):
         sel = t2["model"] == model
@@ -138,7 +138,7 @@ def draw(params, results):
             markersize=4,
             markerfacecolor="none",
             markeredgewidth=0.8,
-            label=f"II, {name}, ours",
+            label=f"Table II {name}, ours",
         )
         if np.isfinite(t2["paper_Hz"][sel]).any():
             ax.plot(
@@ -147,13 +147,15 @@ def draw(params, results):
                 marker,
                 color=colour,
                 markersize=4,
-                label=f"II, {name}, paper",
+                label=f"Table II {name}, paper",
             )
-    style.log_frequency_axis(ax, A_max * X_FROM, A_max * 1.05)  # a log axis with plain-number ticks
+    style.log_frequency_axis(
+        ax, A_max * X_FROM, A_max * 1.12
+    )  # a log axis with plain-number ticks, room for the last markers
     ax.set_ylim(0.0, None)
     ax.set_xlabel(r"torque amplitude $A_\tau$ [N m]")
     ax.set_ylabel("frequency [Hz]")
-    fig.legend(loc="outside lower center", ncol=2, handlelength=2.0, columnspacing=0.6)
+    fig.legend(loc="outside lower center", ncol=2, handlelength=1.6, columnspacing=0.4)
     return {"map": fig}
 
 

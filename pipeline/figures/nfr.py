@@ -129,7 +129,7 @@ def draw(params, results):
     top = max(25.0, 5 * np.ceil((np.max(np.concatenate([branches["gain_dB"], sweeps["gain_dB"], [0.0]])) + 3) / 5))
     # the resonance and its 0 dB crossing, not the roll-off's tail: swept points below the floor are
     # left out whole (none drawn half-cut by the frame), and half a marker's room is kept at the ends
-    pad = 0.015 * (exp.sweep_freq_max_Hz - exp.sweep_freq_min_Hz)
+    pad = 0.03 * (exp.sweep_freq_max_Hz - exp.sweep_freq_min_Hz)
     bottom = -45.0
     sweeps = {k: v[~(sweeps["gain_dB"] < bottom + FLOOR_MARGIN_DB)] for k, v in sweeps.items()}
     ncols = 2 if len(amps) > 1 else 1
