@@ -31,7 +31,13 @@ def draw(params, results):
         sel = c["A_rad"] == a
         labelled = any(np.isclose(a, x, rtol=1e-12) for x in own)
         colour = cmap(norm(a))
-        kw = dict(color=colour, linewidth=1.0 if labelled else 0.4, alpha=1.0 if labelled else 0.6)
+        # the params' amplitudes thick and on top, the schedule's grid between them thin and faint
+        kw = dict(
+            color=colour,
+            linewidth=1.6 if labelled else 0.35,
+            alpha=1.0 if labelled else 0.45,
+            zorder=3 if labelled else 2,
+        )
         ax_m.semilogx(c["freq_Hz"][sel], c["magnitude_dB"][sel], **kw)
         ax_p.semilogx(c["freq_Hz"][sel], c["phase_deg"][sel], **kw)
     ax_m.axhline(0.0, color="k", linewidth=0.5)
