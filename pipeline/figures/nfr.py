@@ -8,7 +8,11 @@ down-sweeps of the time-domain model (hollow where a step did not settle),
 the from-rest steady state (Fig. 7's) and the paper's static-A DF model
 (eq. (23), Fig. 9's). At 0 dB, the guaranteed and best-case bandwidth of
 results/bandwidth.csv and, for Table I's amplitudes, the paper's Table II.
-The gain axis stops at -45 dB: the swept points below -43 dB (the
+Two gain definitions share each panel, told apart in the legend: the
+balances' lines (and eq. (23)'s) are the first-harmonic gain, the
+time-domain runs' markers and the from-rest line the RMS ratio of the
+steady state; Table II's markers are the paper's [T, 2T] window from
+rest. The gain axis stops at -45 dB: the swept points below -43 dB (the
 roll-off's tail) are not drawn. Colours are the Okabe-Ito colour-blind-safe set, told apart in grey by
 line style and marker shape too.
 """
@@ -42,10 +46,10 @@ BLUE, ORANGE, SKY, GREEN, VERMILLION, PURPLE, GREY = (
     "0.45",
 )
 STYLES = {
-    "multiharmonic": dict(color="k", linewidth=1.3, dashes=None, label="harmonic bal., exact"),
-    "df_exact": dict(color=BLUE, linewidth=0.9, dashes=(4, 2), label="DF bal., exact law"),
+    "multiharmonic": dict(color="k", linewidth=1.3, dashes=None, label="1st h.: harmonic bal."),
+    "df_exact": dict(color=BLUE, linewidth=0.9, dashes=(4, 2), label="1st h.: DF bal., exact"),
     "df_maclaurin": dict(
-        color=VERMILLION, linewidth=0.9, dashes=(1.5, 1.5, 4, 1.5), label=f"DF bal., eq. {style.eq('df')}"
+        color=VERMILLION, linewidth=0.9, dashes=(1.5, 1.5, 4, 1.5), label=f"1st h.: DF bal., eq. {style.eq('df')}"
     ),
 }
 # the exact-law DF over the harmonic balance it nearly equals
@@ -54,7 +58,7 @@ DRAW_ORDER = (
     "multiharmonic",
     "df_exact",
 )
-SWEEPS = {"up": ("^", ORANGE, "sweep up"), "down": ("v", SKY, "sweep down")}
+SWEEPS = {"up": ("^", ORANGE, "RMS: sweep up"), "down": ("v", SKY, "RMS: sweep down")}
 
 
 def runs(stable):
@@ -134,7 +138,7 @@ def draw(params, results):
     sweeps = {k: v[~(sweeps["gain_dB"] < bottom + FLOOR_MARGIN_DB)] for k, v in sweeps.items()}
     ncols = 2 if len(amps) > 1 else 1
     nrows = -(-len(amps) // ncols)
-    fig = style.figure(1.12 * nrows + 1.55)
+    fig = style.figure(1.24 * nrows + 1.55)
     axes = np.atleast_1d(fig.subplots(nrows, ncols, sharex=True, sharey=True, squeeze=False)).ravel()
     for i, (ax, a) in enumerate(zip(axes, amps)):
         f, c = _sorted(phs, amplitude_Nm=a)
@@ -172,19 +176,21 @@ def draw(params, results):
             if x.size and np.isfinite(x[0]):
                 ax.plot(x[0], 0.0, "s", color="k", markerfacecolor=face, markersize=3.2, markeredgewidth=0.7, zorder=5)
         paper = (t2["amplitude_Nm"] == a) & np.isfinite(t2["paper_Hz"])
-        for model, marker in (("physical", "P"), ("describing_function", "X")):
+        for model, marker in (("physical", "P"), ("describing_function", "D")):
             x = t2["paper_Hz"][paper & (t2["model"] == model)]
             if x.size:
                 ax.plot(x[0], 0.0, marker, color=GREEN, markersize=3.6, markeredgewidth=0.0, zorder=6)
         ax.axhline(0.0, color="k", linewidth=0.5)
-        ax.text(0.03, 0.95, f"({'abcdefghijklmnop'[i]}) ±{a:g} N m", transform=ax.transAxes, ha="left", va="top")
+        # above the panel: inside it, every corner holds data for some amplitude
+        ax.set_title(f"({'abcdefghijklmnop'[i]}) ±{a:g} N m", loc="left", fontsize=style.TEXT_PT, pad=2)
+        ax.xaxis.set_major_locator(style.plt.MaxNLocator(nbins=4, integer=True))
         ax.set_xlim(exp.sweep_freq_min_Hz - pad, exp.sweep_freq_max_Hz + pad)
         ax.set_ylim(bottom, top)
     for ax in axes[len(amps) :]:
         ax.set_visible(False)
     for ax in axes[len(amps) - ncols : len(amps)]:
         ax.set_xlabel("frequency [Hz]")
-    fig.supylabel("steady-state gain [dB]", fontsize=style.LABEL_PT)
+    fig.supylabel("steady-state gain [dB], as the legend reads it", fontsize=style.LABEL_PT)
     handles = [
         style.plt.Line2D(
             [],
@@ -207,21 +213,30 @@ def draw(params, results):
     ]
     handles += [
         style.plt.Line2D(
-            [], [], color="0.3", marker="^", linestyle="", markersize=3, markerfacecolor="none", label="not settled"
+            [],
+            [],
+            color="0.3",
+            marker="^",
+            linestyle="",
+            markersize=3,
+            markerfacecolor="none",
+            label="RMS: not settled",
         ),
-        style.plt.Line2D([], [], color=PURPLE, linewidth=0.6, label=f"from rest ({style.fig_number('fa_phs')})"),
-        style.plt.Line2D([], [], color=GREY, linestyle="-.", label=f"eq. {style.eq('lpv')}, static A"),
-        style.plt.Line2D([], [], color="k", marker="s", linestyle="", markersize=3, label="guaranteed BW"),
+        style.plt.Line2D([], [], color=PURPLE, linewidth=0.6, label="RMS: from rest, settled"),
+        style.plt.Line2D([], [], color=GREY, linestyle="-.", label=f"1st h.: static A, eq. {style.eq('lpv')}"),
+        style.plt.Line2D([], [], color="k", marker="s", linestyle="", markersize=3, label="guaranteed 0 dB"),
         style.plt.Line2D(
-            [], [], color="k", marker="s", linestyle="", markersize=3, markerfacecolor="none", label="best-case BW"
+            [], [], color="k", marker="s", linestyle="", markersize=3, markerfacecolor="none", label="best-case 0 dB"
         ),
     ]
     if np.isfinite(t2["paper_Hz"]).any():
         handles += [
-            style.plt.Line2D([], [], color=GREEN, marker=m, linestyle="", markersize=3.5, label=f"Table II, {name}")
-            for m, name in (("P", "physical"), ("X", "DF"))
+            style.plt.Line2D(
+                [], [], color=GREEN, marker=m, linestyle="", markersize=3.5, label=f"Table II {name} ([T, 2T])"
+            )
+            for m, name in (("P", "phys."), ("D", "DF"))
         ]
-    fig.legend(handles=handles, loc="outside lower center", ncol=2, handlelength=1.8, columnspacing=0.8)
+    fig.legend(handles=handles, loc="outside lower center", ncol=2, handlelength=1.5, columnspacing=0.4)
     return {"nfr": fig}
 
 
