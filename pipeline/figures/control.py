@@ -16,7 +16,7 @@ from pipeline.figures import style
 LABEL = "beyond:control"
 READS = ("controller.csv", "controller_response.csv")
 ABOUT = "(a) closed-loop response of the scheduled and the fixed-gain torque controller on the exact model, (b) bandwidth, (c) tracking error, (d) phase and (e) gain margin against amplitude"
-CAPTION = "A PID torque controller scheduled on the DF amplitude against a fixed-gain one, both in closed loop on the exact nonlinear model: response, -3 dB bandwidth and tracking error."
+CAPTION = "A PID torque controller scheduled on the DF amplitude against a fixed-gain one, both in closed loop on the exact nonlinear model: response, -3 dB bandwidth, tracking error and the margins of the loop linearised at each amplitude (a negative gain margin is a conditionally stable loop's: its gain may only fall that far before it goes unstable; an infinite one, no phase crossover)."
 
 BLUE, VERMILLION = "#0072B2", "#D55E00"
 CONTROLLERS = {
@@ -103,15 +103,24 @@ def draw(params, results):
     ax_g.set_ylim(lo, hi + 0.4 * (hi - lo))
     ax_g.legend(handles=handles, loc="upper center", ncol=2, handlelength=1.6, columnspacing=0.8)
     _summary(ax_b, c, "bandwidth_3dB_Hz")
-    ax_b.set_ylabel("-3 dB BW [Hz]")
+    ax_b.set_ylabel("-3 dB bandwidth [Hz]")
     _summary(ax_e, c, "rms_error_rel", 100.0)
     ax_e.set_ylabel(f"RMS error at {exp.control_tracking_freq_Hz:g} Hz [%]")
     _summary(ax_p, c, "phase_margin_deg")
     ax_p.set_ylabel("phase margin [deg]")
     gm = c["gain_margin_dB"]
     _summary(ax_m, c, "gain_margin_dB")
+    notes = []
     if not np.all(np.isfinite(gm)):
-        ax_m.text(0.5, 0.97, "none: infinite", transform=ax_m.transAxes, ha="center", va="top")
+        # where a margin is not drawn, say where (no phase crossover); what a negative one means is the caption's
+        inf_at = np.unique(c["amplitude_Nm"][~np.isfinite(gm)])
+        notes.append(
+            "∞ at ±" + ", ".join(f"{a:g}" for a in inf_at)
+            if inf_at.size <= 2
+            else f"∞ at ±{inf_at.min():g}-{inf_at.max():g}"
+        )
+    if notes:
+        ax_m.text(0.97, 0.97, "\n".join(notes), transform=ax_m.transAxes, ha="right", va="top")
     ax_m.set_ylabel("gain margin [dB]")
     for ax in (ax_p, ax_m):
         ax.set_xlabel(r"$A_\tau$ [N m]")
