@@ -5,9 +5,10 @@ params amplitude: where the main resonance is bistable (between the
 multi-harmonic balance's jump-up and jump-down fold curves, shaded, from
 the cusp where its hysteresis begins), where the symmetric period-1 orbit
 is unstable without a fold and an asymmetric family is stable instead
-(asymmetric_ranges.csv: born at its symmetry-breaking points, at each
-params amplitude, hatched and joined between amplitudes), where a 1:nu subharmonic family exists
-(between its folds, at the amplitudes where from-rest runs reach it:
+(asymmetric_ranges.csv: born at its symmetry-breaking points, a bar at
+each params amplitude, lightly filled between them, which interpolates),
+where a 1:nu subharmonic family exists (between its folds, a bar at each
+amplitude where from-rest runs reach it, nothing between:
 subharmonic_ranges.csv), the fold curves of the DF balances beside the
 harmonic balance's, the guaranteed and best-case 0 dB bandwidths as curves
 (bandwidth_curves.csv), and Table II, the paper's and ours, as points.
@@ -22,7 +23,7 @@ from pipeline.model.result_names import BRANCH_METHODS
 LABEL = "beyond:map"
 READS = ("fold_curves.csv", "bandwidth_curves.csv", "asymmetric_ranges.csv", "subharmonic_ranges.csv", "table2.csv")
 ABOUT = "the (torque amplitude, frequency) plane: the bistable region between the harmonic balance's fold curves from their cusp, where the asymmetric orbits are stable, the subharmonic families' existence, the DF balances' fold curves, the guaranteed and best-case 0 dB bandwidths as curves, and Table II (paper and ours) as points"
-CAPTION = "Steady-state map over torque amplitude and frequency: the bistable region bounded by the fold curves and their cusp, where the asymmetric orbits are stable (the symmetric one is not), where the 1:3 subharmonic exists, the 0 dB bandwidth curves, and Table II."
+CAPTION = "Steady-state map over torque amplitude and frequency: the bistable region bounded by the fold curves and their cusp, where the asymmetric orbits are stable (the symmetric one is not) and where a subharmonic exists, each computed at the params' amplitudes (bars; the asymmetric band is interpolated between them), the 0 dB bandwidth curves, and Table II."
 
 X_FROM = 3e-3  # of the largest amplitude: the left end of the axis, below the 0 dB crossing's onset
 BLUE, GREEN, VERMILLION, SKY, PURPLE, ORANGE, YELLOW = (
@@ -77,27 +78,23 @@ def draw(params, results):
             np.interp(grid, down_a, down_f),
             color="0.85",
             linewidth=0,
-            label="bistable, harmonic bal.",
+            label="bistable",
         )
     # where an asymmetric family is stable (born at the symmetric orbit's symmetry-breaking points), joined between amplitudes
     on = (asym["status"] == "found") & np.isfinite(asym["stable_from_Hz"])
     a, lo, hi = asym["amplitude_Nm"][on], asym["stable_from_Hz"][on], asym["stable_to_Hz"][on]
     if a.size:
-        ax.vlines(a, lo, hi, color=SKY, linewidth=1.2)
-        label = dict(label="asymmetric orbit stable")
-        if a.size > 1 and np.unique(a).size == a.size:  # one family per amplitude: the band between them
-            ax.fill_between(a, lo, hi, facecolor="none", edgecolor=SKY, hatch="////", linewidth=0.0, **label)
-        else:
-            ax.plot([], [], color=SKY, linewidth=1.2, **label)
+        ax.vlines(a, lo, hi, color=SKY, linewidth=1.2, label="asymmetric stable")
+        if a.size > 1 and np.unique(a).size == a.size:  # one family per amplitude: interpolated between them, lightly
+            ax.fill_between(a, lo, hi, color=SKY, alpha=0.25, linewidth=0, label="  (interpolated)")
     # where a subharmonic family exists (between its folds), at the amplitudes it was continued at
     for k, nu in enumerate(sorted(set(sub["nu"][sub["status"] == "found"].astype(int)))):
         on = (sub["nu"] == nu) & (sub["status"] == "found")
         a, lo, hi = sub["amplitude_Nm"][on], sub["from_Hz"][on], sub["to_Hz"][on]
         colour = SUBHARMONIC_COLOURS[k % len(SUBHARMONIC_COLOURS)]
-        # a bar at each amplitude (a sliver of the log axis; further nu a thinner bar), the band between them lightly filled
+        # a bar at each amplitude it was continued at (further nu a thinner bar), nothing drawn between them:
+        # a family found at few amplitudes says nothing of the amplitudes between
         ax.vlines(a, lo, hi, color=colour, linewidth=2.5 - 0.7 * k, label=f"1:{nu} subharmonic exists")
-        if a.size > 1 and np.unique(a).size == a.size:  # one family per amplitude: the band between them
-            ax.fill_between(a, lo, hi, color=colour, alpha=0.3, linewidth=0)
     for method in ("df_maclaurin", "df_exact", "multiharmonic"):
         st = FOLDS[method]
         for k, kind in enumerate(("jump_up", "jump_down")):
@@ -119,11 +116,15 @@ def draw(params, results):
             markersize=3.2,
             markerfacecolor="white",
             markeredgewidth=0.8,
+            zorder=4,
         )
+    if np.any(folds["kind"] == "cusp"):
+        ax.plot([], [], "o", color="0.3", markersize=3.2, markerfacecolor="white", label="cusp")
     # the bandwidth curves of the harmonic balance (the reference)
     hb = curves["method"] == BRANCH_METHODS[-1]
     a = curves["amplitude_Nm"][hb]
-    ax.plot(a, curves["guaranteed_Hz"][hb], color=GREEN, linewidth=1.6, label="guaranteed 0 dB")
+    # broad and beneath: the jump-up fold it follows at large amplitudes stays visible on top of it
+    ax.plot(a, curves["guaranteed_Hz"][hb], color=GREEN, linewidth=2.6, alpha=0.7, zorder=1.5, label="guaranteed 0 dB")
     ax.plot(a, curves["best_case_Hz"][hb], color=GREEN, linewidth=0.9, linestyle=(0, (3, 1.5)), label="best-case 0 dB")
     for model, marker, colour, name in (
         ("physical", "P", "k", "phys."),
