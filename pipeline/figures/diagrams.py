@@ -1,9 +1,10 @@
 """Drawing primitives for the schematic figures (sea, nsee, fbs, phs).
 
 Mechanical conventions: a fixed wall is hatched on the side away from the
-system; a dashpot is a cylinder open towards its piston; forces and the
-coordinate theta are arrows along the degree of freedom (horizontal here);
-a signal take-off is a dot.
+system; a dashpot is a cylinder open towards its piston; the rotary
+inertia is a disc, and the torque on it and its rotation theta are curved
+arrows about it; a nonlinear spring is a zigzag crossed by an arrow; a
+signal take-off is a dot.
 """
 
 import numpy as np
@@ -57,6 +58,35 @@ def arrow(ax, p0, p1, text=None, offset=(0, 0.06), va="bottom", ha="center", **k
         ax.text(m[0], m[1], text, ha=ha, va=va, fontsize=LABEL_PT)
 
 
+def curved_arrow(ax, centre, radius, from_deg, to_deg, text=None, text_deg=None, pad=0.06):
+    """An arrow along the circle about ``centre`` from angle ``from_deg`` to ``to_deg`` (a rotation, a torque)."""
+    c = np.asarray(centre, float)
+
+    def at(deg, r=radius):
+        return c + r * np.array([np.cos(np.radians(deg)), np.sin(np.radians(deg))])
+
+    t = np.radians(to_deg - from_deg)
+    ax.add_patch(
+        FancyArrowPatch(
+            at(from_deg),
+            at(to_deg),
+            connectionstyle=f"arc3,rad={np.tan(t / 4):.6f}",
+            arrowstyle="-|>",
+            mutation_scale=8,
+            linewidth=1.0,
+            color="k",
+            shrinkA=0,
+            shrinkB=0,
+        )
+    )
+    if text:
+        deg = 0.5 * (from_deg + to_deg) if text_deg is None else text_deg
+        p = at(deg, radius + pad)
+        ha = "left" if np.cos(np.radians(deg)) > 0.3 else ("right" if np.cos(np.radians(deg)) < -0.3 else "center")
+        va = "bottom" if np.sin(np.radians(deg)) > 0.3 else ("top" if np.sin(np.radians(deg)) < -0.3 else "center")
+        ax.text(p[0], p[1], text, ha=ha, va=va, fontsize=LABEL_PT)
+
+
 def line(ax, *points):
     """A signal line through the points."""
     pts = np.asarray(points, float)
@@ -83,26 +113,30 @@ def blank(ax, xlim, ylim):
     ax.axis("off")
 
 
-def actuator(ax, act, y, spring_label_above, spring_label_below, theta_y):
-    """Figs. 1 and 4's common drawing: housing, dashpot, inertia, spring, human body, theta.
+def actuator(ax, act, y, spring_label_above, spring_label_below, torque_label, nonlinear=False):
+    """Figs. 1 and 4's common drawing: housing, dashpot, inertia, spring, human body, torque and rotation.
 
-    One horizontal degree of freedom at height y: the wall on the left (the
-    motor's housing) with the dashpot D_act to the inertia J_act, the
-    spring from it to the human body's wall on the right, and the
-    coordinate theta along the degree of freedom at height theta_y.
+    One rotary degree of freedom drawn along a line at height y: the wall
+    on the left (the motor's housing) with the dashpot D_act to the
+    inertia J_act (a disc), the spring from it to the human body's wall on
+    the right (crossed by an arrow where it is ``nonlinear``), the torque
+    tau_act on the disc (above it) and its rotation theta (below it) as
+    curved arrows about it.
     """
     ground(ax, 0.0, y - 0.4, y + 0.4, side="left")
     damper(ax, 0.0, 1.3, y)
     ax.text(0.62, y + 0.14, "$D_{act}$", ha="center", va="bottom")
     ax.text(0.62, y - 0.14, f"{act.D_act:g} N m s/rad", ha="center", va="top")
-    box(ax, (1.3, y - 0.3), 0.6, 0.6, "$J_{act}$")
-    ax.text(1.6, y - 0.38, f"{act.J_act:g} kg m$^2$", ha="center", va="top")
+    ax.add_patch(Circle((1.6, y), 0.3, fill=False, linewidth=1.0))
+    ax.text(1.6, y, "$J_{act}$", ha="center", va="center", fontsize=LABEL_PT)
     zigzag(ax, (1.9, y), (3.2, y))
+    if nonlinear:  # the spring's rate depends on its deflection
+        arrow(ax, (2.3, y - 0.15), (2.8, y + 0.2))
     if spring_label_above:
         ax.text(2.55, y + 0.14, spring_label_above, ha="center", va="bottom")
-    ax.text(2.55, y - 0.14, spring_label_below, ha="center", va="top")
+    ax.text(2.55, y - 0.14 - (0.12 if nonlinear else 0.0), spring_label_below, ha="center", va="top")
     ground(ax, 3.2, y - 0.4, y + 0.4, side="right")
     ax.text(3.45, y - 0.45, "human\nbody", ha="center", va="top")
-    line(ax, (1.6, theta_y - 0.05), (1.6, theta_y + 0.05))
-    arrow(ax, (1.6, theta_y), (2.1, theta_y))
-    ax.text(2.15, theta_y, r"$\theta$", va="center", ha="left")
+    curved_arrow(ax, (1.6, y), 0.4, 135, 45, torque_label, text_deg=90)
+    curved_arrow(ax, (1.6, y), 0.4, 305, 235, r"$\theta$", text_deg=270, pad=0.02)  # the same sense as tau_act
+    ax.text(1.6, y - 0.62, f"{act.J_act:g} kg m$^2$", ha="center", va="top")

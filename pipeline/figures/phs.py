@@ -12,7 +12,7 @@ from pipeline.figures import diagrams, style
 
 LABEL = "fig:phs"
 READS = ()
-ABOUT = "the physical model on the same horizontal degree of freedom as Fig. sea, with the NSEE in place of the linear spring"
+ABOUT = "the physical model on the same rotary degree of freedom as Fig. sea, with the NSEE (a nonlinear spring: a zigzag crossed by an arrow) in place of the linear spring"
 
 
 def draw(params, results):
@@ -21,9 +21,15 @@ def draw(params, results):
     ax = fig.subplots()
     diagrams.blank(ax, (-0.35, 3.75), (-1.42, 0.98))
     y = 0.3  # the line of the degree of freedom
-    diagrams.actuator(ax, act, y, None, rf"$\tau_{{ns}}(\theta)$, eq. {style.eq('tns')}", theta_y=-0.57)
-    diagrams.arrow(ax, (1.35, y + 0.45), (1.85, y + 0.45))
-    ax.text(1.6, y + 0.5, r"$\tau_{act} = A_\tau \sin\omega t$", ha="center", va="bottom")
+    diagrams.actuator(
+        ax,
+        act,
+        y,
+        None,
+        rf"$\tau_{{ns}}(\theta)$, eq. {style.eq('tns')}",
+        r"$\tau_{act} = A_\tau \sin\omega t$",
+        nonlinear=True,
+    )
     ax.text(
         1.7,
         -0.9,
