@@ -162,32 +162,22 @@ def test_two_definitions_that_do_not_reproduce_the_paper_are_said_not_to():
         ("physical", "steady_state", [9.0, 14.0], [9.0, 13.0]),
         ("describing_function", "eq_gain_window", [8.0, 11.0], [8.0, 13.0]),
     ):
+        physical = model == "physical"
         for a, v, p in zip(amps, values, paper):
             rows.append(
-                (
-                    model,
-                    PAPER_DF[0] if model != "physical" else "exact_law",
-                    PAPER_DF[1] if model != "physical" else "none",
-                    gain,
-                    1.0,
-                    "first_below_after_peak",
-                    a,
-                    p,
-                    v,
+                dict(
+                    model=model,
+                    stiffness="exact_law" if physical else PAPER_DF[0],
+                    inversion="none" if physical else PAPER_DF[1],
+                    gain_definition=gain,
+                    grid_step_Hz=1.0,
+                    crossing_rule="first_below_after_peak",
+                    amplitude_Nm=a,
+                    paper_Hz=p,
+                    reproduced_Hz=v,
                 )
             )
-    cols = (
-        "model",
-        "stiffness",
-        "inversion",
-        "gain_definition",
-        "grid_step_Hz",
-        "crossing_rule",
-        "amplitude_Nm",
-        "paper_Hz",
-        "reproduced_Hz",
-    )
-    inter = {k: np.array([r[i] for r in rows]) for i, k in enumerate(cols)}
+    inter = {k: np.array([r[k] for r in rows]) for k in rows[0]}
     sentence = crossings.mixed_definitions(inter, amps)
     assert "are 1.0 and 2.0 Hz from the paper's two rows at worst" in sentence
     assert "within +-1 Hz at 1 of 2 amplitudes: this pairing does not explain the paper's agreement" in sentence
