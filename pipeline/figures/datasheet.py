@@ -41,7 +41,7 @@ def draw(params, results):
     ax_k.plot(theta, chara["k_exact_Nm_per_rad"], color=BLUE)
     ax_k.set_ylabel(r"stiffness $k_{ns}$ [N m/rad]")
     for ax in (ax_t, ax_k):
-        ax.set_xlabel("deflection θ [rad] (to the largest torque amplitude's)")
+        ax.set_xlabel("deflection θ [rad]")
     _bandwidths(ax_b, sheet)
     _deliverable(ax_d, deliv, params.motor, max(params.experiment.torque_amplitudes_Nm))
     a, ok = sheet["amplitude_Nm"], sheet["status"] == "ok"

@@ -124,6 +124,7 @@ def actuator(ax, act, y, spring_label_above, spring_label_below, torque_label, n
     curved arrows about it.
     """
     ground(ax, 0.0, y - 0.4, y + 0.4, side="left")
+    ax.text(-0.15, y - 0.45, "housing", ha="center", va="top")
     damper(ax, 0.0, 1.3, y)
     ax.text(0.62, y + 0.14, "$D_{act}$", ha="center", va="bottom")
     ax.text(0.62, y - 0.14, f"{act.D_act:g} N m s/rad", ha="center", va="top")
@@ -139,4 +140,4 @@ def actuator(ax, act, y, spring_label_above, spring_label_below, torque_label, n
     ax.text(3.45, y - 0.45, "human\nbody", ha="center", va="top")
     curved_arrow(ax, (1.6, y), 0.4, 135, 45, torque_label, text_deg=90)
     curved_arrow(ax, (1.6, y), 0.4, 305, 235, r"$\theta$", text_deg=270, pad=0.02)  # the same sense as tau_act
-    ax.text(1.6, y - 0.62, f"{act.J_act:g} kg m$^2$", ha="center", va="top")
+    ax.text(1.6, y - 0.62, f"$J_{{act}}$ = {act.J_act:g} kg m$^2$", ha="center", va="top")
