@@ -25,6 +25,7 @@ ABOUT = "the 0 dB crossing of eq. (seatf) with each stiffness model against torq
 CAPTION = "0 dB crossing against torque amplitude: of eq. (seatf) with the paper's DF (eq. (lpv)), the exact law's DF, the secant of eq. (tns) and the equivalent linear spring, beside the physical model's steady-state bandwidths and Table II."
 
 BLUE, ORANGE, SKY, GREEN, VERMILLION, PURPLE = "#0072B2", "#E69F00", "#56B4E9", "#009E73", "#D55E00", "#CC79A7"
+DODGE_NM = 0.18  # Table II's two models drawn this far either side of their amplitude
 
 
 def draw(params, results):
@@ -54,8 +55,10 @@ def draw(params, results):
         ("describing_function", "X", VERMILLION, "DF"),
     ):
         sel = t2["model"] == model
+        # the two models' marks side by side about their amplitude: where their values coincide, both show
+        dodge = {"physical": -DODGE_NM, "describing_function": DODGE_NM}[model]
         ax.plot(
-            t2["amplitude_Nm"][sel],
+            t2["amplitude_Nm"][sel] + dodge,
             t2["reproduced_Hz"][sel],
             marker,
             color=colour,
@@ -67,7 +70,7 @@ def draw(params, results):
         if np.isfinite(t2["paper_Hz"][sel]).any():
             markersize, zorder = size[model]
             ax.plot(
-                t2["amplitude_Nm"][sel],
+                t2["amplitude_Nm"][sel] + dodge,
                 t2["paper_Hz"][sel],
                 marker,
                 color=colour,

@@ -25,6 +25,7 @@ READS = ("fold_curves.csv", "bandwidth_curves.csv", "asymmetric_ranges.csv", "su
 ABOUT = "the (torque amplitude, frequency) plane: the bistable region between the harmonic balance's fold curves from their cusp, where the asymmetric orbits are stable, the subharmonic families' existence, the DF balances' fold curves, the guaranteed and best-case 0 dB bandwidths as curves, and Table II (paper and ours) as points"
 CAPTION = "Steady-state map over torque amplitude and frequency: the bistable region bounded by the fold curves and their cusp, where the asymmetric orbits are stable (the symmetric one is not) and where a subharmonic exists, each computed at the params' amplitudes (bars; the asymmetric band is interpolated between them), the 0 dB bandwidth curves, and Table II."
 
+DODGE_RATIO = 1.035  # Table II's two models drawn this factor either side of their amplitude (log axis)
 X_FROM = 3e-3  # of the largest amplitude: the left end of the axis, below the 0 dB crossing's onset
 BLUE, GREEN, VERMILLION, SKY, PURPLE, ORANGE, YELLOW = (
     "#0072B2",
@@ -131,8 +132,10 @@ def draw(params, results):
         ("describing_function", "X", VERMILLION, "DF"),
     ):
         sel = t2["model"] == model
+        # the two models' marks side by side about their amplitude: where their values coincide, both show
+        dodge = {"physical": 1 / DODGE_RATIO, "describing_function": DODGE_RATIO}[model]
         ax.plot(
-            t2["amplitude_Nm"][sel],
+            t2["amplitude_Nm"][sel] * dodge,
             t2["reproduced_Hz"][sel],
             marker,
             color=colour,
@@ -143,7 +146,7 @@ def draw(params, results):
         )
         if np.isfinite(t2["paper_Hz"][sel]).any():
             ax.plot(
-                t2["amplitude_Nm"][sel],
+                t2["amplitude_Nm"][sel] * dodge,
                 t2["paper_Hz"][sel],
                 marker,
                 color=colour,
