@@ -73,6 +73,9 @@ def draw(params, results):
             for part_f, part_g in zip(np.split(f, breaks), np.split(g, breaks)):
                 ax_g.plot(part_f, part_g, color=st["color"], linestyle=st["linestyle"], linewidth=0.8)
     ax_g.axhline(-3.0, color="k", linewidth=0.5)
+    ax_g.annotate(
+        "−3 dB", (0.0, -3.0), xycoords=("axes fraction", "data"), xytext=(2, -2), textcoords="offset points", va="top"
+    )
     # a little beyond the simulated frequencies: no marker cut in half by the frame
     style.log_frequency_axis(ax_g, float(np.min(r["freq_Hz"])) / 1.06, float(np.max(r["freq_Hz"])) * 1.06)
     ax_g.set_xlabel("reference frequency [Hz]")
