@@ -25,7 +25,7 @@ ABOUT = "the 0 dB crossing of eq. (seatf) with each stiffness model against torq
 CAPTION = "0 dB crossing against torque amplitude: of eq. (seatf) with the paper's DF (eq. (lpv)), the exact law's DF, the secant of eq. (tns) and the equivalent linear spring, beside the physical model's steady-state bandwidths and Table II."
 
 BLUE, ORANGE, SKY, GREEN, VERMILLION, PURPLE = "#0072B2", "#E69F00", "#56B4E9", "#009E73", "#D55E00", "#CC79A7"
-DODGE_NM = 0.18  # Table II's two models drawn this far either side of their amplitude
+DODGE = 0.012  # Table II's two models drawn this share of the largest amplitude either side of their amplitude
 
 
 def draw(params, results):
@@ -56,7 +56,7 @@ def draw(params, results):
     ):
         sel = t2["model"] == model
         # the two models' marks side by side about their amplitude: where their values coincide, both show
-        dodge = {"physical": -DODGE_NM, "describing_function": DODGE_NM}[model]
+        dodge = {"physical": -1, "describing_function": 1}[model] * DODGE * tau.max()
         ax.plot(
             t2["amplitude_Nm"][sel] + dodge,
             t2["reproduced_Hz"][sel],

@@ -25,7 +25,7 @@ BLUE, VERMILLION, GREEN = "#0072B2", "#D55E00", "#009E73"
 MODELS = {"physical": ("k", "o", "physical"), "describing_function": (VERMILLION, "s", "DF")}
 # The paper's rows often coincide: drawn side by side about their amplitude, so both show.
 PAPER_MARKER = {"physical": dict(markersize=3.2, zorder=4), "describing_function": dict(markersize=4.4, zorder=3)}
-PAPER_DODGE_NM = {"physical": -0.18, "describing_function": 0.18}
+PAPER_DODGE = {"physical": -0.012, "describing_function": 0.012}  # of the largest amplitude
 
 
 def draw(params, results):
@@ -62,7 +62,7 @@ def draw(params, results):
         )
         if np.isfinite(t2["paper_Hz"][rows]).any():
             ax.plot(
-                t2["amplitude_Nm"][rows] + PAPER_DODGE_NM[model],
+                t2["amplitude_Nm"][rows] + PAPER_DODGE[model] * np.max(t2["amplitude_Nm"]),
                 t2["paper_Hz"][rows],
                 marker,
                 color=colour,
