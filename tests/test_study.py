@@ -52,6 +52,9 @@ def journal(out):
         return list(csv.DictReader(f))
 
 
+NUMBA_BEFORE = os.environ.get("NUMBA_NUM_THREADS")  # as the test process had it before any cluster
+
+
 @pytest.fixture(scope="module")
 def client():
     c, cluster = study._client(None, 2)
@@ -347,6 +350,9 @@ def test_the_embedded_cluster_listens_on_loopback_over_tls_and_refuses_a_client_
 
     address = client.scheduler.address
     assert address.startswith("tls://127.0.0.1:")
+    # one thread per worker, set in the workers: this process's numba setting is left as it was
+    assert set(client.run(lambda: os.environ.get("NUMBA_NUM_THREADS")).values()) == {"1"}
+    assert os.environ.get("NUMBA_NUM_THREADS") == NUMBA_BEFORE
     workers = client.scheduler_info()["workers"]
     assert workers and all(w.startswith("tls://127.0.0.1:") for w in workers)
     with pytest.raises(Exception):

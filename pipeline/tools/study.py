@@ -149,8 +149,6 @@ def _prepare(study, out):
 
 def _client(scheduler, workers):
     """(client, cluster or None): the cluster at ``scheduler``, or an embedded one of ``workers`` processes."""
-    for key, value in WORKER_ENV.items():
-        os.environ.setdefault(key, value)  # the worker processes inherit it, before they import numpy
     import dask
     from dask.distributed import Client, LocalCluster
 
@@ -167,6 +165,9 @@ def _client(scheduler, workers):
             dashboard_address=None,
             security=True,
             silence_logs=logging.ERROR,
+            # set in each worker process, not in this one (a caller's own numba may have started its threads);
+            # Dask's distributed.nanny.pre-spawn-environ sets the BLAS ones before the spawn too
+            env=WORKER_ENV,
         )
         return Client(cluster), cluster
 
