@@ -48,6 +48,9 @@ def draw(params, results):
             else dict(facecolor="none", edgecolor=colour, alpha=0.45, hatch="/////", linewidth=0)
         )
         ax.fill_between(amps, spread[:, 0], spread[:, 1], label=f"{name}, all readings", **band)
+        if model == "physical":  # its edges drawn: they read under the other band's hatch
+            for edge in spread.T:
+                ax.plot(amps, edge, color="0.5", linewidth=0.5)
         rows = t2["model"] == model
         ax.plot(
             t2["amplitude_Nm"][rows],
