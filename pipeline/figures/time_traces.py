@@ -75,7 +75,7 @@ def trace_figure(phys, df, gain, overlay):
         right.tick_params(labelleft=False)
         left.set_ylabel("torque [N m]")
         left.text(0.0, 1.02, f"({PANELS[row]}) ±{a:g} N m, {f:g} Hz", transform=left.transAxes, ha="left", va="bottom")
-        # the physical trace's time in both figures (Fig. 8 draws each trace's own last periods; the DF's settles sooner)
+        # the physical trace's time in both figures (Fig. 8 draws each trace's own last periods)
         since = p["t_s"][-1] - max(int(p["steady_periods"][0]), 1) * T
         right.text(1.0, 1.02, f"steady, from {since:.2f} s", transform=right.transAxes, ha="right", va="bottom")
     rows[-1][0].set_xlabel("time from rest [s]")

@@ -85,8 +85,13 @@ def _judged(v):
     return k, n, lo, hi
 
 
-def _amplitudes(study):
-    return parse(study.params_text(0), source=study.source).experiment.torque_amplitudes_Nm
+def _nominal_params(study):
+    """The nominal actuator's params (actuator 0: the base file with [set]), as the loader reads them."""
+    return parse(study.params_text(0), source=study.source)
+
+
+def _sweep_range(base):
+    return base.experiment.sweep_freq_min_Hz, base.experiment.sweep_freq_max_Hz
 
 
 def _headline_amplitude(study, amps):
@@ -131,7 +136,7 @@ def df_optimum(study):
         return None, None, "a tolerance study has no design space"
     if study.target is None or study.max_deflection_rad is None:
         return None, None, "the study sets no target (study.target_*) or no deflection limit (study.max_deflection_rad)"
-    base = parse(study.params_text(0), source=study.source)
+    base = _nominal_params(study)
     amps = base.experiment.torque_amplitudes_Nm
     scale = {"n": 1.0, "k_s": N_PER_MM, "R": MM, "r": MM}
     ranges = {}
@@ -164,9 +169,8 @@ def df_optimum(study):
 
 
 def markdown(study, table, optimum):
-    amps = _amplitudes(study)
-    base = parse(study.params_text(0), source=study.source)
-    f_range = (base.experiment.sweep_freq_min_Hz, base.experiment.sweep_freq_max_Hz)
+    base = _nominal_params(study)
+    amps, f_range = base.experiment.torque_amplitudes_Nm, _sweep_range(base)
     draws = table[table["actuator"] > 0]
     counts = draws["status"].value_counts()
     ok = draws[draws["status"] == "ok"]
@@ -219,7 +223,7 @@ def markdown(study, table, optimum):
     L += _amplitude_table(study, ok, amps, f_range)
     L += _sensitivity_section(study, table, a)
     if study.kind != "tolerance":
-        L += _pareto_section(study, table, optimum, a)
+        L += _pareto_section(study, table, optimum, a, f_range)
     L += _varied_section(study)
     L += _status_section(draws)
     return "\n".join(L) + "\n"
@@ -330,7 +334,7 @@ def _front(table, a):
     return ok, x, y, pareto(x, y)
 
 
-def _pareto_section(study, table, optimum, a):
+def _pareto_section(study, table, optimum, a, f_range):
     ok, x, y, front = _front(table, a)
     L = [
         f"## Pareto front: compliance against guaranteed bandwidth at +-{a:g} N m",
@@ -363,14 +367,7 @@ def _pareto_section(study, table, optimum, a):
             value = f"{g:.2f} Hz" if gs == "found" else f"none in the sweep range ({gs}: {BANDWIDTH_STATUSES[gs]})"
             judged = ""
             if study.target:
-                base = parse(study.params_text(0), source=study.source).experiment
-                (verdict,) = verdicts(
-                    pd.DataFrame({k: [v] for k, v in row.items()}),
-                    HB,
-                    a,
-                    study.target[1],
-                    (base.sweep_freq_min_Hz, base.sweep_freq_max_Hz),
-                )
+                (verdict,) = verdicts(pd.DataFrame({k: [v] for k, v in row.items()}), HB, a, study.target[1], f_range)
                 judged = {True: ": it meets", False: ": it does not meet", None: ": undecided on"}[verdict]
                 judged += " the target on the exact model"
             L.append(
@@ -426,7 +423,7 @@ def figures(study, table, optimum):
     """{stem: matplotlib figure} of the study."""
     from pipeline.figures import style  # matplotlib, only where a figure is drawn
 
-    amps = _amplitudes(study)
+    amps = _nominal_params(study).experiment.torque_amplitudes_Nm
     a = _headline_amplitude(study, amps)
     s = study_actuator.suffix(a)
     ok = table[(table["status"] == "ok") & (table["actuator"] > 0)]
