@@ -57,7 +57,7 @@ def draw(params, results):
     # upright inside its band, which is narrower than the words
     ax_e.annotate(
         "design range",
-        (0.5 * theta_d, 0.45),
+        (0.5 * theta_d, 0.3),  # low: clear of the resonant line's label, which may stand just beside the band
         xycoords=("data", "axes fraction"),
         ha="center",
         va="center",

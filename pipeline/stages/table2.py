@@ -27,6 +27,7 @@ from pipeline.model.published import PAPER
 from pipeline.model.result_names import GAIN_COLUMNS, PAPER_DF
 from pipeline.solvers.crossings import (
     CLAIMED_AGREEMENT_HZ,
+    CROSSING_STATUSES,
     RULES,
     STATED_RULE,
     agreement_verdict,
@@ -338,10 +339,19 @@ def _abstract(chosen, cmp, amps, same_amps, verdict, mixed):
     gap = np.abs(phys - df)
     grid = chosen["physical"]["grid_step_Hz"]
     d = max(_digits(chosen["physical"]), _digits(chosen["describing_function"]))
+    span = f"+-{amps[0]:g} N m" if len(amps) == 1 else f"+-{amps[0]:g} ... +-{amps[-1]:g} N m"
+
+    def crosses(model):
+        v = chosen[model]
+        if np.isfinite(v["freqs"]).any():
+            return f"crosses 0 dB at {_list(v['freqs'], d)} Hz"
+        why = sorted({CROSSING_STATUSES[st].split(":")[0] for st in v["statuses"]})
+        return f"has no 0 dB crossing in the sweep range ({'; '.join(why)})"
+
     L = [
         f"**In short.** Read the same way for both models (eq. gain over [T, 2T] from rest, the {grid:g} Hz grid, the first frequency below 0 dB after the peak: "
-        f"the grid and rule are this reproduction's choice), the physical model crosses 0 dB at {_list(phys, d)} Hz and the paper's DF model at {_list(df, d)} Hz "
-        f"for +-{amps[0]:g} ... +-{amps[-1]:g} N m."
+        f"the grid and rule are this reproduction's choice), at {span} the physical model {crosses('physical')} and the paper's DF model "
+        f"{crosses('describing_function')}."
     ]
     if np.isfinite(gap).any():
         L.append(
