@@ -5,16 +5,17 @@ reference), the first-harmonic balances with the exact law's DF (dashed,
 over it) and with eq. (20), each solid where stable and dotted where not,
 their folds, where a branch reaches the torque peak, the stepped up- and
 down-sweeps of the time-domain model (hollow where a step did not settle),
-the from-rest steady state (Fig. 7's) and the paper's static-A DF model
-(eq. (23), Fig. 9's). At 0 dB, the guaranteed and best-case bandwidth of
-results/bandwidth.csv and, for Table I's amplitudes, the paper's Table II.
-Two gain definitions share each panel, told apart in the legend: the
-balances' lines (and eq. (23)'s) are the first-harmonic gain, the
-time-domain runs' markers and the from-rest line the RMS ratio of the
-steady state; Table II's markers are the paper's [T, 2T] window from
-rest. The gain axis stops at -45 dB: the swept points below -43 dB (the
-roll-off's tail) are not drawn. Colours are the Okabe-Ito colour-blind-safe set, told apart in grey by
-line style and marker shape too.
+the from-rest steady state (Fig. 7's steady-state variant) and the paper's
+static-A DF model (eq. (23), Fig. 9's). At 0 dB, the guaranteed and
+best-case bandwidth of results/bandwidth.csv.
+Every gain here is a steady state; two definitions share each panel, and
+the legend's two columns are the two: lines are the first-harmonic gain
+(the balances, eq. (23)), markers and the from-rest line the RMS ratio of
+the time-domain model. The paper's Table II, read through the [T, 2T]
+window from rest, is a third definition and is compared in design.png and
+zcf.png, not here. The gain axis stops at -45 dB: the swept points below
+-43 dB (the roll-off's tail) are not drawn. Colours are the Okabe-Ito
+colour-blind-safe set, told apart in grey by line style and marker shape too.
 """
 
 import numpy as np
@@ -27,12 +28,11 @@ READS = (
     "nfr_branches.csv",
     "nfr_pieces.csv",
     "bandwidth.csv",
-    "table2.csv",
     "stepped_sweeps.csv",
     "fa_phs.csv",
     "fa_dfs.csv",
 )
-ABOUT = "one panel per amplitude, gain against frequency of the harmonic balance and both DF balances (solid stable, dotted unstable, circles at folds, crosses where a branch reaches the torque-peak deflection and is cut), the stepped sweeps (hollow where not settled), the from-rest steady state and the paper's static-A DF; at 0 dB the guaranteed and best-case bandwidths and the paper's Table II"
+ABOUT = "one panel per amplitude, steady-state gain against frequency: first-harmonic gain (lines) of the harmonic balance and both DF balances (solid stable, dotted unstable, circles at folds, crosses where a branch reaches the torque-peak deflection and is cut) and the paper's static-A DF; RMS ratio (markers) of the stepped sweeps (hollow where not settled) and the from-rest steady state; at 0 dB the guaranteed and best-case bandwidths"
 CAPTION = "Steady-state frequency response: harmonic balance of the exact model and the DF balances with their stable and unstable branches and folds, stepped up/down sweeps, the from-rest steady state and the paper's static-A DF."
 
 # Okabe & Ito's colour-blind-safe palette
@@ -46,10 +46,10 @@ BLUE, ORANGE, SKY, GREEN, VERMILLION, PURPLE, GREY = (
     "0.45",
 )
 STYLES = {
-    "multiharmonic": dict(color="k", linewidth=1.3, dashes=None, label="1st h.: harmonic bal."),
-    "df_exact": dict(color=BLUE, linewidth=0.9, dashes=(4, 2), label="1st h.: DF bal., exact"),
+    "multiharmonic": dict(color="k", linewidth=1.3, dashes=None, label="harmonic balance"),
+    "df_exact": dict(color=BLUE, linewidth=0.9, dashes=(4, 2), label="DF balance, exact law"),
     "df_maclaurin": dict(
-        color=VERMILLION, linewidth=0.9, dashes=(1.5, 1.5, 4, 1.5), label=f"1st h.: DF bal., eq. {style.eq('df')}"
+        color=VERMILLION, linewidth=0.9, dashes=(1.5, 1.5, 4, 1.5), label=f"DF balance, eq. {style.eq('df')}"
     ),
 }
 # the exact-law DF over the harmonic balance it nearly equals
@@ -58,7 +58,7 @@ DRAW_ORDER = (
     "multiharmonic",
     "df_exact",
 )
-SWEEPS = {"up": ("^", ORANGE, "RMS: sweep up"), "down": ("v", SKY, "RMS: sweep down")}
+SWEEPS = {"up": ("^", ORANGE, "sweep up"), "down": ("v", SKY, "sweep down")}
 
 
 def runs(stable):
@@ -105,19 +105,58 @@ def _sorted(c, **match):
     return c["freq_Hz"][sel][order], {k: v[sel][order] for k, v in c.items()}
 
 
+def _line(**kw):
+    return style.plt.Line2D([], [], **kw)
+
+
+# the legend's columns are the two gain definitions, each under its heading; the bandwidths are
+# read on the harmonic balance
+HEADINGS = ("first-harmonic gain", "RMS ratio", "harm. bal. at 0 dB")
+
+
+def _legend_handles():
+    """Column one: the first-harmonic lines and their marks; column two: the RMS runs, then the bandwidths."""
+    lines = [
+        _line(
+            **{k: v for k, v in STYLES[m].items() if k != "dashes" and v is not None},
+            **({"dashes": STYLES[m]["dashes"]} if STYLES[m]["dashes"] else {}),
+        )
+        for m in ("multiharmonic", "df_exact", "df_maclaurin")
+    ]
+    first = [
+        _line(linestyle="", label=HEADINGS[0]),
+        *lines,
+        _line(color=GREY, linestyle="-.", label=f"static A, eq. {style.eq('lpv')}"),
+        _line(color="0.3", linestyle=":", label="unstable"),
+        _line(color="0.3", marker="o", linestyle="", markerfacecolor="none", markersize=3, label="fold"),
+        _line(color="0.3", marker="x", linestyle="", markersize=3, label="torque peak"),
+    ]
+    second = [
+        _line(linestyle="", label=HEADINGS[1]),
+        *(_line(color=c, marker=m, linestyle="", markersize=3, label=t) for m, c, t in SWEEPS.values()),
+        _line(color="0.3", marker="^", linestyle="", markersize=3, markerfacecolor="none", label="not settled"),
+        _line(color=PURPLE, linewidth=0.6, label="from rest, settled"),
+        _line(linestyle="", label=HEADINGS[2]),
+        _line(color="k", marker="s", linestyle="", markersize=3, label="guaranteed"),
+        _line(color="k", marker="s", linestyle="", markersize=3, markerfacecolor="none", label="best case"),
+    ]
+    # fill the shorter column so ncol=2 splits the list where the definitions change
+    pad = [_line(linestyle="", label=" ")] * (len(first) - len(second))
+    return first + second + pad
+
+
 FLOOR_MARGIN_DB = 2.0  # a swept point this close above the floor would be drawn half-cut
 
 
 def draw(params, results):
     exp = params.experiment
     amps = exp.torque_amplitudes_Nm
-    branches, pieces, sweeps, bw, t2, phs, dfs = style.read_inputs(
+    branches, pieces, sweeps, bw, phs, dfs = style.read_inputs(
         results,
         "nfr_branches.csv",
         "nfr_pieces.csv",
         "stepped_sweeps.csv",
         "bandwidth.csv",
-        "table2.csv",
         "fa_phs.csv",
         "fa_dfs.csv",
     )
@@ -175,11 +214,6 @@ def draw(params, results):
             x = bw[f"{key}_Hz"][here]
             if x.size and np.isfinite(x[0]):
                 ax.plot(x[0], 0.0, "s", color="k", markerfacecolor=face, markersize=3.2, markeredgewidth=0.7, zorder=5)
-        paper = (t2["amplitude_Nm"] == a) & np.isfinite(t2["paper_Hz"])
-        for model, marker in (("physical", "P"), ("describing_function", "D")):
-            x = t2["paper_Hz"][paper & (t2["model"] == model)]
-            if x.size:
-                ax.plot(x[0], 0.0, marker, color=GREEN, markersize=3.6, markeredgewidth=0.0, zorder=6)
         ax.axhline(0.0, color="k", linewidth=0.5)
         # above the panel: inside it, every corner holds data for some amplitude
         ax.set_title(f"({'abcdefghijklmnop'[i]}) ±{a:g} N m", loc="left", fontsize=style.TEXT_PT, pad=2)
@@ -190,53 +224,11 @@ def draw(params, results):
         ax.set_visible(False)
     for ax in axes[len(amps) - ncols : len(amps)]:
         ax.set_xlabel("frequency [Hz]")
-    fig.supylabel("steady-state gain [dB], as the legend reads it", fontsize=style.LABEL_PT)
-    handles = [
-        style.plt.Line2D(
-            [],
-            [],
-            **{k: v for k, v in STYLES[m].items() if k != "dashes"},
-            **({"dashes": STYLES[m]["dashes"]} if STYLES[m]["dashes"] else {}),
-        )
-        for m in ("multiharmonic", "df_exact", "df_maclaurin")
-    ]
-    handles += [
-        style.plt.Line2D([], [], color="0.3", linestyle=":", label="unstable"),
-        style.plt.Line2D(
-            [], [], color="0.3", marker="o", linestyle="", markerfacecolor="none", markersize=3, label="fold"
-        ),
-        style.plt.Line2D([], [], color="0.3", marker="x", linestyle="", markersize=3, label="torque peak"),
-    ]
-    handles += [
-        style.plt.Line2D([], [], color=colour, marker=marker, linestyle="", markersize=3, label=text)
-        for marker, colour, text in SWEEPS.values()
-    ]
-    handles += [
-        style.plt.Line2D(
-            [],
-            [],
-            color="0.3",
-            marker="^",
-            linestyle="",
-            markersize=3,
-            markerfacecolor="none",
-            label="RMS: not settled",
-        ),
-        style.plt.Line2D([], [], color=PURPLE, linewidth=0.6, label="RMS: from rest, settled"),
-        style.plt.Line2D([], [], color=GREY, linestyle="-.", label=f"1st h.: static A, eq. {style.eq('lpv')}"),
-        style.plt.Line2D([], [], color="k", marker="s", linestyle="", markersize=3, label="guaranteed 0 dB"),
-        style.plt.Line2D(
-            [], [], color="k", marker="s", linestyle="", markersize=3, markerfacecolor="none", label="best-case 0 dB"
-        ),
-    ]
-    if np.isfinite(t2["paper_Hz"]).any():
-        handles += [
-            style.plt.Line2D(
-                [], [], color=GREEN, marker=m, linestyle="", markersize=3.5, label=f"Table II {name} ([T, 2T])"
-            )
-            for m, name in (("P", "phys."), ("D", "DF"))
-        ]
-    fig.legend(handles=handles, loc="outside lower center", ncol=2, handlelength=1.5, columnspacing=0.4)
+    fig.supylabel("steady-state gain [dB]: 1st harmonic or RMS", fontsize=style.LABEL_PT)
+    fig.legend(handles=_legend_handles(), loc="outside lower center", ncol=2, handlelength=1.5, columnspacing=0.6)
+    for text in fig.legends[0].get_texts():
+        if text.get_text() in HEADINGS:
+            text.set_fontweight("bold")
     return {"nfr": fig}
 
 
