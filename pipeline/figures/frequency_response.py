@@ -9,9 +9,10 @@ definition (eq. (21) over [T, 2T] from rest), the same for both models
 which spreads the low frequencies where the curves crowd, and one gain
 range. Each curve's 0 dB crossing is ticked where the curve crosses
 (interpolated on its grid; Table II reads the grid frequency after it);
-cases that are not a steady state (drifting, unsettled, subharmonic) are
-marked in the steady-state figures, and those below the gain axis counted
-in the legend.
+in the steady-state figures a curve is dotted over each stretch of cases
+that are not a settled period-1 steady state (drifting, unsettled,
+subharmonic), marked once at the stretch's middle, and the stretches
+marked below the gain axis counted in the legend.
 """
 
 import numpy as np
@@ -80,41 +81,64 @@ def crossings(results, model, gain, grid):
     return {float(a): float(f) for a, f in zip(it["amplitude_Nm"][sel], it["reproduced_Hz"][sel]) if np.isfinite(f)}
 
 
+def stretches(status):
+    """(start, stop, status) of each run of equal ``status``, stop exclusive."""
+    edges = np.flatnonzero(status[1:] != status[:-1]) + 1
+    bounds = np.concatenate([[0], edges, [status.size]])
+    return [(int(a), int(b), str(status[a])) for a, b in zip(bounds[:-1], bounds[1:])]
+
+
+def _steady_curve(ax, f, g, status, colour, label, floor, shown):
+    """A curve solid where settled at period 1 and dotted over each other stretch, marked once at its middle.
+
+    ``shown`` counts, per status, the stretches whose mark lies below ``floor`` and is not drawn.
+    """
+    settled = status == "settled"
+    ax.plot(f, np.where(settled, g, np.nan), color=colour, label=label)
+    for a, b, key in stretches(status):
+        if key == "settled":
+            continue
+        # dotted from the settled point before to the one after: a jump into the stretch reads as part of it
+        span = slice(max(a - 1, 0), min(b + 1, f.size))
+        ax.plot(f[span], g[span], color=colour, linestyle=(0, (1, 1.2)), linewidth=1.0)
+        mid = (a + b - 1) // 2
+        shown.setdefault(key, 0)
+        if g[mid] < floor:
+            shown[key] += 1
+            continue
+        marker = MARKS[key][0]
+        # drawn whole over the frame at the range's end, not cut by it
+        ax.plot(
+            f[mid],
+            g[mid],
+            marker,
+            color=colour,
+            markersize=3.0,
+            markerfacecolor="none",
+            markeredgewidth=0.7,
+            clip_on=False,
+            zorder=3,
+        )
+
+
 def gain_figure(c, amplitudes, gain, limits, cross):
     """One gain plot from the sweep columns ``c`` (finest grid)."""
     fig = style.figure(3.2)
     ax = fig.subplots()
     lo, hi = limits
-    shown = {}  # mark: how many of its cases lie below the gain axis
+    shown = {}  # status: how many of its stretches are marked below the gain axis
     for a, colour in zip(amplitudes, matplotlib_colours(len(amplitudes))):
         sel = c["amplitude_Nm"] == a
         order = np.argsort(c["freq_Hz"][sel])
         f, g = c["freq_Hz"][sel][order], c[GAIN_COLUMNS[gain]][sel][order]
-        ax.plot(f, g, color=colour, label=f"±{a:g}")
+        if gain != "steady_state":
+            ax.plot(f, g, color=colour, label=f"±{a:g}")
+        else:
+            _steady_curve(ax, f, g, c["status"][sel][order], colour, f"±{a:g}", lo, shown)
         if a in cross:
             # a thin black tick across the curve where it crosses: neighbouring amplitudes' ticks stay apart,
             # and it shows on a curve that jumps through 0 dB in its own colour
             ax.plot(cross[a], 0.0, "|", color="k", markersize=6, markeredgewidth=0.8, zorder=4)
-        if gain == "steady_state":
-            status = c["status"][sel][order]
-            for key, (marker, _) in MARKS.items():
-                at = status == key
-                if at.any():
-                    shown.setdefault(key, 0)
-                    shown[key] += int(np.sum(at & (g < lo)))
-                    inside = at & (g >= lo)
-                    if not inside.any():
-                        continue  # an empty unclipped line would stretch the layout to the figure's corner
-                    ax.plot(
-                        f[inside],
-                        g[inside],
-                        marker,
-                        color=colour,
-                        markersize=2.2,
-                        markerfacecolor="none",
-                        markeredgewidth=0.5,
-                        clip_on=False,  # a case at the range's end drawn whole over the frame, not cut by it
-                    )
     ax.axhline(0.0, color="k", linewidth=0.6)
     style.log_frequency_axis(ax, np.min(c["freq_Hz"]), np.max(c["freq_Hz"]))
     ax.set_xlabel("input frequency [Hz]")
@@ -131,12 +155,16 @@ def gain_figure(c, amplitudes, gain, limits, cross):
     )
     handles = [style.plt.Line2D([], [], color="k", marker="|", linestyle="", markersize=6, markeredgewidth=0.8)]
     labels = ["0 dB crossing of the curve"]
+    if shown:
+        handles.append(style.plt.Line2D([], [], color="0.3", linestyle=(0, (1, 1.2)), linewidth=1.0))
+        labels.append("not a settled period-1 steady state;\none mark per stretch, at its middle:")
     for key in sorted(shown):
         marker, text = MARKS[key]
         handles.append(
             style.plt.Line2D([], [], color="0.3", marker=marker, linestyle="", markersize=3, markerfacecolor="none")
         )
-        labels.append(text + (f"; {shown[key]} below {lo:g} dB, not drawn" if shown[key] else ""))
+        n = shown[key]
+        labels.append(text + (f"; {n} stretch{'es' if n > 1 else ''} below {lo:g} dB, not drawn" if n else ""))
     fig.legend(handles, labels, loc="outside lower center", ncol=1, handlelength=1.2)
     return fig
 
