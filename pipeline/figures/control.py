@@ -2,11 +2,12 @@
 
 (a) Closed-loop gain tau_hb / tau_ref (first harmonic) against frequency on
 the exact nonlinear model at the smallest and the largest amplitude, both
-controllers, markers at the simulated frequencies joined only where the
-response does not jump; (b) the -3 dB bandwidth and (c) the RMS tracking
+controllers (colour and line style), the amplitude by marker at the
+simulated frequencies, joined only where the response does not jump; (b) the -3 dB bandwidth and (c) the RMS tracking
 error at the tracking frequency against torque amplitude; (d) the phase and
 (e) the gain margin of each loop at its frozen A (eq. (23); a loop with no
-phase crossover has an infinite gain margin, drawn at the top edge).
+phase crossover has an infinite gain margin, not drawn and named in the
+panel), dots at the amplitudes computed.
 """
 
 import numpy as np
@@ -20,9 +21,11 @@ CAPTION = "A PID torque controller scheduled on the DF amplitude against a fixed
 
 BLUE, VERMILLION = "#0072B2", "#D55E00"
 CONTROLLERS = {
-    "scheduled": dict(color=BLUE, linestyle="-", marker="o"),
-    "fixed": dict(color=VERMILLION, linestyle="--", marker="s"),
+    "scheduled": dict(color=BLUE, linestyle="-"),
+    "fixed": dict(color=VERMILLION, linestyle="--"),
 }
+# (a)'s two amplitudes by marker; (b)-(e) mark their amplitudes with plain dots, which mean no amplitude
+AMPLITUDE_MARKS = (dict(marker="o", markerfacecolor="none"), dict(marker="s"))
 JUMP_DB = 6.0  # neighbouring frequencies further apart than this are not joined
 
 
@@ -35,9 +38,8 @@ def _summary(ax, c, column, scale=1.0):
             np.where(np.isfinite(y), y, np.nan),
             color=st["color"],
             linestyle=st["linestyle"],
-            marker=st["marker"],
-            markersize=3,
-            markerfacecolor="none",
+            marker=".",
+            markersize=4,
             linewidth=0.9,
         )
     lo, hi = ax.get_ylim()
@@ -55,20 +57,12 @@ def draw(params, results):
     ax_b, ax_e = fig.add_subplot(grid[1, 0]), fig.add_subplot(grid[1, 1])
     ax_p, ax_m = fig.add_subplot(grid[2, 0], sharex=ax_b), fig.add_subplot(grid[2, 1], sharex=ax_e)
     shown = sorted({amps[0], amps[-1]})
-    for a, fill in zip(shown, ("none", None)):
+    for a, mark in zip(shown, AMPLITUDE_MARKS):
         for ctrl, st in CONTROLLERS.items():
             sel = (r["amplitude_Nm"] == a) & (r["controller"] == ctrl)
             order = np.argsort(r["freq_Hz"][sel])
             f, g = r["freq_Hz"][sel][order], r["gain_dB"][sel][order]
-            ax_g.plot(
-                f,
-                g,
-                st["marker"],
-                color=st["color"],
-                markersize=3,
-                markerfacecolor=fill if fill else st["color"],
-                markeredgewidth=0.7,
-            )
+            ax_g.plot(f, g, linestyle="", color=st["color"], markersize=3, markeredgewidth=0.7, **mark)
             breaks = np.flatnonzero(np.abs(np.diff(g)) > JUMP_DB) + 1
             for part_f, part_g in zip(np.split(f, breaks), np.split(g, breaks)):
                 ax_g.plot(part_f, part_g, color=st["color"], linestyle=st["linestyle"], linewidth=0.8)
@@ -81,25 +75,14 @@ def draw(params, results):
     ax_g.set_xlabel("reference frequency [Hz]")
     ax_g.set_ylabel(r"$\tau_{hb}/\tau_{ref}$ [dB]")
     handles = [
-        style.plt.Line2D(
-            [], [], color=st["color"], linestyle=st["linestyle"], marker=st["marker"], markersize=3, label=label
-        )
+        style.plt.Line2D([], [], color=st["color"], linestyle=st["linestyle"], label=label)
         for (ctrl, st), label in zip(
             CONTROLLERS.items(), ("scheduled on A", f"fixed at ±{exp.control_fixed_design_Nm:g} N m")
         )
     ]
     handles += [
-        style.plt.Line2D(
-            [],
-            [],
-            color="0.3",
-            marker="o",
-            linestyle="",
-            markersize=3,
-            markerfacecolor=fill if fill else "0.3",
-            label=f"±{a:g} N m",
-        )
-        for a, fill in zip(shown, ("none", None))
+        style.plt.Line2D([], [], color="0.3", linestyle="", markersize=3, label=f"±{a:g} N m", **mark)
+        for a, mark in zip(shown, AMPLITUDE_MARKS)
     ]
     # headroom above every response for the legend: the responses may fill the panel anywhere below it
     lo, hi = ax_g.get_ylim()
