@@ -23,7 +23,7 @@ def manifest(reference):
 
 
 def test_the_layout_check_fails_on_figures_broken_on_purpose(reference, paper):
-    # dfaccuracy.png with (b)'s legend back over both curves, design.png with its frame on the largest amplitude's
+    # dfaccuracy.png with (a)'s legend moved over both curves, design.png with its frame on the largest amplitude's
     # markers, and a note put under a legend: each is named; the figures as drawn pass (test above)
     import legibility
 
@@ -31,11 +31,11 @@ def test_the_layout_check_fails_on_figures_broken_on_purpose(reference, paper):
 
     fig = dfaccuracy.draw(paper, reference / "results")["dfaccuracy"]
     assert not legibility.layout(fig)
-    ax_b = fig.axes[1]
-    ax_b.legend(loc="lower right")
+    ax_a = fig.axes[0]
+    ax_a.legend(loc="center right")
     assert any(p.startswith("a legend hides") for p in legibility.layout(fig)), legibility.layout(fig)
-    ax_b.legend(loc="upper left")
-    ax_b.text(0.05, 0.95, "a note", transform=ax_b.transAxes, va="top")
+    ax_a.legend(loc="upper left")
+    ax_a.text(0.05, 0.95, "a note", transform=ax_a.transAxes, va="top")
     assert "text under a legend: 'a note'" in legibility.layout(fig)
     style.plt.close(fig)
     fig = design.draw(paper, reference / "results")["design"]
