@@ -19,8 +19,8 @@ and of its layout (``layout``, in ``problems`` too):
   wholly outside the view is one the axes limits leave out, not cut);
 - no legend hides more than LEGEND_HIDES of the data under it: the data
   lines of its axes, sampled every few points of their drawn length, and
-  their markers; no text lies under a legend, and every legend lies
-  inside the figure.
+  their markers; no text and no tick label lies under a legend, and every
+  legend lies inside the figure.
 """
 
 import numpy as np
@@ -148,6 +148,7 @@ def layout(fig):
     fig.canvas.draw()
     renderer = fig.canvas.get_renderer()
     found = [] if widest_legend_fits(fig) else ["a legend cut at the figure's edge"]
+    found += _legends_over_tick_labels(fig, renderer)
     for ax in fig.axes:
         if not ax.get_visible():
             continue
@@ -179,6 +180,23 @@ def layout(fig):
                     found.append(
                         f"a legend hides {100 * under.mean():.0f} % of its axes' data (at most {100 * LEGEND_HIDES:.0f} %)"
                     )
+    return found
+
+
+def _legends_over_tick_labels(fig, renderer):
+    """A sentence for each drawn tick label a legend (of any axes, or the figure's) lies over."""
+    drawn, _ = _tick_labels(fig)
+    labels = [t for t in fig.findobj(Text) if id(t) in drawn and t.get_visible() and t.get_text().strip()]
+    legends = [ax.get_legend() for ax in fig.axes if ax.get_visible() and ax.get_legend()] + list(fig.legends)
+    found = []
+    for legend in legends:
+        if not legend.get_visible():
+            continue
+        lb = legend.get_window_extent(renderer)
+        for t in labels:
+            bb = t.get_window_extent(renderer)
+            if bb.overlaps(lb) and lb.intersection(lb, bb).width > 1 and lb.intersection(lb, bb).height > 1:
+                found.append(f"a legend over the tick label {t.get_text()!r}")
     return found
 
 

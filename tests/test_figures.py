@@ -24,10 +24,11 @@ def manifest(reference):
 
 def test_the_layout_check_fails_on_figures_broken_on_purpose(reference, paper):
     # dfaccuracy.png with (a)'s legend moved over both curves, design.png with its frame on the largest amplitude's
-    # markers, and a note put under a legend: each is named; the figures as drawn pass (test above)
+    # markers, a note put under a legend and datasheet (d)'s legend over tick labels: each is named; the figures as
+    # drawn pass (test above)
     import legibility
 
-    from pipeline.figures import design, dfaccuracy, style
+    from pipeline.figures import datasheet, design, dfaccuracy, style
 
     fig = dfaccuracy.draw(paper, reference / "results")["dfaccuracy"]
     assert not legibility.layout(fig)
@@ -44,6 +45,13 @@ def test_the_layout_check_fails_on_figures_broken_on_purpose(reference, paper):
     ax.set_xlim(0.0, max(paper.experiment.torque_amplitudes_Nm))
     cut = [p for p in legibility.layout(fig) if "cut by the axes frame" in p]
     assert any("'steady: guaranteed'" in p for p in cut) and any("'Table II DF, paper'" in p for p in cut), cut
+    style.plt.close(fig)
+    # datasheet (d)'s legend in one row, wider than its axes, over the tick labels beside it
+    fig = datasheet.draw(paper, reference / "results")["datasheet"]
+    assert not legibility.layout(fig)
+    ax_d = fig.axes[3]
+    ax_d.legend(loc="upper center", ncol=5)
+    assert any(p.startswith("a legend over the tick label") for p in legibility.layout(fig)), legibility.layout(fig)
     style.plt.close(fig)
 
 

@@ -7,11 +7,12 @@ torque amplitude, the hysteresis band between them shaded (results/
 datasheet.csv). (d) The largest steady peak output torque the actuator
 delivers open loop at each frequency within the drive's limits (or up to
 the experiment's largest input without a [motor] table): guaranteed and
-best case, the band between them where a coexisting state decides (open
+best case, the band between them where a coexisting state decides
+("hysteresis"; open
 circles, "unstable past it": the symmetric orbit loses stability past that input, where the
 asymmetric or subharmonic families, not followed here, decide), a jump
 between neighbouring frequencies not joined, beside
-the linear spring of eq. (kdes) under the same limits (results/
+the linear spring of eq. (kdes) under the same limits ("linear") (results/
 deliverable_torque.csv). (e) The spring's largest stored energy and (f) the
 drive's peak mechanical power over the cycle at the guaranteed bandwidth;
 open markers where that is beyond the drive's limits; the torque and speed
@@ -42,8 +43,8 @@ def draw(params, results):
     ax_k.set_ylabel(r"stiffness $k_{ns}$ [N m/rad]")
     for ax in (ax_t, ax_k):
         ax.set_xlabel("deflection θ [rad]")
-    _bandwidths(ax_b, sheet)
-    _deliverable(ax_d, deliv, params.motor, max(params.experiment.torque_amplitudes_Nm))
+    fit_bandwidths = _bandwidths(ax_b, sheet)
+    fit_deliverable = _deliverable(ax_d, deliv, params.motor, max(params.experiment.torque_amplitudes_Nm))
     a, ok = sheet["amplitude_Nm"], sheet["status"] == "ok"
     beyond = ok & ~np.isin(sheet["drive"], ("within", "unlimited"))
     for ax, column, color, label in (
@@ -81,6 +82,8 @@ def draw(params, results):
                 va="center",
             )
     style.panel_labels([ax_t, ax_k, ax_b, ax_d, ax_e, ax_p], x=-0.02, y=1.02)
+    fit_bandwidths()
+    fit_deliverable()
     return {"datasheet": fig}
 
 
@@ -89,17 +92,22 @@ def _bandwidths(ax, sheet):
     g, b = sheet["guaranteed_Hz"], sheet["best_case_Hz"]
     up, down = sheet["jump_up_Hz"], sheet["jump_down_Hz"]
     band = np.isfinite(up) & np.isfinite(down)
-    ax.fill_between(
-        a[band], up[band], down[band], color=GREEN, alpha=0.2, linewidth=0, label="hysteresis band (between the folds)"
-    )
+    ax.fill_between(a[band], up[band], down[band], color=GREEN, alpha=0.2, linewidth=0, label="hysteresis band")
     ax.plot(a, g, "o-", color=GREEN, markersize=3, label="guaranteed")
     ax.plot(a, b, "s--", color=GREEN, markersize=3, markerfacecolor="none", label="best case")
     ax.set_xlabel(r"torque amplitude $A_\tau$ [N m]")
     ax.set_ylabel("0 dB bandwidth [Hz]")
-    for values, name, y in ((g, "guaranteed", 0.95), (b, "best case", 0.85)):
+    for values, name, y in ((g, "guaranteed", 0.05), (b, "best case", 0.15)):
         if not np.isfinite(values).any():
-            ax.text(0.03, y, f"{name}: none in the sweep range", transform=ax.transAxes, ha="left", va="top")
-    ax.legend(loc="lower right")
+            ax.text(0.03, y, f"{name}: none in the sweep range", transform=ax.transAxes, ha="left", va="bottom")
+    ax.legend(loc="upper left", ncol=2, handlelength=1.6, columnspacing=0.8)
+    shown = np.concatenate([v[np.isfinite(v)] for v in (g, b, up, down)])
+    if not shown.size:
+        return lambda: None
+    # the markers whole inside the frame; a flat curve a few per cent either side
+    pad = max(0.06 * np.ptp(shown), 0.03 * np.max(np.abs(shown)), 1e-3)
+    # the bandwidths rise with amplitude, steeply or not: the legend above them all
+    return lambda: style.legend_headroom(ax, shown.min() - pad, shown.max() + pad)
 
 
 def _broken(x, y):
@@ -112,13 +120,20 @@ def _broken(x, y):
 def _deliverable(ax, d, motor, tau_max):
     f = d["freq_Hz"]
     g, b, lin = d["guaranteed_Nm"], d["best_case_Nm"], d["linear_Nm"]
-    ax.fill_between(f, g, b, where=b > g, color=BLUE, alpha=0.2, linewidth=0, label="coexisting states")
+    ax.fill_between(f, g, b, where=b > g, color=BLUE, alpha=0.2, linewidth=0, label="hysteresis")
     for y, style_kw, label in ((g, {}, "guaranteed"), (b, {"linestyle": "--"}, "best case")):
         ax.plot(*_broken(f, y), color=BLUE, label=label, **style_kw)
         ax.plot(f, y, ".", color=BLUE, markersize=2)
-    ax.plot(f, lin, color=GREY, linestyle=":", label=f"linear spring, eq. {style.eq('kdes')}")
+    ax.plot(f, lin, color=GREY, linestyle=":", label=f"linear, eq. {style.eq('kdes')}")
     ax.axhline(tau_max, color="k", linewidth=0.6, linestyle="-.")
-    ax.text(f[-1], tau_max * 1.15, rf"largest $A_\tau$, {tau_max:g} N m", ha="right", va="bottom")
+    label = ax.annotate(
+        rf"largest $A_\tau$, {tau_max:g} N m",
+        (f[-1], tau_max),
+        xytext=(0, 1.5),
+        textcoords="offset points",
+        ha="right",
+        va="bottom",
+    )
     lost = d["guaranteed_limit"] == "unstable"  # past it the asymmetric or subharmonic families decide
     if lost.any():
         ax.plot(
@@ -126,8 +141,10 @@ def _deliverable(ax, d, motor, tau_max):
             g[lost],
             "o",
             color=BLUE,
-            markersize=3,
-            markerfacecolor="none",
+            markersize=4,
+            markeredgewidth=0.7,
+            markerfacecolor="white",  # a ring over the line, not read as a filled dot
+            zorder=3,
             label="unstable past it",
         )
     ax.set_yscale("log")
@@ -137,15 +154,17 @@ def _deliverable(ax, d, motor, tau_max):
         title = f"inputs up to {d['input_max_Nm'][0]:g} N m, no drive given"
     else:
         speed = (
-            f"max. speed {motor.max_speed:.3g} rad/s"
+            f"max. {motor.max_speed:.3g} rad/s"
             if motor.max_speed is not None
-            else f"speed line to {motor.no_load_speed:.3g} rad/s"
+            else f"no-load {motor.no_load_speed:.3g} rad/s"
         )
         title = f"drive: {motor.peak_torque:g} N m peak, {motor.continuous_torque:g} N m RMS, {speed}"
     ax.set_title(title, fontsize=style.TEXT_PT, loc="right")
-    lo, hi = ax.get_ylim()
-    ax.set_ylim(lo, hi * (hi / lo) ** 0.7)  # head room for the legend above the curves
-    ax.legend(loc="upper right", ncol=2, handlelength=1.6, columnspacing=0.8)
+    shown = np.concatenate([y[np.isfinite(y) & (y > 0)] for y in (g, b, lin)] + [[tau_max]])
+    lo, hi = float(shown.min()) / 1.5, float(shown.max())
+    ax.set_ylim(lo, hi)
+    ax.legend(loc="upper center", ncol=3, handlelength=1.4, columnspacing=0.6)
+    return lambda: style.legend_headroom(ax, lo, hi, log=True, texts=((label, tau_max),))
 
 
 if __name__ == "__main__":

@@ -95,6 +95,28 @@ def panel_labels(axes, x=0.0, y=1.0):
         ax.text(x, y, panel(k), transform=ax.transAxes, ha="left", va="bottom", fontsize=TEXT_PT, fontweight="bold")
 
 
+def legend_headroom(ax, lo, hi, log=False, texts=()):
+    """Set the y limits from ``lo`` so that the data up to ``hi`` lies under a band as tall as the legend.
+
+    A legend at the top of ``ax`` then covers no data wherever the curves run
+    below ``hi``. ``texts``: (text, level) pairs, annotations drawn above a
+    data level, kept under the band too. Measured on the laid-out figure, so
+    called once every panel is drawn; twice, as the new limits' tick labels
+    may move the layout a little.
+    """
+    scale = np.log10 if log else float
+    for _ in range(2):
+        ax.figure.canvas.draw()
+        height = ax.bbox.height
+        below = 1.0 - ax.get_legend().get_window_extent().height / height - 0.03  # the share under the band
+        span = (scale(hi) - scale(lo)) / below
+        for text, level in texts:
+            # the text's top above its level [px], which the limits do not change
+            rise = text.get_window_extent().y1 - ax.transData.transform((0.0, level))[1]
+            span = max(span, (scale(level) - scale(lo)) / (below - rise / height - 0.02))
+        ax.set_ylim(lo, 10 ** (scale(lo) + span) if log else lo + span)
+
+
 def figure(height_in, **kwargs):
     """A column-wide figure ``height_in`` inches tall (constrained layout)."""
     return plt.figure(figsize=(COLUMN_IN, height_in), layout="constrained", **kwargs)
