@@ -49,31 +49,48 @@ def draw(params, results):
     ax_t.tick_params(labelbottom=False)
     ax_n.tick_params(labelbottom=False)
     for ax in (ax_t, ax_n):
-        ax.legend(loc="upper left", handlelength=1.8)
+        ax.legend(loc="best", handlelength=1.8)  # the curves' shape is the actuator's: where they leave room
     ax_ne.set_xlim(0.0, x[-1])
     for ax in (ax_t, ax_te, ax_n, ax_ne):
         ax.axvspan(0.0, theta_d, color="0.85", zorder=0, linewidth=0)
         if A_res is not None:
             ax.axvline(A_res, color="k", linestyle="--", linewidth=0.6)
-    # upright inside its band, which is narrower than the words
+    fig.canvas.draw()  # the panels' size in the layout: does the label fit inside the band?
     for ax in (ax_te, ax_ne):
-        ax.annotate(
-            "design\nrange",
-            (0.5 * theta_d, 0.5),
-            xycoords=("data", "axes fraction"),
-            ha="center",
-            va="center",
-            rotation=90,
-        )
+        band_px = ax.transData.transform((theta_d, 0))[0] - ax.transData.transform((0.0, 0))[0]
+        inside = band_px > 1.6 * style.TEXT_PT * fig.dpi / 72
+        if inside:  # upright, inside its band
+            ax.annotate(
+                "design range",
+                (0.5 * theta_d, 0.3),
+                xycoords=("data", "axes fraction"),
+                ha="center",
+                va="center",
+                rotation=90,
+            )
+        else:  # level, past the band and the resonant line, pointing back at the band
+            start = max(theta_d, A_res if A_res is not None else 0.0) + 0.04 * x[-1]
+            ax.annotate(
+                "design range",
+                (0.5 * theta_d, 0.55),
+                xycoords=("data", "axes fraction"),
+                xytext=(start, 0.55),
+                textcoords=("data", "axes fraction"),
+                ha="left",
+                va="center",
+                arrowprops=dict(arrowstyle="->", linewidth=0.6, shrinkA=1, shrinkB=0),
+            )
     if A_res is not None:
+        # on the side of the line with more room
+        right = A_res < 0.5 * x[-1]
         for ax, what in ((ax_te, r"largest resonant $\theta$"), (ax_ne, "largest resonant $A$")):
             ax.annotate(
                 what,
                 (A_res, 0.95),
                 xycoords=("data", "axes fraction"),
-                ha="right",
+                ha="left" if right else "right",
                 va="top",
-                xytext=(-2, 0),
+                xytext=(2 if right else -2, 0),
                 textcoords="offset points",
             )
     style.panel_labels([ax_t, ax_te, ax_n, ax_ne], x=-0.02, y=1.02)
