@@ -7,8 +7,8 @@ Each figure is drawn once per gain definition (<stem>_eq_gain_window,
 definition (eq. (21) over [T, 2T] from rest), the same for both models
 (results/table2.csv). Both models share their axes: a log frequency axis,
 which spreads the low frequencies where the curves crowd, and one gain
-range. Each curve's 0 dB crossing is ticked where the curve crosses
-(interpolated on its grid; Table II reads the grid frequency after it);
+range. Each curve's 0 dB crossing is ticked in its colour where the curve
+crosses (interpolated on its grid; Table II reads the grid frequency after it);
 in the steady-state figures a curve is dotted over each stretch of cases
 that are not a settled period-1 steady state (drifting, unsettled,
 subharmonic), marked once at the stretch's middle, and the stretches
@@ -136,9 +136,9 @@ def gain_figure(c, amplitudes, gain, limits, cross):
         else:
             _steady_curve(ax, f, g, c["status"][sel][order], colour, f"±{a:g}", lo, shown)
         if a in cross:
-            # a thin black tick across the curve where it crosses: neighbouring amplitudes' ticks stay apart,
-            # and it shows on a curve that jumps through 0 dB in its own colour
-            ax.plot(cross[a], 0.0, "|", color="k", markersize=6, markeredgewidth=0.8, zorder=4)
+            # a thin tick across the curve where it crosses, in its colour and over the 0 dB line: neighbouring
+            # amplitudes' ticks stay apart, and each names its curve where they crowd
+            ax.plot(cross[a], 0.0, "|", color=colour, markersize=8, markeredgewidth=1.1, zorder=4)
     ax.axhline(0.0, color="k", linewidth=0.6)
     style.log_frequency_axis(ax, np.min(c["freq_Hz"]), np.max(c["freq_Hz"]))
     ax.set_xlabel("input frequency [Hz]")
@@ -153,8 +153,8 @@ def gain_figure(c, amplitudes, gain, limits, cross):
         handlelength=1.2,
         borderaxespad=0.3,
     )
-    handles = [style.plt.Line2D([], [], color="k", marker="|", linestyle="", markersize=6, markeredgewidth=0.8)]
-    labels = ["0 dB crossing of the curve"]
+    handles = [style.plt.Line2D([], [], color="0.3", marker="|", linestyle="", markersize=8, markeredgewidth=1.1)]
+    labels = ["0 dB crossing, in its curve's colour"]
     if shown:
         handles.append(style.plt.Line2D([], [], color="0.3", linestyle=(0, (1, 1.2)), linewidth=1.0))
         labels.append("not a settled period-1 steady state;\none mark per stretch, at its middle:")
