@@ -77,7 +77,10 @@ def trace_figure(phys, df, gain, overlay):
         left.text(0.0, 1.02, f"({PANELS[row]}) ±{a:g} N m, {f:g} Hz", transform=left.transAxes, ha="left", va="bottom")
         # the physical trace's time in both figures (Fig. 8 draws each trace's own last periods)
         since = p["t_s"][-1] - max(int(p["steady_periods"][0]), 1) * T
-        right.text(1.0, 1.02, f"steady, from {since:.2f} s", transform=right.transAxes, ha="right", va="bottom")
+        note = right.text(1.0, 1.02, f"steady, from {since:.2f} s", transform=right.transAxes, ha="right", va="bottom")
+        # wider than its narrow panel: it reaches over the gap above the left panel's end (the layout check
+        # sees it clear of the left title) instead of widening the gap between the columns
+        note.set_in_layout(False)
     rows[-1][0].set_xlabel("time from rest [s]")
     rows[-1][1].set_xlabel("periods")
     handles = [style.plt.Line2D([], [], color="0.55", linewidth=0.8)]
