@@ -46,12 +46,6 @@ FIGURES = {
 }
 
 
-def matplotlib_colours(n):
-    import matplotlib
-
-    return [matplotlib.colormaps["viridis"](x) for x in np.linspace(0.0, 0.9, n)]
-
-
 def _model_columns(results, model):
     c = style.read_columns(results / MODELS[model][1])
     if model == "describing_function":
@@ -127,7 +121,7 @@ def gain_figure(c, amplitudes, gain, limits, cross):
     ax = fig.subplots()
     lo, hi = limits
     shown = {}  # status: how many of its stretches are marked below the gain axis
-    for a, colour in zip(amplitudes, matplotlib_colours(len(amplitudes))):
+    for a, colour in zip(amplitudes, style.amplitude_colours(len(amplitudes))):
         sel = c["amplitude_Nm"] == a
         order = np.argsort(c["freq_Hz"][sel])
         f, g = c["freq_Hz"][sel][order], c[GAIN_COLUMNS[gain]][sel][order]

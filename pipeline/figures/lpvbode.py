@@ -12,7 +12,6 @@ import json
 import numpy as np
 
 from pipeline.figures import style
-from pipeline.figures.frequency_response import matplotlib_colours
 
 LABEL = "beyond:lpvbode"
 READS = ("lpv_bode.csv", "lpv.json")
@@ -36,7 +35,7 @@ def draw(params, results):
             ax.semilogx(c["freq_Hz"][sel], c[column][sel], color=GRID_GREY, linewidth=0.35, zorder=2)
     handles = [style.plt.Line2D([], [], color=GRID_GREY, linewidth=0.6, label="schedule grid")]
     ticks = sorted(own)
-    for a, colour in zip(ticks, matplotlib_colours(len(ticks))):
+    for a, colour in zip(ticks, style.amplitude_colours(len(ticks))):
         sel = np.isclose(c["A_rad"], a, rtol=1e-12)
         for ax, column in ((ax_m, "magnitude_dB"), (ax_p, "phase_deg")):
             ax.semilogx(c["freq_Hz"][sel], c[column][sel], color=colour, linewidth=1.1, zorder=3)

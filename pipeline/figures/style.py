@@ -95,6 +95,11 @@ def panel_labels(axes, x=0.0, y=1.0):
         ax.text(x, y, panel(k), transform=ax.transAxes, ha="left", va="bottom", fontsize=TEXT_PT, fontweight="bold")
 
 
+def amplitude_colours(n):
+    """``n`` colours for ``n`` amplitudes in order: viridis, evenly spaced by rank, short of its palest yellow."""
+    return [matplotlib.colormaps["viridis"](x) for x in np.linspace(0.0, 0.9, n)]
+
+
 def legend_headroom(ax, lo, hi, log=False, texts=()):
     """Set the y limits from ``lo`` so that the data up to ``hi`` lies under a band as tall as the legend.
 
