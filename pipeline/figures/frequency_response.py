@@ -20,7 +20,11 @@ import numpy as np
 from pipeline.figures import style
 from pipeline.model.result_names import GAIN_COLUMNS, PAPER_DF
 
-LABELS = {"eq_gain_window": "eq. (21) over [T, 2T] from rest", "steady_state": "steady state"}
+# the gain both definitions read is an RMS ratio; where over the run they read it
+LABELS = {
+    "eq_gain_window": f"RMS, eq. {style.eq('gain')}, [T, 2T] from rest",
+    "steady_state": "RMS over the steady state",
+}
 FLOOR_DB = -60.0  # the gain axis' lower end
 # How the cases that are not at a settled period-1 steady state are marked.
 MARKS = {
@@ -37,7 +41,7 @@ BY_GAIN_DEFINITION = True
 FIGURES = {
     "fa_phs": {
         "label": "fig:fa_phs",
-        "about": "the physical model's gain against frequency per amplitude and gain definition, on one log axis and gain range for both models; 0 dB crossings by Table II's rule and unsettled cases marked",
+        "about": "the physical model's gain against frequency per amplitude and gain definition, on one log axis and gain range for both models; 0 dB crossings interpolated on the curve (Table II reads the grid point after) and unsettled cases marked",
     },
     "fa_dfs": {
         "label": "fig:fa_dfs",
@@ -132,11 +136,13 @@ def gain_figure(c, amplitudes, gain, limits, cross):
         if a in cross:
             # a thin tick across the curve where it crosses, in its colour and over the 0 dB line: neighbouring
             # amplitudes' ticks stay apart, and each names its curve where they crowd
-            ax.plot(cross[a], 0.0, "|", color=colour, markersize=8, markeredgewidth=1.1, zorder=4)
+            # outlined in black: it shows on its own curve where that falls through 0 dB upright
+            ax.plot(cross[a], 0.0, "|", color="k", markersize=8, markeredgewidth=1.8, zorder=4)
+            ax.plot(cross[a], 0.0, "|", color=colour, markersize=7, markeredgewidth=0.8, zorder=5)
     ax.axhline(0.0, color="k", linewidth=0.6)
     style.log_frequency_axis(ax, np.min(c["freq_Hz"]), np.max(c["freq_Hz"]))
     ax.set_xlabel("input frequency [Hz]")
-    ax.set_ylabel(r"gain $\tau_{hb}/\tau_{act}$ [dB]" + (f", {LABELS[gain]}" if gain == "steady_state" else ""))
+    ax.set_ylabel(r"gain $\tau_{hb}/\tau_{act}$ [dB]" + f"\n{LABELS[gain]}")
     ax.set_ylim(lo, hi)
     ax.legend(
         loc="lower left",
@@ -148,7 +154,7 @@ def gain_figure(c, amplitudes, gain, limits, cross):
         borderaxespad=0.3,
     )
     handles = [style.plt.Line2D([], [], color="0.3", marker="|", linestyle="", markersize=8, markeredgewidth=1.1)]
-    labels = ["0 dB crossing, in its curve's colour"]
+    labels = ["0 dB crossing, interpolated, in its curve's colour"]
     if shown:
         handles.append(style.plt.Line2D([], [], color="0.3", linestyle=(0, (1, 1.2)), linewidth=1.0))
         labels.append("not a settled period-1 steady state;\none mark per stretch, at its middle:")
