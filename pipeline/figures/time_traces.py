@@ -5,8 +5,8 @@ Fig. phsresult draws the physical model, Fig. dfsresult the DF model over it.
 Each panel is one trace case: on the left its first START_PERIODS input
 periods from rest, on the right its steady state (the last P periods, time
 in input periods), where the shape within a period can be seen, on the
-same torque axis; each trace's own last periods, titled with the time the
-physical one's begin in both figures. The part of the run a gain definition reads is shaded:
+same torque axis; each trace's own last periods, titled with the time they
+begin (the DF trace's too where it ends sooner). The part of the run a gain definition reads is shaded:
 the window [T, 2T] of eq. (21) (<stem>_eq_gain_window, on the left) or the
 settled steady state (<stem>_steady_state, on the right); <stem> itself
 shades the headline definition (results/table2.csv).
@@ -33,7 +33,7 @@ FIGURES = {
         "about": "the DF model's trace cases over the physical model's, panels and gain definitions as in `phsresult`",
     },
 }
-SHORT = {"eq_gain_window": f"eq. {style.eq('gain')}, [T, 2T]", "steady_state": "steady state"}
+SHORT = {"eq_gain_window": f"RMS, eq. {style.eq('gain')}, [T, 2T]", "steady_state": "RMS, steady state"}
 
 
 def trace_figure(phys, df, gain, overlay):
@@ -75,14 +75,17 @@ def trace_figure(phys, df, gain, overlay):
         right.tick_params(labelleft=False)
         left.set_ylabel("torque [N m]")
         left.text(0.0, 1.02, f"({PANELS[row]}) ±{a:g} N m, {f:g} Hz", transform=left.transAxes, ha="left", va="bottom")
-        # the physical trace's time in both figures (Fig. 8 draws each trace's own last periods)
+        # each trace's own last periods, from the time each begins (the DF run may end sooner)
         since = p["t_s"][-1] - max(int(p["steady_periods"][0]), 1) * T
-        note = right.text(1.0, 1.02, f"steady, from {since:.2f} s", transform=right.transAxes, ha="right", va="bottom")
+        text = f"steady, from {since:.2f} s"
+        if overlay and abs(c["t_s"][-1] - P * T - since) > 5e-3:
+            text = f"from {since:.2f} s, DF {c['t_s'][-1] - P * T:.2f} s"
+        note = right.text(1.0, 1.02, text, transform=right.transAxes, ha="right", va="bottom")
         # wider than its narrow panel: it reaches over the gap above the left panel's end (the layout check
         # sees it clear of the left title) instead of widening the gap between the columns
         note.set_in_layout(False)
     rows[-1][0].set_xlabel("time from rest [s]")
-    rows[-1][1].set_xlabel("periods")
+    rows[-1][1].set_xlabel("input periods")
     handles = [style.plt.Line2D([], [], color="0.55", linewidth=0.8)]
     labels = [r"input $\tau_{act}$"]
     if overlay:
@@ -90,7 +93,7 @@ def trace_figure(phys, df, gain, overlay):
             style.plt.Line2D([], [], color="C0", linewidth=0.8),
             style.plt.Line2D([], [], color="C3", linewidth=1.0, linestyle="--"),
         ]
-        labels += [r"$\tau_{hb}$, physical", r"$\tau_{hb}$, DF"]
+        labels += [r"$\tau_{hb}$, physical", r"$\tau_{hb}$, DF, eq. " + style.eq("lpv")]
     else:
         handles.append(style.plt.Line2D([], [], color="C0", linewidth=1.0))
         labels.append(r"output $\tau_{hb}$")
