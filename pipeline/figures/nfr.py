@@ -71,29 +71,38 @@ def runs(stable):
     return out
 
 
-def _branch(ax, c, pieces, method):
-    """One branch, piece by piece (a piece ends where the branch is cut), folds and torque-peak ends marked."""
+def _branch(ax, c, pieces, method, marks):
+    """One branch, piece by piece (a piece ends where the branch is cut), folds and torque-peak ends marked.
+
+    ``marks`` collects the kinds of mark drawn (for the legend).
+    """
     st = STYLES[method]
     for k, p in enumerate(pieces["piece"]):
         on = c["piece"] == p
         f, g, stable = c["freq_Hz"][on], c["gain_dB"][on], c["stable"][on] == "true"
         for a, b, ok in runs(stable):
-            kw = dict(color=st["color"], linewidth=st["linewidth"])
+            kw = dict(color=st["color"], linewidth=st["linewidth"], zorder=3)  # over the swept markers
             line = ax.plot(f[a:b], g[a:b], linestyle="-" if ok else ":", **kw)[0]
+            if not ok:
+                marks.add("unstable")
             if ok and st["dashes"]:
                 line.set_dashes(st["dashes"])
         for end, i in (("from_end", 0), ("to_end", -1)):
             if pieces[end][k] == "torque_peak" and f.size:
-                ax.plot(f[i], g[i], "x", color=st["color"], markersize=3.5, markeredgewidth=0.8)
+                ax.plot(f[i], g[i], "x", color=st["color"], markersize=3.5, markeredgewidth=0.8, zorder=4)
+                marks.add("torque_peak")
     folds = c["fold"] != ""
+    if folds.any():
+        marks.add("fold")
     ax.plot(
         c["freq_Hz"][folds],
         c["gain_dB"][folds],
         "o",
         color=st["color"],
-        markersize=2.8,
-        markerfacecolor="none",
+        markersize=3.4,
+        markerfacecolor="white",  # a ring, not read as a filled dot
         markeredgewidth=0.7,
+        zorder=4,
     )
 
 
@@ -114,8 +123,11 @@ def _line(**kw):
 HEADINGS = ("first-harmonic gain", "RMS ratio", "harm. bal. at 0 dB")
 
 
-def _legend_handles():
-    """Column one: the first-harmonic lines and their marks; column two: the RMS runs, then the bandwidths."""
+def _legend_handles(marks):
+    """Column one: the first-harmonic lines and their marks; column two: the RMS runs, then the bandwidths.
+
+    A kind of mark enters the legend only where ``marks`` says it is drawn.
+    """
     lines = [
         _line(
             **{k: v for k, v in STYLES[m].items() if k != "dashes" and v is not None},
@@ -127,22 +139,36 @@ def _legend_handles():
         _line(linestyle="", label=HEADINGS[0]),
         *lines,
         _line(color=GREY, linestyle="-.", label=f"static A, eq. {style.eq('lpv')}"),
-        _line(color="0.3", linestyle=":", label="unstable"),
-        _line(color="0.3", marker="o", linestyle="", markerfacecolor="none", markersize=3, label="fold"),
-        _line(color="0.3", marker="x", linestyle="", markersize=3, label="torque peak"),
+        *([_line(color="0.3", linestyle=":", label="unstable")] if "unstable" in marks else []),
+        *(
+            [_line(color="0.3", marker="o", linestyle="", markerfacecolor="white", markersize=3.4, label="fold")]
+            if "fold" in marks
+            else []
+        ),
+        *(
+            [_line(color="0.3", marker="x", linestyle="", markersize=3, label="torque peak")]
+            if "torque_peak" in marks
+            else []
+        ),
     ]
     second = [
         _line(linestyle="", label=HEADINGS[1]),
         *(_line(color=c, marker=m, linestyle="", markersize=3, label=t) for m, c, t in SWEEPS.values()),
-        _line(color="0.3", marker="^", linestyle="", markersize=3, markerfacecolor="none", label="not settled"),
+        *(
+            [_line(color="0.3", marker="^", linestyle="", markersize=3, markerfacecolor="none", label="not settled")]
+            if "not_settled" in marks
+            else []
+        ),
         _line(color=PURPLE, linewidth=0.6, label="from rest, settled"),
         _line(linestyle="", label=HEADINGS[2]),
         _line(color="k", marker="s", linestyle="", markersize=3, label="guaranteed"),
         _line(color="k", marker="s", linestyle="", markersize=3, markerfacecolor="none", label="best case"),
     ]
     # fill the shorter column so ncol=2 splits the list where the definitions change
-    pad = [_line(linestyle="", label=" ")] * (len(first) - len(second))
-    return first + second + pad
+    rows = max(len(first), len(second))
+    return [*first, *[_line(linestyle="", label=" ")] * (rows - len(first)), *second] + [
+        _line(linestyle="", label=" ")
+    ] * (rows - len(second))
 
 
 FLOOR_MARGIN_DB = 2.0  # a swept point this close above the floor would be drawn half-cut
@@ -179,15 +205,19 @@ def draw(params, results):
     nrows = -(-len(amps) // ncols)
     fig = style.figure(1.24 * nrows + 1.55)
     axes = np.atleast_1d(fig.subplots(nrows, ncols, sharex=True, sharey=True, squeeze=False)).ravel()
+    marks = set()  # the kinds of mark drawn, for the legend
     for i, (ax, a) in enumerate(zip(axes, amps)):
         f, c = _sorted(phs, amplitude_Nm=a)
-        ax.plot(f, c["gain_steady_dB"], color=PURPLE, linewidth=0.6)
+        # settled period-1 steady states only, as the legend says (Fig. 7's variant marks the others)
+        ax.plot(f, np.where(c["status"] == "settled", c["gain_steady_dB"], np.nan), color=PURPLE, linewidth=0.6)
         f, c = _sorted(dfs, amplitude_Nm=a)
         ax.plot(f, c["gain_steady_dB"], color=GREY, linewidth=0.7, linestyle="-.")
         for method in DRAW_ORDER:
             sel = (branches["method"] == method) & (branches["amplitude_Nm"] == a)
             mine = (pieces["method"] == method) & (pieces["amplitude_Nm"] == a) & (pieces["points"] > 0)
-            _branch(ax, {k: v[sel] for k, v in branches.items()}, {k: v[mine] for k, v in pieces.items()}, method)
+            _branch(
+                ax, {k: v[sel] for k, v in branches.items()}, {k: v[mine] for k, v in pieces.items()}, method, marks
+            )
         for direction, (marker, colour, _) in SWEEPS.items():
             sel = (sweeps["amplitude_Nm"] == a) & (sweeps["direction"] == direction)
             steady = sel & (sweeps["status"] == "settled")
@@ -200,6 +230,8 @@ def draw(params, results):
                 markeredgewidth=0.0,
             )
             # not a steady state (drifting, unsettled, subharmonic, past the torque peak): hollow
+            if (sel & ~steady).any():
+                marks.add("not_settled")
             ax.plot(
                 sweeps["freq_Hz"][sel & ~steady],
                 sweeps["gain_dB"][sel & ~steady],
@@ -225,7 +257,7 @@ def draw(params, results):
     for ax in axes[len(amps) - ncols : len(amps)]:
         ax.set_xlabel("frequency [Hz]")
     fig.supylabel("steady-state gain [dB]: 1st harmonic or RMS", fontsize=style.LABEL_PT)
-    fig.legend(handles=_legend_handles(), loc="outside lower center", ncol=2, handlelength=1.5, columnspacing=0.6)
+    fig.legend(handles=_legend_handles(marks), loc="outside lower center", ncol=2, handlelength=1.5, columnspacing=0.6)
     for text in fig.legends[0].get_texts():
         if text.get_text() in HEADINGS:
             text.set_fontweight("bold")
