@@ -17,7 +17,7 @@ from pipeline.figures import style
 LABEL = "beyond:control"
 READS = ("controller.csv", "controller_response.csv")
 ABOUT = "(a) closed-loop response of the scheduled and the fixed-gain torque controller on the exact model, (b) bandwidth, (c) tracking error, (d) phase and (e) gain margin against amplitude"
-CAPTION = "A PID torque controller scheduled on the DF amplitude against a fixed-gain one, both in closed loop on the exact nonlinear model: response, -3 dB bandwidth, tracking error and the margins of the loop linearised at each amplitude (a negative gain margin is a conditionally stable loop's: its gain may only fall that far before it goes unstable; an infinite one, no phase crossover)."
+CAPTION = "A PID torque controller scheduled on the DF amplitude against a fixed-gain one (designed at one amplitude, where the two are the same controller), both in closed loop on the exact nonlinear model: first-harmonic response, -3 dB bandwidth, tracking error and the margins of the loop linearised at each amplitude (a negative gain margin is a conditionally stable loop's: its gain may only fall that far before it goes unstable; an infinite one, no phase crossover)."
 
 BLUE, VERMILLION = "#0072B2", "#D55E00"
 CONTROLLERS = {
@@ -73,7 +73,7 @@ def draw(params, results):
     # a little beyond the simulated frequencies: no marker cut in half by the frame
     style.log_frequency_axis(ax_g, float(np.min(r["freq_Hz"])) / 1.06, float(np.max(r["freq_Hz"])) * 1.06)
     ax_g.set_xlabel("reference frequency [Hz]")
-    ax_g.set_ylabel(r"$\tau_{hb}/\tau_{ref}$ [dB]")
+    ax_g.set_ylabel(r"$\tau_{hb}/\tau_{ref}$ [dB], 1st harmonic")
     handles = [
         style.plt.Line2D([], [], color=st["color"], linestyle=st["linestyle"], label=label)
         for (ctrl, st), label in zip(
@@ -98,13 +98,16 @@ def draw(params, results):
     _summary(ax_m, c, "gain_margin_dB")
     notes = []
     if not np.all(np.isfinite(gm)):
-        # where a margin is not drawn, say where (no phase crossover); what a negative one means is the caption's
-        inf_at = np.unique(c["amplitude_Nm"][~np.isfinite(gm)])
-        notes.append(
-            "∞ at ±" + ", ".join(f"{a:g}" for a in inf_at)
-            if inf_at.size <= 2
-            else f"∞ at ±{inf_at.min():g}-{inf_at.max():g}"
-        )
+        # where a margin is not drawn, say where (no phase crossover) and for which controller; what a negative one
+        # means is the caption's
+        at = {k: np.unique(c["amplitude_Nm"][~np.isfinite(gm) & (c["controller"] == k)]) for k in CONTROLLERS}
+        same = all(np.array_equal(v, next(iter(at.values()))) for v in at.values())
+        for name, inf_at in (("both", next(iter(at.values()))),) if same else at.items():
+            if inf_at.size:
+                where = (
+                    ", ".join(f"{a:g}" for a in inf_at) if inf_at.size <= 2 else f"{inf_at.min():g}-{inf_at.max():g}"
+                )
+                notes.append(f"∞ at ±{where} ({name})")
     if notes:
         ax_m.text(0.97, 0.97, "\n".join(notes), transform=ax_m.transAxes, ha="right", va="top")
     ax_m.set_ylabel("gain margin [dB]")
