@@ -8,10 +8,12 @@ deflection), beside the physical model's steady-state guaranteed and
 best-case 0 dB bandwidths (the band between shaded: the hysteresis), the
 reproduction of Table II by the paper's stated method (both models), the
 paper's own Table II where the amplitudes are Table I's, and the paper's
-design aim (omega_sat above 15 Hz at +-15 N m, data/paper.toml). Three
-readings of 0 dB share the axis and are told apart in the legend: the
-linear response (lines), the exact model's steady state (green, marked)
-and the window [T, 2T] from rest (Table II's crosses).
+design aim (omega_sat above 15 Hz at +-15 N m, data/paper.toml: a bound,
+drawn as a bar with an arrow). Three readings of 0 dB share the axis, each
+a group of the legend under its heading: the linear response (lines), the
+exact model's steady state (green, diamonds) and the window [T, 2T] from
+rest (Table II: circle physical, square DF, hollow ours, filled the
+paper's, as in zcf.png).
 """
 
 import numpy as np
@@ -28,72 +30,111 @@ BLUE, ORANGE, SKY, GREEN, VERMILLION, PURPLE = "#0072B2", "#E69F00", "#56B4E9", 
 DODGE = 0.012  # Table II's two models drawn this share of the largest amplitude either side of their amplitude
 
 
+# the legend's groups, one per reading of 0 dB, each under its heading
+HEADINGS = (f"linear, eq. {style.eq('seatf')}", "steady, exact model", "[T, 2T]: Table II", "paper's aim")
+# Table II's marks as in zcf.png: circle physical, square DF; hollow ours, filled the paper's
+TABLE_II = {"physical": ("o", "k", "phys."), "describing_function": ("s", VERMILLION, "DF")}
+
+
+def _line(**kw):
+    return style.plt.Line2D([], [], **kw)
+
+
+def _heading(text):
+    return _line(linestyle="", label=text)
+
+
 def draw(params, results):
     c, bw, t2 = style.read_inputs(results, "design_chart.csv", "bandwidth.csv", "table2.csv")
-    fig = style.figure(3.9)
+    fig = style.figure(4.1)
     ax = fig.subplots()
     tau = c["amplitude_Nm"]
-    # three readings of "0 dB", told apart: lines, the linear response |G| = 1 of eq. (seatf) with each stiffness;
-    # green with markers, the exact model's steady state; crosses, Table II's window [T, 2T] from rest
-    ax.plot(tau, c["df_paper_zero_db_Hz"], color=VERMILLION, label="linear: paper's DF")
-    ax.plot(tau, c["df_exact_zero_db_Hz"], color=VERMILLION, linestyle="--", label="linear: exact DF")
-    ax.plot(tau, c["secant_zero_db_Hz"], color=BLUE, linestyle="-.", label=f"linear: secant, eq. {style.eq('tns')}")
-    ax.plot(
-        tau, c["linear_spring_zero_db_Hz"], color="0.4", linestyle=":", label=f"linear spring, eq. {style.eq('kdes')}"
-    )
+    linear = [
+        ax.plot(tau, c["df_paper_zero_db_Hz"], color=VERMILLION, label=f"paper's DF, eq. {style.eq('lpv')}")[0],
+        ax.plot(tau, c["df_exact_zero_db_Hz"], color=VERMILLION, linestyle="--", label="exact law's DF")[0],
+        ax.plot(tau, c["secant_zero_db_Hz"], color=BLUE, linestyle="-.", label=f"secant of eq. {style.eq('tns')}")[0],
+        ax.plot(
+            tau,
+            c["linear_spring_zero_db_Hz"],
+            color="0.4",
+            linestyle=":",
+            label=f"linear spring, eq. {style.eq('kdes')}",
+        )[0],
+    ]
     hb = bw["method"] == "multiharmonic"
     a = bw["amplitude_Nm"][hb]
     g, b = bw["guaranteed_Hz"][hb], bw["best_case_Hz"][hb]
     ok = np.isfinite(g) & np.isfinite(b)
-    ax.fill_between(a[ok], g[ok], b[ok], color=GREEN, alpha=0.18, linewidth=0, label="steady: hysteresis")
-    ax.plot(a, g, "o-", color=GREEN, markersize=3, label="steady: guaranteed")
-    ax.plot(a, b, "s--", color=GREEN, markersize=3, markerfacecolor="none", label="steady: best case")
-    # the paper's rows often coincide: the DF's marks large and below, the physical ones small on top
-    size = {"physical": (3.2, 4), "describing_function": (5.0, 3)}
-    for model, marker, colour, name in (
-        ("physical", "P", "k", "phys."),
-        ("describing_function", "X", VERMILLION, "DF"),
-    ):
+    steady = [
+        ax.plot(a, g, "D-", color=GREEN, markersize=2.6, label="guaranteed")[0],
+        ax.plot(a, b, "D--", color=GREEN, markersize=2.6, markerfacecolor="white", label="best case")[0],
+        ax.fill_between(a[ok], g[ok], b[ok], color=GREEN, alpha=0.18, linewidth=0, label="hysteresis"),
+    ]
+    window = []
+    for model, (marker, colour, name) in TABLE_II.items():
         sel = t2["model"] == model
         # the two models' marks side by side about their amplitude: where their values coincide, both show
         dodge = {"physical": -1, "describing_function": 1}[model] * DODGE * tau.max()
-        ax.plot(
+        window += ax.plot(
             t2["amplitude_Nm"][sel] + dodge,
             t2["reproduced_Hz"][sel],
             marker,
             color=colour,
-            markersize=4,
-            markerfacecolor="none",
+            markersize=3.6,
+            markerfacecolor="white",
             markeredgewidth=0.8,
-            label=f"Table II {name}, ours",
+            zorder=4,
+            label=f"{name}, ours",
         )
         if np.isfinite(t2["paper_Hz"][sel]).any():
-            markersize, zorder = size[model]
-            ax.plot(
+            window += ax.plot(
                 t2["amplitude_Nm"][sel] + dodge,
                 t2["paper_Hz"][sel],
                 marker,
                 color=colour,
-                markersize=markersize,
-                zorder=zorder,
-                label=f"Table II {name}, paper",
+                markersize=3.6,
+                zorder=4,
+                label=f"{name}, paper",
             )
+    aim = []
     claim = PAPER["design_claim"]
     if claim["torque_amplitude_Nm"] <= tau.max():
-        ax.plot(
-            claim["torque_amplitude_Nm"],
-            claim["saturation_freq_more_than_Hz"],
-            "^",
+        at, above = claim["torque_amplitude_Nm"], claim["saturation_freq_more_than_Hz"]
+        # a bound, not a value: a bar at the frequency with an arrow to the side that meets it
+        half = 0.04 * tau.max()
+        aim += ax.plot(
+            [at - half, at + half],
+            [above, above],
             color=PURPLE,
-            markersize=5,
+            linewidth=1.6,
             zorder=5,
-            label=f"paper's aim > {claim['saturation_freq_more_than_Hz']:g} Hz",
+            label=f"> {above:g} Hz at ±{at:g} N m",
+        )
+        ax.annotate(
+            "",
+            (at, above + 1.6),
+            xytext=(at, above),
+            arrowprops=dict(arrowstyle="->", color=PURPLE, linewidth=1.0, shrinkA=0, shrinkB=0),
+            zorder=5,
         )
     ax.set_xlabel(r"torque amplitude $A_\tau$ [N m]")
     ax.set_ylabel("0 dB crossing [Hz]")
-    ax.set_xlim(0.0, 1.04 * tau.max())  # the largest amplitude's markers whole, not cut by the frame
+    ax.set_xlim(0.0, 1.05 * tau.max())  # the largest amplitude's markers whole, not cut by the frame
     ax.set_ylim(0.0, None)
-    fig.legend(loc="outside lower center", ncol=2, handlelength=1.6, columnspacing=0.5)
+    first = [_heading(HEADINGS[0]), *linear, _heading(HEADINGS[1]), *steady]
+    second = [_heading(HEADINGS[2]), *window] + ([_heading(HEADINGS[3]), *aim] if aim else [])
+    rows = max(len(first), len(second))
+    pad = [_heading(" ")]
+    legend = fig.legend(
+        handles=first + pad * (rows - len(first)) + second + pad * (rows - len(second)),
+        loc="outside lower center",
+        ncol=2,
+        handlelength=1.6,
+        columnspacing=0.5,
+    )
+    for text in legend.get_texts():
+        if text.get_text() in HEADINGS:
+            text.set_fontweight("bold")
     return {"design": fig}
 
 

@@ -23,7 +23,7 @@ from pipeline.model.result_names import BRANCH_METHODS
 LABEL = "beyond:map"
 READS = ("fold_curves.csv", "bandwidth_curves.csv", "asymmetric_ranges.csv", "subharmonic_ranges.csv", "table2.csv")
 ABOUT = "the (torque amplitude, frequency) plane: the bistable region between the harmonic balance's fold curves from their cusp, where the asymmetric orbits are stable, the subharmonic families' existence, the DF balances' fold curves, the guaranteed and best-case 0 dB bandwidths as curves, and Table II (paper and ours) as points"
-CAPTION = "Steady-state map over torque amplitude and frequency: the bistable region bounded by the fold curves and their cusp, where the asymmetric orbits are stable (the symmetric one is not) and where a subharmonic exists, each computed at the params' amplitudes (bars; the asymmetric band is interpolated between them), the 0 dB bandwidth curves, and Table II."
+CAPTION = "Steady-state map over torque amplitude and frequency: the bistable region bounded by the fold curves and their cusp, where the asymmetric orbits are stable (the symmetric one is not) and where a subharmonic exists, each computed at the params' amplitudes (bars; the asymmetric band is interpolated between them), the 0 dB bandwidth curves, and Table II. Curves that coincide are drawn over one another: the exact DF balance's folds lie on the harmonic balance's, the guaranteed 0 dB curve (broad, beneath) on its jump-up fold and the best-case one on its jump-down fold."
 
 DODGE_RATIO = 1.035  # Table II's two models drawn this factor either side of their amplitude (log axis)
 X_FROM = 3e-3  # of the largest amplitude: the left end of the axis, below the 0 dB crossing's onset
@@ -127,9 +127,10 @@ def draw(params, results):
     # broad and beneath: the jump-up fold it follows at large amplitudes stays visible on top of it
     ax.plot(a, curves["guaranteed_Hz"][hb], color=GREEN, linewidth=2.6, alpha=0.7, zorder=1.5, label="guaranteed 0 dB")
     ax.plot(a, curves["best_case_Hz"][hb], color=GREEN, linewidth=0.9, linestyle=(0, (3, 1.5)), label="best-case 0 dB")
+    # Table II's marks as in zcf.png and design.png: circle physical, square DF; hollow ours, filled the paper's
     for model, marker, colour, name in (
-        ("physical", "P", "k", "phys."),
-        ("describing_function", "X", VERMILLION, "DF"),
+        ("physical", "o", "k", "phys."),
+        ("describing_function", "s", VERMILLION, "DF"),
     ):
         sel = t2["model"] == model
         # the two models' marks side by side about their amplitude: where their values coincide, both show
@@ -139,9 +140,10 @@ def draw(params, results):
             t2["reproduced_Hz"][sel],
             marker,
             color=colour,
-            markersize=4,
-            markerfacecolor="none",
+            markersize=3.4,
+            markerfacecolor="white",
             markeredgewidth=0.8,
+            zorder=4,
             label=f"Table II {name}, ours",
         )
         if np.isfinite(t2["paper_Hz"][sel]).any():
@@ -150,7 +152,8 @@ def draw(params, results):
                 t2["paper_Hz"][sel],
                 marker,
                 color=colour,
-                markersize=4,
+                markersize=3.4,
+                zorder=4,
                 label=f"Table II {name}, paper",
             )
     style.log_frequency_axis(

@@ -4,8 +4,8 @@ The table, as CSV, Markdown and LaTeX: the paper's rows beside the
 reproduction (results/table2.csv), one column per amplitude, booktabs.
 
 The figure, 0 dB crossing against torque amplitude: the paper's two rows as filled markers; the reproduction by the paper's
-stated method, the same for both models (results/table2.csv), as hollow
-markers joined by lines; the spread of each model's crossing over every
+stated method, the same for both models (results/table2.csv, named in the
+legend's title), as hollow markers joined by lines; the spread of each model's crossing over every
 interpretation of gain definition, grid, rule and DF variant
 (results/table2_interpretations.csv) as a band; and the physical model's
 steady-state guaranteed and best-case 0 dB bandwidths (harmonic balance,
@@ -26,6 +26,13 @@ MODELS = {"physical": ("k", "o", "physical"), "describing_function": (VERMILLION
 # The paper's rows often coincide: drawn side by side about their amplitude, so both show.
 PAPER_MARKER = {"physical": dict(markersize=3.2, zorder=4), "describing_function": dict(markersize=4.4, zorder=3)}
 PAPER_DODGE = {"physical": -0.012, "describing_function": 0.012}  # of the largest amplitude
+# the words for the reproduction's gain definition and crossing rule (pipeline.solvers.crossings.RULES)
+READING = {"eq_gain_window": "[T, 2T] from rest", "steady_state": "steady state"}
+RULE = {
+    "first_below_after_peak": "first point below 0 dB",
+    "last_at_or_above": "last point at or above 0 dB",
+    "interpolated": "interpolated",
+}
 
 
 def draw(params, results):
@@ -47,7 +54,8 @@ def draw(params, results):
             if model == "physical"
             else dict(facecolor="none", edgecolor=colour, alpha=0.45, hatch="/////", linewidth=0)
         )
-        ax.fill_between(amps, spread[:, 0], spread[:, 1], label=f"{name}, all readings", **band)
+        readings = int(np.sum(sel & (it["amplitude_Nm"] == amps[0])))  # every interpretation, at each amplitude
+        ax.fill_between(amps, spread[:, 0], spread[:, 1], label=f"{name}, range of {readings} readings", **band)
         if model == "physical":  # its edges drawn: they read under the other band's hatch
             for edge in spread.T:
                 ax.plot(amps, edge, color="0.5", linewidth=0.5)
@@ -61,7 +69,7 @@ def draw(params, results):
             markersize=3.5,
             markerfacecolor="none",
             linewidth=0.9,
-            label=f"{name}, one definition",
+            label=f"{name}, ours",
         )
         if np.isfinite(t2["paper_Hz"][rows]).any():
             ax.plot(
@@ -74,21 +82,32 @@ def draw(params, results):
                 **PAPER_MARKER[model],
             )
     hb = bw["method"] == "multiharmonic"
-    ax.plot(bw["amplitude_Nm"][hb], bw["guaranteed_Hz"][hb], color=GREEN, linewidth=0.9, label="guaranteed bandwidth")
+    # over the reproduction's lines, which the best case runs along
+    ax.plot(bw["amplitude_Nm"][hb], bw["guaranteed_Hz"][hb], color=GREEN, linewidth=1.0, zorder=5, label="guaranteed")
     ax.plot(
         bw["amplitude_Nm"][hb],
         bw["best_case_Hz"][hb],
         color=GREEN,
-        linewidth=0.9,
-        linestyle=":",
-        label="best-case bandwidth",
+        linewidth=1.3,
+        linestyle=(0, (1.2, 1.2)),
+        zorder=5,
+        label="best case",
     )
     amps = np.unique(t2["amplitude_Nm"])
     if amps.size <= 10:  # the computed amplitudes as the ticks, when they are few enough to read
         ax.set_xticks(amps, [f"{a:g}" for a in amps])
     ax.set_xlabel(r"torque amplitude $\pm A_\tau$ [N m]")
     ax.set_ylabel("0 dB crossing [Hz]")
-    fig.legend(loc="outside lower center", ncol=2, handlelength=1.5, columnspacing=0.5)
+    i = np.flatnonzero(t2["model"] == "physical")[0]
+    ours = f"ours: RMS, {READING[t2['gain_definition'][i]]},\n{t2['grid_step_Hz'][i]:g} Hz grid, {RULE[t2['crossing_rule'][i]]}"
+    fig.legend(
+        loc="outside lower center",
+        ncol=2,
+        handlelength=1.5,
+        columnspacing=0.5,
+        title=f"{ours};\nguaranteed, best case: steady state, harm. bal.",
+        title_fontsize=style.TEXT_PT,
+    )
     csv, md, tex = zcf_table(results)
     return {"zcf": fig, "zcf.csv": csv, "zcf.md": md, "zcf.tex": tex}
 
