@@ -9,7 +9,7 @@ delivers open loop at each frequency within the drive's limits (or up to
 the experiment's largest input without a [motor] table): guaranteed and
 best case, the band between them where a coexisting state decides
 ("hysteresis"; open
-circles, "unstable past it": the symmetric orbit loses stability past that input, where the
+circles, "unstable above": the symmetric orbit loses stability above that output, where the
 asymmetric or subharmonic families, not followed here, decide), a jump
 between neighbouring frequencies not joined, beside
 the linear spring of eq. (kdes) under the same limits ("linear") (results/
@@ -145,13 +145,13 @@ def _deliverable(ax, d, motor, tau_max):
             markeredgewidth=0.7,
             markerfacecolor="white",  # a ring over the line, not read as a filled dot
             zorder=3,
-            label="unstable past it",
+            label="unstable above",
         )
     ax.set_yscale("log")
     ax.set_xlabel("frequency [Hz]")
     ax.set_ylabel("peak output torque [N m]")
     if motor is None:
-        title = f"inputs up to {d['input_max_Nm'][0]:g} N m, no drive given"
+        title = f"no drive given: inputs up to {d['input_max_Nm'][0]:g} N m"
     else:
         speed = (
             f"max. {motor.max_speed:.3g} rad/s"

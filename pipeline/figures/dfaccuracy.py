@@ -59,10 +59,10 @@ def draw(params, results):
     for ax in (ax_te, ax_ne):
         band_px = ax.transData.transform((theta_d, 0))[0] - ax.transData.transform((0.0, 0))[0]
         inside = band_px > 1.6 * style.TEXT_PT * fig.dpi / 72
-        if inside:  # upright, inside its band
+        if inside:  # upright, inside its band, above the small errors there
             ax.annotate(
                 "design range",
-                (0.5 * theta_d, 0.3),
+                (0.5 * theta_d, 0.55),
                 xycoords=("data", "axes fraction"),
                 ha="center",
                 va="center",
