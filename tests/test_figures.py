@@ -44,7 +44,7 @@ def test_the_layout_check_fails_on_figures_broken_on_purpose(reference, paper):
     ax = fig.axes[0]
     ax.set_xlim(0.0, max(paper.experiment.torque_amplitudes_Nm))
     cut = [p for p in legibility.layout(fig) if "cut by the axes frame" in p]
-    assert any("'guaranteed'" in p for p in cut) and any("'DF, paper'" in p for p in cut), cut
+    assert any("'guaranteed'" in p for p in cut) and any("'best case'" in p for p in cut), cut
     style.plt.close(fig)
     # datasheet (d)'s legend in one row, wider than its axes, over the tick labels beside it
     fig = datasheet.draw(paper, reference / "results")["datasheet"]

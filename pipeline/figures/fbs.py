@@ -25,14 +25,14 @@ def draw(params, results):
     y = 0.2
     diagrams.arrow(ax, (0.0, y), (0.6, y), r"$\tau_{act}$")
     ax.add_patch(Circle((0.7, y), 0.1, fill=False, linewidth=1.0))
-    ax.text(0.52, y + 0.06, "+", ha="center", va="bottom")
+    ax.text(0.6, y + 0.09, "+", ha="right", va="bottom")  # at the junction's input, clear of the label
     ax.text(0.62, y - 0.26, "$-$", ha="right", va="center")
     diagrams.arrow(ax, (0.8, y), (1.05, y))
     diagrams.box(ax, (1.05, y - 0.24), 1.2, 0.48, r"$\dfrac{1}{J_{act}s^2 + D_{act}s}$")
     diagrams.arrow(ax, (2.25, y), (2.65, y), r"$\theta$")
     diagrams.box(ax, (2.65, y - 0.22), 0.7, 0.44, r"$N_\tau(A)$")
     diagrams.arrow(ax, (3.0, y + 0.62), (3.0, y + 0.22))
-    ax.text(3.05, y + 0.62, f"$A$, eq. {style.eq('nr')}", ha="left", va="center")
+    ax.text(3.05, y + 0.62, rf"$A$ of $\theta$, eq. {style.eq('nr')}", ha="left", va="center")
     diagrams.arrow(ax, (3.35, y), (4.2, y), r"$\tau_{hb}$", offset=(0.22, 0.06))
     diagrams.dot(ax, (3.7, y))
     diagrams.line(ax, (3.7, y), (3.7, -0.55), (0.7, -0.55))

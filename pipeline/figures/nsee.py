@@ -54,7 +54,11 @@ def draw(params, results):
         )
         diagrams.zigzag(ax, Q, P, turns=5, width=0.04 * R, color="0.3", linewidth=0.8)
     ax.plot([0], [0], "ko", markersize=3)
-    ax.text(0.05 * R, -0.12 * R, "O")
+    # in the gap between a motor-side bar and the next load-side bar, the one nearest the lower left (the
+    # theta arc is at the right): clear of every bar at any deflection below the gap's width
+    mids = 2 * np.pi * np.arange(n) / n + np.pi / n + theta / 2
+    mid = mids[np.argmin(np.abs(np.angle(np.exp(1j * (mids - 1.25 * np.pi)))))]
+    ax.text(0.14 * R * np.cos(mid), 0.14 * R * np.sin(mid), "O", ha="center", va="center")
     arc = np.linspace(0.0, theta, 30)
     ax.plot(0.6 * r * np.cos(arc), 0.6 * r * np.sin(arc), color="k", linewidth=0.8)
     ax.text(0.75 * r * np.cos(theta / 2), 0.75 * r * np.sin(theta / 2), r"$\theta$", va="center")
