@@ -95,18 +95,27 @@ def _name(artist):
     return repr(label) if label and not label.startswith("_") else f"an unlabelled {type(artist).__name__}"
 
 
+# markers that are a line across one direction: their half-extent that way is half their stroke
+THIN = {"|": "x", "_": "y"}
+
+
 def _markers(ax):
-    """(artist, display points [n, 2], radius [px]) of every visible marker set of ``ax``, drawn clipped to it."""
+    """(artist, display points [n, 2], (x, y) half-extents [px]) of every visible marker set of ``ax``, drawn clipped to it."""
     px = ax.figure.dpi / 72.0
     for line in ax.get_lines():
-        if line.get_visible() and line.get_marker() not in (None, "", " ", "None", "none") and line.get_clip_on():
+        marker = line.get_marker()
+        if line.get_visible() and marker not in (None, "", " ", "None", "none") and line.get_clip_on():
             xy = line.get_transform().transform(np.column_stack(line.get_data()).astype(float))
-            yield line, xy[np.all(np.isfinite(xy), axis=1)], line.get_markersize() * px / 2
+            r = line.get_markersize() * px / 2
+            thin = line.get_markeredgewidth() * px / 2
+            radius = (thin if THIN.get(marker) == "x" else r, thin if THIN.get(marker) == "y" else r)
+            yield line, xy[np.all(np.isfinite(xy), axis=1)], radius
     for c in ax.collections:
         if isinstance(c, PathCollection) and c.get_visible() and c.get_clip_on() and len(c.get_offsets()):
             xy = c.get_offset_transform().transform(np.asarray(c.get_offsets(), dtype=float))
             sizes = c.get_sizes() if len(c.get_sizes()) else [36.0]
-            yield c, xy[np.all(np.isfinite(xy), axis=1)], float(np.sqrt(np.max(sizes))) * px / 2
+            r = float(np.sqrt(np.max(sizes))) * px / 2
+            yield c, xy[np.all(np.isfinite(xy), axis=1)], (r, r)
 
 
 def _data_points(ax):
@@ -153,14 +162,14 @@ def layout(fig):
         if not ax.get_visible():
             continue
         box = ax.bbox
-        for artist, xy, radius in _markers(ax):
+        for artist, xy, (rx, ry) in _markers(ax):
             x, y = xy[:, 0], xy[:, 1]
-            near = (x > box.x0 - radius) & (x < box.x1 + radius) & (y > box.y0 - radius) & (y < box.y1 + radius)
+            near = (x > box.x0 - rx) & (x < box.x1 + rx) & (y > box.y0 - ry) & (y < box.y1 + ry)
             whole = (
-                (x >= box.x0 + radius - EDGE_PX)
-                & (x <= box.x1 - radius + EDGE_PX)
-                & (y >= box.y0 + radius - EDGE_PX)
-                & (y <= box.y1 - radius + EDGE_PX)
+                (x >= box.x0 + rx - EDGE_PX)
+                & (x <= box.x1 - rx + EDGE_PX)
+                & (y >= box.y0 + ry - EDGE_PX)
+                & (y <= box.y1 - ry + EDGE_PX)
             )
             cut = int(np.sum(near & ~whole))
             if cut:

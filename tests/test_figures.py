@@ -55,6 +55,23 @@ def test_the_layout_check_fails_on_figures_broken_on_purpose(reference, paper):
     style.plt.close(fig)
 
 
+def test_the_layout_check_measures_a_tick_mark_by_its_stroke_across_it():
+    # a '|' tick one point inside the right frame is whole (its stroke is thin across); a disc there is cut
+    import legibility
+
+    for marker, cut in (("|", False), ("o", True)):
+        fig = style.figure(1.5)
+        ax = fig.subplots()
+        ax.set_xlim(0.0, 1.0)
+        ax.set_ylim(-1.0, 1.0)
+        fig.canvas.draw()
+        one_pt = (ax.transData.inverted().transform((ax.bbox.x1 - fig.dpi / 72, 0.0)))[0]
+        ax.plot([one_pt], [0.0], marker, markersize=8, markeredgewidth=0.8)
+        found = [p for p in legibility.layout(fig) if "cut by the axes frame" in p]
+        assert bool(found) == cut, (marker, found)
+        style.plt.close(fig)
+
+
 @pytest.mark.skipif(not PAPER_TEX.exists(), reason="the paper's source is not beside this clone")
 def test_manifest_covers_every_label_of_the_paper(manifest):
     labels = set(re.findall(r"\\label\{((?:fig|tab):[^}]+)\}", PAPER_TEX.read_text()))
