@@ -58,7 +58,8 @@ def draw(params, results):
     fig.canvas.draw()  # the panels' size in the layout: does the label fit inside the band?
     for ax in (ax_te, ax_ne):
         band_px = ax.transData.transform((theta_d, 0))[0] - ax.transData.transform((0.0, 0))[0]
-        inside = band_px > 1.6 * style.TEXT_PT * fig.dpi / 72
+        # inside when the band is wide enough and the resonant line not in it
+        inside = band_px > 1.6 * style.TEXT_PT * fig.dpi / 72 and (A_res is None or A_res > theta_d)
         if inside:  # upright, inside its band, above the small errors there
             ax.annotate(
                 "design range",

@@ -137,8 +137,9 @@ def gain_figure(c, amplitudes, gain, limits, cross):
             # a thin tick across the curve where it crosses, in its colour and over the 0 dB line: neighbouring
             # amplitudes' ticks stay apart, and each names its curve where they crowd
             # outlined in black: it shows on its own curve where that falls through 0 dB upright
-            ax.plot(cross[a], 0.0, "|", color="k", markersize=8, markeredgewidth=1.8, zorder=4)
-            ax.plot(cross[a], 0.0, "|", color=colour, markersize=7, markeredgewidth=0.8, zorder=5)
+            # (whole over the frame where the crossing is at the range's end)
+            ax.plot(cross[a], 0.0, "|", color="k", markersize=8, markeredgewidth=1.8, zorder=4, clip_on=False)
+            ax.plot(cross[a], 0.0, "|", color=colour, markersize=7, markeredgewidth=0.8, zorder=5, clip_on=False)
     ax.axhline(0.0, color="k", linewidth=0.6)
     style.log_frequency_axis(ax, np.min(c["freq_Hz"]), np.max(c["freq_Hz"]))
     ax.set_xlabel("input frequency [Hz]")
