@@ -107,7 +107,7 @@ def draw(params, results):
                 where = (
                     ", ".join(f"{a:g}" for a in inf_at) if inf_at.size <= 2 else f"{inf_at.min():g}-{inf_at.max():g}"
                 )
-                notes.append(f"∞ at ±{where} ({name})")
+                notes.append(f"∞ at ±{where}\n({name})")
     if notes:
         ax_m.text(0.97, 0.97, "\n".join(notes), transform=ax_m.transAxes, ha="right", va="top")
     ax_m.set_ylabel("gain margin [dB]")

@@ -93,8 +93,9 @@ def _bandwidths(ax, sheet):
     up, down = sheet["jump_up_Hz"], sheet["jump_down_Hz"]
     band = np.isfinite(up) & np.isfinite(down)
     ax.fill_between(a[band], up[band], down[band], color=GREEN, alpha=0.2, linewidth=0, label="hysteresis band")
-    ax.plot(a, g, "o-", color=GREEN, markersize=3, label="guaranteed")
-    ax.plot(a, b, "s--", color=GREEN, markersize=3, markerfacecolor="none", label="best case")
+    # diamonds, as in design.png and nfr.png
+    ax.plot(a, g, "D-", color=GREEN, markersize=2.8, label="guaranteed")
+    ax.plot(a, b, "D--", color=GREEN, markersize=2.8, markerfacecolor="white", label="best case")
     ax.set_xlabel(r"torque amplitude $A_\tau$ [N m]")
     ax.set_ylabel("0 dB bandwidth [Hz]")
     for values, name, y in ((g, "guaranteed", 0.05), (b, "best case", 0.15)):
@@ -125,7 +126,7 @@ def _deliverable(ax, d, motor, tau_max):
         ax.plot(*_broken(f, y), color=BLUE, label=label, **style_kw)
         ax.plot(f, y, ".", color=BLUE, markersize=2)
     ax.plot(f, lin, color=GREY, linestyle=":", label=f"linear, eq. {style.eq('kdes')}")
-    ax.axhline(tau_max, color="k", linewidth=0.6, linestyle="-.")
+    ax.axhline(tau_max, color="0.55", linewidth=0.6, linestyle="-.")  # light: curves run along it
     label = ax.annotate(
         rf"largest $A_\tau$, {tau_max:g} N m",
         (f[-1], tau_max),

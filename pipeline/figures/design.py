@@ -27,7 +27,7 @@ ABOUT = "the 0 dB crossing of eq. (seatf) with each stiffness model against torq
 CAPTION = "0 dB crossing against torque amplitude: of eq. (seatf) with the paper's DF (eq. (lpv)), the exact law's DF, the secant of eq. (tns) and the equivalent linear spring, beside the physical model's steady-state bandwidths and Table II."
 
 BLUE, ORANGE, SKY, GREEN, VERMILLION, PURPLE = "#0072B2", "#E69F00", "#56B4E9", "#009E73", "#D55E00", "#CC79A7"
-DODGE = 0.012  # Table II's two models drawn this share of the largest amplitude either side of their amplitude
+DODGE = 0.018  # Table II's two models drawn this share of the largest amplitude either side of their amplitude
 
 
 # the legend's groups, one per reading of 0 dB, each under its heading
@@ -51,7 +51,7 @@ def draw(params, results):
     tau = c["amplitude_Nm"]
     linear = [
         ax.plot(tau, c["df_paper_zero_db_Hz"], color=VERMILLION, label=f"paper's DF, eq. {style.eq('lpv')}")[0],
-        ax.plot(tau, c["df_exact_zero_db_Hz"], color=VERMILLION, linestyle="--", label="exact law's DF")[0],
+        ax.plot(tau, c["df_exact_zero_db_Hz"], color=VERMILLION, linestyle="--", label="exact law's DF (on it)")[0],
         ax.plot(tau, c["secant_zero_db_Hz"], color=BLUE, linestyle="-.", label=f"secant of eq. {style.eq('tns')}")[0],
         ax.plot(
             tau,

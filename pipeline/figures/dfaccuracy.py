@@ -84,7 +84,7 @@ def draw(params, results):
     if A_res is not None:
         # on the side of the line with more room
         right = A_res < 0.5 * x[-1]
-        for ax, what in ((ax_te, r"largest resonant $\theta$"), (ax_ne, "largest resonant $A$")):
+        for ax, what in ((ax_te, r"largest steady $\theta$"), (ax_ne, "largest steady $A$")):
             ax.annotate(
                 what,
                 (A_res, 0.95),

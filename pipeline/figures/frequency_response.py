@@ -29,9 +29,9 @@ FLOOR_DB = -60.0  # the gain axis' lower end
 # How the cases that are not at a settled period-1 steady state are marked.
 MARKS = {
     "drifting": ("o", "drifting offset"),
-    "unsettled": ("x", "not settled"),
+    "unsettled": ("+", "not settled"),
     "subharmonic": ("^", "subharmonic (repeats after 2-4 periods)"),
-    "beyond_torque_peak": ("s", "past the torque peak"),
+    "beyond_torque_peak": ("x", "past the torque peak"),  # nfr.png's cross
 }
 MODELS = {"physical": ("fa_phs", "fa_phs.csv"), "describing_function": ("fa_dfs", "fa_dfs.csv")}
 
@@ -155,7 +155,7 @@ def gain_figure(c, amplitudes, gain, limits, cross):
         borderaxespad=0.3,
     )
     handles = [style.plt.Line2D([], [], color="0.3", marker="|", linestyle="", markersize=8, markeredgewidth=1.1)]
-    labels = ["0 dB crossing, interpolated, in its curve's colour"]
+    labels = ["0 dB crossing, interpolated, in its curve's colour\n(Table II reads the grid point after it)"]
     if shown:
         handles.append(style.plt.Line2D([], [], color="0.3", linestyle=(0, (1, 1.2)), linewidth=1.0))
         labels.append("not a settled period-1 steady state;\none mark per stretch, at its middle:")

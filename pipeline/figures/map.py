@@ -25,7 +25,7 @@ READS = ("fold_curves.csv", "bandwidth_curves.csv", "asymmetric_ranges.csv", "su
 ABOUT = "the (torque amplitude, frequency) plane: the bistable region between the harmonic balance's fold curves from their cusp, where the asymmetric orbits are stable, the subharmonic families' existence, the DF balances' fold curves, the guaranteed and best-case 0 dB bandwidths as curves, and Table II (paper and ours) as points"
 CAPTION = "Steady-state map over torque amplitude and frequency: the bistable region bounded by the fold curves and their cusp, where the asymmetric orbits are stable (the symmetric one is not) and where a subharmonic exists, each computed at the params' amplitudes (bars; the asymmetric band is interpolated between them), the 0 dB bandwidth curves, and Table II. Curves that coincide are drawn over one another: the exact DF balance's folds lie on the harmonic balance's, the guaranteed 0 dB curve (broad, beneath) on its jump-up fold and the best-case one on its jump-down fold."
 
-DODGE_RATIO = 1.035  # Table II's two models drawn this factor either side of their amplitude (log axis)
+DODGE_RATIO = 1.07  # Table II's two models drawn this factor either side of their amplitude (log axis)
 X_FROM = 3e-3  # of the largest amplitude: the left end of the axis, below the 0 dB crossing's onset
 BLUE, GREEN, VERMILLION, SKY, PURPLE, ORANGE, YELLOW = (
     "#0072B2",
@@ -112,15 +112,15 @@ def draw(params, results):
         ax.plot(
             folds["amplitude_Nm"][cusp],
             folds["freq_Hz"][cusp],
-            "o",
+            "*",  # a star: a ring is Table II's
             color=st["color"],
-            markersize=3.2,
+            markersize=5.5,
             markerfacecolor="white",
             markeredgewidth=0.8,
             zorder=4,
         )
     if np.any(folds["kind"] == "cusp"):
-        ax.plot([], [], "o", color="0.3", markersize=3.2, markerfacecolor="white", label="cusp")
+        ax.plot([], [], "*", color="k", markersize=5.5, markerfacecolor="white", label="cusp")
     # the bandwidth curves of the harmonic balance (the reference)
     hb = curves["method"] == BRANCH_METHODS[-1]
     a = curves["amplitude_Nm"][hb]
@@ -156,9 +156,8 @@ def draw(params, results):
                 zorder=4,
                 label=f"Table II {name}, paper",
             )
-    style.log_frequency_axis(
-        ax, A_max * X_FROM, A_max * 1.12
-    )  # a log axis with plain-number ticks, room for the last markers
+    # a log axis with plain-number ticks, room for the last (dodged) markers
+    style.log_frequency_axis(ax, A_max * X_FROM, A_max * DODGE_RATIO * 1.08)
     ax.set_ylim(0.0, None)
     ax.set_xlabel(r"torque amplitude $A_\tau$ [N m]")
     ax.set_ylabel("frequency [Hz]")

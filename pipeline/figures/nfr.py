@@ -33,7 +33,7 @@ READS = (
     "fa_dfs.csv",
 )
 ABOUT = "one panel per amplitude, steady-state gain against frequency: first-harmonic gain (lines) of the harmonic balance and both DF balances (solid stable, dotted unstable, circles at folds, crosses where a branch reaches the torque-peak deflection and is cut) and the paper's static-A DF; RMS ratio (markers) of the stepped sweeps (hollow where not settled) and the from-rest steady state; at 0 dB the guaranteed and best-case bandwidths"
-CAPTION = "Steady-state frequency response: harmonic balance of the exact model and the DF balances with their stable and unstable branches and folds, stepped up/down sweeps, the from-rest steady state and the paper's static-A DF."
+CAPTION = "Steady-state frequency response: harmonic balance of the exact model and the DF balances with their stable and unstable branches and folds, stepped up/down sweeps, the from-rest steady state and the paper's static-A DF. Two gains share the axis: the lines are first-harmonic gains, the time-domain runs' markers and the from-rest line RMS ratios. Where the exact law's DF balance and the harmonic balance coincide, its dashed line and folds lie on theirs."
 
 # Okabe & Ito's colour-blind-safe palette
 BLUE, ORANGE, SKY, GREEN, VERMILLION, PURPLE, GREY = (
@@ -161,8 +161,8 @@ def _legend_handles(marks):
         ),
         _line(color=PURPLE, linewidth=0.6, label="from rest, settled"),
         _line(linestyle="", label=HEADINGS[2]),
-        _line(color="k", marker="s", linestyle="", markersize=3, label="guaranteed"),
-        _line(color="k", marker="s", linestyle="", markersize=3, markerfacecolor="none", label="best case"),
+        _line(color="k", marker="D", linestyle="", markersize=3, label="guaranteed"),
+        _line(color="k", marker="D", linestyle="", markersize=3, markerfacecolor="white", label="best case"),
     ]
     # fill the shorter column so ncol=2 splits the list where the definitions change
     rows = max(len(first), len(second))
@@ -242,10 +242,10 @@ def draw(params, results):
                 markeredgewidth=0.5,
             )
         here = (bw["amplitude_Nm"] == a) & (bw["method"] == "multiharmonic")
-        for key, face in (("guaranteed", "k"), ("best_case", "none")):
+        for key, face in (("guaranteed", "k"), ("best_case", "white")):
             x = bw[f"{key}_Hz"][here]
             if x.size and np.isfinite(x[0]):
-                ax.plot(x[0], 0.0, "s", color="k", markerfacecolor=face, markersize=3.2, markeredgewidth=0.7, zorder=5)
+                ax.plot(x[0], 0.0, "D", color="k", markerfacecolor=face, markersize=3.0, markeredgewidth=0.7, zorder=5)
         ax.axhline(0.0, color="k", linewidth=0.5)
         # above the panel: inside it, every corner holds data for some amplitude
         ax.set_title(f"({'abcdefghijklmnop'[i]}) ±{a:g} N m", loc="left", fontsize=style.TEXT_PT, pad=2)

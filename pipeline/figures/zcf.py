@@ -105,7 +105,8 @@ def draw(params, results):
         ncol=2,
         handlelength=1.5,
         columnspacing=0.5,
-        title=f"{ours};\nguaranteed, best case: steady state, harm. bal.",
+        title=f"{ours};\nbands: over gain definition, grid, rule (DF: variant);"
+        "\nguaranteed, best case: steady state, harm. bal.",
         title_fontsize=style.TEXT_PT,
     )
     csv, md, tex = zcf_table(results)
