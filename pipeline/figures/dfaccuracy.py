@@ -55,32 +55,6 @@ def draw(params, results):
         ax.axvspan(0.0, theta_d, color="0.85", zorder=0, linewidth=0)
         if A_res is not None:
             ax.axvline(A_res, color="k", linestyle="--", linewidth=0.6)
-    fig.canvas.draw()  # the panels' size in the layout: does the label fit inside the band?
-    for ax in (ax_te, ax_ne):
-        band_px = ax.transData.transform((theta_d, 0))[0] - ax.transData.transform((0.0, 0))[0]
-        # inside when the band is wide enough and the resonant line not in it
-        inside = band_px > 1.6 * style.TEXT_PT * fig.dpi / 72 and (A_res is None or A_res > theta_d)
-        if inside:  # upright, inside its band, above the small errors there
-            ax.annotate(
-                "design range",
-                (0.5 * theta_d, 0.55),
-                xycoords=("data", "axes fraction"),
-                ha="center",
-                va="center",
-                rotation=90,
-            )
-        else:  # level, past the band and the resonant line, pointing back at the band
-            start = max(theta_d, A_res if A_res is not None else 0.0) + 0.04 * x[-1]
-            ax.annotate(
-                "design range",
-                (0.5 * theta_d, 0.55),
-                xycoords=("data", "axes fraction"),
-                xytext=(start, 0.55),
-                textcoords=("data", "axes fraction"),
-                ha="left",
-                va="center",
-                arrowprops=dict(arrowstyle="->", linewidth=0.6, shrinkA=1, shrinkB=0),
-            )
     if A_res is not None:
         # on the side of the line with more room
         right = A_res < 0.5 * x[-1]
@@ -95,7 +69,50 @@ def draw(params, results):
                 textcoords="offset points",
             )
     style.panel_labels([ax_t, ax_te, ax_n, ax_ne], x=-0.02, y=1.02)
+    for ax in (ax_te, ax_ne):
+        _label_design_range(ax, theta_d, A_res, x[-1])
     return {"dfaccuracy": fig}
+
+
+def _label_design_range(ax, theta_d, A_res, x_max):
+    """'design range' upright inside its band where it fits, else level beside it, pointing back at it.
+
+    Level: between the band and the resonant line where the words fit there,
+    else past the line, else just past the band; inside the panel. Measured
+    on the laid-out figure.
+    """
+    fig = ax.figure
+    fig.canvas.draw()
+    to_px = ax.transData.transform
+    band_px = to_px((theta_d, 0))[0] - to_px((0.0, 0))[0]
+    if band_px > 1.6 * style.TEXT_PT * fig.dpi / 72 and (A_res is None or A_res > theta_d):
+        ax.annotate(
+            "design range",
+            (0.5 * theta_d, 0.55),
+            xycoords=("data", "axes fraction"),
+            ha="center",
+            va="center",
+            rotation=90,
+        )
+        return
+    gap = 0.04 * x_max
+    label = ax.annotate(
+        "design range",
+        (0.5 * theta_d, 0.55),
+        xycoords=("data", "axes fraction"),
+        xytext=(theta_d + gap, 0.55),
+        textcoords=("data", "axes fraction"),
+        ha="left",
+        va="center",
+        arrowprops=dict(arrowstyle="->", linewidth=0.6, shrinkA=1, shrinkB=0),
+    )
+    fig.canvas.draw()
+    width = (
+        ax.transData.inverted().transform((label.get_window_extent().width, 0))[0]
+        - ax.transData.inverted().transform((0, 0))[0]
+    )
+    if A_res is not None and theta_d < A_res < theta_d + 2 * gap + width and A_res + gap + width < x_max:
+        label.set_position((A_res + gap, 0.55))  # no room before the resonant line: past it
 
 
 if __name__ == "__main__":
