@@ -15,8 +15,10 @@ on the drawn figure (matplotlib reports each text's size and extent):
 and of its layout (``layout``, in ``problems`` too):
 
 - no marker is cut by its axes' frame: a marker drawn with its centre
-  within its radius of the frame is half outside the plot (a marker
-  wholly outside the view is one the axes limits leave out, not cut);
+  within its half-extent of the frame is partly outside the plot (a disc's
+  radius; across a '|' or '_' tick, half its stroke); a marker wholly
+  outside the view is one the axes limits leave out, and one drawn with
+  clip_on=False is drawn whole over the frame: neither is cut;
 - no legend hides more than LEGEND_HIDES of the data under it: the data
   lines of its axes, sampled every few points of their drawn length, and
   their markers; no text and no tick label lies under a legend, and every
@@ -153,7 +155,8 @@ def _data_points(ax):
 
 
 def layout(fig):
-    """Sentences naming each marker cut by its axes' frame and each legend over more than LEGEND_HIDES of the data."""
+    """Sentences naming each marker cut by its axes' frame, each legend over more than LEGEND_HIDES of the data,
+    over a text or a tick label, or past the figure's edge."""
     fig.canvas.draw()
     renderer = fig.canvas.get_renderer()
     found = [] if widest_legend_fits(fig) else ["a legend cut at the figure's edge"]

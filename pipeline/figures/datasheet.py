@@ -8,10 +8,10 @@ datasheet.csv). (d) The largest steady peak output torque the actuator
 delivers open loop at each frequency within the drive's limits (or up to
 the experiment's largest input without a [motor] table): guaranteed and
 best case, the band between them where a coexisting state decides
-("hysteresis"; open
-circles, "unstable above": the symmetric orbit loses stability above that output, where the
-asymmetric or subharmonic families, not followed here, decide), a jump
-between neighbouring frequencies not joined, beside
+("hysteresis"; white rings, "unstable above": the symmetric orbit loses
+stability above that output, where the asymmetric or subharmonic
+families, not followed here, decide), a jump between neighbouring
+frequencies not joined, beside
 the linear spring of eq. (kdes) under the same limits ("linear") (results/
 deliverable_torque.csv). (e) The spring's largest stored energy and (f) the
 drive's peak mechanical power over the cycle at the guaranteed bandwidth;

@@ -49,9 +49,12 @@ def draw(params, results):
     fig = style.figure(4.1)
     ax = fig.subplots()
     tau = c["amplitude_Nm"]
+    # said where the two DF lines cannot be told apart (within 1 % of the largest crossing)
+    gap = np.nanmax(np.abs(c["df_exact_zero_db_Hz"] - c["df_paper_zero_db_Hz"]), initial=0.0)
+    on_it = " (on it)" if gap <= 0.01 * np.nanmax(c["df_paper_zero_db_Hz"], initial=1.0) else ""
     linear = [
         ax.plot(tau, c["df_paper_zero_db_Hz"], color=VERMILLION, label=f"paper's DF, eq. {style.eq('lpv')}")[0],
-        ax.plot(tau, c["df_exact_zero_db_Hz"], color=VERMILLION, linestyle="--", label="exact law's DF (on it)")[0],
+        ax.plot(tau, c["df_exact_zero_db_Hz"], color=VERMILLION, linestyle="--", label="exact law's DF" + on_it)[0],
         ax.plot(tau, c["secant_zero_db_Hz"], color=BLUE, linestyle="-.", label=f"secant of eq. {style.eq('tns')}")[0],
         ax.plot(
             tau,

@@ -81,6 +81,8 @@ def crossings(results, model, gain, grid):
 
 def stretches(status):
     """(start, stop, status) of each run of equal ``status``, stop exclusive."""
+    if not status.size:
+        return []
     edges = np.flatnonzero(status[1:] != status[:-1]) + 1
     bounds = np.concatenate([[0], edges, [status.size]])
     return [(int(a), int(b), str(status[a])) for a, b in zip(bounds[:-1], bounds[1:])]
@@ -134,10 +136,8 @@ def gain_figure(c, amplitudes, gain, limits, cross):
         else:
             _steady_curve(ax, f, g, c["status"][sel][order], colour, f"±{a:g}", lo, shown)
         if a in cross:
-            # a thin tick across the curve where it crosses, in its colour and over the 0 dB line: neighbouring
-            # amplitudes' ticks stay apart, and each names its curve where they crowd
-            # outlined in black: it shows on its own curve where that falls through 0 dB upright
-            # (whole over the frame where the crossing is at the range's end)
+            # a thin tick in the curve's colour, outlined: neighbours stay apart, each names its curve, and it
+            # shows on a curve falling through 0 dB upright; drawn whole at the range's end
             ax.plot(cross[a], 0.0, "|", color="k", markersize=8, markeredgewidth=1.8, zorder=4, clip_on=False)
             ax.plot(cross[a], 0.0, "|", color=colour, markersize=7, markeredgewidth=0.8, zorder=5, clip_on=False)
     ax.axhline(0.0, color="k", linewidth=0.6)

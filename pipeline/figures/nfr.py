@@ -9,9 +9,10 @@ the from-rest steady state (Fig. 7's steady-state variant) and the paper's
 static-A DF model (eq. (23), Fig. 9's). At 0 dB, the guaranteed and
 best-case bandwidth of results/bandwidth.csv.
 Every gain here is a steady state; two definitions share each panel, and
-the legend's two columns are the two: lines are the first-harmonic gain
-(the balances, eq. (23)), markers and the from-rest line the RMS ratio of
-the time-domain model. The paper's Table II, read through the [T, 2T]
+the legend's columns are the two: lines are the first-harmonic gain (the
+balances, eq. (23)), markers and the from-rest line the RMS ratio of the
+time-domain model; the harmonic balance's bandwidths, first-harmonic
+readings, close column two under their own heading. The paper's Table II, read through the [T, 2T]
 window from rest, is a third definition and is compared in design.png and
 zcf.png, not here. The gain axis stops at -45 dB: the swept points below
 -43 dB (the roll-off's tail) are not drawn. Colours are the Okabe-Ito
@@ -36,11 +37,10 @@ ABOUT = "one panel per amplitude, steady-state gain against frequency: first-har
 CAPTION = "Steady-state frequency response: harmonic balance of the exact model and the DF balances with their stable and unstable branches and folds, stepped up/down sweeps, the from-rest steady state and the paper's static-A DF. Two gains share the axis: the lines are first-harmonic gains, the time-domain runs' markers and the from-rest line RMS ratios. Where the exact law's DF balance and the harmonic balance coincide, its dashed line and folds lie on theirs."
 
 # Okabe & Ito's colour-blind-safe palette
-BLUE, ORANGE, SKY, GREEN, VERMILLION, PURPLE, GREY = (
+BLUE, ORANGE, SKY, VERMILLION, PURPLE, GREY = (
     "#0072B2",
     "#E69F00",
     "#56B4E9",
-    "#009E73",
     "#D55E00",
     "#CC79A7",
     "0.45",
@@ -160,10 +160,13 @@ def _legend_handles(marks):
             else []
         ),
         _line(color=PURPLE, linewidth=0.6, label="from rest, settled"),
-        _line(linestyle="", label=HEADINGS[2]),
-        _line(color="k", marker="D", linestyle="", markersize=3, label="guaranteed"),
-        _line(color="k", marker="D", linestyle="", markersize=3, markerfacecolor="white", label="best case"),
     ]
+    readings = [
+        _line(color="k", marker="D", linestyle="", markersize=3, markerfacecolor=face, label=text)
+        for key, face, text in (("guaranteed", "k", "guaranteed"), ("best_case", "white", "best case"))
+        if key in marks
+    ]
+    second += [_line(linestyle="", label=HEADINGS[2]), *readings] if readings else []
     # fill the shorter column so ncol=2 splits the list where the definitions change
     rows = max(len(first), len(second))
     return [*first, *[_line(linestyle="", label=" ")] * (rows - len(first)), *second] + [
@@ -245,6 +248,7 @@ def draw(params, results):
         for key, face in (("guaranteed", "k"), ("best_case", "white")):
             x = bw[f"{key}_Hz"][here]
             if x.size and np.isfinite(x[0]):
+                marks.add(key)
                 ax.plot(x[0], 0.0, "D", color="k", markerfacecolor=face, markersize=3.0, markeredgewidth=0.7, zorder=5)
         ax.axhline(0.0, color="k", linewidth=0.5)
         # above the panel: inside it, every corner holds data for some amplitude

@@ -109,16 +109,19 @@ def legend_headroom(ax, lo, hi, log=False, texts=()):
     called once every panel is drawn; twice, as the new limits' tick labels
     may move the layout a little.
     """
+    if ax.get_legend() is None or not hi > lo:
+        return
     scale = np.log10 if log else float
     for _ in range(2):
         ax.figure.canvas.draw()
         height = ax.bbox.height
-        below = 1.0 - ax.get_legend().get_window_extent().height / height - 0.03  # the share under the band
+        # the share under the band; a legend taller than most of the panel is the layout check's to name
+        below = max(1.0 - ax.get_legend().get_window_extent().height / height - 0.03, 0.25)
         span = (scale(hi) - scale(lo)) / below
         for text, level in texts:
             # the text's top above its level [px], which the limits do not change
             rise = text.get_window_extent().y1 - ax.transData.transform((0.0, level))[1]
-            span = max(span, (scale(level) - scale(lo)) / (below - rise / height - 0.02))
+            span = max(span, (scale(level) - scale(lo)) / max(below - rise / height - 0.02, 0.1))
         ax.set_ylim(lo, 10 ** (scale(lo) + span) if log else lo + span)
 
 

@@ -76,7 +76,7 @@ def trace_figure(phys, df, gain, overlay):
         left.set_ylabel("torque [N m]")
         left.text(0.0, 1.02, f"({PANELS[row]}) ±{a:g} N m, {f:g} Hz", transform=left.transAxes, ha="left", va="bottom")
         # each trace's own last periods, from the time each begins (the DF run may end sooner)
-        since = p["t_s"][-1] - max(int(p["steady_periods"][0]), 1) * T
+        since = p["t_s"][-1] - P * T  # the physical trace is drawn over the same P periods
         text = f"steady, from {since:.2f} s"
         if overlay and abs(c["t_s"][-1] - P * T - since) > 5e-3:
             text = f"from {since:.2f} s, DF {c['t_s'][-1] - P * T:.2f} s"

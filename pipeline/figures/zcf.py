@@ -54,8 +54,9 @@ def draw(params, results):
             if model == "physical"
             else dict(facecolor="none", edgecolor=colour, alpha=0.45, hatch="/////", linewidth=0)
         )
-        readings = int(np.sum(sel & (it["amplitude_Nm"] == amps[0])))  # every interpretation, at each amplitude
-        ax.fill_between(amps, spread[:, 0], spread[:, 1], label=f"{name}, range of {readings} readings", **band)
+        # the interpretations read at each amplitude (some may find no crossing)
+        readings = int(np.sum(sel & (it["amplitude_Nm"] == amps[0])))
+        ax.fill_between(amps, spread[:, 0], spread[:, 1], label=f"{name}, over {readings} interpretations", **band)
         if model == "physical":  # its edges drawn: they read under the other band's hatch
             for edge in spread.T:
                 ax.plot(amps, edge, color="0.5", linewidth=0.5)
