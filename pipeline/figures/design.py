@@ -36,14 +36,6 @@ HEADINGS = (f"linear, eq. {style.eq('seatf')}", "steady, exact model", "[T, 2T]:
 TABLE_II = {"physical": ("o", "k", "phys."), "describing_function": ("s", VERMILLION, "DF")}
 
 
-def _line(**kw):
-    return style.plt.Line2D([], [], **kw)
-
-
-def _heading(text):
-    return _line(linestyle="", label=text)
-
-
 def draw(params, results):
     c, bw, t2 = style.read_inputs(results, "design_chart.csv", "bandwidth.csv", "table2.csv")
     fig = style.figure(4.1)
@@ -124,20 +116,9 @@ def draw(params, results):
     ax.set_ylabel("0 dB crossing [Hz]")
     ax.set_xlim(0.0, 1.05 * tau.max())  # the largest amplitude's markers whole, not cut by the frame
     ax.set_ylim(0.0, None)
-    first = [_heading(HEADINGS[0]), *linear, _heading(HEADINGS[1]), *steady]
-    second = [_heading(HEADINGS[2]), *window] + ([_heading(HEADINGS[3]), *aim] if aim else [])
-    rows = max(len(first), len(second))
-    pad = [_heading(" ")]
-    legend = fig.legend(
-        handles=first + pad * (rows - len(first)) + second + pad * (rows - len(second)),
-        loc="outside lower center",
-        ncol=2,
-        handlelength=1.6,
-        columnspacing=0.5,
-    )
-    for text in legend.get_texts():
-        if text.get_text() in HEADINGS:
-            text.set_fontweight("bold")
+    first = [style.heading(HEADINGS[0]), *linear, style.heading(HEADINGS[1]), *steady]
+    second = [style.heading(HEADINGS[2]), *window] + ([style.heading(HEADINGS[3]), *aim] if aim else [])
+    style.column_legend(fig, (first, second), HEADINGS, loc="outside lower center", handlelength=1.6, columnspacing=0.5)
     return {"design": fig}
 
 

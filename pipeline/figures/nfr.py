@@ -124,7 +124,7 @@ HEADINGS = ("first-harmonic gain", "RMS ratio", "harm. bal. at 0 dB")
 
 
 def _legend_handles(marks):
-    """Column one: the first-harmonic lines and their marks; column two: the RMS runs, then the bandwidths.
+    """(column one, column two): the first-harmonic lines and their marks; the RMS runs, then the bandwidths.
 
     A kind of mark enters the legend only where ``marks`` says it is drawn.
     """
@@ -136,7 +136,7 @@ def _legend_handles(marks):
         for m in ("multiharmonic", "df_exact", "df_maclaurin")
     ]
     first = [
-        _line(linestyle="", label=HEADINGS[0]),
+        style.heading(HEADINGS[0]),
         *lines,
         _line(color=GREY, linestyle="-.", label=f"static A, eq. {style.eq('lpv')}"),
         *([_line(color="0.3", linestyle=":", label="unstable")] if "unstable" in marks else []),
@@ -152,7 +152,7 @@ def _legend_handles(marks):
         ),
     ]
     second = [
-        _line(linestyle="", label=HEADINGS[1]),
+        style.heading(HEADINGS[1]),
         *(_line(color=c, marker=m, linestyle="", markersize=3, label=t) for m, c, t in SWEEPS.values()),
         *(
             [_line(color="0.3", marker="^", linestyle="", markersize=3, markerfacecolor="none", label="not settled")]
@@ -166,12 +166,8 @@ def _legend_handles(marks):
         for key, face, text in (("guaranteed", "k", "guaranteed"), ("best_case", "white", "best case"))
         if key in marks
     ]
-    second += [_line(linestyle="", label=HEADINGS[2]), *readings] if readings else []
-    # fill the shorter column so ncol=2 splits the list where the definitions change
-    rows = max(len(first), len(second))
-    return [*first, *[_line(linestyle="", label=" ")] * (rows - len(first)), *second] + [
-        _line(linestyle="", label=" ")
-    ] * (rows - len(second))
+    second += [style.heading(HEADINGS[2]), *readings] if readings else []
+    return first, second
 
 
 FLOOR_MARGIN_DB = 2.0  # a swept point this close above the floor would be drawn half-cut
@@ -261,10 +257,9 @@ def draw(params, results):
     for ax in axes[len(amps) - ncols : len(amps)]:
         ax.set_xlabel("frequency [Hz]")
     fig.supylabel("steady-state gain [dB]: 1st harmonic or RMS", fontsize=style.LABEL_PT)
-    fig.legend(handles=_legend_handles(marks), loc="outside lower center", ncol=2, handlelength=1.5, columnspacing=0.6)
-    for text in fig.legends[0].get_texts():
-        if text.get_text() in HEADINGS:
-            text.set_fontweight("bold")
+    style.column_legend(
+        fig, _legend_handles(marks), HEADINGS, loc="outside lower center", handlelength=1.5, columnspacing=0.6
+    )
     return {"nfr": fig}
 
 

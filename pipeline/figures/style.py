@@ -100,6 +100,25 @@ def amplitude_colours(n):
     return [matplotlib.colormaps["viridis"](x) for x in np.linspace(0.0, 0.9, n)]
 
 
+def heading(text):
+    """A legend entry with no mark: ``text`` as a heading of the entries under it (``column_legend``)."""
+    return plt.Line2D([], [], linestyle="", label=text)
+
+
+def column_legend(fig, columns, headings, **kwargs):
+    """A figure legend of ``columns`` (lists of handles), one column each, padded to one height.
+
+    Entries whose label is in ``headings`` are set bold. ``kwargs`` go to fig.legend.
+    """
+    rows = max(len(c) for c in columns)
+    handles = [h for c in columns for h in [*c, *[heading(" ")] * (rows - len(c))]]
+    legend = fig.legend(handles=handles, ncol=len(columns), **kwargs)
+    for text in legend.get_texts():
+        if text.get_text() in headings:
+            text.set_fontweight("bold")
+    return legend
+
+
 def legend_headroom(ax, lo, hi, log=False, texts=()):
     """Set the y limits from ``lo`` so that the data up to ``hi`` lies under a band as tall as the legend.
 
